@@ -1,0 +1,99 @@
+"""The one exception hierarchy of apo_kb.
+
+Every error the library raises on bad input derives from :class:`ApoError`, so a
+caller (and the CLI) can catch one class. An error that concerns a place in a file
+carries ``file``, ``line`` and ``column`` (1-based) and renders as
+``file:line:col: message``, the form editors and CI logs link to.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "ApoError",
+    "InputError",
+    "KnowledgeError",
+    "FormulaError",
+    "UnknownNameError",
+    "ValidationFailed",
+]
+
+
+class ApoError(Exception):
+    """Root of every apo_kb error.
+
+    Parameters
+    ----------
+    message : str
+        What was expected and what was found.
+    file : str, optional
+        The file the problem is in.
+    line, column : int, optional
+        1-based position in ``file``.
+    """
+
+    def __init__(self, message: str, file: str | None = None,
+                 line: int | None = None, column: int | None = None):
+        super().__init__(message)
+        self.message = message
+        self.file = None if file is None else str(file)
+        self.line = line
+        self.column = column
+
+    @property
+    def location(self) -> str:
+        """``file:line:col`` as far as it is known, or ``""``."""
+        if self.file is None:
+            return ""
+        parts = [self.file]
+        if self.line is not None:
+            parts.append(str(self.line))
+            if self.column is not None:
+                parts.append(str(self.column))
+        return ":".join(parts)
+
+    def __str__(self) -> str:
+        loc = self.location
+        return f"{loc}: {self.message}" if loc else self.message
+
+
+class InputError(ApoError, ValueError):
+    """Numeric or structural input that cannot be used (NaN, zero normal, bad shape)."""
+
+
+class UnknownNameError(ApoError, KeyError):
+    """A name (relation, class, model, macro, property) that is not defined.
+
+    The message quotes the name and lists the known ones.
+    """
+
+    def __str__(self) -> str:  # KeyError would add quotes around the message
+        return ApoError.__str__(self)
+
+
+class KnowledgeError(ApoError):
+    """A knowledge-base file that is malformed or inconsistent."""
+
+
+class FormulaError(KnowledgeError):
+    """A slot formula that is not in the safe formula language."""
+
+
+class ValidationFailed(KnowledgeError):
+    """Several knowledge problems found in one run.
+
+    Attributes
+    ----------
+    problems : list of ApoError
+        Every problem found, in file order.
+    """
+
+    def __init__(self, problems):
+        self.problems = list(problems)
+        first = self.problems[0] if self.problems else None
+        summary = f"{len(self.problems)} problem(s) in the knowledge base"
+        if first is not None:
+            summary += f"; first: {first}"
+        super().__init__(summary)
+
+    def __str__(self) -> str:
+        return "\n".join(str(p) for p in self.problems)
