@@ -17,12 +17,12 @@ __version__ = "0.1.0"
 
 # name -> module that defines it
 _EXPORTS = {
-    "classify": "relations",
-    "Classification": "relations",
-    "DirectionalGroup": "relations",
+    "classify": "classifier",
+    "Classification": "classifier",
+    "DirectionalGroup": "classifier",
+    "DEFAULT_TOLERANCE_DEG": "classifier",
     "RELATIONS": "relations",
     "RELATION_NAMES": "relations",
-    "DEFAULT_TOLERANCE_DEG": "relations",
     "check_relation_name": "relations",
     "curvature_class": "surfaces",
     "curvature_class_of": "surfaces",

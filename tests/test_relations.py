@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from apo_kb import classify, InputError, UnknownNameError
-from apo_kb.relations import (RELATIONS, RELATION_NAMES, check_relation_name,
-                              group_directions, relation_from_dims, check_normals)
+from apo_kb.relations import RELATIONS, RELATION_NAMES, check_relation_name, relation_from_dims
+from apo_kb.classifier import group_directions, check_normals
 from normal_sets import GENERATORS, disguise, random_rotation, perturb
 
 CANONICAL = {

@@ -1,0 +1,399 @@
+"""``apo-kb``: query the knowledge base, classify contacts, validate YAML.
+
+Exit status: 0 done, 2 bad input (arguments, knowledge, numbers), 3 an internal
+error (a bug: please report it with the command line). No traceback is shown
+unless ``--debug`` is given.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import re
+import sys
+
+from . import __version__
+from .errors import ApoError, ValidationFailed
+
+EXIT_OK, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 2, 3
+
+_EPILOG_EXIT = """exit status:
+  0  done
+  2  bad input: arguments, a knowledge file, a number (one message, no traceback)
+  3  internal error (a bug; run again with --debug and report it)"""
+
+_MAIN_HELP = """\
+Assembly Plan from Observation: a knowledge base of assembly relations, task
+models and motion macros, and the tools to query and check it.
+
+examples:
+  apo-kb demo                                   the built-in example
+  apo-kb transitions                            the procedure tree
+  apo-kb transitions --from 3d-s --to 3d-e      every path between two relations
+  apo-kb models s-to-d-curved                   one task model with its slots
+  apo-kb classify 1,0,0 -1,0,0 0,1,0 0,-1,0     the relation of contact normals
+  apo-kb validate my_models/                    check your own YAML
+"""
+
+
+def _parser() -> argparse.ArgumentParser:
+    common = argparse.ArgumentParser(add_help=False)
+    g = common.add_argument_group("knowledge")
+    g.add_argument("--kb", metavar="PATH", action="append", default=[],
+                   help="a knowledge file or folder to add (repeatable; also APO_KB_PATH)")
+    g.add_argument("--no-builtin", action="store_true",
+                   help="do not load the shipped knowledge, only --kb and APO_KB_PATH")
+    o = common.add_argument_group("output")
+    o.add_argument("--json", action="store_true", help="print JSON instead of text")
+    o.add_argument("-v", "--verbose", action="count", default=0,
+                   help="log what happens (-v info, -vv debug) to stderr")
+    o.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
+
+    p = argparse.ArgumentParser(
+        prog="apo-kb", description=_MAIN_HELP, epilog=_EPILOG_EXIT,
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--version", action="version", version=f"apo-kb {__version__}")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+
+    def add(name, help_, description, epilog):
+        return sub.add_parser(name, parents=[common], help=help_, description=description,
+                              epilog=epilog + "\n\n" + _EPILOG_EXIT,
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
+
+    t = add("transitions", "the procedure tree and the paths between relations",
+            "Print the procedure tree built from the task models, or every path of\n"
+            "task models between two relations.",
+            "examples:\n"
+            "  apo-kb transitions\n"
+            "  apo-kb transitions --from 3d-s --to 3d-e\n"
+            "  apo-kb transitions --from s --to h --family planar --json\n"
+            "  apo-kb transitions --format dot | dot -Tsvg > tree.svg")
+    t.add_argument("--from", dest="start", metavar="REL", help="start relation (3d-s or s)")
+    t.add_argument("--to", dest="goal", metavar="REL", help="end relation")
+    t.add_argument("--family", action="append", choices=["planar", "curved", "mechanical"],
+                   help="use only models of this family (repeatable)")
+    t.add_argument("--format", choices=["text", "dot", "json"], default=None,
+                   help="output format (default text; --json is --format json)")
+    t.set_defaults(func=cmd_transitions)
+
+    m = add("models", "list the task models, or show one",
+            "List the task models, or show one with its conditions, slots and formulas\n"
+            "and the steps of its macro.",
+            "examples:\n  apo-kb models\n  apo-kb models s-to-d-curved\n  apo-kb models --json")
+    m.add_argument("model", nargs="?", metavar="ID", help="a task model id")
+    m.set_defaults(func=cmd_models)
+
+    c = add("classify", "the assembly relation of contact normals",
+            "Classify contact normals (environment to manipulated object) into one of\n"
+            "the ten assembly relations and print its admissible region.",
+            "examples:\n"
+            "  apo-kb classify 0,0,1                       3d-a: a block on a table\n"
+            "  apo-kb classify 1,0,0 -1,0,0 0,0,1          3d-d: a block in a U-channel\n"
+            "  apo-kb classify 1,0,0 -1,0,0 0,1,0 0,-1,0   3d-e: a peg through a hole\n"
+            "  apo-kb classify --tolerance 3 0,0,1 0.05,0,1 --json")
+    c.add_argument("normals", nargs="*", metavar="X,Y,Z", help="contact normals (none: 3d-s)")
+    c.add_argument("--tolerance", type=float, default=None, metavar="DEG",
+                   help="angular tolerance in degrees (default 2)")
+    c.set_defaults(func=cmd_classify)
+
+    v = add("validate", "check knowledge YAML files",
+            "Check knowledge files against their schemas and against each other. With\n"
+            "no PATH, checks the shipped knowledge (plus --kb and APO_KB_PATH); with\n"
+            "PATHs, checks them together with the shipped knowledge unless --no-builtin.\n"
+            "Every problem is printed as file:line:col: message.",
+            "examples:\n"
+            "  apo-kb validate\n"
+            "  apo-kb validate my_models/\n"
+            "  apo-kb validate --no-builtin my_knowledge/\n"
+            "  apo-kb validate --list-checks")
+    v.add_argument("paths", nargs="*", metavar="PATH", help="knowledge files or folders")
+    v.add_argument("--list-checks", action="store_true", help="describe the cross-checks and exit")
+    v.set_defaults(func=cmd_validate)
+
+    d = add("demo", "the built-in example",
+            "Show the procedure tree and classify the contact normals of the papers'\n"
+            "examples (the castle on the table, the stick in the block, the bar across\n"
+            "two bodies, a bolt in a threaded hole).",
+            "examples:\n  apo-kb demo\n  apo-kb demo --json")
+    d.set_defaults(func=cmd_demo)
+    return p
+
+
+_VECTOR = re.compile(r"^[-+]?[\d.]")
+
+
+def _protect_vectors(argv):
+    """Move X,Y,Z arguments that start with '-' behind '--' so argparse takes them
+    as values, not options (``apo-kb classify -1,0,0``)."""
+    argv = list(argv)
+    if "classify" not in argv or "--" in argv:
+        return argv
+    i = argv.index("classify")
+    vectors = [a for a in argv[i + 1:] if a.startswith("-") and "," in a and _VECTOR.match(a[1:])]
+    if not vectors:
+        return argv
+    rest = [a for a in argv[i + 1:] if a not in vectors]
+    others = [a for a in rest if not ("," in a and _VECTOR.match(a.lstrip("-+")))]
+    plain = [a for a in argv[i + 1:] if a not in others]
+    return argv[:i + 1] + others + ["--"] + plain
+
+
+def main(argv=None) -> int:
+    """Run the command line; returns the exit status."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = _parser()
+    try:
+        args = parser.parse_args(_protect_vectors(argv))
+    except SystemExit as exc:  # argparse: --help (0) or a usage error (2)
+        return int(exc.code or 0)
+    if not getattr(args, "command", None):
+        parser.print_help()
+        return EXIT_OK
+    level = logging.WARNING - 10 * min(args.verbose, 2)
+    logging.basicConfig(level=level, format="%(name)s: %(message)s", stream=sys.stderr)
+    try:
+        return args.func(args)
+    except ValidationFailed as exc:
+        for p in exc.problems:
+            print(f"apo-kb: {p}", file=sys.stderr)
+        print(f"apo-kb: {len(exc.problems)} problem(s) in the knowledge base; "
+              "run 'apo-kb validate' for the full list", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except ApoError as exc:
+        print(f"apo-kb: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except BrokenPipeError:  # `apo-kb ... | head`
+        return EXIT_OK
+    except KeyboardInterrupt:
+        return 130
+    except Exception as exc:  # a bug: one line, unless --debug
+        if args.debug:
+            raise
+        print(f"apo-kb: internal error: {type(exc).__name__}: {exc} "
+              "(run again with --debug and report it)", file=sys.stderr)
+        return EXIT_INTERNAL
+
+
+def _kb(args):
+    from .kb.loader import load_kb
+
+    return load_kb(args.kb, builtin=not args.no_builtin)
+
+
+def _emit(obj) -> None:
+    sys.stdout.write(json.dumps(obj, indent=2) + "\n")
+
+
+# ------------------------------------------------------------------------ commands
+
+
+def cmd_transitions(args) -> int:
+    from .relations import check_relation_name
+
+    fmt = "json" if args.json else (args.format or "text")
+    if (args.start is None) != (args.goal is None):
+        raise _usage("--from and --to go together")
+    kb = _kb(args)
+    tree = kb.tree
+    if args.start is not None:
+        start, goal = check_relation_name(args.start), check_relation_name(args.goal)
+        paths = tree.paths(start, goal, families=args.family)
+        if fmt == "json":
+            _emit({"from": start, "to": goal, "paths": [[a.to_dict() for a in p] for p in paths]})
+            return EXIT_OK
+        if fmt == "dot":
+            raise _usage("--format dot prints the whole tree; leave out --from and --to")
+        if not paths:
+            print(f"no path of task models from {start} to {goal}")
+            return EXIT_OK
+        print(f"{len(paths)} path(s) from {start} to {goal}:")
+        for i, p in enumerate(paths, 1):
+            steps = "  ->  ".join(f"{a.model} [{a.macro}]" for a in p)
+            print(f"{i:3d}. {steps}")
+        return EXIT_OK
+    if fmt == "dot":
+        sys.stdout.write(tree.render_dot(families=args.family))
+        return EXIT_OK
+    if fmt == "json":
+        _emit({"relations": tree.relations(), "arcs": [a.to_dict() for a in tree.arcs]})
+        return EXIT_OK
+    if args.family:
+        print(tree.render_text(families=args.family))
+        return EXIT_OK
+    print("procedure tree (planar task models, 001 Figure 8):")
+    print(tree.render_text(families=["planar"]))
+    special = [a for a in tree.arcs if a.family != "planar"]
+    if special:
+        print("\ncurved and mechanical task models (used instead of the planar route")
+        print("when their invocation conditions hold):")
+        for a in special:
+            print(f"  {a.from_} -> {a.to}  {a.model} ({a.macro}) [{a.family}, priority {a.priority}]")
+    return EXIT_OK
+
+
+def cmd_models(args) -> int:
+    kb = _kb(args)
+    if args.model:
+        m = kb.model(args.model)
+        mac = kb.macro(m.macro) if m.macro in kb.macros else None
+        if args.json:
+            d = m.to_dict()
+            d["macro_steps"] = mac.steps if mac else None
+            _emit(d)
+            return EXIT_OK
+        print(f"{m.id}: {m.from_} -> {m.to}  ({m.family}, priority {m.priority})")
+        if m.description:
+            print(f"  {m.description}")
+        print(f"  defined at {m.where}")
+        print("  conditions:")
+        print("    relation transition " + f"{m.from_} -> {m.to}")
+        for c in m.conditions:
+            extra = ", ".join(f"{k}={v}" for k, v in c.items() if k != "test")
+            print(f"    {c['test']}" + (f" ({extra})" if extra else ""))
+        print("  slots:")
+        for s in m.slots:
+            src = f"= {s.formula}" if s.formula is not None else f"observed: {s.observe}"
+            print(f"    {s.symbol:<3} {s.name:<20} {s.type:<8} {src}")
+            print(f"        {s.meaning}")
+        print(f"  macro {m.macro}:")
+        if mac:
+            for step in mac.steps:
+                argtext = ", ".join(f"{k}={v}" for k, v in step.items() if k != "command")
+                print(f"    {step['command'].upper()}({argtext})")
+        return EXIT_OK
+    models = sorted(kb.models.values(), key=lambda m: (m.family != "global", m.family, m.from_, m.to, m.id))
+    if args.json:
+        _emit({"models": [m.to_dict() for m in models]})
+        return EXIT_OK
+    print(f"{'id':<18} {'transition':<14} {'family':<11} {'macro':<16} {'prio':>4}  conditions")
+    for m in models:
+        conds = ", ".join(c["test"] for c in m.conditions) or "-"
+        print(f"{m.id:<18} {m.from_ + ' -> ' + m.to:<14} {m.family:<11} {m.macro:<16} "
+              f"{m.priority:>4}  {conds}")
+    return EXIT_OK
+
+
+def _parse_vector(text: str):
+    parts = text.split(",")
+    if len(parts) != 3:
+        raise _usage(f"expected a normal as X,Y,Z; found {text!r}")
+    try:
+        return [float(p) for p in parts]
+    except ValueError:
+        raise _usage(f"expected numbers in X,Y,Z; found {text!r}") from None
+
+
+def cmd_classify(args) -> int:
+    from .classifier import DEFAULT_TOLERANCE_DEG, classify
+    from .relations import RELATIONS
+
+    normals = [_parse_vector(t) for t in args.normals]
+    tol = DEFAULT_TOLERANCE_DEG if args.tolerance is None else args.tolerance
+    r = classify(normals, tolerance_deg=tol)
+    if args.json:
+        _emit(r.to_dict())
+        return EXIT_OK
+    print(_classification_text(r, RELATIONS[r.name].example))
+    return EXIT_OK
+
+
+def _classification_text(r, example: str) -> str:
+    def vec(v):
+        return "(" + ", ".join(f"{x:.4g}" for x in v) + ")"
+
+    lines = [f"relation {r.name}: {r.region} (dim {r.dim}, lin {r.lin})",
+             f"  example: {example}"]
+    for key, v in r.directions.items():
+        if getattr(v, "ndim", 1) == 2:
+            lines.append(f"  {key}: " + ", ".join(vec(x) for x in v))
+        else:
+            lines.append(f"  {key}: {vec(v)}")
+    if r.margin_deg is not None and r.dim == 3 and r.groups:
+        lines.append(f"  margin: {r.margin_deg:.3f} deg")
+    lines.append(f"  directional groups ({len(r.groups)}, tolerance {r.tolerance_deg:g} deg):")
+    for g in r.groups:
+        lines.append(f"    {vec(g.direction)}  x{g.count}")
+    return "\n".join(lines)
+
+
+def cmd_validate(args) -> int:
+    from .kb.checks import CHECKS
+    from .kb.loader import validate
+
+    if args.list_checks:
+        for cid, fn in CHECKS.items():
+            doc = " ".join((fn.__doc__ or "").split())
+            print(f"{cid}\n    {doc}")
+        return EXIT_OK
+    problems = validate(list(args.kb) + list(args.paths), builtin=not args.no_builtin)
+    if args.json:
+        _emit({"ok": not problems, "problems": [
+            {"file": p.file, "line": p.line, "column": p.column, "message": p.message}
+            for p in problems]})
+        return EXIT_BAD_INPUT if problems else EXIT_OK
+    for p in problems:
+        print(str(p), file=sys.stderr)
+    if problems:
+        print(f"{len(problems)} problem(s)", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    from .kb.loader import knowledge_files
+
+    n = len(knowledge_files(list(args.kb) + list(args.paths), builtin=not args.no_builtin))
+    print(f"ok: {n} knowledge file(s), no problems")
+    return EXIT_OK
+
+
+#: The built-in example: contact normals of the papers' configurations.
+DEMO_CASES = [
+    ("castle on the table (001 Figure 14)", [[0, 0, 1]]),
+    ("stick through the block's hole (001 Figure 16)",
+     [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0]]),
+    ("bar across the two bodies' half-round cradles (000 Figure 7)",
+     [[1, 0, 0], [0.7071, 0, 0.7071], [0, 0, 1], [-0.7071, 0, 0.7071], [-1, 0, 0]]),
+    ("bolt screwed into the body until its head seats (000 Figure 11)",
+     [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1]]),
+]
+
+
+def cmd_demo(args) -> int:
+    from .classifier import classify
+    from .relations import RELATIONS
+
+    kb = _kb(args)
+    tree = kb.tree
+    results = []
+    for title, normals in DEMO_CASES:
+        r = classify(normals)
+        paths = tree.paths("3d-s", r.name) if r.name != "3d-s" else []
+        results.append((title, normals, r, paths))
+    if args.json:
+        _emit({"tree": {"relations": tree.relations(), "arcs": [a.to_dict() for a in tree.arcs]},
+               "examples": [{"title": t, "normals": n, "classification": r.to_dict(),
+                             "paths_from_3d-s": [[a.to_dict() for a in p] for p in ps]}
+                            for t, n, r, ps in results]})
+        return EXIT_OK
+    print(f"apo-kb {__version__}: {len(kb.models)} task models, {len(kb.macros)} macros, "
+          f"{len(kb.sources)} knowledge files\n")
+    print("procedure tree (planar task models):")
+    print(tree.render_text(families=["planar"]))
+    for title, normals, r, paths in results:
+        print(f"\n== {title}")
+        print("  contact normals: " + "  ".join(",".join(f"{x:g}" for x in n) for n in normals))
+        print("  " + _classification_text(r, RELATIONS[r.name].example).replace("\n", "\n  "))
+        direct = [p for p in paths if len(p) == 1]
+        print(f"  {len(paths)} path(s) from 3d-s in the tree; direct task models: "
+              + (", ".join(f"{p[0].model} ({p[0].macro})" for p in direct) or "none"))
+    return EXIT_OK
+
+
+class _UsageError(ApoError):
+    pass
+
+
+def _usage(message: str) -> ApoError:
+    return _UsageError(message)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

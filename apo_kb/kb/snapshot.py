@@ -1,0 +1,45 @@
+"""Rebuild the snapshot of the shipped knowledge: ``python -m apo_kb.kb.snapshot``.
+
+The snapshot (``apo_kb/kb/builtin_snapshot.json``) holds each shipped knowledge
+file as parsed, schema-checked data with positions, keyed by the SHA-256 of its
+bytes, so that loading the shipped knowledge needs neither YAML parsing nor
+jsonschema. A file edited since is simply not found in it and is parsed as usual;
+``tests/kb/test_loader.py`` fails until the snapshot is rebuilt.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import sys
+
+from .. import __version__
+from .loader import _CACHE_FORMAT, SNAPSHOT, builtin_dirs, knowledge_files, read_documents, validate
+
+
+def build_snapshot() -> dict:
+    """The snapshot of the shipped knowledge as it is on disk now."""
+    problems = validate(builtin=True)
+    if problems:
+        raise SystemExit("the shipped knowledge has problems; fix them first:\n"
+                         + "\n".join(map(str, problems)))
+    files = knowledge_files(builtin=True)
+    docs, _ = read_documents(files, use_cache=False)
+    roots = [d.parent for d in builtin_dirs()]
+    out = {}
+    for f, doc in zip(files, docs):
+        digest = hashlib.sha256(f.read_bytes()).hexdigest()
+        rel = next((str(f.relative_to(r)) for r in roots if f.is_relative_to(r)), f.name)
+        out[digest] = doc.to_json(path=rel)
+    return {"format": _CACHE_FORMAT, "version": __version__, "documents": out}
+
+
+def main() -> int:
+    blob = build_snapshot()
+    SNAPSHOT.write_text(json.dumps(blob, sort_keys=True) + "\n", "utf-8")
+    print(f"wrote {SNAPSHOT} ({len(blob['documents'])} documents)", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,64 @@
+# Curved-surface task models (000 section 3.2, Figure 5). Curved contacts reach
+# 3d-c, 3d-d, 3d-f and 3d-h in one direct move-to-contact from a given approach
+# direction, where planar faces would need two steps. A model is invoked only
+# when (1) the relation transition matches, (2) the global surfaces are curved,
+# (3) their curvatures are equal, (4) the pair is a mating pair of the table
+# that admits the relation. Other curved transitions reuse the planar models.
+kind: task_models
+models:
+  - id: s-to-c-curved
+    from: 3d-s
+    to: 3d-c
+    family: curved
+    macro: move-to-contact
+    priority: 10
+    description: a direct move-to-contact into a curved crescent contact (a bar against a cylindrical edge)
+    conditions: &curved_conditions
+      - {test: curved-surfaces}
+      - {test: equal-curvature}
+      - {test: mating-pair}
+    slots: &curved_slots
+      - {symbol: NP, name: object-position, type: vector, observe: object-position,
+         meaning: "final position of the manipulated object"}
+      - {symbol: NR, name: object-orientation, type: rotation, observe: object-orientation,
+         meaning: "final orientation of the manipulated object"}
+      - {symbol: AN, name: approach-direction, type: vector, observe: region-centre,
+         meaning: "the centre direction of the admissible directions"}
+      - {symbol: AD, name: approach-distance, type: scalar, observe: approach-distance,
+         meaning: "projection of the bounding box of the contact environmental patches on AN"}
+      - {symbol: AP, name: approach-position, type: vector, formula: NP + AD * AN,
+         meaning: "where the final guarded motion starts"}
+      - {symbol: GP, name: grasp-position, type: vector, observe: grasp-position,
+         meaning: "from observation"}
+
+  - id: s-to-d-curved
+    from: 3d-s
+    to: 3d-d
+    family: curved
+    macro: move-to-contact
+    priority: 10
+    description: >-
+      put a bar across half-round cradles (000 Figure 9): approach along the
+      centre of the admissible half circle, MOVE TO CONTACT (NP+GP) ALONG (-AN)
+    conditions: *curved_conditions
+    slots: *curved_slots
+
+  - id: s-to-f-curved
+    from: 3d-s
+    to: 3d-f
+    family: curved
+    macro: move-to-contact
+    priority: 10
+    description: seat a curved part in a curved corner of equal curvature
+    conditions: *curved_conditions
+    slots: *curved_slots
+
+  - id: s-to-h-curved
+    from: 3d-s
+    to: 3d-h
+    family: curved
+    macro: move-to-contact
+    priority: 10
+    description: seat a ball in a socket of its radius
+    conditions: *curved_conditions
+    slots: *curved_slots

@@ -1,0 +1,111 @@
+# Motion macros (001 section 3.4, 000 section 4.7) and the primitive robot
+# commands they expand into. A macro is a sequence of primitive commands whose
+# arguments are formulas over the slot symbols of the task model that uses it;
+# `parameters` lists the symbols a model must define to use the macro.
+#
+# Positions are of the manipulated object's body origin in the world frame;
+# the program generator adds the grasp offset to get the hand's pose.
+kind: macros
+primitives:
+  - id: move
+    description: free-space translation to a position, no contact expected
+    arguments:
+      - {name: to, type: vector, description: target position}
+  - id: rotate
+    description: turn the held object to an orientation
+    arguments:
+      - {name: orientation, type: rotation, description: target orientation}
+  - id: approach
+    description: translate to a position along a direction (final straight-line motion)
+    arguments:
+      - {name: to, type: vector, description: target position}
+      - {name: along, type: vector, description: direction of travel}
+  - id: depart
+    description: translate away from the current position along a direction
+    arguments:
+      - {name: along, type: vector, description: direction of travel}
+      - {name: distance, type: scalar, description: how far}
+  - id: move-to-contact
+    description: guarded translation along a direction until contact, then comply to fit the faces
+    arguments:
+      - {name: to, type: vector, description: expected contact position}
+      - {name: along, type: vector, description: direction of travel}
+  - id: grasp
+    description: close the gripper
+    arguments: []
+  - id: release
+    description: open the gripper
+    arguments: []
+  - id: hold
+    description: a second hand (or fixture) holds a part in place
+    arguments:
+      - {name: at, type: vector, description: where to hold}
+  - id: screw
+    description: drive a screwdriver about an axis for a number of turns
+    arguments:
+      - {name: axis, type: vector, description: driving direction (into the thread)}
+      - {name: turns, type: scalar, description: number of full turns}
+macros:
+  - id: move
+    description: translate the object from its start to its end configuration
+    parameters: [NP, NR]
+    steps:
+      - {command: rotate, orientation: NR}
+      - {command: move, to: NP}
+  - id: move-to-contact
+    description: translate until a face of the environment is met, then fit the faces
+    parameters: [NP, NR, AN, AP]
+    steps:
+      - {command: move, to: AP}
+      - {command: rotate, orientation: NR}
+      - {command: move-to-contact, to: NP, along: -AN}
+  - id: insert-between
+    description: align the object between a pair of parallel contact faces, then translate between them
+    parameters: [NP, NR, AN, AP]
+    steps:
+      - {command: move, to: AP}
+      - {command: rotate, orientation: NR}
+      - {command: approach, to: NP, along: -AN}
+  - id: insert-into
+    description: align the object with the insertion axis, then translate along it
+    parameters: [NP, NR, AN, AP]
+    steps:
+      - {command: move, to: AP}
+      - {command: rotate, orientation: NR}
+      - {command: approach, to: NP, along: -AN}
+  - id: screw-into
+    description: hold the nut, align the bolt with the thread axis, start the thread, drive it home
+    parameters: [NR, AN, AP, ST, HP, SD, TN]
+    steps:
+      - {command: hold, at: HP}
+      - {command: move, to: AP}
+      - {command: rotate, orientation: NR}
+      - {command: move-to-contact, to: ST, along: -AN}
+      - {command: release}
+      - {command: screw, axis: SD, turns: TN}
+  - id: grasp
+    description: open, approach the grasp position along the approach direction, close
+    parameters: [GP, GN, GD]
+    steps:
+      - {command: release}
+      - {command: move, to: GP + GD * GN}
+      - {command: approach, to: GP, along: -GN}
+      - {command: grasp}
+  - id: ungrasp
+    description: open and withdraw the hand along the grasp approach direction
+    parameters: [GN, GD]
+    steps:
+      - {command: release}
+      - {command: depart, along: GN, distance: GD}
+  - id: transfer
+    description: rise to the safe height, travel across, descend to the approach position
+    parameters: [SP, AP, SH, UP]
+    steps:
+      - {command: move, to: "SP + (SH - dot(SP, UP)) * UP"}
+      - {command: move, to: "AP + (SH - dot(AP, UP)) * UP"}
+      - {command: move, to: AP}
+  - id: detach
+    description: lift the object off its support along the support's admissible direction
+    parameters: [SN, DD]
+    steps:
+      - {command: depart, along: SN, distance: DD}

@@ -1,0 +1,55 @@
+# Mechanical task models (000 section 3.3): a bolt (PC surface with a bolt
+# property) into a nut or threaded hole (NC surface with a nut property) of the
+# same thread. Retrieval: (1) 3d-e or 3d-h from the contact normals, (2) a PC-NC
+# pair of equal curvature, (3) bolt and nut properties that mate. A bolt into an
+# unthreaded hole fails (3) and falls back to the planar insert, no screwing.
+# The extra slots hold the screwdriver's direction and the nut's hold position,
+# both observed from the hand.
+kind: task_models
+models:
+  - id: s-to-e-bolt-nut
+    from: 3d-s
+    to: 3d-e
+    family: mechanical
+    macro: screw-into
+    priority: 20
+    description: screw a bolt through a nut held by the second hand
+    conditions: &bolt_nut_conditions
+      - {test: surface-pair, manipulated: [PC], environment: [NC]}
+      - {test: equal-curvature}
+      - {test: mechanical-mate, mate: bolt-nut}
+    slots: &bolt_nut_slots
+      - {symbol: NP, name: object-position, type: vector, observe: object-position,
+         meaning: "final position of the bolt"}
+      - {symbol: NR, name: object-orientation, type: rotation, observe: object-orientation,
+         meaning: "final orientation of the bolt"}
+      - {symbol: AN, name: approach-direction, type: vector, observe: insertion-axis,
+         meaning: "the thread axis, pointing out of the nut toward where the bolt came from"}
+      - {symbol: AD, name: approach-distance, type: scalar, observe: approach-distance,
+         meaning: "projection of the bounding box of the contact environmental patches on AN"}
+      - {symbol: AP, name: approach-position, type: vector, formula: NP + AD * AN,
+         meaning: "where the bolt is aligned with the thread axis"}
+      - {symbol: PI, name: pitch, type: scalar, observe: thread-pitch,
+         meaning: "the mated thread's pitch"}
+      - {symbol: DE, name: depth, type: scalar, observe: thread-depth,
+         meaning: "the engaged thread length (the shorter of bolt and nut)"}
+      - {symbol: ST, name: thread-start, type: vector, formula: NP + DE * AN,
+         meaning: "where the thread starts to engage"}
+      - {symbol: TN, name: turns, type: scalar, formula: DE / PI,
+         meaning: "screwdriver turns to drive the bolt home"}
+      - {symbol: SD, name: driver-direction, type: vector, observe: driver-direction,
+         meaning: "approach direction of the screwdriver, from the observed hand"}
+      - {symbol: HP, name: hold-position, type: vector, observe: hold-position,
+         meaning: "where to hold the nut, from the observed hand"}
+      - {symbol: GP, name: grasp-position, type: vector, observe: grasp-position,
+         meaning: "grasp point of the chosen grasp, in the world frame"}
+
+  - id: s-to-h-bolt-nut
+    from: 3d-s
+    to: 3d-h
+    family: mechanical
+    macro: screw-into
+    priority: 20
+    description: screw a bolt into a threaded hole until its head seats (000 Figure 11)
+    conditions: *bolt_nut_conditions
+    slots: *bolt_nut_slots
