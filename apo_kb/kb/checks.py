@@ -279,13 +279,15 @@ def check_priorities(kb: KnowledgeBase):
 def check_planar_tree(kb: KnowledgeBase):
     """When the knowledge has planar models, every arc of the papers' planar
     procedure tree has one."""
-    planar = {(m.from_, m.to) for m in kb.models.values() if m.family == "planar"}
+    planar = [m for m in kb.models.values() if m.family == "planar"]
     if not planar:
         return
+    arcs = {(m.from_, m.to) for m in planar}
+    where = Where(planar[0].where.file, 1, 1) if planar[0].where else None
     for arc in PAPER_PLANAR_ARCS:
-        if arc not in planar:
-            yield KnowledgeError(f"the planar procedure tree lacks the arc {arc[0]} -> {arc[1]}; "
-                                 "expected a planar task model for it (001, Table 3)")
+        if arc not in arcs:
+            yield _err(where, f"the planar procedure tree lacks the arc {arc[0]} -> {arc[1]}; "
+                              "expected a planar task model for it (001, Table 3)")
 
 
 def check_curvature_and_mating(kb: KnowledgeBase):

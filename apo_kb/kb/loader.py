@@ -168,7 +168,14 @@ def _check(files, use_cache: bool = True):
 
 
 def _sorted(problems):
-    return sorted(problems, key=lambda e: (e.file or "", e.line or 0, e.column or 0))
+    """In file order, each problem once (a list reused through a YAML alias
+    would otherwise report its problem once per use)."""
+    seen, out = set(), []
+    for e in problems:
+        if str(e) not in seen:
+            seen.add(str(e))
+            out.append(e)
+    return sorted(out, key=lambda e: (e.file or "", e.line or 0, e.column or 0))
 
 
 def load_kb(paths=None, builtin: bool = True, use_cache: bool = True) -> KnowledgeBase:

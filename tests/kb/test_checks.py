@@ -1,0 +1,130 @@
+"""apo-kb validate on broken copies of the shipped knowledge: one located message each."""
+
+import subprocess
+import sys
+
+import pytest
+
+from apo_kb.kb.loader import validate
+
+from kb.conftest import edit
+
+PLANAR = "task_models/planar.yaml"
+MACROS = "task_models/macros.yaml"
+MECH = "task_models/mechanical.yaml"
+MATING = "surface_rules/mating_table.yaml"
+PROPS = "surface_rules/mechanical_properties.yaml"
+
+
+def run_validate(folder):
+    return subprocess.run([sys.executable, "-m", "apo_kb.cli", "validate", "--no-builtin", str(folder)],
+                          capture_output=True, text=True)
+
+
+def test_shipped_knowledge_has_no_problems():
+    assert validate() == []
+
+
+def problems(folder):
+    return [str(p) for p in validate([folder], builtin=False)]
+
+
+BREAKAGES = [
+    # (file, old, new, expected message regex, text on the line the message names)
+    (PLANAR, "formula: NP + AD * AN", "formula: \"__import__('os').system('touch PWNED')\"",
+     r"formula .*expected a call of a named function; found attribute access", "PWNED"),
+    (PLANAR, "    macro: insert-between\n", "    macro: insert-between\n    macr0: x\n",
+     r"unknown field 'macr0' in models\[1\]; expected one of: .*\(did you mean 'macro'\?\)", "macr0"),
+    (PLANAR, "  - id: s-to-b\n", "  - id: s-to-b\n    from: [3d-s\n",
+     r"expected valid YAML; found a syntax error", None),
+    (PLANAR, "macro: insert-into", "macro: insert-onto",
+     r"unknown macro 'insert-onto' in task model 's-to-e'; expected one of detach, grasp", "- id: s-to-e\n"),
+    (MACROS, "- {command: hold, at: HP}", "- {command: hodl, at: HP}",
+     r"unknown primitive command 'hodl' in macro 'screw-into'", "hodl"),
+    (MACROS, "{command: move-to-contact, to: ST, along: -AN}", "{command: move-to-contact, to: ST, along: -AN, speed: 3}",
+     r"unknown argument 'speed' for command 'move-to-contact'; expected to, along", "speed"),
+    (MECH, "formula: DE / PI", "formula: DE * AN",
+     r"slot TN is a scalar but its formula 'DE \* AN' is a vector", "formula: DE * AN"),
+    (MECH, "observe: thread-pitch", "observe: thread-pich",
+     r"unknown observable 'thread-pich' in slot PI", "thread-pich"),
+    (MECH, "mate: bolt-nut}", "mate: bolt-nutt}",
+     r"unknown mate 'bolt-nutt' in task model 's-to-e-bolt-nut'", "- id: s-to-e-bolt-nut"),
+    (PLANAR, "    from: 3d-s\n    to: 3d-a\n", "    from: 3d-s\n    to: 3d-z\n",
+     r"expected models\[0\]\.to to be one of 3d-s, 3d-a", "to: 3d-z"),
+    (MATING, "  - {manipulated: PL, environment: PC, contact: plain}\n", "",
+     r"the mating table lacks the pair PL-PC", None),
+    (PROPS, "between: [bolt, nut]", "between: [bolt, nutt]",
+     r"unknown mechanical property 'nutt' in mate 'bolt-nut'", None),
+    (PLANAR, "    to: 3d-h\n", "    to: 3d-g\n",
+     r"the planar procedure tree lacks the arc 3d-e -> 3d-h", None),
+]
+
+
+@pytest.mark.parametrize("file, old, new, match, at", BREAKAGES,
+                         ids=[b[3][:40] for b in BREAKAGES])
+def test_each_breakage_gives_one_located_message(kb_copy, file, old, new, match, at):
+    import re
+
+    edit(kb_copy / file, old, new)
+    found = problems(kb_copy)
+    hits = [p for p in found if re.search(match, p)]
+    assert len(hits) == 1, found
+    if at is not None:
+        text = (kb_copy / file).read_text()
+        line = text[:text.index(at)].count("\n") + 1
+        assert hits[0].startswith(f"{kb_copy / file}:{line}:"), hits[0]
+    else:
+        assert re.match(rf"{re.escape(str(kb_copy / file))}:\d+:\d+: ", hits[0]), hits[0]
+
+
+def test_cli_validate_exit_status_and_no_traceback(kb_copy):
+    edit(kb_copy / PLANAR, "formula: NP + AD * AN", "formula: \"__import__('os').system('touch PWNED')\"")
+    out = run_validate(kb_copy)
+    assert out.returncode == 2
+    assert "Traceback" not in out.stderr + out.stdout
+    text = (kb_copy / PLANAR).read_text()
+    line = text[:text.index("PWNED")].count("\n") + 1
+    assert f"{kb_copy / PLANAR}:{line}:" in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 2  # the problem and the count
+    assert not (kb_copy / "PWNED").exists()
+
+
+def test_all_problems_in_one_run(kb_copy):
+    edit(kb_copy / PLANAR, "macro: insert-into", "macro: insert-onto")
+    edit(kb_copy / MECH, "observe: thread-pitch", "observe: thread-pich")
+    edit(kb_copy / MACROS, "- {command: hold, at: HP}", "- {command: hodl, at: HP}")
+    found = problems(kb_copy)
+    assert any("insert-onto" in p for p in found)
+    assert any("thread-pich" in p for p in found)
+    assert any("hodl" in p for p in found)
+
+
+def test_same_conditions_need_different_priorities(kb_copy):
+    edit(kb_copy / MECH, "    priority: 20\n    description: screw a bolt into a threaded hole",
+         "    priority: 10\n    description: screw a bolt into a threaded hole")
+    # give s-to-h-curved the bolt-nut conditions: same transition, conditions, priority
+    text = (kb_copy / "task_models/curved.yaml").read_text()
+    text = text.replace("    description: seat a ball in a socket of its radius\n    conditions: *curved_conditions",
+                        "    description: seat a ball in a socket of its radius\n    conditions:\n"
+                        "      - {test: surface-pair, manipulated: [PC], environment: [NC]}\n"
+                        "      - {test: equal-curvature}\n"
+                        "      - {test: mechanical-mate, mate: bolt-nut}")
+    (kb_copy / "task_models/curved.yaml").write_text(text)
+    found = problems(kb_copy)
+    assert any("both go from 3d-s to 3d-h with the same conditions and priority 10" in p for p in found), found
+
+
+def test_formula_cycle_is_found(kb_copy):
+    edit(kb_copy / MECH, "formula: NP + DE * AN", "formula: NP + TN * AN")
+    edit(kb_copy / MECH, "formula: DE / PI", "formula: norm(ST) / PI")
+    found = problems(kb_copy)
+    assert any("depend on each other in a cycle" in p for p in found), found
+
+
+def test_list_checks_documents_every_check():
+    out = subprocess.run([sys.executable, "-m", "apo_kb.cli", "validate", "--list-checks"],
+                         capture_output=True, text=True, check=True)
+    from apo_kb.kb.checks import CHECKS
+
+    for cid in CHECKS:
+        assert cid in out.stdout

@@ -1,0 +1,98 @@
+"""The apo-kb command line: outputs, JSON, exit codes, help, and what it imports."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from apo_kb.cli import main
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "apo_kb.cli", *args], capture_output=True, text=True)
+
+
+def test_transitions_json_paths(capsys):
+    assert main(["transitions", "--from", "3d-s", "--to", "3d-e", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out) == {"from", "to", "paths"}
+    direct = [p for p in out["paths"] if len(p) == 1 and p[0]["model"] == "s-to-e"]
+    assert direct == [[{"from": "3d-s", "to": "3d-e", "model": "s-to-e", "macro": "insert-into",
+                        "family": "planar"}]]
+    for p in out["paths"]:
+        assert p[0]["from"] == "3d-s" and p[-1]["to"] == "3d-e"
+        assert all(set(step) >= {"from", "to", "model", "macro"} for step in p)
+
+
+def test_transitions_tree_text_and_dot(capsys):
+    assert main(["transitions"]) == 0
+    text = capsys.readouterr().out
+    assert "procedure tree" in text and "s-to-e-bolt-nut" in text
+    assert main(["transitions", "--format", "dot"]) == 0
+    assert capsys.readouterr().out.startswith("digraph")
+
+
+def test_classify_text_and_json(capsys):
+    assert main(["classify", "-1,0,0", "1,0,0", "0,1,0", "0,-1,0", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["relation"] == "3d-e" and out["dim"] == 1 and out["lin"] == 1
+    assert main(["classify", "1,0,0", "-1,0,0", "0,0,1"]) == 0
+    assert "relation 3d-d: half great circle" in capsys.readouterr().out
+    assert main(["classify"]) == 0
+    assert "3d-s" in capsys.readouterr().out
+
+
+def test_models_list_and_one(capsys):
+    assert main(["models"]) == 0
+    assert "s-to-d-curved" in capsys.readouterr().out
+    assert main(["models", "s-to-d-curved", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert {s["symbol"]: s.get("formula") for s in out["slots"]}["AP"] == "NP + AD * AN"
+
+
+@pytest.mark.parametrize("args, match", [
+    (["classify", "0,0,nan"], "contact normal 0 is not finite"),
+    (["classify", "1,2"], r"expected a normal as X,Y,Z; found '1,2'"),
+    (["transitions", "--from", "3d-z", "--to", "3d-e"], "unknown relation '3d-z'"),
+    (["transitions", "--from", "3d-s"], "--from and --to go together"),
+    (["models", "s-to-q"], "unknown task model 's-to-q'"),
+    (["validate", "/no/such/dir"], "found no such path"),
+    (["classify", "--tolerance", "90", "0,0,1"], r"tolerance_deg must be in \(0, 15"),
+])
+def test_bad_input_is_one_message_and_exit_2(args, match):
+    import re
+
+    out = run(*args)
+    assert out.returncode == 2, out.stderr
+    assert re.search(match, out.stderr), out.stderr
+    assert "Traceback" not in out.stderr
+    lines = [ln for ln in out.stderr.strip().splitlines() if not re.fullmatch(r"\d+ problem\(s\)", ln)]
+    assert len(lines) == 1
+
+
+def test_usage_error_exit_2():
+    out = run("transitions", "--frm", "s")
+    assert out.returncode == 2 and "usage:" in out.stderr
+
+
+@pytest.mark.parametrize("cmd", ["transitions", "models", "classify", "validate", "demo"])
+def test_help_has_examples_and_exit_codes(cmd):
+    out = run(cmd, "--help")
+    assert out.returncode == 0
+    assert "examples:" in out.stdout and "exit status:" in out.stdout
+
+
+def test_query_path_imports_no_heavy_module():
+    code = ("import sys; from apo_kb.cli import main; "
+            "main(['transitions', '--from', '3d-s', '--to', '3d-e', '--json']); "
+            "print(sorted(m for m in ('pybullet', 'trimesh', 'sympy', 'numpy', 'jsonschema') "
+            "if m in sys.modules), file=sys.stderr)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stderr.strip() == "[]"
+
+
+def test_demo_runs(capsys):
+    assert main(["demo"]) == 0
+    out = capsys.readouterr().out
+    assert "relation 3d-d" in out and "relation 3d-e" in out and "relation 3d-h" in out
