@@ -16,7 +16,7 @@ minimum-norm point of the normals' convex hull (Wolfe's algorithm) for the large
 margin, and antipodal pairs for lineality. No direction is sampled.
 
 Every decision compares an angle with one tolerance ``tolerance_deg``: directions
-closer than it are one direction, a normal within it of a plane lies in the plane,
+within it of a common direction are one, a normal within it of a plane lies in the plane,
 two normals within it of opposite are antipodal, and a region thinner than it is
 lower-dimensional. See ``docs/relations.md``.
 """
@@ -311,7 +311,7 @@ def classify(normals, tolerance_deg: float = DEFAULT_TOLERANCE_DEG) -> Classific
         duplicates allowed.
     tolerance_deg : float, optional
         Angular tolerance in degrees (default :data:`DEFAULT_TOLERANCE_DEG`).
-        Normals closer than it merge, a normal within it of a plane lies in the
+        Normals within it of a common direction merge, a normal within it of a plane lies in the
         plane, two normals within it of opposite are antipodal, and an admissible
         region narrower than it counts as lower-dimensional.
 

@@ -34,6 +34,7 @@ examples:
   apo-kb models s-to-d-curved                   one task model with its slots
   apo-kb classify 1,0,0 -1,0,0 0,1,0 0,-1,0     the relation of contact normals
   apo-kb validate my_models/                    check your own YAML
+  apo-kb init my_kb                             copy the shipped knowledge to edit
 """
 
 
@@ -110,6 +111,14 @@ def _parser() -> argparse.ArgumentParser:
     v.add_argument("paths", nargs="*", metavar="PATH", help="knowledge files or folders")
     v.add_argument("--list-checks", action="store_true", help="describe the cross-checks and exit")
     v.set_defaults(func=cmd_validate)
+
+    i = add("init", "copy the shipped knowledge into a folder to edit",
+            "Copy the shipped knowledge (task_models/ and surface_rules/) into DIR, to\n"
+            "edit and then use with --no-builtin --kb DIR. Existing files are never\n"
+            "overwritten.",
+            "examples:\n  apo-kb init my_kb\n  apo-kb validate --no-builtin my_kb")
+    i.add_argument("folder", metavar="DIR", help="where to copy the knowledge")
+    i.set_defaults(func=cmd_init)
 
     d = add("demo", "the built-in example",
             "Show the procedure tree and classify the contact normals of the papers'\n"
@@ -341,6 +350,29 @@ def cmd_validate(args) -> int:
 
     n = len(knowledge_files(list(args.kb) + list(args.paths), builtin=not args.no_builtin))
     print(f"ok: {n} knowledge file(s), no problems")
+    return EXIT_OK
+
+
+def cmd_init(args) -> int:
+    import shutil
+    from pathlib import Path
+
+    from .kb.loader import builtin_dirs
+
+    target = Path(args.folder)
+    plan = []
+    for src in builtin_dirs():
+        for f in sorted(src.glob("*.yaml")):
+            dest = target / src.name / f.name
+            if dest.exists():
+                raise _usage(f"{dest}: expected a new file; found one already (nothing copied)")
+            plan.append((f, dest))
+    for f, dest in plan:
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(f, dest)
+    print(f"copied {len(plan)} knowledge files to {target}/; edit them, then:\n"
+          f"  apo-kb validate --no-builtin {target}\n"
+          f"  apo-kb transitions --no-builtin --kb {target}")
     return EXIT_OK
 
 

@@ -1,0 +1,59 @@
+"""The knowledge-base tutorial (docs/knowledge-base.md) works as written."""
+
+import re
+import shutil
+from pathlib import Path
+
+from apo_kb.cli import main
+from apo_kb.kb.loader import load_kb, validate
+
+DOCS = Path(__file__).resolve().parent.parent / "docs"
+MY_KB = DOCS / "tutorial" / "my_kb"
+
+
+def test_tutorial_files_match_the_page():
+    page = (DOCS / "knowledge-base.md").read_text()
+    blocks = re.findall(r"```yaml\n(.*?)```", page, flags=re.S)
+    for rel in ("surface_rules/keys.yaml", "task_models/keyed.yaml"):
+        body = "\n".join(ln for ln in (MY_KB / rel).read_text().splitlines()
+                         if not ln.startswith("#")).strip()
+        assert any(b.strip() == body for b in blocks), f"{rel} differs from the tutorial"
+
+
+def test_steps_1_to_3(capsys):
+    assert validate([MY_KB]) == []
+    kb = load_kb([MY_KB], use_cache=False)
+    assert kb.mates["key-keyway"].between == ("key", "keyway")
+    assert main(["transitions", "--kb", str(MY_KB), "--from", "3d-s", "--to", "3d-e"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("11 path(s) from 3d-s to 3d-e:")
+    assert "3. s-to-e-keyed [insert-into]" in out
+
+
+def test_the_deliberate_mistake(tmp_path):
+    kb = tmp_path / "my_kb"
+    shutil.copytree(MY_KB, kb)
+    f = kb / "task_models" / "keyed.yaml"
+    f.write_text(f.read_text().replace("macro: insert-into", "macro: insert-ito"))
+    problems = [str(p) for p in validate([kb])]
+    assert len(problems) == 1
+    assert re.fullmatch(rf"{re.escape(str(f))}:\d+:5: unknown macro 'insert-ito' in task model "
+                        r"'s-to-e-keyed'; expected one of detach, grasp, insert-between, insert-into, .*",
+                        problems[0])
+
+
+def test_step_4_mating_pair(tmp_path, capsys):
+    full = tmp_path / "full_kb"
+    assert main(["init", str(full)]) == 0
+    table = full / "surface_rules" / "mating_table.yaml"
+    text = table.read_text()
+    old = ("  - manipulated: PE\n    environment: NC\n    contact: curved\n    relations: [3d-d]\n"
+           "    equal_curvature: true\n    otherwise: plain\n    note: a ball in a half pipe of its radius\n")
+    assert old in text
+    table.write_text(text.replace(old, (
+        "  - manipulated: PE\n    environment: NC\n    contact: curved\n    relations: [3d-d, 3d-e]\n"
+        "    equal_curvature: true\n    otherwise: plain\n"
+        "    note: a ball in a half pipe (3d-d) or pushed through a tube (3d-e) of its radius\n")))
+    assert validate([full], builtin=False) == []
+    kb = load_kb([full], builtin=False, use_cache=False)
+    assert kb.mating.entry("PE", "NC").relations == ("3d-d", "3d-e")
