@@ -44,11 +44,13 @@ __all__ = [
 
 log = logging.getLogger("apo_kb.classifier")
 
-#: The default angular tolerance, in degrees. Four times the 0.5 degree
-#: observation noise the classifier is specified to absorb, so that two noisy
-#: copies of one normal (up to 1 degree apart) always merge, and a 180 degree gap
-#: perturbed by both of its bounding normals (up to 1 degree) stays in its band.
-DEFAULT_TOLERANCE_DEG = 2.0
+#: The default angular tolerance, in degrees. Under the 0.5 degree observation
+#: noise the classifier is specified to absorb, every decisive angle (two copies
+#: of one normal, a 180 degree gap bounded by two normals, an antipodal pair)
+#: moves by at most 1 degree; 1.5 leaves half a degree to spare, and still
+#: resolves faces 4 degrees apart (measured: tests/normal_sets.py generators at
+#: 4 degree features, worst-case noise, no error; at 2.0 degrees, 0.6% wrong).
+DEFAULT_TOLERANCE_DEG = 1.5
 
 #: Largest tolerance accepted: beyond it, distinct faces of ordinary parts merge.
 MAX_TOLERANCE_DEG = 15.0
@@ -360,22 +362,35 @@ def _classify_directions(d: np.ndarray, tol: float):
     # direction is within 2 tol of that axis' other members, so it decides fast.
     first = np.abs(d @ d[0])
     lo = float(first.min())
-    axis = None
     if lo >= cos_tol:
         axis = d[0]
-    else:
+    elif lo >= math.cos(math.radians(2.0 * tol)):
         evals, evecs = np.linalg.eigh(d.T @ d)
-        if lo >= math.cos(math.radians(2.0 * tol)):
-            axis = _line_fit(d, evecs[:, 2], cos_tol)
+        axis = _line_fit(d, evecs[:, 2], cos_tol)
+    else:
+        axis = None
     if axis is not None:
         signs = d @ axis
         if (signs > 0).all() or (signs < 0).all():
             normal = axis if signs[0] > 0 else -axis
             return "3d-a", {"normal": normal}, 90.0
         return "3d-b", {"pole": _canonical_sign(axis)}, None
-    # Rank 2. The smallest eigenvalue is the least sum of squared sines to a
-    # plane; the minimax plane cannot do better in root mean square, so a large
-    # one proves the directions span space.
+    # Rank 2 or 3. Try the plane through d[0] and the direction least parallel
+    # to it. If every direction lies within eps = sin(tol) of some plane, any
+    # three have |det| <= 3 eps (1 + eps); a larger one proves rank 3. Only the
+    # band between needs the minimax plane search.
+    k = int(np.argmin(first))
+    normal = _cross3(d[0], d[k])
+    length = _norm(normal)
+    dev = np.abs(d @ normal)
+    worst = float(dev.max()) / length
+    if worst <= sin_tol:
+        return _classify_planar(d, normal / length, tol)
+    if worst * length > 3.0 * sin_tol * (1.0 + sin_tol):
+        return _classify_spatial(d, tol, sin_tol)
+    # The least-squares plane's root-mean-square sine is a lower bound for the
+    # minimax plane's largest, so a large smallest eigenvalue also proves rank 3.
+    evals, evecs = np.linalg.eigh(d.T @ d)
     plane_n = None
     if evals[0] <= g * sin_tol * sin_tol:
         plane_n = _plane_fit(d, evecs[:, 0], sin_tol)
@@ -420,11 +435,14 @@ def _plane_fit(d: np.ndarray, lsq_normal: np.ndarray, sin_tol: float) -> np.ndar
 
 
 def _plane_basis(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    a = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    e1 = _cross3(n, a)
-    e1 /= _norm(e1)
-    e2 = _cross3(n, e1)
-    return e1, e2
+    """Two unit vectors spanning the plane normal to unit ``n``."""
+    x, y, z = n.tolist()
+    a = (1.0, 0.0, 0.0) if abs(x) < 0.9 else (0.0, 1.0, 0.0)
+    e1 = _crs((x, y, z), a)
+    k = 1.0 / math.sqrt(_dot(e1, e1))
+    e1 = (e1[0] * k, e1[1] * k, e1[2] * k)
+    e2 = _crs((x, y, z), e1)
+    return np.array(e1), np.array(e2)
 
 
 def _largest_gap(d: np.ndarray, e1: np.ndarray, e2: np.ndarray):
@@ -440,17 +458,16 @@ def _largest_gap(d: np.ndarray, e1: np.ndarray, e2: np.ndarray):
         ``start + gap + 90``, of width ``gap - 180``, centred on
         ``start + gap / 2 + 180``.
     """
-    ang = np.degrees(np.arctan2(d @ e2, d @ e1))
-    ang.sort()
-    gaps = np.diff(np.append(ang, ang[0] + 360.0))
-    k = int(np.argmax(gaps))
-    return float(gaps[k]), float(ang[k])
+    ang = sorted(np.degrees(np.arctan2(d @ e2, d @ e1)).tolist())
+    ang.append(ang[0] + 360.0)
+    gap, k = max((ang[i + 1] - ang[i], i) for i in range(len(ang) - 1))
+    return gap, ang[k]
 
 
 def _dir_in_plane(deg: float, e1, e2) -> np.ndarray:
     r = math.radians(deg)
     v = math.cos(r) * e1 + math.sin(r) * e2
-    return v / _norm(v)
+    return v / math.sqrt(float(v @ v))
 
 
 def _classify_planar(d: np.ndarray, n: np.ndarray, tol: float):
@@ -471,27 +488,30 @@ def _classify_planar(d: np.ndarray, n: np.ndarray, tol: float):
 
 def _classify_spatial(d: np.ndarray, tol: float, sin_tol: float):
     """Rank 3: the directions span space; lin(C) = 0."""
-    p = _min_norm_point(d)
-    margin = float(_norm(p))
-    if margin > sin_tol:
-        centre = p / margin
-        corners = _polygon_corners(d, tol)
-        return "3d-f", {"centre": centre, "corners": corners}, math.degrees(math.asin(min(margin, 1.0)))
+    # Two directions within tol of opposite leave no direction a margin above
+    # sin(tol / 2), so an antipodal pair rules out 3d-f without the margin.
     axes = _antipodal_axes(d, tol)
+    if not axes:
+        p = _min_norm_point(d)
+        margin = float(_norm(p))
+        if margin > sin_tol:
+            centre = p / margin
+            corners = _polygon_corners(d, tol)
+            return "3d-f", {"centre": centre, "corners": corners}, math.degrees(math.asin(min(margin, 1.0)))
+        return _classify_no_axis(d, tol, sin_tol, p)
     if len(axes) == 1:
         return _classify_about_axis(d, axes[0], tol)
-    if len(axes) >= 2:
-        return _classify_two_axes(d, axes, sin_tol)
-    return _classify_no_axis(d, tol, sin_tol, p)
+    return _classify_two_axes(d, axes, sin_tol)
 
 
 def _antipodal_axes(d: np.ndarray, tol: float) -> list[np.ndarray]:
     """Distinct axes of direction pairs within ``tol`` of opposite."""
     cos_tol = math.cos(math.radians(tol))
-    i, j = np.nonzero(np.triu(d @ d.T <= -cos_tol, 1))
+    i, j = _pairs(len(d))
+    hits = np.flatnonzero(np.einsum("ij,ij->i", d[i], d[j]) <= -cos_tol)
     axes: list[np.ndarray] = []
-    for a, b in zip(i, j):
-        u = d[a] - d[b]
+    for h in hits.tolist():
+        u = d[i[h]] - d[j[h]]
         u = u / _norm(u)
         if all(abs(float(u @ w)) < cos_tol for w in axes):
             axes.append(u)
@@ -538,46 +558,64 @@ def _classify_two_axes(d: np.ndarray, axes: list[np.ndarray], sin_tol: float):
 
 
 def _classify_no_axis(d: np.ndarray, tol: float, sin_tol: float, p: np.ndarray):
-    """No antipodal pair and no margin: a single point (3d-h), empty, or thin.
+    """No antipodal pair and no margin above the tolerance: one point or empty.
 
-    Without an antipodal pair the positive hull cannot contain just a line, so a
-    region without margin is a point (the normal of a plane the directions
-    positively span), empty, or a polygon thinner than the tolerance.
+    Without an antipodal pair the positive hull cannot contain just a line, so
+    a region without margin is a single point (the normal of a plane the
+    directions positively span; with noise, a sliver thinner than the
+    tolerance) or empty. The best direction ``w`` maximises ``min_i d_i . w``:
+    the normalised minimum-norm point when the margin is positive, else the
+    inner normal of the convex hull's facet nearest the origin, whose distance
+    is the worst violation. Within the tolerance it is the 3d-h point.
     """
-    cands = _feasible_rays(d, sin_tol, min_sep=2.0 * sin_tol)
-    if len(cands) == 0:
-        return "3d-i", {}, None
-    mean = cands.sum(axis=0)
-    mean_len = _norm(mean)
-    if mean_len > 0:
-        mean = mean / mean_len
-        if (cands @ mean).min() >= math.cos(math.radians(2.0 * tol)):
-            # Refine: the plane of the directions nearly normal to the point.
-            near = d[np.abs(d @ mean) <= math.sin(math.radians(3.0 * tol))]
-            if len(near) >= 2:
-                w, v = np.linalg.eigh(near.T @ near)
-                cand = v[:, 0] if v[:, 0] @ mean > 0 else -v[:, 0]
-                if (d @ cand).min() >= -sin_tol:
-                    mean = cand
-            return "3d-h", {"direction": mean}, None
     norm_p = _norm(p)
     if norm_p > 1e-12:
-        corners = _polygon_corners(d, tol)
-        return "3d-f", {"centre": p / norm_p, "corners": corners}, math.degrees(math.asin(norm_p))
-    # Rays spread along a thin strip: an arc within the tolerance.
-    g = cands @ cands.T
-    a, b = np.unravel_index(int(np.argmin(g)), g.shape)
-    mid = cands[a] + cands[b]
-    mid = mid / _norm(mid) if _norm(mid) > 1e-9 else cands[a]
-    return "3d-g", {"centre": mid, "ends": np.vstack([cands[a], cands[b]])}, None
+        return "3d-h", {"direction": p / norm_p}, None
+    w, value = _deepest_facet_direction(d)
+    if w is not None and value >= -sin_tol:
+        return "3d-h", {"direction": w}, None
+    return "3d-i", {}, None
 
 
-def _feasible_rays(d: np.ndarray, slack: float, min_sep: float = 0.0) -> np.ndarray:
+def _deepest_facet_direction(d: np.ndarray):
+    """For directions whose hull contains the origin: the direction ``w`` that
+    maximises ``min_i d_i . w`` and that value (<= 0).
+
+    Every facet of the hull is a triangle of directions with all others on
+    one side; for the facet nearest the origin (distance ``delta``), its inner
+    normal gives ``min_i d_i . w = -delta``, the best possible.
+    """
+    n = len(d)
+    if n < 3:
+        return None, -1.0
+    i, j, k = _triples(n)
+    a, b, c = d[i], d[j], d[k]
+    nrm = _cross(b - a, c - a)
+    lens = _rownorm(nrm)
+    ok = lens > 1e-12
+    if not ok.any():
+        return None, -1.0
+    nrm = nrm[ok] / lens[ok, None]
+    a = a[ok]
+    side = d @ nrm.T - np.einsum("ij,ij->i", a, nrm)[None, :]  # (n, facets)
+    eps = 1e-9
+    outward = (side <= eps).all(axis=0)
+    inward = (side >= -eps).all(axis=0)
+    nrm = np.where(inward[:, None], -nrm, nrm)  # make every facet normal point out
+    facet = outward | inward
+    if not facet.any():
+        return None, -1.0
+    delta = np.einsum("ij,ij->i", a, nrm)[facet]  # distance of the plane from the origin
+    best = int(np.argmin(delta))
+    return -nrm[facet][best], -float(delta[best])
+
+
+def _feasible_rays(d: np.ndarray, slack: float) -> np.ndarray:
     """Candidate edge rays ``+-(d_i x d_j)`` that satisfy every constraint within ``slack``."""
     i, j = _pairs(len(d))
     c = _cross(d[i], d[j])
     lens = _rownorm(c)
-    ok = lens > max(min_sep, 1e-9)
+    ok = lens > 1e-9
     c = c[ok] / lens[ok, None]
     c = np.vstack([c, -c])
     feas = (c @ d.T).min(axis=1) >= -slack
@@ -585,16 +623,17 @@ def _feasible_rays(d: np.ndarray, slack: float, min_sep: float = 0.0) -> np.ndar
 
 
 def _polygon_corners(d: np.ndarray, tol: float) -> np.ndarray:
-    """Corner directions of a full-dimensional region (its cone's extreme rays)."""
+    """Corner directions of a full-dimensional region (its cone's extreme rays),
+    rays closer than the tolerance merged."""
     rays = _feasible_rays(d, 1e-9)
     if len(rays) == 0:
         return np.zeros((0, 3))
-    cos_tol = math.cos(math.radians(tol))
-    out: list[np.ndarray] = []
-    for r in rays[np.lexsort(rays.T[::-1])]:
-        if all(float(r @ o) < cos_tol for o in out):
-            out.append(r)
-    return np.array(out)
+    near = rays @ rays.T >= math.cos(math.radians(tol))
+    keep: list[int] = []
+    for k in range(len(rays)):
+        if not any(near[k, m] for m in keep):
+            keep.append(k)
+    return rays[keep]
 
 
 def _min_norm_point(p: np.ndarray, max_iter: int = 100) -> np.ndarray:
@@ -710,6 +749,17 @@ def _affine_min_norm_weights(q):
 
 
 @functools.lru_cache(maxsize=64)
+def _triples(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Index arrays of the triples i < j < k of n items (cached)."""
+    idx = np.array([(a, b, c) for a in range(n) for b in range(a + 1, n) for c in range(b + 1, n)],
+                   dtype=np.intp).reshape(-1, 3)
+    out = tuple(idx[:, m].copy() for m in range(3))
+    for o in out:
+        o.setflags(write=False)
+    return out
+
+
+@functools.lru_cache(maxsize=64)
 def _pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
     """Index arrays of the pairs i < j of n items (cached: np.triu_indices is slow)."""
     i, j = np.triu_indices(n, 1)
@@ -726,8 +776,7 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
+    return np.array(_crs(a.tolist(), b.tolist()))
 
 
 def _norm(v: np.ndarray) -> float:
@@ -739,10 +788,13 @@ def _rownorm(a: np.ndarray) -> np.ndarray:
 
 
 def _canonical_sign(v: np.ndarray) -> np.ndarray:
-    """``v`` or ``-v``, whichever has its largest-magnitude component positive."""
-    v = np.asarray(v, dtype=float)
-    v = v / _norm(v)
-    return v if v[int(np.argmax(np.abs(v)))] > 0 else -v
+    """``v`` or ``-v``, unit, whichever has its largest-magnitude component positive."""
+    c = np.asarray(v, dtype=float).tolist()
+    k = 1.0 / math.sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2])
+    big = max(c, key=abs)
+    if big < 0:
+        k = -k
+    return np.array([c[0] * k, c[1] * k, c[2] * k])
 
 
 # Directions a classification reports that lie in the admissible region; the
@@ -754,17 +806,19 @@ def _verify(result: Classification, d: np.ndarray) -> None:
     """Check that every in-region representative direction satisfies every contact."""
     if len(d) == 0:
         return
-    slack = math.sin(math.radians(2.0 * result.tolerance_deg))
+    parts = []
     for key, v in result.directions.items():
-        vs = np.atleast_2d(v)
-        if key == "axis":
-            vs = np.vstack([vs, -vs])
-        if key == "edge_axis":
-            vs = np.vstack([vs, -vs])
-        if key not in _IN_REGION or len(vs) == 0:
+        if key not in _IN_REGION:
             continue
-        worst = float((vs @ d.T).min())
-        if worst < -slack:
-            raise AssertionError(
-                f"internal error: {result.name} {key} direction violates a contact "
-                f"by {math.degrees(math.asin(min(1.0, -worst))):.3f} degrees")
+        vs = np.atleast_2d(v)
+        parts.append(vs)
+        if key in ("axis", "edge_axis"):  # both senses are in the region
+            parts.append(-vs)
+    if not parts:
+        return
+    worst = (np.vstack(parts) @ d.T).min()
+    slack = math.sin(math.radians(2.0 * result.tolerance_deg))
+    if worst < -slack:
+        raise AssertionError(
+            f"internal error: a {result.name} representative direction violates a contact "
+            f"by {math.degrees(math.asin(min(1.0, -float(worst)))):.3f} degrees")

@@ -95,7 +95,7 @@ def _parser() -> argparse.ArgumentParser:
             "  apo-kb classify --tolerance 3 0,0,1 0.05,0,1 --json")
     c.add_argument("normals", nargs="*", metavar="X,Y,Z", help="contact normals (none: 3d-s)")
     c.add_argument("--tolerance", type=float, default=None, metavar="DEG",
-                   help="angular tolerance in degrees (default 2)")
+                   help="angular tolerance in degrees (default 1.5)")
     c.set_defaults(func=cmd_classify)
 
     v = add("validate", "check knowledge YAML files",

@@ -154,14 +154,15 @@ def random_rotation(rng) -> np.ndarray:
     ])
 
 
-def perturb(rng, normals, max_deg=NOISE_DEG):
-    """Tilt each unit normal by an angle up to ``max_deg`` about a random axis."""
+def perturb(rng, normals, max_deg=NOISE_DEG, exact=False):
+    """Tilt each unit normal by an angle up to ``max_deg`` (exactly ``max_deg``
+    with ``exact``) toward a random direction."""
     out = []
     for n in normals:
         a = rng.normal(size=3)
         a -= (a @ n) * n
         a /= np.linalg.norm(a)
-        t = np.radians(rng.uniform(0, max_deg))
+        t = np.radians(max_deg if exact else rng.uniform(0, max_deg))
         out.append(np.cos(t) * n + np.sin(t) * a)
     return np.array(out).reshape(-1, 3)
 

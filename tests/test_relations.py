@@ -146,17 +146,42 @@ def test_tessellated_arc_is_not_chained_into_one_group():
     assert len(groups) > 10
     for g in groups:
         assert (normals[list(g.members)] @ g.direction).min() >= math.cos(math.radians(2.0)) - 1e-12
+    assert classify(normals, tolerance_deg=2.0).name == "3d-c"
     assert classify(normals).name == "3d-c"
 
 
 def test_tolerance_band_of_a_half_plane():
     """A 180 degree gap perturbed by less than the tolerance stays 3d-d."""
-    for gap, want in [(178.5, "3d-d"), (181.5, "3d-d"), (175.0, "3d-e"), (185.0, "3d-c")]:
+    for gap, want in [(179.0, "3d-d"), (181.0, "3d-d"), (177.0, "3d-e"), (183.0, "3d-c")]:
         a = math.radians(gap)
         normals = [[1, 0, 0], [math.cos(a), math.sin(a), 0], [0, -1, 0]]
         # the third normal sits inside the arc opposite the gap
         normals[2] = [math.cos(a / 2 + math.pi), math.sin(a / 2 + math.pi), 0]
         assert classify(normals).name == want, gap
+
+
+def test_default_tolerance():
+    from apo_kb import DEFAULT_TOLERANCE_DEG
+
+    assert DEFAULT_TOLERANCE_DEG == 1.5
+    assert classify([[0, 0, 1]]).tolerance_deg == 1.5
+
+
+def test_worst_case_noise_with_features_of_four_degrees():
+    """Every normal tilted by exactly 0.5 degrees, decisive features 4 degrees clear."""
+    import normal_sets as ns
+
+    rng = np.random.default_rng(2026)
+    saved = ns.FEATURE_DEG
+    ns.FEATURE_DEG = 4.0
+    try:
+        for name, gen in ns.GENERATORS.items():
+            for _ in range(40):
+                v = ns.disguise(rng, gen(rng), noise_deg=0.0)
+                v = ns.perturb(rng, v / np.linalg.norm(v, axis=1, keepdims=True), 0.5, exact=True) if len(v) else v
+                assert classify(v).name == name, (name, v.tolist())
+    finally:
+        ns.FEATURE_DEG = saved
 
 
 def test_wider_tolerance_merges_more():
@@ -171,7 +196,7 @@ def test_wider_tolerance_merges_more():
 def test_groups_agree_with_rank():
     """Normals 3 degrees apart lie within 2 degrees of their bisector: one group, 3d-a."""
     normals = [[1, 0, 0], [math.cos(math.radians(3)), math.sin(math.radians(3)), 0]]
-    r = classify(normals)
+    r = classify(normals, tolerance_deg=2.0)
     assert r.name == "3d-a" and len(r.groups) == 1
 
 
