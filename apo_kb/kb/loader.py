@@ -230,15 +230,40 @@ def clear_cache() -> None:
 
 
 def build_kb(docs) -> tuple[KnowledgeBase, list[KnowledgeError]]:
-    """Objects from schema-valid documents, with duplicate and singleton checks."""
+    """Objects from schema-valid documents, with duplicate and singleton checks.
+
+    A user's definition replaces a shipped one of the same id (and a user's
+    curvature-class file or mating table the shipped one); two definitions of
+    one id among the user's files, or among the shipped ones, are an error.
+    """
     kb = KnowledgeBase()
     problems: list[KnowledgeError] = []
-    for doc in docs:
+    shipped = [d.resolve() for d in builtin_dirs()]
+    # Shipped files first, so that a user's file always comes after what it replaces.
+    order = sorted(docs, key=lambda d: not _is_shipped(d.path, shipped))
+    for doc in order:
+        doc.shipped = _is_shipped(doc.path, shipped)
         kb.sources.append(doc.path)
-        kind = doc.data["kind"]
-        builder = _BUILDERS[kind]
-        problems += builder(kb, doc)
+        problems += _BUILDERS[doc.data["kind"]](kb, doc)
     return kb, problems
+
+
+def _is_shipped(path: str, shipped) -> bool:
+    p = Path(path).resolve()
+    return any(p.is_relative_to(d) for d in shipped)
+
+
+def _add(kb, table: dict, key, obj, doc, path, what) -> list[KnowledgeError]:
+    """Put ``obj`` in ``table`` unless it clashes; a user's replaces a shipped one."""
+    old = table.get(key)
+    if old is not None:
+        if getattr(doc, "shipped", False) or old.where.file not in kb.shipped_files:
+            return [_dup(doc, path, what, key, old.where)]
+        log.info("%s %r from %s replaces the shipped one (%s)", what, key, _where(doc, path), old.where)
+    table[key] = obj
+    if getattr(doc, "shipped", False):
+        kb.shipped_files.add(doc.path)
+    return []
 
 
 def _where(doc, path=()) -> Where:
@@ -274,10 +299,7 @@ def _build_models(kb, doc):
                           description=m.get("description", ""),
                           conditions=[dict(c) for c in m.get("conditions", [])],
                           where=_where(doc, path))
-        if model.id in kb.models:
-            problems.append(_dup(doc, path + ("id",), "task model", model.id, kb.models[model.id].where))
-            continue
-        kb.models[model.id] = model
+        problems += _add(kb, kb.models, model.id, model, doc, path + ("id",), "task model")
     return problems
 
 
@@ -287,10 +309,7 @@ def _build_macros(kb, doc):
         path = ("primitives", i)
         prim = Primitive(id=p["id"], arguments=[dict(a) for a in p["arguments"]],
                          description=p.get("description", ""), where=_where(doc, path))
-        if prim.id in kb.primitives:
-            problems.append(_dup(doc, path + ("id",), "primitive", prim.id, kb.primitives[prim.id].where))
-            continue
-        kb.primitives[prim.id] = prim
+        problems += _add(kb, kb.primitives, prim.id, prim, doc, path + ("id",), "primitive")
     for i, m in enumerate(doc.data.get("macros", [])):
         path = ("macros", i)
         step_where = []
@@ -306,20 +325,19 @@ def _build_macros(kb, doc):
         macro = Macro(id=m["id"], parameters=list(m["parameters"]),
                       steps=[dict(s) for s in m["steps"]], description=m.get("description", ""),
                       where=_where(doc, path), step_where=step_where)
-        if macro.id in kb.macros:
-            problems.append(_dup(doc, path + ("id",), "macro", macro.id, kb.macros[macro.id].where))
-            continue
-        kb.macros[macro.id] = macro
+        problems += _add(kb, kb.macros, macro.id, macro, doc, path + ("id",), "macro")
     return problems
 
 
 def _singleton(kb, doc, attr, what):
     existing = getattr(kb, attr)
-    if existing is not None:
-        return [doc.error(f"expected one {what} in the knowledge base; found a second one "
-                          f"(first at {existing.where}); load your own with --no-builtin "
-                          "to replace the shipped one", ("kind",))]
-    return []
+    if existing is None:
+        return []
+    if not getattr(doc, "shipped", False) and existing.where.file in kb.shipped_files:
+        log.info("%s %s replaces the shipped one (%s)", what, doc.path, existing.where.file)
+        return []
+    return [doc.error(f"expected one {what} in the knowledge base; found a second one "
+                      f"(first at {existing.where})", ("kind",))]
 
 
 def _build_curvature(kb, doc):
@@ -335,6 +353,8 @@ def _build_curvature(kb, doc):
             continue
         classes[c["id"]] = CurvatureClass(c["id"], c["name"], c["gaussian"], c["mean"],
                                           c.get("example", ""))
+    if doc.shipped:
+        kb.shipped_files.add(doc.path)
     kb.curvature = CurvatureRules(float(d["zero_tolerance"]["gaussian"]),
                                   float(d["zero_tolerance"]["mean"]), classes, _where(doc))
     return problems
@@ -356,6 +376,8 @@ def _build_mating(kb, doc):
         entries[key] = MatingEntry(e["manipulated"], e["environment"], e["contact"],
                                    tuple(e.get("relations", ())), bool(e.get("equal_curvature", False)),
                                    e.get("otherwise", "plain"), e.get("note", ""), w)
+    if doc.shipped:
+        kb.shipped_files.add(doc.path)
     kb.mating = MatingTable(entries, _where(doc))
     return problems
 
@@ -367,19 +389,12 @@ def _build_mechanical(kb, doc):
         prop = MechanicalProperty(p["id"], tuple(p["surface_classes"]),
                                   {q["name"]: dict(q) for q in p["parameters"]},
                                   p.get("description", ""), _where(doc, path))
-        if prop.id in kb.properties:
-            problems.append(_dup(doc, path + ("id",), "mechanical property", prop.id,
-                                 kb.properties[prop.id].where))
-            continue
-        kb.properties[prop.id] = prop
+        problems += _add(kb, kb.properties, prop.id, prop, doc, path + ("id",), "mechanical property")
     for i, m in enumerate(doc.data.get("mates", [])):
         path = ("mates", i)
         mate = Mate(m["id"], tuple(m["between"]), [dict(e) for e in m["equal"]],
                     m.get("description", ""), _where(doc, path))
-        if mate.id in kb.mates:
-            problems.append(_dup(doc, path + ("id",), "mate", mate.id, kb.mates[mate.id].where))
-            continue
-        kb.mates[mate.id] = mate
+        problems += _add(kb, kb.mates, mate.id, mate, doc, path + ("id",), "mate")
     return problems
 
 

@@ -224,6 +224,7 @@ class KnowledgeBase:
     properties: dict[str, MechanicalProperty] = field(default_factory=dict)
     mates: dict[str, Mate] = field(default_factory=dict)
     sources: list[str] = field(default_factory=list)
+    shipped_files: set = field(default_factory=set, repr=False)
     partial: bool = False  # some files failed their schema; cross-checks are lenient
     _tree: object = field(default=None, repr=False)
 

@@ -40,6 +40,7 @@ class Document:
     values: dict = field(default_factory=dict)
     keys: dict = field(default_factory=dict)
     styles: dict = field(default_factory=dict)
+    shipped: bool = False
 
     def to_json(self, path: str | None = None) -> dict:
         """A JSON-ready form (for the caches); ``path`` replaces the file name."""

@@ -1,5 +1,6 @@
 """apo-kb validate on broken copies of the shipped knowledge: one located message each."""
 
+import re
 import subprocess
 import sys
 
@@ -128,3 +129,48 @@ def test_list_checks_documents_every_check():
 
     for cid in CHECKS:
         assert cid in out.stdout
+
+
+def test_broken_copy_of_one_file_on_top_of_the_shipped_knowledge(tmp_path):
+    """The copy's models replace the shipped ones, so only the real problem shows."""
+    from apo_kb.kb.loader import builtin_dirs
+
+    src = builtin_dirs()[0] / "planar.yaml"
+    copy = tmp_path / "planar.yaml"
+    copy.write_text(src.read_text().replace("macro: insert-into", "macro: insert-onto"))
+    out = subprocess.run([sys.executable, "-m", "apo_kb.cli", "validate", str(copy)],
+                         capture_output=True, text=True)
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 2 and lines[1] == "1 problem(s)"
+    assert lines[0].startswith(f"{copy}:") and "unknown macro 'insert-onto'" in lines[0]
+
+
+def test_user_definitions_replace_shipped_ones(tmp_path):
+    from apo_kb.kb.loader import builtin_dirs, load_kb
+
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    text = (builtin_dirs()[0] / "planar.yaml").read_text()
+    (mine / "planar.yaml").write_text(text.replace("description: translate toward the contact face",
+                                                   "description: my own s-to-a"))
+    table = (builtin_dirs()[1] / "mating_table.yaml").read_text()
+    (mine / "mating.yaml").write_text(table.replace("note: a ball in a half pipe of its radius",
+                                                    "note: mine"))
+    kb = load_kb([mine], use_cache=False)
+    assert kb.model("s-to-a").description.startswith("my own s-to-a")
+    assert kb.model("s-to-a").where.file == str(mine / "planar.yaml")
+    assert kb.mating.entry("PE", "NC").note == "mine"
+
+
+def test_two_user_files_with_one_id_clash(tmp_path):
+    from apo_kb.kb.loader import builtin_dirs
+
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    text = (builtin_dirs()[0] / "global.yaml").read_text()
+    (mine / "a.yaml").write_text(text)
+    (mine / "b.yaml").write_text(text)
+    found = problems(mine)
+    assert any(re.search(r"b.yaml:\d+:\d+: expected each task model id once; found 'a-to-s' again "
+                         r"\(first at .*a.yaml:\d+:\d+\)", p) for p in found), found
