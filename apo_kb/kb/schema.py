@@ -37,19 +37,20 @@ def _validator(kind: str):
     return jsonschema.Draft202012Validator(load_schema(kind))
 
 
-def schema_errors(doc: Document) -> list[KnowledgeError]:
-    """Check a document against the schema of its ``kind``; every problem, located."""
+def schema_errors(doc: Document, kinds=KINDS) -> list[KnowledgeError]:
+    """Check a document against the schema of its ``kind`` (one of ``kinds``);
+    every problem, located."""
     data = doc.data
     if not isinstance(data, dict):
         found = "an empty file" if data is None else f"a {type(data).__name__}"
-        return [doc.error(f"expected a mapping with a 'kind' key (one of {', '.join(KINDS)}); "
+        return [doc.error(f"expected a mapping with a 'kind' key (one of {', '.join(kinds)}); "
                           f"found {found}")]
     kind = data.get("kind")
-    if kind not in KINDS:
+    if kind not in kinds:
         if "kind" not in data:
-            return [doc.error(f"expected a top-level 'kind' key (one of {', '.join(KINDS)}); "
+            return [doc.error(f"expected a top-level 'kind' key (one of {', '.join(kinds)}); "
                               "found none")]
-        return [doc.error(f"expected kind to be one of {', '.join(KINDS)}; found {kind!r}",
+        return [doc.error(f"expected kind to be one of {', '.join(kinds)}; found {kind!r}",
                           ("kind",))]
     errors = []
     seen = set()

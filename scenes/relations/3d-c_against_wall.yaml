@@ -1,0 +1,17 @@
+kind: scene
+description: a block on the floor pushed against a wall (3d-c)
+units: {length: mm}
+manipulated: block
+objects:
+  - id: table
+    fixed: true
+    role: table
+    shape: {box: {size: [400, 400, 20]}}
+    pose: {position: [0, 0, -10]}
+  - id: wall
+    fixed: true
+    shape: {box: {size: [20, 400, 100]}}
+    pose: {position: [-30, 0, 50]}
+  - id: block
+    shape: {box: {size: [40, 40, 40]}}
+    pose: {position: [0, 0, 20]}
