@@ -112,6 +112,28 @@ def _parser() -> argparse.ArgumentParser:
     v.add_argument("--list-checks", action="store_true", help="describe the cross-checks and exit")
     v.set_defaults(func=cmd_validate)
 
+    ct = add("contacts", "the contacts of the manipulated object in a scene, and their relation",
+             "Find the contact pairs between the manipulated object and the environment\n"
+             "in a scene file, with their surface classes, mating pair and mechanical\n"
+             "properties, and classify them into an assembly relation. With a second\n"
+             "scene (--before), the manipulated object is the one that moved.",
+             "examples:\n"
+             "  apo-kb contacts scenes/curved/bar_across_cradles.yaml\n"
+             "  apo-kb contacts scenes/relations/3d-e_peg_through_hole.yaml --json\n"
+             "  apo-kb contacts after.yaml --before before.yaml")
+    ct.add_argument("scene", metavar="SCENE", help="a scene file")
+    ct.add_argument("--manipulated", metavar="ID", help="the manipulated object (default: the scene's)")
+    ct.add_argument("--before", metavar="SCENE", help="the world before the step, to find the moved object")
+    ct.set_defaults(func=cmd_contacts)
+
+    sc = add("scene", "summarise a scene's objects and their global surfaces",
+             "Load a scene file and list its objects: fixed or movable, pose, triangles,\n"
+             "and every global surface with its class, equation and mechanical properties.",
+             "examples:\n  apo-kb scene scenes/curved/bolt_in_threaded_hole.yaml\n"
+             "  apo-kb scene scenes/relations/3d-a_block_on_table.yaml --json")
+    sc.add_argument("scene", metavar="SCENE", help="a scene file")
+    sc.set_defaults(func=cmd_scene)
+
     i = add("init", "copy the shipped knowledge into a folder to edit",
             "Copy the shipped knowledge (task_models/ and surface_rules/) into DIR, to\n"
             "edit and then use with --no-builtin --kb DIR. Existing files are never\n"
@@ -321,8 +343,11 @@ def _classification_text(r, example: str) -> str:
     if r.margin_deg is not None and r.dim == 3 and r.groups:
         lines.append(f"  margin: {r.margin_deg:.3f} deg")
     lines.append(f"  directional groups ({len(r.groups)}, tolerance {r.tolerance_deg:g} deg):")
-    for g in r.groups:
+    shown = r.groups if len(r.groups) <= 12 else r.groups[:10]
+    for g in shown:
         lines.append(f"    {vec(g.direction)}  x{g.count}")
+    if len(shown) < len(r.groups):
+        lines.append(f"    ... and {len(r.groups) - len(shown)} more (--json lists them all)")
     return "\n".join(lines)
 
 
@@ -350,6 +375,79 @@ def cmd_validate(args) -> int:
 
     n = len(knowledge_files(list(args.kb) + list(args.paths), builtin=not args.no_builtin))
     print(f"ok: {n} knowledge file(s), no problems")
+    return EXIT_OK
+
+
+def cmd_contacts(args) -> int:
+    from .contacts import contacts
+    from .relations import RELATIONS
+    from .scene import load_scene, manipulated_between
+
+    kb = _kb(args)
+    world = load_scene(args.scene, kb=kb)
+    manipulated = args.manipulated
+    if args.before and manipulated is None:
+        manipulated = manipulated_between(load_scene(args.before, kb=kb), world)
+    report = contacts(world, manipulated, kb=kb)
+    if args.json:
+        _emit(report.to_dict())
+        return EXIT_OK
+    r = report.relation
+    print(f"{world.path}: manipulated {report.manipulated}; examined "
+          f"{', '.join(report.examined) or 'nothing nearby'}")
+    print(f"{len(report.contacts)} contact(s):")
+    for c in report.contacts:
+        ms, es = c.manipulated_surface, c.environment_surface
+        name = lambda s: s.name or f"#{s.index}"  # noqa: E731
+        n = c.normal
+        line = (f"  {report.manipulated}:{name(ms)} ~ {c.environment}:{name(es)}  {c.kind} "
+                f"{c.classes[0]}-{c.classes[1]}  normal ({n[0]:.3g}, {n[1]:.3g}, {n[2]:.3g})")
+        if c.area:
+            line += f"  area {c.area:.4g}"
+        print(line)
+        for side in ("manipulated", "environment"):
+            for pid, params in c.properties[side].items():
+                vals = ", ".join(f"{k}={v}" for k, v in params.items())
+                print(f"      {side} {pid}: {vals}")
+        for m in c.mates:
+            print(f"      mate {m['id']}: {'yes' if m['ok'] else 'no, ' + m['why']}")
+    print(_classification_text(r, RELATIONS[r.name].example))
+    return EXIT_OK
+
+
+def cmd_scene(args) -> int:
+    from .scene import load_scene
+
+    world = load_scene(args.scene, kb=_kb(args))
+    if args.json:
+        _emit({"path": world.path, "unit": world.unit, "description": world.description,
+               "tolerances": {"distance": world.distance_tol, "angle_deg": world.angle_tol_deg,
+                              "penetration": world.penetration_tol},
+               "manipulated": world.manipulated,
+               "objects": [{"id": o.id, "fixed": o.fixed, "role": o.role,
+                            "object2world": o.object2world.round(9).tolist(),
+                            "triangles": int(len(o.body.triangles)),
+                            "surfaces": [s.to_dict() for s in o.body.surfaces],
+                            "grasps": len(o.grasps)} for o in world.objects.values()]})
+        return EXIT_OK
+    print(f"{world.path}: {world.description}" if world.description else world.path)
+    print(f"  unit {world.unit}; tolerances: distance {world.distance_tol:g}, angle "
+          f"{world.angle_tol_deg:g} deg, penetration {world.penetration_tol:g}")
+    for o in world.objects.values():
+        pos = o.object2world[:3, 3]
+        print(f"  {o.id}: {'fixed' if o.fixed else 'movable'} {o.role}, at "
+              f"({pos[0]:g}, {pos[1]:g}, {pos[2]:g}), {len(o.body.triangles)} triangles, "
+              f"{len(o.body.surfaces)} global surfaces, {len(o.grasps)} grasp(s)")
+        for srf in o.body.surfaces:
+            if srf.kind in ("plane", "facet") and not srf.name and not srf.properties:
+                continue
+            extra = "".join(f"  {pid}({', '.join(f'{k}={v}' for k, v in p.items())})"
+                            for pid, p in srf.properties.items())
+            r = f" r={srf.params['radius']:g}" if "radius" in srf.params else ""
+            print(f"      {srf.name or '#' + str(srf.index)}: {srf.kind} {srf.curvature_class}{r}{extra}")
+        planes = sum(1 for srf in o.body.surfaces if srf.kind in ("plane", "facet") and not srf.name)
+        if planes:
+            print(f"      ... and {planes} unnamed plane(s)")
     return EXIT_OK
 
 

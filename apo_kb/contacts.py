@@ -211,8 +211,12 @@ def _check_penetration(world, m, env):
     inter = solid(m) ^ solid(env)
     if inter.is_empty():
         return
+    # Depth: the volume over the largest face of the overlap's bounding box,
+    # exact for a slab; touching solids give a sliver of no volume, depth 0.
+    volume = float(inter.volume())
     lo, hi = np.asarray(inter.bounding_box()).reshape(2, 3)
-    depth = float((hi - lo).min())
+    ext = np.maximum(hi - lo, 1e-12)
+    depth = volume / max(ext[0] * ext[1], ext[1] * ext[2], ext[0] * ext[2])
     if depth > world.penetration_tol:
         raise InputError(f"{m.id} and {env.id} interpenetrate by {depth:.3g} {world.unit} "
                          f"(volume {inter.volume():.3g} {world.unit}^3), more than the penetration "
@@ -344,11 +348,19 @@ def _cyl_cyl(ms, es, mtri, etri, dt, at):
     off = d - (d @ am) * am
     if np.linalg.norm(off) > dt:
         return None
-    if ms.convex == es.convex:
-        return None
-    if abs(ms.params["radius"] - es.params["radius"]) > dt:
+    if ms.convex == es.convex or not _equal_radius(ms, es):
         return None
     return _curved_overlap(es, etri, mtri, dt, lambda v: _cyl_normal(es, v))
+
+
+#: Radii come from the part models, not from the observed poses, so they are
+#: compared relatively: equal curvature within 2 percent (a sliding fit).
+RADIUS_RTOL = 0.02
+
+
+def _equal_radius(a, b) -> bool:
+    ra, rb = a.params["radius"], b.params["radius"]
+    return abs(ra - rb) <= RADIUS_RTOL * max(ra, rb)
 
 
 def _cyl_normal(es, v):
@@ -362,7 +374,7 @@ def _cyl_normal(es, v):
 def _sph_sph(ms, es, mtri, etri, dt):
     if np.linalg.norm(ms.params["centre"] - es.params["centre"]) > dt:
         return None
-    if ms.convex == es.convex or abs(ms.params["radius"] - es.params["radius"]) > dt:
+    if ms.convex == es.convex or not _equal_radius(ms, es):
         return None
 
     def normal(v):
@@ -377,7 +389,7 @@ def _ball_in_pipe(ms, es, etri, dt):
     axis, p = es.params["axis"], es.params["point"]
     c = ms.params["centre"]
     d = c - p
-    if np.linalg.norm(d - (d @ axis) * axis) > dt or abs(ms.params["radius"] - es.params["radius"]) > dt:
+    if np.linalg.norm(d - (d @ axis) * axis) > dt or not _equal_radius(ms, es):
         return None
     t = float(d @ axis)
     # Environment facets spanning the ball's cross-section touch it along a circle.

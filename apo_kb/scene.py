@@ -24,9 +24,12 @@ __all__ = ["SceneObject", "World", "load_scene", "manipulated_between", "DEFAULT
 
 log = logging.getLogger("apo_kb.scene")
 
-#: Default tolerances by length unit: 1 mm of distance, 1.5 degrees of angle.
+#: Default distance tolerance by length unit: 2 mm. An observed pose off by
+#: 0.5 mm and 0.5 degrees moves a point 100 mm from the object's origin by up
+#: to 0.5 + 0.87 mm; 2 mm absorbs that for parts up to about 150 mm. The angle
+#: tolerance defaults to the classifier's 1.5 degrees.
 DEFAULT_TOLERANCES = {
-    "mm": {"distance": 1.0}, "cm": {"distance": 0.1}, "m": {"distance": 0.001}, "in": {"distance": 0.04},
+    "mm": {"distance": 2.0}, "cm": {"distance": 0.2}, "m": {"distance": 0.002}, "in": {"distance": 0.08},
 }
 
 
