@@ -152,8 +152,7 @@ def contacts(world, manipulated: str | None = None, kb=None) -> ContactReport:
         kb = load_kb()
     mid = _manipulated_id(world, manipulated)
     m = world.object(mid)
-    others = [o for o in world.objects.values() if o.id != mid]
-    near = _broad_phase(m, others, world.distance_tol)
+    near = _broad_phase(world, m, world.distance_tol)
     found: list[Contact] = []
     for env in near:
         _check_penetration(world, m, env)
@@ -183,22 +182,13 @@ def _manipulated_id(world, manipulated):
                      f"--manipulated); candidates: {', '.join(movable) or 'none movable'}")
 
 
-def _broad_phase(m, others, tol):
-    if not others:
-        return []
-    box = _aabb(m)
-    boxes = np.array([_aabb(o) for o in others])  # (k, 2, 3)
+def _broad_phase(world, m, tol):
+    """The objects whose world bounding boxes come within ``tol`` of ``m``'s:
+    one vectorised test against the world's stacked boxes."""
+    objs, boxes = world.boxes()
+    box = m.aabb()
     hit = ((boxes[:, 0] <= box[1] + tol) & (boxes[:, 1] >= box[0] - tol)).all(axis=1)
-    return [o for o, h in zip(others, hit) if h]
-
-
-def _aabb(obj):
-    # Cached on the object: the pose does not change within a world state.
-    cached = getattr(obj, "_aabb_cache", None)
-    if cached is None:
-        cached = obj.aabb()
-        obj._aabb_cache = cached
-    return cached
+    return [o for o, h in zip(objs, hit) if h and o.id != m.id]
 
 
 def _check_penetration(world, m, env):

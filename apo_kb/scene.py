@@ -67,6 +67,13 @@ class SceneObject:
     grasps: list = field(default_factory=list)
     where: str = ""
 
+    def __setattr__(self, name, value):
+        # A new pose invalidates the cached bounding box (and the world's stack).
+        if name == "object2world":
+            self.__dict__["_aabb"] = None
+            self.__dict__["pose_version"] = self.__dict__.get("pose_version", 0) + 1
+        object.__setattr__(self, name, value)
+
     def world_vertices(self) -> np.ndarray:
         r, t = self.object2world[:3, :3], self.object2world[:3, 3]
         return self.body.vertices @ r.T + t
@@ -78,8 +85,17 @@ class SceneObject:
         return [s.transformed(self.object2world) for s in self.body.surfaces]
 
     def aabb(self) -> np.ndarray:
-        v = self.world_vertices()
-        return np.array([v.min(axis=0), v.max(axis=0)])
+        """World-frame bounding box (2, 3): the body-frame box's eight corners
+        transformed, so its cost does not grow with the mesh (a little larger
+        than the tight box when rotated; the broad phase only needs a bound).
+        Cached until the pose changes."""
+        box = self.__dict__.get("_aabb")
+        if box is None:
+            corners = self.body.corners()
+            w = corners @ self.object2world[:3, :3].T + self.object2world[:3, 3]
+            box = np.array([w.min(axis=0), w.max(axis=0)])
+            self.__dict__["_aabb"] = box
+        return box
 
 
 @dataclass
@@ -109,6 +125,20 @@ class World:
     hand: np.ndarray | None = None
     path: str = "<world>"
     description: str = ""
+
+    def boxes(self) -> tuple[list, np.ndarray]:
+        """The objects and their world bounding boxes, stacked (k, 2, 3).
+
+        Kept between calls and rebuilt only when some object's pose changed:
+        the world model's broad-phase structure.
+        """
+        objs = list(self.objects.values())
+        versions = [o.pose_version for o in objs]
+        cache = self.__dict__.get("_boxes")
+        if cache is None or cache[0] != versions or len(cache[1]) != len(objs):
+            cache = (versions, objs, np.array([o.aabb() for o in objs]).reshape(-1, 2, 3))
+            self.__dict__["_boxes"] = cache
+        return cache[1], cache[2]
 
     def object(self, object_id: str) -> SceneObject:
         try:

@@ -122,6 +122,15 @@ class Body:
     tri_surface: np.ndarray
     surfaces: list[GlobalSurface]
 
+    def corners(self) -> np.ndarray:
+        """The eight corners (8, 3) of the body-frame bounding box (cached)."""
+        c = self.__dict__.get("_corners")
+        if c is None:
+            lo, hi = self.vertices.min(axis=0), self.vertices.max(axis=0)
+            c = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+            self.__dict__["_corners"] = c
+        return c
+
     def triangle_normals(self) -> np.ndarray:
         """Outward unit normals (m, 3) of the triangles, body frame."""
         v = self.vertices[self.triangles]

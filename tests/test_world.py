@@ -78,7 +78,6 @@ def perturbed(world, object_id, rng, max_mm=0.5, max_deg=0.5):
     t[:3, :3] = rot @ t[:3, :3]
     t[:3, 3] = t[:3, 3] + shift
     obj.object2world = t
-    obj.__dict__.pop("_aabb_cache", None)
     return world
 
 
