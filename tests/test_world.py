@@ -258,3 +258,28 @@ def test_cli_contacts_json_and_scene():
     out = subprocess.run([sys.executable, "-m", "apo_kb.cli", "scene", str(path)],
                          capture_output=True, text=True, check=True)
     assert "hole: cylinder NC r=4  nut(pitch=1.25" in out.stdout
+
+
+def test_mesh_files_recover_cylinders_and_spheres(tmp_path):
+    """An STL peg through an STL hole: recovered as PC and NC, a curved 3d-e."""
+    trimesh = pytest.importorskip("trimesh")
+    from apo_kb.shapes import recover_surfaces
+
+    s, _ = recover_surfaces(trimesh.creation.icosphere(subdivisions=3, radius=7))
+    assert [(x.kind, x.curvature_class) for x in s] == [("sphere", "PE")]
+    assert s[0].radius() == pytest.approx(7.0, rel=1e-6)
+    plate = build_shape({"difference": [{"box": {"size": [100, 100, 20]}},
+                                        {"cylinder": {"radius": 10, "height": 40}}]})
+    peg = build_shape({"cylinder": {"radius": 10, "height": 60}})
+    for body, name in ((plate, "plate.stl"), (peg, "peg.stl")):
+        trimesh.Trimesh(body.vertices, body.triangles).export(tmp_path / name)
+    (tmp_path / "s.yaml").write_text(
+        "kind: scene\nmanipulated: peg\nobjects:\n"
+        "  - {id: plate, fixed: true, shape: {mesh: {file: plate.stl}}, pose: {position: [0, 0, 60]}}\n"
+        "  - {id: peg, shape: {mesh: {file: peg.stl}, name: peg}, pose: {position: [0, 0, 70]}}\n")
+    world = load_scene(tmp_path / "s.yaml")
+    wall = [x for x in world.objects["plate"].body.surfaces if x.kind == "cylinder"]
+    assert [(x.curvature_class, round(x.radius(), 6)) for x in wall] == [("NC", 10.0)]
+    assert world.objects["peg"].body.surface("peg").curvature_class == "PC"
+    report = contacts(world)
+    assert summary(report) == ("3d-e", {"PC-NC"})
