@@ -38,6 +38,7 @@ _EXPORTS = {
     "load_scene": "scene",
     "World": "scene",
     "manipulated_between": "scene",
+    "load_demonstration": "scene",
     "contacts": "contacts",
     "relation": "contacts",
     "build_shape": "shapes",

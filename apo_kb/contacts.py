@@ -310,19 +310,25 @@ def _plane_round(plane, rnd, ptri, rtri, dt, at, flip):
         return None
     e1, e2 = _basis(n)
     to2d = np.stack([e1, e2], axis=1)
-    face = _polygon(ptri @ to2d)
-    inside = [face.area() > 0 and _point_in(face, q) for q in touching @ to2d]
-    if not any(inside):
+    if not _in_triangles(ptri @ to2d, touching @ to2d).any():
         return None
     normal = -n if flip else n  # from the environment into the manipulated object
     return ("line" if rnd.kind == "cylinder" else "point"), normal[None, :].copy(), 0.0
 
 
-def _point_in(section, q, eps=1e-9):
-    import manifold3d as mf
-
-    probe = mf.CrossSection.square([2 * eps, 2 * eps], True).translate([float(q[0]), float(q[1])])
-    return (section ^ probe).area() > 0
+def _in_triangles(tri2d: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Which points q (p, 2) lie in some 2-D triangle of tri2d (k, 3, 2)."""
+    a, b, c = tri2d[:, 0], tri2d[:, 1], tri2d[:, 2]
+    v0, v1 = b - a, c - a
+    den = v0[:, 0] * v1[:, 1] - v0[:, 1] * v1[:, 0]                # (k,)
+    ok = np.abs(den) > 1e-18
+    d = q[:, None, :] - a[None, :, :]                               # (p, k, 2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = (d[..., 0] * v1[:, 1] - d[..., 1] * v1[:, 0]) / den
+        v = (v0[:, 0] * d[..., 1] - v0[:, 1] * d[..., 0]) / den
+    eps = 1e-9
+    inside = ok & (u >= -eps) & (v >= -eps) & (u + v <= 1 + eps)
+    return inside.any(axis=1)
 
 
 def _axial(points, p0, axis):

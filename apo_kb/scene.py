@@ -20,7 +20,8 @@ from .errors import ApoError, InputError, KnowledgeError
 from .poses import rotation_angle_deg, transform_from_pose
 from .shapes import Body, GlobalSurface, build_shape
 
-__all__ = ["SceneObject", "World", "load_scene", "manipulated_between", "DEFAULT_TOLERANCES"]
+__all__ = ["SceneObject", "World", "load_scene", "load_demonstration", "manipulated_between",
+           "DEFAULT_TOLERANCES"]
 
 log = logging.getLogger("apo_kb.scene")
 
@@ -309,3 +310,45 @@ def manipulated_between(before: World, after: World) -> str:
     raise InputError("expected one manipulated object; found several that moved: "
                      + "; ".join(f"{oid} ({how})" for oid, how in moved)
                      + " (name it with 'manipulated:' in the scene or --manipulated)")
+
+
+def load_demonstration(path, kb=None) -> list[World]:
+    """The world states of a demonstration, in order.
+
+    ``path`` is a demonstration file (``kind: demonstration``, listing scene
+    files relative to it) or a folder of scene files, taken in name order.
+    Each state's ``manipulated`` (if given) names the object moved in the step
+    that ends in it.
+
+    Raises
+    ------
+    ApoError
+        For a malformed file, a missing or malformed scene, or fewer than two states.
+    """
+    from .kb.schema import schema_errors
+    from .kb.yamlsource import read_document
+
+    p = Path(path)
+    if p.is_dir():
+        kinds = {f: read_document(f).data for f in sorted(p.iterdir()) if f.suffix in (".yaml", ".yml")}
+        files = [f for f, d in kinds.items() if isinstance(d, dict) and d.get("kind") == "scene"]
+        if len(files) < 2:
+            raise InputError(f"{p}: expected a demonstration folder with at least two scene files; "
+                             f"found {len(files)}")
+        return [load_scene(f, kb=kb) for f in files]
+    doc = read_document(p)
+    errors = schema_errors(doc, kinds=("demonstration",))
+    if errors:
+        raise errors[0]
+    worlds = []
+    for i, st in enumerate(doc.data["states"]):
+        scene = (p.parent / st["scene"])
+        if not scene.is_file():
+            raise doc.error(f"expected a scene file; found no file {scene}", ("states", i, "scene"),
+                            cls=InputError)
+        w = load_scene(scene, kb=kb)
+        if "manipulated" in st:
+            w.object(st["manipulated"])
+            w.manipulated = st["manipulated"]
+        worlds.append(w)
+    return worlds

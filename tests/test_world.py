@@ -283,3 +283,34 @@ def test_mesh_files_recover_cylinders_and_spheres(tmp_path):
     assert world.objects["peg"].body.surface("peg").curvature_class == "PC"
     report = contacts(world)
     assert summary(report) == ("3d-e", {"PC-NC"})
+
+
+@pytest.mark.parametrize("demo, steps", [
+    ("001_castle", [("castle", "3d-a"), ("block", "3d-c"), ("stick", "3d-e")]),
+    ("000_bar", [("bar", "3d-d"), ("bolt", "3d-h")]),
+])
+def test_paper_demonstrations(demo, steps):
+    from apo_kb.scene import load_demonstration
+
+    states = load_demonstration(SCENES / "papers" / demo / "demonstration.yaml")
+    assert len(states) == len(steps) + 1
+    for (before, after), (moved, rel) in zip(zip(states, states[1:]), steps):
+        assert manipulated_between(before, after) == after.manipulated == moved
+        assert contacts(after).relation.name == rel
+        # where the part waited: on the part table, a plain 3d-a
+        start = contacts(before, moved)
+        assert start.relation.name == "3d-a"
+        assert {c.environment for c in start.contacts} == {"part-table"}
+
+
+def test_demonstration_folder_and_errors(tmp_path):
+    from apo_kb.scene import load_demonstration
+
+    states = load_demonstration(SCENES / "papers" / "001_castle")
+    assert len(states) == 4
+    (tmp_path / "d.yaml").write_text("kind: demonstration\nstates:\n  - {scene: a.yaml}\n  - {scene: b.yaml}\n")
+    with pytest.raises(InputError, match=r"d.yaml:3:\d+: expected a scene file; found no file"):
+        load_demonstration(tmp_path / "d.yaml")
+    (tmp_path / "e.yaml").write_text("kind: demonstration\nstates:\n  - {scene: a.yaml}\n")
+    with pytest.raises(KnowledgeError, match=r"expected states to have at least 2 item"):
+        load_demonstration(tmp_path / "e.yaml")

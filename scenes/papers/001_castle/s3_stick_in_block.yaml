@@ -1,0 +1,81 @@
+kind: scene
+description: '001 Figure 16: the stick inserted into the block''s hole (3d-s to 3d-e)'
+units: {length: mm}
+manipulated: stick
+objects:
+- id: table
+  fixed: true
+  role: table
+  shape:
+    box:
+      size: [400, 400, 20]
+  pose:
+    position: [0, 0, -10]
+- id: part-table
+  fixed: true
+  role: part-table
+  shape:
+    box:
+      size: [300, 200, 20]
+  pose:
+    position: [400, 0, -10]
+- id: castle
+  shape:
+    union:
+    - box:
+        size: [60, 60, 30]
+      name: base
+    - box:
+        size: [15, 15, 20]
+      pose:
+        position: [-22.5, -22.5, 25]
+    - box:
+        size: [15, 15, 20]
+      pose:
+        position: [-22.5, 22.5, 25]
+    - box:
+        size: [15, 15, 20]
+      pose:
+        position: [22.5, -22.5, 25]
+    - box:
+        size: [15, 15, 20]
+      pose:
+        position: [22.5, 22.5, 25]
+  pose:
+    position: [0, 0, 15]
+  grasps:
+  - name: base
+    position: [0, 0, 0]
+    approach: [0, 1, 0]
+    closing: [1, 0, 0]
+    opening: 80
+- id: block
+  shape:
+    difference:
+    - box:
+        size: [40, 40, 40]
+      name: block
+    - box:
+        size: [14, 14, 60]
+      name: hole
+  pose:
+    position: [50, 0, 20]
+  grasps:
+  - name: top
+    position: [0, 0, 10]
+    approach: [0, 0, 1]
+    closing: [1, 0, 0]
+    opening: 60
+- id: stick
+  shape:
+    box:
+      size: [14, 14, 80]
+    name: stick
+  pose:
+    position: [50, 0, 50]
+  grasps:
+  - name: top
+    position: [0, 0, 30]
+    approach: [0, 0, 1]
+    closing: [1, 0, 0]
+    opening: 30
