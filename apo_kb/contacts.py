@@ -346,7 +346,52 @@ def _cyl_cyl(ms, es, mtri, etri, dt, at):
         return None
     if ms.convex == es.convex or not _equal_radius(ms, es):
         return None
-    return _curved_overlap(es, etri, mtri, dt, lambda v: _cyl_normal(es, v))
+    return _coaxial_overlap(ms, es, mtri, etri, dt)
+
+
+_BIN_DEG = 0.1
+
+
+def _coaxial_overlap(ms, es, mtri, etri, dt):
+    """Two coaxial cylinders of one radius: the common patch is the product of
+    their common angular coverage around the axis and their common axial
+    range. Normals: the environment's analytic normals across the common
+    coverage, every degree and at its ends (to 0.1 degree)."""
+    axis, p = es.params["axis"], es.params["point"]
+    e1, e2 = _basis(axis)
+    tm, te = _axial(mtri.reshape(-1, 3), p, axis), _axial(etri.reshape(-1, 3), p, axis)
+    lo, hi = max(tm.min(), te.min()), min(tm.max(), te.max())
+    if hi - lo <= dt:
+        return None
+    cover = _angular_coverage(mtri, p, e1, e2) & _angular_coverage(etri, p, e1, e2)
+    if not cover.any():
+        return None
+    n = len(cover)
+    edges = cover & ~(np.roll(cover, 1) & np.roll(cover, -1))       # first and last bins of runs
+    every = np.zeros(n, dtype=bool)
+    every[:: int(round(1.0 / _BIN_DEG))] = True
+    pick = np.flatnonzero(cover & (edges | every))
+    theta = np.radians((pick + 0.5) * _BIN_DEG - 180.0)
+    radial = np.outer(np.cos(theta), e1) + np.outer(np.sin(theta), e2)
+    normals = radial if es.convex else -radial
+    area = es.params["radius"] * math.radians(cover.sum() * _BIN_DEG) * (hi - lo)
+    return "curved", normals, float(area)
+
+
+def _angular_coverage(tri, p, e1, e2) -> np.ndarray:
+    """Bins (of _BIN_DEG, from -180 degrees) of the angles around the axis
+    that the triangles (k, 3, 3) cover."""
+    d = tri - p
+    ang = np.degrees(np.arctan2(d @ e2, d @ e1))                       # (k, 3)
+    # Unwrap each triangle's angles around its first vertex.
+    ang = ang[:, :1] + (ang - ang[:, :1] + 180.0) % 360.0 - 180.0
+    lo, hi = ang.min(axis=1), ang.max(axis=1)
+    n = int(round(360.0 / _BIN_DEG))
+    cover = np.zeros(n, dtype=bool)
+    for a, b in zip(((lo + 180.0) / _BIN_DEG).astype(int).tolist(), ((hi + 180.0) / _BIN_DEG).astype(int).tolist()):
+        idx = np.arange(a, b + 1) % n
+        cover[idx] = True
+    return cover
 
 
 #: Radii come from the part models, not from the observed poses, so they are

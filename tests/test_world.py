@@ -27,7 +27,16 @@ CURVED = {
     "bolt_in_threaded_hole.yaml": ("3d-h", {"PC-NC", "PL-PL"}, (True, None)),
     "bolt_in_unthreaded_hole.yaml": ("3d-h", {"PC-NC", "PL-PL"}, (False, "has no nut property")),
     "bolt_in_wrong_pitch_hole.yaml": ("3d-h", {"PC-NC", "PL-PL"}, (False, "pitch 1.25 vs 1")),
+    "nut_on_stud.yaml": ("3d-h", {"NC-PC", "PL-PL"}, None),
 }
+
+
+def test_nut_mates_the_stud_the_other_way_round():
+    """The manipulated surface is the nut (NC), the environment the stud (PC)."""
+    report = contacts(load_scene(SCENES / "curved" / "nut_on_stud.yaml"))
+    thread = next(c for c in report.contacts if c.kind == "curved")
+    assert thread.classes == ("NC", "PC")
+    assert thread.mates == [{"id": "bolt-nut", "ok": True}]
 
 
 def summary(report):
@@ -62,7 +71,8 @@ def test_cradle_rim_normals_are_exact():
     report = contacts(load_scene(SCENES / "curved" / "bar_across_cradles.yaml"))
     r = report.relation
     assert r.name == "3d-d"
-    np.testing.assert_allclose(r.directions["centre"], [0, 0, 1], atol=1e-6)
+    # the common coverage is resolved to 0.1 degree bins
+    np.testing.assert_allclose(r.directions["centre"], [0, 0, 1], atol=2e-3)
 
 
 def perturbed(world, object_id, rng, max_mm=0.5, max_deg=0.5):
@@ -287,7 +297,7 @@ def test_mesh_files_recover_cylinders_and_spheres(tmp_path):
 
 @pytest.mark.parametrize("demo, steps", [
     ("001_castle", [("castle", "3d-a"), ("block", "3d-c"), ("stick", "3d-e")]),
-    ("000_bar", [("bar", "3d-d"), ("bolt", "3d-h")]),
+    ("000_bar", [("bar", "3d-d"), ("bolt", "3d-h"), ("head", "3d-d")]),
 ])
 def test_paper_demonstrations(demo, steps):
     from apo_kb.scene import load_demonstration

@@ -104,3 +104,22 @@ objects:
     approach: [0, 0, 1]
     closing: [1, 0, 0]
     opening: 20
+- id: head
+  shape:
+    difference:
+    - box:
+        size: [40, 30, 20]
+    - cylinder: {radius: 8, height: 60}
+      name: cradle
+      pose:
+        position: [0, 0, -10]
+        rpy: [90, 0, 0]
+  pose:
+    position: [470, -60, 10]
+    rpy: [0, 0, 0]
+  grasps:
+  - name: top
+    position: [0, 0, 10]
+    approach: [0, 0, 1]
+    closing: [1, 0, 0]
+    opening: 50
