@@ -70,6 +70,11 @@ class GlobalSurface:
             return "PC" if self.convex else "NC"
         if self.kind == "sphere":
             return "PE" if self.convex else "NE"
+        if self.kind == "torus":
+            from .surfaces import TorusPatch, curvature_class_of
+
+            t = TorusPatch(self.params["major"], self.params["minor"], self.params["side"], self.convex)
+            return curvature_class_of(t)
         raise InputError(f"no curvature class for a {self.kind} surface")
 
     def radius(self) -> float | None:
@@ -167,10 +172,10 @@ class _Builder:
         local = transform_from_pose(node.get("pose"))
         name = node.get("name")
         ops = [k for k in ("union", "difference", "intersection") if k in node]
-        prims = [k for k in ("box", "cylinder", "sphere", "cone", "mesh") if k in node]
+        prims = [k for k in ("box", "cylinder", "sphere", "cone", "torus", "mesh") if k in node]
         if len(ops) + len(prims) != 1:
             found = ", ".join(ops + prims) or "none"
-            raise InputError(f"{where}: expected exactly one of box, cylinder, sphere, cone, mesh, "
+            raise InputError(f"{where}: expected exactly one of box, cylinder, sphere, cone, torus, mesh, "
                              f"union, difference, intersection; found {found}")
         if ops:
             op = ops[0]
@@ -277,6 +282,27 @@ class _Builder:
         manifold = mf.Manifold.sphere(r, seg)
         surfaces = [GlobalSurface(0, "sphere", {"centre": np.zeros(3), "radius": r}, name=name)]
         return manifold, (surfaces, lambda c, n: np.zeros(len(c), dtype=int))
+
+    def _torus(self, spec, where, name):
+        import manifold3d as mf
+
+        big = _positive(_get(spec, "major", where + ".torus"), f"{where}.torus.major")
+        small = _positive(_get(spec, "minor", where + ".torus"), f"{where}.torus.minor")
+        if not big > small:
+            raise InputError(f"{where}.torus: expected major > minor; found {big:g} and {small:g}")
+        seg = int(spec.get("segments", self.segments))
+        manifold = mf.CrossSection.circle(small, seg).translate([big, 0]).revolve(seg)
+        base = {"centre": np.zeros(3), "axis": np.array([0, 0, 1.0]), "major": big, "minor": small}
+        # One global surface per side: the outer half is elliptic, the inner
+        # half (nearer the axis than the tube's centre line) hyperbolic.
+        surfaces = [GlobalSurface(0, "torus", {**base, "side": "outer"}, name=name),
+                    GlobalSurface(0, "torus", {**base, "side": "inner"},
+                                  name=f"{name}.inner" if name else None)]
+
+        def assign(centres, normals):
+            return (np.hypot(centres[:, 0], centres[:, 1]) < big).astype(int)
+
+        return manifold, (surfaces, assign)
 
     def _mesh(self, spec, where, name):
         import manifold3d as mf

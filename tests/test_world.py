@@ -324,3 +324,13 @@ def test_demonstration_folder_and_errors(tmp_path):
     (tmp_path / "e.yaml").write_text("kind: demonstration\nstates:\n  - {scene: a.yaml}\n")
     with pytest.raises(KnowledgeError, match=r"expected states to have at least 2 item"):
         load_demonstration(tmp_path / "e.yaml")
+
+
+def test_torus_sides_and_a_pulley_groove():
+    ring = build_shape({"torus": {"major": 30, "minor": 5}, "name": "ring"})
+    assert [(s.name, s.curvature_class) for s in ring.surfaces] == [("ring", "PE"), ("ring.inner", "HY")]
+    pulley = build_shape({"difference": [{"cylinder": {"radius": 40, "height": 10}},
+                                         {"torus": {"major": 40, "minor": 4}, "name": "groove"}]})
+    assert pulley.surface("groove.inner").curvature_class == "HY"
+    with pytest.raises(InputError, match="expected major > minor"):
+        build_shape({"torus": {"major": 3, "minor": 5}})
