@@ -143,9 +143,10 @@ def _parser() -> argparse.ArgumentParser:
     i.set_defaults(func=cmd_init)
 
     d = add("demo", "the built-in example",
-            "Show the procedure tree and classify the contact normals of the papers'\n"
-            "examples (the castle on the table, the stick in the block, the bar across\n"
-            "two bodies, a bolt in a threaded hole).",
+            "Show the procedure tree, then walk the papers' demonstrations (the castle,\n"
+            "the block and the stick of 001; the bar, a bolt and a head of 000): for\n"
+            "each step the object that moved, its contacts and the relation transition,\n"
+            "with the task models that go there.",
             "examples:\n  apo-kb demo\n  apo-kb demo --json")
     d.set_defaults(func=cmd_demo)
     return p
@@ -474,46 +475,73 @@ def cmd_init(args) -> int:
     return EXIT_OK
 
 
-#: The built-in example: contact normals of the papers' configurations.
-DEMO_CASES = [
-    ("castle on the table (001 Figure 14)", [[0, 0, 1]]),
-    ("stick through the block's hole (001 Figure 16)",
-     [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0]]),
-    ("bar across the two bodies' half-round cradles (000 Figure 7)",
-     [[1, 0, 0], [0.7071, 0, 0.7071], [0, 0, 1], [-0.7071, 0, 0.7071], [-1, 0, 0]]),
-    ("bolt screwed into the body until its head seats (000 Figure 11)",
-     [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1]]),
-]
+#: The built-in demonstrations (in the shipped example scenes).
+DEMONSTRATIONS = ("papers/001_castle/demonstration.yaml", "papers/000_bar/demonstration.yaml")
 
 
 def cmd_demo(args) -> int:
-    from .classifier import classify
-    from .relations import RELATIONS
+    from .conditions import choose
+    from .contacts import contacts
+    from .scene import example_scenes_dir, load_demonstration, manipulated_between
 
     kb = _kb(args)
     tree = kb.tree
-    results = []
-    for title, normals in DEMO_CASES:
-        r = classify(normals)
-        paths = tree.paths("3d-s", r.name) if r.name != "3d-s" else []
-        results.append((title, normals, r, paths))
+    root = example_scenes_dir()
+    demos = []
+    for rel in DEMONSTRATIONS:
+        states = load_demonstration(root / rel, kb=kb)
+        steps = []
+        for before, after in zip(states, states[1:]):
+            moved = manipulated_between(before, after)
+            start, end = contacts(before, moved, kb=kb), contacts(after, moved, kb=kb)
+            direct = [p[0] for p in tree.paths("3d-s", end.relation.name) if len(p) == 1] \
+                if end.relation.name != "3d-s" else []
+            chosen, verdicts = choose([kb.model(a.model) for a in direct], end, kb)
+            routes = [p for p in tree.paths("3d-s", end.relation.name, families=["planar"])]
+            steps.append({"scene": after.path, "description": after.description, "manipulated": moved,
+                          "start": start, "end": end, "direct": direct, "chosen": chosen,
+                          "verdicts": verdicts, "planar_routes": routes})
+        demos.append((rel, states[0].path, steps))
     if args.json:
         _emit({"tree": {"relations": tree.relations(), "arcs": [a.to_dict() for a in tree.arcs]},
-               "examples": [{"title": t, "normals": n, "classification": r.to_dict(),
-                             "paths_from_3d-s": [[a.to_dict() for a in p] for p in ps]}
-                            for t, n, r, ps in results]})
+               "demonstrations": [{"demonstration": rel, "steps": [{
+                   "scene": st["scene"], "manipulated": st["manipulated"],
+                   "relation_before": st["start"].relation.name, "relation_after": st["end"].relation.name,
+                   "contacts": [c.to_dict() for c in st["end"].contacts],
+                   "task_model": st["chosen"].id if st["chosen"] else None,
+                   "verdicts": [{"model": v.model, "ok": v.ok, "reasons": v.reasons} for v in st["verdicts"]],
+                   "planar_routes": [[a.model for a in p] for p in st["planar_routes"]]}
+                   for st in steps]}
+                   for rel, _, steps in demos]})
         return EXIT_OK
     print(f"apo-kb {__version__}: {len(kb.models)} task models, {len(kb.macros)} macros, "
           f"{len(kb.sources)} knowledge files\n")
     print("procedure tree (planar task models):")
     print(tree.render_text(families=["planar"]))
-    for title, normals, r, paths in results:
-        print(f"\n== {title}")
-        print("  contact normals: " + "  ".join(",".join(f"{x:g}" for x in n) for n in normals))
-        print("  " + _classification_text(r, RELATIONS[r.name].example).replace("\n", "\n  "))
-        direct = [p for p in paths if len(p) == 1]
-        print(f"  {len(paths)} path(s) from 3d-s in the tree; direct task models: "
-              + (", ".join(f"{p[0].model} ({p[0].macro})" for p in direct) or "none"))
+    for rel, first, steps in demos:
+        print(f"\n== {rel}")
+        for i, st in enumerate(steps, 1):
+            end = st["end"]
+            pairs = sorted({f"{c.classes[0]}-{c.classes[1]} with {c.environment}" for c in end.contacts})
+            mates = sorted({f"{m['id']} {'mates' if m['ok'] else 'fails: ' + m['why']}"
+                            for c in end.contacts for m in c.mates})
+            print(f"step {i}: {st['description']}")
+            print(f"  manipulated {st['manipulated']}: {st['start'].relation.name} on the part table -> "
+                  f"{end.relation.name} ({end.relation.region})")
+            print(f"  contacts: {'; '.join(pairs) or 'none'}" + (f"; {'; '.join(mates)}" if mates else ""))
+            ch = st["chosen"]
+            for v in st["verdicts"]:
+                if v.model != (ch.id if ch else None) and kb.model(v.model).conditions:
+                    failed = [r for r in v.reasons if ": fails" in r]
+                    print(f"  not {v.model}: {failed[0] if failed else 'less specific'}")
+            if ch is not None:
+                why = f" ({'; '.join(r for r in next(v for v in st['verdicts'] if v.model == ch.id).reasons)})" \
+                    if ch.conditions else ""
+                print(f"  task model: {ch.id} [{ch.macro}]{why}")
+            else:
+                routes = st["planar_routes"]
+                print(f"  no direct task model; {len(routes)} planar route(s) through the tree, the "
+                      f"shortest {' -> '.join(a.model for a in routes[0]) if routes else 'none'}")
     return EXIT_OK
 
 

@@ -21,7 +21,7 @@ from .poses import rotation_angle_deg, transform_from_pose
 from .shapes import Body, GlobalSurface, build_shape
 
 __all__ = ["SceneObject", "World", "load_scene", "load_demonstration", "manipulated_between",
-           "DEFAULT_TOLERANCES"]
+           "DEFAULT_TOLERANCES", "example_scenes_dir"]
 
 log = logging.getLogger("apo_kb.scene")
 
@@ -352,3 +352,12 @@ def load_demonstration(path, kb=None) -> list[World]:
             w.manipulated = st["manipulated"]
         worlds.append(w)
     return worlds
+
+
+def example_scenes_dir() -> Path:
+    """The shipped example scenes: package data in a wheel, ``scenes/`` in a checkout."""
+    package = Path(__file__).resolve().parent
+    for base in (package, package.parent):
+        if (base / "scenes" / "papers").is_dir():
+            return base / "scenes"
+    raise InputError(f"the shipped example scenes are missing next to {package}; reinstall apo-kb")

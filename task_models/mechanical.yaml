@@ -53,3 +53,18 @@ models:
     description: screw a bolt into a threaded hole until its head seats (000 Figure 11)
     conditions: *bolt_nut_conditions
     slots: *bolt_nut_slots
+
+  - id: s-to-h-nut-on-bolt
+    from: 3d-s
+    to: 3d-h
+    family: mechanical
+    macro: screw-into
+    priority: 20
+    description: >-
+      screw a nut down a bolt or stud until it seats (the four nuts of 000 section 4):
+      the same as s-to-h-bolt-nut with the thread's roles the other way round
+    conditions:
+      - {test: surface-pair, manipulated: [NC], environment: [PC]}
+      - {test: equal-curvature}
+      - {test: mechanical-mate, mate: bolt-nut}
+    slots: *bolt_nut_slots

@@ -95,4 +95,13 @@ def test_query_path_imports_no_heavy_module():
 def test_demo_runs(capsys):
     assert main(["demo"]) == 0
     out = capsys.readouterr().out
-    assert "relation 3d-d" in out and "relation 3d-e" in out and "relation 3d-h" in out
+    assert "manipulated castle: 3d-a on the part table -> 3d-a" in out
+    assert "manipulated stick: 3d-a on the part table -> 3d-e" in out
+    assert "manipulated bar: 3d-a on the part table -> 3d-d" in out
+    assert "bolt-nut mates" in out and "task model: s-to-d-curved [move-to-contact]" in out
+    assert "task model: s-to-h-bolt-nut [screw-into]" in out
+    assert "not s-to-h-curved: mating-pair: fails (PC-NC forms 3d-c, 3d-d, 3d-e, not 3d-h)" in out
+    assert "task model: s-to-e [insert-into]" in out and "task model: s-to-a [move-to-contact]" in out
+    assert main(["demo", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert [s["relation_after"] for s in d["demonstrations"][1]["steps"]] == ["3d-d", "3d-h", "3d-d"]

@@ -16,7 +16,7 @@ def test_shipped_knowledge_loads():
     kb = loader.load_kb(use_cache=False)
     assert len([m for m in kb.models.values() if m.family == "planar"]) == 13
     assert {"s-to-c-curved", "s-to-d-curved", "s-to-f-curved", "s-to-h-curved",
-            "s-to-e-bolt-nut", "s-to-h-bolt-nut", "a-to-s", "s-to-s"} <= set(kb.models)
+            "s-to-e-bolt-nut", "s-to-h-bolt-nut", "s-to-h-nut-on-bolt", "a-to-s", "s-to-s"} <= set(kb.models)
     assert set(kb.macros) >= {"move", "move-to-contact", "insert-between", "insert-into",
                               "screw-into", "grasp", "ungrasp"}
     assert len(kb.mating.entries) == 36
