@@ -204,10 +204,8 @@ class _Builder:
         return result
 
     def _transform_last(self, manifold, local):
-        # Surfaces created under this node were numbered from ids present in the
-        # manifold; transform them all (ids not in it are dropped later).
-        import manifold3d  # noqa: F401  (manifold is already built)
-
+        # The surfaces of this node are those whose ids its manifold carries;
+        # ids a boolean removed are dropped at the end anyway.
         mesh = manifold.to_mesh64()
         present = set(np.unique(np.asarray(mesh.face_id)).tolist())
         for k in present:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-import sys
+import logging
 
 from .. import __version__
 from .loader import _CACHE_FORMAT, SNAPSHOT, builtin_dirs, knowledge_files, read_documents, validate
@@ -34,10 +34,14 @@ def build_snapshot() -> dict:
     return {"format": _CACHE_FORMAT, "version": __version__, "documents": out}
 
 
+log = logging.getLogger("apo_kb.kb.snapshot")
+
+
 def main() -> int:
+    logging.basicConfig(level=logging.INFO, format="%(message)s")
     blob = build_snapshot()
     SNAPSHOT.write_text(json.dumps(blob, sort_keys=True) + "\n", "utf-8")
-    print(f"wrote {SNAPSHOT} ({len(blob['documents'])} documents)", file=sys.stderr)
+    log.info("wrote %s (%d documents)", SNAPSHOT, len(blob["documents"]))
     return 0
 
 
