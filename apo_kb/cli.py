@@ -134,6 +134,35 @@ def _parser() -> argparse.ArgumentParser:
     sc.add_argument("scene", metavar="SCENE", help="a scene file")
     sc.set_defaults(func=cmd_scene)
 
+    rc = add("recognize", "recognise one step from two world states: task models, slots, program",
+             "Compare the world before and after a step: the object that moved, its\n"
+             "relations, the task model(s) that achieve the step (a specialised model\n"
+             "whose conditions hold, else a tree path chosen by the disassembly test),\n"
+             "their instantiated slots and the robot program.",
+             "examples:\n"
+             "  apo-kb recognize scenes/papers/000_bar/s0_parts_waiting.yaml scenes/papers/000_bar/s1_bar_across_bodies.yaml\n"
+             "  apo-kb recognize BEFORE AFTER --explain\n"
+             "  apo-kb recognize BEFORE AFTER --json --program step.txt")
+    rc.add_argument("before", metavar="BEFORE", help="scene file of the world before the step")
+    rc.add_argument("after", metavar="AFTER", help="scene file of the world after the step")
+    rc.add_argument("--manipulated", metavar="ID", help="the manipulated object (default: the one that moved)")
+    rc.add_argument("--explain", action="store_true", help="print the chain of decisions that chose the models")
+    rc.add_argument("--program", metavar="FILE", help="write the program (text; JSON if FILE ends in .json)")
+    rc.set_defaults(func=cmd_recognize)
+
+    rn = add("run", "recognise every step of a demonstration and print the whole program",
+             "Recognise every step of a demonstration (a demonstration file or a folder of\n"
+             "scene files) and print a table of the steps and the program of the whole\n"
+             "assembly. With --out DIR, write program.txt, program.json and steps.json;\n"
+             "nothing is written unless every step was recognised.",
+             "examples:\n"
+             "  apo-kb run scenes/papers/001_castle/demonstration.yaml\n"
+             "  apo-kb run scenes/papers/000_bar --out out/")
+    rn.add_argument("demonstration", metavar="DEMONSTRATION", help="a demonstration file or a folder of scenes")
+    rn.add_argument("--out", metavar="DIR", help="write the program and a record of every step here")
+    rn.add_argument("--explain", action="store_true", help="print the chain of decisions of every step")
+    rn.set_defaults(func=cmd_run)
+
     i = add("init", "copy the shipped knowledge into a folder to edit",
             "Copy the shipped knowledge (task_models/ and surface_rules/) into DIR, to\n"
             "edit and then use with --no-builtin --kb DIR. Existing files are never\n"
@@ -449,6 +478,115 @@ def cmd_scene(args) -> int:
         planes = sum(1 for srf in o.body.surfaces if srf.kind in ("plane", "facet") and not srf.name)
         if planes:
             print(f"      ... and {planes} unnamed plane(s)")
+    return EXIT_OK
+
+
+def _atomic_write(path, text: str) -> None:
+    import os
+    from pathlib import Path
+
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    try:
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, path)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        raise _usage(f"{path}: cannot write: {exc.strerror}") from None
+
+
+def cmd_recognize(args) -> int:
+    import numpy as np
+
+    from .program import render_json, render_text, step_program
+    from .recognize import recognize
+
+    kb = _kb(args)
+    step = recognize(args.before, args.after, kb=kb, manipulated=args.manipulated)
+    commands = step_program(step, kb)
+    title = f"{step.manipulated}: {step.start.relation.name} -> 3d-s -> {step.end.relation.name}"
+    if args.program:
+        text = (json.dumps({"steps": [{"title": title, "commands": render_json(commands)}]}, indent=2) + "\n"
+                if args.program.endswith(".json") else render_text(commands, title))
+        _atomic_write(args.program, text)
+    if args.json:
+        d = step.to_dict()
+        d["program"] = render_json(commands)
+        _emit(d)
+        return EXIT_OK
+    print(f"{step.manipulated}: {step.start.relation.name} on the part table -> {step.end.relation.name}; "
+          f"task model(s): {' -> '.join(a.model.id for a in step.arcs)}")
+    if step.corrections["size"] > 0:
+        t = step.corrections["translation"]
+        print(f"clean-up: moved the observed pose by ({_vec3(t)}), {step.corrections['size']:.3g} {step.after.unit}")
+    grasp = step.grasp
+    print(f"grasp: {grasp.name or 'unnamed'} at ({_vec3(grasp.position)}) in the body frame")
+    if args.explain:
+        print("why:")
+        for line in step.explain():
+            print(f"  {line}")
+    for a in step.arcs:
+        print(f"slots of {a.model.id}:")
+        for k, v in a.slots.items():
+            print(f"  {k} = {_vec3(v) if np.ndim(v) else f'{v:.4g}'}")
+    print(render_text(commands, title), end="")
+    return EXIT_OK
+
+
+def _vec3(v) -> str:
+    import numpy as np
+
+    return ", ".join(f"{x:.4g}" for x in np.asarray(v, float))
+
+
+def cmd_run(args) -> int:
+    from pathlib import Path
+
+    from .program import render_json, render_text, step_program
+    from .recognize import recognize
+    from .scene import load_demonstration
+
+    kb = _kb(args)
+    states = load_demonstration(args.demonstration, kb=kb)
+    steps, programs = [], []
+    for k, (before, after) in enumerate(zip(states, states[1:]), 1):
+        try:
+            step = recognize(before, after, kb=kb, manipulated=after.manipulated)
+        except ApoError as exc:
+            raise _usage(f"step {k} ({before.path} -> {after.path}) is not recognised: {exc}") from None
+        steps.append(step)
+        programs.append(step_program(step, kb))
+    rows = [(k, s.manipulated, f"{s.start.relation.name} -> {s.end.relation.name}",
+             " -> ".join(a.model.id for a in s.arcs), f"{s.corrections['size']:.3g}",
+             s.grasp.name or "-") for k, s in enumerate(steps, 1)]
+    text = "".join(render_text(p, f"step {k}: {s.manipulated} {s.start.relation.name} -> {s.end.relation.name}")
+                   for k, (s, p) in enumerate(zip(steps, programs), 1))
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        record = {"demonstration": str(args.demonstration), "steps": [s.to_dict() for s in steps]}
+        prog = {"steps": [{"title": f"step {k}", "manipulated": s.manipulated, "commands": render_json(p)}
+                          for k, (s, p) in enumerate(zip(steps, programs), 1)]}
+        # Everything is computed before anything is written; each file appears whole.
+        _atomic_write(out / "program.txt", text)
+        _atomic_write(out / "program.json", json.dumps(prog, indent=2) + "\n")
+        _atomic_write(out / "steps.json", json.dumps(record, indent=2) + "\n")
+    if args.json:
+        _emit({"steps": [s.to_dict() for s in steps],
+               "program": [render_json(p) for p in programs]})
+        return EXIT_OK
+    print(f"{'step':>4}  {'object':<8} {'transition':<14} {'task models':<28} {'clean-up':>8}  grasp")
+    for r in rows:
+        print(f"{r[0]:>4}  {r[1]:<8} {r[2]:<14} {r[3]:<28} {r[4]:>8}  {r[5]}")
+    if args.explain:
+        for k, s in enumerate(steps, 1):
+            print(f"step {k}:")
+            for line in s.explain():
+                print(f"  {line}")
+    print()
+    print(text, end="")
+    if args.out:
+        print(f"wrote program.txt, program.json, steps.json to {args.out}")
     return EXIT_OK
 
 

@@ -145,7 +145,11 @@ def recognize(before, after, kb=None, manipulated: str | None = None) -> Step:
         before = load_scene(before, kb=kb)
     if not hasattr(after, "objects"):
         after = load_scene(after, kb=kb)
-    mid = manipulated or manipulated_between(before, after)
+    moved = manipulated_between(before, after)
+    mid = manipulated or after.manipulated or moved
+    if mid != moved:
+        raise InputError(f"{after.path} names {mid} as the manipulated object, but {moved} is the "
+                         f"object that moved")
     start, end = contacts(before, mid, kb=kb), contacts(after, mid, kb=kb)
     rel = end.relation.name
     if rel == "3d-s":

@@ -100,7 +100,8 @@ def test_pose_noise_of_the_manipulated_object(path):
     rng = np.random.default_rng(abs(hash(path.stem)) % 2**32)
     for _ in range(4):
         world = load_scene(path)
-        perturbed(world, world.manipulated, rng)
+        mid = world.manipulated or next(o.id for o in world.objects.values() if not o.fixed)
+        perturbed(world, mid, rng)
         assert summary(contacts(world)) == want
 
 

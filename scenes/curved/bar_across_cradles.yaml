@@ -26,5 +26,5 @@ objects:
     shape: {cylinder: {radius: 8, height: 180}, name: bar}
     pose: {position: [0, 0, 40], rpy: [0, 90, 0]}
     grasps:
-      - {name: middle, position: [0, 0, 0], approach: [1, 0, 0], closing: [0, 1, 0], opening: 30}
-      - {name: end, position: [0, 0, 80], approach: [1, 0, 0], closing: [0, 1, 0], opening: 30}
+      - {name: middle, position: [0, 0, 0], approach: [-1, 0, 0], closing: [0, 1, 0], opening: 30}
+      - {name: end, position: [0, 0, 80], approach: [-1, 0, 0], closing: [0, 1, 0], opening: 30}

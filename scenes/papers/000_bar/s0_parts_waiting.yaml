@@ -72,12 +72,12 @@ objects:
   grasps:
   - name: middle
     position: [0, 0, 0]
-    approach: [1, 0, 0]
+    approach: [-1, 0, 0]
     closing: [0, 1, 0]
     opening: 30
   - name: end
     position: [0, 0, 75]
-    approach: [1, 0, 0]
+    approach: [-1, 0, 0]
     closing: [0, 1, 0]
     opening: 30
 - id: bolt

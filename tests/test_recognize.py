@@ -1,0 +1,119 @@
+"""Recognising steps and generating programs: the papers' demonstrations and the bolt cases."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("manifold3d")
+
+from apo_kb.kb.loader import load_kb  # noqa: E402
+from apo_kb.program import render_json, render_text, step_program  # noqa: E402
+from apo_kb.recognize import recognize  # noqa: E402
+from apo_kb.scene import load_demonstration  # noqa: E402
+
+SCENES = Path(__file__).resolve().parent.parent / "scenes"
+
+
+@pytest.fixture(scope="module")
+def kb():
+    return load_kb()
+
+
+@pytest.mark.parametrize("demo, models", [
+    ("001_castle", [["s-to-a"], ["s-to-a", "a-to-c"], ["s-to-e"]]),
+    ("000_bar", [["s-to-d-curved"], ["s-to-h-bolt-nut"], ["s-to-d-curved"]]),
+])
+def test_demonstration_steps(kb, demo, models):
+    states = load_demonstration(SCENES / "papers" / demo / "demonstration.yaml", kb=kb)
+    got = [[a.model.id for a in recognize(b, a, kb=kb).arcs] for b, a in zip(states, states[1:])]
+    assert got == models
+
+
+def steps_of(kb, demo):
+    states = load_demonstration(SCENES / "papers" / demo / "demonstration.yaml", kb=kb)
+    return [recognize(b, a, kb=kb) for b, a in zip(states, states[1:])]
+
+
+@pytest.mark.parametrize("demo", ["001_castle", "000_bar"])
+def test_slots_and_program_are_consistent(kb, demo):
+    for step in steps_of(kb, demo):
+        for arc in step.arcs:
+            s = arc.slots
+            if "AP" in s:  # the approach point lies on AN from the pose, at AD
+                np.testing.assert_allclose(s["AP"], s["NP"] + s["AD"] * s["AN"], atol=1e-9)
+                assert abs(np.linalg.norm(s["AN"]) - 1) < 1e-9 and s["AD"] > 0
+        cmds = step_program(step, kb)
+        sections = list(dict.fromkeys(c.section for c in cmds))
+        assert sections == ["grasp", "a-to-s", "s-to-s"] + [a.model.id for a in step.arcs] + ["ungrasp"]
+        last_motion = [c for c in cmds if c.section == step.arcs[-1].model.id and c.obj is not None][-1]
+        np.testing.assert_allclose(last_motion.obj, step.arcs[-1].slots["NP"], atol=1e-9)
+        obj = step.after.objects[step.manipulated]
+        np.testing.assert_allclose(last_motion.hand, obj.object2world[:3, :3] @ step.grasp.position
+                                   + step.arcs[-1].slots["NP"], atol=1e-6)
+        # the transfer rises to the safe height
+        transfer = [c for c in cmds if c.section == "s-to-s"]
+        assert transfer[0].obj[2] == pytest.approx(step.settings["safe-height"])
+        text = render_text(cmds)
+        assert text.count("CLOSE (1)") == 1 and "DEPARTS (1, (30.000))" in text
+        assert json.loads(json.dumps(render_json(cmds)))
+
+
+def test_bolt_nut_turns_and_screw_axis(kb):
+    bolt = steps_of(kb, "000_bar")[1]
+    s = bolt.arcs[0].slots
+    assert s["TN"] == pytest.approx(16 / 1.25)  # engaged depth over pitch
+    np.testing.assert_allclose(s["SD"], -s["AN"])
+    screw = [c for c in step_program(bolt, kb) if c.op == "screw"]
+    assert len(screw) == 1 and screw[0].args["turns"] == pytest.approx(12.8)
+
+
+@pytest.mark.parametrize("after, models, why", [
+    ("bolt_in_threaded_hole.yaml", ["s-to-h-bolt-nut"], None),
+    ("bolt_in_unthreaded_hole.yaml", ["s-to-e", "e-to-h"],
+     "mechanical-mate: fails (the manipulated surface is a bolt but the environment surface has no nut property)"),
+    ("bolt_in_wrong_pitch_hole.yaml", ["s-to-e", "e-to-h"], "mechanical-mate: fails (pitch 1.25 vs 1)"),
+])
+def test_bolt_cases_and_explanations(kb, after, models, why):
+    step = recognize(SCENES / "curved" / "bolt_waiting.yaml", SCENES / "curved" / after, kb=kb)
+    assert [a.model.id for a in step.arcs] == models
+    text = "\n".join(step.explain())
+    if why:
+        assert why in text and "candidate s-to-h-bolt-nut: rejected" in text
+    ops = {c.op for c in step_program(step, kb)}
+    assert ("screw" in ops) == (why is None)
+
+
+def cli(*args):
+    return subprocess.run([sys.executable, "-m", "apo_kb.cli", *args], capture_output=True, text=True)
+
+
+def test_cli_recognize_explain_and_json():
+    out = cli("recognize", str(SCENES / "curved" / "bolt_waiting.yaml"),
+              str(SCENES / "curved" / "bolt_in_unthreaded_hole.yaml"), "--explain")
+    assert out.returncode == 0
+    assert "mechanical-mate: fails (the manipulated surface is a bolt but the environment surface has no nut property)" in out.stdout
+    out = cli("recognize", str(SCENES / "papers/000_bar/s0_parts_waiting.yaml"),
+              str(SCENES / "papers/000_bar/s1_bar_across_bodies.yaml"), "--json")
+    d = json.loads(out.stdout)
+    assert d["models"] == ["s-to-d-curved"] and d["relation_after"] == "3d-d"
+    assert [c["command"] for c in d["program"]][-2:] == ["release", "depart"]
+
+
+def test_cli_run_writes_whole_files_or_none(tmp_path):
+    out = cli("run", str(SCENES / "papers/001_castle/demonstration.yaml"), "--out", str(tmp_path / "o"))
+    assert out.returncode == 0
+    assert sorted(p.name for p in (tmp_path / "o").iterdir()) == ["program.json", "program.txt", "steps.json"]
+    steps = json.loads((tmp_path / "o" / "steps.json").read_text())["steps"]
+    assert [s["models"] for s in steps] == [["s-to-a"], ["s-to-a", "a-to-c"], ["s-to-e"]]
+    # a demonstration whose second step moves nothing: refused, nothing written
+    bad = tmp_path / "bad.yaml"
+    first = SCENES / "papers/001_castle/s1_castle_on_table.yaml"
+    bad.write_text(f"kind: demonstration\nstates:\n  - {{scene: {SCENES / 'papers/001_castle/s0_parts_waiting.yaml'}}}\n"
+                   f"  - {{scene: {first}}}\n  - {{scene: {first}}}\n")
+    out = cli("run", str(bad), "--out", str(tmp_path / "none"))
+    assert out.returncode == 2 and "step 2" in out.stderr and "Traceback" not in out.stderr
+    assert not (tmp_path / "none").exists() or not any((tmp_path / "none").iterdir())
