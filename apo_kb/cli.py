@@ -171,12 +171,13 @@ def _parser() -> argparse.ArgumentParser:
     i.add_argument("folder", metavar="DIR", help="where to copy the knowledge")
     i.set_defaults(func=cmd_init)
 
-    d = add("demo", "the built-in example",
-            "Show the procedure tree, then walk the papers' demonstrations (the castle,\n"
-            "the block and the stick of 001; the bar, a bolt and a head of 000): for\n"
-            "each step the object that moved, its contacts and the relation transition,\n"
-            "with the task models that go there.",
-            "examples:\n  apo-kb demo\n  apo-kb demo --json")
+    d = add("demo", "the main job on the built-in demonstrations",
+            "Show the procedure tree, then recognise the papers' demonstrations (the\n"
+            "castle, the block and the stick of 001; the bar, a bolt and a head of 000):\n"
+            "for each step the object that moved, its contacts, the task models chosen\n"
+            "and why the others were not, and the robot program of the whole assembly.",
+            "examples:\n  apo-kb demo\n  apo-kb demo --out out/\n  apo-kb demo --json")
+    d.add_argument("--out", metavar="DIR", help="write each demonstration's programs (text, JSON) and steps")
     d.set_defaults(func=cmd_demo)
     return p
 
@@ -520,7 +521,8 @@ def cmd_recognize(args) -> int:
         t = step.corrections["translation"]
         print(f"clean-up: moved the observed pose by ({_vec3(t)}), {step.corrections['size']:.3g} {step.after.unit}")
     grasp = step.grasp
-    print(f"grasp: {grasp.name or 'unnamed'} at ({_vec3(grasp.position)}) in the body frame")
+    print(f"grasp: {grasp.name or 'unnamed'} at ({_vec3(grasp.position)}) in the body frame; "
+          + "; ".join(f"{n} {'blocked by ' + ', '.join(b) if b else 'free'}" for n, b in step.grasp_report))
     if args.explain:
         print("why:")
         for line in step.explain():
@@ -539,15 +541,11 @@ def _vec3(v) -> str:
     return ", ".join(f"{x:.4g}" for x in np.asarray(v, float))
 
 
-def cmd_run(args) -> int:
-    from pathlib import Path
-
-    from .program import render_json, render_text, step_program
+def _recognize_all(states, kb):
+    """Recognise every step of a demonstration: (steps, programs)."""
+    from .program import step_program
     from .recognize import recognize
-    from .scene import load_demonstration
 
-    kb = _kb(args)
-    states = load_demonstration(args.demonstration, kb=kb)
     steps, programs = [], []
     for k, (before, after) in enumerate(zip(states, states[1:]), 1):
         try:
@@ -556,37 +554,66 @@ def cmd_run(args) -> int:
             raise _usage(f"step {k} ({before.path} -> {after.path}) is not recognised: {exc}") from None
         steps.append(step)
         programs.append(step_program(step, kb))
-    rows = [(k, s.manipulated, f"{s.start.relation.name} -> {s.end.relation.name}",
-             " -> ".join(a.model.id for a in s.arcs), f"{s.corrections['size']:.3g}",
-             s.grasp.name or "-") for k, s in enumerate(steps, 1)]
-    text = "".join(render_text(p, f"step {k}: {s.manipulated} {s.start.relation.name} -> {s.end.relation.name}")
+    return steps, programs
+
+
+def _program_text(steps, programs) -> str:
+    from .program import render_text
+
+    return "".join(render_text(p, f"step {k}: {s.manipulated} {s.start.relation.name} -> "
+                                  f"{s.end.relation.name}")
                    for k, (s, p) in enumerate(zip(steps, programs), 1))
-    if args.out:
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        record = {"demonstration": str(args.demonstration), "steps": [s.to_dict() for s in steps]}
-        prog = {"steps": [{"title": f"step {k}", "manipulated": s.manipulated, "commands": render_json(p)}
-                          for k, (s, p) in enumerate(zip(steps, programs), 1)]}
-        # Everything is computed before anything is written; each file appears whole.
-        _atomic_write(out / "program.txt", text)
-        _atomic_write(out / "program.json", json.dumps(prog, indent=2) + "\n")
-        _atomic_write(out / "steps.json", json.dumps(record, indent=2) + "\n")
+
+
+def _write_outputs(out, name, demonstration, steps, programs) -> list[str]:
+    """Write NAMEprogram.txt, NAMEprogram.json and NAMEsteps.json, each whole."""
+    from pathlib import Path
+
+    from .program import render_json
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    record = {"demonstration": str(demonstration), "steps": [s.to_dict() for s in steps]}
+    prog = {"steps": [{"title": f"step {k}", "manipulated": s.manipulated, "commands": render_json(p)}
+                      for k, (s, p) in enumerate(zip(steps, programs), 1)]}
+    files = {f"{name}program.txt": _program_text(steps, programs),
+             f"{name}program.json": json.dumps(prog, indent=2) + "\n",
+             f"{name}steps.json": json.dumps(record, indent=2) + "\n"}
+    for fname, text in files.items():
+        _atomic_write(out / fname, text)
+    return list(files)
+
+
+def _steps_table(steps) -> str:
+    lines = [f"{'step':>4}  {'object':<8} {'transition':<14} {'task models':<28} {'clean-up':>8}  grasp"]
+    for k, s in enumerate(steps, 1):
+        lines.append(f"{k:>4}  {s.manipulated:<8} {s.start.relation.name + ' -> ' + s.end.relation.name:<14} "
+                     f"{' -> '.join(a.model.id for a in s.arcs):<28} {s.corrections['size']:>8.3g}  "
+                     f"{s.grasp.name or '-'}")
+    return "\n".join(lines)
+
+
+def cmd_run(args) -> int:
+    from .program import render_json
+    from .scene import load_demonstration
+
+    kb = _kb(args)
+    states = load_demonstration(args.demonstration, kb=kb)
+    steps, programs = _recognize_all(states, kb)
+    written = _write_outputs(args.out, "", args.demonstration, steps, programs) if args.out else []
     if args.json:
-        _emit({"steps": [s.to_dict() for s in steps],
-               "program": [render_json(p) for p in programs]})
+        _emit({"steps": [s.to_dict() for s in steps], "program": [render_json(p) for p in programs]})
         return EXIT_OK
-    print(f"{'step':>4}  {'object':<8} {'transition':<14} {'task models':<28} {'clean-up':>8}  grasp")
-    for r in rows:
-        print(f"{r[0]:>4}  {r[1]:<8} {r[2]:<14} {r[3]:<28} {r[4]:>8}  {r[5]}")
+    print(_steps_table(steps))
     if args.explain:
         for k, s in enumerate(steps, 1):
             print(f"step {k}:")
             for line in s.explain():
                 print(f"  {line}")
     print()
-    print(text, end="")
-    if args.out:
-        print(f"wrote program.txt, program.json, steps.json to {args.out}")
+    print(_program_text(steps, programs), end="")
+    if written:
+        print(f"wrote {', '.join(written)} to {args.out}")
     return EXIT_OK
 
 
@@ -618,68 +645,52 @@ DEMONSTRATIONS = ("papers/001_castle/demonstration.yaml", "papers/000_bar/demons
 
 
 def cmd_demo(args) -> int:
-    from .conditions import choose
-    from .contacts import contacts
-    from .scene import example_scenes_dir, load_demonstration, manipulated_between
+    from .program import render_json
+    from .scene import example_scenes_dir, load_demonstration
 
     kb = _kb(args)
-    tree = kb.tree
     root = example_scenes_dir()
-    demos = []
+    runs = []
     for rel in DEMONSTRATIONS:
         states = load_demonstration(root / rel, kb=kb)
-        steps = []
-        for before, after in zip(states, states[1:]):
-            moved = manipulated_between(before, after)
-            start, end = contacts(before, moved, kb=kb), contacts(after, moved, kb=kb)
-            direct = [p[0] for p in tree.paths("3d-s", end.relation.name) if len(p) == 1] \
-                if end.relation.name != "3d-s" else []
-            chosen, verdicts = choose([kb.model(a.model) for a in direct], end, kb)
-            routes = [p for p in tree.paths("3d-s", end.relation.name, families=["planar"])]
-            steps.append({"scene": after.path, "description": after.description, "manipulated": moved,
-                          "start": start, "end": end, "direct": direct, "chosen": chosen,
-                          "verdicts": verdicts, "planar_routes": routes})
-        demos.append((rel, states[0].path, steps))
+        steps, programs = _recognize_all(states, kb)
+        runs.append((rel, steps, programs))
+    # Everything is recognised before anything is written.
+    written = []
+    if args.out:
+        for rel, steps, programs in runs:
+            name = rel.split("/")[1] + "_"
+            written += _write_outputs(args.out, name, rel, steps, programs)
     if args.json:
-        _emit({"tree": {"relations": tree.relations(), "arcs": [a.to_dict() for a in tree.arcs]},
-               "demonstrations": [{"demonstration": rel, "steps": [{
-                   "scene": st["scene"], "manipulated": st["manipulated"],
-                   "relation_before": st["start"].relation.name, "relation_after": st["end"].relation.name,
-                   "contacts": [c.to_dict() for c in st["end"].contacts],
-                   "task_model": st["chosen"].id if st["chosen"] else None,
-                   "verdicts": [{"model": v.model, "ok": v.ok, "reasons": v.reasons} for v in st["verdicts"]],
-                   "planar_routes": [[a.model for a in p] for p in st["planar_routes"]]}
-                   for st in steps]}
-                   for rel, _, steps in demos]})
+        _emit({"demonstrations": [{"demonstration": rel, "steps": [s.to_dict() for s in steps],
+                                   "program": [render_json(p) for p in programs]}
+                                  for rel, steps, programs in runs]})
         return EXIT_OK
+    tree = kb.tree
     print(f"apo-kb {__version__}: {len(kb.models)} task models, {len(kb.macros)} macros, "
           f"{len(kb.sources)} knowledge files\n")
     print("procedure tree (planar task models):")
     print(tree.render_text(families=["planar"]))
-    for rel, first, steps in demos:
+    for rel, steps, programs in runs:
         print(f"\n== {rel}")
-        for i, st in enumerate(steps, 1):
-            end = st["end"]
+        print(_steps_table(steps))
+        for k, st in enumerate(steps, 1):
+            end = st.end
             pairs = sorted({f"{c.classes[0]}-{c.classes[1]} with {c.environment}" for c in end.contacts})
             mates = sorted({f"{m['id']} {'mates' if m['ok'] else 'fails: ' + m['why']}"
                             for c in end.contacts for m in c.mates})
-            print(f"step {i}: {st['description']}")
-            print(f"  manipulated {st['manipulated']}: {st['start'].relation.name} on the part table -> "
-                  f"{end.relation.name} ({end.relation.region})")
+            print(f"step {k}: {st.after.description}")
             print(f"  contacts: {'; '.join(pairs) or 'none'}" + (f"; {'; '.join(mates)}" if mates else ""))
-            ch = st["chosen"]
-            for v in st["verdicts"]:
-                if v.model != (ch.id if ch else None) and kb.model(v.model).conditions:
+            chosen = {a.model.id for a in st.arcs}
+            for v in st.verdicts:
+                if v.model not in chosen and kb.model(v.model).conditions:
                     failed = [r for r in v.reasons if ": fails" in r]
                     print(f"  not {v.model}: {failed[0] if failed else 'less specific'}")
-            if ch is not None:
-                why = f" ({'; '.join(r for r in next(v for v in st['verdicts'] if v.model == ch.id).reasons)})" \
-                    if ch.conditions else ""
-                print(f"  task model: {ch.id} [{ch.macro}]{why}")
-            else:
-                routes = st["planar_routes"]
-                print(f"  no direct task model; {len(routes)} planar route(s) through the tree, the "
-                      f"shortest {' -> '.join(a.model for a in routes[0]) if routes else 'none'}")
+            print(f"  task model(s): {' -> '.join(a.model.id + ' [' + a.model.macro + ']' for a in st.arcs)}")
+        print()
+        print(_program_text(steps, programs), end="")
+    if written:
+        print(f"\nwrote {', '.join(written)} to {args.out}")
     return EXIT_OK
 
 

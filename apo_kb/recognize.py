@@ -248,22 +248,15 @@ def _settings(world) -> dict:
             "up-direction": np.array([0.0, 0.0, 1.0])}
 
 
-def _choose_grasp(step):
-    """The grasp nearest the observed hand, else the highest one (world frame)."""
-    obj = step.after.objects[step.manipulated]
-    if not obj.grasps:
-        raise InputError(f"{step.manipulated} has no grasp points; add grasps: to it in the scene")
-    t = obj.object2world
+def _choose_grasp(step, final_position, approach_position):
+    """The first grasp, nearest the hand (else highest), whose gripper sweep from
+    the final pose to the approach position is free (:mod:`apo_kb.grasp`)."""
+    from .grasp import choose_grasp
 
-    def world(g):
-        return t[:3, :3] @ g.position + t[:3, 3]
-
-    hand = step.after.hand
-    if hand is not None:
-        order = sorted(obj.grasps, key=lambda g: float(np.linalg.norm(world(g) - hand)))
-    else:
-        order = sorted(obj.grasps, key=lambda g: -float(world(g)[2]))
-    return order[0]
+    g, report = choose_grasp(step.after, step.manipulated, final_position, approach_position,
+                             hand=step.after.hand, scale=1.0 / _UNIT_MM[step.after.unit])
+    step.grasp_report = report
+    return g
 
 
 def _fill_slots(step, kb):
@@ -271,7 +264,9 @@ def _fill_slots(step, kb):
 
     obj_after = step.after.objects[step.manipulated]
     obj_before = step.before.objects[step.manipulated]
-    grasp = _choose_grasp(step)
+    # The grasp is checked on the last arc's sweep, so fill that arc's slots
+    # that do not need the grasp first (formulas see only observed values).
+    grasp = _Pending()
     step.grasp = grasp
     r_after = obj_after.object2world[:3, :3]
     end = step.end
@@ -296,7 +291,22 @@ def _fill_slots(step, kb):
                 types = {x.symbol: x.type for x in arc.model.slots}
                 f = parse_formula(s.formula, {kk: v for kk, v in types.items() if kk != s.symbol})
                 values[s.symbol] = f.evaluate(**{sym: values[sym] for sym in f.symbols})
+        if isinstance(step.grasp, _Pending):
+            ap = values.get("AP", np_k)
+            step.grasp = _choose_grasp(step, np_k, ap)
+            grasp = step.grasp
+            for s in arc.model.slots:
+                if s.observe in ("grasp-position", "grasp-approach"):
+                    values[s.symbol] = _observe(s.observe, step, arc, np_k, an, r_after, grasp, mates, centre)
         arc.slots = values
+
+
+class _Pending:
+    """Stands for the grasp until the last arc's sweep has chosen it."""
+
+    position = np.zeros(3)
+    approach = np.array([0.0, 0.0, 1.0])
+    name = None
 
 
 def _approach_direction(step, arc, obj_before, np_k):

@@ -92,16 +92,17 @@ def test_query_path_imports_no_heavy_module():
     assert out.stderr.strip() == "[]"
 
 
-def test_demo_runs(capsys):
-    assert main(["demo"]) == 0
+def test_demo_runs(capsys, tmp_path):
+    assert main(["demo", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert "manipulated castle: 3d-a on the part table -> 3d-a" in out
-    assert "manipulated stick: 3d-a on the part table -> 3d-e" in out
-    assert "manipulated bar: 3d-a on the part table -> 3d-d" in out
-    assert "bolt-nut mates" in out and "task model: s-to-d-curved [move-to-contact]" in out
-    assert "task model: s-to-h-bolt-nut [screw-into]" in out
+    assert "task model(s): s-to-d-curved [move-to-contact]" in out
+    assert "task model(s): s-to-h-bolt-nut [screw-into]" in out
     assert "not s-to-h-curved: mating-pair: fails (PC-NC forms 3d-c, 3d-d, 3d-e, not 3d-h)" in out
-    assert "task model: s-to-e [insert-into]" in out and "task model: s-to-a [move-to-contact]" in out
+    assert "task model(s): s-to-a [move-to-contact] -> a-to-c [move-to-contact]" in out
+    assert "SCREWS (2, (" in out and "CLOSE (1)" in out
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == ["000_bar_program.json", "000_bar_program.txt", "000_bar_steps.json",
+                     "001_castle_program.json", "001_castle_program.txt", "001_castle_steps.json"]
     assert main(["demo", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert [s["relation_after"] for s in d["demonstrations"][1]["steps"]] == ["3d-d", "3d-h", "3d-d"]

@@ -117,3 +117,30 @@ def test_cli_run_writes_whole_files_or_none(tmp_path):
     out = cli("run", str(bad), "--out", str(tmp_path / "none"))
     assert out.returncode == 2 and "step 2" in out.stderr and "Traceback" not in out.stderr
     assert not (tmp_path / "none").exists() or not any((tmp_path / "none").iterdir())
+
+
+def test_grasp_sweep_skips_blocked_grasps(tmp_path, kb):
+    from apo_kb import InputError
+    from apo_kb.grasp import choose_grasp
+    from apo_kb.scene import load_scene
+
+    def scene(grasps, hand=None):
+        text = ("kind: scene\nmanipulated: block\n" + (f"hand: {{position: {hand}}}\n" if hand else "") +
+                "objects:\n"
+                "  - {id: table, fixed: true, shape: {box: {size: [400, 400, 20]}}, pose: {position: [0, 0, -10]}}\n"
+                "  - {id: wall, fixed: true, shape: {box: {size: [20, 400, 100]}}, pose: {position: [-30, 0, 50]}}\n"
+                "  - id: block\n    shape: {box: {size: [40, 40, 40]}}\n    pose: {position: [0, 0, 20]}\n"
+                f"    grasps: {grasps}\n")
+        (tmp_path / "s.yaml").write_text(text)
+        return load_scene(tmp_path / "s.yaml", kb=kb)
+
+    x = "{name: side-x, position: [0, 0, 0], approach: [0, 0, 1], closing: [1, 0, 0], opening: 50}"
+    y = "{name: top-y, position: [0, 0, 10], approach: [0, 0, 1], closing: [0, 1, 0], opening: 50}"
+    final, ap = [0, 0, 20], [0, 0, 60]
+    w = scene(f"[{x}, {y}]", hand=[0, 0, 20])  # the hand is nearest side-x
+    g, report = choose_grasp(w, "block", final, ap, hand=w.hand)
+    assert g.name == "top-y" and report == [("side-x", ["wall"]), ("top-y", [])]
+    with pytest.raises(InputError, match=r"no free grasp for block: grasp side-x is blocked by wall"):
+        choose_grasp(scene(f"[{x}]"), "block", final, ap)
+    with pytest.raises(InputError, match="block has no grasp points"):
+        choose_grasp(scene("[]"), "block", final, ap)

@@ -23,7 +23,7 @@ objects:
   shape:
     difference:
     - box:
-        size: [40, 30, 40]
+        size: [40, 50, 40]
     - cylinder: {radius: 8, height: 60}
       name: cradle
       pose:
@@ -32,7 +32,7 @@ objects:
     - cylinder: {radius: 4, height: 20}
       name: thread
       pose:
-        position: [14, 0, 10]
+        position: [18, 0, 10]
   pose:
     position: [-60, 0, 20]
     rpy: [0, 0, 90]
@@ -45,7 +45,7 @@ objects:
   shape:
     difference:
     - box:
-        size: [40, 30, 40]
+        size: [40, 50, 40]
     - cylinder: {radius: 8, height: 60}
       name: cradle
       pose:
@@ -54,7 +54,7 @@ objects:
     - cylinder: {radius: 4, height: 20}
       name: thread
       pose:
-        position: [14, 0, 10]
+        position: [18, 0, 10]
   pose:
     position: [60, 0, 20]
     rpy: [0, 0, 90]

@@ -24,7 +24,7 @@ objects:
   shape:
     difference:
     - box:
-        size: [40, 30, 40]
+        size: [40, 50, 40]
     - cylinder: {radius: 8, height: 60}
       name: cradle
       pose:
@@ -33,7 +33,7 @@ objects:
     - cylinder: {radius: 4, height: 20}
       name: thread
       pose:
-        position: [14, 0, 10]
+        position: [18, 0, 10]
   pose:
     position: [-60, 0, 20]
     rpy: [0, 0, 90]
@@ -46,7 +46,7 @@ objects:
   shape:
     difference:
     - box:
-        size: [40, 30, 40]
+        size: [40, 50, 40]
     - cylinder: {radius: 8, height: 60}
       name: cradle
       pose:
@@ -55,7 +55,7 @@ objects:
     - cylinder: {radius: 4, height: 20}
       name: thread
       pose:
-        position: [14, 0, 10]
+        position: [18, 0, 10]
   pose:
     position: [60, 0, 20]
     rpy: [0, 0, 90]

@@ -66,6 +66,11 @@ objects:
     approach: [0, 0, 1]
     closing: [1, 0, 0]
     opening: 60
+  - name: top-y
+    position: [0, 0, 10]
+    approach: [0, 0, 1]
+    closing: [0, 1, 0]
+    opening: 60
 - id: stick
   shape:
     box:
