@@ -498,19 +498,8 @@ def _mates(pm: dict, pe: dict, kb) -> list[dict]:
                                     "why": f"the {side} surface is a {have} but the {where} "
                                            f"surface has no {want} property"})
             continue
-        why = []
-        for eq in mate.equal:
-            name = eq["parameter"]
-            u, v = x.get(name), y.get(name)
-            if isinstance(u, str) or isinstance(v, str):
-                if u != v:
-                    why.append(f"{name} {u} vs {v}")
-                continue
-            if u is None or v is None:
-                why.append(f"{name} missing")
-                continue
-            tol = eq.get("relative_tolerance", 0.0) * max(abs(u), abs(v))
-            if abs(u - v) > tol:
-                why.append(f"{name} {u:g} vs {v:g}")
+        from .engine import mate_verdict
+
+        why = mate_verdict(mate, x, y)
         out.append({"id": mate.id, "ok": not why, **({"why": "; ".join(why)} if why else {})})
     return out
