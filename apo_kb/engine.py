@@ -31,7 +31,7 @@ import logging
 from collections import defaultdict
 from dataclasses import dataclass, field
 
-__all__ = ["Rule", "Engine", "build_engine", "facts_from_report", "match", "mate_verdict"]
+__all__ = ["Rule", "Engine", "build_engine", "facts_from_report", "match", "match_facts", "mate_verdict"]
 
 log = logging.getLogger("apo_kb.engine")
 
@@ -228,8 +228,13 @@ def match(report, transition, kb):
     engine : Engine
         With ``verdicts`` (model id -> (ok, reasons)) and ``trace``.
     """
+    return match_facts(facts_from_report(report), transition, kb)
+
+
+def match_facts(facts, transition, kb):
+    """:func:`match` on observed facts given directly (see the module docstring)."""
     eng = build_engine(kb)
-    for f in facts_from_report(report):
+    for f in facts:
         eng.assert_fact(f)
     _settle_mates(eng)
     eng.assert_fact(("transition",) + tuple(transition))
