@@ -517,9 +517,11 @@ def cmd_recognize(args) -> int:
         return EXIT_OK
     print(f"{step.manipulated}: {step.start.relation.name} on the part table -> {step.end.relation.name}; "
           f"task model(s): {' -> '.join(a.model.id for a in step.arcs)}")
-    if step.corrections["size"] > 0:
-        t = step.corrections["translation"]
-        print(f"clean-up: moved the observed pose by ({_vec3(t)}), {step.corrections['size']:.3g} {step.after.unit}")
+    t = step.corrections["translation"]
+    print(f"clean-up: moved the observed pose by ({_vec3(t)}), {step.corrections['size']:.3g} {step.after.unit}")
+    for item in step.corrections["items"]:
+        extra = f", axes {item['axis_angle_deg']:.3g} deg apart" if "axis_angle_deg" in item else ""
+        print(f"  contact {item['contact']} ({item['kind']}): off by {item['offset']:.3g} {step.after.unit}{extra}")
     grasp = step.grasp
     print(f"grasp: {grasp.name or 'unnamed'} at ({_vec3(grasp.position)}) in the body frame; "
           + "; ".join(f"{n} {'blocked by ' + ', '.join(b) if b else 'free'}" for n, b in step.grasp_report))
@@ -541,19 +543,26 @@ def _vec3(v) -> str:
     return ", ".join(f"{x:.4g}" for x in np.asarray(v, float))
 
 
-def _recognize_all(states, kb):
+def _recognize_all(states, kb, progress: bool = False):
     """Recognise every step of a demonstration: (steps, programs)."""
     from .program import step_program
     from .recognize import recognize
 
     steps, programs = [], []
+    show = progress and sys.stderr.isatty() and len(states) > 4
     for k, (before, after) in enumerate(zip(states, states[1:]), 1):
+        if show:
+            done = int(30 * (k - 1) / (len(states) - 1))
+            sys.stderr.write(f"\r[{'#' * done}{'.' * (30 - done)}] step {k}/{len(states) - 1}")
+            sys.stderr.flush()
         try:
             step = recognize(before, after, kb=kb, manipulated=after.manipulated)
         except ApoError as exc:
             raise _usage(f"step {k} ({before.path} -> {after.path}) is not recognised: {exc}") from None
         steps.append(step)
         programs.append(step_program(step, kb))
+    if show:
+        sys.stderr.write("\r" + " " * 60 + "\r")
     return steps, programs
 
 
@@ -599,7 +608,7 @@ def cmd_run(args) -> int:
 
     kb = _kb(args)
     states = load_demonstration(args.demonstration, kb=kb)
-    steps, programs = _recognize_all(states, kb)
+    steps, programs = _recognize_all(states, kb, progress=True)
     written = _write_outputs(args.out, "", args.demonstration, steps, programs) if args.out else []
     if args.json:
         _emit({"steps": [s.to_dict() for s in steps], "program": [render_json(p) for p in programs]})

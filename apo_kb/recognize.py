@@ -27,7 +27,7 @@ import numpy as np
 
 from .errors import InputError
 
-__all__ = ["Step", "recognize", "SETTINGS_MM"]
+__all__ = ["Step", "recognize", "recognize_sequence", "SETTINGS_MM"]
 
 log = logging.getLogger("apo_kb.engine")
 
@@ -219,24 +219,48 @@ def _prefix_forming(end, order, made, relation):
 
 
 def _cleanup(report) -> dict:
-    """The least-squares translation that puts every planar contact face exactly
-    on its environment plane (PL-PL clean-up, 000 section 4.6)."""
-    rows, rhs = [], []
+    """Clean up the observed pose from the relation (000 section 4.6).
+
+    PL-PL contacts: every manipulated face onto its environment plane; NC-PC
+    contacts: the manipulated axis onto the environment axis (coaxial). Both as
+    one least-squares translation. The angle between paired axes is reported
+    (a rotation is not applied: the orientation comes from the observation).
+
+    Returns
+    -------
+    dict
+        ``translation`` (3,), its ``size``, and ``items``: one entry per contact
+        with its kind, the offset it asked for, and for axes the angle.
+    """
+    rows, rhs, items = [], [], []
     world = report.world
     m = world.objects[report.manipulated]
     mv = m.world_vertices()
-    for c in report.contacts:
-        if c.kind != "face":
-            continue
-        n = c.environment_surface.params["normal"]
-        p = c.environment_surface.params["point"]
-        verts = mv[m.body.triangles[m.body.tri_surface == c.manipulated_surface.index]].reshape(-1, 3)
-        rows.append(n)
-        rhs.append(-float(((verts - p) @ n).mean()))
+    for k, c in enumerate(report.contacts):
+        es, ms = c.environment_surface, c.manipulated_surface
+        if c.kind == "face":
+            n, p = es.params["normal"], es.params["point"]
+            verts = mv[m.body.triangles[m.body.tri_surface == ms.index]].reshape(-1, 3)
+            off = -float(((verts - p) @ n).mean())
+            rows.append(n)
+            rhs.append(off)
+            items.append({"contact": k, "kind": "PL-PL coplanar", "offset": abs(off)})
+        elif c.kind == "curved" and es.kind == "cylinder" and ms.kind == "cylinder":
+            axis = es.params["axis"]
+            d = es.params["point"] - ms.params["point"]
+            perp = d - (d @ axis) * axis
+            a = np.cross(axis, [1.0, 0, 0] if abs(axis[0]) < 0.9 else [0, 1.0, 0])
+            a /= np.linalg.norm(a)
+            b = np.cross(axis, a)
+            rows += [a, b]
+            rhs += [float(perp @ a), float(perp @ b)]
+            ang = math.degrees(math.acos(min(1.0, abs(float(ms.params["axis"] @ axis)))))
+            items.append({"contact": k, "kind": f"{c.classes[0]}-{c.classes[1]} coaxial",
+                          "offset": float(np.linalg.norm(perp)), "axis_angle_deg": ang})
     if not rows:
-        return {"translation": np.zeros(3), "size": 0.0, "faces": 0}
+        return {"translation": np.zeros(3), "size": 0.0, "items": []}
     t, *_ = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)
-    return {"translation": t, "size": float(np.linalg.norm(t)), "faces": len(rows)}
+    return {"translation": t, "size": float(np.linalg.norm(t)), "items": items}
 
 
 def _settings(world) -> dict:
@@ -414,3 +438,42 @@ def _rpy_deg(r) -> np.ndarray:
     else:
         roll, yaw = 0.0, math.degrees(math.atan2(-r[0, 1], r[1, 1]))
     return np.array([roll, pitch, yaw])
+
+
+def recognize_sequence(states, kb=None) -> list[Step]:
+    """Recognise every step of a demonstration.
+
+    Parameters
+    ----------
+    states : list of World or path-like, or a demonstration file or folder
+        The world states in order.
+
+    Returns
+    -------
+    list of Step
+
+    Raises
+    ------
+    InputError
+        Naming the first step that is not recognised (nothing moved, two objects
+        moved, no task model covers it, no free grasp).
+    """
+    from .scene import load_demonstration, load_scene
+
+    if kb is None:
+        from .kb.loader import load_kb
+
+        kb = load_kb()
+    if not isinstance(states, (list, tuple)):
+        states = load_demonstration(states, kb=kb)
+    worlds = [w if hasattr(w, "objects") else load_scene(w, kb=kb) for w in states]
+    if len(worlds) < 2:
+        raise InputError(f"expected at least two world states; found {len(worlds)}")
+    steps = []
+    for k, (before, after) in enumerate(zip(worlds, worlds[1:]), 1):
+        try:
+            steps.append(recognize(before, after, kb=kb, manipulated=after.manipulated))
+        except InputError as exc:
+            raise InputError(f"step {k} ({before.path} -> {after.path}) is not recognised: "
+                             f"{exc}") from None
+    return steps

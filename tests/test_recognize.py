@@ -144,3 +144,29 @@ def test_grasp_sweep_skips_blocked_grasps(tmp_path, kb):
         choose_grasp(scene(f"[{x}]"), "block", final, ap)
     with pytest.raises(InputError, match="block has no grasp points"):
         choose_grasp(scene("[]"), "block", final, ap)
+
+
+def test_cleanup_corrects_noisy_poses(kb):
+    """A bar observed 0.6 mm off its cradles' axis and a block 0.7 mm above the table
+    are put back, and each correction is reported."""
+    from apo_kb.scene import load_scene
+
+    before = load_scene(SCENES / "papers/000_bar/s0_parts_waiting.yaml", kb=kb)
+    after = load_scene(SCENES / "papers/000_bar/s1_bar_across_bodies.yaml", kb=kb)
+    t = after.objects["bar"].object2world.copy()
+    t[:3, 3] += [0.0, 0.4, 0.45]
+    after.objects["bar"].object2world = t
+    step = recognize(before, after, kb=kb)
+    c = step.corrections
+    assert [i["kind"] for i in c["items"]] == ["PC-NC coaxial", "PC-NC coaxial"]
+    np.testing.assert_allclose(c["translation"], [0.0, -0.4, -0.45], atol=1e-6)
+    np.testing.assert_allclose(step.arcs[0].slots["NP"], [0, 0, 40], atol=1e-6)
+
+
+def test_recognize_sequence_library_call(kb):
+    from apo_kb import recognize_sequence
+
+    steps = recognize_sequence(SCENES / "papers/001_castle/demonstration.yaml", kb=kb)
+    assert [s.manipulated for s in steps] == ["castle", "block", "stick"]
+    with pytest.raises(Exception, match="step 1 .* is not recognised: no movable object moved"):
+        recognize_sequence([SCENES / "papers/001_castle/s1_castle_on_table.yaml"] * 2, kb=kb)
