@@ -170,3 +170,16 @@ def test_recognize_sequence_library_call(kb):
     assert [s.manipulated for s in steps] == ["castle", "block", "stick"]
     with pytest.raises(Exception, match="step 1 .* is not recognised: no movable object moved"):
         recognize_sequence([SCENES / "papers/001_castle/s1_castle_on_table.yaml"] * 2, kb=kb)
+
+
+def test_program_json_matches_its_schema(tmp_path):
+    import jsonschema
+
+    from apo_kb.kb.schema import load_schema
+
+    out = cli("run", str(SCENES / "papers/000_bar/demonstration.yaml"), "--out", str(tmp_path))
+    assert out.returncode == 0
+    doc = json.loads((tmp_path / "program.json").read_text())
+    jsonschema.Draft202012Validator(load_schema("program")).validate(doc)
+    ops = [c["command"] for s in doc["steps"] for c in s["commands"]]
+    assert {"move", "approach", "move-to-contact", "grasp", "release", "depart", "hold", "screw"} <= set(ops)

@@ -70,7 +70,7 @@ def test_wrong_kind_and_empty_file():
     assert "found an empty file" in str(schema_errors(parse_document("", "k.yaml"))[0])
 
 
-@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("kind", KINDS + ("scene", "demonstration", "program"))
 def test_schemas_are_valid_2020_12_and_fully_described(kind):
     import jsonschema
 
