@@ -349,49 +349,70 @@ def _cyl_cyl(ms, es, mtri, etri, dt, at):
     return _coaxial_overlap(ms, es, mtri, etri, dt)
 
 
-_BIN_DEG = 0.1
-
-
 def _coaxial_overlap(ms, es, mtri, etri, dt):
     """Two coaxial cylinders of one radius: the common patch is the product of
     their common angular coverage around the axis and their common axial
     range. Normals: the environment's analytic normals across the common
-    coverage, every degree and at its ends (to 0.1 degree)."""
+    coverage, at its exact ends and every degree between."""
     axis, p = es.params["axis"], es.params["point"]
     e1, e2 = _basis(axis)
     tm, te = _axial(mtri.reshape(-1, 3), p, axis), _axial(etri.reshape(-1, 3), p, axis)
     lo, hi = max(tm.min(), te.min()), min(tm.max(), te.max())
     if hi - lo <= dt:
         return None
-    cover = _angular_coverage(mtri, p, e1, e2) & _angular_coverage(etri, p, e1, e2)
-    if not cover.any():
+    common = _intersect(_coverage(mtri, p, e1, e2), _coverage(etri, p, e1, e2))
+    common = [(a, b) for a, b in common if b - a > 1e-9]
+    if not common:
         return None
-    n = len(cover)
-    edges = cover & ~(np.roll(cover, 1) & np.roll(cover, -1))       # first and last bins of runs
-    every = np.zeros(n, dtype=bool)
-    every[:: int(round(1.0 / _BIN_DEG))] = True
-    pick = np.flatnonzero(cover & (edges | every))
-    theta = np.radians((pick + 0.5) * _BIN_DEG - 180.0)
+    angles = []
+    for a, b in common:
+        inner = np.arange(math.ceil(a), math.floor(b) + 1.0)
+        angles.extend([a, *inner[(inner > a) & (inner < b)], b])
+    theta = np.radians(np.array(angles))
     radial = np.outer(np.cos(theta), e1) + np.outer(np.sin(theta), e2)
     normals = radial if es.convex else -radial
-    area = es.params["radius"] * math.radians(cover.sum() * _BIN_DEG) * (hi - lo)
+    span = sum(b - a for a, b in common)
+    area = es.params["radius"] * math.radians(span) * (hi - lo)
     return "curved", normals, float(area)
 
 
-def _angular_coverage(tri, p, e1, e2) -> np.ndarray:
-    """Bins (of _BIN_DEG, from -180 degrees) of the angles around the axis
-    that the triangles (k, 3, 3) cover."""
+def _coverage(tri, p, e1, e2) -> list[tuple[float, float]]:
+    """The angles around the axis (degrees, in [-180, 180]) that the triangles
+    (k, 3, 3) cover, as sorted disjoint intervals."""
     d = tri - p
     ang = np.degrees(np.arctan2(d @ e2, d @ e1))                       # (k, 3)
-    # Unwrap each triangle's angles around its first vertex.
-    ang = ang[:, :1] + (ang - ang[:, :1] + 180.0) % 360.0 - 180.0
-    lo, hi = ang.min(axis=1), ang.max(axis=1)
-    n = int(round(360.0 / _BIN_DEG))
-    cover = np.zeros(n, dtype=bool)
-    for a, b in zip(((lo + 180.0) / _BIN_DEG).astype(int).tolist(), ((hi + 180.0) / _BIN_DEG).astype(int).tolist()):
-        idx = np.arange(a, b + 1) % n
-        cover[idx] = True
-    return cover
+    ang = ang[:, :1] + (ang - ang[:, :1] + 180.0) % 360.0 - 180.0       # unwrap per triangle
+    spans = []
+    for a, b in zip(ang.min(axis=1).tolist(), ang.max(axis=1).tolist()):
+        # Shift into [-180, 180) and split an interval that crosses the seam.
+        shift = math.floor((a + 180.0) / 360.0) * 360.0
+        a, b = a - shift, b - shift
+        if b > 180.0:
+            spans += [(a, 180.0), (-180.0, b - 360.0)]
+        else:
+            spans.append((a, b))
+    spans.sort()
+    merged: list[list[float]] = []
+    for a, b in spans:
+        if merged and a <= merged[-1][1] + 1e-9:
+            merged[-1][1] = max(merged[-1][1], b)
+        else:
+            merged.append([a, b])
+    return [(a, b) for a, b in merged]
+
+
+def _intersect(xs, ys) -> list[tuple[float, float]]:
+    """Intersection of two sorted lists of disjoint intervals."""
+    out, i, j = [], 0, 0
+    while i < len(xs) and j < len(ys):
+        a, b = max(xs[i][0], ys[j][0]), min(xs[i][1], ys[j][1])
+        if a <= b:
+            out.append((a, b))
+        if xs[i][1] < ys[j][1]:
+            i += 1
+        else:
+            j += 1
+    return out
 
 
 #: Radii come from the part models, not from the observed poses, so they are

@@ -71,8 +71,7 @@ def test_cradle_rim_normals_are_exact():
     report = contacts(load_scene(SCENES / "curved" / "bar_across_cradles.yaml"))
     r = report.relation
     assert r.name == "3d-d"
-    # the common coverage is resolved to 0.1 degree bins
-    np.testing.assert_allclose(r.directions["centre"], [0, 0, 1], atol=2e-3)
+    np.testing.assert_allclose(r.directions["centre"], [0, 0, 1], atol=1e-9)
 
 
 def perturbed(world, object_id, rng, max_mm=0.5, max_deg=0.5):
