@@ -650,7 +650,8 @@ def cmd_init(args) -> int:
 
 
 #: The built-in demonstrations (in the shipped example scenes).
-DEMONSTRATIONS = ("papers/001_castle/demonstration.yaml", "papers/000_bar/demonstration.yaml")
+DEMONSTRATIONS = ("papers/001_castle/demonstration.yaml", "papers/000_bar/demonstration.yaml",
+                  "curved/bolt_unthreaded.demonstration.yaml", "curved/nut_wrong_pitch.demonstration.yaml")
 
 
 def cmd_demo(args) -> int:
@@ -668,7 +669,9 @@ def cmd_demo(args) -> int:
     written = []
     if args.out:
         for rel, steps, programs in runs:
-            name = rel.split("/")[1] + "_"
+            # papers/000_bar/demonstration.yaml -> 000_bar_; curved/x.demonstration.yaml -> x_
+            parts = rel.split("/")
+            name = (parts[-2] if parts[-1] == "demonstration.yaml" else parts[-1].split(".")[0]) + "_"
             written += _write_outputs(args.out, name, rel, steps, programs)
     if args.json:
         _emit({"demonstrations": [{"demonstration": rel, "steps": [s.to_dict() for s in steps],

@@ -90,7 +90,8 @@ def perturbed(world, object_id, rng, max_mm=0.5, max_deg=0.5):
     return world
 
 
-ALL_SCENES = RELATION_SCENES + sorted((SCENES / "curved").glob("*.yaml"))
+ALL_SCENES = RELATION_SCENES + sorted(p for p in (SCENES / "curved").glob("*.yaml")
+                                      if not p.name.endswith(".demonstration.yaml"))
 
 
 @pytest.mark.parametrize("path", ALL_SCENES, ids=lambda p: p.stem)

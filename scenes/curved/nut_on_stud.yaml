@@ -11,6 +11,14 @@ objects:
       size: [400, 400, 20]
   pose:
     position: [0, 0, -10]
+- id: part-table
+  fixed: true
+  role: part-table
+  shape:
+    box:
+      size: [200, 200, 20]
+  pose:
+    position: [300, 0, -10]
 - id: base
   fixed: true
   shape:
