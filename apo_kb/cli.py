@@ -650,7 +650,8 @@ def cmd_init(args) -> int:
 
 
 #: The built-in demonstrations (in the shipped example scenes).
-DEMONSTRATIONS = ("papers/001_castle/demonstration.yaml", "papers/000_bar/demonstration.yaml",
+DEMONSTRATIONS = ("papers/001_castle/demonstration.yaml", "papers/000_assembly/demonstration.yaml",
+                  "papers/000_bar/demonstration.yaml",
                   "curved/bolt_unthreaded.demonstration.yaml", "curved/nut_wrong_pitch.demonstration.yaml")
 
 

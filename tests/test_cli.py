@@ -101,11 +101,13 @@ def test_demo_runs(capsys, tmp_path):
     assert "task model(s): s-to-a [move-to-contact] -> a-to-c [move-to-contact]" in out
     assert "SCREWS (2, (" in out and "CLOSE (1)" in out
     names = sorted(p.name for p in tmp_path.iterdir())
-    assert names == ["000_bar_program.json", "000_bar_program.txt", "000_bar_steps.json",
+    assert names == ["000_assembly_program.json", "000_assembly_program.txt", "000_assembly_steps.json",
+                     "000_bar_program.json", "000_bar_program.txt", "000_bar_steps.json",
                      "001_castle_program.json", "001_castle_program.txt", "001_castle_steps.json",
                      "bolt_unthreaded_program.json", "bolt_unthreaded_program.txt", "bolt_unthreaded_steps.json",
                      "nut_wrong_pitch_program.json", "nut_wrong_pitch_program.txt", "nut_wrong_pitch_steps.json"]
     assert "not s-to-h-nut-on-bolt: mechanical-mate: fails (pitch 1 vs 1.25)" in out
     assert main(["demo", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
-    assert [s["relation_after"] for s in d["demonstrations"][1]["steps"]] == ["3d-d", "3d-h", "3d-d"]
+    assert [s["relation_after"] for s in d["demonstrations"][2]["steps"]] == ["3d-d", "3d-h", "3d-d"]
+    assert len(d["demonstrations"][1]["steps"]) == 7  # the 000 assembly: bar, two heads, four nuts

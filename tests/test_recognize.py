@@ -26,6 +26,7 @@ def kb():
 @pytest.mark.parametrize("demo, models", [
     ("001_castle", [["s-to-a"], ["s-to-a", "a-to-c"], ["s-to-e"]]),
     ("000_bar", [["s-to-d-curved"], ["s-to-h-bolt-nut"], ["s-to-d-curved"]]),
+    ("000_assembly", [["s-to-d-curved"]] + [["s-to-e", "e-to-h"]] * 2 + [["s-to-h-nut-on-bolt"]] * 4),
 ])
 def test_demonstration_steps(kb, demo, models):
     states = load_demonstration(SCENES / "papers" / demo / "demonstration.yaml", kb=kb)

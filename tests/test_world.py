@@ -298,6 +298,8 @@ def test_mesh_files_recover_cylinders_and_spheres(tmp_path):
 
 @pytest.mark.parametrize("demo, steps", [
     ("001_castle", [("castle", "3d-a"), ("block", "3d-c"), ("stick", "3d-e")]),
+    ("000_assembly", [("bar", "3d-d"), ("head-1", "3d-h"), ("head-2", "3d-h"), ("nut-1", "3d-h"),
+                      ("nut-2", "3d-h"), ("nut-3", "3d-h"), ("nut-4", "3d-h")]),
     ("000_bar", [("bar", "3d-d"), ("bolt", "3d-h"), ("head", "3d-d")]),
 ])
 def test_paper_demonstrations(demo, steps):
