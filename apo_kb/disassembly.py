@@ -21,6 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import InputError
+
 __all__ = ["Withdrawal", "withdraw"]
 
 
@@ -73,7 +75,7 @@ def withdraw(report, direction=None, tolerance: float | None = None) -> Withdraw
     if direction is None:
         direction = report.relation.centre
     if direction is None:
-        raise ValueError(f"a {report.relation.name} relation has no withdrawal direction")
+        raise InputError(f"a {report.relation.name} relation has no withdrawal direction")
     u = np.asarray(direction, float)
     u = u / np.linalg.norm(u)
     tol = report.world.distance_tol if tolerance is None else tolerance

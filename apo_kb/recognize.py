@@ -164,12 +164,12 @@ def recognize(before, after, kb=None, manipulated: str | None = None) -> Step:
         arcs[0].new_contacts = list(end.contacts)
         decision = {"rule": "specialised", "candidates_ids": [[m.id] for m in direct]}
     else:
-        w = withdraw(end)
         candidates = tree.paths("3d-s", rel, families=["planar"])
-        path = _pick_path(candidates, w.relations)
-        if path is None:
+        if not candidates:
             raise InputError(f"no task model covers the step of {mid} from 3d-s to {rel}: the "
                              f"procedure tree has no path there")
+        w = withdraw(end)
+        path = _pick_path(candidates, w.relations)
         # Contacts were made in the order they break last first when withdrawn,
         # then supports first (normals facing up); each arc makes the shortest
         # run of them that forms its target relation.

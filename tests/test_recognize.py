@@ -184,3 +184,27 @@ def test_program_json_matches_its_schema(tmp_path):
     jsonschema.Draft202012Validator(load_schema("program")).validate(doc)
     ops = [c["command"] for s in doc["steps"] for c in s["commands"]]
     assert {"move", "approach", "move-to-contact", "grasp", "release", "depart", "hold", "screw"} <= set(ops)
+
+
+def test_a_transition_no_model_covers(kb):
+    """A block ending enclosed (3d-i): the tree has no path there; one clear error."""
+    from apo_kb import InputError
+    from apo_kb.scene import load_scene
+
+    after = load_scene(SCENES / "relations" / "3d-i_enclosed.yaml", kb=kb)
+    before = load_scene(SCENES / "relations" / "3d-i_enclosed.yaml", kb=kb)
+    t = before.objects["block"].object2world.copy()
+    t[:3, 3] = [150, 0, 20]
+    before.objects["block"].object2world = t
+    with pytest.raises(InputError, match="no task model covers the step of block from 3d-s to 3d-i"):
+        recognize(before, after, kb=kb)
+
+
+def test_named_object_that_did_not_move(kb):
+    from apo_kb import InputError
+    from apo_kb.scene import load_scene
+
+    before = load_scene(SCENES / "papers/001_castle/s1_castle_on_table.yaml", kb=kb)
+    after = load_scene(SCENES / "papers/001_castle/s2_block_against_castle.yaml", kb=kb)
+    with pytest.raises(InputError, match="names castle as the manipulated object, but block is the object that moved"):
+        recognize(before, after, kb=kb, manipulated="castle")
