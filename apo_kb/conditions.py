@@ -17,7 +17,6 @@ from __future__ import annotations
 import logging
 from dataclasses import dataclass
 
-from .errors import UnknownNameError
 
 __all__ = ["CONDITIONS", "Verdict", "evaluate", "choose"]
 

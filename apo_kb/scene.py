@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ApoError, InputError, KnowledgeError
+from .errors import InputError, KnowledgeError
 from .poses import rotation_angle_deg, transform_from_pose
 from .shapes import Body, GlobalSurface, build_shape
 
@@ -78,9 +78,6 @@ class SceneObject:
     def world_vertices(self) -> np.ndarray:
         r, t = self.object2world[:3, :3], self.object2world[:3, 3]
         return self.body.vertices @ r.T + t
-
-    def world_normals(self) -> np.ndarray:
-        return self.body.triangle_normals() @ self.object2world[:3, :3].T
 
     def world_surfaces(self) -> list[GlobalSurface]:
         return [s.transformed(self.object2world) for s in self.body.surfaces]

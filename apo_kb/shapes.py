@@ -165,7 +165,6 @@ class _Builder:
         return first
 
     def build(self, node, where: str):
-        import manifold3d as mf
 
         if not isinstance(node, dict):
             raise InputError(f"{where}: expected a shape mapping; found {node!r}")
