@@ -546,24 +546,19 @@ def _vec3(v) -> str:
 def _recognize_all(states, kb, progress: bool = False):
     """Recognise every step of a demonstration: (steps, programs)."""
     from .program import step_program
-    from .recognize import recognize
+    from .recognize import recognize_sequence
 
-    steps, programs = [], []
     show = progress and sys.stderr.isatty() and len(states) > 4
-    for k, (before, after) in enumerate(zip(states, states[1:]), 1):
-        if show:
-            done = int(30 * (k - 1) / (len(states) - 1))
-            sys.stderr.write(f"\r[{'#' * done}{'.' * (30 - done)}] step {k}/{len(states) - 1}")
-            sys.stderr.flush()
-        try:
-            step = recognize(before, after, kb=kb, manipulated=after.manipulated)
-        except ApoError as exc:
-            raise _usage(f"step {k} ({before.path} -> {after.path}) is not recognised: {exc}") from None
-        steps.append(step)
-        programs.append(step_program(step, kb))
+
+    def bar(k, n):
+        done = int(30 * (k - 1) / n)
+        sys.stderr.write(f"\r[{'#' * done}{'.' * (30 - done)}] step {k}/{n}")
+        sys.stderr.flush()
+
+    steps = recognize_sequence(states, kb=kb, on_step=bar if show else None)
     if show:
         sys.stderr.write("\r" + " " * 60 + "\r")
-    return steps, programs
+    return steps, [step_program(s, kb) for s in steps]
 
 
 def _program_text(steps, programs) -> str:

@@ -103,8 +103,8 @@ class Engine:
 
 def _mating_rule(entry) -> Rule:
     def fire(engine, fact):
-        c = fact[3] if len(fact) > 3 else None
-        engine.assert_fact(("mating", fact[3], entry.contact, tuple(entry.relations), entry.equal_curvature))
+        c = fact[3]
+        engine.assert_fact(("mating", c, entry.contact, tuple(entry.relations), entry.equal_curvature))
         engine.note(f"mating {entry.manipulated}-{entry.environment} for contact {c}: {entry.contact}"
                     + (f" ({', '.join(entry.relations)})" if entry.relations else ""))
 

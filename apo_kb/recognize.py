@@ -80,6 +80,7 @@ class Step:
     corrections: dict
     settings: dict
     grasp: object = None
+    grasp_report: list = field(default_factory=list)
 
     @property
     def transition(self) -> str:
@@ -288,49 +289,52 @@ def _fill_slots(step, kb):
 
     obj_after = step.after.objects[step.manipulated]
     obj_before = step.before.objects[step.manipulated]
-    # The grasp is checked on the last arc's sweep, so fill that arc's slots
-    # that do not need the grasp first (formulas see only observed values).
-    grasp = _Pending()
-    step.grasp = grasp
     r_after = obj_after.object2world[:3, :3]
     end = step.end
     centre = end.relation.centre
     mates = [(c, m) for c in end.contacts for m in c.mates if m["ok"]]
+    grasp_slots = ("grasp-position", "grasp-approach")
     # In reverse order (000 section 4.7): each earlier arc ends where the next
-    # one's final motion starts, its approach position.
+    # one's final motion starts, its approach position. The grasp is chosen on
+    # the last arc's sweep, once its approach position is known.
     for k in range(len(step.arcs) - 1, -1, -1):
         arc = step.arcs[k]
         if k < len(step.arcs) - 1:
             nxt = step.arcs[k + 1]
             arc.position = np.asarray(nxt.slots.get("AP", nxt.position), float)
-        values: dict[str, object] = {}
         np_k = arc.position
         an = _approach_direction(step, arc, obj_before, np_k)
+        types = {x.symbol: x.type for x in arc.model.slots}
+        values: dict[str, object] = {}
         for s in arc.model.slots:
-            if s.observe is None:
-                continue
-            values[s.symbol] = _observe(s.observe, step, arc, np_k, an, r_after, grasp, mates, centre)
+            if s.observe is not None and s.observe not in grasp_slots:
+                values[s.symbol] = _observe(s.observe, step, arc, np_k, an, r_after, None, mates, centre)
+        formulas = {s.symbol: parse_formula(s.formula, {kk: v for kk, v in types.items() if kk != s.symbol})
+                    for s in arc.model.slots if s.formula is not None}
+        _evaluate_ready(formulas, values)
+        if step.grasp is None:
+            step.grasp = _choose_grasp(step, np_k, values.get("AP", np_k))
         for s in arc.model.slots:
-            if s.formula is not None:
-                types = {x.symbol: x.type for x in arc.model.slots}
-                f = parse_formula(s.formula, {kk: v for kk, v in types.items() if kk != s.symbol})
-                values[s.symbol] = f.evaluate(**{sym: values[sym] for sym in f.symbols})
-        if isinstance(step.grasp, _Pending):
-            ap = values.get("AP", np_k)
-            step.grasp = _choose_grasp(step, np_k, ap)
-            grasp = step.grasp
-            for s in arc.model.slots:
-                if s.observe in ("grasp-position", "grasp-approach"):
-                    values[s.symbol] = _observe(s.observe, step, arc, np_k, an, r_after, grasp, mates, centre)
+            if s.observe in grasp_slots:
+                values[s.symbol] = _observe(s.observe, step, arc, np_k, an, r_after, step.grasp, mates, centre)
+        _evaluate_ready(formulas, values)
+        if formulas:
+            raise InputError(f"task model {arc.model.id}: slot formula(s) "
+                             f"{', '.join(sorted(formulas))} depend on slots that have no value")
         arc.slots = values
 
 
-class _Pending:
-    """Stands for the grasp until the last arc's sweep has chosen it."""
-
-    position = np.zeros(3)
-    approach = np.array([0.0, 0.0, 1.0])
-    name = None
+def _evaluate_ready(formulas: dict, values: dict) -> None:
+    """Evaluate (and remove) every formula whose symbols all have values, in
+    dependency order; formulas still waiting for a value stay in ``formulas``."""
+    progress = True
+    while progress:
+        progress = False
+        for sym, f in list(formulas.items()):
+            if all(x in values for x in f.symbols):
+                values[sym] = f.evaluate(**{x: values[x] for x in f.symbols})
+                del formulas[sym]
+                progress = True
 
 
 def _approach_direction(step, arc, obj_before, np_k):
@@ -440,13 +444,15 @@ def _rpy_deg(r) -> np.ndarray:
     return np.array([roll, pitch, yaw])
 
 
-def recognize_sequence(states, kb=None) -> list[Step]:
+def recognize_sequence(states, kb=None, on_step=None) -> list[Step]:
     """Recognise every step of a demonstration.
 
     Parameters
     ----------
     states : list of World or path-like, or a demonstration file or folder
         The world states in order.
+    on_step : callable, optional
+        Called as ``on_step(k, n)`` before step ``k`` of ``n`` (a progress bar).
 
     Returns
     -------
@@ -471,6 +477,8 @@ def recognize_sequence(states, kb=None) -> list[Step]:
         raise InputError(f"expected at least two world states; found {len(worlds)}")
     steps = []
     for k, (before, after) in enumerate(zip(worlds, worlds[1:]), 1):
+        if on_step is not None:
+            on_step(k, len(worlds) - 1)
         try:
             steps.append(recognize(before, after, kb=kb, manipulated=after.manipulated))
         except InputError as exc:
