@@ -1,8 +1,29 @@
 """apo_kb: Assembly Plan from Observation, as a knowledge base and rule engine.
 
-The public API is re-exported here by name and imported on first use, so that
-``import apo_kb`` (and a CLI query) does not pay for numpy, sympy or jsonschema
-until they are needed.
+Watch a step of an assembly (two world states), find the moved object's contacts,
+classify them into one of ten assembly relations, choose the task models that
+achieve the step and expand them into a robot program::
+
+    import apo_kb
+    step = apo_kb.recognize("before.yaml", "after.yaml")
+    print(apo_kb.render_text(apo_kb.step_program(step)))
+
+The API, by stage of the pipeline:
+
+- relations: ``classify``, ``Classification``, ``DirectionalGroup``, ``RELATIONS``,
+  ``RELATION_NAMES``, ``check_relation_name``, ``Tolerances``
+- surfaces: ``curvature_class``, ``curvature_class_of``, ``Plane``, ``Cylinder``,
+  ``Sphere``, ``TorusPatch``, ``build_shape``, ``matrix_from_rpy_deg``,
+  ``rpy_deg_from_matrix``
+- knowledge: ``load_kb``, ``validate``, ``KnowledgeBase``, ``Formula``, ``parse_formula``
+- worlds: ``load_scene``, ``load_demonstration``, ``World``, ``SceneObject``,
+  ``manipulated_between``, ``contacts``, ``relation``, ``Contact``, ``ContactReport``
+- recognition: ``recognize``, ``recognize_sequence``, ``Step``, ``Verdict``
+- programs: ``step_program``, ``render_text``, ``render_json``, ``Command``
+- errors: ``ApoError`` and its subclasses
+
+Names are imported on first use, so ``import apo_kb`` (and a command-line
+query) does not pay for numpy, sympy or jsonschema until they are needed.
 
 >>> import apo_kb
 >>> apo_kb.classify([[0, 0, 1], [1, 0, 0]]).name
@@ -15,45 +36,58 @@ import importlib
 
 __version__ = "0.1.0"
 
-# name -> module that defines it
+# name -> module that defines it (below apo_kb)
 _EXPORTS = {
-    "classify": "classifier",
-    "Classification": "classifier",
-    "DirectionalGroup": "classifier",
-    "DEFAULT_TOLERANCE_DEG": "classifier",
-    "RELATIONS": "relations",
-    "RELATION_NAMES": "relations",
-    "check_relation_name": "relations",
-    "curvature_class": "surfaces",
-    "curvature_class_of": "surfaces",
-    "Plane": "surfaces",
-    "Cylinder": "surfaces",
-    "Sphere": "surfaces",
-    "TorusPatch": "surfaces",
-    "load_kb": "kb.loader",
-    "KnowledgeBase": "kb.model",
-    "validate": "kb.checks",
-    "Formula": "kb.formulas",
-    "parse_formula": "kb.formulas",
-    "load_scene": "scene",
-    "World": "scene",
-    "manipulated_between": "scene",
-    "load_demonstration": "scene",
-    "contacts": "contacts",
-    "relation": "contacts",
-    "build_shape": "shapes",
-    "recognize": "recognize",
-    "recognize_sequence": "recognize",
-    "Step": "recognize",
-    "step_program": "program",
-    "render_text": "program",
-    "render_json": "program",
+    "classify": "geometry.classifier",
+    "Classification": "geometry.classifier",
+    "DirectionalGroup": "geometry.grouping",
+    "RELATIONS": "geometry.relations",
+    "RELATION_NAMES": "geometry.relations",
+    "check_relation_name": "geometry.relations",
+    "Tolerances": "tolerances",
+    "DEFAULT_ANGLE_DEG": "tolerances",
+    "Plane": "geometry.surfaces",
+    "Cylinder": "geometry.surfaces",
+    "Sphere": "geometry.surfaces",
+    "TorusPatch": "geometry.surfaces",
+    "matrix_from_rpy_deg": "geometry.poses",
+    "rpy_deg_from_matrix": "geometry.poses",
+    "KnowledgeBase": "knowledge.model",
+    "Formula": "knowledge.formulas",
+    "parse_formula": "knowledge.formulas",
+    "World": "world.scene",
+    "SceneObject": "world.scene",
+    "manipulated_between": "world.scene",
+    "Contact": "world.contact_report",
+    "ContactReport": "world.contact_report",
+    "Step": "reasoning.step",
+    "Verdict": "reasoning.engine",
+    "Command": "robot.program",
+    "render_json": "robot.renderers",
+    "load_kb": "facade",
+    "validate": "facade",
+    "load_scene": "facade",
+    "load_demonstration": "facade",
+    "contacts": "facade",
+    "relation": "facade",
+    "recognize": "facade",
+    "recognize_sequence": "facade",
+    "step_program": "facade",
+    "render_text": "facade",
+    "curvature_class": "facade",
+    "curvature_class_of": "facade",
+    "build_shape": "facade",
     "ApoError": "errors",
     "InputError": "errors",
     "KnowledgeError": "errors",
     "FormulaError": "errors",
     "UnknownNameError": "errors",
     "ValidationFailed": "errors",
+    "RecognitionError": "errors",
+    "NoTaskModelError": "errors",
+    "NoFreeGraspError": "errors",
+    "InterpenetrationError": "errors",
+    "ApoInternalError": "errors",
 }
 
 __all__ = sorted(_EXPORTS) + ["__version__"]

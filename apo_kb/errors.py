@@ -15,6 +15,11 @@ __all__ = [
     "FormulaError",
     "UnknownNameError",
     "ValidationFailed",
+    "RecognitionError",
+    "NoTaskModelError",
+    "NoFreeGraspError",
+    "InterpenetrationError",
+    "ApoInternalError",
 ]
 
 
@@ -97,3 +102,32 @@ class ValidationFailed(KnowledgeError):
 
     def __str__(self) -> str:
         return "\n".join(str(p) for p in self.problems)
+
+
+class RecognitionError(ApoError):
+    """Valid input whose step cannot be recognised or turned into a program.
+
+    Apart from :class:`InputError` so that a caller can tell a malformed file
+    (fix the file) from an observation that the knowledge does not cover (add a
+    task model, a grasp, or observe again). The command line exits with status 4.
+    """
+
+
+class NoTaskModelError(RecognitionError):
+    """No task model of the knowledge base covers the observed transition."""
+
+
+class NoFreeGraspError(RecognitionError):
+    """Every grasp of the manipulated object is blocked on its way in."""
+
+
+class InterpenetrationError(RecognitionError):
+    """Two objects of an observed world state overlap more than the penetration
+    tolerance: usually an observation error in a pose."""
+
+
+class ApoInternalError(ApoError, RuntimeError):
+    """A broken invariant of apo_kb itself (a bug), never a problem of the input.
+
+    The command line exits with status 3 and asks for a report.
+    """

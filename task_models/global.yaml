@@ -23,7 +23,7 @@ models:
     macro: transfer
     description: rise to the safe height, travel across, descend to the approach position
     slots:
-      - {symbol: SP, name: start-position, type: vector, observe: start-position,
+      - {symbol: SP, name: lifted-position, type: vector, observe: lifted-position,
          meaning: "position of the object before the step, lifted by the detach"}
       - {symbol: AP, name: approach-position, type: vector, observe: approach-position,
          meaning: "the approach position of the step's own task model"}

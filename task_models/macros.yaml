@@ -9,39 +9,48 @@ kind: macros
 primitives:
   - id: move
     description: free-space translation to a position, no contact expected
+    text: "MOVES (1, ({hand}))"
     arguments:
       - {name: to, type: vector, description: target position}
   - id: rotate
     description: turn the held object to an orientation
+    text: "ROTATES (1, ({hand}, {orientation}))"
     arguments:
       - {name: orientation, type: rotation, description: target orientation}
   - id: approach
     description: translate to a position along a direction (final straight-line motion)
+    text: "APPROACHS (1, ({hand}, {yaw}))"
     arguments:
       - {name: to, type: vector, description: target position}
       - {name: along, type: vector, description: direction of travel}
   - id: depart
     description: translate away from the current position along a direction
+    text: "DEPARTS (1, ({distance}))"
     arguments:
       - {name: along, type: vector, description: direction of travel}
       - {name: distance, type: scalar, description: how far}
   - id: move-to-contact
     description: guarded translation along a direction until contact, then comply to fit the faces
+    text: "APPROACHS (2, ({hand}, {yaw}))"
     arguments:
       - {name: to, type: vector, description: expected contact position}
       - {name: along, type: vector, description: direction of travel}
   - id: grasp
     description: close the gripper
+    text: "CLOSE (1)"
     arguments: []
   - id: release
     description: open the gripper
+    text: "OPEN (1)"
     arguments: []
   - id: hold
     description: a second hand (or fixture) holds a part in place
+    text: "HOLDS (2, ({at}))"
     arguments:
       - {name: at, type: vector, description: where to hold}
   - id: screw
     description: drive a screwdriver about an axis for a number of turns
+    text: "SCREWS (2, ({axis}, {turns}))"
     arguments:
       - {name: axis, type: vector, description: driving direction (into the thread)}
       - {name: turns, type: scalar, description: number of full turns}

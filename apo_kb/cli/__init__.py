@@ -1,0 +1,5 @@
+"""The ``apo-kb`` command line: argument parsing and printing only."""
+
+from .main import main
+
+__all__ = ["main"]

@@ -1,0 +1,7 @@
+"""``python -m apo_kb.cli``."""
+
+import sys
+
+from .main import main
+
+sys.exit(main())

@@ -1,0 +1,165 @@
+"""Commands that query and check the knowledge: transitions, models, classify, validate, init."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+from ..errors import InputError
+from .parser import EXIT_BAD_INPUT, EXIT_OK
+
+# The layers below are imported inside each command: a query of the knowledge
+# must not pay for numpy, sympy or manifold3d.
+
+from .output import _classification_text, _emit, _kb, _parse_vector
+
+
+def cmd_transitions(args) -> int:
+    from ..geometry.relations import check_relation_name
+
+    fmt = "json" if args.json else (args.format or "text")
+    if (args.start is None) != (args.goal is None):
+        raise InputError("--from and --to go together")
+    kb = _kb(args)
+    tree = kb.tree
+    if args.start is not None:
+        start, goal = check_relation_name(args.start), check_relation_name(args.goal)
+        paths = tree.paths(start, goal, families=args.family)
+        if fmt == "json":
+            _emit({"from": start, "to": goal, "paths": [[a.to_dict() for a in p] for p in paths]})
+            return EXIT_OK
+        if fmt == "dot":
+            raise InputError("--format dot prints the whole tree; leave out --from and --to")
+        if not paths:
+            print(f"no path of task models from {start} to {goal}")
+            return EXIT_OK
+        print(f"{len(paths)} path(s) from {start} to {goal}:")
+        for i, p in enumerate(paths, 1):
+            steps = "  ->  ".join(f"{a.model} [{a.macro}]" for a in p)
+            print(f"{i:3d}. {steps}")
+        return EXIT_OK
+    if fmt == "dot":
+        sys.stdout.write(tree.render_dot(families=args.family))
+        return EXIT_OK
+    if fmt == "json":
+        _emit({"relations": tree.relations(), "arcs": [a.to_dict() for a in tree.arcs]})
+        return EXIT_OK
+    if args.family:
+        print(tree.render_text(families=args.family))
+        return EXIT_OK
+    print("procedure tree (planar task models, 001 Figure 8):")
+    print(tree.render_text(families=["planar"]))
+    special = [a for a in tree.arcs if a.family != "planar"]
+    if special:
+        print("\ncurved and mechanical task models (used instead of the planar route")
+        print("when their invocation conditions hold):")
+        for a in special:
+            print(f"  {a.from_} -> {a.to}  {a.model} ({a.macro}) [{a.family}, priority {a.priority}]")
+    return EXIT_OK
+
+
+def cmd_models(args) -> int:
+    kb = _kb(args)
+    if args.model:
+        m = kb.model(args.model)
+        mac = kb.macro(m.macro) if m.macro in kb.macros else None
+        if args.json:
+            d = m.to_dict()
+            d["macro_steps"] = mac.steps if mac else None
+            _emit(d)
+            return EXIT_OK
+        print(f"{m.id}: {m.from_} -> {m.to}  ({m.family}, priority {m.priority})")
+        if m.description:
+            print(f"  {m.description}")
+        print(f"  defined at {m.where}")
+        print("  conditions:")
+        print("    relation transition " + f"{m.from_} -> {m.to}")
+        for c in m.conditions:
+            extra = ", ".join(f"{k}={v}" for k, v in c.items() if k != "test")
+            print(f"    {c['test']}" + (f" ({extra})" if extra else ""))
+        print("  slots:")
+        for s in m.slots:
+            src = f"= {s.formula}" if s.formula is not None else f"observed: {s.observe}"
+            print(f"    {s.symbol:<3} {s.name:<20} {s.type:<8} {src}")
+            print(f"        {s.meaning}")
+        print(f"  macro {m.macro}:")
+        if mac:
+            for step in mac.steps:
+                argtext = ", ".join(f"{k}={v}" for k, v in step.items() if k != "command")
+                print(f"    {step['command'].upper()}({argtext})")
+        return EXIT_OK
+    models = sorted(kb.models.values(), key=lambda m: (m.family != "global", m.family, m.from_, m.to, m.id))
+    if args.json:
+        _emit({"models": [m.to_dict() for m in models]})
+        return EXIT_OK
+    print(f"{'id':<18} {'transition':<14} {'family':<11} {'macro':<16} {'prio':>4}  conditions")
+    for m in models:
+        conds = ", ".join(c["test"] for c in m.conditions) or "-"
+        print(f"{m.id:<18} {m.from_ + ' -> ' + m.to:<14} {m.family:<11} {m.macro:<16} "
+              f"{m.priority:>4}  {conds}")
+    return EXIT_OK
+
+
+def cmd_classify(args) -> int:
+    from ..geometry.classifier import classify
+    from ..geometry.relations import RELATIONS
+    from ..tolerances import DEFAULT_ANGLE_DEG
+
+    normals = [_parse_vector(t) for t in args.normals]
+    tol = DEFAULT_ANGLE_DEG if args.tolerance is None else args.tolerance
+    r = classify(normals, tolerance_deg=tol)
+    if args.json:
+        _emit(r.to_dict())
+        return EXIT_OK
+    print(_classification_text(r, RELATIONS[r.name].example))
+    return EXIT_OK
+
+
+def cmd_validate(args) -> int:
+    from ..facade import validate
+    from ..knowledge.checks import CHECKS
+
+    if args.list_checks:
+        for cid, fn in CHECKS.items():
+            doc = " ".join((fn.__doc__ or "").split())
+            print(f"{cid}\n    {doc}")
+        return EXIT_OK
+    problems = validate(list(args.kb) + list(args.paths), builtin=not args.no_builtin)
+    if args.json:
+        _emit({"ok": not problems, "problems": [
+            {"file": p.file, "line": p.line, "column": p.column, "message": p.message}
+            for p in problems]})
+        return EXIT_BAD_INPUT if problems else EXIT_OK
+    for p in problems:
+        print(str(p), file=sys.stderr)
+    if problems:
+        print(f"{len(problems)} problem(s)", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    from ..files.knowledge_files import knowledge_files
+
+    n = len(knowledge_files(list(args.kb) + list(args.paths), builtin=not args.no_builtin))
+    print(f"ok: {n} knowledge file(s), no problems")
+    return EXIT_OK
+
+
+def cmd_init(args) -> int:
+    import shutil
+    from pathlib import Path
+
+    from ..files.knowledge_files import builtin_dirs
+
+    target = Path(args.folder)
+    plan = []
+    for src in builtin_dirs():
+        for f in sorted(src.glob("*.yaml")):
+            dest = target / src.name / f.name
+            if dest.exists():
+                raise InputError(f"{dest}: expected a new file; found one already (nothing copied)")
+            plan.append((f, dest))
+    for f, dest in plan:
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(f, dest)
+    print(f"copied {len(plan)} knowledge files to {target}/; edit them, then:\n"
+          f"  apo-kb validate --no-builtin {target}\n"
+          f"  apo-kb transitions --no-builtin --kb {target}")
+    return EXIT_OK

@@ -1,0 +1,70 @@
+"""``apo-kb``: query the knowledge base, classify contacts, recognise steps.
+
+Exit status: 0 done, 2 bad input (arguments, knowledge, scenes, numbers), 3 an
+internal error (a bug: please report it with the command line), 4 a valid
+observation that is not recognised. No traceback is shown unless ``--debug`` is
+given.
+"""
+
+from __future__ import annotations
+
+import logging
+import sys
+
+from ..errors import ApoError, ApoInternalError, RecognitionError, ValidationFailed
+from .knowledge_commands import cmd_classify, cmd_init, cmd_models, cmd_transitions, cmd_validate
+from .parser import EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_NOT_RECOGNISED, EXIT_OK, build_parser, protect_vectors
+from .step_commands import cmd_contacts, cmd_demo, cmd_recognize, cmd_run, cmd_scene
+
+__all__ = ["main"]
+
+#: The function of each command.
+HANDLERS = {
+    "transitions": cmd_transitions, "models": cmd_models, "classify": cmd_classify,
+    "validate": cmd_validate, "init": cmd_init, "contacts": cmd_contacts, "scene": cmd_scene,
+    "recognize": cmd_recognize, "run": cmd_run, "demo": cmd_demo,
+}
+
+
+def main(argv=None) -> int:
+    """Run the command line; returns the exit status."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser()
+    try:
+        args = parser.parse_args(protect_vectors(argv))
+    except SystemExit as exc:  # argparse: --help (0) or a usage error (2)
+        return int(exc.code or 0)
+    if not getattr(args, "command", None):
+        parser.print_help()
+        return EXIT_OK
+    level = logging.WARNING - 10 * min(args.verbose, 2)
+    logging.basicConfig(level=level, format="%(name)s: %(message)s", stream=sys.stderr)
+    try:
+        return HANDLERS[args.command](args)
+    except ValidationFailed as exc:
+        for p in exc.problems:
+            print(f"apo-kb: {p}", file=sys.stderr)
+        print(f"apo-kb: {len(exc.problems)} problem(s) in the knowledge base; "
+              "run 'apo-kb validate' for the full list", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except RecognitionError as exc:
+        print(f"apo-kb: {exc}", file=sys.stderr)
+        return EXIT_NOT_RECOGNISED
+    except ApoInternalError as exc:
+        if args.debug:
+            raise
+        print(f"apo-kb: internal error: {exc} (run again with --debug and report it)", file=sys.stderr)
+        return EXIT_INTERNAL
+    except ApoError as exc:
+        print(f"apo-kb: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except BrokenPipeError:  # `apo-kb ... | head`
+        return EXIT_OK
+    except KeyboardInterrupt:
+        return 130
+    except Exception as exc:  # a bug: one line, unless --debug
+        if args.debug:
+            raise
+        print(f"apo-kb: internal error: {type(exc).__name__}: {exc} "
+              "(run again with --debug and report it)", file=sys.stderr)
+        return EXIT_INTERNAL

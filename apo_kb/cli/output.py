@@ -1,0 +1,110 @@
+"""Output helpers of the command line: JSON, numbers, tables, whole output files."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+from ..errors import InputError
+from .parser import EXIT_BAD_INPUT, EXIT_OK
+
+# The layers below are imported inside each command: a query of the knowledge
+# must not pay for numpy, sympy or manifold3d.
+
+
+def _kb(args):
+    from ..facade import load_kb
+
+    return load_kb(args.kb, builtin=not args.no_builtin)
+
+
+def _emit(obj) -> None:
+    sys.stdout.write(json.dumps(obj, indent=2) + "\n")
+
+
+def _parse_vector(text: str):
+    parts = text.split(",")
+    if len(parts) != 3:
+        raise InputError(f"expected a normal as X,Y,Z; found {text!r}")
+    try:
+        return [float(p) for p in parts]
+    except ValueError:
+        raise InputError(f"expected numbers in X,Y,Z; found {text!r}") from None
+
+
+def _classification_text(r, example: str) -> str:
+    def vec(v):
+        return "(" + ", ".join(f"{x:.4g}" for x in v) + ")"
+
+    lines = [f"relation {r.name}: {r.region} (dim {r.dim}, lin {r.lin})",
+             f"  example: {example}"]
+    for key, v in r.directions.items():
+        if getattr(v, "ndim", 1) == 2:
+            lines.append(f"  {key}: " + ", ".join(vec(x) for x in v))
+        else:
+            lines.append(f"  {key}: {vec(v)}")
+    if r.margin_deg is not None and r.dim == 3 and r.groups:
+        lines.append(f"  margin: {r.margin_deg:.3f} deg")
+    lines.append(f"  directional groups ({len(r.groups)}, tolerance {r.tolerance_deg:g} deg):")
+    shown = r.groups if len(r.groups) <= 12 else r.groups[:10]
+    for g in shown:
+        lines.append(f"    {vec(g.direction)}  x{g.count}")
+    if len(shown) < len(r.groups):
+        lines.append(f"    ... and {len(r.groups) - len(shown)} more (--json lists them all)")
+    return "\n".join(lines)
+
+
+def _atomic_write(path, text: str) -> None:
+    import os
+    from pathlib import Path
+
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    try:
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, path)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        raise InputError(f"{path}: cannot write: {exc.strerror}") from None
+
+
+def _vec3(v) -> str:
+    import numpy as np
+
+    return ", ".join(f"{x:.4g}" for x in np.asarray(v, float))
+
+
+def _program_text(steps, programs, kb) -> str:
+    from ..robot.renderers import render_text
+
+    return "".join(render_text(p, kb, f"step {k}: {s.manipulated} {s.start.relation.name} -> "
+                                      f"{s.end.relation.name}")
+                   for k, (s, p) in enumerate(zip(steps, programs), 1))
+
+
+def _write_outputs(out, name, demonstration, steps, programs, kb) -> list[str]:
+    """Write NAMEprogram.txt, NAMEprogram.json and NAMEsteps.json, each whole."""
+    from pathlib import Path
+
+    from ..robot.renderers import render_json
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    record = {"demonstration": str(demonstration), "steps": [s.to_dict() for s in steps]}
+    prog = {"steps": [{"title": f"step {k}", "manipulated": s.manipulated, "commands": render_json(p)}
+                      for k, (s, p) in enumerate(zip(steps, programs), 1)]}
+    files = {f"{name}program.txt": _program_text(steps, programs, kb),
+             f"{name}program.json": json.dumps(prog, indent=2) + "\n",
+             f"{name}steps.json": json.dumps(record, indent=2) + "\n"}
+    for fname, text in files.items():
+        _atomic_write(out / fname, text)
+    return list(files)
+
+
+def _steps_table(steps) -> str:
+    lines = [f"{'step':>4}  {'object':<8} {'transition':<14} {'task models':<28} {'clean-up':>8}  grasp"]
+    for k, s in enumerate(steps, 1):
+        lines.append(f"{k:>4}  {s.manipulated:<8} {s.start.relation.name + ' -> ' + s.end.relation.name:<14} "
+                     f"{' -> '.join(a.model.id for a in s.arcs):<28} {s.cleanup.size:>8.3g}  "
+                     f"{s.grasp.name or '-'}")
+    return "\n".join(lines)

@@ -1,0 +1,190 @@
+"""The command line's grammar: every command, its options and its help, as a table."""
+
+from __future__ import annotations
+
+import argparse
+import re
+
+from .. import __version__
+
+__all__ = ["build_parser", "protect_vectors", "EXIT_OK", "EXIT_BAD_INPUT", "EXIT_INTERNAL",
+           "EXIT_NOT_RECOGNISED"]
+
+EXIT_OK, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_NOT_RECOGNISED = 0, 2, 3, 4
+
+EPILOG_EXIT = """exit status:
+  0  done
+  2  bad input: arguments, a knowledge file, a scene, a number (one message, no traceback)
+  3  internal error (a bug; run again with --debug and report it)
+  4  not recognised: valid input whose step no task model covers, with no free
+     grasp, or with interpenetrating objects"""
+
+MAIN_HELP = """\
+Assembly Plan from Observation: a knowledge base of assembly relations, task
+models and motion macros, and the tools to query and check it.
+
+examples:
+  apo-kb demo                                   the built-in example
+  apo-kb transitions                            the procedure tree
+  apo-kb transitions --from 3d-s --to 3d-e      every path between two relations
+  apo-kb models s-to-d-curved                   one task model with its slots
+  apo-kb classify 1,0,0 -1,0,0 0,1,0 0,-1,0     the relation of contact normals
+  apo-kb validate my_models/                    check your own YAML
+  apo-kb init my_kb                             copy the shipped knowledge to edit
+"""
+
+_BAR = "scenes/papers/000_bar"
+
+#: name -> (help, description, examples, arguments); each argument is
+#: (flags, keyword arguments of add_argument).
+COMMANDS = {
+    "transitions": (
+        "the procedure tree and the paths between relations",
+        "Print the procedure tree built from the task models, or every path of\n"
+        "task models between two relations.",
+        ["apo-kb transitions", "apo-kb transitions --from 3d-s --to 3d-e",
+         "apo-kb transitions --from s --to h --family planar --json",
+         "apo-kb transitions --format dot | dot -Tsvg > tree.svg"],
+        [(("--from",), dict(dest="start", metavar="REL", help="start relation (3d-s or s)")),
+         (("--to",), dict(dest="goal", metavar="REL", help="end relation")),
+         (("--family",), dict(action="append", choices=["planar", "curved", "mechanical"],
+                              help="use only models of this family (repeatable)")),
+         (("--format",), dict(choices=["text", "dot", "json"], default=None,
+                              help="output format (default text; --json is --format json)"))]),
+    "models": (
+        "list the task models, or show one",
+        "List the task models, or show one with its conditions, slots and formulas\n"
+        "and the steps of its macro.",
+        ["apo-kb models", "apo-kb models s-to-d-curved", "apo-kb models --json"],
+        [(("model",), dict(nargs="?", metavar="ID", help="a task model id"))]),
+    "classify": (
+        "the assembly relation of contact normals",
+        "Classify contact normals (environment to manipulated object) into one of\n"
+        "the ten assembly relations and print its admissible region.",
+        ["apo-kb classify 0,0,1                       3d-a: a block on a table",
+         "apo-kb classify 1,0,0 -1,0,0 0,0,1          3d-d: a block in a U-channel",
+         "apo-kb classify 1,0,0 -1,0,0 0,1,0 0,-1,0   3d-e: a peg through a hole",
+         "apo-kb classify --tolerance 3 0,0,1 0.05,0,1 --json"],
+        [(("normals",), dict(nargs="*", metavar="X,Y,Z", help="contact normals (none: 3d-s)")),
+         (("--tolerance",), dict(type=float, default=None, metavar="DEG",
+                                 help="angular tolerance in degrees (default 1.5)"))]),
+    "validate": (
+        "check knowledge YAML files",
+        "Check knowledge files against their schemas and against each other. With\n"
+        "no PATH, checks the shipped knowledge (plus --kb and APO_KB_PATH); with\n"
+        "PATHs, checks them together with the shipped knowledge unless --no-builtin.\n"
+        "Every problem is printed as file:line:col: message.",
+        ["apo-kb validate", "apo-kb validate my_models/", "apo-kb validate --no-builtin my_knowledge/",
+         "apo-kb validate --list-checks"],
+        [(("paths",), dict(nargs="*", metavar="PATH", help="knowledge files or folders")),
+         (("--list-checks",), dict(action="store_true", help="describe the cross-checks and exit"))]),
+    "contacts": (
+        "the contacts of the manipulated object in a scene, and their relation",
+        "Find the contact pairs between the manipulated object and the environment\n"
+        "in a scene file, with their surface classes, mating pair and mechanical\n"
+        "properties, and classify them into an assembly relation. With a second\n"
+        "scene (--before), the manipulated object is the one that moved.",
+        ["apo-kb contacts scenes/curved/bar_across_cradles.yaml",
+         "apo-kb contacts scenes/relations/3d-e_peg_through_hole.yaml --json",
+         f"apo-kb contacts {_BAR}/s1_bar_across_bodies.yaml --before {_BAR}/s0_parts_waiting.yaml"],
+        [(("scene",), dict(metavar="SCENE", help="a scene file")),
+         (("--manipulated",), dict(metavar="ID", help="the manipulated object (default: the scene's)")),
+         (("--before",), dict(metavar="SCENE", help="the world before the step, to find the moved object"))]),
+    "scene": (
+        "summarise a scene's objects and their global surfaces",
+        "Load a scene file and list its objects: fixed or movable, pose, triangles,\n"
+        "and every global surface with its class, equation and mechanical properties.",
+        ["apo-kb scene scenes/curved/bolt_in_threaded_hole.yaml",
+         "apo-kb scene scenes/relations/3d-a_block_on_table.yaml --json"],
+        [(("scene",), dict(metavar="SCENE", help="a scene file"))]),
+    "recognize": (
+        "recognise one step from two world states: task models, slots, program",
+        "Compare the world before and after a step: the object that moved, its\n"
+        "relations, the task model(s) that achieve the step (a specialised model\n"
+        "whose conditions hold, else a tree path chosen by the disassembly test),\n"
+        "their instantiated slots and the robot program.",
+        [f"apo-kb recognize {_BAR}/s0_parts_waiting.yaml {_BAR}/s1_bar_across_bodies.yaml",
+         f"apo-kb recognize {_BAR}/s0_parts_waiting.yaml {_BAR}/s1_bar_across_bodies.yaml --explain",
+         "apo-kb recognize BEFORE AFTER --json --program step.txt"],
+        [(("before",), dict(metavar="BEFORE", help="scene file of the world before the step")),
+         (("after",), dict(metavar="AFTER", help="scene file of the world after the step")),
+         (("--manipulated",), dict(metavar="ID", help="the manipulated object (default: the one that moved)")),
+         (("--explain",), dict(action="store_true", help="print the chain of decisions that chose the models")),
+         (("--program",), dict(metavar="FILE", help="write the program (text; JSON if FILE ends in .json)"))]),
+    "run": (
+        "recognise every step of a demonstration and print the whole program",
+        "Recognise every step of a demonstration (a demonstration file or a folder of\n"
+        "scene files) and print a table of the steps and the program of the whole\n"
+        "assembly. With --out DIR, write program.txt, program.json and steps.json;\n"
+        "nothing is written unless every step was recognised.",
+        ["apo-kb run scenes/papers/001_castle/demonstration.yaml",
+         "apo-kb run scenes/papers/000_bar --out out/"],
+        [(("demonstration",), dict(metavar="DEMONSTRATION", help="a demonstration file or a folder of scenes")),
+         (("--out",), dict(metavar="DIR", help="write the program and a record of every step here")),
+         (("--explain",), dict(action="store_true", help="print the chain of decisions of every step"))]),
+    "init": (
+        "copy the shipped knowledge into a folder to edit",
+        "Copy the shipped knowledge (task_models/ and surface_rules/) into DIR, to\n"
+        "edit and then use with --no-builtin --kb DIR. Existing files are never\n"
+        "overwritten.",
+        ["apo-kb init my_kb", "apo-kb validate --no-builtin my_kb"],
+        [(("folder",), dict(metavar="DIR", help="where to copy the knowledge"))]),
+    "demo": (
+        "the main job on the built-in demonstrations",
+        "Show the procedure tree, then recognise the papers' demonstrations (the\n"
+        "castle, the block and the stick of 001; the bar, a bolt and a head of 000):\n"
+        "for each step the object that moved, its contacts, the task models chosen\n"
+        "and why the others were not, and the robot program of the whole assembly.",
+        ["apo-kb demo", "apo-kb demo --out out/", "apo-kb demo --json"],
+        [(("--out",), dict(metavar="DIR", help="write each demonstration's programs (text, JSON) and steps"))]),
+}
+
+
+def _common() -> argparse.ArgumentParser:
+    common = argparse.ArgumentParser(add_help=False)
+    g = common.add_argument_group("knowledge")
+    g.add_argument("--kb", metavar="PATH", action="append", default=[],
+                   help="a knowledge file or folder to add (repeatable; also APO_KB_PATH)")
+    g.add_argument("--no-builtin", action="store_true",
+                   help="do not load the shipped knowledge, only --kb and APO_KB_PATH")
+    o = common.add_argument_group("output")
+    o.add_argument("--json", action="store_true", help="print JSON instead of text")
+    o.add_argument("-v", "--verbose", action="count", default=0,
+                   help="log what happens (-v info, -vv debug) to stderr")
+    o.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
+    return common
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``apo-kb`` parser; each subcommand's ``command`` default names it."""
+    p = argparse.ArgumentParser(prog="apo-kb", description=MAIN_HELP, epilog=EPILOG_EXIT,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--version", action="version", version=f"apo-kb {__version__}")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+    common = _common()
+    for name, (help_, description, examples, arguments) in COMMANDS.items():
+        epilog = "examples:\n" + "\n".join(f"  {e}" for e in examples) + "\n\n" + EPILOG_EXIT
+        sp = sub.add_parser(name, parents=[common], help=help_, description=description, epilog=epilog,
+                            formatter_class=argparse.RawDescriptionHelpFormatter)
+        for flags, kwargs in arguments:
+            sp.add_argument(*flags, **kwargs)
+    return p
+
+
+_VECTOR = re.compile(r"^[-+]?[\d.]")
+
+
+def protect_vectors(argv):
+    """Move X,Y,Z arguments that start with '-' behind '--' so argparse takes them
+    as values, not options (``apo-kb classify -1,0,0``)."""
+    argv = list(argv)
+    if "classify" not in argv or "--" in argv:
+        return argv
+    i = argv.index("classify")
+    vectors = [a for a in argv[i + 1:] if a.startswith("-") and "," in a and _VECTOR.match(a[1:])]
+    if not vectors:
+        return argv
+    rest = [a for a in argv[i + 1:] if a not in vectors]
+    others = [a for a in rest if not ("," in a and _VECTOR.match(a.lstrip("-+")))]
+    plain = [a for a in argv[i + 1:] if a not in others]
+    return argv[:i + 1] + others + ["--"] + plain

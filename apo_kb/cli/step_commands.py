@@ -1,0 +1,236 @@
+"""Commands that load worlds and recognise steps: contacts, scene, recognize, run, demo."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+from .. import __version__
+from ..errors import InputError
+from .parser import EXIT_BAD_INPUT, EXIT_OK
+
+# The layers below are imported inside each command: a query of the knowledge
+# must not pay for numpy, sympy or manifold3d.
+
+from .output import (_atomic_write, _classification_text, _emit, _kb, _program_text, _steps_table, _vec3,
+                     _write_outputs)
+
+
+def cmd_contacts(args) -> int:
+    from ..facade import contacts, load_scene
+    from ..geometry.relations import RELATIONS
+    from ..world.scene import manipulated_between
+
+    kb = _kb(args)
+    world = load_scene(args.scene, kb=kb)
+    manipulated = args.manipulated
+    if args.before and manipulated is None:
+        manipulated = manipulated_between(load_scene(args.before, kb=kb), world)
+    report = contacts(world, manipulated, kb=kb)
+    if args.json:
+        _emit(report.to_dict())
+        return EXIT_OK
+    r = report.relation
+    print(f"{world.path}: manipulated {report.manipulated}; examined "
+          f"{', '.join(report.examined) or 'nothing nearby'}")
+    print(f"{len(report.contacts)} contact(s):")
+    for c in report.contacts:
+        ms, es = c.manipulated_surface, c.environment_surface
+        name = lambda s: s.name or f"#{s.index}"  # noqa: E731
+        n = c.mean_normal
+        normal = "normals all around an axis" if n is None else f"normal ({_vec3(n)})"
+        line = (f"  {report.manipulated}:{name(ms)} ~ {c.environment}:{name(es)}  {c.kind} "
+                f"{c.pair}  {normal}")
+        if c.area:
+            line += f"  area {c.area:.4g}"
+        print(line)
+        for side in ("manipulated", "environment"):
+            for pid, params in c.properties[side].items():
+                vals = ", ".join(f"{k}={v}" for k, v in params.items())
+                print(f"      {side} {pid}: {vals}")
+        for m in c.mates:
+            print(f"      mate {m.mate}: {'yes' if m.holds else 'no, ' + m.why}")
+    print(_classification_text(r, RELATIONS[r.name].example))
+    return EXIT_OK
+
+
+def cmd_scene(args) -> int:
+    from ..facade import load_scene
+
+    world = load_scene(args.scene, kb=_kb(args))
+    if args.json:
+        _emit({"path": world.path, "unit": world.unit, "description": world.description,
+               "tolerances": {"distance": world.tolerances.distance, "angle_deg": world.tolerances.angle_deg,
+                              "penetration": world.tolerances.penetration},
+               "manipulated": world.manipulated,
+               "objects": [{"id": o.id, "fixed": o.fixed, "role": o.role,
+                            "object2world": json_rounded(o.object2world),
+                            "triangles": int(len(o.body.triangles)),
+                            "surfaces": [s.to_dict() for s in o.body.surfaces],
+                            "grasps": len(o.grasps)} for o in world.objects.values()]})
+        return EXIT_OK
+    print(f"{world.path}: {world.description}" if world.description else world.path)
+    tol = world.tolerances
+    print(f"  unit {world.unit}; tolerances: distance {tol.distance:g}, angle "
+          f"{tol.angle_deg:g} deg, penetration {tol.penetration:g}")
+    for o in world.objects.values():
+        pos = o.object2world[:3, 3]
+        print(f"  {o.id}: {'fixed' if o.fixed else 'movable'} {o.role}, at "
+              f"({pos[0]:g}, {pos[1]:g}, {pos[2]:g}), {len(o.body.triangles)} triangles, "
+              f"{len(o.body.surfaces)} global surfaces, {len(o.grasps)} grasp(s)")
+        for srf in o.body.surfaces:
+            if srf.kind in ("plane", "facet") and not srf.name and not srf.properties:
+                continue
+            extra = "".join(f"  {pid}({', '.join(f'{k}={v}' for k, v in p.items())})"
+                            for pid, p in srf.properties.items())
+            r = f" r={srf.params['radius']:g}" if "radius" in srf.params else ""
+            print(f"      {srf.name or '#' + str(srf.index)}: {srf.kind} {srf.curvature_class}{r}{extra}")
+        planes = sum(1 for srf in o.body.surfaces if srf.kind in ("plane", "facet") and not srf.name)
+        if planes:
+            print(f"      ... and {planes} unnamed plane(s)")
+    return EXIT_OK
+
+
+def cmd_recognize(args) -> int:
+    import numpy as np
+
+    from ..facade import recognize
+    from ..robot.program import step_program
+    from ..robot.renderers import render_json, render_text
+
+    kb = _kb(args)
+    step = recognize(args.before, args.after, kb=kb, manipulated=args.manipulated)
+    commands = step_program(step, kb)
+    title = f"{step.manipulated}: {step.start.relation.name} -> 3d-s -> {step.end.relation.name}"
+    if args.program:
+        text = (json.dumps({"steps": [{"title": title, "commands": render_json(commands)}]}, indent=2) + "\n"
+                if args.program.endswith(".json") else render_text(commands, kb, title))
+        _atomic_write(args.program, text)
+    if args.json:
+        d = step.to_dict()
+        d["program"] = render_json(commands)
+        _emit(d)
+        return EXIT_OK
+    print(f"{step.manipulated}: {step.start.relation.name} on the part table -> {step.end.relation.name}; "
+          f"task model(s): {' -> '.join(a.model.id for a in step.arcs)}")
+    fix = step.cleanup
+    print(f"clean-up: moved the observed pose by ({_vec3(fix.translation)}), {fix.size:.3g} {step.after.unit}")
+    for item in fix.items:
+        extra = f", axes {item.axis_angle_deg:.3g} deg apart" if item.axis_angle_deg is not None else ""
+        print(f"  contact {item.contact} ({item.kind}): off by {item.offset:.3g} {step.after.unit}{extra}")
+    grasp = step.grasp
+    print(f"grasp: {grasp.name or 'unnamed'} at ({_vec3(grasp.position)}) in the body frame; "
+          + "; ".join(f"{n} {'blocked by ' + ', '.join(b) if b else 'free'}" for n, b in step.grasp_report))
+    if args.explain:
+        print("why:")
+        for line in step.explain():
+            print(f"  {line}")
+    for a in step.arcs:
+        print(f"slots of {a.model.id}:")
+        for k, v in a.slots.items():
+            print(f"  {k} = {_vec3(v) if np.ndim(v) else f'{v:.4g}'}")
+    print(render_text(commands, kb, title), end="")
+    return EXIT_OK
+
+
+def _recognize_all(states, kb, progress: bool = False):
+    """Recognise every step of a demonstration: (steps, programs)."""
+    from ..facade import recognize_sequence
+    from ..robot.program import step_program
+
+    show = progress and sys.stderr.isatty() and len(states) > 4
+
+    def bar(k, n):
+        done = int(30 * (k - 1) / n)
+        sys.stderr.write(f"\r[{'#' * done}{'.' * (30 - done)}] step {k}/{n}")
+        sys.stderr.flush()
+
+    steps = recognize_sequence(states, kb=kb, on_step=bar if show else None)
+    if show:
+        sys.stderr.write("\r" + " " * 60 + "\r")
+    return steps, [step_program(s, kb) for s in steps]
+
+
+def cmd_run(args) -> int:
+    from ..facade import load_demonstration
+    from ..robot.renderers import render_json
+
+    kb = _kb(args)
+    states = load_demonstration(args.demonstration, kb=kb)
+    steps, programs = _recognize_all(states, kb, progress=True)
+    written = _write_outputs(args.out, "", args.demonstration, steps, programs, kb) if args.out else []
+    if args.json:
+        _emit({"steps": [s.to_dict() for s in steps], "program": [render_json(p) for p in programs]})
+        return EXIT_OK
+    print(_steps_table(steps))
+    if args.explain:
+        for k, s in enumerate(steps, 1):
+            print(f"step {k}:")
+            for line in s.explain():
+                print(f"  {line}")
+    print()
+    print(_program_text(steps, programs, kb), end="")
+    if written:
+        print(f"wrote {', '.join(written)} to {args.out}")
+    return EXIT_OK
+
+
+#: The built-in demonstrations (in the shipped example scenes).
+DEMONSTRATIONS = ("papers/001_castle/demonstration.yaml", "papers/000_assembly/demonstration.yaml",
+                  "papers/000_bar/demonstration.yaml",
+                  "curved/bolt_unthreaded.demonstration.yaml", "curved/nut_wrong_pitch.demonstration.yaml")
+
+
+def cmd_demo(args) -> int:
+    from ..facade import load_demonstration
+    from ..files.scene_files import example_scenes_dir
+    from ..robot.renderers import render_json
+
+    kb = _kb(args)
+    root = example_scenes_dir()
+    runs = []
+    for rel in DEMONSTRATIONS:
+        states = load_demonstration(root / rel, kb=kb)
+        steps, programs = _recognize_all(states, kb)
+        runs.append((rel, steps, programs))
+    # Everything is recognised before anything is written.
+    written = []
+    if args.out:
+        for rel, steps, programs in runs:
+            # papers/000_bar/demonstration.yaml -> 000_bar_; curved/x.demonstration.yaml -> x_
+            parts = rel.split("/")
+            name = (parts[-2] if parts[-1] == "demonstration.yaml" else parts[-1].split(".")[0]) + "_"
+            written += _write_outputs(args.out, name, rel, steps, programs, kb)
+    if args.json:
+        _emit({"demonstrations": [{"demonstration": rel, "steps": [s.to_dict() for s in steps],
+                                   "program": [render_json(p) for p in programs]}
+                                  for rel, steps, programs in runs]})
+        return EXIT_OK
+    tree = kb.tree
+    print(f"apo-kb {__version__}: {len(kb.models)} task models, {len(kb.macros)} macros, "
+          f"{len(kb.sources)} knowledge files\n")
+    print("procedure tree (planar task models):")
+    print(tree.render_text(families=["planar"]))
+    for rel, steps, programs in runs:
+        print(f"\n== {rel}")
+        print(_steps_table(steps))
+        for k, st in enumerate(steps, 1):
+            end = st.end
+            pairs = sorted({f"{c.pair} with {c.environment}" for c in end.contacts})
+            mates = sorted({f"{m.mate} {'mates' if m.holds else 'fails: ' + m.why}"
+                            for c in end.contacts for m in c.mates})
+            print(f"step {k}: {st.after.description}")
+            print(f"  contacts: {'; '.join(pairs) or 'none'}" + (f"; {'; '.join(mates)}" if mates else ""))
+            chosen = set(st.models)
+            for model in dict.fromkeys(v.model for v in st.verdicts):
+                if model in chosen or not kb.model(model).conditions:
+                    continue
+                failed = [v for v in st.verdicts if v.model == model and not v.holds]
+                print(f"  not {model}: " + (f"{failed[0].condition}: fails ({failed[0].why})"
+                                             if failed else "less specific"))
+            print(f"  task model(s): {' -> '.join(a.model.id + ' [' + a.model.macro + ']' for a in st.arcs)}")
+        print()
+        print(_program_text(steps, programs, kb), end="")
+    if written:
+        print(f"\nwrote {', '.join(written)} to {args.out}")
+    return EXIT_OK

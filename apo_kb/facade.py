@@ -1,0 +1,194 @@
+"""The public conveniences: paths for worlds, the shipped knowledge by default.
+
+Everything below this module takes its knowledge base and worlds as arguments
+and reads no file; here ``kb=None`` means the shipped knowledge (plus
+``APO_KB_PATH``), and a scene may be given as a path. Every function checks its
+arguments and raises :class:`~apo_kb.errors.InputError` for one it cannot use.
+"""
+
+from __future__ import annotations
+
+import os
+
+from .errors import InputError
+
+# The imports of the layers below are inside each function: ``import apo_kb``
+# and a command-line query must not pay for numpy, sympy or manifold3d.
+
+__all__ = ["load_kb", "validate", "load_scene", "load_demonstration", "contacts", "relation",
+           "recognize", "recognize_sequence", "step_program", "render_text", "curvature_class",
+           "curvature_class_of", "build_shape"]
+
+
+def _paths(paths, what="paths") -> list:
+    if paths is None:
+        return []
+    if isinstance(paths, (str, os.PathLike)):
+        return [paths]
+    try:
+        out = list(paths)
+    except TypeError:
+        raise InputError(f"expected {what} as a path or a list of paths; found {type(paths).__name__}") from None
+    for p in out:
+        if not isinstance(p, (str, os.PathLike)):
+            raise InputError(f"expected {what} as a path or a list of paths; found an item of type "
+                             f"{type(p).__name__}")
+    return out
+
+
+def _kb(kb):
+    from .knowledge.model import KnowledgeBase
+
+    if kb is None:
+        return load_kb()
+    if not isinstance(kb, KnowledgeBase):
+        raise InputError(f"expected kb as a KnowledgeBase (apo_kb.load_kb()) or None; found {type(kb).__name__}")
+    return kb
+
+
+def _world(world, kb, what="world"):
+    from .world.scene import World
+
+    if isinstance(world, World):
+        return world
+    if isinstance(world, (str, os.PathLike)):
+        return load_scene(world, kb)
+    raise InputError(f"expected {what} as a World or a scene file path; found {type(world).__name__}")
+
+
+def load_kb(paths=None, builtin: bool = True, use_cache: bool = True):
+    """Load, check and build the knowledge base.
+
+    Parameters
+    ----------
+    paths : path-like or list of path-like, optional
+        Knowledge files or folders to add (one path may be given alone).
+    builtin : bool
+        Include the shipped knowledge (and ``APO_KB_PATH``).
+    use_cache : bool
+        Use the in-process cache, the shipped snapshot and the disk cache.
+
+    Raises
+    ------
+    ValidationFailed
+        With every problem found, each ``file:line:col: message``.
+    """
+    from .files.knowledge_files import load_kb as load
+
+    return load(_paths(paths), builtin=bool(builtin), use_cache=bool(use_cache))
+
+
+def validate(paths=None, builtin: bool = True) -> list:
+    """Every problem in the knowledge the paths name (empty when all is well)."""
+    from .files.knowledge_files import validate as check
+
+    return check(_paths(paths), builtin=bool(builtin))
+
+
+def load_scene(path, kb=None):
+    """A scene file as a :class:`~apo_kb.world.scene.World`."""
+    from .files.scene_files import load_scene as load
+
+    if not isinstance(path, (str, os.PathLike)):
+        raise InputError(f"expected a scene file path; found {type(path).__name__}")
+    return load(path, _kb(kb))
+
+
+def load_demonstration(path, kb=None) -> list:
+    """The world states of a demonstration file or folder, in order."""
+    from .files.scene_files import load_demonstration as load
+
+    if not isinstance(path, (str, os.PathLike)):
+        raise InputError(f"expected a demonstration file or folder path; found {type(path).__name__}")
+    return load(path, _kb(kb))
+
+
+def contacts(world, manipulated: str | None = None, kb=None):
+    """The contacts of the manipulated object in ``world`` (a World or a scene
+    path) and their relation: a ContactReport."""
+    from .world.contact_report import find_contacts
+
+    kb = _kb(kb)
+    if manipulated is not None and not isinstance(manipulated, str):
+        raise InputError(f"expected manipulated as an object id; found {type(manipulated).__name__}")
+    return find_contacts(_world(world, kb), kb, manipulated)
+
+
+def relation(world, manipulated: str | None = None, kb=None):
+    """The assembly relation (a Classification) of the manipulated object."""
+    return contacts(world, manipulated, kb).relation
+
+
+def recognize(before, after, kb=None, manipulated: str | None = None, gripper=None):
+    """Recognise the step from ``before`` to ``after`` (Worlds or scene paths): a Step."""
+    from .reasoning.recognition import recognize_step
+    from .robot.grasp import grasp_chooser
+
+    kb = _kb(kb)
+    if manipulated is not None and not isinstance(manipulated, str):
+        raise InputError(f"expected manipulated as an object id; found {type(manipulated).__name__}")
+    return recognize_step(_world(before, kb, "before"), _world(after, kb, "after"), kb,
+                          grasp_chooser(gripper), manipulated)
+
+
+def recognize_sequence(states, kb=None, on_step=None, gripper=None) -> list:
+    """Recognise every step of a demonstration: a list of Step.
+
+    ``states`` is a demonstration file or folder, or a list of Worlds or scene paths.
+    """
+    from .reasoning.recognition import recognize_steps
+    from .robot.grasp import grasp_chooser
+
+    kb = _kb(kb)
+    if isinstance(states, (str, os.PathLike)):
+        worlds = load_demonstration(states, kb)
+    elif isinstance(states, (list, tuple)):
+        worlds = [_world(w, kb, f"state {k}") for k, w in enumerate(states)]
+    else:
+        raise InputError(f"expected a demonstration path or a list of worlds; found {type(states).__name__}")
+    return recognize_steps(worlds, kb, grasp_chooser(gripper), on_step)
+
+
+def step_program(step, kb=None) -> list:
+    """The robot program (a list of Command) of a recognised step."""
+    from .reasoning.step import Step
+    from .robot.program import step_program as expand
+
+    if not isinstance(step, Step):
+        raise InputError(f"expected a recognised Step (apo_kb.recognize); found {type(step).__name__}")
+    return expand(step, _kb(kb))
+
+
+def render_text(commands, kb=None, title: str | None = None) -> str:
+    """A program as text in the style of the papers' Figure 10."""
+    from .robot.renderers import render_text as render
+
+    return render(list(commands), _kb(kb), title)
+
+
+def curvature_class(gaussian: float, mean: float, kb=None) -> str:
+    """The curvature class (PL, PC, NC, PE, NE, HY) of Gaussian and mean curvature."""
+    from .geometry.surfaces import curvature_class as classify_curvature
+
+    return classify_curvature(gaussian, mean, _kb(kb).curvature)
+
+
+def curvature_class_of(surface, kb=None) -> str:
+    """The curvature class of an analytic surface (Plane, Cylinder, Sphere, TorusPatch)."""
+    from .geometry.surfaces import curvature_class_of as classify_surface
+
+    return classify_surface(surface, _kb(kb).curvature)
+
+
+def build_shape(spec, kb=None, mesh_dir=None):
+    """A shape specification (a scene file's ``shape``) built into a Body; mesh
+    files are read from inside ``mesh_dir`` (default: none may be read)."""
+    from pathlib import Path
+
+    from .files.scene_files import mesh_loader_for
+    from .geometry.shapes import build_shape as build
+
+    if not isinstance(spec, dict):
+        raise InputError(f"expected a shape specification (a mapping); found {type(spec).__name__}")
+    loader = None if mesh_dir is None else mesh_loader_for(Path(mesh_dir))
+    return build(spec, _kb(kb).curvature, mesh_loader=loader)

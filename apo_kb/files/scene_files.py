@@ -1,0 +1,125 @@
+"""Scene and demonstration files: read, schema-checked, built into worlds.
+
+A scene file (``kind: scene``, schema ``apo_kb/knowledge/schemas/scene.schema.json``)
+describes one world state; a demonstration (``kind: demonstration``, or a folder
+of scene files) lists the states of an assembly in order. Mesh files named by a
+scene are read only from inside the scene's folder (links resolved first).
+"""
+
+from __future__ import annotations
+
+import io
+import logging
+from pathlib import Path
+
+from ..errors import InputError, KnowledgeError
+from ..knowledge.schema import schema_errors
+from ..world.scene import World
+from ..world.scene_build import world_from_document
+from .reading import read_bytes, read_document
+
+__all__ = ["load_scene", "load_demonstration", "scene_documents", "example_scenes_dir", "mesh_loader_for"]
+
+log = logging.getLogger("apo_kb.scene")
+
+
+def _raise_schema(errors):
+    if len(errors) == 1:
+        raise errors[0]
+    first = errors[0]
+    raise KnowledgeError(f"{first.message} (and {len(errors) - 1} more problem(s))",
+                         first.file, first.line, first.column)
+
+
+def mesh_loader_for(base: Path):
+    """A ``mesh_loader(file, where)`` that reads mesh files below ``base`` only."""
+    root = base.resolve()
+
+    def load(file: str, where: str):
+        import trimesh  # heavy; only scenes with mesh files need it
+
+        path = (root / file).resolve()
+        if not path.is_relative_to(root):
+            raise InputError(f"{where}: expected a mesh file inside the scene's folder {root}; "
+                             f"found {file!r}, which is outside it")
+        raw = read_bytes(path, "mesh file")
+        try:
+            return trimesh.load(io.BytesIO(raw), file_type=path.suffix.lstrip(".").lower() or None,
+                                force="mesh")
+        except Exception as exc:  # trimesh raises many kinds for bad files
+            raise InputError(f"{where}: cannot read {path.name} as a mesh: {type(exc).__name__}") from None
+
+    return load
+
+
+def load_scene(path, kb) -> World:
+    """Read a scene file into a :class:`~apo_kb.world.scene.World`.
+
+    Raises
+    ------
+    ApoError
+        One located error for the first problem: YAML or schema errors, an
+        unknown or malformed shape, an unusable mesh file, a NaN or
+        non-orthonormal rotation, a mechanical property the surface cannot carry.
+    """
+    doc = read_document(path, cls=InputError)
+    errors = schema_errors(doc, kinds=("scene",))
+    if errors:
+        _raise_schema(errors)
+    world = world_from_document(doc, kb, mesh_loader=mesh_loader_for(Path(path).parent))
+    log.debug("scene %s: %d objects", path, len(world.objects))
+    return world
+
+
+def scene_documents(path) -> list[tuple[Path, str | None, object]]:
+    """The scene files of a demonstration: ``(scene path, manipulated, where)``
+    in order; ``where`` locates the entry for errors (a Document and a path)."""
+    p = Path(path)
+    if p.is_dir():
+        files = []
+        for f in sorted(p.iterdir()):
+            if f.suffix in (".yaml", ".yml"):
+                data = read_document(f, cls=InputError).data
+                if isinstance(data, dict) and data.get("kind") == "scene":
+                    files.append((f, None, None))
+        if len(files) < 2:
+            raise InputError(f"{p}: expected a demonstration folder with at least two scene files; "
+                             f"found {len(files)}")
+        return files
+    doc = read_document(p, cls=InputError)
+    errors = schema_errors(doc, kinds=("demonstration",))
+    if errors:
+        raise errors[0]
+    return [(p.parent / st["scene"], st.get("manipulated"), (doc, ("states", i)))
+            for i, st in enumerate(doc.data["states"])]
+
+
+def load_demonstration(path, kb) -> list[World]:
+    """The world states of a demonstration, in order.
+
+    ``path`` is a demonstration file (``kind: demonstration``, listing scene
+    files relative to it) or a folder of scene files, taken in name order.
+    Each state's ``manipulated`` (if given) names the object moved in the step
+    that ends in it.
+    """
+    worlds = []
+    for scene, manipulated, where in scene_documents(path):
+        if where is not None and not scene.is_file():
+            doc, at = where
+            raise doc.error("expected a scene file; found none that can be used", at + ("scene",),
+                            cls=InputError)
+        w = load_scene(scene, kb)
+        if manipulated is not None:
+            w.object(manipulated)
+            w.manipulated = manipulated
+        worlds.append(w)
+    return worlds
+
+
+def example_scenes_dir() -> Path:
+    """The shipped example scenes: package data in a wheel, ``scenes/`` in a checkout."""
+    package = Path(__file__).resolve().parent.parent
+    for base in (package, package.parent):
+        if (base / "scenes" / "papers").is_dir():
+            return base / "scenes"
+    raise InputError(f"the shipped example scenes are missing next to {package}; reinstall apo-kb")

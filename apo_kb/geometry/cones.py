@@ -1,0 +1,193 @@
+"""Polyhedral cones of contact normals: the minimum-norm point of their hull,
+the deepest hull facet, and the extreme rays of the admissible cone."""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+
+from ..tolerances import BARYCENTRIC_EPS, ZERO_LENGTH
+from .vectors import cross3, cross_rows, dot3, row_norms, sub3
+
+__all__ = ["min_norm_point", "deepest_facet_direction", "polygon_corners", "pairs"]
+
+
+def deepest_facet_direction(d: np.ndarray):
+    """For directions whose hull contains the origin: the direction ``w`` that
+    maximises ``min_i d_i . w`` and that value (<= 0).
+
+    Every facet of the hull is a triangle of directions with all others on
+    one side; for the facet nearest the origin (distance ``delta``), its inner
+    normal gives ``min_i d_i . w = -delta``, the best possible.
+    """
+    n = len(d)
+    if n < 3:
+        return None, -1.0
+    i, j, k = _triples(n)
+    a, b, c = d[i], d[j], d[k]
+    nrm = cross_rows(b - a, c - a)
+    lens = row_norms(nrm)
+    ok = lens > ZERO_LENGTH
+    if not ok.any():
+        return None, -1.0
+    nrm = nrm[ok] / lens[ok, None]
+    a = a[ok]
+    side = d @ nrm.T - np.einsum("ij,ij->i", a, nrm)[None, :]  # (n, facets)
+    eps = BARYCENTRIC_EPS
+    outward = (side <= eps).all(axis=0)
+    inward = (side >= -eps).all(axis=0)
+    nrm = np.where(inward[:, None], -nrm, nrm)  # make every facet normal point out
+    facet = outward | inward
+    if not facet.any():
+        return None, -1.0
+    delta = np.einsum("ij,ij->i", a, nrm)[facet]  # distance of the plane from the origin
+    best = int(np.argmin(delta))
+    return -nrm[facet][best], -float(delta[best])
+
+
+def feasible_rays(d: np.ndarray, slack: float) -> np.ndarray:
+    """Candidate edge rays ``+-(d_i x d_j)`` that satisfy every constraint within ``slack``."""
+    i, j = pairs(len(d))
+    c = cross_rows(d[i], d[j])
+    lens = row_norms(c)
+    ok = lens > BARYCENTRIC_EPS
+    c = c[ok] / lens[ok, None]
+    c = np.vstack([c, -c])
+    feas = (c @ d.T).min(axis=1) >= -slack
+    return c[feas]
+
+
+def polygon_corners(d: np.ndarray, tol: float) -> np.ndarray:
+    """Corner directions of a full-dimensional region (its cone's extreme rays),
+    rays closer than the tolerance merged."""
+    rays = feasible_rays(d, BARYCENTRIC_EPS)
+    if len(rays) == 0:
+        return np.zeros((0, 3))
+    near = rays @ rays.T >= math.cos(math.radians(tol))
+    keep: list[int] = []
+    for k in range(len(rays)):
+        if not any(near[k, m] for m in keep):
+            keep.append(k)
+    return rays[keep]
+
+
+def min_norm_point(p: np.ndarray, max_iter: int = 100) -> np.ndarray:
+    """The point of the convex hull of the rows of ``p`` closest to the origin.
+
+    Wolfe's (1976) algorithm: an active simplex grows by the most violating point
+    and shrinks along the segment to its affine minimum-norm point; finite and
+    exact up to floating point. In 3-D the simplex has at most four points, so
+    the affine projections are closed forms, computed in plain floats (numpy's
+    per-call overhead dominates at this size).
+
+    Parameters
+    ----------
+    p : (n, 3) float
+
+    Returns
+    -------
+    x : (3,) float
+        Zero when the origin is in the hull.
+    """
+    pts = [tuple(r) for r in p.tolist()]
+    eps = ZERO_LENGTH
+    sq = [a * a + b * b + c * c for a, b, c in pts]
+    active = [min(range(len(pts)), key=sq.__getitem__)]
+    w = [1.0]
+    for _ in range(max_iter):
+        x = _combine(pts, active, w)
+        xx = x[0] * x[0] + x[1] * x[1] + x[2] * x[2]
+        if xx <= eps:
+            return np.zeros(3)
+        dots = [a * x[0] + b * x[1] + c * x[2] for a, b, c in pts]
+        j = min(range(len(pts)), key=dots.__getitem__)
+        if xx - dots[j] <= 1e-12 * max(1.0, xx) or j in active:
+            return np.array(x)
+        active.append(j)
+        w.append(0.0)
+        while True:
+            v = _affine_min_norm_weights([pts[a] for a in active])
+            if v is not None and min(v) > eps:
+                w = v
+                if len(active) == 4:
+                    return np.zeros(3)
+                break
+            if v is None:  # degenerate simplex: drop the newest point's partner
+                v = [0.0] * (len(active) - 1) + [1.0]
+            theta = min(wi / (wi - vi) for wi, vi in zip(w, v) if vi <= eps)
+            w = [(1 - theta) * wi + theta * vi for wi, vi in zip(w, v)]
+            keep = [i for i, wi in enumerate(w) if wi > eps]
+            active = [active[i] for i in keep]
+            total = sum(w[i] for i in keep)
+            w = [w[i] / total for i in keep]
+    return np.array(_combine(pts, active, w))
+
+
+def _combine(pts, active, w):
+    x0 = x1 = x2 = 0.0
+    for a, wi in zip(active, w):
+        q = pts[a]
+        x0 += wi * q[0]
+        x1 += wi * q[1]
+        x2 += wi * q[2]
+    return (x0, x1, x2)
+
+
+def _affine_min_norm_weights(q):
+    """Barycentric weights of the minimum-norm point of the affine hull of ``q``.
+
+    ``q`` has 1 to 4 points; returns None when they are affinely dependent.
+    """
+    k = len(q)
+    if k == 1:
+        return [1.0]
+    if k == 2:
+        d = sub3(q[1], q[0])
+        dd = dot3(d, d)
+        if dd <= 1e-24:
+            return None
+        t = -dot3(q[0], d) / dd
+        return [1.0 - t, t]
+    if k == 3:
+        e1, e2 = sub3(q[1], q[0]), sub3(q[2], q[0])
+        n = cross3(e1, e2)
+        nn = dot3(n, n)
+        if nn <= 1e-24:
+            return None
+        # Projection of the origin on the plane, then barycentric coordinates.
+        s = dot3(n, q[0]) / nn
+        x = (n[0] * s, n[1] * s, n[2] * s)
+        w1 = dot3(cross3(sub3(q[2], x), sub3(q[0], x)), n) / nn
+        w2 = dot3(cross3(sub3(q[0], x), sub3(q[1], x)), n) / nn
+        return [1.0 - w1 - w2, w1, w2]
+    a, b, c, d = q
+    vol = dot3(sub3(b, a), cross3(sub3(c, a), sub3(d, a)))
+    if abs(vol) <= 1e-18:
+        return None
+    # Barycentric coordinates of the origin in the tetrahedron.
+    wb = dot3(sub3((0.0, 0.0, 0.0), a), cross3(sub3(c, a), sub3(d, a))) / vol
+    wc = dot3(sub3(b, a), cross3(sub3((0.0, 0.0, 0.0), a), sub3(d, a))) / vol
+    wd = dot3(sub3(b, a), cross3(sub3(c, a), sub3((0.0, 0.0, 0.0), a))) / vol
+    return [1.0 - wb - wc - wd, wb, wc, wd]
+
+
+@functools.lru_cache(maxsize=64)
+def _triples(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Index arrays of the triples i < j < k of n items (cached)."""
+    idx = np.array([(a, b, c) for a in range(n) for b in range(a + 1, n) for c in range(b + 1, n)],
+                   dtype=np.intp).reshape(-1, 3)
+    out = tuple(idx[:, m].copy() for m in range(3))
+    for o in out:
+        o.setflags(write=False)
+    return out
+
+
+@functools.lru_cache(maxsize=64)
+def pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Index arrays of the pairs i < j of n items (cached: np.triu_indices is slow)."""
+    i, j = np.triu_indices(n, 1)
+    i.setflags(write=False)
+    j.setflags(write=False)
+    return i, j

@@ -1,0 +1,139 @@
+"""Poses: position plus rotation, checked and converted to 4x4 matrices.
+
+A pose in a scene file is a mapping with ``position`` (3 numbers, scene units)
+and at most one rotation: ``rpy`` (roll, pitch, yaw in degrees, applied about
+the fixed x, then y, then z axes: ``R = Rz(yaw) Ry(pitch) Rx(roll)``),
+``quaternion`` (w, x, y, z; normalised if its length is within 1e-3 of one), or
+``matrix`` (3x3 rotation or full 4x4 transform). Frames appear in names:
+``object2world`` maps body coordinates to world coordinates.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import InputError
+from ..tolerances import ORTHONORMAL_TOL
+
+__all__ = ["matrix_from_rpy_deg", "rpy_deg_from_matrix", "matrix_from_quaternion", "check_rotation_matrix",
+           "transform_from_pose", "rotation_angle_deg"]
+
+#: Below this, ``|sin(pitch)|`` is one: roll and yaw turn about the same axis
+#: (gimbal lock) and the roll is reported as 0.
+GIMBAL_EPS = 1e-9
+
+
+def matrix_from_rpy_deg(rpy) -> np.ndarray:
+    """Rotation (3, 3) from roll, pitch, yaw in degrees (fixed axes x, y, z)."""
+    r, p, y = (math.radians(float(a)) for a in rpy)
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    return np.array([
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ])
+
+
+def rpy_deg_from_matrix(r) -> np.ndarray:
+    """Roll, pitch, yaw (3,) in degrees of a rotation (3, 3): the inverse of
+    :func:`matrix_from_rpy_deg`, with pitch in [-90, 90] and, at pitch +-90
+    degrees where only roll - yaw (or roll + yaw) is defined, roll 0."""
+    r = np.asarray(r, dtype=float)
+    pitch = math.degrees(math.asin(max(-1.0, min(1.0, -r[2, 0]))))
+    if abs(r[2, 0]) < 1 - GIMBAL_EPS:
+        roll = math.degrees(math.atan2(r[2, 1], r[2, 2]))
+        yaw = math.degrees(math.atan2(r[1, 0], r[0, 0]))
+    else:
+        roll, yaw = 0.0, math.degrees(math.atan2(-r[0, 1], r[1, 1]))
+    return np.array([roll, pitch, yaw])
+
+
+def matrix_from_quaternion(q) -> np.ndarray:
+    """Rotation (3, 3) from a unit quaternion (w, x, y, z)."""
+    w, x, y, z = (float(v) for v in q)
+    n = math.sqrt(w * w + x * x + y * y + z * z)
+    if not math.isfinite(n) or abs(n - 1.0) > 1e-3:
+        raise InputError(f"expected a unit quaternion (w, x, y, z); found length {n:.6g}")
+    w, x, y, z = w / n, x / n, y / n, z / n
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def check_rotation_matrix(m) -> np.ndarray:
+    """Validate a rotation matrix: finite, orthonormal within 1e-6, determinant +1."""
+    a = np.asarray(m, dtype=float)
+    if a.shape != (3, 3):
+        raise InputError(f"expected a 3x3 rotation matrix; found shape {a.shape}")
+    if not np.isfinite(a).all():
+        raise InputError("expected a finite rotation matrix; found NaN or infinity")
+    err = float(np.abs(a @ a.T - np.eye(3)).max())
+    if err > ORTHONORMAL_TOL:
+        raise InputError(f"expected an orthonormal rotation matrix; found R R^T off the "
+                         f"identity by {err:.3g}")
+    if np.linalg.det(a) < 0:
+        raise InputError("expected a rotation (determinant +1); found a reflection")
+    return a
+
+
+def _vector(value, what, n=3):
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise InputError(f"expected {what} as {n} numbers; found {value!r}") from None
+    if a.shape != (n,):
+        raise InputError(f"expected {what} as {n} numbers; found {np.size(a)}")
+    if not np.isfinite(a).all():
+        raise InputError(f"expected finite numbers for {what}; found {a.tolist()}")
+    return a
+
+
+def transform_from_pose(pose) -> np.ndarray:
+    """A 4x4 transform from a pose mapping (see the module docstring); None is identity.
+
+    Raises
+    ------
+    InputError
+        For NaN or infinite values, a non-unit quaternion, a non-orthonormal
+        matrix, or more than one rotation.
+    """
+    t = np.eye(4)
+    if pose is None:
+        return t
+    rotations = [k for k in ("rpy", "quaternion", "matrix") if k in pose]
+    if len(rotations) > 1:
+        raise InputError(f"expected at most one rotation in a pose; found {', '.join(rotations)}")
+    if "matrix" in pose:
+        try:
+            m = np.asarray(pose["matrix"], dtype=float)
+        except (TypeError, ValueError, OverflowError):
+            raise InputError("expected a 3x3 rotation or 4x4 transform matrix of numbers, "
+                             "rows of equal length; found something else") from None
+        if m.shape == (4, 4):
+            if not np.isfinite(m).all():
+                raise InputError("expected a finite 4x4 transform; found NaN or infinity")
+            if np.abs(m[3] - [0, 0, 0, 1]).max() > 1e-9:
+                raise InputError(f"expected a 4x4 transform's last row to be 0 0 0 1; found {m[3].tolist()}")
+            t[:3, :3] = check_rotation_matrix(m[:3, :3])
+            t[:3, 3] = m[:3, 3]
+            if "position" in pose:
+                raise InputError("expected either a 4x4 matrix or a position; found both")
+            return t
+        t[:3, :3] = check_rotation_matrix(m)
+    elif "rpy" in pose:
+        t[:3, :3] = matrix_from_rpy_deg(_vector(pose["rpy"], "rpy (degrees)"))
+    elif "quaternion" in pose:
+        t[:3, :3] = matrix_from_quaternion(_vector(pose["quaternion"], "a quaternion (w, x, y, z)", 4))
+    if "position" in pose:
+        t[:3, 3] = _vector(pose["position"], "a position")
+    return t
+
+
+def rotation_angle_deg(r: np.ndarray) -> float:
+    """The angle of a rotation matrix, in degrees."""
+    c = (float(np.trace(r)) - 1.0) / 2.0
+    return math.degrees(math.acos(max(-1.0, min(1.0, c))))

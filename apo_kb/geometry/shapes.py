@@ -1,0 +1,441 @@
+"""Solid shapes with two-level surfaces: triangles that know their global surface.
+
+Each primitive (box, cylinder, sphere, cone) is built as a manifold3d solid whose
+triangles carry a ``face_id``: the index of the *global surface* they approximate
+(a plane, a cylinder with its axis and radius, a sphere, a cone). manifold3d keeps
+``face_id`` through booleans, so after a CSG tree (union, difference,
+intersection) every triangle of the result still points to its global surface:
+the papers' approximate level (the facets) and global level (the equations).
+A surface of a subtracted solid faces the other way in the result: a cylinder
+cut out of a block is the concave wall of a hole (NC), not a bar (PC).
+
+Mesh files (STL, OBJ, via trimesh) have no analytic data; their surfaces are
+recovered by :mod:`apo_kb.geometry.mesh_surfaces`. This module reads no file: a
+mesh node is handed to the caller's ``mesh_loader``.
+
+Every surface's curvature class comes from the knowledge base's curvature rules
+(``surface_rules/curvature_classes.yaml``), through its principal curvatures.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from ..errors import InputError
+from .poses import transform_from_pose
+from .surfaces import Cylinder, Sphere, TorusPatch, curvature_class
+
+__all__ = ["GlobalSurface", "Body", "build_shape", "DEFAULT_SEGMENTS"]
+
+#: Facets around a full circle for cylinders, cones and spheres.
+DEFAULT_SEGMENTS = 64
+
+
+@dataclass
+class GlobalSurface:
+    """One global surface of a body, in the body frame.
+
+    Attributes
+    ----------
+    index : int
+        Its index in the body's surface list (the triangles' ``tri_surface``).
+    kind : str
+        ``plane``, ``cylinder``, ``sphere``, ``cone`` or ``facet`` (a planar
+        triangle group without a global equation, from a mesh file).
+    params : dict
+        The equation: plane ``normal`` (outward), ``point``; cylinder ``point``,
+        ``axis``, ``radius``; sphere ``centre``, ``radius``; cone ``point``,
+        ``axis``, ``radius_bottom``, ``radius_top``, ``height``.
+    convex : bool
+        For curved surfaces: the solid is on the inside (a bar), not outside
+        (a hole's wall).
+    name : str or None
+        Name from the scene file (``cradle``, ``bolt.side``), for features.
+    properties : dict
+        Mechanical properties by id, with their parameters.
+    """
+
+    index: int
+    kind: str
+    params: dict
+    convex: bool = True
+    name: str | None = None
+    properties: dict = field(default_factory=dict)
+    curvature_class: str | None = None
+
+    def principal_curvatures(self) -> tuple[float, float]:
+        """(k1, k2), positive where the surface bends away from its outward
+        normal; a cone's at its mid-height circle."""
+        p = self.params
+        if self.kind in ("plane", "facet"):
+            return (0.0, 0.0)
+        if self.kind == "cylinder":
+            return Cylinder(p["radius"], self.convex).principal_curvatures()
+        if self.kind == "cone":
+            r = (p["radius_bottom"] + p["radius_top"]) / 2.0
+            slant = math.atan2(abs(p["radius_bottom"] - p["radius_top"]), p["height"])
+            k = math.cos(slant) / r
+            return (k, 0.0) if self.convex else (-k, 0.0)
+        if self.kind == "sphere":
+            return Sphere(p["radius"], self.convex).principal_curvatures()
+        if self.kind == "torus":
+            return TorusPatch(p["major"], p["minor"], p["side"], self.convex).principal_curvatures()
+        raise InputError(f"no principal curvatures for a {self.kind} surface")
+
+    def classified(self, rules) -> "GlobalSurface":
+        """The surface with its curvature class from the curvature ``rules``."""
+        k1, k2 = self.principal_curvatures()
+        return replace(self, curvature_class=curvature_class(k1 * k2, (k1 + k2) / 2.0, rules))
+
+    def radius(self) -> float | None:
+        return self.params.get("radius")
+
+    def transformed(self, t: np.ndarray) -> "GlobalSurface":
+        """The surface with its equation mapped by the 4x4 transform ``t``."""
+        r, p = t[:3, :3], t[:3, 3]
+        out = {}
+        for k, v in self.params.items():
+            if k in ("normal", "axis"):
+                out[k] = r @ np.asarray(v)
+            elif k in ("point", "centre"):
+                out[k] = r @ np.asarray(v) + p
+            else:
+                out[k] = v
+        return replace(self, params=out)
+
+    def flipped(self) -> "GlobalSurface":
+        params = dict(self.params)
+        if "normal" in params:
+            params["normal"] = -np.asarray(params["normal"])
+        return replace(self, params=params, convex=not self.convex)
+
+    def to_dict(self) -> dict:
+        def conv(v):
+            return np.round(np.asarray(v, float), 9).tolist() if isinstance(v, np.ndarray) else v
+
+        return {"index": self.index, "name": self.name, "kind": self.kind,
+                "class": self.curvature_class, "convex": self.convex,
+                "params": {k: conv(v) for k, v in self.params.items()},
+                "properties": self.properties}
+
+
+@dataclass
+class Body:
+    """A solid's mesh in its body frame and its global surfaces.
+
+    Attributes
+    ----------
+    vertices : (n, 3) float
+    triangles : (m, 3) int
+    tri_surface : (m,) int
+        Global surface index of each triangle.
+    surfaces : list of GlobalSurface
+    """
+
+    vertices: np.ndarray
+    triangles: np.ndarray
+    tri_surface: np.ndarray
+    surfaces: list[GlobalSurface]
+
+    @functools.cached_property
+    def corners(self) -> np.ndarray:
+        """The eight corners (8, 3) of the body-frame bounding box."""
+        lo, hi = self.vertices.min(axis=0), self.vertices.max(axis=0)
+        return np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+
+    def surface_triangles(self, index: int) -> np.ndarray:
+        """Vertex indices (k, 3) of the triangles of global surface ``index``."""
+        return self.triangles[self.tri_surface == index]
+
+    def __repr__(self) -> str:
+        return (f"Body({len(self.vertices)} vertices, {len(self.triangles)} triangles, "
+                f"{len(self.surfaces)} global surfaces)")
+
+    def triangle_normals(self) -> np.ndarray:
+        """Outward unit normals (m, 3) of the triangles, body frame."""
+        v = self.vertices[self.triangles]
+        n = np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0])
+        return n / np.linalg.norm(n, axis=1, keepdims=True)
+
+    def surface(self, name: str) -> GlobalSurface:
+        for s in self.surfaces:
+            if s.name == name:
+                return s
+        known = sorted(s.name for s in self.surfaces if s.name)
+        raise InputError(f"no surface named {name!r}; named surfaces: {', '.join(known) or 'none'}")
+
+
+class _Builder:
+    """Builds a CSG tree into one manifold, numbering global surfaces as it goes."""
+
+    def __init__(self, mesh_loader, segments: int):
+        self.mesh_loader = mesh_loader
+        self.segments = segments
+        self.surfaces: list[GlobalSurface] = []
+
+    def add_surfaces(self, surfaces):
+        first = len(self.surfaces)
+        for k, s in enumerate(surfaces):
+            self.surfaces.append(replace(s, index=first + k))
+        return first
+
+    def build(self, node, where: str):
+
+        if not isinstance(node, dict):
+            raise InputError(f"{where}: expected a shape mapping; found {node!r}")
+        local = transform_from_pose(node.get("pose"))
+        name = node.get("name")
+        ops = [k for k in ("union", "difference", "intersection") if k in node]
+        prims = [k for k in ("box", "cylinder", "sphere", "cone", "torus", "mesh") if k in node]
+        if len(ops) + len(prims) != 1:
+            found = ", ".join(ops + prims) or "none"
+            raise InputError(f"{where}: expected exactly one of box, cylinder, sphere, cone, torus, mesh, "
+                             f"union, difference, intersection; found {found}")
+        if ops:
+            op = ops[0]
+            children = node[op]
+            if not isinstance(children, list) or len(children) < 2:
+                raise InputError(f"{where}: {op} needs a list of at least two shapes")
+            parts = []
+            for i, child in enumerate(children):
+                start = len(self.surfaces)
+                m = self.build(child, f"{where}.{op}[{i}]")
+                if op == "difference" and i > 0:
+                    for k in range(start, len(self.surfaces)):
+                        self.surfaces[k] = self.surfaces[k].flipped()
+                parts.append(m)
+            result = parts[0]
+            for m in parts[1:]:
+                result = result + m if op == "union" else (result - m if op == "difference" else result ^ m)
+        else:
+            kind = prims[0]
+            result, surfaces = getattr(self, f"_{kind}")(node[kind], where, name)
+            if surfaces is not None:  # mesh files come tagged
+                result = self._tag(result, surfaces)
+        if not np.allclose(local, np.eye(4)):
+            self._transform_last(result, local)
+            result = result.transform(local[:3, :].astype(float))
+        return result
+
+    def _transform_last(self, manifold, local):
+        # The surfaces of this node are those whose ids its manifold carries;
+        # ids a boolean removed are dropped at the end anyway.
+        mesh = manifold.to_mesh64()
+        present = set(np.unique(np.asarray(mesh.face_id)).tolist())
+        for k in present:
+            if k < len(self.surfaces):
+                self.surfaces[k] = self.surfaces[k].transformed(local)
+
+    def _tag(self, manifold, surfaces_and_assign):
+        import manifold3d as mf
+
+        surfaces, assign = surfaces_and_assign
+        first = self.add_surfaces(surfaces)
+        mesh = manifold.to_mesh64()
+        v = np.array(mesh.vert_properties, dtype=np.float64, order="C")[:, :3].copy(order="C")
+        t = np.array(mesh.tri_verts, dtype=np.uint64, order="C")
+        tri = v[t.astype(np.int64)]
+        normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+        local_ids = assign(tri.mean(axis=1), normals)
+        face_id = (np.asarray(local_ids, dtype=np.int64) + first).astype(np.uint64)
+        return mf.Manifold(mf.Mesh64(v, t, face_id=face_id))
+
+    # ---------------------------------------------------------------- primitives
+
+    def _box(self, spec, where, name):
+        import manifold3d as mf
+
+        size = _positive_vector(spec.get("size") if isinstance(spec, dict) else None, f"{where}.box.size")
+        manifold = mf.Manifold.cube(size.tolist(), center=True)
+        axes = [("+x", 0, 1), ("-x", 0, -1), ("+y", 1, 1), ("-y", 1, -1), ("+z", 2, 1), ("-z", 2, -1)]
+        surfaces = []
+        for label, ax, sign in axes:
+            n = np.zeros(3)
+            n[ax] = sign
+            surfaces.append(GlobalSurface(0, "plane", {"normal": n, "point": n * size[ax] / 2},
+                                          name=f"{name}.{label}" if name else None))
+
+        def assign(centres, normals):
+            ax = np.argmax(np.abs(normals), axis=1)
+            sign = np.sign(normals[np.arange(len(normals)), ax])
+            return ax * 2 + (sign < 0)
+
+        return manifold, (surfaces, assign)
+
+    def _cylinder(self, spec, where, name):
+        import manifold3d as mf
+
+        r = _positive(_get(spec, "radius", where + ".cylinder"), f"{where}.cylinder.radius")
+        h = _positive(_get(spec, "height", where + ".cylinder"), f"{where}.cylinder.height")
+        seg = int(spec.get("segments", self.segments))
+        manifold = mf.Manifold.cylinder(h, r, r, seg, True)
+        return manifold, _round_surfaces("cylinder", {"point": np.zeros(3), "axis": np.array([0, 0, 1.0]),
+                                                      "radius": r, "height": h}, h, name)
+
+    def _cone(self, spec, where, name):
+        import manifold3d as mf
+
+        r1 = _nonneg(_get(spec, "radius_bottom", where + ".cone"), f"{where}.cone.radius_bottom")
+        r2 = _nonneg(spec.get("radius_top", 0.0), f"{where}.cone.radius_top")
+        h = _positive(_get(spec, "height", where + ".cone"), f"{where}.cone.height")
+        if r1 == 0 and r2 == 0:
+            raise InputError(f"{where}.cone: expected a radius above zero; found both zero")
+        seg = int(spec.get("segments", self.segments))
+        manifold = mf.Manifold.cylinder(h, r1, r2, seg, True)
+        return manifold, _round_surfaces("cone", {"point": np.zeros(3), "axis": np.array([0, 0, 1.0]),
+                                                  "radius_bottom": r1, "radius_top": r2, "height": h}, h, name)
+
+    def _sphere(self, spec, where, name):
+        import manifold3d as mf
+
+        r = _positive(_get(spec, "radius", where + ".sphere"), f"{where}.sphere.radius")
+        seg = int(spec.get("segments", self.segments))
+        manifold = mf.Manifold.sphere(r, seg)
+        surfaces = [GlobalSurface(0, "sphere", {"centre": np.zeros(3), "radius": r}, name=name)]
+        return manifold, (surfaces, lambda c, n: np.zeros(len(c), dtype=int))
+
+    def _torus(self, spec, where, name):
+        import manifold3d as mf
+
+        big = _positive(_get(spec, "major", where + ".torus"), f"{where}.torus.major")
+        small = _positive(_get(spec, "minor", where + ".torus"), f"{where}.torus.minor")
+        if not big > small:
+            raise InputError(f"{where}.torus: expected major > minor; found {big:g} and {small:g}")
+        seg = int(spec.get("segments", self.segments))
+        manifold = mf.CrossSection.circle(small, seg).translate([big, 0]).revolve(seg)
+        base = {"centre": np.zeros(3), "axis": np.array([0, 0, 1.0]), "major": big, "minor": small}
+        # One global surface per side: the outer half is elliptic, the inner
+        # half (nearer the axis than the tube's centre line) hyperbolic.
+        surfaces = [GlobalSurface(0, "torus", {**base, "side": "outer"}, name=name),
+                    GlobalSurface(0, "torus", {**base, "side": "inner"},
+                                  name=f"{name}.inner" if name else None)]
+
+        def assign(centres, normals):
+            return (np.hypot(centres[:, 0], centres[:, 1]) < big).astype(int)
+
+        return manifold, (surfaces, assign)
+
+    def _mesh(self, spec, where, name):
+        import manifold3d as mf
+
+        from .mesh_surfaces import recover_surfaces
+
+        file = str(_get(spec, "file", where + ".mesh"))
+        if self.mesh_loader is None:
+            raise InputError(f"{where}.mesh.file: this shape names a mesh file ({file}) but no mesh "
+                             f"loader was given; load the scene through apo_kb.load_scene")
+        tm = self.mesh_loader(file, f"{where}.mesh.file")
+        scale = _positive(spec.get("scale", 1.0), f"{where}.mesh.scale")
+        tm.apply_scale(scale)
+        if not tm.is_watertight:
+            raise InputError(f"{where}.mesh.file: expected a watertight (closed) mesh; {file} "
+                             f"has {len(tm.faces)} faces and holes or open edges")
+        surfaces, surf_of_tri = recover_surfaces(tm, name)
+        first = self.add_surfaces(surfaces)
+        v = np.ascontiguousarray(tm.vertices, dtype=np.float64)
+        t = np.ascontiguousarray(tm.faces, dtype=np.uint64)
+        face_id = (surf_of_tri + first).astype(np.uint64)
+        # Already tagged: the triangles are the file's own, in its order.
+        return mf.Manifold(mf.Mesh64(v, t, face_id=face_id)), None
+
+
+
+
+
+
+def _round_surfaces(kind, side_params, h, name):
+    surfaces = [
+        GlobalSurface(0, kind, side_params, name=name),
+        GlobalSurface(0, "plane", {"normal": np.array([0, 0, 1.0]), "point": np.array([0, 0, h / 2])},
+                      name=f"{name}.top" if name else None),
+        GlobalSurface(0, "plane", {"normal": np.array([0, 0, -1.0]), "point": np.array([0, 0, -h / 2])},
+                      name=f"{name}.bottom" if name else None),
+    ]
+
+    def assign(centres, normals):
+        out = np.zeros(len(normals), dtype=int)
+        cap = np.abs(normals[:, 2]) > 0.999
+        out[cap & (normals[:, 2] > 0)] = 1
+        out[cap & (normals[:, 2] < 0)] = 2
+        return out
+
+    return surfaces, assign
+
+
+def _get(spec, key, where):
+    if not isinstance(spec, dict) or key not in spec:
+        raise InputError(f"{where}: missing required field {key!r}")
+    return spec[key]
+
+
+def _positive(v, where):
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        x = float("nan")
+    if not (math.isfinite(x) and x > 0):
+        raise InputError(f"{where}: expected a positive number; found {v!r}")
+    return x
+
+
+def _nonneg(v, where):
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        x = float("nan")
+    if not (math.isfinite(x) and x >= 0):
+        raise InputError(f"{where}: expected a number >= 0; found {v!r}")
+    return x
+
+
+def _positive_vector(v, where):
+    try:
+        a = np.asarray(v, dtype=float)
+    except (TypeError, ValueError):
+        a = np.full(1, np.nan)
+    if a.shape != (3,) or not np.isfinite(a).all() or (a <= 0).any():
+        raise InputError(f"{where}: expected 3 positive numbers; found {v!r}")
+    return a
+
+
+def build_shape(spec, rules, mesh_loader=None, segments: int = DEFAULT_SEGMENTS,
+                where: str = "shape") -> Body:
+    """Build a shape specification (a scene file's ``shape``) into a :class:`Body`.
+
+    Parameters
+    ----------
+    spec : dict
+        The shape: a primitive, a mesh node or a CSG tree.
+    rules : CurvatureRules
+        The knowledge base's curvature classes, for each surface's class.
+    mesh_loader : callable, optional
+        ``mesh_loader(file, where) -> trimesh.Trimesh`` for mesh nodes; it
+        decides which files may be read (the façade confines them to the
+        scene's folder).
+    segments : int
+        Facets around a full circle.
+
+    Raises
+    ------
+    InputError
+        For an unknown or malformed shape, an unreadable or open mesh, or a
+        CSG result that is empty.
+    """
+    b = _Builder(mesh_loader, segments)
+    manifold = b.build(spec, where)
+    if manifold.is_empty():
+        raise InputError(f"{where}: the shape is empty (a difference or intersection removed everything)")
+    mesh = manifold.to_mesh64()
+    v = np.array(mesh.vert_properties, dtype=float)[:, :3]
+    t = np.array(mesh.tri_verts, dtype=np.int64)
+    fid = np.array(mesh.face_id, dtype=np.int64)
+    present = np.unique(fid)
+    remap = {int(old): k for k, old in enumerate(present)}
+    surfaces = [replace(b.surfaces[int(old)], index=k).classified(rules) for k, old in enumerate(present)]
+    tri_surface = np.array([remap[int(f)] for f in fid], dtype=np.int64)
+    return Body(vertices=v, triangles=t, tri_surface=tri_surface, surfaces=surfaces)

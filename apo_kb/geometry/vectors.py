@@ -1,0 +1,89 @@
+"""Vector helpers: the one home of small 3-D conventions.
+
+Plain-float versions (``dot3``, ``cross3``) exist beside the numpy ones because
+the classifier calls them on single vectors, where numpy's per-call overhead is
+larger than the arithmetic.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..tolerances import ZERO_LENGTH
+
+__all__ = ["norm_vector", "plane_basis_from_normal", "perpendicular_to_vector", "cross_rows",
+           "row_norms", "canonical_sign", "dot3", "cross3", "sub3", "json_rounded", "JSON_DIGITS"]
+
+#: Decimal places of every vector and number written to JSON output: well below
+#: any tolerance (micrometres in millimetre scenes), and no float noise.
+JSON_DIGITS = 6
+
+
+def norm_vector(v) -> np.ndarray:
+    """``v`` scaled to unit length (3,); a zero vector is returned unchanged."""
+    a = np.asarray(v, dtype=float)
+    n = math.sqrt(float(a @ a))
+    return a if n <= ZERO_LENGTH else a / n
+
+
+def perpendicular_to_vector(v) -> np.ndarray:
+    """A unit vector (3,) perpendicular to unit ``v``: ``v x e_x``, or ``v x e_y``
+    when ``v`` is near the x axis."""
+    return plane_basis_from_normal(v)[0]
+
+
+def plane_basis_from_normal(n) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit vectors ``(e1, e2)`` spanning the plane normal to unit ``n``,
+    right-handed with it (``e1 x e2 = n``)."""
+    x, y, z = (float(c) for c in np.asarray(n, dtype=float))
+    a = (1.0, 0.0, 0.0) if abs(x) < 0.9 else (0.0, 1.0, 0.0)
+    e1 = cross3((x, y, z), a)
+    k = 1.0 / math.sqrt(dot3(e1, e1))
+    e1 = (e1[0] * k, e1[1] * k, e1[2] * k)
+    return np.array(e1), np.array(cross3((x, y, z), e1))
+
+
+def cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of (n, 3) arrays (np.cross costs ~40 us a call)."""
+    return np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
+                     a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+                     a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
+
+
+def row_norms(a: np.ndarray) -> np.ndarray:
+    """Euclidean lengths (n,) of the rows of an (n, 3) array."""
+    return np.sqrt(np.einsum("ij,ij->i", a, a))
+
+
+def canonical_sign(v) -> np.ndarray:
+    """``v`` or ``-v``, unit, whichever has its largest-magnitude component positive:
+    the one representative of an axis."""
+    c = np.asarray(v, dtype=float).tolist()
+    k = 1.0 / math.sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2])
+    if max(c, key=abs) < 0:
+        k = -k
+    return np.array([c[0] * k, c[1] * k, c[2] * k])
+
+
+def dot3(a, b) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def cross3(a, b) -> tuple[float, float, float]:
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def sub3(a, b) -> tuple[float, float, float]:
+    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+
+
+def json_rounded(value, digits: int = JSON_DIGITS):
+    """``value`` (a number, an array or a nested list) as JSON-ready Python
+    numbers rounded to ``digits`` places, with ``-0.0`` written as ``0.0``;
+    ``None`` stays ``None``."""
+    if value is None:
+        return None
+    a = np.round(np.asarray(value, dtype=float), digits) + 0.0  # + 0.0 turns -0.0 into 0.0
+    return a.tolist()

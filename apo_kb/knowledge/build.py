@@ -1,0 +1,202 @@
+"""Knowledge objects from schema-valid documents, with duplicate and singleton checks.
+
+Pure: the documents come parsed (:mod:`apo_kb.knowledge.yaml_source`), and which
+of them are shipped is the caller's word (``doc.shipped``). A user's definition
+replaces a shipped one of the same id; two definitions of one id among the
+user's files, or among the shipped ones, are an error.
+"""
+
+from __future__ import annotations
+
+import logging
+
+from ..errors import KnowledgeError
+from .model import (CurvatureClass, CurvatureRules, KnowledgeBase, Macro, Mate, MatingEntry,
+                    MatingTable, MechanicalProperty, Primitive, SkeletonSection, Slot, StepSkeleton,
+                    TaskModel, Where)
+
+__all__ = ["build_kb"]
+
+log = logging.getLogger("apo_kb.knowledge")
+
+
+def build_kb(docs) -> tuple[KnowledgeBase, list[KnowledgeError]]:
+    """A :class:`KnowledgeBase` from documents (each with ``shipped`` set).
+
+    Returns
+    -------
+    kb : KnowledgeBase
+    problems : list of KnowledgeError
+    """
+    kb = KnowledgeBase()
+    problems: list[KnowledgeError] = []
+    # Shipped files first, so that a user's file always comes after what it replaces.
+    for doc in sorted(docs, key=lambda d: not getattr(d, "shipped", False)):
+        kb.sources.append(doc.path)
+        problems += _BUILDERS[doc.data["kind"]](kb, doc)
+    return kb, problems
+
+
+def _located(doc, path, key: str) -> Where:
+    """Where the value at ``path + (key,)`` starts, inside its quotes if quoted."""
+    line, col = doc.where(path + (key,))
+    if col is not None and doc.styles.get(path + (key,)) in ("'", '"'):
+        col += 1
+    return Where(doc.path, line, col)
+
+
+def _add(kb, table: dict, key, obj, doc, path, what) -> list[KnowledgeError]:
+    """Put ``obj`` in ``table`` unless it clashes; a user's replaces a shipped one."""
+    old = table.get(key)
+    if old is not None:
+        if getattr(doc, "shipped", False) or old.where.file not in kb.shipped_files:
+            return [_dup(doc, path, what, key, old.where)]
+        log.info("%s %r from %s replaces the shipped one (%s)", what, key, _where(doc, path), old.where)
+    table[key] = obj
+    if getattr(doc, "shipped", False):
+        kb.shipped_files.add(doc.path)
+    return []
+
+
+def _where(doc, path=()) -> Where:
+    line, col = doc.where(path)
+    return Where(doc.path, line, col)
+
+
+def _dup(doc, path, what, ident, first: Where) -> KnowledgeError:
+    return doc.error(f"expected each {what} id once; found {ident!r} again (first at {first})",
+                     path)
+
+
+def _build_models(kb, doc):
+    problems = []
+    for i, m in enumerate(doc.data.get("models", [])):
+        path = ("models", i)
+        slots = []
+        for j, s in enumerate(m["slots"]):
+            sp = path + ("slots", j)
+            fw = _located(doc, sp, "formula") if "formula" in s else None
+            slots.append(Slot(symbol=s["symbol"], name=s["name"], type=s["type"],
+                              meaning=s["meaning"], observe=s.get("observe"),
+                              formula=None if "formula" not in s else str(s["formula"]),
+                              where=_where(doc, sp), formula_where=fw))
+        model = TaskModel(id=m["id"], from_=m["from"], to=m["to"], family=m["family"],
+                          macro=m["macro"], slots=slots, priority=m.get("priority", 0),
+                          description=m.get("description", ""),
+                          conditions=[dict(c) for c in m.get("conditions", [])],
+                          where=_where(doc, path))
+        problems += _add(kb, kb.models, model.id, model, doc, path + ("id",), "task model")
+    return problems
+
+
+def _build_macros(kb, doc):
+    problems = []
+    for i, p in enumerate(doc.data.get("primitives", [])):
+        path = ("primitives", i)
+        prim = Primitive(id=p["id"], arguments=[dict(a) for a in p["arguments"]],
+                         description=p.get("description", ""), text=p.get("text"),
+                         where=_where(doc, path))
+        problems += _add(kb, kb.primitives, prim.id, prim, doc, path + ("id",), "primitive")
+    for i, m in enumerate(doc.data.get("macros", [])):
+        path = ("macros", i)
+        step_where = [{k: _located(doc, path + ("steps", j), k) for k in step}
+                      for j, step in enumerate(m["steps"])]
+        macro = Macro(id=m["id"], parameters=list(m["parameters"]),
+                      steps=[dict(s) for s in m["steps"]], description=m.get("description", ""),
+                      where=_where(doc, path), step_where=step_where)
+        problems += _add(kb, kb.macros, macro.id, macro, doc, path + ("id",), "macro")
+    return problems
+
+
+def _singleton(kb, doc, attr, what):
+    existing = getattr(kb, attr)
+    if existing is None:
+        return []
+    if not getattr(doc, "shipped", False) and existing.where.file in kb.shipped_files:
+        log.info("%s %s replaces the shipped one (%s)", what, doc.path, existing.where.file)
+        return []
+    return [doc.error(f"expected one {what} in the knowledge base; found a second one "
+                      f"(first at {existing.where})", ("kind",))]
+
+
+def _build_curvature(kb, doc):
+    problems = _singleton(kb, doc, "curvature", "curvature-class file")
+    if problems:
+        return problems
+    d = doc.data
+    classes = {}
+    for i, c in enumerate(d["classes"]):
+        if c["id"] in classes:
+            problems.append(_dup(doc, ("classes", i, "id"), "curvature class", c["id"],
+                                 _where(doc, ("classes",))))
+            continue
+        classes[c["id"]] = CurvatureClass(c["id"], c["name"], c["gaussian"], c["mean"],
+                                          c.get("example", ""))
+    if doc.shipped:
+        kb.shipped_files.add(doc.path)
+    kb.curvature = CurvatureRules(float(d["zero_tolerance"]["gaussian"]),
+                                  float(d["zero_tolerance"]["mean"]), classes, _where(doc))
+    return problems
+
+
+def _build_mating(kb, doc):
+    problems = _singleton(kb, doc, "mating", "mating table")
+    if problems:
+        return problems
+    entries = {}
+    for i, e in enumerate(doc.data["entries"]):
+        key = (e["manipulated"], e["environment"])
+        w = _where(doc, ("entries", i))
+        if key in entries:
+            problems.append(doc.error(f"expected each pair once in the mating table; found "
+                                      f"{key[0]}-{key[1]} again (first at {entries[key].where})",
+                                      ("entries", i)))
+            continue
+        entries[key] = MatingEntry(e["manipulated"], e["environment"], e["contact"],
+                                   tuple(e.get("relations", ())), bool(e.get("equal_curvature", False)),
+                                   e.get("otherwise", "plain"), e.get("note", ""), w)
+    if doc.shipped:
+        kb.shipped_files.add(doc.path)
+    kb.mating = MatingTable(entries, _where(doc))
+    return problems
+
+
+def _build_mechanical(kb, doc):
+    problems = []
+    for i, p in enumerate(doc.data.get("properties", [])):
+        path = ("properties", i)
+        prop = MechanicalProperty(p["id"], tuple(p["surface_classes"]),
+                                  {q["name"]: dict(q) for q in p["parameters"]},
+                                  p.get("description", ""), _where(doc, path))
+        problems += _add(kb, kb.properties, prop.id, prop, doc, path + ("id",), "mechanical property")
+    for i, m in enumerate(doc.data.get("mates", [])):
+        path = ("mates", i)
+        mate = Mate(m["id"], tuple(m["between"]), [dict(e) for e in m["equal"]],
+                    m.get("description", ""), _where(doc, path))
+        problems += _add(kb, kb.mates, mate.id, mate, doc, path + ("id",), "mate")
+    return problems
+
+
+def _build_skeleton(kb, doc):
+    problems = _singleton(kb, doc, "skeleton", "step skeleton")
+    if problems:
+        return problems
+    sections = []
+    for i, s in enumerate(doc.data["sections"]):
+        sections.append(SkeletonSection(s["id"], s.get("model"), s.get("macro"),
+                                        tuple(sorted(s.get("bind", {}).items())),
+                                        s.get("frame", "object"), _where(doc, ("sections", i))))
+    if doc.shipped:
+        kb.shipped_files.add(doc.path)
+    kb.skeleton = StepSkeleton(tuple(sections), _where(doc))
+    return problems
+
+
+_BUILDERS = {
+    "task_models": _build_models,
+    "macros": _build_macros,
+    "curvature_classes": _build_curvature,
+    "mating_table": _build_mating,
+    "mechanical_properties": _build_mechanical,
+    "step_skeleton": _build_skeleton,
+}

@@ -1,0 +1,378 @@
+"""The knowledge base as Python objects: task models, macros, surface rules.
+
+Objects are built from schema-valid documents by :mod:`apo_kb.knowledge.build`; each
+remembers the file and line it came from (``where``) so later checks and the
+engine's explanations can point at the YAML.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass, field
+
+from ..errors import UnknownNameError
+from .tree import ProcedureTree
+
+__all__ = [
+    "Where", "Slot", "TaskModel", "Primitive", "Macro", "CurvatureClass",
+    "CurvatureRules", "MatingEntry", "MatingTable", "MechanicalProperty", "Mate",
+    "MateResult", "SkeletonSection", "TEXT_FIELDS", "StepSkeleton", "Vocabulary", "KnowledgeBase",
+]
+
+
+@dataclass(frozen=True)
+class Where:
+    """A place in a knowledge file (1-based line and column)."""
+
+    file: str
+    line: int | None = None
+    column: int | None = None
+
+    def __str__(self) -> str:
+        parts = [self.file] + [str(x) for x in (self.line, self.column) if x is not None]
+        return ":".join(parts)
+
+
+@dataclass
+class Slot:
+    """One motion parameter of a task model.
+
+    Attributes
+    ----------
+    symbol : str
+        Short symbol used in formulas and macros (``NP``).
+    name : str
+        Readable name (``object-position``).
+    type : str
+        ``scalar``, ``vector`` or ``rotation``.
+    meaning : str
+        What it holds.
+    observe : str or None
+        The observable that fills it, for observed slots.
+    formula : str or None
+        The formula text, for computed slots.
+    """
+
+    symbol: str
+    name: str
+    type: str
+    meaning: str
+    observe: str | None = None
+    formula: str | None = None
+    where: Where | None = None
+    formula_where: Where | None = None
+
+    def to_dict(self) -> dict:
+        d = {"symbol": self.symbol, "name": self.name, "type": self.type, "meaning": self.meaning}
+        if self.observe is not None:
+            d["observe"] = self.observe
+        if self.formula is not None:
+            d["formula"] = self.formula
+        return d
+
+
+@dataclass
+class TaskModel:
+    """A relation transition, the motion macro that causes it, and its slots."""
+
+    id: str
+    from_: str
+    to: str
+    family: str
+    macro: str
+    slots: list[Slot]
+    priority: int = 0
+    description: str = ""
+    conditions: list[dict] = field(default_factory=list)
+    where: Where | None = None
+
+    @property
+    def in_tree(self) -> bool:
+        """Whether the model is an arc of the procedure tree (not a global model)."""
+        return self.family != "global"
+
+    def slot(self, symbol: str) -> Slot:
+        for s in self.slots:
+            if s.symbol == symbol:
+                return s
+        raise UnknownNameError(f"task model {self.id!r} has no slot {symbol!r}; "
+                               f"slots: {', '.join(s.symbol for s in self.slots)}")
+
+    def condition_key(self) -> tuple:
+        """The invocation conditions in a comparable, order-free form."""
+        return tuple(sorted(tuple(sorted((k, str(v)) for k, v in c.items())) for c in self.conditions))
+
+    def to_dict(self) -> dict:
+        return {
+            "id": self.id, "from": self.from_, "to": self.to, "family": self.family,
+            "macro": self.macro, "priority": self.priority, "description": self.description,
+            "conditions": self.conditions, "slots": [s.to_dict() for s in self.slots],
+            "source": str(self.where) if self.where else None,
+        }
+
+
+#: The fields every command has for its text form, beside its primitive's
+#: arguments: the tool centre point's target, the object's target, the object's
+#: orientation (roll, pitch, yaw in degrees) and its yaw alone.
+TEXT_FIELDS = ("hand", "object", "orientation", "yaw")
+
+
+@dataclass
+class Primitive:
+    """A primitive robot command: id, typed arguments and its text form.
+
+    ``text`` is the command's line in the Figure-10 style program, a template
+    whose ``{field}`` places are filled from the command (see
+    ``docs/knowledge-base.md``); None writes ``ID (hand, yaw)``.
+    """
+
+    id: str
+    arguments: list[dict]
+    description: str = ""
+    text: str | None = None
+    where: Where | None = None
+
+
+@dataclass(frozen=True)
+class SkeletonSection:
+    """One section of a step's program.
+
+    Attributes
+    ----------
+    id : str
+        The section's name in the program (``grasp``); ``arcs`` stands for the
+        recognised task models' macros, in order.
+    model, macro : str or None
+        A task model whose macro and slots the section uses, or a macro whose
+        parameters ``bind`` fills.
+    bind : dict
+        Parameter symbol -> observable id.
+    frame : str
+        ``object`` (positions are of the object's origin) or ``hand`` (of the
+        tool centre point).
+    """
+
+    id: str
+    model: str | None = None
+    macro: str | None = None
+    bind: tuple = ()
+    frame: str = "object"
+    where: Where | None = None
+
+    @property
+    def is_arcs(self) -> bool:
+        return self.model is None and self.macro is None
+
+
+@dataclass(frozen=True)
+class StepSkeleton:
+    """The sections every step's program is made of, in order."""
+
+    sections: tuple[SkeletonSection, ...]
+    where: Where | None = None
+
+
+@dataclass(frozen=True)
+class Vocabulary:
+    """What the YAML may name that the code implements: observables (id ->
+    value type) and condition tests (id -> parameter names). The loader checks
+    the knowledge against it; :func:`apo_kb.reasoning.vocabulary` builds it from
+    the registries."""
+
+    observables: dict
+    conditions: dict
+
+
+@dataclass
+class Macro:
+    """A motion macro: primitive commands with formula arguments."""
+
+    id: str
+    parameters: list[str]
+    steps: list[dict]
+    description: str = ""
+    where: Where | None = None
+    step_where: list[dict] = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        return {"id": self.id, "description": self.description,
+                "parameters": self.parameters, "steps": self.steps}
+
+
+@dataclass
+class CurvatureClass:
+    id: str
+    name: str
+    gaussian: str
+    mean: str
+    example: str = ""
+
+
+@dataclass
+class CurvatureRules:
+    """Curvature classes and the tolerances at which a curvature is zero."""
+
+    zero_gaussian: float
+    zero_mean: float
+    classes: dict[str, CurvatureClass]
+    where: Where | None = None
+
+
+@dataclass
+class MatingEntry:
+    """What one (manipulated, environment) class pair can form."""
+
+    manipulated: str
+    environment: str
+    contact: str
+    relations: tuple[str, ...] = ()
+    equal_curvature: bool = False
+    otherwise: str = "plain"
+    note: str = ""
+    where: Where | None = None
+
+
+@dataclass
+class MatingTable:
+    entries: dict[tuple[str, str], MatingEntry]
+    where: Where | None = None
+
+    def entry(self, manipulated: str, environment: str) -> MatingEntry:
+        try:
+            return self.entries[(manipulated, environment)]
+        except KeyError:
+            raise UnknownNameError(f"no mating-table entry for {manipulated}-{environment}") from None
+
+
+@dataclass
+class MechanicalProperty:
+    id: str
+    surface_classes: tuple[str, ...]
+    parameters: dict[str, dict]
+    description: str = ""
+    where: Where | None = None
+
+
+@dataclass(frozen=True)
+class MateResult:
+    """Whether two surfaces' mechanical properties mate by a rule, and why not."""
+
+    mate: str
+    holds: bool
+    why: str = ""
+
+    def to_dict(self) -> dict:
+        return {"id": self.mate, "ok": self.holds, **({"why": self.why} if self.why else {})}
+
+
+@dataclass
+class Mate:
+    """A mating rule of mechanical properties (a bolt and a nut of one pitch)."""
+
+    id: str
+    between: tuple[str, str]
+    equal: list[dict]
+    description: str = ""
+    where: Where | None = None
+
+    def disagreements(self, x: dict, y: dict) -> list[str]:
+        """Why two properties' parameters do not mate (empty: they do).
+
+        ``x`` is the manipulated surface's parameters, ``y`` the environment's;
+        each parameter the rule names must agree (choices exactly, numbers
+        within the relative tolerance)."""
+        why = []
+        for eq in self.equal:
+            name = eq["parameter"]
+            u, v = x.get(name), y.get(name)
+            if isinstance(u, str) or isinstance(v, str):
+                if u != v:
+                    why.append(f"{name} {u} vs {v}")
+                continue
+            if u is None or v is None:
+                why.append(f"{name} missing")
+                continue
+            if abs(u - v) > eq.get("relative_tolerance", 0.0) * max(abs(u), abs(v)):
+                why.append(f"{name} {u:g} vs {v:g}")
+        return why
+
+    def verdict(self, manipulated: dict, environment: dict) -> MateResult | None:
+        """The rule on one contact, from both surfaces' properties (id ->
+        parameters); None when neither surface carries a property of the rule.
+
+        One side carrying half of the rule (a bolt in an unthreaded hole) fails,
+        and says so."""
+        a, b = self.between
+        if a in manipulated and b in environment:
+            why = self.disagreements(manipulated[a], environment[b])
+        elif b in manipulated and a in environment:
+            why = self.disagreements(manipulated[b], environment[a])
+        else:
+            for side, mine, other in (("manipulated", manipulated, environment),
+                                      ("environment", environment, manipulated)):
+                for have, want in ((a, b), (b, a)):
+                    if have in mine and want not in other:
+                        where = "environment" if side == "manipulated" else "manipulated"
+                        return MateResult(self.id, False, f"the {side} surface is a {have} but the "
+                                                          f"{where} surface has no {want} property")
+            return None
+        return MateResult(self.id, not why, "; ".join(why))
+
+
+@dataclass(eq=False)
+class KnowledgeBase:
+    """Everything the engine knows, loaded from YAML.
+
+    Attributes
+    ----------
+    models : dict
+        Task models by id.
+    macros, primitives : dict
+        Motion macros and primitive commands by id.
+    curvature : CurvatureRules
+    mating : MatingTable
+    properties, mates : dict
+        Mechanical properties and mating rules by id.
+    sources : list of str
+        The files it was loaded from.
+    """
+
+    models: dict[str, TaskModel] = field(default_factory=dict)
+    macros: dict[str, Macro] = field(default_factory=dict)
+    primitives: dict[str, Primitive] = field(default_factory=dict)
+    curvature: CurvatureRules | None = None
+    mating: MatingTable | None = None
+    properties: dict[str, MechanicalProperty] = field(default_factory=dict)
+    mates: dict[str, Mate] = field(default_factory=dict)
+    skeleton: StepSkeleton | None = None
+    sources: list[str] = field(default_factory=list)
+    shipped_files: set = field(default_factory=set, repr=False)
+    partial: bool = False  # some files failed their schema; cross-checks are lenient
+
+    def __repr__(self) -> str:
+        return (f"KnowledgeBase({len(self.models)} task models, {len(self.macros)} macros, "
+                f"{len(self.primitives)} primitives, {len(self.sources)} files)")
+
+    def model(self, model_id: str) -> TaskModel:
+        """The task model ``model_id``; an unknown id is an error that quotes it."""
+        try:
+            return self.models[model_id]
+        except KeyError:
+            import difflib
+
+            hint = difflib.get_close_matches(model_id, list(self.models), n=3)
+            extra = f"; did you mean {', '.join(map(repr, hint))}?" if hint else ""
+            raise UnknownNameError(f"unknown task model {model_id!r}{extra} "
+                                   f"(known: {', '.join(sorted(self.models))})") from None
+
+    def macro(self, macro_id: str) -> Macro:
+        try:
+            return self.macros[macro_id]
+        except KeyError:
+            raise UnknownNameError(f"unknown macro {macro_id!r}; known: "
+                                   f"{', '.join(sorted(self.macros))}") from None
+
+    @functools.cached_property
+    def tree(self) -> ProcedureTree:
+        """The procedure tree built from the models (see :mod:`apo_kb.knowledge.tree`)."""
+        return ProcedureTree.from_models(self.models.values())

@@ -1,0 +1,145 @@
+"""JSON Schema validation of knowledge files, with located, readable messages.
+
+The schemas (JSON Schema 2020-12) live in ``apo_kb/kb/schemas/``, one per kind of
+file, and are part of the documentation: every field has a description.
+jsonschema is imported here only, so a cached CLI query never pays for it.
+"""
+
+from __future__ import annotations
+
+import difflib
+import functools
+import json
+from importlib import resources
+
+from ..errors import KnowledgeError
+from .yaml_source import Document
+
+__all__ = ["KINDS", "load_schema", "schema_errors"]
+
+#: Every kind of knowledge file, by the value of its top-level ``kind`` key.
+KINDS = ("task_models", "macros", "curvature_classes", "mating_table", "mechanical_properties",
+         "step_skeleton")
+
+
+@functools.cache
+def load_schema(kind: str) -> dict:
+    """The JSON Schema of one kind of file."""
+    text = resources.files("apo_kb.knowledge.schemas").joinpath(f"{kind}.schema.json").read_text("utf-8")
+    return json.loads(text)
+
+
+@functools.cache
+def _validator(kind: str):
+    import jsonschema
+
+    # The schemas themselves are checked against the metaschema by the tests;
+    # doing it here would double the cost of an uncached load.
+    return jsonschema.Draft202012Validator(load_schema(kind))
+
+
+def schema_errors(doc: Document, kinds=KINDS) -> list[KnowledgeError]:
+    """Check a document against the schema of its ``kind`` (one of ``kinds``);
+    every problem, located."""
+    data = doc.data
+    if not isinstance(data, dict):
+        found = "an empty file" if data is None else f"a {type(data).__name__}"
+        return [doc.error(f"expected a mapping with a 'kind' key (one of {', '.join(kinds)}); "
+                          f"found {found}")]
+    kind = data.get("kind")
+    if kind not in kinds:
+        if "kind" not in data:
+            return [doc.error(f"expected a top-level 'kind' key (one of {', '.join(kinds)}); "
+                              "found none")]
+        return [doc.error(f"expected kind to be one of {', '.join(kinds)}; found {kind!r}",
+                          ("kind",))]
+    errors = []
+    seen = set()
+    for err in sorted(_validator(kind).iter_errors(data), key=lambda e: list(map(str, e.absolute_path))):
+        where = _what(tuple(err.absolute_path))
+        for e in _explain(err, doc):
+            # A list reused through a YAML alias fails once per use, at one place.
+            key = (e.line, e.column, e.message.replace(where, ""))
+            if key not in seen:
+                seen.add(key)
+                errors.append(e)
+    errors.sort(key=lambda e: (e.line or 0, e.column or 0))
+    return errors
+
+
+def _describe(value) -> str:
+    if isinstance(value, str):
+        return repr(value)
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if value is None:
+        return "nothing (null)"
+    if isinstance(value, (int, float)):
+        return repr(value)
+    if isinstance(value, dict):
+        return "a mapping"
+    if isinstance(value, list):
+        return "a list"
+    return repr(value)
+
+
+_TYPE_NAMES = {"string": "text", "number": "a number", "integer": "a whole number",
+               "object": "a mapping", "array": "a list", "boolean": "true or false",
+               "null": "null"}
+
+
+def _what(path) -> str:
+    """'models[3].slots[1]' style name of a place."""
+    out = ""
+    for p in path:
+        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
+    return out or "the file"
+
+
+def _explain(err, doc: Document) -> list[KnowledgeError]:
+    path = tuple(err.absolute_path)
+    v = err.validator
+    inst = err.instance
+    where = _what(path)
+    if v == "additionalProperties" and isinstance(inst, dict):
+        allowed = sorted(err.schema.get("properties", {}))
+        extra = [k for k in inst if k not in err.schema.get("properties", {})]
+        out = []
+        for k in extra:
+            hint = difflib.get_close_matches(str(k), allowed, n=1)
+            msg = f"unknown field {k!r} in {where}; expected one of: {', '.join(allowed)}"
+            if hint:
+                msg += f" (did you mean {hint[0]!r}?)"
+            out.append(doc.error(msg, path + (k,), key=True))
+        return out
+    if v == "required":
+        missing = [k for k in err.validator_value if k not in inst]
+        return [doc.error(f"missing required field {k!r} in {where}", path) for k in missing]
+    if v == "enum":
+        return [doc.error(f"expected {where} to be one of {', '.join(map(str, err.validator_value))}; "
+                          f"found {_describe(inst)}", path)]
+    if v == "const":
+        return [doc.error(f"expected {where} to be {err.validator_value!r}; found {_describe(inst)}", path)]
+    if v == "type":
+        want = err.validator_value
+        want = [want] if isinstance(want, str) else want
+        names = " or ".join(_TYPE_NAMES.get(w, w) for w in want)
+        return [doc.error(f"expected {where} to be {names}; found {_describe(inst)}", path)]
+    if v == "pattern":
+        desc = err.schema.get("description", f"text matching {err.validator_value}")
+        return [doc.error(f"expected {where} to be {desc[0].lower() + desc[1:]}; found {_describe(inst)}", path)]
+    if v == "oneOf" and isinstance(inst, dict) and {"observe", "formula"} & set(err.schema.get("properties", {})):
+        both = "observe" in inst and "formula" in inst
+        found = "both" if both else "neither"
+        return [doc.error(f"expected {where} to have exactly one of 'observe' or 'formula'; found {found}", path)]
+    if v in ("minItems", "maxItems"):
+        n = len(inst) if isinstance(inst, list) else "?"
+        bound = "at least" if v == "minItems" else "at most"
+        return [doc.error(f"expected {where} to have {bound} {err.validator_value} item(s); found {n}", path)]
+    if v in ("minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum"):
+        rel = {"minimum": ">=", "maximum": "<=", "exclusiveMinimum": ">", "exclusiveMaximum": "<"}[v]
+        return [doc.error(f"expected {where} {rel} {err.validator_value}; found {_describe(inst)}", path)]
+    if v == "maxLength":
+        return [doc.error(f"expected {where} of at most {err.validator_value} characters; "
+                          f"found {len(inst)}", path)]
+    return [doc.error(f"{where}: {err.message}", path)]

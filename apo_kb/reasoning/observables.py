@@ -1,0 +1,274 @@
+"""The observables: what a task-model slot can be filled with from an observation.
+
+A slot with ``observe: <id>`` takes its value from this registry: each entry is
+registered by :func:`observable` with its id, its value type and what it is,
+on the function that computes it from a :class:`SlotContext`. Adding an
+observable is this one edit; the knowledge check refuses slots that name an id
+not registered here. Settings (safe height, distances) are observables too:
+they come from the step's settings rather than from a pose.
+
+numpy is imported inside the compute functions: the knowledge check imports
+this registry on every load, and a command-line query must not pay for numpy.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..errors import RecognitionError
+
+__all__ = ["Observable", "OBSERVABLES", "observable", "SlotContext", "observe"]
+
+
+@dataclass(frozen=True)
+class Observable:
+    """A registered observable: id, value type, description, compute function."""
+
+    id: str
+    type: str
+    description: str
+    compute: object
+
+
+#: The observables by stable id.
+OBSERVABLES: dict[str, Observable] = {}
+
+
+def observable(oid: str, type_: str, description: str):
+    """Register the decorated function as the compute function of ``oid``."""
+    def register(fn):
+        OBSERVABLES[oid] = Observable(oid, type_, description, fn)
+        return fn
+    return register
+
+
+@dataclass(frozen=True)
+class SlotContext:
+    """What an observable is computed from.
+
+    Attributes
+    ----------
+    step : Step
+        The step being instantiated (worlds, contacts, settings, arcs so far).
+    arc : ArcStep or None
+        The arc whose slots are filled (None for the skeleton's own sections).
+    position : (3,) float
+        Where the arc ends: the object's position after it.
+    approach : (3,) float or None
+        The direction the arc's final motion comes from (AN).
+    grasp : Grasp or None
+        The chosen grasp, once known.
+    """
+
+    step: object
+    arc: object
+    position: object
+    approach: object
+    grasp: object = None
+
+    @property
+    def after(self):
+        return self.step.after.objects[self.step.manipulated]
+
+    @property
+    def before(self):
+        return self.step.before.objects[self.step.manipulated]
+
+    @property
+    def model_id(self) -> str:
+        return self.arc.model.id if self.arc is not None else "the step skeleton"
+
+
+def observe(oid: str, ctx: SlotContext):
+    """The value of observable ``oid`` in ``ctx``."""
+    try:
+        obs = OBSERVABLES[oid]
+    except KeyError:
+        raise RecognitionError(f"observable {oid!r} is not registered (task model {ctx.model_id})") from None
+    return obs.compute(ctx)
+
+
+# ------------------------------------------------------------------ the object's pose
+
+
+@observable("object-position", "vector", "final position of the manipulated object's body origin, world frame")
+def _object_position(ctx):
+    import numpy as np
+
+    return np.array(ctx.position, dtype=float)
+
+
+@observable("object-orientation", "rotation", "final orientation of the manipulated object")
+def _object_orientation(ctx):
+    from ..geometry.poses import rpy_deg_from_matrix
+
+    return rpy_deg_from_matrix(ctx.after.object2world[:3, :3])
+
+
+@observable("start-position", "vector", "position of the manipulated object before the step (on the part table)")
+def _start_position(ctx):
+    return ctx.before.object2world[:3, 3].copy()
+
+
+@observable("start-orientation", "rotation", "orientation of the manipulated object before the step")
+def _start_orientation(ctx):
+    from ..geometry.poses import rpy_deg_from_matrix
+
+    return rpy_deg_from_matrix(ctx.before.object2world[:3, :3])
+
+
+@observable("start-support-direction", "vector",
+            "admissible direction of the object's relation before the step (the part table's normal)")
+def _start_support(ctx):
+    import numpy as np
+
+    c = ctx.step.start.relation.centre
+    return np.asarray(c if c is not None else ctx.step.settings.up, float)
+
+
+@observable("lifted-position", "vector",
+            "position of the object before the step, lifted off its support by the depart distance")
+def _lifted_position(ctx):
+    return _start_position(ctx) + _start_support(ctx) * ctx.step.settings.depart_distance
+
+
+# ------------------------------------------------------------------ directions
+
+
+@observable("region-centre", "vector", "centre direction of the admissible region of the relation after the step")
+def _region_centre(ctx):
+    return ctx.approach
+
+
+@observable("new-contact-direction", "vector",
+            "centre direction of the admissible region of the contacts the step adds")
+def _new_contact_direction(ctx):
+    return ctx.approach
+
+
+@observable("insertion-axis", "vector",
+            "axis of a 3d-e or 3d-h relation, pointing out toward where the object came from")
+def _insertion_axis(ctx):
+    return ctx.approach
+
+
+@observable("approach-distance", "scalar",
+            "projection of the bounding box of the contact environmental patches on the approach direction")
+def _approach_distance(ctx):
+    import numpy as np
+
+    # The contact patches' extent along AN (the manipulated faces bound the
+    # overlap; environment vertices inside the object's box count too), plus
+    # the open gripper's clearance.
+    step, an = ctx.step, ctx.approach
+    box = ctx.after.aabb
+    tol = step.after.tolerances.distance
+    pts = []
+    for c in (ctx.arc.new_contacts or step.end.contacts):
+        pts.append(ctx.after.surface_triangles(c.manipulated_surface.index).reshape(-1, 3))
+        ev = step.after.objects[c.environment].surface_triangles(c.environment_surface.index).reshape(-1, 3)
+        pts.append(ev[((ev >= box[0] - tol) & (ev <= box[1] + tol)).all(axis=1)])
+    proj = np.vstack(pts) @ an if pts else np.zeros(1)
+    return float(proj.max() - proj.min()) + step.settings.grasp_clearance
+
+
+@observable("approach-position", "vector", "the approach position of the step's own task model")
+def _approach_position(ctx):
+    first = ctx.step.arcs[0]
+    return first.slots.get("AP", first.position)
+
+
+# ------------------------------------------------------------------ the grasp
+
+
+@observable("grasp-position", "vector", "grasp point of the chosen grasp, world frame")
+def _grasp_position(ctx):
+    return ctx.after.object2world[:3, :3] @ ctx.grasp.position + ctx.position
+
+
+@observable("grasp-approach", "vector", "approach direction of the chosen grasp's gripper, world frame")
+def _grasp_approach(ctx):
+    return ctx.after.object2world[:3, :3] @ ctx.grasp.approach
+
+
+@observable("start-grasp-position", "vector", "grasp point of the chosen grasp where the object waits, world frame")
+def _start_grasp_position(ctx):
+    t = ctx.before.object2world
+    return t[:3, :3] @ ctx.grasp.position + t[:3, 3]
+
+
+@observable("start-grasp-approach", "vector",
+            "approach direction of the chosen grasp's gripper where the object waits, world frame")
+def _start_grasp_approach(ctx):
+    return ctx.before.object2world[:3, :3] @ ctx.grasp.approach
+
+
+#: Observables that need the chosen grasp (filled after it is chosen).
+GRASP_OBSERVABLES = frozenset({"grasp-position", "grasp-approach", "start-grasp-position", "start-grasp-approach"})
+
+
+# ------------------------------------------------------------------ threads and hands
+
+
+def _mated_thread(ctx):
+    mates = [(c, m) for c in ctx.step.end.contacts for m in c.mates if m.holds]
+    if not mates:
+        raise RecognitionError(f"task model {ctx.model_id} needs a mated thread; no contact of "
+                               f"{ctx.step.manipulated} mates")
+    c, _ = mates[0]
+    return c, {**c.properties["environment"], **c.properties["manipulated"]}
+
+
+@observable("thread-pitch", "scalar", "pitch of the mated bolt-nut thread")
+def _thread_pitch(ctx):
+    _, props = _mated_thread(ctx)
+    bolt, nut = props.get("bolt", {}), props.get("nut", {})
+    return float(bolt.get("pitch", nut.get("pitch")))
+
+
+@observable("thread-depth", "scalar", "engaged length of the mated thread")
+def _thread_depth(ctx):
+    _, props = _mated_thread(ctx)
+    return float(min(props.get("bolt", {}).get("depth", math.inf), props.get("nut", {}).get("depth", math.inf)))
+
+
+@observable("hold-position", "vector", "where the second hand holds the nut, from the observed hand positions")
+def _hold_position(ctx):
+    import numpy as np
+
+    c, _ = _mated_thread(ctx)
+    hand = ctx.step.after.hand
+    if hand is not None:
+        return np.asarray(hand, float)
+    env = ctx.step.after.objects[c.environment]
+    return env.surface_triangles(c.environment_surface.index).reshape(-1, 3).mean(axis=0)
+
+
+@observable("driver-direction", "vector", "approach direction of the screwdriver, from the observed hand positions")
+def _driver_direction(ctx):
+    _mated_thread(ctx)
+    return -ctx.approach
+
+
+# ------------------------------------------------------------------ settings
+
+
+@observable("safe-height", "scalar", "height above which space is free (a setting)")
+def _safe_height(ctx):
+    return ctx.step.settings.safe_height
+
+
+@observable("up-direction", "vector", "the world's up direction (a setting)")
+def _up_direction(ctx):
+    return ctx.step.settings.up
+
+
+@observable("depart-distance", "scalar", "how far to lift before a transfer (a setting)")
+def _depart_distance(ctx):
+    return ctx.step.settings.depart_distance
+
+
+@observable("grasp-clearance", "scalar", "how far the open gripper stands off before grasping (a setting)")
+def _grasp_clearance(ctx):
+    return ctx.step.settings.grasp_clearance

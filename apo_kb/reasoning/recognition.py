@@ -1,0 +1,164 @@
+"""Recognising an assembly step: from two world states to task models and their slots.
+
+:func:`recognize_step` finds the manipulated object (the one that moved), its
+relation where it waited (the part table) and after the step, and the task
+models that achieve the step:
+
+1. a specialised model from 3d-s straight to the end relation (curved or
+   mechanical) whose invocation conditions hold on the end state's contacts;
+2. otherwise a path of the procedure tree, decided by the disassembly test
+   (:mod:`apo_kb.reasoning.disassembly`): the shortest path whose relations
+   contain the observed sequence, each arc's model chosen by its conditions.
+
+Then the observed pose is cleaned up (:mod:`apo_kb.reasoning.cleanup`) and every
+model's slots are filled (:mod:`apo_kb.reasoning.instantiation`). Worlds and the
+knowledge base come in as arguments; nothing is read here.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+
+from ..errors import ApoError, NoTaskModelError, RecognitionError
+from ..geometry.classifier import classify
+from ..world.contact_report import find_contacts
+from ..world.scene import manipulated_between
+from .choice import choose
+from .cleanup import cleanup
+from .disassembly import withdraw
+from .instantiation import fill_slots
+from .step import ArcStep, Decision, Settings, Step
+
+__all__ = ["recognize_step", "recognize_steps"]
+
+log = logging.getLogger("apo_kb.engine")
+
+
+def recognize_step(before, after, kb, choose_grasp, manipulated: str | None = None) -> Step:
+    """Recognise the step from world ``before`` to world ``after``.
+
+    Parameters
+    ----------
+    before, after : World
+    kb : KnowledgeBase
+    choose_grasp : callable
+        ``choose_grasp(step, final_position, approach_position) -> Grasp``.
+    manipulated : str, optional
+        The manipulated object (default: the scene's, else the one that moved).
+
+    Raises
+    ------
+    RecognitionError
+        Nothing or several objects moved, the object ends free, no task model
+        covers the step, no grasp is free, or the state interpenetrates.
+    """
+    moved = manipulated_between(before, after)
+    mid = manipulated or after.manipulated or moved
+    if mid != moved:
+        raise RecognitionError(f"{after.path} names {mid} as the manipulated object, but {moved} is the "
+                               f"object that moved")
+    start, end = find_contacts(before, kb, mid), find_contacts(after, kb, mid)
+    rel = end.relation.name
+    if rel == "3d-s":
+        raise RecognitionError(f"{mid} ends free (3d-s) in {after.path}: no assembly relation to achieve")
+    direct = [kb.model(p[0].model) for p in kb.tree.paths("3d-s", rel) if len(p) == 1]
+    chosen, verdicts = choose(direct, end, kb)
+    fix = cleanup(end)
+    np_end = after.objects[mid].object2world[:3, 3] + fix.translation
+    if chosen is not None and chosen.conditions:
+        arcs = [ArcStep(chosen, np_end, new_contacts=list(end.contacts))]
+        decision = Decision("specialised", tuple((m.id,) for m in direct))
+    else:
+        arcs, decision = _tree_path(end, rel, kb, np_end, after.tolerances.distance)
+    step = Step(mid, before, after, start, end, arcs, decision, verdicts, fix, Settings.for_world(after))
+    fill_slots(step, kb, choose_grasp)
+    log.info("step of %s: %s via %s", mid, rel, " -> ".join(step.models))
+    return step
+
+
+def _tree_path(end, rel, kb, np_end, distance_tol):
+    """The arcs of the tree path the disassembly test decides, and the decision."""
+    tree = kb.tree
+    candidates = tree.paths("3d-s", rel, families=["planar"])
+    if not candidates:
+        raise NoTaskModelError(f"no task model covers the step of {end.manipulated} from 3d-s to {rel}: "
+                               f"the procedure tree has no path there")
+    w = withdraw(end)
+    path = _pick_path(candidates, w.relations)
+    # Contacts were made in the order they break last first when withdrawn,
+    # then supports first (mean normals facing up; a contact all around an
+    # axis supports nothing); each arc makes the shortest run of them that
+    # forms its target relation.
+    order = sorted(range(len(end.contacts)),
+                   key=lambda i: (-round(w.extents[i] / distance_tol), -_uplift(end.contacts[i])))
+    arcs, made = [], 0
+    for k, a in enumerate(path):
+        models = [kb.model(x.model) for x in tree.arcs_from(a.from_) if x.to == a.to and x.family == "planar"]
+        m, _ = choose(models, end, kb)
+        upto = len(order) if k == len(path) - 1 else _prefix_forming(end, order, made, a.to)
+        arcs.append(ArcStep(m or kb.model(a.model), np_end,
+                            new_contacts=[end.contacts[i] for i in order[made:upto]]))
+        made = upto
+    decision = Decision("disassembly", tuple(tuple(x.model for x in p) for p in candidates),
+                        tuple(w.relations), w.direction, tuple(w.extents))
+    return arcs, decision
+
+
+def _uplift(contact) -> float:
+    n = contact.mean_normal
+    return 0.0 if n is None else float(n[2])
+
+
+def _pick_path(candidates, observed):
+    """The shortest tree path whose relations contain the observed ones, in order."""
+    def contains(path):
+        it = iter([path[0].from_] + [a.to for a in path])
+        return all(any(r == x for x in it) for r in observed)
+
+    for p in candidates:  # shortest first
+        if contains(p):
+            return p
+    return candidates[0]
+
+
+def _prefix_forming(end, order, made, relation):
+    """The smallest count of contacts (in ``order``, at least ``made`` + 1) that
+    forms ``relation``; all of them when none does."""
+    for n in range(made + 1, len(order) + 1):
+        normals = np.vstack([end.contacts[i].normals for i in order[:n]])
+        if classify(normals, tolerance_deg=end.world.tolerances.angle_deg).name == relation:
+            return n
+    return len(order)
+
+
+def recognize_steps(worlds, kb, choose_grasp, on_step=None) -> list[Step]:
+    """Recognise every step of a demonstration given as its world states.
+
+    Parameters
+    ----------
+    worlds : list of World
+        The world states in order; each state's ``manipulated`` (if set)
+        names the object moved in the step that ends in it.
+    on_step : callable, optional
+        Called as ``on_step(k, n)`` before step ``k`` of ``n`` (a progress bar).
+
+    Raises
+    ------
+    ApoError
+        Naming the first step that is not recognised, of the class of the
+        underlying error.
+    """
+    if len(worlds) < 2:
+        raise RecognitionError(f"expected at least two world states; found {len(worlds)}")
+    steps = []
+    for k, (before, after) in enumerate(zip(worlds, worlds[1:]), 1):
+        if on_step is not None:
+            on_step(k, len(worlds) - 1)
+        try:
+            steps.append(recognize_step(before, after, kb, choose_grasp, manipulated=after.manipulated))
+        except ApoError as exc:
+            raise type(exc)(f"step {k} ({before.path} -> {after.path}) is not recognised: "
+                            f"{exc.message}") from None
+    return steps

@@ -1,0 +1,202 @@
+"""A recognised step as data: its arcs, the decision that chose them, the clean-up.
+
+Everything here is a plain record; the reasoning that fills it is in
+:mod:`apo_kb.reasoning.recognition`, the text that explains it in
+:func:`Step.explain`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..geometry.vectors import json_rounded
+from ..tolerances import mm_per_unit
+
+__all__ = ["ArcStep", "Decision", "Correction", "Cleanup", "Settings", "Step"]
+
+
+@dataclass
+class ArcStep:
+    """One arc of the recognised path: its model, the object's pose there, its slots."""
+
+    model: object
+    position: np.ndarray
+    slots: dict = field(default_factory=dict)
+    new_contacts: list = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class Decision:
+    """How the path of task models was chosen.
+
+    Attributes
+    ----------
+    rule : str
+        ``specialised`` (a direct model whose conditions hold) or
+        ``disassembly`` (a tree path decided by the disassembly test).
+    candidates : tuple of tuple of str
+        The candidate paths, each a tuple of model ids.
+    observed : tuple of str
+        The relations the disassembly test passed (disassembly only).
+    withdrawal : (3,) float or None
+        The withdrawal direction (disassembly only).
+    extents : tuple of float
+        How far each contact lasts when withdrawn (disassembly only).
+    """
+
+    rule: str
+    candidates: tuple
+    observed: tuple = ()
+    withdrawal: np.ndarray | None = None
+    extents: tuple = ()
+
+    def to_dict(self) -> dict:
+        return {"rule": self.rule, "candidates": [list(c) for c in self.candidates],
+                "observed": list(self.observed), "withdrawal": json_rounded(self.withdrawal),
+                "extents": [json_rounded(x) for x in self.extents]}
+
+
+@dataclass(frozen=True)
+class Correction:
+    """One contact's part of the clean-up: what it asked for."""
+
+    contact: int
+    kind: str
+    offset: float
+    axis_angle_deg: float | None = None
+
+    def to_dict(self) -> dict:
+        d = {"contact": self.contact, "kind": self.kind, "offset": json_rounded(self.offset)}
+        if self.axis_angle_deg is not None:
+            d["axis_angle_deg"] = json_rounded(self.axis_angle_deg)
+        return d
+
+
+@dataclass(frozen=True)
+class Cleanup:
+    """The clean-up of the observed pose (000 section 4.6): one translation."""
+
+    translation: np.ndarray
+    size: float
+    items: tuple = ()
+
+    def to_dict(self) -> dict:
+        return {"translation": json_rounded(self.translation), "size": json_rounded(self.size),
+                "items": [c.to_dict() for c in self.items]}
+
+
+#: Motion settings in millimetres (scaled to the scene's unit): how far to lift
+#: before a transfer, the open gripper's stand-off, the clearance above everything.
+SETTINGS_MM = {"depart-distance": 30.0, "grasp-clearance": 20.0, "safe-clearance": 50.0}
+
+
+@dataclass(frozen=True)
+class Settings:
+    """The motion settings of one step, in the scene's unit."""
+
+    depart_distance: float
+    grasp_clearance: float
+    safe_height: float
+    up: np.ndarray
+
+    @classmethod
+    def for_world(cls, world) -> "Settings":
+        k = 1.0 / mm_per_unit(world.unit)
+        top = max(float(o.aabb[1][2]) for o in world.objects.values())
+        return cls(SETTINGS_MM["depart-distance"] * k, SETTINGS_MM["grasp-clearance"] * k,
+                   top + SETTINGS_MM["safe-clearance"] * k, np.array([0.0, 0.0, 1.0]))
+
+
+@dataclass
+class Step:
+    """A recognised assembly step.
+
+    Attributes
+    ----------
+    manipulated : str
+    before, after : World
+    start, end : ContactReport
+        Contacts where the object waited and after the step.
+    arcs : list of ArcStep
+        The task models from 3d-s to the end relation, in order, with slots.
+    decision : Decision
+    verdicts : list of Verdict
+        The condition verdicts of the direct candidates.
+    cleanup : Cleanup
+    settings : Settings
+    grasp : Grasp
+    grasp_report : list of (grasp name, blocking object ids)
+    """
+
+    manipulated: str
+    before: object
+    after: object
+    start: object
+    end: object
+    arcs: list
+    decision: Decision
+    verdicts: list
+    cleanup: Cleanup
+    settings: Settings
+    grasp: object = None
+    grasp_report: list = field(default_factory=list)
+
+    @property
+    def transition(self) -> str:
+        return f"{self.start.relation.name} -> 3d-s -> {self.end.relation.name}"
+
+    @property
+    def models(self) -> list[str]:
+        return [a.model.id for a in self.arcs]
+
+    def __repr__(self) -> str:
+        return f"Step({self.manipulated!r}: {self.transition} via {' -> '.join(self.models)})"
+
+    def explain(self) -> list[str]:
+        """The chain of decisions, one line each (what ``--explain`` prints)."""
+        out = [f"manipulated object: {self.manipulated} (it moved between the two states)",
+               f"relation before: {self.start.relation.name} on "
+               f"{', '.join(sorted({c.environment for c in self.start.contacts})) or 'nothing'}; "
+               f"after: {self.end.relation.name}",
+               "contacts after: " + "; ".join(
+                   f"{c.pair} with {c.environment}"
+                   + "".join(f" [{m.mate} {'mates' if m.holds else 'fails: ' + m.why}]" for m in c.mates)
+                   for c in self.end.contacts)]
+        by_model: dict[str, list] = {}
+        for v in self.verdicts:
+            by_model.setdefault(v.model, []).append(v)
+        for model, vs in by_model.items():
+            ok = all(v.holds for v in vs)
+            reasons = "; ".join(f"{v.condition}: {'holds' if v.holds else 'fails'} ({v.why})"
+                                for v in vs if v.condition is not None)
+            out.append(f"candidate {model}: {'matches' if ok else 'rejected'}"
+                       + (f" ({reasons})" if reasons else " (no conditions)"))
+        d = self.decision
+        if d.rule == "specialised":
+            out.append(f"chosen: {self.arcs[0].model.id}, the most specific direct model whose "
+                       "conditions hold")
+        else:
+            out.append(f"no specialised model applies; disassembly along "
+                       f"({', '.join(f'{x:.3g}' for x in d.withdrawal)}): contacts last "
+                       f"{', '.join(f'{x:.3g}' for x in d.extents)}; relations passed: "
+                       f"{' -> '.join(d.observed)}")
+            out.append(f"{len(d.candidates)} tree path(s) from 3d-s to {self.end.relation.name}; "
+                       f"chosen: {' -> '.join(self.models)}")
+        return out
+
+    def to_dict(self) -> dict:
+        return {
+            "manipulated": self.manipulated,
+            "relation_before": self.start.relation.name,
+            "relation_after": self.end.relation.name,
+            "transition": self.transition,
+            "models": self.models,
+            "decision": self.decision.to_dict(),
+            "verdicts": [v.to_dict() for v in self.verdicts],
+            "explanation": self.explain(),
+            "parameters": [{"model": a.model.id, "slots": {k: json_rounded(v) for k, v in a.slots.items()}}
+                           for a in self.arcs],
+            "corrections": self.cleanup.to_dict(),
+        }

@@ -1,0 +1,1 @@
+"""The robot side: gripper and grasp choice, programs from recognised steps, renderers."""

@@ -1,0 +1,160 @@
+"""Grasp choice: the first grasp whose gripper sweep to the approach point is free.
+
+The object's grasp points are sorted by distance to the observed hand position
+(000 section 4.5), or, without one, from the highest down. For each, the gripper
+(a two-finger model with real dimensions, :class:`Gripper`) is placed at the grasp
+with the object at its final pose and swept to the approach position. The sweep
+is a pure translation, and the sweep of a convex body under a translation is
+exactly the convex hull of its two placements, so each of the gripper's convex
+parts (two fingers, the palm) becomes one hull; their union is intersected with
+every environmental object near the path (manifold3d). The first grasp with no
+intersection deeper than touching is used; if none is free, the error names
+every grasp and what blocks it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import NoFreeGraspError
+from ..geometry.vectors import perpendicular_to_vector
+from ..tolerances import mm_per_unit
+
+__all__ = ["Gripper", "choose_grasp", "grasp_frame", "grasp_chooser"]
+
+
+@dataclass(frozen=True)
+class Gripper:
+    """A parallel two-finger gripper, in millimetres (scaled to the scene's unit).
+
+    Fingers are boxes ``finger_thickness`` (along the closing direction) by
+    ``finger_width`` by ``finger_length`` (along the approach direction), their
+    tips ``tip_depth`` past the grasp point (0: the grasp point lies between the
+    fingertips, as scene files define it); the palm is a box above them.
+    """
+
+    finger_thickness: float = 8.0
+    finger_width: float = 16.0
+    finger_length: float = 45.0
+    tip_depth: float = 0.0
+    palm: tuple = (90.0, 30.0, 25.0)
+    default_opening: float = 40.0
+
+    def parts(self, opening: float, scale: float = 1.0):
+        """Corner points (8, 3) of each convex part, in the grasp frame
+        (x closing, z approach, origin the grasp point)."""
+        t, w, length, d = (scale * v for v in (self.finger_thickness, self.finger_width,
+                                               self.finger_length, self.tip_depth))
+        px, py, pz = (scale * v for v in self.palm)
+        half = opening / 2.0
+        boxes = [
+            ((half, half + t), (-w / 2, w / 2), (-d, length - d)),
+            ((-half - t, -half), (-w / 2, w / 2), (-d, length - d)),
+            ((-px / 2, px / 2), (-py / 2, py / 2), (length - d, length - d + pz)),
+        ]
+        return [np.array([[x, y, z] for x in bx for y in by for z in bz]) for bx, by, bz in boxes]
+
+
+def grasp_frame(grasp, object2world):
+    """World rotation (3, 3; columns closing, side, approach) and origin of a grasp."""
+    r = object2world[:3, :3]
+    z = r @ grasp.approach
+    z = z / np.linalg.norm(z)
+    x = r @ (grasp.closing if grasp.closing is not None else perpendicular_to_vector(grasp.approach))
+    x = x - (x @ z) * z
+    x = x / np.linalg.norm(x)
+    return np.stack([x, np.cross(z, x), z], axis=1), r @ grasp.position + object2world[:3, 3]
+
+
+def _sweep(gripper, grasp, object2world, shift, scale):
+    import manifold3d as mf
+
+    rot, origin = grasp_frame(grasp, object2world)
+    opening = grasp.opening if grasp.opening is not None else gripper.default_opening * scale
+    parts = []
+    for corners in gripper.parts(opening, scale):
+        world = corners @ rot.T + origin
+        pts = np.vstack([world, world + shift])
+        parts.append(mf.Manifold.hull_points(pts.tolist()))
+    out = parts[0]
+    for p in parts[1:]:
+        out = out + p
+    return out
+
+
+def choose_grasp(world, manipulated: str, final_position, approach_position, hand=None,
+                 gripper: Gripper | None = None, scale: float = 1.0):
+    """The first grasp (nearest the hand, else highest) whose sweep is free.
+
+    Parameters
+    ----------
+    world : World
+        The state after the step (the object at its final pose).
+    manipulated : str
+    final_position, approach_position : (3,) float
+        The object's final and approach positions; the sweep is their difference.
+    hand : (3,) float, optional
+        The observed hand position.
+
+    Returns
+    -------
+    grasp : Grasp
+    report : list of (grasp name, blocking object ids)
+
+    Raises
+    ------
+    NoFreeGraspError
+        For an object without grasps, or when every sweep is blocked.
+    """
+    gripper = gripper or Gripper()
+    obj = world.objects[manipulated]
+    if not obj.grasps:
+        raise NoFreeGraspError(f"{manipulated} has no grasp points; add grasps: to it in the scene")
+    t = obj.object2world.copy()
+    t[:3, 3] = np.asarray(final_position, float)
+
+    def at(g):
+        return t[:3, :3] @ g.position + t[:3, 3]
+
+    if hand is not None:
+        order = sorted(obj.grasps, key=lambda g: float(np.linalg.norm(at(g) - hand)))
+    else:
+        order = sorted(obj.grasps, key=lambda g: -float(at(g)[2]))
+    shift = np.asarray(approach_position, float) - np.asarray(final_position, float)
+    eps = world.tolerances.distance ** 3
+    report = []
+    for g in order:
+        sweep = _sweep(gripper, g, t, shift, scale)
+        lo, hi = np.asarray(sweep.bounding_box()).reshape(2, 3)
+        blocked = []
+        for other in world.objects.values():
+            if other.id == manipulated:
+                continue
+            box = other.aabb
+            if (box[0] > hi).any() or (box[1] < lo).any():
+                continue
+            if (sweep ^ other.solid).volume() > eps:
+                blocked.append(other.id)
+        report.append((g.name or f"#{obj.grasps.index(g)}", blocked))
+        if not blocked:
+            return g, report
+    raise NoFreeGraspError(f"no free grasp for {manipulated}: " + "; ".join(
+        f"grasp {name} is blocked by {', '.join(b)}" for name, b in report))
+
+
+def grasp_chooser(gripper: Gripper | None = None):
+    """The grasp choice of a recognised step, for :func:`recognize_step`:
+    ``choose(step, final_position, approach_position) -> Grasp``, which also
+    keeps the per-grasp report on the step."""
+    gripper = gripper or Gripper()
+
+    def choose(step, final_position, approach_position):
+        g, report = choose_grasp(step.after, step.manipulated, final_position, approach_position,
+                                 hand=step.after.hand, gripper=gripper,
+                                 scale=1.0 / mm_per_unit(step.after.unit))
+        step.grasp_report = report
+        return g
+
+    return choose

@@ -1,0 +1,294 @@
+"""Contact tests of one pair of global surfaces, on their two levels.
+
+Each test takes the manipulated and the environment surface (world frame), the
+triangles of each (their approximate level) and the tolerances, and returns
+``(kind, normals, area)`` or None:
+
+* plane against plane: the same plane within the distance tolerance, opposite
+  normals within the angle tolerance, and a real overlap of the two faces'
+  polygons (manifold3d's 2-D booleans, so a large face covering a small one
+  counts);
+* plane against a convex cylinder or sphere: a line or point contact;
+* cylinder against cylinder, sphere against sphere, sphere in a cylinder: found
+  on the approximate facets and confirmed on the global surfaces (axes parallel
+  and coincident, radii equal within the tolerance).
+
+For curved pairs the normals are the environment's analytic normals, so a
+half-round cradle contributes the exact horizontal normals at its rim, not the
+tilted normals of its last facets. A full circle of contact is sampled once per
+degree, each direction once.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..tolerances import BARYCENTRIC_EPS, INTERVAL_EPS_DEG, RADIUS_RTOL
+from ..geometry.vectors import plane_basis_from_normal
+
+__all__ = ["surface_contact"]
+
+_FLAT = ("plane", "facet")
+
+
+def surface_contact(ms, es, mtri, etri, tol):
+    """The contact between manipulated surface ``ms`` and environment surface
+    ``es`` with triangles ``mtri``, ``etri`` (k, 3, 3), or None.
+
+    Returns
+    -------
+    kind : str
+        ``face``, ``curved``, ``line`` or ``point``.
+    normals : (k, 3) float
+        Environment to manipulated object.
+    area : float
+    """
+    dt, at = tol.distance, tol.angle_deg
+    if ms.kind in _FLAT and es.kind in _FLAT:
+        return _plane_plane(ms, es, mtri, etri, dt, at)
+    if es.kind in _FLAT and ms.kind in ("cylinder", "sphere") and ms.convex:
+        return _plane_round(es, ms, etri, mtri, dt, at, flip=False)
+    if ms.kind in _FLAT and es.kind in ("cylinder", "sphere") and es.convex:
+        return _plane_round(ms, es, mtri, etri, dt, at, flip=True)
+    if ms.kind == "cylinder" and es.kind == "cylinder":
+        return _cyl_cyl(ms, es, mtri, etri, dt, at)
+    if ms.kind == "sphere" and es.kind == "sphere":
+        return _sph_sph(ms, es, mtri, etri, dt)
+    if ms.kind == "sphere" and es.kind == "cylinder" and ms.convex and not es.convex:
+        return _ball_in_pipe(ms, es, etri, dt)
+    return None
+
+
+def _polygon(tri2d):
+    """The union of 2-D triangles (k, 3, 2) as a manifold3d CrossSection."""
+    import manifold3d as mf
+
+    polys = []
+    for t in tri2d:
+        area = (t[1, 0] - t[0, 0]) * (t[2, 1] - t[0, 1]) - (t[2, 0] - t[0, 0]) * (t[1, 1] - t[0, 1])
+        polys.append(t.tolist() if area > 0 else t[::-1].tolist())
+    return mf.CrossSection(polys, mf.FillRule.NonZero)
+
+
+def _plane_plane(ms, es, mtri, etri, dt, at):
+    nm, ne = ms.params["normal"], es.params["normal"]
+    if float(nm @ ne) > -math.cos(math.radians(at)):
+        return None
+    # Both faces' vertices must lie within the tolerance of the environment plane.
+    if np.abs((mtri.reshape(-1, 3) - es.params["point"]) @ ne).max() > dt:
+        return None
+    if np.abs((etri.reshape(-1, 3) - es.params["point"]) @ ne).max() > dt:
+        return None
+    e1, e2 = plane_basis_from_normal(ne)
+    to2d = np.stack([e1, e2], axis=1)
+    a = _polygon(mtri @ to2d)
+    b = _polygon(etri @ to2d)
+    area = float((a ^ b).area())
+    if area <= dt * dt:
+        return None
+    return "face", ne[None, :].copy(), area
+
+
+def _plane_round(plane, rnd, ptri, rtri, dt, at, flip):
+    """A plane face against a convex cylinder (line) or sphere (point)."""
+    n = plane.params["normal"]
+    p0 = plane.params["point"]
+    r = rnd.params["radius"]
+    if rnd.kind == "cylinder":
+        axis = rnd.params["axis"]
+        if abs(float(axis @ n)) > math.sin(math.radians(at)):
+            return None
+        if abs(float((rnd.params["point"] - p0) @ n) - r) > dt:
+            return None
+        # The contact line: the cylinder's vertices nearest the plane, inside the face.
+        pts = rtri.reshape(-1, 3)
+    else:
+        if abs(float((rnd.params["centre"] - p0) @ n) - r) > dt:
+            return None
+        pts = (rnd.params["centre"] - r * n)[None, :]
+    touching = pts[np.abs((pts - p0) @ n) <= dt]
+    if len(touching) == 0:
+        return None
+    e1, e2 = plane_basis_from_normal(n)
+    to2d = np.stack([e1, e2], axis=1)
+    if not _in_triangles(ptri @ to2d, touching @ to2d).any():
+        return None
+    normal = -n if flip else n  # from the environment into the manipulated object
+    return ("line" if rnd.kind == "cylinder" else "point"), normal[None, :].copy(), 0.0
+
+
+def _in_triangles(tri2d: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Which points q (p, 2) lie in some 2-D triangle of tri2d (k, 3, 2)."""
+    a, b, c = tri2d[:, 0], tri2d[:, 1], tri2d[:, 2]
+    v0, v1 = b - a, c - a
+    den = v0[:, 0] * v1[:, 1] - v0[:, 1] * v1[:, 0]                # (k,)
+    ok = np.abs(den) > BARYCENTRIC_EPS ** 2
+    d = q[:, None, :] - a[None, :, :]                               # (p, k, 2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = (d[..., 0] * v1[:, 1] - d[..., 1] * v1[:, 0]) / den
+        v = (v0[:, 0] * d[..., 1] - v0[:, 1] * d[..., 0]) / den
+    eps = BARYCENTRIC_EPS
+    inside = ok & (u >= -eps) & (v >= -eps) & (u + v <= 1 + eps)
+    return inside.any(axis=1)
+
+
+def _axial(points, p0, axis):
+    return (points - p0) @ axis
+
+
+def _cyl_cyl(ms, es, mtri, etri, dt, at):
+    am, ae = ms.params["axis"], es.params["axis"]
+    if abs(float(am @ ae)) < math.cos(math.radians(at)):
+        return None
+    # Coaxial: the other axis' point lies on this axis within the tolerance.
+    d = es.params["point"] - ms.params["point"]
+    off = d - (d @ am) * am
+    if np.linalg.norm(off) > dt:
+        return None
+    if ms.convex == es.convex or not _equal_radius(ms, es):
+        return None
+    return _coaxial_overlap(ms, es, mtri, etri, dt)
+
+
+def _coaxial_overlap(ms, es, mtri, etri, dt):
+    """Two coaxial cylinders of one radius: the common patch is the product of
+    their common angular coverage around the axis and their common axial
+    range. Normals: the environment's analytic normals across the common
+    coverage, at its exact ends and every degree between."""
+    axis, p = es.params["axis"], es.params["point"]
+    e1, e2 = plane_basis_from_normal(axis)
+    tm, te = _axial(mtri.reshape(-1, 3), p, axis), _axial(etri.reshape(-1, 3), p, axis)
+    lo, hi = max(tm.min(), te.min()), min(tm.max(), te.max())
+    if hi - lo <= dt:
+        return None
+    common = _intersect(_coverage(mtri, p, e1, e2), _coverage(etri, p, e1, e2))
+    common = _join_seam([(a, b) for a, b in common if b - a > INTERVAL_EPS_DEG])
+    if not common:
+        return None
+    angles = []
+    for a, b in common:
+        if b - a >= 360.0 - INTERVAL_EPS_DEG:  # a closed circle: no ends, each direction once
+            angles.extend(np.arange(-180.0, 180.0, 1.0))
+            continue
+        inner = np.arange(math.ceil(a), math.floor(b) + 1.0)
+        angles.extend([a, *inner[(inner > a) & (inner < b)], b])
+    theta = np.radians(np.array(angles))
+    radial = np.outer(np.cos(theta), e1) + np.outer(np.sin(theta), e2)
+    normals = radial if es.convex else -radial
+    span = sum(b - a for a, b in common)
+    area = es.params["radius"] * math.radians(span) * (hi - lo)
+    return "curved", normals, float(area)
+
+
+def _coverage(tri, p, e1, e2) -> list[tuple[float, float]]:
+    """The angles around the axis (degrees, in [-180, 180]) that the triangles
+    (k, 3, 3) cover, as sorted disjoint intervals."""
+    d = tri - p
+    ang = np.degrees(np.arctan2(d @ e2, d @ e1))                       # (k, 3)
+    ang = ang[:, :1] + (ang - ang[:, :1] + 180.0) % 360.0 - 180.0       # unwrap per triangle
+    spans = []
+    for a, b in zip(ang.min(axis=1).tolist(), ang.max(axis=1).tolist()):
+        # Shift into [-180, 180) and split an interval that crosses the seam.
+        shift = math.floor((a + 180.0) / 360.0) * 360.0
+        a, b = a - shift, b - shift
+        if b > 180.0:
+            spans += [(a, 180.0), (-180.0, b - 360.0)]
+        else:
+            spans.append((a, b))
+    spans.sort()
+    merged: list[list[float]] = []
+    for a, b in spans:
+        if merged and a <= merged[-1][1] + INTERVAL_EPS_DEG:
+            merged[-1][1] = max(merged[-1][1], b)
+        else:
+            merged.append([a, b])
+    return [(a, b) for a, b in merged]
+
+
+def _join_seam(spans: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """Sorted disjoint intervals in [-180, 180] with the two that meet at the
+    +-180 degree seam joined into one (its end then lies above 180)."""
+    if len(spans) > 1 and spans[0][0] <= -180.0 + INTERVAL_EPS_DEG and spans[-1][1] >= 180.0 - INTERVAL_EPS_DEG:
+        return [(spans[-1][0], spans[0][1] + 360.0)] + spans[1:-1]
+    return spans
+
+
+def _intersect(xs, ys) -> list[tuple[float, float]]:
+    """Intersection of two sorted lists of disjoint intervals."""
+    out, i, j = [], 0, 0
+    while i < len(xs) and j < len(ys):
+        a, b = max(xs[i][0], ys[j][0]), min(xs[i][1], ys[j][1])
+        if a <= b:
+            out.append((a, b))
+        if xs[i][1] < ys[j][1]:
+            i += 1
+        else:
+            j += 1
+    return out
+
+
+def _equal_radius(a, b) -> bool:
+    ra, rb = a.params["radius"], b.params["radius"]
+    return abs(ra - rb) <= RADIUS_RTOL * max(ra, rb)
+
+
+def _cyl_normal(es, v):
+    axis, p = es.params["axis"], es.params["point"]
+    d = v - p
+    radial = d - np.outer(d @ axis, axis)
+    radial /= np.linalg.norm(radial, axis=1, keepdims=True)
+    return radial if es.convex else -radial  # outward of the environment's solid
+
+
+def _sph_sph(ms, es, mtri, etri, dt):
+    if np.linalg.norm(ms.params["centre"] - es.params["centre"]) > dt:
+        return None
+    if ms.convex == es.convex or not _equal_radius(ms, es):
+        return None
+
+    def normal(v):
+        d = v - es.params["centre"]
+        d /= np.linalg.norm(d, axis=1, keepdims=True)
+        return d if es.convex else -d
+
+    return _curved_overlap(es, etri, mtri, dt, normal)
+
+
+def _ball_in_pipe(ms, es, etri, dt):
+    axis, p = es.params["axis"], es.params["point"]
+    c = ms.params["centre"]
+    d = c - p
+    if np.linalg.norm(d - (d @ axis) * axis) > dt or not _equal_radius(ms, es):
+        return None
+    t = float(d @ axis)
+    # Environment facets spanning the ball's cross-section touch it along a circle.
+    ax = _axial(etri, p, axis)  # (k, 3)
+    hit = (ax.min(axis=1) <= t + dt) & (ax.max(axis=1) >= t - dt)
+    if not hit.any():
+        return None
+    verts = etri[hit].reshape(-1, 3)
+    verts = verts - np.outer(_axial(verts, p, axis) - t, axis)  # onto the contact circle
+    return "curved", _cyl_normal(es, verts), 0.0
+
+
+def _curved_overlap(es, etri, mtri, dt, normal_at):
+    """Environment facets lying on the manipulated surface's extent, and the
+    analytic environment normals at their vertices."""
+    # Keep environment triangles whose centre lies within the manipulated
+    # surface's extent: near one of its triangles (within its size).
+    centres = etri.mean(axis=1)
+    mc = mtri.mean(axis=1)
+    msize = np.linalg.norm(mtri[:, 1] - mtri[:, 0], axis=1).max()
+    esize = np.linalg.norm(etri[:, 1] - etri[:, 0], axis=1).max()
+    reach = max(msize, esize) + dt
+    d2 = ((centres[:, None, :] - mc[None, :, :]) ** 2).sum(-1)
+    hit = d2.min(axis=1) <= reach * reach
+    if not hit.any():
+        return None
+    tri = etri[hit]
+    area = float(0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1).sum())
+    if area <= dt * dt:
+        return None
+    return "curved", normal_at(tri.reshape(-1, 3)), area

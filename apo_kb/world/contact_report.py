@@ -1,0 +1,237 @@
+"""Contacts between the manipulated object and its environment, and their relation.
+
+The manipulated object is compared only with environmental objects whose
+world-frame bounding boxes come within the distance tolerance of its own (a
+vectorised bounding-volume broad phase), so clutter costs little. For each near
+object every pair of global surfaces is tested (:mod:`apo_kb.world.contact_pairs`).
+Each contact carries the surface classes, the mating-table entry, the
+mechanical properties of both surfaces and whether they mate.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError, InterpenetrationError
+from ..geometry.classifier import classify
+from ..geometry.vectors import json_rounded
+from ..tolerances import ZERO_LENGTH
+from .contact_pairs import surface_contact
+
+__all__ = ["Contact", "ContactReport", "find_contacts", "manipulated_id"]
+
+log = logging.getLogger("apo_kb.contacts")
+
+#: A contact whose normals' resultant is shorter than this (relative to their
+#: count) surrounds an axis: it has no mean normal.
+CLOSED_RESULTANT = 1e-6
+
+
+@dataclass(frozen=True)
+class Contact:
+    """One contact between a surface of the manipulated object and one of an
+    environmental object.
+
+    Attributes
+    ----------
+    environment : str
+        The environmental object's id.
+    manipulated_surface, environment_surface : GlobalSurface
+        The two global surfaces (world frame).
+    kind : str
+        ``face`` (area contact of planes), ``curved`` (area contact of curved
+        surfaces of equal curvature), ``line`` or ``point``.
+    normals : (k, 3) float
+        Contact normals, environment to manipulated object.
+    area : float
+        Overlap area (0 for line and point contacts).
+    classes : tuple of str
+        (manipulated class, environment class).
+    mating : dict
+        The mating-table entry: ``contact``, ``relations``, ``equal_curvature``
+        (required), and ``curvature_equal`` (observed).
+    properties : dict
+        ``{"manipulated": {...}, "environment": {...}}`` mechanical properties.
+    mates : tuple of MateResult
+        Mating rules that apply to the two surfaces' properties.
+    """
+
+    environment: str
+    manipulated_surface: object
+    environment_surface: object
+    kind: str
+    normals: np.ndarray
+    area: float
+    classes: tuple
+    mating: dict = field(default_factory=dict)
+    properties: dict = field(default_factory=dict)
+    mates: tuple = ()
+
+    @property
+    def mean_normal(self) -> np.ndarray | None:
+        """The unit mean of the normals; None for a contact all around an axis
+        (a peg in a hole), whose normals have no resultant."""
+        s = self.normals.sum(axis=0)
+        n = float(np.linalg.norm(s))
+        if n <= CLOSED_RESULTANT * len(self.normals) or n <= ZERO_LENGTH:
+            return None
+        return s / n
+
+    @property
+    def pair(self) -> str:
+        """The mating pair, ``manipulated-environment`` classes (``PC-NC``)."""
+        return f"{self.classes[0]}-{self.classes[1]}"
+
+    def to_dict(self) -> dict:
+        def surface(s):
+            return {"index": s.index, "name": s.name, "kind": s.kind}
+
+        return {
+            "environment": self.environment,
+            "manipulated_surface": surface(self.manipulated_surface),
+            "environment_surface": surface(self.environment_surface),
+            "kind": self.kind,
+            "classes": list(self.classes),
+            "mating_pair": self.pair,
+            "mating": self.mating,
+            "normal": json_rounded(self.mean_normal),
+            "normals": len(self.normals),
+            "area": json_rounded(self.area),
+            "properties": self.properties,
+            "mates": [m.to_dict() for m in self.mates],
+        }
+
+    def __repr__(self) -> str:
+        return (f"Contact({self.kind} {self.pair} with {self.environment!r}, "
+                f"{len(self.normals)} normals)")
+
+
+@dataclass(frozen=True)
+class ContactReport:
+    """All contacts of the manipulated object and the relation they form."""
+
+    manipulated: str
+    contacts: tuple
+    relation: object
+    examined: tuple
+    world: object = None
+
+    def to_dict(self) -> dict:
+        r = self.relation.to_dict()
+        return {
+            "manipulated": self.manipulated,
+            "relation": r["relation"],
+            "classification": r,
+            "examined": list(self.examined),
+            "contacts": [c.to_dict() for c in self.contacts],
+        }
+
+    def __repr__(self) -> str:
+        return (f"ContactReport({self.manipulated!r}: {len(self.contacts)} contacts, "
+                f"{self.relation.name})")
+
+
+def find_contacts(world, kb, manipulated: str | None = None) -> ContactReport:
+    """Find the contacts of the manipulated object and classify their relation.
+
+    Parameters
+    ----------
+    world : World
+    kb : KnowledgeBase
+        For the mating table and mates.
+    manipulated : str, optional
+        The manipulated object's id (default: the scene's ``manipulated``, else
+        the only movable object).
+
+    Raises
+    ------
+    InputError
+        For an unknown or ambiguous manipulated object.
+    InterpenetrationError
+        For interpenetration deeper than the world's penetration tolerance.
+    """
+    mid = manipulated_id(world, manipulated)
+    m = world.object(mid)
+    near = _broad_phase(world, m, world.tolerances.distance)
+    found: list[Contact] = []
+    for env in near:
+        _check_penetration(world, m, env)
+        found.extend(_pair_contacts(world, m, env, kb))
+    normals = np.vstack([c.normals for c in found]) if found else np.zeros((0, 3))
+    rel = classify(normals, tolerance_deg=world.tolerances.angle_deg)
+    log.info("%s: %d contacts with %s -> %s", mid, len(found),
+             ", ".join(sorted({c.environment for c in found})) or "nothing", rel.name)
+    return ContactReport(mid, tuple(found), rel, tuple(o.id for o in near), world)
+
+
+def manipulated_id(world, manipulated: str | None) -> str:
+    """The manipulated object: the one named, the scene's, else the only movable one."""
+    if manipulated is not None:
+        world.object(manipulated)
+        return manipulated
+    if world.manipulated is not None:
+        return world.manipulated
+    movable = [o.id for o in world.objects.values() if not o.fixed]
+    if len(movable) == 1:
+        return movable[0]
+    raise InputError(f"expected the manipulated object to be named (manipulated: in the scene, or "
+                     f"--manipulated); candidates: {', '.join(movable) or 'none movable'}")
+
+
+def _broad_phase(world, m, tol):
+    """The objects whose world bounding boxes come within ``tol`` of ``m``'s:
+    one vectorised test against the world's stacked boxes."""
+    objs, boxes = world.boxes()
+    box = m.aabb
+    hit = ((boxes[:, 0] <= box[1] + tol) & (boxes[:, 1] >= box[0] - tol)).all(axis=1)
+    return [o for o, h in zip(objs, hit) if h and o.id != m.id]
+
+
+def _check_penetration(world, m, env):
+    inter = m.solid ^ env.solid
+    if inter.is_empty():
+        return
+    # Depth: the volume over the largest face of the overlap's bounding box,
+    # exact for a slab; touching solids give a sliver of no volume, depth 0.
+    volume = float(inter.volume())
+    lo, hi = np.asarray(inter.bounding_box()).reshape(2, 3)
+    ext = np.maximum(hi - lo, ZERO_LENGTH)
+    depth = volume / max(ext[0] * ext[1], ext[1] * ext[2], ext[0] * ext[2])
+    tol = world.tolerances
+    if depth > tol.penetration:
+        raise InterpenetrationError(
+            f"{m.id} and {env.id} interpenetrate by {depth:.3g} {world.unit} (volume {volume:.3g} "
+            f"{world.unit}^3), more than the penetration tolerance {tol.penetration:g}: usually an "
+            f"observation error in a pose")
+
+
+def _pair_contacts(world, m, env, kb) -> list[Contact]:
+    out = []
+    for ms in m.world_surfaces:
+        mtri = m.surface_triangles(ms.index)
+        for es in env.world_surfaces:
+            c = surface_contact(ms, es, mtri, env.surface_triangles(es.index), world.tolerances)
+            if c is not None:
+                kind, normals, area = c
+                out.append(_describe(env.id, ms, es, kind, normals, area, kb))
+    return out
+
+
+def _describe(env_id, ms, es, kind, normals, area, kb) -> Contact:
+    classes = (ms.curvature_class, es.curvature_class)
+    mating = {}
+    if kb.mating is not None and classes in kb.mating.entries:
+        e = kb.mating.entries[classes]
+        mating = {"contact": e.contact, "relations": list(e.relations),
+                  "equal_curvature": e.equal_curvature}
+    if kind == "curved":
+        mating["curvature_equal"] = True
+    elif ms.kind not in ("plane", "facet") and es.kind not in ("plane", "facet"):
+        mating["curvature_equal"] = False
+    props = {"manipulated": ms.properties, "environment": es.properties}
+    mates = tuple(r for r in (mate.verdict(ms.properties, es.properties) for mate in kb.mates.values())
+                  if r is not None)
+    return Contact(env_id, ms, es, kind, np.asarray(normals, float), area, classes, mating, props, mates)

@@ -1,0 +1,224 @@
+"""World models: objects with shapes, poses, features and grasps.
+
+A :class:`World` is one world state: its objects, their length unit and the
+:class:`~apo_kb.tolerances.Tolerances` every comparison on it uses. Worlds are
+built from scene documents by :mod:`apo_kb.world.scene_build`; this module reads
+no file. Frames appear in names: ``object2world`` maps body coordinates to world
+coordinates.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError, RecognitionError
+from ..geometry.poses import rotation_angle_deg
+from ..geometry.shapes import Body, GlobalSurface
+from ..tolerances import Tolerances
+
+__all__ = ["Grasp", "SceneObject", "World", "manipulated_between"]
+
+
+@dataclass(frozen=True)
+class Grasp:
+    """A grasp point in the body frame.
+
+    Attributes
+    ----------
+    position : (3,) float
+        The grasp point (between the fingertips).
+    approach : (3,) float
+        Unit direction the gripper comes from (from the grasp point toward the palm).
+    closing : (3,) float or None
+        Unit direction the fingers close along.
+    opening : float or None
+        Finger opening before closing, scene units.
+    name : str or None
+    """
+
+    position: np.ndarray
+    approach: np.ndarray
+    closing: np.ndarray | None = None
+    opening: float | None = None
+    name: str | None = None
+
+    def __repr__(self) -> str:
+        p = ", ".join(f"{x:g}" for x in self.position)
+        return f"Grasp({self.name or 'unnamed'} at ({p}))"
+
+
+_POSE_CACHES = ("aabb", "world_vertices", "world_surfaces", "solid")
+
+
+class SceneObject:
+    """One object of a world state.
+
+    Attributes
+    ----------
+    id : str
+    fixed : bool
+        Environment that never moves.
+    body : Body
+        Mesh and global surfaces in the body frame.
+    object2world : (4, 4) float
+        The pose; assigning a new one drops what was computed from the old.
+    role : str
+        ``part``, ``table`` or ``part-table``.
+    grasps : tuple of Grasp
+    where : str
+        ``file:line:col`` of the object in its scene file.
+    """
+
+    def __init__(self, id: str, fixed: bool, body: Body, object2world, role: str = "part",
+                 grasps=(), where: str = ""):
+        self.id = id
+        self.fixed = fixed
+        self.body = body
+        self.role = role
+        self.grasps = tuple(grasps)
+        self.where = where
+        self.pose_version = 0
+        self._object2world = np.asarray(object2world, dtype=float)
+
+    @property
+    def object2world(self) -> np.ndarray:
+        return self._object2world
+
+    @object2world.setter
+    def object2world(self, value) -> None:
+        # Everything cached below depends on the pose: drop it.
+        self._object2world = np.asarray(value, dtype=float)
+        self.pose_version += 1
+        for name in _POSE_CACHES:
+            self.__dict__.pop(name, None)
+
+    @functools.cached_property
+    def world_vertices(self) -> np.ndarray:
+        """Vertices (n, 3) in the world frame."""
+        r, t = self._object2world[:3, :3], self._object2world[:3, 3]
+        return self.body.vertices @ r.T + t
+
+    @functools.cached_property
+    def world_surfaces(self) -> list[GlobalSurface]:
+        """The global surfaces with their equations in the world frame."""
+        return [s.transformed(self._object2world) for s in self.body.surfaces]
+
+    def surface_triangles(self, index: int) -> np.ndarray:
+        """World-frame triangles (k, 3, 3) of global surface ``index``."""
+        return self.world_vertices[self.body.surface_triangles(index)]
+
+    @functools.cached_property
+    def aabb(self) -> np.ndarray:
+        """World-frame bounding box (2, 3): the body-frame box's eight corners
+        transformed, so its cost does not grow with the mesh (a little larger
+        than the tight box when rotated; the broad phase only needs a bound)."""
+        w = self.body.corners @ self._object2world[:3, :3].T + self._object2world[:3, 3]
+        return np.array([w.min(axis=0), w.max(axis=0)])
+
+    @functools.cached_property
+    def solid(self):
+        """The object as a manifold3d solid in the world frame."""
+        import manifold3d as mf  # heavy; only geometry queries need it
+
+        v = np.ascontiguousarray(self.world_vertices, dtype=np.float64)
+        return mf.Manifold(mf.Mesh64(v, np.ascontiguousarray(self.body.triangles, dtype=np.uint64)))
+
+    def __repr__(self) -> str:
+        p = ", ".join(f"{x:g}" for x in np.round(self._object2world[:3, 3], 6) + 0.0)
+        return (f"SceneObject({self.id!r}, {'fixed' if self.fixed else 'movable'}, at ({p}), "
+                f"{len(self.body.triangles)} triangles, {len(self.grasps)} grasps)")
+
+
+@dataclass
+class World:
+    """A world state.
+
+    Attributes
+    ----------
+    objects : dict
+        SceneObject by id, in file order.
+    tolerances : Tolerances
+        Distance, angle and penetration tolerances, in the world's unit.
+    manipulated : str or None
+        The manipulated object, if the scene names it.
+    hand : (3,) float or None
+        The observed hand position.
+    path : str
+        Where the world came from (a file, or ``<world>``).
+    description : str
+    """
+
+    objects: dict
+    tolerances: Tolerances = field(default_factory=Tolerances)
+    manipulated: str | None = None
+    hand: np.ndarray | None = None
+    path: str = "<world>"
+    description: str = ""
+
+    @property
+    def unit(self) -> str:
+        return self.tolerances.unit
+
+    def boxes(self) -> tuple[list, np.ndarray]:
+        """The objects and their world bounding boxes, stacked (k, 2, 3).
+
+        Kept between calls and rebuilt only when some object's pose changed:
+        the world model's broad-phase structure.
+        """
+        objs = list(self.objects.values())
+        versions = [(id(o), o.pose_version) for o in objs]
+        cache = self.__dict__.get("_boxes")
+        if cache is None or cache[0] != versions:
+            cache = (versions, objs, np.array([o.aabb for o in objs]).reshape(-1, 2, 3))
+            self.__dict__["_boxes"] = cache
+        return cache[1], cache[2]
+
+    def object(self, object_id: str) -> SceneObject:
+        try:
+            return self.objects[object_id]
+        except (KeyError, TypeError):
+            raise InputError(f"unknown object {object_id!r} in {self.path}; objects: "
+                             f"{', '.join(self.objects)}") from None
+
+    def __repr__(self) -> str:
+        return (f"World({self.path!r}, {len(self.objects)} objects, unit {self.unit}"
+                + (f", manipulated {self.manipulated!r}" if self.manipulated else "") + ")")
+
+
+def manipulated_between(before: World, after: World) -> str:
+    """The one movable object whose pose changed between two world states.
+
+    An object counts as moved when its position changed by more than the
+    distance tolerance or its orientation by more than the angle tolerance, or
+    when it appears in only one of the states.
+
+    Raises
+    ------
+    RecognitionError
+        When none moved, or several did (listing them and by how much).
+    """
+    tol = after.tolerances
+    moved = []
+    for oid in dict.fromkeys(list(before.objects) + list(after.objects)):
+        a, b = before.objects.get(oid), after.objects.get(oid)
+        if a is None or b is None:
+            obj = a or b
+            if not obj.fixed:
+                moved.append((oid, "appears" if a is None else "disappears"))
+            continue
+        if a.fixed and b.fixed:
+            continue
+        d = float(np.linalg.norm(a.object2world[:3, 3] - b.object2world[:3, 3]))
+        ang = rotation_angle_deg(a.object2world[:3, :3].T @ b.object2world[:3, :3])
+        if d > tol.distance or ang > tol.angle_deg:
+            moved.append((oid, f"moved {d:.3g} {after.unit}, turned {ang:.3g} deg"))
+    if len(moved) == 1:
+        return moved[0][0]
+    if not moved:
+        raise RecognitionError(f"no movable object moved between {before.path} and {after.path}")
+    raise RecognitionError("expected one manipulated object; found several that moved: "
+                           + "; ".join(f"{oid} ({how})" for oid, how in moved)
+                           + " (name it with 'manipulated:' in the scene or --manipulated)")

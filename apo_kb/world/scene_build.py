@@ -1,0 +1,157 @@
+"""World models from scene documents: shapes built, features attached, poses checked.
+
+Pure: the document comes parsed and schema-checked, mesh files come through the
+caller's ``mesh_loader``, and mechanical properties and curvature classes from
+the knowledge base passed in. Every problem is one located error,
+``file:line:col: message``. See ``docs/world-model.md``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import InputError
+from ..geometry.poses import transform_from_pose
+from ..geometry.shapes import Body, build_shape
+from ..tolerances import ZERO_LENGTH, Tolerances
+from .scene import Grasp, SceneObject, World
+
+__all__ = ["world_from_document"]
+
+
+def world_from_document(doc, kb, mesh_loader=None) -> World:
+    """The :class:`World` of a schema-valid scene document.
+
+    Parameters
+    ----------
+    doc : Document
+        A parsed scene file (``kind: scene``).
+    kb : KnowledgeBase
+        For mechanical properties and curvature classes.
+    mesh_loader : callable, optional
+        ``mesh_loader(file, where) -> trimesh.Trimesh`` for mesh shapes.
+
+    Raises
+    ------
+    InputError
+        Located: a duplicate id, a bad pose, shape, feature, grasp or tolerance.
+    """
+    data = doc.data
+    tol = _tolerances(doc, data)
+    objects: dict[str, SceneObject] = {}
+    for i, o in enumerate(data["objects"]):
+        p = ("objects", i)
+        if o["id"] in objects:
+            raise doc.error(f"expected each object id once; found {o['id']!r} again", p + ("id",), cls=InputError)
+        try:
+            t = transform_from_pose(o.get("pose"))
+        except InputError as exc:
+            raise doc.error(f"pose of {o['id']!r}: {exc.message}", p + ("pose",), cls=InputError) from None
+        try:
+            body = build_shape(o["shape"], kb.curvature, mesh_loader=mesh_loader, where=f"shape of {o['id']!r}")
+        except InputError as exc:
+            raise doc.error(exc.message, p + ("shape",), cls=InputError) from None
+        _attach_features(doc, p, o, body, kb)
+        grasps = [_grasp(doc, p + ("grasps", k), g) for k, g in enumerate(o.get("grasps", []))]
+        objects[o["id"]] = SceneObject(o["id"], bool(o.get("fixed", False)), body, t,
+                                       o.get("role", "part"), grasps, where=str(doc.error("", p).location))
+    hand = None
+    if "hand" in data and "position" in data["hand"]:
+        hand = _finite(doc, ("hand", "position"), data["hand"]["position"], "hand position")
+    world = World(objects=objects, tolerances=tol, manipulated=data.get("manipulated"), hand=hand,
+                  path=doc.path, description=data.get("description", ""))
+    if world.manipulated is not None and world.manipulated not in objects:
+        raise doc.error(f"manipulated object {world.manipulated!r} is not among the objects "
+                        f"({', '.join(objects)})", ("manipulated",), cls=InputError)
+    return world
+
+
+def _tolerances(doc, data) -> Tolerances:
+    unit = data.get("units", {}).get("length", "mm")
+    given = dict(data.get("tolerances", {}))
+    for key, value in given.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+            raise doc.error(f"tolerance {key} must be a positive finite number; found {value!r}",
+                            ("tolerances", key), cls=InputError)
+    try:
+        return Tolerances.for_unit(unit, **{k: float(v) for k, v in given.items()})
+    except InputError as exc:
+        raise doc.error(exc.message, ("tolerances",), cls=InputError) from None
+
+
+def _finite(doc, path, value, what) -> np.ndarray:
+    a = np.asarray(value, dtype=float)
+    if a.shape != (3,) or not np.isfinite(a).all():
+        raise doc.error(f"expected {what} as 3 finite numbers; found {value!r}", path, cls=InputError)
+    return a
+
+
+def _unit(doc, path, value) -> np.ndarray:
+    a = _finite(doc, path, value, "a direction")
+    n = float(np.linalg.norm(a))
+    if n < ZERO_LENGTH:
+        raise doc.error(f"expected a non-zero direction; found {list(value)}", path, cls=InputError)
+    return a / n
+
+
+def _grasp(doc, path, g) -> Grasp:
+    opening = g.get("opening")
+    if opening is not None and (isinstance(opening, bool) or not math.isfinite(opening) or opening <= 0):
+        raise doc.error(f"expected a positive finite grasp opening; found {opening!r}",
+                        path + ("opening",), cls=InputError)
+    return Grasp(_finite(doc, path + ("position",), g["position"], "a grasp position"),
+                 _unit(doc, path + ("approach",), g["approach"]),
+                 None if "closing" not in g else _unit(doc, path + ("closing",), g["closing"]),
+                 None if opening is None else float(opening), g.get("name"))
+
+
+def _attach_features(doc, p, o, body: Body, kb) -> None:
+    if not o.get("features"):
+        return
+    for k, feat in enumerate(o["features"]):
+        fp = p + ("features", k)
+        try:
+            surf = body.surface(feat["surface"])
+        except InputError as exc:
+            raise doc.error(f"feature of {o['id']!r}: {exc.message}", fp + ("surface",), cls=InputError) from None
+        for pid, params in feat["properties"].items():
+            prop = kb.properties.get(pid)
+            if prop is None:
+                raise doc.error(f"unknown mechanical property {pid!r}; expected one of "
+                                f"{', '.join(sorted(kb.properties))}", fp + ("properties", pid), key=True,
+                                cls=InputError)
+            cls = surf.curvature_class
+            if cls not in prop.surface_classes:
+                raise doc.error(f"surface {feat['surface']!r} of {o['id']!r} is {cls}; a {pid} property "
+                                f"needs one of {', '.join(prop.surface_classes)}", fp + ("properties", pid),
+                                key=True, cls=InputError)
+            values = {}
+            for name, q in prop.parameters.items():
+                if name in params:
+                    values[name] = _check_param(doc, fp + ("properties", pid, name), pid, name, q, params[name])
+                elif q.get("required"):
+                    raise doc.error(f"{pid} property of {o['id']!r} needs {name!r}", fp + ("properties", pid),
+                                    cls=InputError)
+                elif "default" in q:
+                    values[name] = q["default"]
+            for name in params:
+                if name not in prop.parameters:
+                    raise doc.error(f"unknown parameter {name!r} of {pid}; expected one of "
+                                    f"{', '.join(prop.parameters)}", fp + ("properties", pid, name), key=True,
+                                    cls=InputError)
+            surf.properties[pid] = values
+
+
+def _check_param(doc, path, pid, name, q, value):
+    if q["type"] == "choice":
+        if value not in q.get("choices", []):
+            raise doc.error(f"{pid}.{name} must be one of {', '.join(q['choices'])}; found {value!r}",
+                            path, cls=InputError)
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
+        raise doc.error(f"{pid}.{name} must be a number; found {value!r}", path, cls=InputError)
+    if q["type"] in ("length", "count") and value <= 0:
+        raise doc.error(f"{pid}.{name} must be positive; found {value!r}", path, cls=InputError)
+    return float(value)

@@ -1,0 +1,24 @@
+# The sections every step's robot program is made of (000 section 4.7): grasp
+# the object where it waits, detach it from its support (a-to-s), carry it
+# above everything to the approach position (s-to-s), the recognised task
+# models' macros (the section without model or macro), and let go.
+#
+# A model section takes its macro and slots from the task model; `bind`
+# overrides a slot with another observable. A macro section binds every
+# parameter of its macro to an observable. `frame: hand` means the macro's
+# positions are of the tool centre point, not of the object's origin.
+kind: step_skeleton
+sections:
+  - id: grasp
+    macro: grasp
+    frame: hand
+    bind: {GP: start-grasp-position, GN: start-grasp-approach, GD: grasp-clearance}
+  - id: a-to-s
+    model: a-to-s
+  - id: s-to-s
+    model: s-to-s
+  - id: arcs
+  - id: ungrasp
+    macro: ungrasp
+    frame: hand
+    bind: {GN: grasp-approach, GD: grasp-clearance}
