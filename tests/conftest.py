@@ -1,5 +1,18 @@
+import shutil
 import sys
 from pathlib import Path
 
-# tests/ holds shared helpers (normal_sets.py) imported by several test modules.
+import pytest
+
+# tests/ holds shared helpers (normal_sets.py, helpers.py) imported by several test modules.
 sys.path.insert(0, str(Path(__file__).parent))
+
+from apo_kb.files.knowledge_files import builtin_dirs  # noqa: E402
+
+
+@pytest.fixture
+def kb_copy(tmp_path):
+    """A writable copy of the shipped knowledge: tmp/task_models, tmp/surface_rules."""
+    for d in builtin_dirs():
+        shutil.copytree(d, tmp_path / d.name)
+    return tmp_path

@@ -42,7 +42,11 @@ def mesh_loader_for(base: Path):
         if not path.is_relative_to(root):
             raise InputError(f"{where}: expected a mesh file inside the scene's folder {root}; "
                              f"found {file!r}, which is outside it")
-        raw = read_bytes(path, "mesh file")
+        try:
+            raw = read_bytes(path, "mesh file")
+        except InputError:
+            raise InputError(f"{where}: expected a readable mesh file; found none that can be used "
+                             f"at {file!r}") from None
         try:
             return trimesh.load(io.BytesIO(raw), file_type=path.suffix.lstrip(".").lower() or None,
                                 force="mesh")

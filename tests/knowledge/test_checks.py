@@ -6,9 +6,9 @@ import sys
 
 import pytest
 
-from apo_kb.kb.loader import validate
+from apo_kb import validate
 
-from kb.conftest import edit
+from helpers import edit
 
 PLANAR = "task_models/planar.yaml"
 MACROS = "task_models/macros.yaml"
@@ -125,7 +125,7 @@ def test_formula_cycle_is_found(kb_copy):
 def test_list_checks_documents_every_check():
     out = subprocess.run([sys.executable, "-m", "apo_kb.cli", "validate", "--list-checks"],
                          capture_output=True, text=True, check=True)
-    from apo_kb.kb.checks import CHECKS
+    from apo_kb.knowledge.checks import CHECKS
 
     for cid in CHECKS:
         assert cid in out.stdout
@@ -133,7 +133,7 @@ def test_list_checks_documents_every_check():
 
 def test_broken_copy_of_one_file_on_top_of_the_shipped_knowledge(tmp_path):
     """The copy's models replace the shipped ones, so only the real problem shows."""
-    from apo_kb.kb.loader import builtin_dirs
+    from apo_kb.files.knowledge_files import builtin_dirs
 
     src = builtin_dirs()[0] / "planar.yaml"
     copy = tmp_path / "planar.yaml"
@@ -147,7 +147,8 @@ def test_broken_copy_of_one_file_on_top_of_the_shipped_knowledge(tmp_path):
 
 
 def test_user_definitions_replace_shipped_ones(tmp_path):
-    from apo_kb.kb.loader import builtin_dirs, load_kb
+    from apo_kb import load_kb
+    from apo_kb.files.knowledge_files import builtin_dirs
 
     mine = tmp_path / "mine"
     mine.mkdir()
@@ -164,7 +165,7 @@ def test_user_definitions_replace_shipped_ones(tmp_path):
 
 
 def test_two_user_files_with_one_id_clash(tmp_path):
-    from apo_kb.kb.loader import builtin_dirs
+    from apo_kb.files.knowledge_files import builtin_dirs
 
     mine = tmp_path / "mine"
     mine.mkdir()

@@ -2,6 +2,7 @@
 
 import json
 import math
+import zlib
 import subprocess
 import sys
 from pathlib import Path
@@ -9,16 +10,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pytest.importorskip("manifold3d")
 
-from apo_kb import InputError, KnowledgeError  # noqa: E402
-from apo_kb.contacts import contacts  # noqa: E402
-from apo_kb.poses import matrix_from_rpy_deg  # noqa: E402
-from apo_kb.scene import load_scene, manipulated_between  # noqa: E402
-from apo_kb.shapes import build_shape  # noqa: E402
+from apo_kb import InputError, KnowledgeError, RecognitionError, load_kb
+from apo_kb import contacts  # noqa: E402
+from apo_kb.geometry.poses import matrix_from_rpy_deg  # noqa: E402
+from apo_kb import load_scene, manipulated_between  # noqa: E402
+from apo_kb import build_shape  # noqa: E402
 from normal_sets import random_rotation  # noqa: E402
 
-SCENES = Path(__file__).resolve().parent.parent / "scenes"
+SCENES = Path(__file__).resolve().parents[2] / "scenes"
 RELATION_SCENES = sorted((SCENES / "relations").glob("*.yaml"))
 CURVED = {
     "bar_across_cradles.yaml": ("3d-d", {"PC-NC"}, None),
@@ -36,7 +36,7 @@ def test_nut_mates_the_stud_the_other_way_round():
     report = contacts(load_scene(SCENES / "curved" / "nut_on_stud.yaml"))
     thread = next(c for c in report.contacts if c.kind == "curved")
     assert thread.classes == ("NC", "PC")
-    assert thread.mates == [{"id": "bolt-nut", "ok": True}]
+    assert [m.to_dict() for m in thread.mates] == [{"id": "bolt-nut", "ok": True}]
 
 
 def summary(report):
@@ -61,9 +61,9 @@ def test_curved_scenes(name):
         ok, why = mate
         shank = next(c for c in curved if c.manipulated_surface.name == "shank")
         assert shank.properties["manipulated"]["bolt"]["pitch"] == 1.25
-        assert [m["ok"] for m in shank.mates] == [ok]
+        assert [m.holds for m in shank.mates] == [ok]
         if why:
-            assert why in shank.mates[0]["why"]
+            assert why in shank.mates[0].why
 
 
 def test_cradle_rim_normals_are_exact():
@@ -97,7 +97,7 @@ ALL_SCENES = RELATION_SCENES + sorted(p for p in (SCENES / "curved").glob("*.yam
 @pytest.mark.parametrize("path", ALL_SCENES, ids=lambda p: p.stem)
 def test_pose_noise_of_the_manipulated_object(path):
     want = summary(contacts(load_scene(path)))
-    rng = np.random.default_rng(abs(hash(path.stem)) % 2**32)
+    rng = np.random.default_rng(zlib.crc32(path.stem.encode()))
     for _ in range(4):
         world = load_scene(path)
         mid = world.manipulated or next(o.id for o in world.objects.values() if not o.fixed)
@@ -147,7 +147,7 @@ def test_csg_keeps_face_provenance():
 
 
 def test_mesh_file_scene(tmp_path):
-    trimesh = pytest.importorskip("trimesh")
+    import trimesh
     trimesh.creation.box(extents=[40, 40, 40]).export(tmp_path / "cube.stl")
     (tmp_path / "s.yaml").write_text(
         "kind: scene\nmanipulated: cube\nobjects:\n"
@@ -176,9 +176,7 @@ HEAD = "kind: scene\nmanipulated: block\nobjects:\n" \
     ("  - {id: block, shape: {cuboid: {size: [40, 40, 40]}}}\n",
      r"bad.yaml:5:\d+: unknown field 'cuboid' in objects\[1\]\.shape"),
     ("  - {id: block, shape: {mesh: {file: nowhere.stl}}}\n",
-     r"bad.yaml:5:\d+: shape of 'block'.mesh.file: expected a mesh file; found no file"),
-    ("  - {id: block, shape: {box: {size: [40, 40, 40]}}, pose: {position: [0, 0, 10]}}\n",
-     r"block and table interpenetrate by 10 mm .* usually an observation error"),
+     r"bad.yaml:5:\d+: shape of 'block'.mesh.file: expected a readable mesh file; found none that can be used"),
     ("  - id: block\n    shape: {box: {size: [40, 40, 40], name: b}}\n",
      r"unknown field 'name' in objects\[1\]\.shape\.box"),
     ("  - id: block\n    shape: {box: {size: [40, 40, 40]}, name: b}\n    pose: {position: [0, 0, 20]}\n"
@@ -204,8 +202,18 @@ def test_malformed_scenes_give_one_located_error(tmp_path, block, match):
     assert len(out.stderr.strip().splitlines()) == 1
 
 
+def test_interpenetration_is_a_recognition_error(tmp_path):
+    from apo_kb import InterpenetrationError
+
+    path = write(tmp_path, HEAD + "  - {id: block, shape: {box: {size: [40, 40, 40]}}, pose: {position: [0, 0, 10]}}\n")
+    with pytest.raises(InterpenetrationError, match=r"block and table interpenetrate by 10 mm .* usually an observation error"):
+        contacts(load_scene(path))
+    out = subprocess.run([sys.executable, "-m", "apo_kb.cli", "contacts", str(path)], capture_output=True, text=True)
+    assert out.returncode == 4 and out.stderr.count("\n") == 1 and "Traceback" not in out.stderr
+
+
 def test_open_mesh_is_refused(tmp_path):
-    trimesh = pytest.importorskip("trimesh")
+    import trimesh
     m = trimesh.creation.box(extents=[40, 40, 40])
     m.update_faces(np.arange(len(m.faces)) != 0)
     m.export(tmp_path / "open.stl")
@@ -226,7 +234,7 @@ def test_manipulated_between_two_states(tmp_path):
     before = load_scene(SCENES / "relations" / "3d-s_free.yaml")
     after = load_scene(SCENES / "relations" / "3d-a_block_on_table.yaml")
     assert manipulated_between(before, after) == "block"
-    with pytest.raises(InputError, match="no movable object moved"):
+    with pytest.raises(RecognitionError, match="no movable object moved"):
         manipulated_between(after, load_scene(SCENES / "relations" / "3d-a_block_on_table.yaml"))
     two = write(tmp_path, "kind: scene\nobjects:\n"
                 "  - {id: block, shape: {box: {size: [40, 40, 40]}}, pose: {position: [0, 0, 20]}}\n"
@@ -237,13 +245,13 @@ def test_manipulated_between_two_states(tmp_path):
                        "  - {id: other, shape: {box: {size: [10, 10, 10]}}, pose: {position: [-90, 0, 5]}}\n"
                        "  - {id: table, fixed: true, shape: {box: {size: [400, 400, 20]}}, pose: {position: [0, 0, -10]}}\n",
                        name="before.yaml")
-    with pytest.raises(InputError, match=r"found several that moved: block \(moved 80 mm.*; other \(moved 180 mm"):
+    with pytest.raises(RecognitionError, match=r"found several that moved: block \(moved 80 mm.*; other \(moved 180 mm"):
         manipulated_between(load_scene(two_before), load_scene(two))
 
 
 def test_poses_round_trip():
     rng = np.random.default_rng(3)
-    from apo_kb.poses import matrix_from_quaternion, transform_from_pose
+    from apo_kb.geometry.poses import matrix_from_quaternion, transform_from_pose
 
     for _ in range(50):
         rpy = rng.uniform(-180, 180, size=3) * [1, 0.49, 1]
@@ -273,11 +281,12 @@ def test_cli_contacts_json_and_scene():
 
 def test_mesh_files_recover_cylinders_and_spheres(tmp_path):
     """An STL peg through an STL hole: recovered as PC and NC, a curved 3d-e."""
-    trimesh = pytest.importorskip("trimesh")
-    from apo_kb.shapes import recover_surfaces
+    import trimesh
+    from apo_kb.geometry.mesh_surfaces import recover_surfaces
 
     s, _ = recover_surfaces(trimesh.creation.icosphere(subdivisions=3, radius=7))
-    assert [(x.kind, x.curvature_class) for x in s] == [("sphere", "PE")]
+    rules = load_kb().curvature
+    assert [(x.kind, x.classified(rules).curvature_class) for x in s] == [("sphere", "PE")]
     assert s[0].radius() == pytest.approx(7.0, rel=1e-6)
     plate = build_shape({"difference": [{"box": {"size": [100, 100, 20]}},
                                         {"cylinder": {"radius": 10, "height": 40}}]})
@@ -303,7 +312,7 @@ def test_mesh_files_recover_cylinders_and_spheres(tmp_path):
     ("000_bar", [("bar", "3d-d"), ("bolt", "3d-h"), ("head", "3d-d")]),
 ])
 def test_paper_demonstrations(demo, steps):
-    from apo_kb.scene import load_demonstration
+    from apo_kb import load_demonstration
 
     states = load_demonstration(SCENES / "papers" / demo / "demonstration.yaml")
     assert len(states) == len(steps) + 1
@@ -317,12 +326,12 @@ def test_paper_demonstrations(demo, steps):
 
 
 def test_demonstration_folder_and_errors(tmp_path):
-    from apo_kb.scene import load_demonstration
+    from apo_kb import load_demonstration
 
     states = load_demonstration(SCENES / "papers" / "001_castle")
     assert len(states) == 4
     (tmp_path / "d.yaml").write_text("kind: demonstration\nstates:\n  - {scene: a.yaml}\n  - {scene: b.yaml}\n")
-    with pytest.raises(InputError, match=r"d.yaml:3:\d+: expected a scene file; found no file"):
+    with pytest.raises(InputError, match=r"d.yaml:3:\d+: expected a scene file; found none that can be used"):
         load_demonstration(tmp_path / "d.yaml")
     (tmp_path / "e.yaml").write_text("kind: demonstration\nstates:\n  - {scene: a.yaml}\n")
     with pytest.raises(KnowledgeError, match=r"expected states to have at least 2 item"):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from apo_kb.errors import FormulaError
-from apo_kb.kb.formulas import MAX_LENGTH, parse_formula
+from apo_kb.knowledge.formulas import MAX_LENGTH, parse_formula
 
 SYMS = {"NP": "vector", "AN": "vector", "AD": "scalar", "DE": "scalar", "PI": "scalar",
         "NR": "rotation"}
@@ -47,7 +47,7 @@ def test_sympy_expression_is_built_from_the_tree():
 def test_parsing_imports_no_heavy_module():
     import subprocess
 
-    code = ("import sys; from apo_kb.kb.formulas import parse_formula; "
+    code = ("import sys; from apo_kb.knowledge.formulas import parse_formula; "
             "parse_formula('NP + AD * AN', {'NP': 'vector', 'AD': 'scalar', 'AN': 'vector'}); "
             "print(sorted(m for m in ('sympy', 'numpy') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

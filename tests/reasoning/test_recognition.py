@@ -8,14 +8,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pytest.importorskip("manifold3d")
 
-from apo_kb.kb.loader import load_kb  # noqa: E402
-from apo_kb.program import render_json, render_text, step_program  # noqa: E402
-from apo_kb.recognize import recognize  # noqa: E402
-from apo_kb.scene import load_demonstration  # noqa: E402
+from apo_kb import load_kb  # noqa: E402
+from apo_kb import render_json, render_text, step_program  # noqa: E402
+from apo_kb import recognize  # noqa: E402
+from apo_kb import load_demonstration  # noqa: E402
 
-SCENES = Path(__file__).resolve().parent.parent / "scenes"
+SCENES = Path(__file__).resolve().parents[2] / "scenes"
 
 
 @pytest.fixture(scope="module")
@@ -57,7 +56,7 @@ def test_slots_and_program_are_consistent(kb, demo):
                                    + step.arcs[-1].slots["NP"], atol=1e-6)
         # the transfer rises to the safe height
         transfer = [c for c in cmds if c.section == "s-to-s"]
-        assert transfer[0].obj[2] == pytest.approx(step.settings["safe-height"])
+        assert transfer[0].obj[2] == pytest.approx(step.settings.safe_height)
         text = render_text(cmds)
         assert text.count("CLOSE (1)") == 1 and "DEPARTS (1, (30.000))" in text
         assert json.loads(json.dumps(render_json(cmds)))
@@ -116,14 +115,14 @@ def test_cli_run_writes_whole_files_or_none(tmp_path):
     bad.write_text(f"kind: demonstration\nstates:\n  - {{scene: {SCENES / 'papers/001_castle/s0_parts_waiting.yaml'}}}\n"
                    f"  - {{scene: {first}}}\n  - {{scene: {first}}}\n")
     out = cli("run", str(bad), "--out", str(tmp_path / "none"))
-    assert out.returncode == 2 and "step 2" in out.stderr and "Traceback" not in out.stderr
+    assert out.returncode == 4 and "step 2" in out.stderr and "Traceback" not in out.stderr
     assert not (tmp_path / "none").exists() or not any((tmp_path / "none").iterdir())
 
 
 def test_grasp_sweep_skips_blocked_grasps(tmp_path, kb):
-    from apo_kb import InputError
-    from apo_kb.grasp import choose_grasp
-    from apo_kb.scene import load_scene
+    from apo_kb import NoFreeGraspError
+    from apo_kb.robot.grasp import choose_grasp
+    from apo_kb import load_scene
 
     def scene(grasps, hand=None):
         text = ("kind: scene\nmanipulated: block\n" + (f"hand: {{position: {hand}}}\n" if hand else "") +
@@ -141,16 +140,16 @@ def test_grasp_sweep_skips_blocked_grasps(tmp_path, kb):
     w = scene(f"[{x}, {y}]", hand=[0, 0, 20])  # the hand is nearest side-x
     g, report = choose_grasp(w, "block", final, ap, hand=w.hand)
     assert g.name == "top-y" and report == [("side-x", ["wall"]), ("top-y", [])]
-    with pytest.raises(InputError, match=r"no free grasp for block: grasp side-x is blocked by wall"):
+    with pytest.raises(NoFreeGraspError, match=r"no free grasp for block: grasp side-x is blocked by wall"):
         choose_grasp(scene(f"[{x}]"), "block", final, ap)
-    with pytest.raises(InputError, match="block has no grasp points"):
+    with pytest.raises(NoFreeGraspError, match="block has no grasp points"):
         choose_grasp(scene("[]"), "block", final, ap)
 
 
 def test_cleanup_corrects_noisy_poses(kb):
     """A bar observed 0.6 mm off its cradles' axis and a block 0.7 mm above the table
     are put back, and each correction is reported."""
-    from apo_kb.scene import load_scene
+    from apo_kb import load_scene
 
     before = load_scene(SCENES / "papers/000_bar/s0_parts_waiting.yaml", kb=kb)
     after = load_scene(SCENES / "papers/000_bar/s1_bar_across_bodies.yaml", kb=kb)
@@ -158,9 +157,9 @@ def test_cleanup_corrects_noisy_poses(kb):
     t[:3, 3] += [0.0, 0.4, 0.45]
     after.objects["bar"].object2world = t
     step = recognize(before, after, kb=kb)
-    c = step.corrections
-    assert [i["kind"] for i in c["items"]] == ["PC-NC coaxial", "PC-NC coaxial"]
-    np.testing.assert_allclose(c["translation"], [0.0, -0.4, -0.45], atol=1e-6)
+    c = step.cleanup
+    assert [i.kind for i in c.items] == ["PC-NC coaxial", "PC-NC coaxial"]
+    np.testing.assert_allclose(c.translation, [0.0, -0.4, -0.45], atol=1e-6)
     np.testing.assert_allclose(step.arcs[0].slots["NP"], [0, 0, 40], atol=1e-6)
 
 
@@ -176,7 +175,7 @@ def test_recognize_sequence_library_call(kb):
 def test_program_json_matches_its_schema(tmp_path):
     import jsonschema
 
-    from apo_kb.kb.schema import load_schema
+    from apo_kb.knowledge.schema import load_schema
 
     out = cli("run", str(SCENES / "papers/000_bar/demonstration.yaml"), "--out", str(tmp_path))
     assert out.returncode == 0
@@ -188,23 +187,23 @@ def test_program_json_matches_its_schema(tmp_path):
 
 def test_a_transition_no_model_covers(kb):
     """A block ending enclosed (3d-i): the tree has no path there; one clear error."""
-    from apo_kb import InputError
-    from apo_kb.scene import load_scene
+    from apo_kb import NoFreeGraspError, NoTaskModelError, RecognitionError
+    from apo_kb import load_scene
 
     after = load_scene(SCENES / "relations" / "3d-i_enclosed.yaml", kb=kb)
     before = load_scene(SCENES / "relations" / "3d-i_enclosed.yaml", kb=kb)
     t = before.objects["block"].object2world.copy()
     t[:3, 3] = [150, 0, 20]
     before.objects["block"].object2world = t
-    with pytest.raises(InputError, match="no task model covers the step of block from 3d-s to 3d-i"):
+    with pytest.raises(NoTaskModelError, match="no task model covers the step of block from 3d-s to 3d-i"):
         recognize(before, after, kb=kb)
 
 
 def test_named_object_that_did_not_move(kb):
-    from apo_kb import InputError
-    from apo_kb.scene import load_scene
+    from apo_kb import NoFreeGraspError, NoTaskModelError, RecognitionError
+    from apo_kb import load_scene
 
     before = load_scene(SCENES / "papers/001_castle/s1_castle_on_table.yaml", kb=kb)
     after = load_scene(SCENES / "papers/001_castle/s2_block_against_castle.yaml", kb=kb)
-    with pytest.raises(InputError, match="names castle as the manipulated object, but block is the object that moved"):
+    with pytest.raises(RecognitionError, match="names castle as the manipulated object, but block is the object that moved"):
         recognize(before, after, kb=kb, manipulated="castle")

@@ -5,7 +5,7 @@ import shutil
 from pathlib import Path
 
 from apo_kb.cli import main
-from apo_kb.kb.loader import load_kb, validate
+from apo_kb import load_kb, validate
 
 DOCS = Path(__file__).resolve().parent.parent / "docs"
 MY_KB = DOCS / "tutorial" / "my_kb"

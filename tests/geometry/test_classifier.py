@@ -1,13 +1,15 @@
 """The ten relations: exact canonical cases, invariances, noise, regions, errors."""
 
 import math
+import zlib
 
 import numpy as np
 import pytest
 
 from apo_kb import classify, InputError, UnknownNameError
-from apo_kb.relations import RELATIONS, RELATION_NAMES, check_relation_name, relation_from_dims
-from apo_kb.classifier import group_directions, check_normals
+from apo_kb.geometry.relations import RELATIONS, RELATION_NAMES, check_relation_name, relation_from_dims
+from apo_kb.geometry.classifier import check_normals
+from apo_kb.geometry.grouping import group_directions
 from normal_sets import GENERATORS, disguise, random_rotation, perturb
 
 CANONICAL = {
@@ -47,7 +49,7 @@ def test_ten_relations_have_distinct_dims():
 @pytest.mark.parametrize("name", RELATION_NAMES)
 def test_disguised_sets_classify_right(name):
     """Rotated, scaled, duplicated, permuted, 0.5 degree noise: same answer."""
-    rng = np.random.default_rng(hash(name) % 2**32)
+    rng = np.random.default_rng(zlib.crc32(name.encode()))
     gen = GENERATORS[name]
     for _ in range(60):
         normals = disguise(rng, gen(rng))
@@ -161,7 +163,7 @@ def test_tolerance_band_of_a_half_plane():
 
 
 def test_default_tolerance():
-    from apo_kb import DEFAULT_TOLERANCE_DEG
+    from apo_kb import DEFAULT_ANGLE_DEG as DEFAULT_TOLERANCE_DEG
 
     assert DEFAULT_TOLERANCE_DEG == 1.5
     assert classify([[0, 0, 1]]).tolerance_deg == 1.5

@@ -4,15 +4,13 @@ from pathlib import Path
 
 import pytest
 
-pytest.importorskip("manifold3d")
 
-from apo_kb.conditions import CONDITIONS, choose, evaluate  # noqa: E402
-from apo_kb.contacts import contacts  # noqa: E402
-from apo_kb.kb.checks import _CONDITION_PARAMS  # noqa: E402
-from apo_kb.kb.loader import load_kb  # noqa: E402
-from apo_kb.scene import load_scene  # noqa: E402
+from apo_kb import contacts, load_kb, load_scene
+from apo_kb.reasoning.choice import choose, evaluate
+from apo_kb.reasoning.conditions import CONDITIONS
+from apo_kb.reasoning.vocabulary import vocabulary
 
-CURVED = Path(__file__).resolve().parent.parent / "scenes" / "curved"
+CURVED = Path(__file__).resolve().parents[2] / "scenes" / "curved"
 
 
 @pytest.fixture(scope="module")
@@ -24,10 +22,12 @@ def direct_models(kb, to):
     return [m for m in kb.models.values() if m.in_tree and m.from_ == "3d-s" and m.to == to]
 
 
-def test_every_schema_test_has_a_function():
-    assert set(CONDITIONS) == set(_CONDITION_PARAMS)
-    for fn in CONDITIONS.values():
-        assert fn.__doc__
+def test_every_condition_the_models_use_is_registered_with_a_description(kb):
+    used = {c["test"] for m in kb.models.values() for c in m.conditions}
+    assert used <= set(CONDITIONS)
+    for c in CONDITIONS.values():
+        assert c.description and callable(c.test)
+    assert vocabulary().conditions == {k: c.parameters for k, c in CONDITIONS.items()}
 
 
 @pytest.mark.parametrize("scene, want, why", [
@@ -44,8 +44,8 @@ def test_choice_and_explanation(kb, scene, want, why):
     chosen, verdicts = choose(direct_models(kb, report.relation.name), report, kb)
     assert (chosen.id if chosen else None) == want
     if why:
-        bolt_nut = next(v for v in verdicts if v.model.endswith("bolt-nut"))
-        assert not bolt_nut.ok and why in bolt_nut.reasons
+        failed = [v for v in verdicts if v.model.endswith("bolt-nut") and not v.holds]
+        assert [f"{v.condition}: fails ({v.why})" for v in failed] == [why]
 
 
 def test_specificity_then_priority(kb):
@@ -54,5 +54,7 @@ def test_specificity_then_priority(kb):
     chosen, _ = choose(direct_models(kb, "3d-e"), report, kb)
     assert chosen.id == "s-to-e"  # the peg has no bolt property
     bolt = kb.model("s-to-e-bolt-nut")
-    v = evaluate(bolt, report, kb)
-    assert not v.ok and any(r.startswith("mechanical-mate: fails") for r in v.reasons)
+    verdicts = evaluate(bolt, report, kb)
+    assert not all(v.holds for v in verdicts)
+    assert [v.condition for v in verdicts if not v.holds] == ["surface-pair", "mechanical-mate"] or \
+        any(v.condition == "mechanical-mate" and not v.holds for v in verdicts)

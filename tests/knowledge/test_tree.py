@@ -3,8 +3,8 @@
 import pytest
 
 from apo_kb.errors import UnknownNameError
-from apo_kb.kb.checks import PAPER_PLANAR_ARCS
-from apo_kb.kb.loader import load_kb
+from apo_kb.knowledge.checks import PAPER_PLANAR_ARCS
+from apo_kb import load_kb
 
 
 @pytest.fixture(scope="module")

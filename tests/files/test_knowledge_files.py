@@ -5,11 +5,11 @@ import json
 import pytest
 
 from apo_kb.errors import KnowledgeError, ValidationFailed
-from apo_kb.kb import loader
-from apo_kb.kb.schema import KINDS, load_schema, schema_errors
-from apo_kb.kb.yamlsource import parse_document
+from apo_kb.files import knowledge_files as loader
+from apo_kb.knowledge.schema import KINDS, load_schema, schema_errors
+from apo_kb.knowledge.yaml_source import parse_document
 
-from kb.conftest import edit
+from helpers import edit
 
 
 def test_shipped_knowledge_loads():
@@ -102,7 +102,7 @@ def test_schemas_are_valid_2020_12_and_fully_described(kind):
 
 
 def test_snapshot_is_up_to_date():
-    from apo_kb.kb.snapshot import build_snapshot
+    from apo_kb.files.snapshot import build_snapshot
 
     stored = json.loads(loader.SNAPSHOT.read_text())
     assert stored == json.loads(json.dumps(build_snapshot(), sort_keys=True)), \
