@@ -9,6 +9,7 @@ arguments and raises :class:`~apo_kb.errors.InputError` for one it cannot use.
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 from .errors import InputError
 
@@ -183,8 +184,6 @@ def curvature_class_of(surface, kb=None) -> str:
 def build_shape(spec, kb=None, mesh_dir=None):
     """A shape specification (a scene file's ``shape``) built into a Body; mesh
     files are read from inside ``mesh_dir`` (default: none may be read)."""
-    from pathlib import Path
-
     from .files.scene_files import mesh_loader_for
     from .geometry.shapes import build_shape as build
 

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import json
+import shutil
 import sys
+from pathlib import Path
 
 from ..errors import InputError
 from .parser import EXIT_BAD_INPUT, EXIT_OK
@@ -143,9 +145,6 @@ def cmd_validate(args) -> int:
 
 
 def cmd_init(args) -> int:
-    import shutil
-    from pathlib import Path
-
     from ..files.knowledge_files import builtin_dirs
 
     target = Path(args.folder)

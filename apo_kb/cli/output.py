@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import json
+import os
 import sys
+from pathlib import Path
 
 from ..errors import InputError
 from .parser import EXIT_BAD_INPUT, EXIT_OK
@@ -55,9 +57,6 @@ def _classification_text(r, example: str) -> str:
 
 
 def _atomic_write(path, text: str) -> None:
-    import os
-    from pathlib import Path
-
     path = Path(path)
     tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
     try:
@@ -84,8 +83,6 @@ def _program_text(steps, programs, kb) -> str:
 
 def _write_outputs(out, name, demonstration, steps, programs, kb) -> list[str]:
     """Write NAMEprogram.txt, NAMEprogram.json and NAMEsteps.json, each whole."""
-    from pathlib import Path
-
     from ..robot.renderers import render_json
 
     out = Path(out)

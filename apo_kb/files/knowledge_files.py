@@ -109,7 +109,7 @@ def read_documents(files, use_cache: bool = True):
     """
     # jsonschema and the YAML parser only when some file is not cached: a
     # command-line query on the shipped knowledge imports neither.
-    from ..knowledge.schema import schema_errors
+    from .schema import schema_errors
     from ..knowledge.yaml_source import parse_document
 
     shipped = [d.resolve() for d in builtin_dirs()]

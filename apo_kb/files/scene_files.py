@@ -1,6 +1,6 @@
 """Scene and demonstration files: read, schema-checked, built into worlds.
 
-A scene file (``kind: scene``, schema ``apo_kb/knowledge/schemas/scene.schema.json``)
+A scene file (``kind: scene``, schema ``apo_kb/files/schemas/scene.schema.json``)
 describes one world state; a demonstration (``kind: demonstration``, or a folder
 of scene files) lists the states of an assembly in order. Mesh files named by a
 scene are read only from inside the scene's folder (links resolved first).
@@ -13,7 +13,7 @@ import logging
 from pathlib import Path
 
 from ..errors import InputError, KnowledgeError
-from ..knowledge.schema import schema_errors
+from .schema import schema_errors
 from ..world.scene import World
 from ..world.scene_build import world_from_document
 from .reading import read_bytes, read_document

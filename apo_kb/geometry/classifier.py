@@ -104,7 +104,7 @@ class Classification:
             "region": self.region,
             "directions": {k: json_rounded(v) for k, v in self.directions.items()},
             "groups": [g.to_dict() for g in self.groups],
-            "margin_deg": None if self.margin_deg is None else round(self.margin_deg, 6),
+            "margin_deg": json_rounded(self.margin_deg),
             "tolerance_deg": self.tolerance_deg,
         }
 

@@ -13,6 +13,12 @@ from .vectors import cross3, cross_rows, dot3, row_norms, sub3
 
 __all__ = ["min_norm_point", "deepest_facet_direction", "polygon_corners", "pairs"]
 
+#: Squared size below which a simplex of unit-scale points is degenerate
+#: (affinely dependent): ZERO_LENGTH squared.
+DEGENERATE_SQ = ZERO_LENGTH * ZERO_LENGTH
+#: Volume below which a tetrahedron of unit-scale points is flat.
+DEGENERATE_VOLUME = BARYCENTRIC_EPS * BARYCENTRIC_EPS
+
 
 def deepest_facet_direction(d: np.ndarray):
     """For directions whose hull contains the origin: the direction ``w`` that
@@ -103,7 +109,7 @@ def min_norm_point(p: np.ndarray, max_iter: int = 100) -> np.ndarray:
             return np.zeros(3)
         dots = [a * x[0] + b * x[1] + c * x[2] for a, b, c in pts]
         j = min(range(len(pts)), key=dots.__getitem__)
-        if xx - dots[j] <= 1e-12 * max(1.0, xx) or j in active:
+        if xx - dots[j] <= ZERO_LENGTH * max(1.0, xx) or j in active:
             return np.array(x)
         active.append(j)
         w.append(0.0)
@@ -146,7 +152,7 @@ def _affine_min_norm_weights(q):
     if k == 2:
         d = sub3(q[1], q[0])
         dd = dot3(d, d)
-        if dd <= 1e-24:
+        if dd <= DEGENERATE_SQ:
             return None
         t = -dot3(q[0], d) / dd
         return [1.0 - t, t]
@@ -154,7 +160,7 @@ def _affine_min_norm_weights(q):
         e1, e2 = sub3(q[1], q[0]), sub3(q[2], q[0])
         n = cross3(e1, e2)
         nn = dot3(n, n)
-        if nn <= 1e-24:
+        if nn <= DEGENERATE_SQ:
             return None
         # Projection of the origin on the plane, then barycentric coordinates.
         s = dot3(n, q[0]) / nn
@@ -164,7 +170,7 @@ def _affine_min_norm_weights(q):
         return [1.0 - w1 - w2, w1, w2]
     a, b, c, d = q
     vol = dot3(sub3(b, a), cross3(sub3(c, a), sub3(d, a)))
-    if abs(vol) <= 1e-18:
+    if abs(vol) <= DEGENERATE_VOLUME:
         return None
     # Barycentric coordinates of the origin in the tetrahedron.
     wb = dot3(sub3((0.0, 0.0, 0.0), a), cross3(sub3(c, a), sub3(d, a))) / vol

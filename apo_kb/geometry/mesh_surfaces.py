@@ -12,10 +12,14 @@ from dataclasses import replace
 
 import numpy as np
 
-from .shapes import GlobalSurface
+from .bodies import GlobalSurface
 from .vectors import plane_basis_from_normal
 
 __all__ = ["recover_surfaces"]
+
+#: A region is a cylinder when its facet normals' smallest second moment, per
+#: facet, is below this: the normals lie in one plane (normal to the axis).
+CYLINDER_MOMENT = 1e-6
 
 
 def recover_surfaces(tm, name=None, rtol: float = 0.01):
@@ -34,7 +38,7 @@ def recover_surfaces(tm, name=None, rtol: float = 0.01):
     surfaces : list of GlobalSurface
     surf_of_tri : (m,) int
     """
-    import trimesh
+    import trimesh  # heavy; only mesh files need it
 
     n_faces = len(tm.faces)
     surf_of_tri = -np.ones(n_faces, dtype=int)
@@ -94,7 +98,7 @@ def _fit_round(tm, faces, rtol):
     # Cylinder: facet normals are normal to the axis.
     w, vecs = np.linalg.eigh(normals.T @ normals)
     axis = vecs[:, 0]
-    if w[0] > 1e-6 * len(normals):
+    if w[0] > CYLINDER_MOMENT * len(normals):
         return None
     e1, e2 = plane_basis_from_normal(axis)
     p2 = np.stack([verts @ e1, verts @ e2], axis=1)

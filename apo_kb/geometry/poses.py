@@ -23,6 +23,10 @@ __all__ = ["matrix_from_rpy_deg", "rpy_deg_from_matrix", "matrix_from_quaternion
 #: Below this, ``|sin(pitch)|`` is one: roll and yaw turn about the same axis
 #: (gimbal lock) and the roll is reported as 0.
 GIMBAL_EPS = 1e-9
+#: A quaternion whose length is within this of one is normalised; farther off it is refused.
+QUATERNION_LENGTH_TOL = 1e-3
+#: Largest deviation of a 4x4 transform's last row from 0 0 0 1.
+LAST_ROW_TOL = 1e-9
 
 
 def matrix_from_rpy_deg(rpy) -> np.ndarray:
@@ -54,7 +58,7 @@ def matrix_from_quaternion(q) -> np.ndarray:
     """Rotation (3, 3) from a unit quaternion (w, x, y, z)."""
     w, x, y, z = (float(v) for v in q)
     n = math.sqrt(w * w + x * x + y * y + z * z)
-    if not math.isfinite(n) or abs(n - 1.0) > 1e-3:
+    if not math.isfinite(n) or abs(n - 1.0) > QUATERNION_LENGTH_TOL:
         raise InputError(f"expected a unit quaternion (w, x, y, z); found length {n:.6g}")
     w, x, y, z = w / n, x / n, y / n, z / n
     return np.array([
@@ -116,7 +120,7 @@ def transform_from_pose(pose) -> np.ndarray:
         if m.shape == (4, 4):
             if not np.isfinite(m).all():
                 raise InputError("expected a finite 4x4 transform; found NaN or infinity")
-            if np.abs(m[3] - [0, 0, 0, 1]).max() > 1e-9:
+            if np.abs(m[3] - [0, 0, 0, 1]).max() > LAST_ROW_TOL:
                 raise InputError(f"expected a 4x4 transform's last row to be 0 0 0 1; found {m[3].tolist()}")
             t[:3, :3] = check_rotation_matrix(m[:3, :3])
             t[:3, 3] = m[:3, 3]

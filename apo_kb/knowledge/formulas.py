@@ -31,6 +31,10 @@ from dataclasses import dataclass, field
 
 from ..errors import FormulaError
 
+# sympy and numpy are heavy: they are imported inside the functions that build
+# and evaluate a formula, so that checking the knowledge (on every load, and
+# on a command-line query) does not pay for them.
+
 __all__ = ["Formula", "parse_formula", "FUNCTIONS", "MAX_LENGTH", "MAX_DEPTH", "MAX_EXPONENT"]
 
 MAX_LENGTH = 500

@@ -7,6 +7,7 @@ engine's explanations can point at the YAML.
 
 from __future__ import annotations
 
+import difflib
 import functools
 from dataclasses import dataclass, field
 
@@ -358,8 +359,6 @@ class KnowledgeBase:
         try:
             return self.models[model_id]
         except KeyError:
-            import difflib
-
             hint = difflib.get_close_matches(model_id, list(self.models), n=3)
             extra = f"; did you mean {', '.join(map(repr, hint))}?" if hint else ""
             raise UnknownNameError(f"unknown task model {model_id!r}{extra} "

@@ -121,7 +121,7 @@ class ProcedureTree:
         def arcs_of(node):
             return [a for a in self._out.get(node, ()) if fam is None or a.family in fam]
 
-        home: dict[str, Arc] = {}
+        first_arc: dict[str, Arc] = {}
         frontier, seen = [root], {root}
         while frontier:
             nxt = []
@@ -129,7 +129,7 @@ class ProcedureTree:
                 for a in arcs_of(node):
                     if a.to not in seen:
                         seen.add(a.to)
-                        home[a.to] = a
+                        first_arc[a.to] = a
                         nxt.append(a.to)
             frontier = nxt
         lines = [root]
@@ -141,7 +141,7 @@ class ProcedureTree:
                 last = i == len(arcs) - 1
                 branch = "└── " if last else "├── "
                 fam_note = "" if a.family == "planar" else f" [{a.family}]"
-                expand = home.get(a.to) is a
+                expand = first_arc.get(a.to) is a
                 note = "" if expand else ("  (see above)" if a.to in drawn else "  (see below)")
                 lines.append(f"{prefix}{branch}{a.to}  {a.model} ({a.macro}){fam_note}{note}")
                 if expand:

@@ -80,7 +80,7 @@ class Document:
 
 def parse_document(text: str, path: str = "<string>") -> Document:
     """Parse YAML ``text`` (named ``path`` in messages) into a :class:`Document`."""
-    import yaml
+    import yaml  # a query on the cached knowledge must not pay for the YAML parser
 
     # libyaml's composer keeps the same marks and is several times faster.
     loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)

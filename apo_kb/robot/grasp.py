@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import manifold3d as mf
 import numpy as np
 
 from ..errors import NoFreeGraspError
@@ -69,8 +70,6 @@ def grasp_frame(grasp, object2world):
 
 
 def _sweep(gripper, grasp, object2world, shift, scale):
-    import manifold3d as mf
-
     rot, origin = grasp_frame(grasp, object2world)
     opening = grasp.opening if grasp.opening is not None else gripper.default_opening * scale
     parts = []

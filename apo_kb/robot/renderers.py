@@ -4,7 +4,7 @@ The text form of each command comes from its primitive's ``text`` template in
 the knowledge base (``task_models/macros.yaml``): ``{hand}``, ``{object}``,
 ``{orientation}``, ``{yaw}`` and the primitive's arguments are filled in,
 vectors as comma-separated numbers with three decimals. The JSON form follows
-``apo_kb/knowledge/schemas/program.schema.json``.
+``apo_kb/files/schemas/program.schema.json``.
 """
 
 from __future__ import annotations

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 
+import manifold3d as mf
 import numpy as np
 
 from ..tolerances import BARYCENTRIC_EPS, INTERVAL_EPS_DEG, RADIUS_RTOL
@@ -63,8 +64,6 @@ def surface_contact(ms, es, mtri, etri, tol):
 
 def _polygon(tri2d):
     """The union of 2-D triangles (k, 3, 2) as a manifold3d CrossSection."""
-    import manifold3d as mf
-
     polys = []
     for t in tri2d:
         area = (t[1, 0] - t[0, 0]) * (t[2, 1] - t[0, 1]) - (t[2, 0] - t[0, 0]) * (t[1, 1] - t[0, 1])

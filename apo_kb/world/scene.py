@@ -12,11 +12,12 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass, field
 
+import manifold3d as mf
 import numpy as np
 
 from ..errors import InputError, RecognitionError
 from ..geometry.poses import rotation_angle_deg
-from ..geometry.shapes import Body, GlobalSurface
+from ..geometry.bodies import Body, GlobalSurface
 from ..tolerances import Tolerances
 
 __all__ = ["Grasp", "SceneObject", "World", "manipulated_between"]
@@ -121,8 +122,6 @@ class SceneObject:
     @functools.cached_property
     def solid(self):
         """The object as a manifold3d solid in the world frame."""
-        import manifold3d as mf  # heavy; only geometry queries need it
-
         v = np.ascontiguousarray(self.world_vertices, dtype=np.float64)
         return mf.Manifold(mf.Mesh64(v, np.ascontiguousarray(self.body.triangles, dtype=np.uint64)))
 
@@ -157,6 +156,8 @@ class World:
     hand: np.ndarray | None = None
     path: str = "<world>"
     description: str = ""
+    # (object ids and pose versions, objects, stacked boxes): rebuilt when a pose changes
+    _boxes: tuple | None = field(default=None, init=False, repr=False, compare=False)
 
     @property
     def unit(self) -> str:
@@ -170,11 +171,9 @@ class World:
         """
         objs = list(self.objects.values())
         versions = [(id(o), o.pose_version) for o in objs]
-        cache = self.__dict__.get("_boxes")
-        if cache is None or cache[0] != versions:
-            cache = (versions, objs, np.array([o.aabb for o in objs]).reshape(-1, 2, 3))
-            self.__dict__["_boxes"] = cache
-        return cache[1], cache[2]
+        if self._boxes is None or self._boxes[0] != versions:
+            self._boxes = (versions, objs, np.array([o.aabb for o in objs]).reshape(-1, 2, 3))
+        return self._boxes[1], self._boxes[2]
 
     def object(self, object_id: str) -> SceneObject:
         try:

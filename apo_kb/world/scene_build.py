@@ -14,7 +14,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..geometry.poses import transform_from_pose
-from ..geometry.shapes import Body, build_shape
+from ..geometry.bodies import Body
+from ..geometry.shapes import build_shape
 from ..tolerances import ZERO_LENGTH, Tolerances
 from .scene import Grasp, SceneObject, World
 

@@ -6,7 +6,7 @@ import pytest
 
 from apo_kb.errors import KnowledgeError, ValidationFailed
 from apo_kb.files import knowledge_files as loader
-from apo_kb.knowledge.schema import KINDS, load_schema, schema_errors
+from apo_kb.files.schema import KINDS, load_schema, schema_errors
 from apo_kb.knowledge.yaml_source import parse_document
 
 from helpers import edit

@@ -175,7 +175,7 @@ def test_recognize_sequence_library_call(kb):
 def test_program_json_matches_its_schema(tmp_path):
     import jsonschema
 
-    from apo_kb.knowledge.schema import load_schema
+    from apo_kb.files.schema import load_schema
 
     out = cli("run", str(SCENES / "papers/000_bar/demonstration.yaml"), "--out", str(tmp_path))
     assert out.returncode == 0

@@ -13,7 +13,7 @@ import json
 from importlib import resources
 
 from ..errors import KnowledgeError
-from .yaml_source import Document
+from ..knowledge.yaml_source import Document
 
 __all__ = ["KINDS", "load_schema", "schema_errors"]
 
@@ -25,13 +25,13 @@ KINDS = ("task_models", "macros", "curvature_classes", "mating_table", "mechanic
 @functools.cache
 def load_schema(kind: str) -> dict:
     """The JSON Schema of one kind of file."""
-    text = resources.files("apo_kb.knowledge.schemas").joinpath(f"{kind}.schema.json").read_text("utf-8")
+    text = resources.files("apo_kb.files.schemas").joinpath(f"{kind}.schema.json").read_text("utf-8")
     return json.loads(text)
 
 
 @functools.cache
 def _validator(kind: str):
-    import jsonschema
+    import jsonschema  # heavy: a query on the cached knowledge must not pay for it
 
     # The schemas themselves are checked against the metaschema by the tests;
     # doing it here would double the cost of an uncached load.

@@ -1,0 +1,155 @@
+"""Bodies with two-level surfaces: triangles that know their global surface.
+
+A :class:`Body` is a solid's mesh (the papers' approximate level) whose every
+triangle points to a :class:`GlobalSurface` (the global level: a plane, a
+cylinder with its axis and radius, a sphere, a cone, a torus). Built by
+:mod:`apo_kb.geometry.shapes` and :mod:`apo_kb.geometry.mesh_surfaces`.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from ..errors import InputError
+from .surfaces import Cylinder, Sphere, TorusPatch, curvature_class
+from .vectors import json_rounded
+
+__all__ = ["GlobalSurface", "Body"]
+
+
+@dataclass
+class GlobalSurface:
+    """One global surface of a body, in the body frame.
+
+    Attributes
+    ----------
+    index : int
+        Its index in the body's surface list (the triangles' ``tri_surface``).
+    kind : str
+        ``plane``, ``cylinder``, ``sphere``, ``cone`` or ``facet`` (a planar
+        triangle group without a global equation, from a mesh file).
+    params : dict
+        The equation: plane ``normal`` (outward), ``point``; cylinder ``point``,
+        ``axis``, ``radius``; sphere ``centre``, ``radius``; cone ``point``,
+        ``axis``, ``radius_bottom``, ``radius_top``, ``height``.
+    convex : bool
+        For curved surfaces: the solid is on the inside (a bar), not outside
+        (a hole's wall).
+    name : str or None
+        Name from the scene file (``cradle``, ``bolt.side``), for features.
+    properties : dict
+        Mechanical properties by id, with their parameters.
+    """
+
+    index: int
+    kind: str
+    params: dict
+    convex: bool = True
+    name: str | None = None
+    properties: dict = field(default_factory=dict)
+    curvature_class: str | None = None
+
+    def principal_curvatures(self) -> tuple[float, float]:
+        """(k1, k2), positive where the surface bends away from its outward
+        normal; a cone's at its mid-height circle."""
+        p = self.params
+        if self.kind in ("plane", "facet"):
+            return (0.0, 0.0)
+        if self.kind == "cylinder":
+            return Cylinder(p["radius"], self.convex).principal_curvatures()
+        if self.kind == "cone":
+            r = (p["radius_bottom"] + p["radius_top"]) / 2.0
+            slant = math.atan2(abs(p["radius_bottom"] - p["radius_top"]), p["height"])
+            k = math.cos(slant) / r
+            return (k, 0.0) if self.convex else (-k, 0.0)
+        if self.kind == "sphere":
+            return Sphere(p["radius"], self.convex).principal_curvatures()
+        if self.kind == "torus":
+            return TorusPatch(p["major"], p["minor"], p["side"], self.convex).principal_curvatures()
+        raise InputError(f"no principal curvatures for a {self.kind} surface")
+
+    def classified(self, rules) -> "GlobalSurface":
+        """The surface with its curvature class from the curvature ``rules``."""
+        k1, k2 = self.principal_curvatures()
+        return replace(self, curvature_class=curvature_class(k1 * k2, (k1 + k2) / 2.0, rules))
+
+    def radius(self) -> float | None:
+        return self.params.get("radius")
+
+    def transformed(self, t: np.ndarray) -> "GlobalSurface":
+        """The surface with its equation mapped by the 4x4 transform ``t``."""
+        r, p = t[:3, :3], t[:3, 3]
+        out = {}
+        for k, v in self.params.items():
+            if k in ("normal", "axis"):
+                out[k] = r @ np.asarray(v)
+            elif k in ("point", "centre"):
+                out[k] = r @ np.asarray(v) + p
+            else:
+                out[k] = v
+        return replace(self, params=out)
+
+    def flipped(self) -> "GlobalSurface":
+        params = dict(self.params)
+        if "normal" in params:
+            params["normal"] = -np.asarray(params["normal"])
+        return replace(self, params=params, convex=not self.convex)
+
+    def to_dict(self) -> dict:
+        def conv(v):
+            return json_rounded(v) if isinstance(v, (np.ndarray, float)) else v
+
+        return {"index": self.index, "name": self.name, "kind": self.kind,
+                "class": self.curvature_class, "convex": self.convex,
+                "params": {k: conv(v) for k, v in self.params.items()},
+                "properties": self.properties}
+
+
+@dataclass
+class Body:
+    """A solid's mesh in its body frame and its global surfaces.
+
+    Attributes
+    ----------
+    vertices : (n, 3) float
+    triangles : (m, 3) int
+    tri_surface : (m,) int
+        Global surface index of each triangle.
+    surfaces : list of GlobalSurface
+    """
+
+    vertices: np.ndarray
+    triangles: np.ndarray
+    tri_surface: np.ndarray
+    surfaces: list[GlobalSurface]
+
+    @functools.cached_property
+    def corners(self) -> np.ndarray:
+        """The eight corners (8, 3) of the body-frame bounding box."""
+        lo, hi = self.vertices.min(axis=0), self.vertices.max(axis=0)
+        return np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+
+    def surface_triangles(self, index: int) -> np.ndarray:
+        """Vertex indices (k, 3) of the triangles of global surface ``index``."""
+        return self.triangles[self.tri_surface == index]
+
+    def __repr__(self) -> str:
+        return (f"Body({len(self.vertices)} vertices, {len(self.triangles)} triangles, "
+                f"{len(self.surfaces)} global surfaces)")
+
+    def triangle_normals(self) -> np.ndarray:
+        """Outward unit normals (m, 3) of the triangles, body frame."""
+        v = self.vertices[self.triangles]
+        n = np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0])
+        return n / np.linalg.norm(n, axis=1, keepdims=True)
+
+    def surface(self, name: str) -> GlobalSurface:
+        for s in self.surfaces:
+            if s.name == name:
+                return s
+        known = sorted(s.name for s in self.surfaces if s.name)
+        raise InputError(f"no surface named {name!r}; named surfaces: {', '.join(known) or 'none'}")
