@@ -27,7 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 from normal_sets import GENERATORS, disguise  # noqa: E402
 
 from apo_kb import classify  # noqa: E402
-from apo_kb.relations import relation_from_dims  # noqa: E402
+from apo_kb.geometry.relations import relation_from_dims  # noqa: E402
 
 
 def lp_relation(normals: np.ndarray) -> str:

@@ -18,10 +18,9 @@ import time
 
 import numpy as np
 
-from apo_kb.contacts import _pair_contacts, contacts
-from apo_kb.kb.loader import load_kb
-from apo_kb.scene import SceneObject, World
-from apo_kb.shapes import build_shape
+from apo_kb import Tolerances, build_shape, contacts, load_kb
+from apo_kb.world.contact_report import _pair_contacts
+from apo_kb.world.scene import SceneObject, World
 
 
 def make_world(n_clutter: int, rng) -> World:
@@ -45,7 +44,7 @@ def make_world(n_clutter: int, rng) -> World:
     for k, (i, j) in enumerate(spots[:n_clutter]):
         oid = f"clutter-{k}"
         objects[oid] = SceneObject(oid, True, box, at([60 * i, 60 * j, 15 + 0.0], rng.uniform(0, 90)))
-    world = World(objects=objects, unit="mm", distance_tol=2.0, angle_tol_deg=1.5, penetration_tol=4.0,
+    world = World(objects=objects, tolerances=Tolerances(2.0, 1.5, 4.0, "mm"),
                   manipulated="block", path=f"<{n_clutter} clutter>")
     world.boxes()
     return world

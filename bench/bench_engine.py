@@ -22,8 +22,11 @@ import time
 
 import numpy as np
 
-from apo_kb.engine import match_facts
-from apo_kb.kb.loader import load_kb
+from types import MappingProxyType  # noqa: E402
+
+from apo_kb import load_kb  # noqa: E402
+from apo_kb.reasoning.engine import match_facts  # noqa: E402
+from apo_kb.reasoning.facts import ContactFact, CurvatureEqual, SurfaceProperties  # noqa: E402
 
 CLASSES = ["PL", "PL", "PL", "PC", "NC", "PE", "NE", "HY"]
 
@@ -47,9 +50,26 @@ def random_step(rng, relations):
     return ("3d-s", to), facts
 
 
+def typed(facts):
+    """The engine's named facts for the raw tuples CLIPS is given."""
+    out, props = [], {}
+    for f in facts:
+        if f[0] == "contact":
+            out.append(ContactFact(f[1], f[2], f[3]))
+        elif f[0] == "curvature-equal":
+            out.append(CurvatureEqual(f[1]))
+        else:
+            _, pid, c, side, params = f
+            props.setdefault(c, {"manipulated": {}, "environment": {}})[side][pid] = params
+    for c, sides in props.items():
+        out.append(SurfaceProperties(c, MappingProxyType(sides["manipulated"]),
+                                     MappingProxyType(sides["environment"])))
+    return out
+
+
 def ours(kb, transition, facts):
     agenda, _ = match_facts(facts, transition, kb)
-    return agenda[0][0] if agenda else None
+    return agenda[0].model if agenda else None
 
 
 # ------------------------------------------------------------------ CLIPS rules
@@ -137,15 +157,14 @@ def theirs(env, transition, facts):
 
 
 def bar_step(kb):
-    from apo_kb.program import render_text, step_program
-    from apo_kb.recognize import recognize
-    from apo_kb.scene import example_scenes_dir, load_scene
+    from apo_kb import load_scene, recognize, render_text, step_program
+    from apo_kb.files.scene_files import example_scenes_dir
 
     root = example_scenes_dir() / "papers" / "000_bar"
     before = load_scene(root / "s0_parts_waiting.yaml", kb=kb)
     after = load_scene(root / "s1_bar_across_bodies.yaml", kb=kb)
     step = recognize(before, after, kb=kb)
-    return render_text(step_program(step, kb))
+    return render_text(step_program(step, kb), kb)
 
 
 def main(n: int = 10000) -> int:
@@ -158,9 +177,10 @@ def main(n: int = 10000) -> int:
     except ImportError:
         print("clipspy is not installed: .venv/bin/pip install clipspy")
         return 1
-    a = [ours(kb, t, f) for t, f in steps[:50]]  # warm
+    named = [typed(f) for _, f in steps]
+    a = [ours(kb, t, f) for (t, _), f in zip(steps[:50], named)]  # warm
     t0 = time.perf_counter()
-    a = [ours(kb, t, f) for t, f in steps]
+    a = [ours(kb, t, f) for (t, _), f in zip(steps, named)]
     t1 = time.perf_counter()
     b = [theirs(env, t, f) for t, f in steps]
     t2 = time.perf_counter()

@@ -1,5 +1,7 @@
 """The knowledge-base tutorial (docs/knowledge-base.md) works as written."""
 
+import json
+
 import re
 import shutil
 from pathlib import Path
@@ -7,14 +9,15 @@ from pathlib import Path
 from apo_kb.cli import main
 from apo_kb import load_kb, validate
 
-DOCS = Path(__file__).resolve().parent.parent / "docs"
+DOCS = Path(__file__).resolve().parents[1] / "docs"
 MY_KB = DOCS / "tutorial" / "my_kb"
 
 
 def test_tutorial_files_match_the_page():
     page = (DOCS / "knowledge-base.md").read_text()
     blocks = re.findall(r"```yaml\n(.*?)```", page, flags=re.S)
-    for rel in ("surface_rules/keys.yaml", "task_models/keyed.yaml"):
+    for rel in ("surface_rules/keys.yaml", "task_models/keyed.yaml", "task_models/press.yaml",
+                "task_models/pressed.yaml"):
         body = "\n".join(ln for ln in (MY_KB / rel).read_text().splitlines()
                          if not ln.startswith("#")).strip()
         assert any(b.strip() == body for b in blocks), f"{rel} differs from the tutorial"
@@ -33,6 +36,8 @@ def test_steps_1_to_3(capsys):
 def test_the_deliberate_mistake(tmp_path):
     kb = tmp_path / "my_kb"
     shutil.copytree(MY_KB, kb)
+    for later in ("press.yaml", "pressed.yaml"):  # step 5 comes after the mistake
+        (kb / "task_models" / later).unlink()
     f = kb / "task_models" / "keyed.yaml"
     f.write_text(f.read_text().replace("macro: insert-into", "macro: insert-ito"))
     problems = [str(p) for p in validate([kb])]
@@ -57,3 +62,19 @@ def test_step_4_mating_pair(tmp_path, capsys):
     assert validate([full], builtin=False) == []
     kb = load_kb([full], builtin=False, use_cache=False)
     assert kb.mating.entry("PE", "NC").relations == ("3d-d", "3d-e")
+
+
+def test_step_5_a_new_primitive_and_its_text_form(tmp_path, capsys):
+    """A primitive, its text form, a macro and a model added by YAML alone end up
+    in the program, as the page shows."""
+    page = (DOCS / "knowledge-base.md").read_text()
+    shown = re.search(r"The step's model is `s-to-h-keyed`, and its program ends in the new command:\n\n```\n(.*?)```",
+                      page, flags=re.S).group(1)
+    demo = DOCS / "tutorial" / "keyed_shaft" / "demonstration.yaml"
+    assert main(["run", str(demo), "--kb", str(MY_KB), "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert shown in out
+    program = json.loads((tmp_path / "program.json").read_text())
+    press = [c for c in program["steps"][0]["commands"] if c["command"] == "press"]
+    assert press == [{"command": "press", "section": "s-to-h-keyed", "hand": None, "object": None,
+                      "orientation_rpy_deg": [0.0, 0.0, 0.0], "along": [0.0, 0.0, -1.0], "force": 40.0}]

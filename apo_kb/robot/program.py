@@ -122,12 +122,10 @@ def _command(section, macro, st, values, types, kb, state, grasp, frame) -> Comm
     elif "distance" in args and "along" in args:
         state["obj"] = state["obj"] + np.asarray(args["along"], float) * float(args["distance"])
         cmd.obj = state["obj"].copy()
-        cmd.args["distance"] = float(args["distance"])
-    for k in ("along", "axis", "at"):
-        if k in args:
-            cmd.args[k] = np.asarray(args[k], float)
+    for k, v in args.items():
+        if k not in ("to", "orientation"):
+            cmd.args[k] = float(v) if np.ndim(v) == 0 else np.asarray(v, float)
     if "turns" in args:
-        cmd.args["turns"] = float(args["turns"])
         if "NP" in values:  # the screw drives the object home
             state["obj"] = np.asarray(values["NP"], float).copy()
             cmd.obj = state["obj"].copy()
