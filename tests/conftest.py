@@ -3,6 +3,11 @@ import sys
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
+
+# Property tests are seeded: the same examples on every run and machine.
+settings.register_profile("apo_kb", derandomize=True, deadline=None, print_blob=True)
+settings.load_profile("apo_kb")
 
 # tests/ holds shared helpers (normal_sets.py, helpers.py) imported by several test modules.
 sys.path.insert(0, str(Path(__file__).parent))

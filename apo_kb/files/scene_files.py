@@ -12,7 +12,7 @@ import io
 import logging
 from pathlib import Path
 
-from ..errors import InputError, KnowledgeError
+from ..errors import InputError
 from .schema import schema_errors
 from ..world.scene import World
 from ..world.scene_build import world_from_document
@@ -24,11 +24,10 @@ log = logging.getLogger("apo_kb.scene")
 
 
 def _raise_schema(errors):
-    if len(errors) == 1:
-        raise errors[0]
+    """The first schema problem of a scene or demonstration file, as an InputError."""
     first = errors[0]
-    raise KnowledgeError(f"{first.message} (and {len(errors) - 1} more problem(s))",
-                         first.file, first.line, first.column)
+    more = f" (and {len(errors) - 1} more problem(s))" if len(errors) > 1 else ""
+    raise InputError(first.message + more, first.file, first.line, first.column)
 
 
 def mesh_loader_for(base: Path):
@@ -93,7 +92,7 @@ def scene_documents(path) -> list[tuple[Path, str | None, object]]:
     doc = read_document(p, cls=InputError)
     errors = schema_errors(doc, kinds=("demonstration",))
     if errors:
-        raise errors[0]
+        _raise_schema(errors)
     return [(p.parent / st["scene"], st.get("manipulated"), (doc, ("states", i)))
             for i, st in enumerate(doc.data["states"])]
 

@@ -155,7 +155,7 @@ def _coaxial_overlap(ms, es, mtri, etri, dt):
     """Two coaxial cylinders of one radius: the common patch is the product of
     their common angular coverage around the axis and their common axial
     range. Normals: the environment's analytic normals across the common
-    coverage, at its exact ends and every degree between."""
+    coverage, evenly spaced from its exact ends at most a degree apart."""
     axis, p = es.params["axis"], es.params["point"]
     e1, e2 = plane_basis_from_normal(axis)
     tm, te = _axial(mtri.reshape(-1, 3), p, axis), _axial(etri.reshape(-1, 3), p, axis)
@@ -168,11 +168,13 @@ def _coaxial_overlap(ms, es, mtri, etri, dt):
         return None
     angles = []
     for a, b in common:
+        # Evenly spaced from the arc's own ends, at most a degree apart, so that
+        # the sampled directions do not depend on the basis (e1, e2).
         if b - a >= 360.0 - INTERVAL_EPS_DEG:  # a closed circle: no ends, each direction once
-            angles.extend(np.arange(-180.0, 180.0, 1.0))
+            angles.extend(a + np.arange(360) * 1.0)
             continue
-        inner = np.arange(math.ceil(a), math.floor(b) + 1.0)
-        angles.extend([a, *inner[(inner > a) & (inner < b)], b])
+        n = max(1, math.ceil(b - a - INTERVAL_EPS_DEG))
+        angles.extend(np.linspace(a, b, n + 1))
     theta = np.radians(np.array(angles))
     radial = np.outer(np.cos(theta), e1) + np.outer(np.sin(theta), e2)
     normals = radial if es.convex else -radial

@@ -1,0 +1,58 @@
+"""Programs follow the step skeleton of the knowledge; text forms come from the primitives."""
+
+import json
+
+import pytest
+
+from apo_kb import load_kb, recognize, render_json, render_text, step_program
+from apo_kb.cli import main
+from helpers import SCENES, edit
+
+BAR = SCENES / "papers" / "000_bar"
+
+
+@pytest.fixture(scope="module")
+def bar_step():
+    kb = load_kb()
+    return kb, recognize(BAR / "s0_parts_waiting.yaml", BAR / "s1_bar_across_bodies.yaml", kb=kb)
+
+
+def test_sections_follow_the_skeleton(bar_step):
+    kb, step = bar_step
+    sections = list(dict.fromkeys(c.section for c in step_program(step, kb)))
+    want = [s.id if not s.is_arcs else None for s in kb.skeleton.sections]
+    assert sections == [x if x is not None else "s-to-d-curved" for x in want]
+
+
+def test_text_forms_come_from_the_primitives(bar_step, kb_copy):
+    kb, step = bar_step
+    text = render_text(step_program(step, kb), kb)
+    assert "MOVES (1, (" in text and "CLOSE (1)" in text and "-0.000" not in text
+    edit(kb_copy / "task_models" / "macros.yaml", 'text: "CLOSE (1)"', 'text: "GRIP ({hand})"')
+    mine = load_kb([kb_copy], builtin=False, use_cache=False)
+    step2 = recognize(BAR / "s0_parts_waiting.yaml", BAR / "s1_bar_across_bodies.yaml", kb=mine)
+    text2 = render_text(step_program(step2, mine), mine)
+    assert "GRIP ()" in text2 and "CLOSE (1)" not in text2
+
+
+def test_a_skeleton_without_the_detach_is_a_yaml_edit(kb_copy):
+    edit(kb_copy / "task_models" / "step_skeleton.yaml", "  - id: a-to-s\n    model: a-to-s\n", "")
+    mine = load_kb([kb_copy], builtin=False, use_cache=False)
+    step = recognize(BAR / "s0_parts_waiting.yaml", BAR / "s1_bar_across_bodies.yaml", kb=mine)
+    assert "a-to-s" not in {c.section for c in step_program(step, mine)}
+
+
+def test_an_unknown_text_field_is_a_located_validation_error(kb_copy, capsys):
+    macros = kb_copy / "task_models" / "macros.yaml"
+    edit(macros, 'text: "CLOSE (1)"', 'text: "CLOSE ({force})"')
+    assert main(["validate", "--no-builtin", str(kb_copy)]) == 2
+    err = capsys.readouterr().err
+    assert f"{macros}:" in err and "text form of primitive 'grasp': unknown field {force}" in err
+
+
+def test_json_program_carries_every_argument(bar_step):
+    kb, step = bar_step
+    cmds = render_json(step_program(step, kb))
+    depart = next(c for c in cmds if c["command"] == "depart")
+    assert depart["distance"] == 30.0 and depart["along"] == [0.0, 0.0, 1.0]
+    json.dumps(cmds)

@@ -1,0 +1,39 @@
+"""One Tolerances object with the defaults and units in one place."""
+
+import pytest
+
+from apo_kb import InputError, Tolerances, World, load_kb, load_scene
+from apo_kb.tolerances import DEFAULT_ANGLE_DEG, UNIT_MM, mm_per_unit
+from helpers import HEAD, SCENES, write
+
+
+def test_defaults_in_every_unit():
+    for unit, mm in UNIT_MM.items():
+        t = Tolerances.for_unit(unit)
+        assert t.distance * mm == pytest.approx(2.0)
+        assert t.penetration == pytest.approx(2 * t.distance)
+        assert t.angle_deg == DEFAULT_ANGLE_DEG == 1.5
+
+
+def test_a_world_and_a_loaded_scene_agree_on_the_defaults():
+    w = load_scene(SCENES / "relations" / "3d-a_block_on_table.yaml", load_kb())
+    assert w.tolerances == Tolerances.for_unit("mm") == World(objects={}).tolerances
+
+
+@pytest.mark.parametrize("bad", [{"distance": float("nan")}, {"distance": -1}, {"angle_deg": 40},
+                                 {"penetration": float("inf")}])
+def test_bad_tolerances_are_refused(bad):
+    with pytest.raises(InputError, match="tolerance"):
+        Tolerances.for_unit("mm", **bad)
+
+
+def test_a_scene_tolerance_of_nan_is_a_located_error(tmp_path):
+    path = write(tmp_path, "kind: scene\ntolerances: {distance: .nan}\n" + HEAD.split("\n", 1)[1] +
+                 "  - {id: block, shape: {box: {size: [40, 40, 40]}}, pose: {position: [0, 0, 20]}}\n")
+    with pytest.raises(InputError, match=r"bad.yaml:2:\d+: tolerance distance must be a positive finite number"):
+        load_scene(path, load_kb())
+
+
+def test_unknown_unit():
+    with pytest.raises(InputError, match="expected a length unit, one of mm, cm, m, in; found 'ft'"):
+        mm_per_unit("ft")

@@ -1,0 +1,63 @@
+"""Surface-pair contacts: a closed circle of contact, and invariance under a rigid
+motion of the whole scene."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from apo_kb import contacts, load_kb, load_scene
+from apo_kb.geometry.poses import matrix_from_rpy_deg
+from helpers import SCENES
+
+KB = load_kb()
+CLOSED = ["round_peg_through_hole.yaml", "bolt_in_threaded_hole.yaml", "nut_on_stud.yaml"]
+
+
+@pytest.mark.parametrize("name", CLOSED)
+def test_a_closed_circle_samples_each_direction_once_and_has_no_mean_normal(name):
+    report = contacts(load_scene(SCENES / "curved" / name, KB), kb=KB)
+    ring = next(c for c in report.contacts if c.kind == "curved")
+    n = ring.normals
+    assert len(n) == 360
+    # no two normals are the same direction (the seam at +-180 degrees once)
+    cos = n @ n.T - np.eye(len(n)) * 2
+    assert cos.max() < np.cos(np.radians(0.5))
+    assert ring.mean_normal is None
+    assert ring.to_dict()["normal"] is None
+
+
+def test_a_half_circle_across_the_seam_is_one_arc():
+    """The cradles' half circles: symmetric normals, a centre straight up."""
+    report = contacts(load_scene(SCENES / "curved" / "bar_across_cradles.yaml", KB), kb=KB)
+    for c in report.contacts:
+        angles = np.degrees(np.arctan2(c.normals[:, 1], c.normals[:, 2]))
+        assert len(np.unique(np.round(angles, 6))) == len(angles)
+        np.testing.assert_allclose(c.mean_normal, [0, 0, 1], atol=1e-9)
+    np.testing.assert_allclose(report.relation.centre, [0, 0, 1], atol=1e-9)
+
+
+SCENE_FILES = sorted((SCENES / "relations").glob("*.yaml")) + [SCENES / "curved" / n for n in
+                                                                 ("bar_across_cradles.yaml", "ball_in_socket.yaml",
+                                                                  "round_peg_through_hole.yaml")]
+BASELINE = {p: contacts(load_scene(p, KB), kb=KB) for p in SCENE_FILES}
+
+
+def pairs(report):
+    return sorted((c.environment, c.kind, c.pair) for c in report.contacts)
+
+
+@settings(max_examples=25)
+@given(path=st.sampled_from(SCENE_FILES), rpy=st.tuples(*[st.floats(-180, 180)] * 3),
+       shift=st.tuples(*[st.floats(-500, 500)] * 3))
+def test_a_rigid_motion_of_the_whole_scene_keeps_relation_and_pairs(path, rpy, shift):
+    world = load_scene(path, KB)
+    t = np.eye(4)
+    t[:3, :3], t[:3, 3] = matrix_from_rpy_deg(rpy), shift
+    for o in world.objects.values():
+        o.object2world = t @ o.object2world
+    moved, base = contacts(world, kb=KB), BASELINE[path]
+    assert moved.relation.name == base.relation.name
+    assert pairs(moved) == pairs(base)
+    if base.relation.centre is not None and base.relation.name != "3d-e":
+        np.testing.assert_allclose(moved.relation.centre, t[:3, :3] @ base.relation.centre, atol=1e-6)
