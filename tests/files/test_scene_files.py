@@ -105,5 +105,5 @@ def test_demonstration_folder_and_errors(tmp_path):
     with pytest.raises(InputError, match=r"d.yaml:3:\d+: expected a scene file; found none that can be used"):
         load_demonstration(tmp_path / "d.yaml")
     (tmp_path / "e.yaml").write_text("kind: demonstration\nstates:\n  - {scene: a.yaml}\n")
-    with pytest.raises(KnowledgeError, match=r"expected states to have at least 2 item"):
+    with pytest.raises(InputError, match=r"expected states to have at least 2 item"):
         load_demonstration(tmp_path / "e.yaml")
