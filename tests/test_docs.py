@@ -1,13 +1,15 @@
-"""The knowledge-base tutorial (docs/knowledge-base.md) works as written."""
+"""The docs work as written: the knowledge-base tutorial, and every command whose
+output a page shows prints that output."""
 
 import json
-
 import re
 import shutil
 from pathlib import Path
 
-from apo_kb.cli import main
+import pytest
+
 from apo_kb import load_kb, validate
+from apo_kb.cli import main
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 MY_KB = DOCS / "tutorial" / "my_kb"
@@ -78,3 +80,28 @@ def test_step_5_a_new_primitive_and_its_text_form(tmp_path, capsys):
     press = [c for c in program["steps"][0]["commands"] if c["command"] == "press"]
     assert press == [{"command": "press", "section": "s-to-h-keyed", "hand": None, "object": None,
                       "orientation_rpy_deg": [0.0, 0.0, 0.0], "along": [0.0, 0.0, -1.0], "force": 40.0}]
+
+
+def _shown_outputs():
+    """(page, command, shown lines) of every ``$ command`` block of the docs; a
+    block ending in ``...`` shows the first lines only."""
+    for page in sorted(DOCS.glob("*.md")):
+        for body in re.findall(r"```\n(\$ [^\n]*\n.*?)\n```", page.read_text(), flags=re.S):
+            lines = body.split("\n")
+            shown = lines[1:]
+            cut = [i for i, ln in enumerate(shown) if ln.strip() == "..."]
+            if cut:
+                shown = shown[:cut[0]]
+            yield page.name, lines[0][2:], shown
+
+
+@pytest.mark.parametrize("page, command, shown", list(_shown_outputs()), ids=lambda x: str(x)[:40])
+def test_documented_output_is_what_the_command_prints(page, command, shown, capsys, monkeypatch):
+    import shlex
+
+    monkeypatch.chdir(DOCS.parent)
+    argv = shlex.split(command)
+    assert argv[0] == "apo-kb"
+    assert main(argv[1:]) == 0
+    out = capsys.readouterr().out.rstrip("\n").split("\n")
+    assert out[:len(shown)] == shown

@@ -34,9 +34,19 @@ def _parse_vector(text: str):
         raise InputError(f"expected numbers in X,Y,Z; found {text!r}") from None
 
 
+#: Printed numbers are rounded to this many decimals first: below any tolerance
+#: (nanometres in millimetre scenes), above float noise.
+PRINT_DECIMALS = 9
+
+
+def _num(x, spec: str = ".4g") -> str:
+    """A number for people: float noise and -0 written as 0."""
+    return format(round(float(x), PRINT_DECIMALS) + 0.0, spec)
+
+
 def _classification_text(r, example: str) -> str:
     def vec(v):
-        return "(" + ", ".join(f"{x:.4g}" for x in v) + ")"
+        return "(" + ", ".join(_num(x) for x in v) + ")"
 
     lines = [f"relation {r.name}: {r.region} (dim {r.dim}, lin {r.lin})",
              f"  example: {example}"]
@@ -70,7 +80,7 @@ def _atomic_write(path, text: str) -> None:
 def _vec3(v) -> str:
     import numpy as np
 
-    return ", ".join(f"{x:.4g}" for x in np.asarray(v, float))
+    return ", ".join(_num(x) for x in np.asarray(v, float))
 
 
 def _program_text(steps, programs, kb) -> str:

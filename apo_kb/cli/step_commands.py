@@ -12,8 +12,8 @@ from .parser import EXIT_BAD_INPUT, EXIT_OK
 # The layers below are imported inside each command: a query of the knowledge
 # must not pay for numpy, sympy or manifold3d.
 
-from .output import (_atomic_write, _classification_text, _emit, _kb, _program_text, _steps_table, _vec3,
-                     _write_outputs)
+from .output import (_atomic_write, _classification_text, _emit, _kb, _num, _program_text, _steps_table,
+                     _vec3, _write_outputs)
 
 
 def cmd_contacts(args) -> int:
@@ -42,7 +42,7 @@ def cmd_contacts(args) -> int:
         line = (f"  {report.manipulated}:{name(ms)} ~ {c.environment}:{name(es)}  {c.kind} "
                 f"{c.pair}  {normal}")
         if c.area:
-            line += f"  area {c.area:.4g}"
+            line += f"  area {_num(c.area)}"
         print(line)
         for side in ("manipulated", "environment"):
             for pid, params in c.properties[side].items():
@@ -76,7 +76,7 @@ def cmd_scene(args) -> int:
     for o in world.objects.values():
         pos = o.object2world[:3, 3]
         print(f"  {o.id}: {'fixed' if o.fixed else 'movable'} {o.role}, at "
-              f"({pos[0]:g}, {pos[1]:g}, {pos[2]:g}), {len(o.body.triangles)} triangles, "
+              f"({_num(pos[0], 'g')}, {_num(pos[1], 'g')}, {_num(pos[2], 'g')}), {len(o.body.triangles)} triangles, "
               f"{len(o.body.surfaces)} global surfaces, {len(o.grasps)} grasp(s)")
         for srf in o.body.surfaces:
             if srf.kind in ("plane", "facet") and not srf.name and not srf.properties:
@@ -114,10 +114,10 @@ def cmd_recognize(args) -> int:
     print(f"{step.manipulated}: {step.start.relation.name} on the part table -> {step.end.relation.name}; "
           f"task model(s): {' -> '.join(a.model.id for a in step.arcs)}")
     fix = step.cleanup
-    print(f"clean-up: moved the observed pose by ({_vec3(fix.translation)}), {fix.size:.3g} {step.after.unit}")
+    print(f"clean-up: moved the observed pose by ({_vec3(fix.translation)}), {_num(fix.size, '.3g')} {step.after.unit}")
     for item in fix.items:
-        extra = f", axes {item.axis_angle_deg:.3g} deg apart" if item.axis_angle_deg is not None else ""
-        print(f"  contact {item.contact} ({item.kind}): off by {item.offset:.3g} {step.after.unit}{extra}")
+        extra = f", axes {_num(item.axis_angle_deg, '.3g')} deg apart" if item.axis_angle_deg is not None else ""
+        print(f"  contact {item.contact} ({item.kind}): off by {_num(item.offset, '.3g')} {step.after.unit}{extra}")
     grasp = step.grasp
     print(f"grasp: {grasp.name or 'unnamed'} at ({_vec3(grasp.position)}) in the body frame; "
           + "; ".join(f"{n} {'blocked by ' + ', '.join(b) if b else 'free'}" for n, b in step.grasp_report))
@@ -128,7 +128,7 @@ def cmd_recognize(args) -> int:
     for a in step.arcs:
         print(f"slots of {a.model.id}:")
         for k, v in a.slots.items():
-            print(f"  {k} = {_vec3(v) if np.ndim(v) else f'{v:.4g}'}")
+            print(f"  {k} = {_vec3(v) if np.ndim(v) else _num(v)}")
     print(render_text(commands, kb, title), end="")
     return EXIT_OK
 
