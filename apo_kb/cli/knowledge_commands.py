@@ -13,7 +13,7 @@ from .parser import EXIT_BAD_INPUT, EXIT_OK
 # The layers below are imported inside each command: a query of the knowledge
 # must not pay for numpy, sympy or manifold3d.
 
-from .output import _classification_text, _emit, _kb, _parse_vector
+from .output import _classification_text, _emit, _kb, _parse_vector, one_line
 
 
 def cmd_transitions(args) -> int:
@@ -132,8 +132,9 @@ def cmd_validate(args) -> int:
             {"file": p.file, "line": p.line, "column": p.column, "message": p.message}
             for p in problems]})
         return EXIT_BAD_INPUT if problems else EXIT_OK
+    # The problems are the command's output; stderr gets the one-line verdict.
     for p in problems:
-        print(str(p), file=sys.stderr)
+        print(one_line(str(p)))
     if problems:
         print(f"{len(problems)} problem(s)", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -13,6 +13,7 @@ import sys
 
 from ..errors import ApoError, ApoInternalError, RecognitionError, ValidationFailed
 from .knowledge_commands import cmd_classify, cmd_init, cmd_models, cmd_transitions, cmd_validate
+from .output import one_line
 from .parser import EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_NOT_RECOGNISED, EXIT_OK, build_parser, protect_vectors
 from .step_commands import cmd_contacts, cmd_demo, cmd_recognize, cmd_run, cmd_scene
 
@@ -42,21 +43,20 @@ def main(argv=None) -> int:
     try:
         return HANDLERS[args.command](args)
     except ValidationFailed as exc:
-        for p in exc.problems:
-            print(f"apo-kb: {p}", file=sys.stderr)
-        print(f"apo-kb: {len(exc.problems)} problem(s) in the knowledge base; "
-              "run 'apo-kb validate' for the full list", file=sys.stderr)
+        more = len(exc.problems) - 1
+        say(f"{one_line(exc.problems[0])}" + (f" (and {more} more problem(s); run 'apo-kb validate' for "
+                                               f"the full list)" if more else ""))
         return EXIT_BAD_INPUT
     except RecognitionError as exc:
-        print(f"apo-kb: {exc}", file=sys.stderr)
+        say(str(exc))
         return EXIT_NOT_RECOGNISED
     except ApoInternalError as exc:
         if args.debug:
             raise
-        print(f"apo-kb: internal error: {exc} (run again with --debug and report it)", file=sys.stderr)
+        say(f"internal error: {exc} (run again with --debug and report it)")
         return EXIT_INTERNAL
     except ApoError as exc:
-        print(f"apo-kb: {exc}", file=sys.stderr)
+        say(str(exc))
         return EXIT_BAD_INPUT
     except BrokenPipeError:  # `apo-kb ... | head`
         return EXIT_OK
@@ -65,6 +65,10 @@ def main(argv=None) -> int:
     except Exception as exc:  # a bug: one line, unless --debug
         if args.debug:
             raise
-        print(f"apo-kb: internal error: {type(exc).__name__}: {exc} "
-              "(run again with --debug and report it)", file=sys.stderr)
+        say(f"internal error: {type(exc).__name__}: {exc} (run again with --debug and report it)")
         return EXIT_INTERNAL
+
+
+def say(message: str) -> None:
+    """The one line of an error on stderr."""
+    print(f"apo-kb: {one_line(message)}", file=sys.stderr)

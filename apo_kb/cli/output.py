@@ -34,6 +34,12 @@ def _parse_vector(text: str):
         raise InputError(f"expected numbers in X,Y,Z; found {text!r}") from None
 
 
+def one_line(text: str) -> str:
+    """A message on one line: what follows a line break (YAML's context lines,
+    a reader's detail) joined with ``; ``."""
+    return "; ".join(part.strip() for part in str(text).splitlines() if part.strip())
+
+
 #: Printed numbers are rounded to this many decimals first: below any tolerance
 #: (nanometres in millimetre scenes), above float noise.
 PRINT_DECIMALS = 9

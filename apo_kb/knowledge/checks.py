@@ -14,7 +14,7 @@ import ast
 import re
 
 from ..errors import FormulaError, KnowledgeError
-from .formulas import parse_formula
+from .formulas import MAX_LENGTH, parse_formula
 from .model import TEXT_FIELDS, KnowledgeBase, Vocabulary, Where
 
 __all__ = ["CHECKS", "cross_check", "PAPER_PLANAR_ARCS"]
@@ -151,6 +151,8 @@ def check_macros(kb: KnowledgeBase, vocab: Vocabulary):
 
 
 def _symbols_of(text, params, where):
+    if len(str(text)) > MAX_LENGTH:  # checked before Python's parser sees it
+        return parse_formula(text, params, where.file, where.line, where.column)
     try:
         tree = ast.parse(str(text).strip(), mode="eval")
     except SyntaxError:

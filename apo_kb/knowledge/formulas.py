@@ -9,7 +9,11 @@ against a whitelist before anything else happens to it:
 * calls of the functions in :data:`FUNCTIONS`, by name, with positional
   arguments of the right types;
 * at most :data:`MAX_LENGTH` characters and :data:`MAX_DEPTH` levels of nesting;
-  an exponent must be a number of magnitude at most :data:`MAX_EXPONENT`.
+  an exponent must be a number of magnitude at most :data:`MAX_EXPONENT`;
+* a static bound on the magnitude the whole expression can reach (every symbol
+  taken at :data:`SYMBOL_MAGNITUDE`) of at most 10 ** :data:`MAX_LOG10`, and
+  every part without symbols (``0 ** -1``, ``acos(2)``, ``sqrt(0 - 1)``) a
+  finite real number, computed when the formula is checked.
 
 Everything else (attribute access, subscripts, lambdas, comprehensions,
 comparisons, strings, keyword arguments, unknown names) is rejected with a
@@ -20,16 +24,19 @@ may only stand alone.
 Only the checked tree is turned into sympy objects (by building them node by node,
 never from text), and :meth:`Formula.evaluate` compiles the expression once with
 ``sympy.lambdify`` for numpy. YAML text never reaches ``sympify``, ``parse_expr``,
-``eval`` or ``exec``. sympy is imported on first evaluation only.
+``eval`` or ``exec``. Numbers become floating-point constants, so evaluation is
+in floating point (never sympy's exact integers), and a result that is NaN,
+infinite or complex is an error. sympy is imported on first evaluation only.
 """
 
 from __future__ import annotations
 
 import ast
+import math
 import re
 from dataclasses import dataclass, field
 
-from ..errors import FormulaError
+from ..errors import ApoInternalError, FormulaError
 
 # sympy and numpy are heavy: they are imported inside the functions that build
 # and evaluate a formula, so that checking the knowledge (on every load, and
@@ -41,6 +48,10 @@ MAX_LENGTH = 500
 MAX_DEPTH = 20
 MAX_EXPONENT = 10
 MAX_MAGNITUDE = 1e15
+#: Largest magnitude a slot value is assumed to have when a formula is bounded.
+SYMBOL_MAGNITUDE = 1e15
+#: The bound on log10 of a formula's magnitude: well inside floating point (1e308).
+MAX_LOG10 = 300.0
 SYMBOL_RE = re.compile(r"^[A-Z][A-Z0-9]{0,7}$")
 
 S, V, R = "scalar", "vector", "rotation"
@@ -146,9 +157,23 @@ class Formula:
             self._fn = _compile(self.expr, self.symbols)
         import numpy as np
 
-        args = [np.asarray(values[s], dtype=float) for s in self.symbols]
-        out = self._fn(*args)
-        return float(out) if np.ndim(out) == 0 else np.asarray(out, dtype=float)
+        try:
+            args = [np.asarray(values[s], dtype=float) for s in self.symbols]
+        except (TypeError, ValueError, OverflowError):
+            raise FormulaError(f"formula {self.text!r}: expected numbers for "
+                               f"{', '.join(self.symbols)}; found something else") from None
+        with np.errstate(all="ignore"):
+            try:
+                out = np.asarray(self._fn(*args))
+            except (ValueError, TypeError, ZeroDivisionError, OverflowError) as exc:
+                raise FormulaError(f"formula {self.text!r} cannot be evaluated for "
+                                   f"{_shown(values, self.symbols)}: {exc}") from None
+        want = () if self.type == S else (3,)
+        if np.iscomplexobj(out) or out.shape != want or not np.isfinite(out).all():
+            got = out.tolist() if out.size <= 3 else f"an array of shape {out.shape}"
+            raise FormulaError(f"formula {self.text!r} gives {got} for {_shown(values, self.symbols)}; "
+                               f"expected a finite real {self.type}")
+        return float(out) if self.type == S else out.astype(float)
 
 
 def parse_formula(text, symbols: dict[str, str], file: str | None = None,
@@ -194,7 +219,18 @@ def parse_formula(text, symbols: dict[str, str], file: str | None = None,
     except (ValueError, MemoryError, RecursionError):
         raise checker.fail("expected a formula; found text Python cannot parse", 0) from None
     typ = checker.visit(tree.body, 1)
+    checker.bound(tree.body)
     return Formula(text=src, type=typ, symbols=tuple(sorted(checker.used)), _tree=tree.body)
+
+
+def _shown(values, symbols) -> str:
+    def one(v):
+        try:
+            return ", ".join(f"{x:.6g}" for x in (v if hasattr(v, "__len__") else [v]))
+        except (TypeError, ValueError):
+            return "?"
+    return ", ".join(f"{s}=({one(values[s])})" if hasattr(values[s], "__len__") else f"{s}={one(values[s])}"
+                     for s in symbols) or "no symbols"
 
 
 class _Checker:
@@ -264,6 +300,73 @@ class _Checker:
         raise self.fail(f"expected numbers, symbols, + - * / ** and function calls; "
                         f"found {what} in {self._token(node)!r}", col)
 
+    def bound(self, node) -> float:
+        """log10 of the largest magnitude ``node`` can reach; parts without symbols
+        are computed (in floats) and must be finite real numbers."""
+        value = self._constant(node)
+        if value is not None:
+            return math.log10(abs(value)) if value else -math.inf
+        if isinstance(node, ast.Name):
+            return math.log10(SYMBOL_MAGNITUDE)
+        if isinstance(node, ast.UnaryOp):
+            return self.bound(node.operand)
+        if isinstance(node, ast.BinOp):
+            a, b = self.bound(node.left), self.bound(node.right)
+            op = type(node.op)
+            if op in (ast.Add, ast.Sub):
+                out = max(a, b) + math.log10(2)
+            elif op is ast.Mult:
+                out = a + b
+            elif op is ast.Div:  # the divisor may be small: it is checked when evaluated
+                out = a + math.log10(SYMBOL_MAGNITUDE)
+            else:
+                e = abs(self._constant(node.right))
+                out = a * e if a > 0 else a
+            if out > MAX_LOG10:
+                raise self.fail(f"expected a formula whose magnitude stays below 1e{MAX_LOG10:g} for slot "
+                                f"values up to {SYMBOL_MAGNITUDE:g}; found one that may reach 1e{out:.3g}",
+                                node.col_offset)
+            return out
+        if isinstance(node, ast.Call):
+            bounds = [self.bound(a) for a in node.args]
+            name = node.func.id
+            if name in ("sin", "cos", "asin", "acos", "atan2", "normalize"):
+                return 1.0
+            if name == "sqrt":
+                return bounds[0] / 2
+            if name in ("dot", "cross"):
+                return bounds[0] + bounds[1] + 1
+            return max(bounds) + 1  # norm, abs, tan (unbounded near pi/2; checked when evaluated), min, max
+        return 0.0
+
+    def _constant(self, node):
+        """The value of a part of the formula without symbols (a float), else None."""
+        if isinstance(node, ast.Constant):
+            return float(node.value)
+        try:
+            if isinstance(node, ast.UnaryOp):
+                v = self._constant(node.operand)
+                return None if v is None else (-v if isinstance(node.op, ast.USub) else v)
+            if isinstance(node, ast.BinOp):
+                a, b = self._constant(node.left), self._constant(node.right)
+                if a is None or b is None:
+                    return None
+                v = _FLOAT_OPS[type(node.op)](a, b)
+            elif isinstance(node, ast.Call) and node.func.id in _FLOAT_FUNCTIONS:
+                args = [self._constant(a) for a in node.args]
+                if any(a is None for a in args):
+                    return None
+                v = _FLOAT_FUNCTIONS[node.func.id](*args)
+            else:
+                return None
+        except ZeroDivisionError:
+            raise self.fail(f"{self._token(node)!r} divides by zero", node.col_offset) from None
+        except (OverflowError, ValueError):
+            raise self.fail(f"{self._token(node)!r} has no finite real value", node.col_offset) from None
+        if isinstance(v, complex) or not math.isfinite(v) or abs(v) > 10 ** MAX_LOG10:
+            raise self.fail(f"{self._token(node)!r} has no finite real value", node.col_offset)
+        return float(v)
+
     def _no_rotation(self, t, node):
         if t == R:
             raise self.fail(f"a rotation can only stand alone; found {self._token(node)!r} "
@@ -324,6 +427,12 @@ class _Checker:
         return fn.result
 
 
+_FLOAT_OPS = {ast.Add: lambda a, b: a + b, ast.Sub: lambda a, b: a - b, ast.Mult: lambda a, b: a * b,
+              ast.Div: lambda a, b: a / b, ast.Pow: lambda a, b: a ** b}
+_FLOAT_FUNCTIONS = {"sqrt": math.sqrt, "abs": abs, "sin": math.sin, "cos": math.cos, "tan": math.tan,
+                    "asin": math.asin, "acos": math.acos, "atan2": math.atan2, "min": min, "max": max}
+
+
 # ----------------------------------------------------------------------------------
 # sympy construction and numeric compilation (lazy: sympy is heavy to import)
 
@@ -332,8 +441,8 @@ def _to_sympy(node):
     import sympy
 
     def build(n):
-        if isinstance(n, ast.Constant):
-            return sympy.Integer(n.value) if isinstance(n.value, int) else sympy.Float(n.value)
+        if isinstance(n, ast.Constant):  # a float: evaluation never turns to exact integers
+            return sympy.Float(float(n.value))
         if isinstance(n, ast.Name):
             return sympy.Symbol(n.id)
         if isinstance(n, ast.UnaryOp):
@@ -360,7 +469,7 @@ def _to_sympy(node):
             if name in native:
                 return native[name](*args)
             return sympy.Function(name)(*args)
-        raise FormulaError(f"internal error: unchecked node {type(n).__name__}")
+        raise ApoInternalError(f"unchecked formula node {type(n).__name__}")
 
     return build(node)
 
@@ -376,7 +485,7 @@ def _compile(expr, symbols):
     # symbol names reaching lambdify's code generator are checked identifiers.
     for s in symbols:
         if not SYMBOL_RE.match(s):
-            raise FormulaError(f"internal error: unsafe symbol {s!r}")
+            raise ApoInternalError(f"unsafe formula symbol {s!r}")
     table = {"dot": np.dot, "cross": np.cross, "norm": np.linalg.norm, "normalize": normalize,
              "Min": np.minimum, "Max": np.maximum}
     return sympy.lambdify([sympy.Symbol(s) for s in symbols], expr,

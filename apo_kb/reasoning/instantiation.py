@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import RecognitionError
+from ..errors import FormulaError, RecognitionError
 from ..geometry.classifier import classify
 from ..knowledge.formulas import parse_formula
 from .observables import GRASP_OBSERVABLES, OBSERVABLES, SlotContext, observe
@@ -29,14 +29,14 @@ def fill_slots(step, kb, choose_grasp) -> None:
                                      if s.observe is not None and s.observe not in GRASP_OBSERVABLES}
         formulas = {s.symbol: parse_formula(s.formula, {kk: v for kk, v in types.items() if kk != s.symbol})
                     for s in arc.model.slots if s.formula is not None}
-        evaluate_ready(formulas, values, arc.model.id)
+        evaluate_ready(formulas, values, arc.model)
         if step.grasp is None:
             step.grasp = choose_grasp(step, arc.position, values.get("AP", arc.position))
             ctx = SlotContext(step, arc, arc.position, ctx.approach, step.grasp)
         for s in arc.model.slots:
             if s.observe in GRASP_OBSERVABLES:
                 values[s.symbol] = observe(s.observe, ctx)
-        evaluate_ready(formulas, values, arc.model.id)
+        evaluate_ready(formulas, values, arc.model)
         if formulas:
             raise RecognitionError(f"task model {arc.model.id}: slot formula(s) "
                                    f"{', '.join(sorted(formulas))} depend on slots that have no value")
@@ -65,22 +65,35 @@ def slot_values(model, ctx, overrides=()) -> tuple[dict, dict]:
             values[s.symbol] = observe(s.observe, ctx)
     formulas = {s.symbol: parse_formula(s.formula, {k: v for k, v in types.items() if k != s.symbol})
                 for s in model.slots if s.formula is not None and s.symbol not in over}
-    evaluate_ready(formulas, values, model.id)
+    evaluate_ready(formulas, values, model)
     if formulas:
         raise RecognitionError(f"task model {model.id}: slot formula(s) {', '.join(sorted(formulas))} "
                                f"depend on slots that have no value")
     return values, types
 
 
-def evaluate_ready(formulas: dict, values: dict, model_id: str = "") -> None:
+def evaluate_ready(formulas: dict, values: dict, model=None) -> None:
     """Evaluate (and remove) every formula whose symbols all have values, in
-    dependency order; formulas still waiting for a value stay in ``formulas``."""
+    dependency order; formulas still waiting for a value stay in ``formulas``.
+
+    Raises
+    ------
+    FormulaError
+        A NaN, infinite or complex value, naming the model, the slot and where
+        its formula is.
+    """
     progress = True
     while progress:
         progress = False
         for sym, f in list(formulas.items()):
             if all(x in values for x in f.symbols):
-                values[sym] = f.evaluate(**{x: values[x] for x in f.symbols})
+                try:
+                    values[sym] = f.evaluate(**{x: values[x] for x in f.symbols})
+                except FormulaError as exc:
+                    slot = model.slot(sym) if model is not None else None
+                    w = (slot.formula_where or slot.where) if slot is not None else None
+                    raise FormulaError(f"task model {model.id if model else '?'}, slot {sym}: {exc.message}",
+                                       *((w.file, w.line, w.column) if w else ())) from None
                 del formulas[sym]
                 progress = True
 

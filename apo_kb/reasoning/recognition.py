@@ -160,5 +160,5 @@ def recognize_steps(worlds, kb, choose_grasp, on_step=None) -> list[Step]:
             steps.append(recognize_step(before, after, kb, choose_grasp, manipulated=after.manipulated))
         except ApoError as exc:
             raise type(exc)(f"step {k} ({before.path} -> {after.path}) is not recognised: "
-                            f"{exc.message}") from None
+                            f"{exc.message}", exc.file, exc.line, exc.column) from None
     return steps

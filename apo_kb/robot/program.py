@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import KnowledgeError, RecognitionError
+from ..errors import FormulaError, KnowledgeError, RecognitionError
 from ..geometry.poses import matrix_from_rpy_deg, rpy_deg_from_matrix
 from ..knowledge.formulas import parse_formula
 from ..reasoning.instantiation import slot_values
@@ -65,8 +65,8 @@ def step_program(step, kb) -> list[Command]:
     ctx = SlotContext(step, None, step.arcs[-1].position, None, step.grasp)
     out: list[Command] = []
     for name, macro, values, types, frame in _sections(step, kb, ctx):
-        for st in macro.steps:
-            out.append(_command(name, macro, st, values, types, kb, state, step.grasp, frame))
+        for idx in range(len(macro.steps)):
+            out.append(_command(name, macro, idx, values, types, kb, state, step.grasp, frame))
     return out
 
 
@@ -87,7 +87,8 @@ def _sections(step, kb, ctx):
             yield s.id, kb.macro(s.macro), values, types, s.frame
 
 
-def _arguments(macro, st, prim, values, types, section) -> dict:
+def _arguments(macro, idx, prim, values, types, section) -> dict:
+    st = macro.steps[idx]
     args = {}
     for a in prim.arguments:
         text = st[a["name"]]
@@ -95,17 +96,23 @@ def _arguments(macro, st, prim, values, types, section) -> dict:
             args[a["name"]] = np.asarray(values[str(text).strip()], float)
             continue
         syms = {k: types.get(k, "scalar" if np.ndim(v) == 0 else "vector") for k, v in values.items()}
-        f = parse_formula(text, {k: syms[k] for k in syms if k in macro.parameters})
+        w = macro.step_where[idx].get(a["name"]) if idx < len(macro.step_where) else None
+        loc = (w.file, w.line, w.column) if w else ()
+        f = parse_formula(text, {k: syms[k] for k in syms if k in macro.parameters}, *loc)
+        missing = [s for s in f.symbols if s not in values]
+        if missing:
+            raise RecognitionError(f"macro {macro.id}: no value for {', '.join(missing)} in {section}")
         try:
             args[a["name"]] = f.evaluate(**{s: values[s] for s in f.symbols})
-        except KeyError as exc:
-            raise RecognitionError(f"macro {macro.id}: no value for {exc.args[0]} in {section}") from None
+        except FormulaError as exc:
+            raise FormulaError(f"macro {macro.id}, step {idx + 1}, argument {a['name']} (in {section}): "
+                               f"{exc.message}", *loc) from None
     return args
 
 
-def _command(section, macro, st, values, types, kb, state, grasp, frame) -> Command:
-    prim = kb.primitives[st["command"]]
-    args = _arguments(macro, st, prim, values, types, section)
+def _command(section, macro, idx, values, types, kb, state, grasp, frame) -> Command:
+    prim = kb.primitives[macro.steps[idx]["command"]]
+    args = _arguments(macro, idx, prim, values, types, section)
     cmd = Command(prim.id, section, orientation=state["rpy"].copy())
     if "orientation" in args:  # a rotation turns the held object in place
         state["rpy"] = np.asarray(args["orientation"], float)

@@ -65,10 +65,10 @@ def test_bad_input_is_one_message_and_exit_2(args, match):
 
     out = run(*args)
     assert out.returncode == 2, out.stderr
-    assert re.search(match, out.stderr), out.stderr
+    # validate lists problems as its output; every other command says it on stderr
+    assert re.search(match, out.stdout if args[0] == "validate" else out.stderr), out.stderr
     assert "Traceback" not in out.stderr
-    lines = [ln for ln in out.stderr.strip().splitlines() if not re.fullmatch(r"\d+ problem\(s\)", ln)]
-    assert len(lines) == 1
+    assert len(out.stderr.strip().splitlines()) == 1
 
 
 def test_usage_error_exit_2():

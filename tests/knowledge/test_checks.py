@@ -85,8 +85,8 @@ def test_cli_validate_exit_status_and_no_traceback(kb_copy):
     assert "Traceback" not in out.stderr + out.stdout
     text = (kb_copy / PLANAR).read_text()
     line = text[:text.index("PWNED")].count("\n") + 1
-    assert f"{kb_copy / PLANAR}:{line}:" in out.stderr
-    assert len(out.stderr.strip().splitlines()) == 2  # the problem and the count
+    assert f"{kb_copy / PLANAR}:{line}:" in out.stdout
+    assert out.stderr.strip() == "1 problem(s)"  # the problems are the output, the count the verdict
     assert not (kb_copy / "PWNED").exists()
 
 
@@ -141,8 +141,8 @@ def test_broken_copy_of_one_file_on_top_of_the_shipped_knowledge(tmp_path):
     out = subprocess.run([sys.executable, "-m", "apo_kb.cli", "validate", str(copy)],
                          capture_output=True, text=True)
     assert out.returncode == 2
-    lines = out.stderr.strip().splitlines()
-    assert len(lines) == 2 and lines[1] == "1 problem(s)"
+    lines = out.stdout.strip().splitlines()
+    assert len(lines) == 1 and out.stderr.strip() == "1 problem(s)"
     assert lines[0].startswith(f"{copy}:") and "unknown macro 'insert-onto'" in lines[0]
 
 

@@ -46,8 +46,8 @@ def test_an_unknown_text_field_is_a_located_validation_error(kb_copy, capsys):
     macros = kb_copy / "task_models" / "macros.yaml"
     edit(macros, 'text: "CLOSE (1)"', 'text: "CLOSE ({force})"')
     assert main(["validate", "--no-builtin", str(kb_copy)]) == 2
-    err = capsys.readouterr().err
-    assert f"{macros}:" in err and "text form of primitive 'grasp': unknown field {force}" in err
+    out = capsys.readouterr().out
+    assert f"{macros}:" in out and "text form of primitive 'grasp': unknown field {force}" in out
 
 
 def test_json_program_carries_every_argument(bar_step):
