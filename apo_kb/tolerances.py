@@ -14,7 +14,7 @@ from .errors import InputError
 
 __all__ = ["Tolerances", "UNIT_MM", "DEFAULT_ANGLE_DEG", "MAX_ANGLE_DEG", "DEFAULT_DISTANCE_MM",
            "ZERO_LENGTH", "ORTHONORMAL_TOL", "INTERVAL_EPS_DEG", "BARYCENTRIC_EPS",
-           "RADIUS_RTOL", "mm_per_unit"]
+           "RADIUS_RTOL", "MAX_COORDINATE", "DEFAULT_MAX_TRIANGLES", "mm_per_unit"]
 
 #: Millimetres per length unit of a scene file.
 UNIT_MM = {"mm": 1.0, "cm": 10.0, "m": 1000.0, "in": 25.4}
@@ -38,6 +38,13 @@ DEFAULT_DISTANCE_MM = 2.0
 #: Radii come from the part models, not from the observed poses, so they are
 #: compared relatively: equal curvature within 2 percent (a sliding fit).
 RADIUS_RTOL = 0.02
+
+#: Largest size, radius or coordinate in a scene, in scene units: far beyond a
+#: workcell in any unit, far below what makes the geometry kernel overflow.
+MAX_COORDINATE = 1e9
+#: Most triangles the shapes of one world state may have, by default (a scene
+#: setting or APO_KB_MAX_TRIANGLES changes it).
+DEFAULT_MAX_TRIANGLES = 2_000_000
 
 #: A vector shorter than this (relative to unit inputs) is zero.
 ZERO_LENGTH = 1e-12

@@ -149,16 +149,25 @@ def cmd_init(args) -> int:
     from ..files.knowledge_files import builtin_dirs
 
     target = Path(args.folder)
+    if target.exists() and not target.is_dir():
+        raise InputError(f"{target}: expected a folder to copy the knowledge into; found a file")
     plan = []
     for src in builtin_dirs():
         for f in sorted(src.glob("*.yaml")):
             dest = target / src.name / f.name
-            if dest.exists():
+            if dest.exists() or dest.is_symlink():
                 raise InputError(f"{dest}: expected a new file; found one already (nothing copied)")
             plan.append((f, dest))
-    for f, dest in plan:
-        dest.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(f, dest)
+    done = []
+    try:
+        for f, dest in plan:
+            dest.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(f, dest)
+            done.append(dest)
+    except OSError as exc:
+        for d in done:  # nothing half-copied is left behind
+            d.unlink(missing_ok=True)
+        raise InputError(f"{target}: cannot copy the knowledge there: {exc.strerror or type(exc).__name__}") from None
     print(f"copied {len(plan)} knowledge files to {target}/; edit them, then:\n"
           f"  apo-kb validate --no-builtin {target}\n"
           f"  apo-kb transitions --no-builtin --kb {target}")

@@ -40,6 +40,10 @@ def main(argv=None) -> int:
         return EXIT_OK
     level = logging.WARNING - 10 * min(args.verbose, 2)
     logging.basicConfig(level=level, format="%(name)s: %(message)s", stream=sys.stderr)
+    # Python warnings (numpy's overflow, a library's deprecation) are for -v,
+    # not a second message beside the one an error gets.
+    logging.captureWarnings(True)
+    logging.getLogger("py.warnings").setLevel(logging.INFO if args.verbose else logging.ERROR)
     try:
         return HANDLERS[args.command](args)
     except ValidationFailed as exc:

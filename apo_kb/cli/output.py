@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 import json
-import os
 import sys
-from pathlib import Path
 
 from ..errors import InputError
 from .parser import EXIT_BAD_INPUT, EXIT_OK
@@ -72,17 +70,6 @@ def _classification_text(r, example: str) -> str:
     return "\n".join(lines)
 
 
-def _atomic_write(path, text: str) -> None:
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    try:
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, path)
-    except OSError as exc:
-        tmp.unlink(missing_ok=True)
-        raise InputError(f"{path}: cannot write: {exc.strerror}") from None
-
-
 def _vec3(v) -> str:
     import numpy as np
 
@@ -97,21 +84,17 @@ def _program_text(steps, programs, kb) -> str:
                    for k, (s, p) in enumerate(zip(steps, programs), 1))
 
 
-def _write_outputs(out, name, demonstration, steps, programs, kb) -> list[str]:
-    """Write NAMEprogram.txt, NAMEprogram.json and NAMEsteps.json, each whole."""
+def _output_files(name, demonstration, steps, programs, kb) -> dict[str, str]:
+    """NAMEprogram.txt, NAMEprogram.json and NAMEsteps.json: name -> text."""
     from ..robot.renderers import render_json
 
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     record = {"demonstration": str(demonstration), "steps": [s.to_dict() for s in steps]}
     prog = {"steps": [{"title": f"step {k}", "manipulated": s.manipulated, "commands": render_json(p)}
                       for k, (s, p) in enumerate(zip(steps, programs), 1)]}
     files = {f"{name}program.txt": _program_text(steps, programs, kb),
              f"{name}program.json": json.dumps(prog, indent=2) + "\n",
              f"{name}steps.json": json.dumps(record, indent=2) + "\n"}
-    for fname, text in files.items():
-        _atomic_write(out / fname, text)
-    return list(files)
+    return files
 
 
 def _steps_table(steps) -> str:

@@ -12,8 +12,7 @@ from .parser import EXIT_BAD_INPUT, EXIT_OK
 # The layers below are imported inside each command: a query of the knowledge
 # must not pay for numpy, sympy or manifold3d.
 
-from .output import (_atomic_write, _classification_text, _emit, _kb, _num, _program_text, _steps_table,
-                     _vec3, _write_outputs)
+from .output import _classification_text, _emit, _kb, _num, _output_files, _program_text, _steps_table, _vec3
 
 
 def cmd_contacts(args) -> int:
@@ -105,7 +104,9 @@ def cmd_recognize(args) -> int:
     if args.program:
         text = (json.dumps({"steps": [{"title": title, "commands": render_json(commands)}]}, indent=2) + "\n"
                 if args.program.endswith(".json") else render_text(commands, kb, title))
-        _atomic_write(args.program, text)
+        from ..files.outputs import write_file
+
+        write_file(args.program, text)
     if args.json:
         d = step.to_dict()
         d["program"] = render_json(commands)
@@ -158,7 +159,11 @@ def cmd_run(args) -> int:
     kb = _kb(args)
     states = load_demonstration(args.demonstration, kb=kb)
     steps, programs = _recognize_all(states, kb, progress=True)
-    written = _write_outputs(args.out, "", args.demonstration, steps, programs, kb) if args.out else []
+    written = []
+    if args.out:
+        from ..files.outputs import write_output_set
+
+        written = write_output_set(args.out, _output_files("", args.demonstration, steps, programs, kb))
     if args.json:
         _emit({"steps": [s.to_dict() for s in steps], "program": [render_json(p) for p in programs]})
         return EXIT_OK
@@ -196,11 +201,15 @@ def cmd_demo(args) -> int:
     # Everything is recognised before anything is written.
     written = []
     if args.out:
+        from ..files.outputs import write_output_set
+
+        files = {}
         for rel, steps, programs in runs:
             # papers/000_bar/demonstration.yaml -> 000_bar_; curved/x.demonstration.yaml -> x_
             parts = rel.split("/")
             name = (parts[-2] if parts[-1] == "demonstration.yaml" else parts[-1].split(".")[0]) + "_"
-            written += _write_outputs(args.out, name, rel, steps, programs, kb)
+            files.update(_output_files(name, rel, steps, programs, kb))
+        written = write_output_set(args.out, files)
     if args.json:
         _emit({"demonstrations": [{"demonstration": rel, "steps": [s.to_dict() for s in steps],
                                    "program": [render_json(p) for p in programs]}

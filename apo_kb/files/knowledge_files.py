@@ -291,17 +291,26 @@ def _cached_document(digest: str, path: str):
     from ..knowledge.yaml_source import Document
 
     blob = _snapshot().get(digest)
-    if blob is None and _cache_enabled():
-        try:
-            blob = json.loads(_cache_file(digest).read_text("utf-8"))
-        except FileNotFoundError:
-            return None
-        except (OSError, ValueError) as exc:
-            log.debug("ignoring unreadable cache entry for %s: %s", path, exc)
-            return None
-    if blob is None:
+    if blob is not None:
+        return Document.from_json(blob, path=path)
+    if not _cache_enabled() or not _cache_file(digest).exists():
         return None
-    return Document.from_json(blob, path=path)
+    # An entry on disk is checked like the file it stands for: anyone who can
+    # write the cache folder could have put it there.
+    from .schema import schema_errors
+
+    try:
+        blob = json.loads(read_bytes(_cache_file(digest), "cache entry", cls=KnowledgeError))
+        if blob.get("digest") != digest:
+            raise ValueError("it was made for other content")
+        doc = Document.from_json(blob, path=path)
+    except (KnowledgeError, ValueError, TypeError, KeyError, AttributeError) as exc:
+        log.debug("ignoring the cache entry for %s: %s", path, exc)
+        return None
+    if schema_errors(doc):
+        log.debug("ignoring the cache entry for %s: it does not pass its schema", path)
+        return None
+    return doc
 
 
 def _store_document(digest: str, doc) -> None:
@@ -311,7 +320,7 @@ def _store_document(digest: str, doc) -> None:
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
         tmp = target.with_suffix(f".tmp{os.getpid()}")
-        tmp.write_text(json.dumps(doc.to_json()), "utf-8")
+        tmp.write_text(json.dumps(doc.to_json() | {"digest": digest}), "utf-8")
         os.replace(tmp, target)
     except OSError as exc:
         log.debug("cache entry for %s not written to %s: %s", doc.path, target.parent, exc)

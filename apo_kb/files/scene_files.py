@@ -10,15 +10,18 @@ from __future__ import annotations
 
 import io
 import logging
+import os
 from pathlib import Path
 
 from ..errors import InputError
+from ..tolerances import DEFAULT_MAX_TRIANGLES, MAX_COORDINATE
 from .schema import schema_errors
 from ..world.scene import World
 from ..world.scene_build import world_from_document
 from .reading import read_bytes, read_document
 
-__all__ = ["load_scene", "load_demonstration", "scene_documents", "example_scenes_dir", "mesh_loader_for"]
+__all__ = ["load_scene", "load_demonstration", "scene_documents", "example_scenes_dir", "mesh_loader_for",
+           "max_triangles", "mesh_roots"]
 
 log = logging.getLogger("apo_kb.scene")
 
@@ -30,27 +33,58 @@ def _raise_schema(errors):
     raise InputError(first.message + more, first.file, first.line, first.column)
 
 
-def mesh_loader_for(base: Path):
-    """A ``mesh_loader(file, where)`` that reads mesh files below ``base`` only."""
-    root = base.resolve()
+def max_triangles() -> int:
+    """The geometry budget: ``APO_KB_MAX_TRIANGLES``, else the default."""
+    text = os.environ.get("APO_KB_MAX_TRIANGLES", "").strip()
+    if not text:
+        return DEFAULT_MAX_TRIANGLES
+    if not text.isdigit() or not 0 < int(text) <= 10**9:
+        raise InputError(f"APO_KB_MAX_TRIANGLES: expected a whole number from 1 to 1e9; found {text!r}")
+    return int(text)
+
+
+def mesh_roots(base: Path) -> list[Path]:
+    """The folders mesh files may be read from: the scene's own, and those in
+    ``APO_KB_MESH_ROOTS`` (separated like ``PATH``), links resolved."""
+    extra = [Path(p) for p in os.environ.get("APO_KB_MESH_ROOTS", "").split(os.pathsep) if p.strip()]
+    return [p.resolve() for p in [base, *extra]]
+
+
+def mesh_loader_for(base: Path, limit: int | None = None):
+    """A ``mesh_loader(file, where)`` that reads mesh files below ``base`` (or a
+    folder of ``APO_KB_MESH_ROOTS``) only, of at most ``limit`` triangles."""
+    roots = mesh_roots(base)
+    root = roots[0]
+    limit = max_triangles() if limit is None else limit
 
     def load(file: str, where: str):
+        import numpy as np
         import trimesh  # heavy; only scenes with mesh files need it
 
         path = (root / file).resolve()
-        if not path.is_relative_to(root):
-            raise InputError(f"{where}: expected a mesh file inside the scene's folder {root}; "
-                             f"found {file!r}, which is outside it")
+        if not any(path.is_relative_to(r) for r in roots):
+            raise InputError(f"{where}: expected a mesh file inside the scene's folder {root} (or a folder "
+                             f"of APO_KB_MESH_ROOTS); found {file!r}, which is outside it")
         try:
             raw = read_bytes(path, "mesh file")
         except InputError:
             raise InputError(f"{where}: expected a readable mesh file; found none that can be used "
                              f"at {file!r}") from None
         try:
-            return trimesh.load(io.BytesIO(raw), file_type=path.suffix.lstrip(".").lower() or None,
-                                force="mesh")
+            tm = trimesh.load(io.BytesIO(raw), file_type=path.suffix.lstrip(".").lower() or None,
+                              force="mesh")
         except Exception as exc:  # trimesh raises many kinds for bad files
             raise InputError(f"{where}: cannot read {path.name} as a mesh: {type(exc).__name__}") from None
+        if not hasattr(tm, "faces") or len(tm.faces) == 0:
+            raise InputError(f"{where}: expected a mesh with triangles; {path.name} has none")
+        if len(tm.faces) > limit:
+            raise InputError(f"{where}: expected at most {limit} triangles (the geometry budget, "
+                             f"APO_KB_MAX_TRIANGLES); {path.name} has {len(tm.faces)}")
+        v = np.asarray(tm.vertices, dtype=float)
+        if not np.isfinite(v).all() or np.abs(v).max() > MAX_COORDINATE:
+            raise InputError(f"{where}: expected finite vertex coordinates of magnitude at most "
+                             f"{MAX_COORDINATE:g} in {path.name}")
+        return tm
 
     return load
 
@@ -69,7 +103,9 @@ def load_scene(path, kb) -> World:
     errors = schema_errors(doc, kinds=("scene",))
     if errors:
         _raise_schema(errors)
-    world = world_from_document(doc, kb, mesh_loader=mesh_loader_for(Path(path).parent))
+    budget = max_triangles()
+    world = world_from_document(doc, kb, mesh_loader=mesh_loader_for(Path(path).parent, budget),
+                                max_triangles=budget)
     log.debug("scene %s: %d objects", path, len(world.objects))
     return world
 

@@ -136,8 +136,8 @@ def check_normals(normals) -> np.ndarray:
     """
     try:
         a = np.asarray(normals, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"contact normals must be numbers; found {normals!r:.80}") from exc
+    except (TypeError, ValueError, OverflowError):
+        raise InputError(f"contact normals must be numbers of shape (n, 3); found {str(normals)[:80]!r}") from None
     if a.size == 0:
         return np.zeros((0, 3))
     if a.ndim == 1:

@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from ..errors import InputError
-from ..tolerances import ORTHONORMAL_TOL
+from ..tolerances import MAX_COORDINATE, ORTHONORMAL_TOL
 
 __all__ = ["matrix_from_rpy_deg", "rpy_deg_from_matrix", "matrix_from_quaternion", "check_rotation_matrix",
            "transform_from_pose", "rotation_angle_deg"]
@@ -93,6 +93,9 @@ def _vector(value, what, n=3):
         raise InputError(f"expected {what} as {n} numbers; found {np.size(a)}")
     if not np.isfinite(a).all():
         raise InputError(f"expected finite numbers for {what}; found {a.tolist()}")
+    if np.abs(a).max(initial=0.0) > MAX_COORDINATE:
+        raise InputError(f"expected numbers of magnitude at most {MAX_COORDINATE:g} for {what}; "
+                         f"found {a.tolist()}")
     return a
 
 
@@ -118,8 +121,9 @@ def transform_from_pose(pose) -> np.ndarray:
             raise InputError("expected a 3x3 rotation or 4x4 transform matrix of numbers, "
                              "rows of equal length; found something else") from None
         if m.shape == (4, 4):
-            if not np.isfinite(m).all():
-                raise InputError("expected a finite 4x4 transform; found NaN or infinity")
+            if not np.isfinite(m).all() or np.abs(m).max() > MAX_COORDINATE:
+                raise InputError(f"expected a finite 4x4 transform, entries of magnitude at most "
+                                 f"{MAX_COORDINATE:g}; found NaN, infinity or larger")
             if np.abs(m[3] - [0, 0, 0, 1]).max() > LAST_ROW_TOL:
                 raise InputError(f"expected a 4x4 transform's last row to be 0 0 0 1; found {m[3].tolist()}")
             t[:3, :3] = check_rotation_matrix(m[:3, :3])

@@ -28,12 +28,42 @@ import numpy as np
 from ..errors import InputError
 from .bodies import Body, GlobalSurface
 from .mesh_surfaces import recover_surfaces
+from ..tolerances import MAX_COORDINATE as MAX_EXTENT
 from .poses import transform_from_pose
 
 __all__ = ["build_shape", "DEFAULT_SEGMENTS"]
 
 #: Facets around a full circle for cylinders, cones and spheres.
 DEFAULT_SEGMENTS = 64
+#: Deepest CSG tree accepted.
+MAX_CSG_DEPTH = 32
+
+
+def estimate_triangles(spec, segments: int = DEFAULT_SEGMENTS, where: str = "shape", depth: int = 0) -> int:
+    """An upper estimate of the triangles a shape will have, from its
+    specification alone (mesh files count 0: they are counted once read).
+
+    Raises
+    ------
+    InputError
+        For CSG nested deeper than :data:`MAX_CSG_DEPTH`.
+    """
+    if depth > MAX_CSG_DEPTH:
+        raise InputError(f"{where}: expected CSG nested at most {MAX_CSG_DEPTH} deep; found deeper")
+    if not isinstance(spec, dict):
+        return 0
+    for op in ("union", "difference", "intersection"):
+        if isinstance(spec.get(op), list):
+            # A boolean keeps its operands' triangles and cuts some along the
+            # intersection curves: twice the sum bounds it in practice.
+            return 2 * sum(estimate_triangles(c, segments, f"{where}.{op}[{i}]", depth + 1)
+                           for i, c in enumerate(spec[op]))
+    for kind, per in (("sphere", lambda s: s * s // 2 + s), ("torus", lambda s: 2 * s * s),
+                      ("cylinder", lambda s: 4 * s), ("cone", lambda s: 4 * s)):
+        if isinstance(spec.get(kind), dict):
+            s = spec[kind].get("segments", segments)
+            return per(int(s)) if isinstance(s, int) and not isinstance(s, bool) else 0
+    return 12 if "box" in spec else 0
 
 
 
@@ -55,7 +85,6 @@ class _Builder:
         return first
 
     def build(self, node, where: str):
-
         if not isinstance(node, dict):
             raise InputError(f"{where}: expected a shape mapping; found {node!r}")
         local = transform_from_pose(node.get("pose"))
@@ -231,30 +260,30 @@ def _get(spec, key, where):
 def _positive(v, where):
     try:
         x = float(v)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         x = float("nan")
-    if not (math.isfinite(x) and x > 0):
-        raise InputError(f"{where}: expected a positive number; found {v!r}")
+    if not (math.isfinite(x) and 0 < x <= MAX_EXTENT):
+        raise InputError(f"{where}: expected a positive number of at most {MAX_EXTENT:g}; found {v!r}")
     return x
 
 
 def _nonneg(v, where):
     try:
         x = float(v)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         x = float("nan")
-    if not (math.isfinite(x) and x >= 0):
-        raise InputError(f"{where}: expected a number >= 0; found {v!r}")
+    if not (math.isfinite(x) and 0 <= x <= MAX_EXTENT):
+        raise InputError(f"{where}: expected a number from 0 to {MAX_EXTENT:g}; found {v!r}")
     return x
 
 
 def _positive_vector(v, where):
     try:
         a = np.asarray(v, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         a = np.full(1, np.nan)
-    if a.shape != (3,) or not np.isfinite(a).all() or (a <= 0).any():
-        raise InputError(f"{where}: expected 3 positive numbers; found {v!r}")
+    if a.shape != (3,) or not np.isfinite(a).all() or (a <= 0).any() or (a > MAX_EXTENT).any():
+        raise InputError(f"{where}: expected 3 positive numbers of at most {MAX_EXTENT:g}; found {v!r}")
     return a
 
 

@@ -15,14 +15,14 @@ import numpy as np
 from ..errors import InputError
 from ..geometry.poses import transform_from_pose
 from ..geometry.bodies import Body
-from ..geometry.shapes import build_shape
-from ..tolerances import ZERO_LENGTH, Tolerances
+from ..geometry.shapes import build_shape, estimate_triangles
+from ..tolerances import DEFAULT_MAX_TRIANGLES, ZERO_LENGTH, Tolerances
 from .scene import Grasp, SceneObject, World
 
 __all__ = ["world_from_document"]
 
 
-def world_from_document(doc, kb, mesh_loader=None) -> World:
+def world_from_document(doc, kb, mesh_loader=None, max_triangles: int = DEFAULT_MAX_TRIANGLES) -> World:
     """The :class:`World` of a schema-valid scene document.
 
     Parameters
@@ -33,15 +33,21 @@ def world_from_document(doc, kb, mesh_loader=None) -> World:
         For mechanical properties and curvature classes.
     mesh_loader : callable, optional
         ``mesh_loader(file, where) -> trimesh.Trimesh`` for mesh shapes.
+    max_triangles : int
+        The geometry budget: the most triangles all shapes together may have,
+        checked on an estimate before any shape is built.
 
     Raises
     ------
     InputError
-        Located: a duplicate id, a bad pose, shape, feature, grasp or tolerance.
+        Located: a duplicate id, a bad pose, shape, feature, grasp or tolerance,
+        a scene over the geometry budget.
     """
     data = doc.data
     tol = _tolerances(doc, data)
+    _check_budget(doc, data["objects"], max_triangles)
     objects: dict[str, SceneObject] = {}
+    used = 0
     for i, o in enumerate(data["objects"]):
         p = ("objects", i)
         if o["id"] in objects:
@@ -54,6 +60,10 @@ def world_from_document(doc, kb, mesh_loader=None) -> World:
             body = build_shape(o["shape"], kb.curvature, mesh_loader=mesh_loader, where=f"shape of {o['id']!r}")
         except InputError as exc:
             raise doc.error(exc.message, p + ("shape",), cls=InputError) from None
+        used += len(body.triangles)
+        if used > max_triangles:  # mesh files are counted once read
+            raise doc.error(f"expected at most {max_triangles} triangles in a scene; the shapes up to "
+                            f"{o['id']!r} have {used}", p + ("shape",), cls=InputError)
         _attach_features(doc, p, o, body, kb)
         grasps = [_grasp(doc, p + ("grasps", k), g) for k, g in enumerate(o.get("grasps", []))]
         objects[o["id"]] = SceneObject(o["id"], bool(o.get("fixed", False)), body, t,
@@ -67,6 +77,20 @@ def world_from_document(doc, kb, mesh_loader=None) -> World:
         raise doc.error(f"manipulated object {world.manipulated!r} is not among the objects "
                         f"({', '.join(objects)})", ("manipulated",), cls=InputError)
     return world
+
+
+def _check_budget(doc, objects, max_triangles) -> None:
+    total = 0
+    for i, o in enumerate(objects):
+        try:
+            total += estimate_triangles(o.get("shape"), where=f"shape of {o.get('id')!r}")
+        except InputError as exc:
+            raise doc.error(exc.message, ("objects", i, "shape"), cls=InputError) from None
+        if total > max_triangles:
+            raise doc.error(f"expected at most {max_triangles} triangles in a scene (the geometry budget); "
+                            f"the shapes up to {o.get('id')!r} would make about {total}: lower their "
+                            f"segments, or raise the budget (APO_KB_MAX_TRIANGLES)", ("objects", i, "shape"),
+                            cls=InputError)
 
 
 def _tolerances(doc, data) -> Tolerances:
