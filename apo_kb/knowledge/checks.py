@@ -411,6 +411,31 @@ def check_skeleton(kb: KnowledgeBase, vocab: Vocabulary):
             if obs not in vocab.observables:
                 yield _err(s.where, f"skeleton section {s.id!r}: unknown observable {obs!r}; "
                                     f"expected one of {', '.join(sorted(vocab.observables))}")
+        if model is None and all(o in vocab.observables for o in bound.values()):
+            yield from _macro_arguments(kb, mac, {sym: vocab.observables[o] for sym, o in bound.items()},
+                                        f"skeleton section {s.id!r}")
+
+
+def _macro_arguments(kb, mac, params, user):
+    """Each argument of ``mac``'s steps parses with ``params`` and has its type."""
+    for j, step in enumerate(mac.steps):
+        prim = kb.primitives.get(step["command"])
+        if prim is None:
+            continue
+        w = mac.step_where[j] if j < len(mac.step_where) else {}
+        for a in prim.arguments:
+            if a["name"] not in step or a["type"] == "rotation":
+                continue
+            aw = w.get(a["name"], mac.where)
+            try:
+                f = parse_formula(step[a["name"]], params, aw.file, aw.line, aw.column)
+            except FormulaError as exc:
+                if "not a parameter" not in str(exc) and "unknown symbol" not in str(exc):
+                    yield exc
+                continue
+            if f.type != a["type"]:
+                yield _err(aw, f"argument {a['name']!r} of {prim.id!r} must be a {a['type']}; "
+                               f"in {user}, {f.text!r} is a {f.type}", FormulaError)
 
 
 #: The registered cross-checks, by stable id, in the order they run.

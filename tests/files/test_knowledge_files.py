@@ -127,6 +127,28 @@ def test_disk_cache_is_used_and_keyed_by_content(kb_copy, tmp_path, monkeypatch)
     assert kb3.model("s-to-a").description == kb2.model("s-to-a").description
 
 
+def test_a_crafted_cache_entry_is_ignored(kb_copy, tmp_path, monkeypatch):
+    """Whoever can write the cache folder cannot make the loader fail or lie."""
+    import json
+
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("APO_KB_CACHE_DIR", str(cache))
+    edit(kb_copy / "task_models" / "planar.yaml", "description: translate toward", "description: move toward")
+    loader.clear_cache()
+    loader.load_kb([kb_copy], builtin=False)
+    (entry,) = cache.glob("doc-*.json")
+    blob = json.loads(entry.read_text())
+    for m in blob["data"]["models"]:
+        del m["slots"]  # what gave KeyError 'slots'
+        m["description"] = "crafted"
+    for crafted in (blob, dict(blob, digest="0" * 64), {"data": 1}, "not json"):
+        entry.write_text(crafted if isinstance(crafted, str) else json.dumps(crafted))
+        loader.clear_cache()
+        kb = loader.load_kb([kb_copy], builtin=False)
+        assert kb.model("s-to-a").description.startswith("move toward")
+        assert kb.model("s-to-a").slots
+
+
 def test_load_kb_raises_with_every_problem(kb_copy):
     edit(kb_copy / "task_models" / "planar.yaml", "macro: move-to-contact", "macro: move-to-kontakt")
     edit(kb_copy / "task_models" / "global.yaml", "family: global", "family: glob")
