@@ -57,6 +57,17 @@ def _world(world, kb, what="world"):
     raise InputError(f"expected {what} as a World or a scene file path; found {type(world).__name__}")
 
 
+def _gripper(kb, gripper):
+    """A Gripper from an id (or None: the knowledge base's default) or a Gripper."""
+    from .knowledge.model import Gripper
+
+    if gripper is None or isinstance(gripper, str):
+        return kb.gripper(gripper)
+    if not isinstance(gripper, Gripper):
+        raise InputError(f"expected gripper as a gripper id or a Gripper; found {type(gripper).__name__}")
+    return gripper
+
+
 def load_kb(paths=None, builtin: bool = True, use_cache: bool = True):
     """Load, check and build the knowledge base.
 
@@ -129,7 +140,7 @@ def recognize(before, after, kb=None, manipulated: str | None = None, gripper=No
     if manipulated is not None and not isinstance(manipulated, str):
         raise InputError(f"expected manipulated as an object id; found {type(manipulated).__name__}")
     return recognize_step(_world(before, kb, "before"), _world(after, kb, "after"), kb,
-                          grasp_chooser(gripper), manipulated)
+                          grasp_chooser(_gripper(kb, gripper)), manipulated)
 
 
 def recognize_sequence(states, kb=None, on_step=None, gripper=None) -> list:
@@ -147,7 +158,7 @@ def recognize_sequence(states, kb=None, on_step=None, gripper=None) -> list:
         worlds = [_world(w, kb, f"state {k}") for k, w in enumerate(states)]
     else:
         raise InputError(f"expected a demonstration path or a list of worlds; found {type(states).__name__}")
-    return recognize_steps(worlds, kb, grasp_chooser(gripper), on_step)
+    return recognize_steps(worlds, kb, grasp_chooser(_gripper(kb, gripper)), on_step)
 
 
 def step_program(step, kb=None) -> list:

@@ -49,7 +49,7 @@ def builtin_dirs() -> list[Path]:
     package = Path(__file__).resolve().parent.parent
     out = []
     # package data in a wheel, the repository's top-level folders in a checkout
-    for name in ("task_models", "surface_rules"):
+    for name in ("task_models", "surface_rules", "grippers"):
         for base in (package, package.parent):
             if (base / name).is_dir():
                 out.append(base / name)

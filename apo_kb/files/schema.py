@@ -19,7 +19,7 @@ __all__ = ["KINDS", "load_schema", "schema_errors"]
 
 #: Every kind of knowledge file, by the value of its top-level ``kind`` key.
 KINDS = ("task_models", "macros", "curvature_classes", "mating_table", "mechanical_properties",
-         "step_skeleton")
+         "step_skeleton", "gripper")
 
 
 @functools.cache

@@ -11,7 +11,7 @@ from __future__ import annotations
 import logging
 
 from ..errors import KnowledgeError
-from .model import (CurvatureClass, CurvatureRules, KnowledgeBase, Macro, Mate, MatingEntry,
+from .model import (CurvatureClass, CurvatureRules, Gripper, KnowledgeBase, Macro, Mate, MatingEntry,
                     MatingTable, MechanicalProperty, Primitive, SkeletonSection, Slot, StepSkeleton,
                     TaskModel, Where)
 
@@ -192,6 +192,23 @@ def _build_skeleton(kb, doc):
     return problems
 
 
+def _build_grippers(kb, doc):
+    problems = []
+    for i, g in enumerate(doc.data["grippers"]):
+        path = ("grippers", i)
+        f = g["finger"]
+        grip = Gripper(g["id"], float(f["thickness"]), float(f["width"]), float(f["length"]),
+                       float(g.get("tip_depth", 0.0)), tuple(float(x) for x in g["palm"]["size"]),
+                       float(g["stroke"]), float(g.get("default_opening", min(40.0, g["stroke"]))),
+                       float(g["tcp_offset"]), float(g["closing_force"]), float(g["contact_force"]),
+                       float(g["wrist_turn_deg"]), g.get("description", ""), _where(doc, path))
+        if grip.default_opening > grip.stroke:
+            problems.append(doc.error(f"gripper {grip.id!r}: expected default_opening at most the stroke "
+                                      f"{grip.stroke:g}; found {grip.default_opening:g}", path + ("default_opening",)))
+        problems += _add(kb, kb.grippers, grip.id, grip, doc, path + ("id",), "gripper")
+    return problems
+
+
 _BUILDERS = {
     "task_models": _build_models,
     "macros": _build_macros,
@@ -199,4 +216,5 @@ _BUILDERS = {
     "mating_table": _build_mating,
     "mechanical_properties": _build_mechanical,
     "step_skeleton": _build_skeleton,
+    "gripper": _build_grippers,
 }

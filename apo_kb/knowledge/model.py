@@ -17,7 +17,7 @@ from .tree import ProcedureTree
 __all__ = [
     "Where", "Slot", "TaskModel", "Primitive", "Macro", "CurvatureClass",
     "CurvatureRules", "MatingEntry", "MatingTable", "MechanicalProperty", "Mate",
-    "MateResult", "SkeletonSection", "TEXT_FIELDS", "StepSkeleton", "Vocabulary", "KnowledgeBase",
+    "MateResult", "SkeletonSection", "TEXT_FIELDS", "Gripper", "StepSkeleton", "Vocabulary", "KnowledgeBase",
 ]
 
 
@@ -171,6 +171,38 @@ class StepSkeleton:
 
     sections: tuple[SkeletonSection, ...]
     where: Where | None = None
+
+
+@dataclass(frozen=True)
+class Gripper:
+    """A parallel two-finger gripper (lengths in mm, forces in newtons).
+
+    The tool centre point (TCP) lies between the fingertips; its z axis points
+    from the palm toward the fingertips, its x axis along the closing direction.
+    Fingers are boxes ``finger_thickness`` (along x) by ``finger_width`` by
+    ``finger_length`` (along z), their tips ``tip_depth`` past the TCP; the palm
+    is a box behind them.
+    """
+
+    id: str = "franka-hand"
+    finger_thickness: float = 8.0
+    finger_width: float = 16.0
+    finger_length: float = 45.0
+    tip_depth: float = 0.0
+    palm: tuple = (90.0, 30.0, 25.0)
+    stroke: float = 80.0
+    default_opening: float = 40.0
+    tcp_offset: float = 103.4
+    closing_force: float = 70.0
+    contact_force: float = 10.0
+    wrist_turn_deg: float = 300.0
+    description: str = ""
+    where: Where | None = None
+
+    def to_dict(self) -> dict:
+        return {"id": self.id, "stroke_mm": self.stroke, "tcp_offset_mm": self.tcp_offset,
+                "closing_force_n": self.closing_force, "contact_force_n": self.contact_force,
+                "wrist_turn_deg": self.wrist_turn_deg}
 
 
 @dataclass(frozen=True)
@@ -346,6 +378,7 @@ class KnowledgeBase:
     properties: dict[str, MechanicalProperty] = field(default_factory=dict)
     mates: dict[str, Mate] = field(default_factory=dict)
     skeleton: StepSkeleton | None = None
+    grippers: dict[str, Gripper] = field(default_factory=dict)
     sources: list[str] = field(default_factory=list)
     shipped_files: set = field(default_factory=set, repr=False)
     partial: bool = False  # some files failed their schema; cross-checks are lenient
@@ -363,6 +396,19 @@ class KnowledgeBase:
             extra = f"; did you mean {', '.join(map(repr, hint))}?" if hint else ""
             raise UnknownNameError(f"unknown task model {model_id!r}{extra} "
                                    f"(known: {', '.join(sorted(self.models))})") from None
+
+    def gripper(self, gripper_id: str | None = None) -> Gripper:
+        """The gripper ``gripper_id`` (default: ``franka-hand``, else the only one)."""
+        if gripper_id is None:
+            if "franka-hand" in self.grippers or not self.grippers:
+                gripper_id = "franka-hand"
+            elif len(self.grippers) == 1:
+                gripper_id = next(iter(self.grippers))
+        try:
+            return self.grippers[gripper_id] if self.grippers else Gripper()
+        except KeyError:
+            raise UnknownNameError(f"unknown gripper {gripper_id!r}; known: "
+                                   f"{', '.join(sorted(self.grippers))}") from None
 
     def macro(self, macro_id: str) -> Macro:
         try:

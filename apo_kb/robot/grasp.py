@@ -14,48 +14,32 @@ every grasp and what blocks it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import manifold3d as mf
 import numpy as np
 
 from ..errors import NoFreeGraspError
+from ..knowledge.model import Gripper
 from ..geometry.vectors import perpendicular_to_vector
 from ..tolerances import mm_per_unit
 
-__all__ = ["Gripper", "choose_grasp", "grasp_frame", "grasp_chooser"]
+__all__ = ["gripper_parts", "choose_grasp", "grasp_frame", "grasp_chooser"]
 
 
-@dataclass(frozen=True)
-class Gripper:
-    """A parallel two-finger gripper, in millimetres (scaled to the scene's unit).
-
-    Fingers are boxes ``finger_thickness`` (along the closing direction) by
-    ``finger_width`` by ``finger_length`` (along the approach direction), their
-    tips ``tip_depth`` past the grasp point (0: the grasp point lies between the
-    fingertips, as scene files define it); the palm is a box above them.
-    """
-
-    finger_thickness: float = 8.0
-    finger_width: float = 16.0
-    finger_length: float = 45.0
-    tip_depth: float = 0.0
-    palm: tuple = (90.0, 30.0, 25.0)
-    default_opening: float = 40.0
-
-    def parts(self, opening: float, scale: float = 1.0):
-        """Corner points (8, 3) of each convex part, in the grasp frame
-        (x closing, z approach, origin the grasp point)."""
-        t, w, length, d = (scale * v for v in (self.finger_thickness, self.finger_width,
-                                               self.finger_length, self.tip_depth))
-        px, py, pz = (scale * v for v in self.palm)
-        half = opening / 2.0
-        boxes = [
-            ((half, half + t), (-w / 2, w / 2), (-d, length - d)),
-            ((-half - t, -half), (-w / 2, w / 2), (-d, length - d)),
-            ((-px / 2, px / 2), (-py / 2, py / 2), (length - d, length - d + pz)),
-        ]
-        return [np.array([[x, y, z] for x in bx for y in by for z in bz]) for bx, by, bz in boxes]
+def gripper_parts(gripper, opening: float, scale: float = 1.0) -> list[np.ndarray]:
+    """Corner points (8, 3) of each convex part of ``gripper`` (two fingers, the
+    palm), in the grasp frame (x closing, z from the fingertips to the palm,
+    origin the grasp point), fingers ``opening`` apart; ``scale`` converts mm to
+    the scene's unit."""
+    t, w, length, d = (scale * v for v in (gripper.finger_thickness, gripper.finger_width,
+                                           gripper.finger_length, gripper.tip_depth))
+    px, py, pz = (scale * v for v in gripper.palm)
+    half = opening / 2.0
+    boxes = [
+        ((half, half + t), (-w / 2, w / 2), (-d, length - d)),
+        ((-half - t, -half), (-w / 2, w / 2), (-d, length - d)),
+        ((-px / 2, px / 2), (-py / 2, py / 2), (length - d, length - d + pz)),
+    ]
+    return [np.array([[x, y, z] for x in bx for y in by for z in bz]) for bx, by, bz in boxes]
 
 
 def grasp_frame(grasp, object2world):
@@ -73,7 +57,7 @@ def _sweep(gripper, grasp, object2world, shift, scale):
     rot, origin = grasp_frame(grasp, object2world)
     opening = grasp.opening if grasp.opening is not None else gripper.default_opening * scale
     parts = []
-    for corners in gripper.parts(opening, scale):
+    for corners in gripper_parts(gripper, opening, scale):
         world = corners @ rot.T + origin
         pts = np.vstack([world, world + shift])
         parts.append(mf.Manifold.hull_points(pts.tolist()))
@@ -84,7 +68,7 @@ def _sweep(gripper, grasp, object2world, shift, scale):
 
 
 def choose_grasp(world, manipulated: str, final_position, approach_position, hand=None,
-                 gripper: Gripper | None = None, scale: float = 1.0):
+                 gripper=None, scale: float = 1.0):
     """The first grasp (nearest the hand, else highest) whose sweep is free.
 
     Parameters
@@ -143,7 +127,7 @@ def choose_grasp(world, manipulated: str, final_position, approach_position, han
         f"grasp {name} is blocked by {', '.join(b)}" for name, b in report))
 
 
-def grasp_chooser(gripper: Gripper | None = None):
+def grasp_chooser(gripper=None):
     """The grasp choice of a recognised step, for :func:`recognize_step`:
     ``choose(step, final_position, approach_position) -> Grasp``, which also
     keeps the per-grasp report on the step."""
