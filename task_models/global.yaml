@@ -31,3 +31,5 @@ models:
          meaning: "height above which space is free (a setting)"}
       - {symbol: UP, name: up, type: vector, observe: up-direction,
          meaning: "the world's up direction (a setting)"}
+      - {symbol: NR, name: object-orientation, type: rotation, observe: object-orientation,
+         meaning: "the part's final orientation, taken at the safe height"}

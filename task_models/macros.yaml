@@ -9,29 +9,29 @@ kind: macros
 primitives:
   - id: move
     description: free-space translation to a position, no contact expected
-    text: "MOVES (1, ({hand}))"
+    text: "MOVES (1, ({tcp}), ({tcp_rpy}))"
     arguments:
       - {name: to, type: vector, description: target position}
   - id: rotate
     description: turn the held object to an orientation
-    text: "ROTATES (1, ({hand}, {orientation}))"
+    text: "ROTATES (1, ({centre}), ({tcp}), ({tcp_rpy}))"
     arguments:
       - {name: orientation, type: rotation, description: target orientation}
   - id: approach
     description: translate to a position along a direction (final straight-line motion)
-    text: "APPROACHS (1, ({hand}, {yaw}))"
+    text: "APPROACHS (1, ({tcp}), ({tcp_rpy}))"
     arguments:
       - {name: to, type: vector, description: target position}
       - {name: along, type: vector, description: direction of travel}
   - id: depart
     description: translate away from the current position along a direction
-    text: "DEPARTS (1, ({distance}))"
+    text: "DEPARTS (1, ({direction}), {distance})"
     arguments:
       - {name: along, type: vector, description: direction of travel}
       - {name: distance, type: scalar, description: how far}
   - id: move-to-contact
     description: guarded translation along a direction until contact, then comply to fit the faces
-    text: "APPROACHS (2, ({hand}, {yaw}))"
+    text: "GUARDS (1, ({tcp}), ({tcp_rpy}), ({direction}), {stop_force_n}, {max_travel})"
     arguments:
       - {name: to, type: vector, description: expected contact position}
       - {name: along, type: vector, description: direction of travel}
@@ -49,11 +49,15 @@ primitives:
     arguments:
       - {name: at, type: vector, description: where to hold}
   - id: screw
-    description: drive a screwdriver about an axis for a number of turns
-    text: "SCREWS (2, ({axis}, {turns}))"
+    description: >-
+      turn the grasped part about the thread axis and advance it by the pitch per
+      turn (a helix), within the wrist's range a cycle; more turns are regrasps
+    text: "SCREWS (1, ({axis_point}), ({axis}), {pitch}, {angle_deg}, {handedness}, {torque_nm})"
     arguments:
-      - {name: axis, type: vector, description: driving direction (into the thread)}
-      - {name: turns, type: scalar, description: number of full turns}
+      - {name: axis, type: vector, description: "direction the part advances (into the thread)"}
+      - {name: pitch, type: scalar, description: "advance per turn"}
+      - {name: turns, type: scalar, description: "number of turns"}
+      - {name: hand, type: scalar, description: "+1 right-hand thread, -1 left-hand"}
 macros:
   - id: move
     description: translate the object from its start to its end configuration
@@ -83,15 +87,16 @@ macros:
       - {command: rotate, orientation: NR}
       - {command: approach, to: NP, along: -AN}
   - id: screw-into
-    description: hold the nut, align the bolt with the thread axis, start the thread, drive it home
-    parameters: [NR, AN, AP, ST, HP, SD, TN]
+    description: >-
+      hold the nut, align the part with the thread axis at its thread-start
+      orientation, move until the threads meet, turn it home
+    parameters: [AN, AP, ST, HP, NS, TN, PI, HD]
     steps:
       - {command: hold, at: HP}
       - {command: move, to: AP}
-      - {command: rotate, orientation: NR}
+      - {command: rotate, orientation: NS}
       - {command: move-to-contact, to: ST, along: -AN}
-      - {command: release}
-      - {command: screw, axis: SD, turns: TN}
+      - {command: screw, axis: -AN, pitch: PI, turns: TN, hand: HD}
   - id: grasp
     description: open, approach the grasp position along the approach direction, close
     parameters: [GP, GN, GD]
@@ -107,10 +112,13 @@ macros:
       - {command: release}
       - {command: depart, along: GN, distance: GD}
   - id: transfer
-    description: rise to the safe height, travel across, descend to the approach position
-    parameters: [SP, AP, SH, UP]
+    description: >-
+      rise to the safe height, turn the part to its final orientation there (where
+      it clears everything), travel across, descend to the approach position
+    parameters: [SP, AP, SH, UP, NR]
     steps:
       - {command: move, to: "SP + (SH - dot(SP, UP)) * UP"}
+      - {command: rotate, orientation: NR}
       - {command: move, to: "AP + (SH - dot(AP, UP)) * UP"}
       - {command: move, to: AP}
   - id: detach

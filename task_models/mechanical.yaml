@@ -4,7 +4,9 @@
 # pair of equal curvature, (3) bolt and nut properties that mate. A bolt into an
 # unthreaded hole fails (3) and falls back to the planar insert, no screwing.
 # The extra slots hold the screwdriver's direction and the nut's hold position,
-# both observed from the hand.
+# both observed from the hand. The thread is consistent: the guarded move stops
+# where the threads first meet (the overlap DE above the final pose), and the
+# TN = DE / PI turns from there end at the observed orientation.
 kind: task_models
 models:
   - id: s-to-e-bolt-nut
@@ -31,12 +33,16 @@ models:
          meaning: "where the bolt is aligned with the thread axis"}
       - {symbol: PI, name: pitch, type: scalar, observe: thread-pitch,
          meaning: "the mated thread's pitch"}
-      - {symbol: DE, name: depth, type: scalar, observe: thread-depth,
-         meaning: "the engaged thread length (the shorter of bolt and nut)"}
+      - {symbol: DE, name: engagement, type: scalar, observe: thread-engagement,
+         meaning: "the axial overlap of the threads in the final pose"}
       - {symbol: ST, name: thread-start, type: vector, formula: NP + DE * AN,
-         meaning: "where the thread starts to engage"}
+         meaning: "where the thread first engages: the guarded move stops there"}
       - {symbol: TN, name: turns, type: scalar, formula: DE / PI,
-         meaning: "screwdriver turns to drive the bolt home"}
+         meaning: "turns from first engagement to the final pose"}
+      - {symbol: NS, name: start-orientation, type: rotation, observe: thread-start-orientation,
+         meaning: "the orientation at first engagement, so that the turns end at the observed one"}
+      - {symbol: HD, name: handedness, type: scalar, observe: thread-handedness,
+         meaning: "+1 right-hand thread, -1 left-hand"}
       - {symbol: SD, name: driver-direction, type: vector, observe: driver-direction,
          meaning: "approach direction of the screwdriver, from the observed hand"}
       - {symbol: HP, name: hold-position, type: vector, observe: hold-position,

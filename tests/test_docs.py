@@ -78,8 +78,8 @@ def test_step_5_a_new_primitive_and_its_text_form(tmp_path, capsys):
     assert shown in out
     program = json.loads((tmp_path / "program.json").read_text())
     press = [c for c in program["steps"][0]["commands"] if c["command"] == "press"]
-    assert press == [{"command": "press", "section": "s-to-h-keyed", "hand": None, "object": None,
-                      "orientation_rpy_deg": [0.0, 0.0, 0.0], "along": [0.0, 0.0, -1.0], "force": 40.0}]
+    assert len(press) == 1 and press[0]["along"] == [0.0, 0.0, -1.0] and press[0]["force"] == 40.0
+    assert press[0]["carried"] and press[0]["tcp"]["position"] == [0.0, 0.0, 43.0]
 
 
 def _shown_outputs():

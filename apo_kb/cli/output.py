@@ -86,11 +86,10 @@ def _program_text(steps, programs, kb) -> str:
 
 def _output_files(name, demonstration, steps, programs, kb) -> dict[str, str]:
     """NAMEprogram.txt, NAMEprogram.json and NAMEsteps.json: name -> text."""
-    from ..robot.renderers import render_json
+    from ..robot.renderers import program_json
 
     record = {"demonstration": str(demonstration), "steps": [s.to_dict() for s in steps]}
-    prog = {"steps": [{"title": f"step {k}", "manipulated": s.manipulated, "commands": render_json(p)}
-                      for k, (s, p) in enumerate(zip(steps, programs), 1)]}
+    prog = program_json(steps, programs, kb.gripper(), steps[0].after.unit)
     files = {f"{name}program.txt": _program_text(steps, programs, kb),
              f"{name}program.json": json.dumps(prog, indent=2) + "\n",
              f"{name}steps.json": json.dumps(record, indent=2) + "\n"}

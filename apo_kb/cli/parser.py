@@ -118,9 +118,13 @@ COMMANDS = {
         "assembly. With --out DIR, write program.txt, program.json and steps.json;\n"
         "nothing is written unless every step was recognised.",
         ["apo-kb run scenes/papers/001_castle/demonstration.yaml",
-         "apo-kb run scenes/papers/000_bar --out out/"],
+         "apo-kb run scenes/papers/000_bar --out out/",
+         "apo-kb run scenes/papers/000_bar --out out/ --export urscript"],
         [(("demonstration",), dict(metavar="DEMONSTRATION", help="a demonstration file or a folder of scenes")),
          (("--out",), dict(metavar="DIR", help="write the program and a record of every step here")),
+         (("--export",), dict(metavar="LANGUAGE", choices=["urscript"],
+                              help="also write the program in a robot language (urscript) to --out, "
+                                   "or print it without --out")),
          (("--explain",), dict(action="store_true", help="print the chain of decisions of every step"))]),
     "init": (
         "copy the shipped knowledge into a folder to edit",

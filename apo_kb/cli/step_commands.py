@@ -95,14 +95,14 @@ def cmd_recognize(args) -> int:
 
     from ..facade import recognize
     from ..robot.program import step_program
-    from ..robot.renderers import render_json, render_text
+    from ..robot.renderers import program_json, render_json, render_text
 
     kb = _kb(args)
     step = recognize(args.before, args.after, kb=kb, manipulated=args.manipulated)
     commands = step_program(step, kb)
     title = f"{step.manipulated}: {step.start.relation.name} -> 3d-s -> {step.end.relation.name}"
     if args.program:
-        text = (json.dumps({"steps": [{"title": title, "commands": render_json(commands)}]}, indent=2) + "\n"
+        text = (json.dumps(program_json([step], [commands], kb.gripper(), step.after.unit), indent=2) + "\n"
                 if args.program.endswith(".json") else render_text(commands, kb, title))
         from ..files.outputs import write_file
 
@@ -160,10 +160,19 @@ def cmd_run(args) -> int:
     states = load_demonstration(args.demonstration, kb=kb)
     steps, programs = _recognize_all(states, kb, progress=True)
     written = []
+    files = _output_files("", args.demonstration, steps, programs, kb)
+    if args.export:
+        from ..robot.exporters import export
+
+        suffix, script = export(args.export, json.loads(files["program.json"]))
+        if not args.out:
+            sys.stdout.write(script)
+            return EXIT_OK
+        files[f"program{suffix}"] = script
     if args.out:
         from ..files.outputs import write_output_set
 
-        written = write_output_set(args.out, _output_files("", args.demonstration, steps, programs, kb))
+        written = write_output_set(args.out, files)
     if args.json:
         _emit({"steps": [s.to_dict() for s in steps], "program": [render_json(p) for p in programs]})
         return EXIT_OK

@@ -17,8 +17,15 @@ import numpy as np
 from ..errors import InputError
 from ..tolerances import MAX_COORDINATE, ORTHONORMAL_TOL
 
-__all__ = ["matrix_from_rpy_deg", "rpy_deg_from_matrix", "matrix_from_quaternion", "check_rotation_matrix",
-           "transform_from_pose", "rotation_angle_deg"]
+__all__ = ["matrix_from_rpy_deg", "rpy_deg_from_matrix", "matrix_from_quaternion", "quaternion_from_matrix",
+           "matrix_from_rotvec", "rotvec_from_matrix", "matrix_about_axis", "check_rotation_matrix",
+           "transform_from_pose", "rotation_angle_deg", "RPY_CONVENTION"]
+
+# scipy's Rotation is imported inside the conversions that use it: it is heavy,
+# and reading a pose must not pay for it.
+
+#: The roll-pitch-yaw convention of every rpy in apo_kb, in scene files and programs.
+RPY_CONVENTION = "extrinsic x-y-z in degrees: R = Rz(yaw) Ry(pitch) Rx(roll)"
 
 #: Below this, ``|sin(pitch)|`` is one: roll and yaw turn about the same axis
 #: (gimbal lock) and the roll is reported as 0.
@@ -66,6 +73,37 @@ def matrix_from_quaternion(q) -> np.ndarray:
         [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
         [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
     ])
+
+
+def quaternion_from_matrix(r) -> np.ndarray:
+    """The unit quaternion (4,) (w, x, y, z), w >= 0, of a rotation (3, 3): the
+    inverse of :func:`matrix_from_quaternion`."""
+    from scipy.spatial.transform import Rotation
+
+    x, y, z, w = Rotation.from_matrix(np.asarray(r, dtype=float)).as_quat()
+    q = np.array([w, x, y, z])
+    return -q if w < 0 else q
+
+
+def matrix_from_rotvec(v) -> np.ndarray:
+    """Rotation (3, 3) from a rotation vector (3,): axis times angle in radians."""
+    from scipy.spatial.transform import Rotation
+
+    return Rotation.from_rotvec(np.asarray(v, dtype=float)).as_matrix()
+
+
+def rotvec_from_matrix(r) -> np.ndarray:
+    """The rotation vector (3,) (axis times angle in radians, angle <= pi) of a
+    rotation (3, 3): the inverse of :func:`matrix_from_rotvec`."""
+    from scipy.spatial.transform import Rotation
+
+    return Rotation.from_matrix(np.asarray(r, dtype=float)).as_rotvec()
+
+
+def matrix_about_axis(axis, angle_deg: float) -> np.ndarray:
+    """Rotation (3, 3) by ``angle_deg`` about unit ``axis`` (right-hand rule)."""
+    a = np.asarray(axis, dtype=float)
+    return matrix_from_rotvec(a / np.linalg.norm(a) * math.radians(angle_deg))
 
 
 def check_rotation_matrix(m) -> np.ndarray:

@@ -112,10 +112,14 @@ class TaskModel:
         }
 
 
-#: The fields every command has for its text form, beside its primitive's
-#: arguments: the tool centre point's target, the object's target, the object's
-#: orientation (roll, pitch, yaw in degrees) and its yaw alone.
-TEXT_FIELDS = ("hand", "object", "orientation", "yaw")
+#: The fields of a command for its text form, beside its primitive's arguments
+#: (see docs/programs.md): the tool centre point's position, rpy and quaternion,
+#: the object's position and rpy, and the fields some commands add. ``hand``,
+#: ``orientation`` and ``yaw`` are the first version's names of ``tcp``,
+#: ``object_rpy`` and its yaw.
+TEXT_FIELDS = ("tcp", "tcp_rpy", "tcp_quaternion", "object", "object_rpy", "direction", "distance", "centre",
+               "stop_force_n", "max_travel", "force_n", "axis_point", "angle_deg", "handedness", "torque_nm",
+               "hand", "orientation", "yaw")
 
 
 @dataclass

@@ -227,10 +227,40 @@ def _thread_pitch(ctx):
     return float(bolt.get("pitch", nut.get("pitch")))
 
 
-@observable("thread-depth", "scalar", "engaged length of the mated thread")
+@observable("thread-depth", "scalar", "the shorter threaded length of the mated bolt and nut (their properties)")
 def _thread_depth(ctx):
     _, props = _mated_thread(ctx)
     return float(min(props.get("bolt", {}).get("depth", math.inf), props.get("nut", {}).get("depth", math.inf)))
+
+
+@observable("thread-engagement", "scalar",
+            "how far the part travels along the axis from first engagement (its thread's leading end at the "
+            "mating thread's entry) to the final pose")
+def _thread_engagement(ctx):
+    c, _ = _mated_thread(ctx)
+    out = ctx.approach  # AN: out of the thread, toward where the part came from
+    m = ctx.after.surface_triangles(c.manipulated_surface.index).reshape(-1, 3) @ out
+    e = ctx.step.after.objects[c.environment].surface_triangles(c.environment_surface.index).reshape(-1, 3) @ out
+    return max(0.0, float(e.max() - m.min()))
+
+
+@observable("thread-handedness", "scalar", "+1 for a right-hand thread, -1 for a left-hand one")
+def _thread_handedness(ctx):
+    _, props = _mated_thread(ctx)
+    hand = props.get("bolt", props.get("nut", {})).get("hand", "right")
+    return 1.0 if hand == "right" else -1.0
+
+
+@observable("thread-start-orientation", "rotation",
+            "the part's orientation where its thread first engages: the final one turned back by the turns "
+            "the thread needs")
+def _thread_start_orientation(ctx):
+    from ..geometry.poses import matrix_about_axis, rpy_deg_from_matrix
+
+    turns = _thread_engagement(ctx) / _thread_pitch(ctx)
+    inward = -ctx.approach  # the part advances along -AN
+    back = matrix_about_axis(inward, -_thread_handedness(ctx) * turns * 360.0)
+    return rpy_deg_from_matrix(back @ ctx.after.object2world[:3, :3])
 
 
 @observable("hold-position", "vector", "where the second hand holds the nut, from the observed hand positions")

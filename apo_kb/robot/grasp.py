@@ -22,7 +22,7 @@ from ..knowledge.model import Gripper
 from ..geometry.vectors import perpendicular_to_vector
 from ..tolerances import mm_per_unit
 
-__all__ = ["gripper_parts", "choose_grasp", "grasp_frame", "grasp_chooser"]
+__all__ = ["gripper_parts", "choose_grasp", "grasp_frame", "grasp_chooser", "tcp_in_object"]
 
 
 def gripper_parts(gripper, opening: float, scale: float = 1.0) -> list[np.ndarray]:
@@ -40,6 +40,18 @@ def gripper_parts(gripper, opening: float, scale: float = 1.0) -> list[np.ndarra
         ((-px / 2, px / 2), (-py / 2, py / 2), (length - d, length - d + pz)),
     ]
     return [np.array([[x, y, z] for x in bx for y in by for z in bz]) for bx, by, bz in boxes]
+
+
+def tcp_in_object(grasp) -> np.ndarray:
+    """The tool centre point's pose (4, 4) in the object's frame at ``grasp``:
+    origin the grasp point, z from the palm toward the fingertips (against the
+    grasp's approach direction), x along the closing direction."""
+    rot, origin = grasp_frame(grasp, np.eye(4))
+    t = np.eye(4)
+    # grasp_frame's z points toward the palm; the TCP's toward the fingertips.
+    t[:3, :3] = rot @ np.diag([1.0, -1.0, -1.0])
+    t[:3, 3] = origin
+    return t
 
 
 def grasp_frame(grasp, object2world):
@@ -68,8 +80,8 @@ def _sweep(gripper, grasp, object2world, shift, scale):
 
 
 def choose_grasp(world, manipulated: str, final_position, approach_position, hand=None,
-                 gripper=None, scale: float = 1.0):
-    """The first grasp (nearest the hand, else highest) whose sweep is free.
+                 gripper=None, scale: float = 1.0, start=None):
+    """The first grasp (nearest the hand, else highest) whose sweeps are free.
 
     Parameters
     ----------
@@ -80,6 +92,9 @@ def choose_grasp(world, manipulated: str, final_position, approach_position, han
         The object's final and approach positions; the sweep is their difference.
     hand : (3,) float, optional
         The observed hand position.
+    start : (World, float), optional
+        The state before the step and the pre-grasp distance: the gripper's
+        approach to the grasp where the object waits must be free too.
 
     Returns
     -------
@@ -89,7 +104,7 @@ def choose_grasp(world, manipulated: str, final_position, approach_position, han
     Raises
     ------
     NoFreeGraspError
-        For an object without grasps, or when every sweep is blocked.
+        For an object without grasps, or when every grasp is blocked.
     """
     gripper = gripper or Gripper()
     obj = world.objects[manipulated]
@@ -106,25 +121,36 @@ def choose_grasp(world, manipulated: str, final_position, approach_position, han
     else:
         order = sorted(obj.grasps, key=lambda g: -float(at(g)[2]))
     shift = np.asarray(approach_position, float) - np.asarray(final_position, float)
-    eps = world.tolerances.distance ** 3
     report = []
     for g in order:
-        sweep = _sweep(gripper, g, t, shift, scale)
-        lo, hi = np.asarray(sweep.bounding_box()).reshape(2, 3)
-        blocked = []
-        for other in world.objects.values():
-            if other.id == manipulated:
-                continue
-            box = other.aabb
-            if (box[0] > hi).any() or (box[1] < lo).any():
-                continue
-            if (sweep ^ other.solid).volume() > eps:
-                blocked.append(other.id)
+        blocked = _blocking(world, manipulated, _sweep(gripper, g, t, shift, scale))
+        if start is not None:
+            before, pre = start
+            t0 = before.objects[manipulated].object2world
+            lift = t0[:3, :3] @ g.approach * pre
+            blocked += [b for b in _blocking(before, manipulated, _sweep(gripper, g, t0, lift, scale))
+                        if b not in blocked]
         report.append((g.name or f"#{obj.grasps.index(g)}", blocked))
         if not blocked:
             return g, report
     raise NoFreeGraspError(f"no free grasp for {manipulated}: " + "; ".join(
         f"grasp {name} is blocked by {', '.join(b)}" for name, b in report))
+
+
+def _blocking(world, manipulated, sweep) -> list[str]:
+    """The objects (but the manipulated one) that ``sweep`` cuts into."""
+    lo, hi = np.asarray(sweep.bounding_box()).reshape(2, 3)
+    eps = world.tolerances.distance ** 3
+    out = []
+    for other in world.objects.values():
+        if other.id == manipulated:
+            continue
+        box = other.aabb
+        if (box[0] > hi).any() or (box[1] < lo).any():
+            continue
+        if (sweep ^ other.solid).volume() > eps:
+            out.append(other.id)
+    return out
 
 
 def grasp_chooser(gripper=None):
@@ -136,7 +162,8 @@ def grasp_chooser(gripper=None):
     def choose(step, final_position, approach_position):
         g, report = choose_grasp(step.after, step.manipulated, final_position, approach_position,
                                  hand=step.after.hand, gripper=gripper,
-                                 scale=1.0 / mm_per_unit(step.after.unit))
+                                 scale=1.0 / mm_per_unit(step.after.unit),
+                                 start=(step.before, step.settings.grasp_clearance))
         step.grasp_report = report
         return g
 

@@ -1,13 +1,18 @@
-"""Robot programs: a recognised step expanded into primitive commands.
+"""Robot programs: a recognised step expanded into commands a robot can execute.
 
 A step's program follows the knowledge base's step skeleton
 (``task_models/step_skeleton.yaml``, 000 section 4.7): grasp the object where it
 waits, detach it (a-to-s), carry it above the safe height to the approach
 position (s-to-s), the task models' macros, and let go. Each macro step is a
-primitive command whose arguments are formulas over the section's values;
-they are evaluated here into numbers. Positions in macros are of the object's
-body origin unless the section's frame is the hand; the hand's position adds
-the chosen grasp's offset.
+primitive command whose arguments are formulas over the section's values.
+
+Every command carries, in the world frame and the scene's units, the tool
+centre point's pose and the manipulated object's pose at its end, and whether
+the object is carried (the contract of ``docs/programs.md``): positions in the
+macros are of the object's origin (or, in sections with ``frame: hand``, of the
+tool centre point), and the TCP follows from the grasp while the object is
+carried. Commands that change nothing are left out; a screw longer than the
+wrist's turn is split into regrasp cycles.
 """
 
 from __future__ import annotations
@@ -17,17 +22,28 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import FormulaError, KnowledgeError, RecognitionError
-from ..geometry.poses import matrix_from_rpy_deg, rpy_deg_from_matrix
+from ..geometry.poses import matrix_about_axis, matrix_from_rpy_deg, rotation_angle_deg
 from ..knowledge.formulas import parse_formula
 from ..reasoning.instantiation import slot_values
 from ..reasoning.observables import OBSERVABLES, SlotContext, observe
+from ..tolerances import mm_per_unit
+from .grasp import tcp_in_object
+from .paths import blocking, gripper_solid, translation_sweep
 
-__all__ = ["Command", "step_program"]
+__all__ = ["Command", "step_program", "GUARD_OVERTRAVEL_MM", "SCREW_TORQUE_NM"]
+
+#: How far past the expected contact a guarded move may travel before it is a
+#: failure, in mm (scaled to the scene's unit).
+GUARD_OVERTRAVEL_MM = 5.0
+#: Torque limit of a screwing turn, newton metres (an M8 bolt's seating torque).
+SCREW_TORQUE_NM = 2.0
+#: Below this, a translation (scene units) or a turn (degrees) is no motion.
+_STILL = 1e-9
 
 
 @dataclass
 class Command:
-    """One primitive command with numeric arguments.
+    """One executable command.
 
     Attributes
     ----------
@@ -37,36 +53,50 @@ class Command:
     section : str
         The part of the step it belongs to (a skeleton section's id, or a task
         model id for the recognised arcs).
-    hand : (3,) float or None
-        The hand's (tool centre point's) target position, world frame.
-    obj : (3,) float or None
-        The object's target position, world frame.
-    orientation : (3,) float
-        The object's orientation, roll, pitch, yaw in degrees.
+    tcp : (4, 4) float or None
+        The tool centre point's pose at the end of the command; None before
+        the first motion.
+    obj : (4, 4) float
+        The manipulated object's pose at the end of the command.
+    carried : bool
+        Whether the gripper holds the object at the end of the command.
     args : dict
-        Other arguments (``along``, ``distance``, ``turns``, ``axis``, ``at``).
+        The command's own fields (``direction``, ``distance``, ``centre``,
+        ``stop_force_n``, ``max_travel``, ``axis``, ``axis_point``, ``pitch``,
+        ``angle_deg``, ``handedness``, ``torque_nm``, ``at`` and the arguments
+        of primitives added in YAML).
     """
 
     op: str
     section: str
-    hand: np.ndarray | None = None
-    obj: np.ndarray | None = None
-    orientation: np.ndarray | None = None
+    tcp: np.ndarray | None
+    obj: np.ndarray
+    carried: bool
     args: dict = field(default_factory=dict)
 
 
-def step_program(step, kb) -> list[Command]:
+@dataclass
+class _State:
+    obj: np.ndarray
+    tcp: np.ndarray | None
+    grasp: np.ndarray          # the TCP in the object's frame, while carried
+    carried: bool = False
+
+
+def step_program(step, kb, gripper=None) -> list[Command]:
     """The commands of one recognised step (see the module docstring)."""
     if kb.skeleton is None:
         raise KnowledgeError("expected a step skeleton (kind: step_skeleton) in the knowledge base; found none")
+    gripper = gripper or kb.gripper()
     before = step.before.objects[step.manipulated]
-    r0, p0 = before.object2world[:3, :3], before.object2world[:3, 3]
-    state = {"obj": p0.copy(), "rot": r0.copy(), "rpy": rpy_deg_from_matrix(r0)}
+    state = _State(before.object2world.copy(), None, tcp_in_object(step.grasp))
     ctx = SlotContext(step, None, step.arcs[-1].position, None, step.grasp)
     out: list[Command] = []
     for name, macro, values, types, frame in _sections(step, kb, ctx):
         for idx in range(len(macro.steps)):
-            out.append(_command(name, macro, idx, values, types, kb, state, step.grasp, frame))
+            prim = kb.primitives[macro.steps[idx]["command"]]
+            args = _arguments(macro, idx, prim, values, types, name)
+            out.extend(_commands(name, prim.id, args, frame, state, step, gripper))
     return out
 
 
@@ -110,32 +140,208 @@ def _arguments(macro, idx, prim, values, types, section) -> dict:
     return args
 
 
-def _command(section, macro, idx, values, types, kb, state, grasp, frame) -> Command:
-    prim = kb.primitives[macro.steps[idx]["command"]]
-    args = _arguments(macro, idx, prim, values, types, section)
-    cmd = Command(prim.id, section, orientation=state["rpy"].copy())
-    if "orientation" in args:  # a rotation turns the held object in place
-        state["rpy"] = np.asarray(args["orientation"], float)
-        state["rot"] = matrix_from_rpy_deg(state["rpy"])
-        cmd.orientation = state["rpy"].copy()
-        cmd.obj = state["obj"].copy()
-    elif "to" in args:
+def _emit(section, op, state, **args) -> Command:
+    return Command(op, section, None if state.tcp is None else state.tcp.copy(), state.obj.copy(),
+                   state.carried, args)
+
+
+def _move_tcp(state, tcp):
+    state.tcp = tcp
+    if state.carried:
+        state.obj = tcp @ np.linalg.inv(state.grasp)
+
+
+def _move_obj(state, obj):
+    state.obj = obj
+    if state.carried:
+        state.tcp = obj @ state.grasp
+
+
+def _translated(t, v):
+    out = t.copy()
+    out[:3, 3] = out[:3, 3] + v
+    return out
+
+
+def _commands(section, op, args, frame, state, step, gripper) -> list[Command]:
+    """The commands of one macro step; the state moves to their end."""
+    if op == "screw":
+        return _screw(section, args, state, step, gripper)
+    if state.tcp is None:
+        if op in ("release", "grasp", "hold") and "to" not in args:  # before the first motion
+            return [_emit(section, op, state, **_plain(args))]
+        state.tcp = state.obj @ state.grasp  # the grasp's orientation; the first motion sets the place
+    if "orientation" in args:  # turn the object in place, about its origin
+        target = matrix_from_rpy_deg(args["orientation"])
+        if rotation_angle_deg(target.T @ state.obj[:3, :3]) <= _STILL:
+            return []
+        centre = state.obj[:3, 3].copy()
+        new = state.obj.copy()
+        new[:3, :3] = target
+        _move_obj(state, new)
+        return [_emit(section, op, state, centre=centre)]
+    if "to" in args:
         target = np.asarray(args["to"], float)
+        current = (state.tcp if frame == "hand" else state.obj)[:3, 3]
+        if np.linalg.norm(target - current) <= _STILL:
+            return []
         if frame == "hand":
-            cmd.hand = target
+            _move_tcp(state, _translated(state.tcp, target - current))
         else:
-            cmd.obj = target
-            state["obj"] = target.copy()
-    elif "distance" in args and "along" in args:
-        state["obj"] = state["obj"] + np.asarray(args["along"], float) * float(args["distance"])
-        cmd.obj = state["obj"].copy()
-    for k, v in args.items():
-        if k not in ("to", "orientation"):
-            cmd.args[k] = float(v) if np.ndim(v) == 0 else np.asarray(v, float)
-    if "turns" in args:
-        if "NP" in values:  # the screw drives the object home
-            state["obj"] = np.asarray(values["NP"], float).copy()
-            cmd.obj = state["obj"].copy()
-    if cmd.hand is None and cmd.obj is not None:
-        cmd.hand = state["rot"] @ grasp.position + cmd.obj
-    return cmd
+            _move_obj(state, _translated(state.obj, target - current))
+        extra = {}
+        if op == "move-to-contact" or "along" in args:
+            d = target - current
+            extra["direction"] = d / np.linalg.norm(d)
+        if op == "move-to-contact":
+            scale = 1.0 / _mm(step)
+            extra.update(stop_force_n=gripper.contact_force,
+                         max_travel=float(np.linalg.norm(target - current)) + GUARD_OVERTRAVEL_MM * scale)
+        return [_emit(section, op, state, **extra)]
+    if "distance" in args and "along" in args:
+        along = np.asarray(args["along"], float)
+        along = along / np.linalg.norm(along)
+        _move_tcp(state, _translated(state.tcp, along * float(args["distance"])))
+        return [_emit(section, op, state, direction=along, distance=float(args["distance"]))]
+    if op == "grasp":
+        state.carried = True
+        state.tcp = state.obj @ state.grasp
+        return [_emit(section, op, state, force_n=gripper.closing_force)]
+    if op == "release":
+        state.carried = False
+        return [_emit(section, op, state)]
+    return [_emit(section, op, state, **_plain(args))]
+
+
+def _plain(args) -> dict:
+    return {k: (float(v) if np.ndim(v) == 0 else np.asarray(v, float)) for k, v in args.items()}
+
+
+def _mm(step) -> float:
+    return mm_per_unit(step.after.unit)
+
+
+def _screw(section, args, state, step, gripper) -> list[Command]:
+    """Turns about the thread axis through the object's origin, advancing by the
+    pitch: a helix. Each cycle turns as far as the closed gripper, carried along
+    the helix, meets nothing but the part, and as the wrist allows; then the
+    gripper lets go, withdraws, turns back to where the next cycle has the most
+    room and its fingers come down freely, and closes again."""
+    axis = np.asarray(args["axis"], float)
+    axis = axis / np.linalg.norm(axis)
+    pitch, turns, hand = float(args["pitch"]), float(args["turns"]), 1.0 if float(args["hand"]) >= 0 else -1.0
+    helix = _Helix(state, step, gripper, axis, pitch, hand)
+    total = abs(turns) * 360.0
+    span = gripper.wrist_turn_deg
+    wrist = span / 2.0  # the wrist's turn within its range: a grasp is made at mid-range
+    out, done = [], 0.0
+    while total - done > _STILL:
+        limit = min(span - wrist, total - done)
+        angle = helix.room(state.tcp, state.obj, limit)
+        if angle < min(_MIN_CYCLE_DEG, limit) - _STILL:  # no room this way: regrasp first
+            back = helix.best_back_turn(state, wrist, total - done)
+            out.extend(_regrasp(section, state, axis, -hand * back, step.settings.grasp_clearance, gripper))
+            wrist -= back
+            limit = min(span - wrist, total - done)
+            angle = helix.room(state.tcp, state.obj, limit)
+        if angle < min(_MIN_CYCLE_DEG, limit) - _STILL:
+            raise RecognitionError(f"no room to screw {step.manipulated}: the gripper's fingers meet "
+                                   f"something within {angle:.0f} degrees of the grasp")
+        point = state.obj[:3, 3].copy()
+        _move_obj(state, helix.turn(state.obj, angle) @ state.obj)
+        out.append(_emit(section, "screw", state, axis=axis, axis_point=point, pitch=pitch, angle_deg=angle,
+                         handedness="right" if hand > 0 else "left", torque_nm=SCREW_TORQUE_NM))
+        done += angle
+        wrist += angle
+        if total - done > _STILL:
+            back = helix.best_back_turn(state, wrist, total - done)
+            out.extend(_regrasp(section, state, axis, -hand * back, step.settings.grasp_clearance, gripper))
+            wrist -= back
+    return out
+
+
+#: The shortest turn of a screwing cycle worth a regrasp, degrees.
+_MIN_CYCLE_DEG = 10.0
+#: Angular step of the collision search along the helix, degrees.
+_ARC_STEP_DEG = 5.0
+#: Step between the candidate back-turns of a regrasp, degrees.
+_BACK_STEP_DEG = 15.0
+
+
+class _Helix:
+    """The screw's helix and the gripper's collisions along it."""
+
+    def __init__(self, state, step, gripper, axis, pitch, hand):
+        self.step, self.gripper, self.axis, self.pitch, self.hand = step, gripper, axis, pitch, hand
+        self.scale = 1.0 / _mm(step)
+        self.opening = (step.grasp.opening if step.grasp.opening is not None
+                        else gripper.default_opening * self.scale)
+        self._blocking, self._solid, self._sweep = blocking, gripper_solid, translation_sweep
+
+    def turn(self, obj, angle) -> np.ndarray:
+        """The rigid motion (4, 4) of ``angle`` degrees along the helix through ``obj``'s origin."""
+        point = obj[:3, 3]
+        t = np.eye(4)
+        t[:3, :3] = matrix_about_axis(self.axis, self.hand * angle)
+        t[:3, 3] = point - t[:3, :3] @ point + self.axis * self.pitch * angle / 360.0
+        return t
+
+    def _free(self, tcp) -> bool:
+        g = self._solid(self.gripper, self.opening, tcp, self.scale)
+        return not self._blocking(self.step.after, g, exclude=(self.step.manipulated,))
+
+    def room(self, tcp, obj, limit) -> float:
+        """How far (degrees, up to ``limit``) the closed gripper can turn along the helix."""
+        for d in np.arange(_ARC_STEP_DEG, limit + _ARC_STEP_DEG, _ARC_STEP_DEG):
+            if not self._free(self.turn(obj, min(d, limit)) @ tcp):
+                return max(0.0, d - _ARC_STEP_DEG)
+        return float(limit)
+
+    def best_back_turn(self, state, wrist, remaining) -> float:
+        """The back-turn (at most the wrist's present turn ``wrist``) after which
+        the open fingers come down freely and the next cycle has the most room."""
+        span = self.gripper.wrist_turn_deg
+        up = -state.tcp[:3, 2]
+        lift = self.step.settings.grasp_clearance
+        best, room = None, -1.0
+        for b in np.arange(wrist, _ARC_STEP_DEG / 2, -_BACK_STEP_DEG):
+            rot = np.eye(4)  # a turn of the open gripper alone: no advance
+            rot[:3, :3] = matrix_about_axis(self.axis, -self.hand * b)
+            point = state.obj[:3, 3]
+            rot[:3, 3] = point - rot[:3, :3] @ point
+            down = rot @ state.tcp
+            sweep = self._sweep(self.gripper, self.opening, _translated(down, up * lift), down, self.scale)
+            if self._blocking(self.step.after, sweep, exclude=(self.step.manipulated,)):
+                continue
+            limit = min(span - (wrist - b), remaining)
+            here = self.room(down, state.obj, limit)
+            if here > room + _STILL:
+                best, room = float(b), here
+            if room >= limit - _STILL:
+                break
+        if best is None:
+            raise RecognitionError(f"no free regrasp for {self.step.manipulated} while screwing: the fingers "
+                                   f"meet something at every turn back")
+        return best
+
+
+def _regrasp(section, state, axis, angle, lift, gripper) -> list[Command]:
+    """Open, withdraw the fingers off the part, turn the wrist back by ``angle``
+    about the axis, come back and close."""
+    state.carried = False
+    out = [_emit(section, "release", state)]
+    up = -state.tcp[:3, 2]  # from the fingertips toward the palm
+    _move_tcp(state, _translated(state.tcp, up * lift))
+    out.append(_emit(section, "depart", state, direction=up, distance=lift))
+    back = np.eye(4)
+    back[:3, :3] = matrix_about_axis(axis, angle)
+    point = state.obj[:3, 3]  # about the thread axis through the part
+    back[:3, 3] = point - back[:3, :3] @ point
+    state.tcp = back @ state.tcp
+    out.append(_emit(section, "rotate", state, centre=point.copy()))
+    _move_tcp(state, _translated(state.tcp, -up * lift))
+    out.append(_emit(section, "approach", state, direction=-up))
+    state.grasp = np.linalg.inv(state.obj) @ state.tcp
+    state.carried = True
+    out.append(_emit(section, "grasp", state, force_n=gripper.closing_force))
+    return out

@@ -1,10 +1,10 @@
-"""Programs as text (the papers' Figure 10) and as JSON-ready data.
+"""Programs as text (the papers' Figure 10 style) and as JSON (the contract of
+``docs/programs.md``, schema ``apo_kb/files/schemas/program.schema.json``).
 
 The text form of each command comes from its primitive's ``text`` template in
-the knowledge base (``task_models/macros.yaml``): ``{hand}``, ``{object}``,
-``{orientation}``, ``{yaw}`` and the primitive's arguments are filled in,
-vectors as comma-separated numbers with three decimals. The JSON form follows
-``apo_kb/files/schemas/program.schema.json``.
+the knowledge base (``task_models/macros.yaml``); its fields are the command's
+(:data:`~apo_kb.knowledge.model.TEXT_FIELDS`) and the primitive's arguments,
+vectors as comma-separated numbers with three decimals.
 """
 
 from __future__ import annotations
@@ -13,26 +13,36 @@ import re
 
 import numpy as np
 
+from ..geometry.poses import RPY_CONVENTION, quaternion_from_matrix, rpy_deg_from_matrix
 from ..geometry.vectors import json_rounded
 
-__all__ = ["render_text", "render_json"]
+__all__ = ["render_text", "render_json", "pose_json", "program_json", "PROGRAM_FORMAT", "PROGRAM_VERSION"]
+
+PROGRAM_FORMAT = "apo-kb-program"
+PROGRAM_VERSION = 2
 
 _FIELD = re.compile(r"\{([a-z_]+)\}")
 
 
 def _number(x: float) -> str:
-    s = f"{x:.3f}"
+    s = f"{round(float(x), 9) + 0.0:.3f}"
     return "0.000" if s == "-0.000" else s
 
 
 def _fmt(v) -> str:
-    a = np.atleast_1d(np.asarray(v, float))
-    return ", ".join(_number(x) for x in a)
+    if isinstance(v, str):
+        return v
+    return ", ".join(_number(x) for x in np.atleast_1d(np.asarray(v, float)))
 
 
 def _fields(c) -> dict:
-    yaw = c.orientation[2] if c.orientation is not None else 0.0
-    out = {"hand": c.hand, "object": c.obj, "orientation": c.orientation, "yaw": yaw}
+    out = {}
+    if c.tcp is not None:
+        out.update(tcp=c.tcp[:3, 3], tcp_rpy=rpy_deg_from_matrix(c.tcp[:3, :3]),
+                   tcp_quaternion=quaternion_from_matrix(c.tcp[:3, :3]))
+    out.update(object=c.obj[:3, 3], object_rpy=rpy_deg_from_matrix(c.obj[:3, :3]))
+    # the first version's names, for text forms written before the contract
+    out.update(hand=out.get("tcp"), orientation=out["object_rpy"], yaw=out["object_rpy"][2])
     out.update(c.args)
     return out
 
@@ -41,8 +51,8 @@ def _line(c, kb) -> str:
     prim = kb.primitives.get(c.op) if kb is not None else None
     fields = _fields(c)
     if prim is None or prim.text is None:
-        pose = "" if c.hand is None else f"({_fmt(c.hand)}, {_number(fields['yaw'])})"
-        return f"{c.op.upper()} ({pose})"
+        pose = "" if c.tcp is None else f"({_fmt(fields['tcp'])}), ({_fmt(fields['tcp_rpy'])})"
+        return f"{c.op.upper()} (1, {pose})" if pose else f"{c.op.upper()} (1)"
 
     def fill(m):
         v = fields.get(m.group(1))
@@ -64,9 +74,39 @@ def render_text(commands, kb, title: str | None = None) -> str:
     return "\n".join(lines) + "\n"
 
 
+def pose_json(t) -> dict | None:
+    """A pose (4, 4) as ``position``, ``quaternion_wxyz`` and ``rpy_deg``."""
+    if t is None:
+        return None
+    return {"position": json_rounded(t[:3, 3]), "quaternion_wxyz": json_rounded(quaternion_from_matrix(t[:3, :3]), 9),
+            "rpy_deg": json_rounded(rpy_deg_from_matrix(t[:3, :3]))}
+
+
+def _value(v):
+    if isinstance(v, str):
+        return v
+    return json_rounded(v)
+
+
 def render_json(commands) -> list[dict]:
     """The commands as JSON-ready dictionaries."""
-    return [{"command": c.op, "section": c.section, "hand": json_rounded(c.hand),
-             "object": json_rounded(c.obj), "orientation_rpy_deg": json_rounded(c.orientation),
-             **{k: (json_rounded(v) if isinstance(v, (np.ndarray, float)) else v) for k, v in c.args.items()}}
+    return [{"command": c.op, "section": c.section, "tcp": pose_json(c.tcp), "object": pose_json(c.obj),
+             "carried": c.carried, **{k: _value(v) for k, v in c.args.items()}}
             for c in commands]
+
+
+def program_json(steps, programs, gripper, unit: str) -> dict:
+    """A whole program: the header of the contract and each step's commands,
+    with the object's pose before and the observed pose after the step."""
+    return {
+        "format": PROGRAM_FORMAT, "version": PROGRAM_VERSION, "frame": "world",
+        "units": {"length": unit, "angle": "deg", "force": "N", "torque": "N m"},
+        "rpy_convention": RPY_CONVENTION, "quaternion_order": "w, x, y, z",
+        "tcp_frame": "origin between the fingertips; z from the palm toward the fingertips; x along the closing direction",
+        "gripper": gripper.to_dict(),
+        "steps": [{"title": f"step {k}", "manipulated": s.manipulated,
+                   "object_before": pose_json(s.before.objects[s.manipulated].object2world),
+                   "object_after": pose_json(s.after.objects[s.manipulated].object2world),
+                   "commands": render_json(p)}
+                  for k, (s, p) in enumerate(zip(steps, programs), 1)],
+    }

@@ -68,3 +68,20 @@ def test_poses_round_trip():
             np.testing.assert_allclose(matrix_from_quaternion(q), r, atol=1e-9)
         t = transform_from_pose({"position": [1, 2, 3], "matrix": r.tolist()})
         np.testing.assert_allclose(t[:3, :3], r)
+
+
+@given(roll=angles, pitch=st.floats(-89.9, 89.9), yaw=angles)
+def test_quaternion_and_rotation_vector_round_trips(roll, pitch, yaw):
+    from apo_kb.geometry.poses import matrix_from_rotvec, quaternion_from_matrix, rotvec_from_matrix
+
+    r = matrix_from_rpy_deg([roll, pitch, yaw])
+    q = quaternion_from_matrix(r)
+    assert q[0] >= 0 and abs(np.linalg.norm(q) - 1) < 1e-12
+    np.testing.assert_allclose(matrix_from_quaternion(q), r, atol=1e-9)
+    np.testing.assert_allclose(matrix_from_rotvec(rotvec_from_matrix(r)), r, atol=1e-9)
+
+
+def test_rotation_about_an_axis_is_right_handed():
+    from apo_kb.geometry.poses import matrix_about_axis
+
+    np.testing.assert_allclose(matrix_about_axis([0, 0, 1], 90) @ [1, 0, 0], [0, 1, 0], atol=1e-12)

@@ -43,32 +43,71 @@ def test_slots_and_program_are_consistent(kb, demo):
     for step in steps_of(kb, demo):
         for arc in step.arcs:
             s = arc.slots
-            if "AP" in s:  # the approach point lies on AN from the pose, at AD
+            if "AP" in s and "DE" not in s:  # the approach point lies on AN from the pose, at AD
                 np.testing.assert_allclose(s["AP"], s["NP"] + s["AD"] * s["AN"], atol=1e-9)
                 assert abs(np.linalg.norm(s["AN"]) - 1) < 1e-9 and s["AD"] > 0
         cmds = step_program(step, kb)
         sections = list(dict.fromkeys(c.section for c in cmds))
         assert sections == ["grasp", "a-to-s", "s-to-s"] + [a.model.id for a in step.arcs] + ["ungrasp"]
-        last_motion = [c for c in cmds if c.section == step.arcs[-1].model.id and c.obj is not None][-1]
-        np.testing.assert_allclose(last_motion.obj, step.arcs[-1].slots["NP"], atol=1e-9)
-        obj = step.after.objects[step.manipulated]
-        np.testing.assert_allclose(last_motion.hand, obj.object2world[:3, :3] @ step.grasp.position
-                                   + step.arcs[-1].slots["NP"], atol=1e-6)
-        # the transfer rises to the safe height
+        # the object ends where it was observed (after the clean-up), released
+        final = step.after.objects[step.manipulated].object2world
+        np.testing.assert_allclose(cmds[-1].obj[:3, 3], step.arcs[-1].slots["NP"], atol=1e-6)
+        np.testing.assert_allclose(cmds[-1].obj[:3, :3], final[:3, :3], atol=1e-6)
+        assert not cmds[-1].carried
+        # from the grasp to the first release, the TCP is the grasp on the object
+        first = next(i for i, c in enumerate(cmds) if c.op == "grasp")
+        held = [c for c in cmds[first:] if c.carried]
+        held = held[:next((i for i, c in enumerate(cmds[first:]) if c.op == "release"), len(held))]
+        rel = np.linalg.inv(held[0].obj) @ held[0].tcp
+        for c in held:
+            np.testing.assert_allclose(np.linalg.inv(c.obj) @ c.tcp, rel, atol=1e-6)
+        # the transfer rises to the safe height and turns the part there
         transfer = [c for c in cmds if c.section == "s-to-s"]
-        assert transfer[0].obj[2] == pytest.approx(step.settings.safe_height)
-        text = render_text(cmds)
-        assert text.count("CLOSE (1)") == 1 and "DEPARTS (1, (30.000))" in text
+        assert transfer[0].obj[2, 3] == pytest.approx(step.settings.safe_height)
+        for c in transfer:
+            if c.op == "rotate":
+                assert c.obj[2, 3] == pytest.approx(step.settings.safe_height)
+        # no command that changes nothing
+        for a, b in zip(cmds, cmds[1:]):
+            if b.op in ("move", "approach", "rotate") and a.tcp is not None:
+                assert not np.allclose(a.tcp, b.tcp), b
+        text = render_text(cmds, kb)
+        regrasps = sum(1 for c in cmds if c.op == "grasp") - 1  # while screwing
+        screws = sum(1 for c in cmds if c.op == "screw")
+        assert regrasps in ((0,) if not screws else (screws - 1, screws))
+        assert text.count("CLOSE (1)") == 1 + regrasps and "DEPARTS (1, (0.000, 0.000, 1.000), 30.000)" in text
         assert json.loads(json.dumps(render_json(cmds)))
 
 
-def test_bolt_nut_turns_and_screw_axis(kb):
+def test_bolt_nut_turns_start_where_the_threads_meet(kb):
     bolt = steps_of(kb, "000_bar")[1]
     s = bolt.arcs[0].slots
-    assert s["TN"] == pytest.approx(16 / 1.25)  # engaged depth over pitch
-    np.testing.assert_allclose(s["SD"], -s["AN"])
-    screw = [c for c in step_program(bolt, kb) if c.op == "screw"]
-    assert len(screw) == 1 and screw[0].args["turns"] == pytest.approx(12.8)
+    assert s["TN"] == pytest.approx(s["DE"] / 1.25)
+    np.testing.assert_allclose(s["ST"], s["NP"] + s["DE"] * s["AN"])
+    cmds = step_program(bolt, kb)
+    screws = [c for c in cmds if c.op == "screw"]
+    assert sum(c.args["angle_deg"] for c in screws) == pytest.approx(s["TN"] * 360)
+    assert all(c.args["angle_deg"] <= kb.gripper().wrist_turn_deg + 1e-9 for c in screws)
+    assert all(c.args["pitch"] == 1.25 and c.args["handedness"] == "right" for c in screws)
+    np.testing.assert_allclose(screws[0].args["axis"], -s["AN"])
+    guarded = next(c for c in cmds if c.op == "move-to-contact")
+    np.testing.assert_allclose(guarded.obj[:3, 3], s["ST"], atol=1e-9)
+    assert guarded.args["stop_force_n"] == kb.gripper().contact_force
+
+
+def test_a_nut_turns_in_from_first_engagement_to_its_observed_flats(kb):
+    """The guarded move stops where the nut's thread meets the stud's, and the
+    turns from there end at the observed orientation (the hex's flats)."""
+    from apo_kb.geometry.poses import rotation_angle_deg
+
+    nut = steps_of(kb, "000_assembly")[3]
+    s = nut.arcs[0].slots
+    assert s["DE"] > 6.5  # the threads overlap more than the nut is thick: the stud stands out
+    cmds = step_program(nut, kb)
+    screws = [c for c in cmds if c.op == "screw"]
+    assert sum(c.args["angle_deg"] for c in screws) == pytest.approx(s["DE"] / s["PI"] * 360)
+    final = nut.after.objects[nut.manipulated].object2world
+    assert rotation_angle_deg(final[:3, :3].T @ cmds[-1].obj[:3, :3]) < 1e-4
 
 
 @pytest.mark.parametrize("after, models, why", [

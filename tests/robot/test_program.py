@@ -28,11 +28,11 @@ def test_text_forms_come_from_the_primitives(bar_step, kb_copy):
     kb, step = bar_step
     text = render_text(step_program(step, kb), kb)
     assert "MOVES (1, (" in text and "CLOSE (1)" in text and "-0.000" not in text
-    edit(kb_copy / "task_models" / "macros.yaml", 'text: "CLOSE (1)"', 'text: "GRIP ({hand})"')
+    edit(kb_copy / "task_models" / "macros.yaml", 'text: "CLOSE (1)"', 'text: "GRIP ({tcp}), {force_n}"')
     mine = load_kb([kb_copy], builtin=False, use_cache=False)
     step2 = recognize(BAR / "s0_parts_waiting.yaml", BAR / "s1_bar_across_bodies.yaml", kb=mine)
     text2 = render_text(step_program(step2, mine), mine)
-    assert "GRIP ()" in text2 and "CLOSE (1)" not in text2
+    assert "GRIP (400.000, 75.000, 8.000), 70.000" in text2 and "CLOSE (1)" not in text2
 
 
 def test_a_skeleton_without_the_detach_is_a_yaml_edit(kb_copy):
@@ -54,5 +54,8 @@ def test_json_program_carries_every_argument(bar_step):
     kb, step = bar_step
     cmds = render_json(step_program(step, kb))
     depart = next(c for c in cmds if c["command"] == "depart")
-    assert depart["distance"] == 30.0 and depart["along"] == [0.0, 0.0, 1.0]
+    assert depart["distance"] == 30.0 and depart["direction"] == [0.0, 0.0, 1.0] and depart["carried"]
+    guard = next(c for c in cmds if c["command"] == "move-to-contact")
+    assert guard["stop_force_n"] == 10.0 and guard["max_travel"] == pytest.approx(36.0 + 5.0)
+    assert set(guard["tcp"]) == {"position", "quaternion_wxyz", "rpy_deg"}
     json.dumps(cmds)

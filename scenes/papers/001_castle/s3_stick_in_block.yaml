@@ -84,3 +84,8 @@ objects:
     approach: [0, 0, 1]
     closing: [1, 0, 0]
     opening: 30
+  - name: side
+    position: [0, 0, 30]
+    approach: [-1, 0, 0]
+    closing: [0, 1, 0]
+    opening: 30

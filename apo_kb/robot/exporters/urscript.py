@@ -1,0 +1,133 @@
+"""URScript for Universal Robots from the program contract.
+
+Poses become ``p[x, y, z, rx, ry, rz]`` in metres with an axis-angle rotation
+vector; straight lines ``movel``; rotations about a centre and screws become
+``movel`` through waypoints every few degrees of the arc or helix; guarded moves
+a ``force_mode`` descent that stops on the contact force or the maximum travel;
+the gripper and the second hand are functions the user binds to their drivers
+(``apo_grasp``, ``apo_release``, ``apo_hold``), defined at the top of the script.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ...geometry.poses import matrix_about_axis, matrix_from_quaternion, rotvec_from_matrix
+from ...tolerances import mm_per_unit
+from .registry import exporter
+
+__all__ = ["to_urscript"]
+
+#: Waypoints along arcs and helices, degrees apart.
+ARC_STEP_DEG = 10.0
+#: Tool speeds and accelerations of the generated moves (m/s, m/s^2).
+SPEED, ACCEL, GUARD_SPEED = 0.1, 0.5, 0.01
+
+_PRELUDE = """\
+# apo-kb program, exported to URScript. Lengths in metres, rotations as axis-angle vectors.
+# Bind these to your gripper's and fixture's drivers:
+def apo_grasp(force):
+  textmsg("apo_grasp: close the gripper with force (N) ", force)
+end
+def apo_release():
+  textmsg("apo_release: open the gripper")
+end
+def apo_hold(at):
+  textmsg("apo_hold: hold the part at ", at)
+end
+# A guarded move: along the unit direction at low speed until the contact force
+# reaches force (N), failing after max_travel (m).
+def apo_guarded(direction, force, max_travel):
+  start = get_actual_tcp_pose()
+  force_mode(tool_pose(), [1, 1, 1, 0, 0, 0], [0, 0, 0, 0, 0, 0], 2, [0.02, 0.02, 0.02, 0.1, 0.1, 0.1])
+  while norm(get_tcp_force()) < force:
+    if pose_dist(start, get_actual_tcp_pose()) > max_travel:
+      end_force_mode()
+      popup("apo_guarded: no contact within the maximum travel", error=True, blocking=True)
+      halt
+    end
+    speedl([direction[0] * %(guard)s, direction[1] * %(guard)s, direction[2] * %(guard)s, 0, 0, 0], 0.5, 0.008)
+  end
+  stopl(1.0)
+  end_force_mode()
+end
+"""
+
+
+def _pose(t, k) -> str:
+    v = rotvec_from_matrix(t[:3, :3])
+    x = t[:3, 3] * k
+    return "p[" + ", ".join(f"{c:.6f}" for c in (*x, *v)) + "]"
+
+
+def _matrix(p):
+    t = np.eye(4)
+    t[:3, :3] = matrix_from_quaternion(p["quaternion_wxyz"])
+    t[:3, 3] = p["position"]
+    return t
+
+
+def _arc(t0, centre, t1):
+    """Waypoints (4, 4) of the TCP turning about ``centre`` from ``t0`` to ``t1``."""
+    r = t1[:3, :3] @ t0[:3, :3].T
+    v = rotvec_from_matrix(r)
+    angle = math.degrees(np.linalg.norm(v))
+    n = max(1, math.ceil(angle / ARC_STEP_DEG))
+    out = []
+    for s in np.linspace(0, 1, n + 1)[1:]:
+        step = matrix_about_axis(v, angle * s) if angle > 0 else np.eye(3)
+        t = np.eye(4)
+        t[:3, :3] = step @ t0[:3, :3]
+        t[:3, 3] = centre + step @ (t0[:3, 3] - centre)
+        out.append(t)
+    return out
+
+
+def _helix(t0, c):
+    axis, point = np.asarray(c["axis"], float), np.asarray(c["axis_point"], float)
+    sign = 1.0 if c["handedness"] == "right" else -1.0
+    total = float(c["angle_deg"])
+    out = []
+    for a in np.linspace(0, total, max(1, math.ceil(total / ARC_STEP_DEG)) + 1)[1:]:
+        m = np.eye(4)
+        m[:3, :3] = matrix_about_axis(axis, sign * a)
+        m[:3, 3] = point - m[:3, :3] @ point + axis * float(c["pitch"]) * a / 360.0
+        out.append(m @ t0)
+    return out
+
+
+@exporter("urscript", ".urscript", "URScript for Universal Robots (movel, force_mode, bound gripper calls)")
+def to_urscript(program: dict) -> str:
+    """The program as a URScript program."""
+    k = mm_per_unit(program["units"]["length"]) / 1000.0
+    lines = [_PRELUDE % {"guard": GUARD_SPEED}, "def apo_program():"]
+    tcp = None
+    for step in program["steps"]:
+        lines.append(f"  # {step['title']}: {step['manipulated']}")
+        for c in step["commands"]:
+            end = None if c["tcp"] is None else _matrix(c["tcp"])
+            op = c["command"]
+            if op == "grasp":
+                lines.append(f"  apo_grasp({c.get('force_n', 0):g})")
+            elif op == "release":
+                lines.append("  apo_release()")
+            elif op == "hold":
+                lines.append(f"  apo_hold(p[{', '.join(f'{x * k:.6f}' for x in c['at'])}, 0, 0, 0])")
+            elif op == "move-to-contact":
+                d = c["direction"]
+                lines.append(f"  apo_guarded([{d[0]:.6f}, {d[1]:.6f}, {d[2]:.6f}], {c['stop_force_n']:g}, "
+                             f"{c['max_travel'] * k:.6f})")
+            elif op == "rotate" and tcp is not None:
+                for t in _arc(tcp, np.asarray(c["centre"], float), end):
+                    lines.append(f"  movel({_pose(t, k)}, a={ACCEL}, v={SPEED})")
+            elif op == "screw" and tcp is not None:
+                lines.append(f"  # screw {c['angle_deg']:g} deg, pitch {c['pitch']:g}, torque limit {c['torque_nm']:g} N m")
+                for t in _helix(tcp, c):
+                    lines.append(f"  movel({_pose(t, k)}, a={ACCEL}, v={GUARD_SPEED})")
+            elif end is not None:
+                lines.append(f"  movel({_pose(end, k)}, a={ACCEL}, v={SPEED})  # {op}")
+            tcp = end if end is not None else tcp
+    lines += ["end", "apo_program()", ""]
+    return "\n".join(lines)

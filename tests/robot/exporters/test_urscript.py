@@ -1,0 +1,50 @@
+"""URScript from the contract: every pose in metres and axis-angle, the gripper
+as bound functions, guarded moves with their force and travel."""
+
+import json
+import re
+
+import numpy as np
+import pytest
+
+from apo_kb import UnknownNameError
+from apo_kb.cli import main
+from apo_kb.geometry.poses import matrix_from_rotvec, matrix_from_quaternion
+from apo_kb.robot.exporters import EXPORTERS, export
+from helpers import SCENES
+
+POSE = re.compile(r"movel\(p\[([^\]]*)\]")
+
+
+def program(tmp_path, demo="papers/001_castle/demonstration.yaml"):
+    assert main(["run", str(SCENES / demo), "--out", str(tmp_path), "--export", "urscript"]) == 0
+    return json.loads((tmp_path / "program.json").read_text()), (tmp_path / "program.urscript").read_text()
+
+
+def test_poses_are_the_contracts_in_metres_and_axis_angle(tmp_path, capsys):
+    doc, script = program(tmp_path)
+    poses = [[float(x) for x in m.group(1).split(",")] for m in POSE.finditer(script)]
+    assert poses and all(len(p) == 6 for p in poses)
+    tcps = [c["tcp"] for s in doc["steps"] for c in s["commands"]
+            if c["command"] in ("move", "approach", "depart") and c["tcp"]]
+    for p, tcp in zip(poses[:5], tcps[:5]):
+        np.testing.assert_allclose(p[:3], np.array(tcp["position"]) / 1000.0, atol=1e-6)
+        np.testing.assert_allclose(matrix_from_rotvec(p[3:]), matrix_from_quaternion(tcp["quaternion_wxyz"]), atol=1e-6)
+    for name in ("def apo_grasp(force):", "def apo_release():", "def apo_guarded(direction, force, max_travel):"):
+        assert name in script
+    assert script.count("apo_guarded([") == sum(c["command"] == "move-to-contact" for s in doc["steps"]
+                                                for c in s["commands"])
+    assert script.rstrip().endswith("apo_program()")
+
+
+def test_a_screw_becomes_a_helix_of_waypoints(tmp_path):
+    doc, script = program(tmp_path, "papers/000_bar/demonstration.yaml")
+    assert "# screw" in script and "pitch 1.25" in script
+
+
+def test_printed_without_out_and_unknown_exporters(capsys):
+    assert main(["run", str(SCENES / "papers/001_castle/demonstration.yaml"), "--export", "urscript"]) == 0
+    assert capsys.readouterr().out.startswith("# apo-kb program, exported to URScript")
+    assert "urscript" in EXPORTERS
+    with pytest.raises(UnknownNameError, match="unknown exporter 'rapid'"):
+        export("rapid", {})
