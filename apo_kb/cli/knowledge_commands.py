@@ -20,10 +20,27 @@ def cmd_transitions(args) -> int:
     from ..geometry.relations import check_relation_name
 
     fmt = "json" if args.json else (args.format or "text")
-    if (args.start is None) != (args.goal is None):
-        raise InputError("--from and --to go together")
+    if args.goal is not None and args.start is None:
+        raise InputError("--to needs --from (--from alone lists what is reachable)")
     kb = _kb(args)
     tree = kb.tree
+    if args.start is not None and args.goal is None:
+        start = check_relation_name(args.start)
+        reach = tree.reachable(start, families=args.family)
+        if fmt == "json":
+            _emit({"from": start, "reachable": [{"to": r, "paths": len(tree.paths(start, r, families=args.family))}
+                                                for r in reach]})
+            return EXIT_OK
+        if fmt == "dot":
+            raise InputError("--format dot prints the whole tree; leave out --from")
+        if not reach:
+            print(f"nothing is reachable from {start}")
+            return EXIT_OK
+        print(f"reachable from {start} ({len(reach)} relation(s)):")
+        for r in reach:
+            n = len(tree.paths(start, r, families=args.family))
+            print(f"  {r}  {n} path(s): apo-kb transitions --from {start} --to {r}")
+        return EXIT_OK
     if args.start is not None:
         start, goal = check_relation_name(args.start), check_relation_name(args.goal)
         paths = tree.paths(start, goal, families=args.family)
@@ -126,7 +143,10 @@ def cmd_validate(args) -> int:
             doc = " ".join((fn.__doc__ or "").split())
             print(f"{cid}\n    {doc}")
         return EXIT_OK
-    problems = validate(list(args.kb) + list(args.paths), builtin=not args.no_builtin)
+    scenes, knowledge = _split_scenes(args.paths)
+    problems = validate(list(args.kb) + knowledge, builtin=not args.no_builtin) if knowledge or not scenes else []
+    if scenes and not problems:
+        problems = _validate_scenes(scenes, _kb(args))
     if args.json:
         _emit({"ok": not problems, "problems": [
             {"file": p.file, "line": p.line, "column": p.column, "message": p.message}
@@ -140,9 +160,48 @@ def cmd_validate(args) -> int:
         return EXIT_BAD_INPUT
     from ..files.knowledge_files import knowledge_files
 
-    n = len(knowledge_files(list(args.kb) + list(args.paths), builtin=not args.no_builtin))
+    if scenes:
+        print(f"ok: {len(scenes)} scene or demonstration file(s), no problems")
+        if not knowledge:
+            return EXIT_OK
+    n = len(knowledge_files(list(args.kb) + knowledge, builtin=not args.no_builtin))
     print(f"ok: {n} knowledge file(s), no problems")
     return EXIT_OK
+
+
+def _split_scenes(paths):
+    """The paths that are scene or demonstration files, as (path, kind), and the
+    others (knowledge). A file's kind is peeked at from its first lines; the
+    check proper reads it again."""
+    scenes, knowledge = [], []
+    for p in paths:
+        kind = None
+        if Path(p).suffix in (".yaml", ".yml") and Path(p).is_file():
+            try:
+                head = Path(p).read_text("utf-8", errors="replace")[:4096]
+                kind = next((ln.split(":", 1)[1].strip() for ln in head.splitlines() if ln.startswith("kind:")), None)
+            except OSError:
+                kind = None
+        if kind in ("scene", "demonstration"):
+            scenes.append((p, kind))
+        else:
+            knowledge.append(p)
+    return scenes, knowledge
+
+
+def _validate_scenes(paths, kb) -> list:
+    """Every scene or demonstration file loaded as the other commands would; the
+    first problem of each."""
+    from ..errors import ApoError
+    from ..facade import load_demonstration, load_scene
+
+    problems = []
+    for p, kind in paths:
+        try:
+            (load_demonstration if kind == "demonstration" else load_scene)(p, kb=kb)
+        except ApoError as exc:
+            problems.append(exc)
+    return problems
 
 
 def cmd_init(args) -> int:
@@ -168,6 +227,9 @@ def cmd_init(args) -> int:
         for d in done:  # nothing half-copied is left behind
             d.unlink(missing_ok=True)
         raise InputError(f"{target}: cannot copy the knowledge there: {exc.strerror or type(exc).__name__}") from None
+    if args.json:
+        _emit({"folder": str(target), "copied": [str(d) for _, d in plan]})
+        return EXIT_OK
     print(f"copied {len(plan)} knowledge files to {target}/; edit them, then:\n"
           f"  apo-kb validate --no-builtin {target}\n"
           f"  apo-kb transitions --no-builtin --kb {target}")

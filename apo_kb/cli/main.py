@@ -8,13 +8,15 @@ given.
 
 from __future__ import annotations
 
+import json
 import logging
 import sys
 
 from ..errors import ApoError, ApoInternalError, RecognitionError, ValidationFailed
 from .knowledge_commands import cmd_classify, cmd_init, cmd_models, cmd_transitions, cmd_validate
 from .output import one_line
-from .parser import EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_NOT_RECOGNISED, EXIT_OK, build_parser, protect_vectors
+from .parser import (EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_NOT_RECOGNISED, EXIT_OK, build_parser,
+                     move_global_options, protect_vectors)
 from .step_commands import cmd_contacts, cmd_demo, cmd_recognize, cmd_run, cmd_scene
 
 __all__ = ["main"]
@@ -31,6 +33,7 @@ def main(argv=None) -> int:
     """Run the command line; returns the exit status."""
     argv = sys.argv[1:] if argv is None else list(argv)
     parser = build_parser()
+    argv = move_global_options(argv)
     try:
         args = parser.parse_args(protect_vectors(argv))
     except SystemExit as exc:  # argparse: --help (0) or a usage error (2)
@@ -38,6 +41,10 @@ def main(argv=None) -> int:
     if not getattr(args, "command", None):
         parser.print_help()
         return EXIT_OK
+    return _run(args)
+
+
+def _run(args) -> int:
     level = logging.WARNING - 10 * min(args.verbose, 2)
     logging.basicConfig(level=level, format="%(name)s: %(message)s", stream=sys.stderr)
     # Python warnings (numpy's overflow, a library's deprecation) are for -v,
@@ -48,20 +55,17 @@ def main(argv=None) -> int:
         return HANDLERS[args.command](args)
     except ValidationFailed as exc:
         more = len(exc.problems) - 1
-        say(f"{one_line(exc.problems[0])}" + (f" (and {more} more problem(s); run 'apo-kb validate' for "
-                                               f"the full list)" if more else ""))
-        return EXIT_BAD_INPUT
+        first = exc.problems[0]
+        return fail(args, first, EXIT_BAD_INPUT, f"{one_line(first)}" + (
+            f" (and {more} more problem(s); run 'apo-kb validate' for the full list)" if more else ""))
     except RecognitionError as exc:
-        say(str(exc))
-        return EXIT_NOT_RECOGNISED
+        return fail(args, exc, EXIT_NOT_RECOGNISED)
     except ApoInternalError as exc:
         if args.debug:
             raise
-        say(f"internal error: {exc} (run again with --debug and report it)")
-        return EXIT_INTERNAL
+        return fail(args, exc, EXIT_INTERNAL, f"internal error: {exc} (run again with --debug and report it)")
     except ApoError as exc:
-        say(str(exc))
-        return EXIT_BAD_INPUT
+        return fail(args, exc, EXIT_BAD_INPUT)
     except BrokenPipeError:  # `apo-kb ... | head`
         return EXIT_OK
     except KeyboardInterrupt:
@@ -71,6 +75,18 @@ def main(argv=None) -> int:
             raise
         say(f"internal error: {type(exc).__name__}: {exc} (run again with --debug and report it)")
         return EXIT_INTERNAL
+
+
+def fail(args, exc, status: int, message: str | None = None) -> int:
+    """Report an error: one line on stderr and, under --json, an error object on
+    stdout (``{"error": {"kind", "message", "file", "line", "column", "exit_status"}}``)."""
+    text = str(exc) if message is None else message
+    say(text)
+    if getattr(args, "json", False):
+        print(json.dumps({"error": {"kind": type(exc).__name__, "message": one_line(getattr(exc, "message", text)),
+                                    "file": getattr(exc, "file", None), "line": getattr(exc, "line", None),
+                                    "column": getattr(exc, "column", None), "exit_status": status}}, indent=2))
+    return status
 
 
 def say(message: str) -> None:

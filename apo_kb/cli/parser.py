@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import difflib
 import re
 
 from .. import __version__
 
-__all__ = ["build_parser", "protect_vectors", "EXIT_OK", "EXIT_BAD_INPUT", "EXIT_INTERNAL",
+__all__ = ["build_parser", "protect_vectors", "move_global_options", "EXIT_OK", "EXIT_BAD_INPUT", "EXIT_INTERNAL",
            "EXIT_NOT_RECOGNISED"]
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_NOT_RECOGNISED = 0, 2, 3, 4
@@ -159,12 +160,54 @@ def _common() -> argparse.ArgumentParser:
     return common
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with a "did you mean" for mistyped commands and options."""
+
+    def error(self, message):
+        words = [s for a in self._actions for s in getattr(a, "option_strings", [])]
+        subs = [a for a in self._actions if isinstance(a, argparse._SubParsersAction)]
+        commands = [c for a in subs for c in a.choices]
+        words += [s for a in subs for sp in a.choices.values() for act in sp._actions for s in act.option_strings]
+        m = re.search(r"invalid choice: '([^']*)'", message)
+        if m and commands:
+            close = difflib.get_close_matches(m.group(1), commands, n=1)
+            if close:
+                message += f"; did you mean '{close[0]}'?"
+        m = re.search(r"unrecognized arguments: (\S+)", message)
+        if m:
+            close = difflib.get_close_matches(m.group(1), words, n=1)
+            if close:
+                message += f"; did you mean '{close[0]}'?"
+        super().error(message)
+
+
+#: Options every command takes, which may also stand before the command.
+GLOBAL_FLAGS = {"--json": 0, "-v": 0, "-vv": 0, "--verbose": 0, "--debug": 0, "--no-builtin": 0, "--kb": 1}
+
+
+def move_global_options(argv):
+    """``apo-kb -v --json transitions`` as ``apo-kb transitions -v --json``: the
+    options every command takes are accepted before the command too."""
+    argv = list(argv)
+    moved, i = [], 0
+    while i < len(argv) and argv[i] not in COMMANDS:
+        word = argv[i].split("=", 1)[0]
+        if word not in GLOBAL_FLAGS:
+            return argv
+        n = 1 + (GLOBAL_FLAGS[word] if "=" not in argv[i] else 0)
+        moved += argv[i:i + n]
+        i += n
+    if i >= len(argv):
+        return argv
+    return [argv[i]] + moved + argv[i + 1:]
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``apo-kb`` parser; each subcommand's ``command`` default names it."""
-    p = argparse.ArgumentParser(prog="apo-kb", description=MAIN_HELP, epilog=EPILOG_EXIT,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--version", action="version", version=f"apo-kb {__version__}")
-    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+    p = _Parser(prog="apo-kb", description=MAIN_HELP, epilog=EPILOG_EXIT,
+                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("-V", "--version", action="version", version=f"apo-kb {__version__}")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     common = _common()
     for name, (help_, description, examples, arguments) in COMMANDS.items():
         epilog = "examples:\n" + "\n".join(f"  {e}" for e in examples) + "\n\n" + EPILOG_EXIT

@@ -126,6 +126,10 @@ def scene_documents(path) -> list[tuple[Path, str | None, object]]:
                              f"found {len(files)}")
         return files
     doc = read_document(p, cls=InputError)
+    if isinstance(doc.data, dict) and doc.data.get("kind") == "scene":
+        raise doc.error("expected a demonstration (a file of kind demonstration, or a folder of scenes); found "
+                        "one scene: to recognise one step, give two scenes to 'apo-kb recognize BEFORE AFTER'",
+                        ("kind",), cls=InputError)
     errors = schema_errors(doc, kinds=("demonstration",))
     if errors:
         _raise_schema(errors)

@@ -62,6 +62,19 @@ class ProcedureTree:
     def arcs_from(self, relation: str) -> list[Arc]:
         return list(self._out.get(check_relation_name(relation), ()))
 
+    def reachable(self, start: str, families=None) -> list[str]:
+        """The relations some path of arcs leads to from ``start``, in the tree's order."""
+        start = check_relation_name(start)
+        fam = None if families is None else set(families)
+        seen, todo = set(), [start]
+        while todo:
+            node = todo.pop()
+            for a in self._out.get(node, ()):
+                if (fam is None or a.family in fam) and a.to not in seen:
+                    seen.add(a.to)
+                    todo.append(a.to)
+        return [r for r in RELATION_NAMES if r in seen and r != start]
+
     def paths(self, start: str, goal: str, families=None, max_paths: int = 10000) -> list[list[Arc]]:
         """Every simple path of arcs from ``start`` to ``goal``.
 

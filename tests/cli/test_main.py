@@ -55,7 +55,7 @@ def test_models_list_and_one(capsys):
     (["classify", "0,0,nan"], "contact normal 0 is not finite"),
     (["classify", "1,2"], r"expected a normal as X,Y,Z; found '1,2'"),
     (["transitions", "--from", "3d-z", "--to", "3d-e"], "unknown relation '3d-z'"),
-    (["transitions", "--from", "3d-s"], "--from and --to go together"),
+    (["transitions", "--to", "3d-s"], "--to needs --from"),
     (["models", "s-to-q"], "unknown task model 's-to-q'"),
     (["validate", "/no/such/dir"], "found no such path"),
     (["classify", "--tolerance", "90", "0,0,1"], r"tolerance_deg must be in \(0, 15"),
