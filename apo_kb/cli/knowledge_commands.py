@@ -24,6 +24,11 @@ def cmd_transitions(args) -> int:
         raise InputError("--to needs --from (--from alone lists what is reachable)")
     kb = _kb(args)
     tree = kb.tree
+    if fmt == "svg":
+        from .picture_commands import tree_svg
+
+        sys.stdout.write(tree_svg(kb, args))
+        return EXIT_OK
     if args.start is not None and args.goal is None:
         start = check_relation_name(args.start)
         reach = tree.reachable(start, families=args.family)

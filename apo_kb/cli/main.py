@@ -14,6 +14,7 @@ import sys
 
 from ..errors import ApoError, ApoInternalError, RecognitionError, ValidationFailed
 from .knowledge_commands import cmd_classify, cmd_init, cmd_models, cmd_transitions, cmd_validate
+from .picture_commands import cmd_plot, cmd_report
 from .output import one_line
 from .parser import (EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_NOT_RECOGNISED, EXIT_OK, build_parser,
                      move_global_options, protect_vectors)
@@ -25,7 +26,7 @@ __all__ = ["main"]
 HANDLERS = {
     "transitions": cmd_transitions, "models": cmd_models, "classify": cmd_classify,
     "validate": cmd_validate, "init": cmd_init, "contacts": cmd_contacts, "scene": cmd_scene,
-    "recognize": cmd_recognize, "run": cmd_run, "demo": cmd_demo,
+    "recognize": cmd_recognize, "run": cmd_run, "demo": cmd_demo, "plot": cmd_plot, "report": cmd_report,
 }
 
 

@@ -46,12 +46,12 @@ COMMANDS = {
         ["apo-kb transitions", "apo-kb transitions --from 3d-s --to 3d-e",
          "apo-kb transitions --from s --to h --family planar --json",
          "apo-kb transitions --format dot | dot -Tsvg > tree.svg"],
-        [(("--from",), dict(dest="start", metavar="REL", help="start relation (3d-s or s)")),
+        [(("--from",), dict(dest="start", metavar="REL", help="start relation (3d-s or s); alone: what is reachable")),
          (("--to",), dict(dest="goal", metavar="REL", help="end relation")),
          (("--family",), dict(action="append", choices=["planar", "curved", "mechanical"],
                               help="use only models of this family (repeatable)")),
-         (("--format",), dict(choices=["text", "dot", "json"], default=None,
-                              help="output format (default text; --json is --format json)"))]),
+         (("--format",), dict(choices=["text", "dot", "json", "svg"], default=None,
+                              help="output format (default text; --json is --format json; svg draws it)"))]),
     "models": (
         "list the task models, or show one",
         "List the task models, or show one with its conditions, slots and formulas\n"
@@ -120,13 +120,35 @@ COMMANDS = {
         "nothing is written unless every step was recognised.",
         ["apo-kb run scenes/papers/001_castle/demonstration.yaml",
          "apo-kb run scenes/papers/000_bar --out out/",
-         "apo-kb run scenes/papers/000_bar --out out/ --export urscript"],
+         "apo-kb run scenes/papers/000_bar --out out/ --export urscript",
+         "apo-kb run scenes/papers/001_castle/demonstration.yaml --report report/"],
         [(("demonstration",), dict(metavar="DEMONSTRATION", help="a demonstration file or a folder of scenes")),
          (("--out",), dict(metavar="DIR", help="write the program and a record of every step here")),
+         (("--report",), dict(metavar="DIR", help="write report.html here: a page of every step with pictures")),
          (("--export",), dict(metavar="LANGUAGE", choices=["urscript"],
                               help="also write the program in a robot language (urscript) to --out, "
                                    "or print it without --out")),
          (("--explain",), dict(action="store_true", help="print the chain of decisions of every step"))]),
+    "report": (
+        "the HTML page of a saved run",
+        "Make the page of 'apo-kb run --report' from the steps.json a run with --out\n"
+        "wrote: the demonstration it names is recognised again, with the same knowledge.",
+        ["apo-kb run scenes/papers/000_bar --out out/ && apo-kb report out/steps.json --out report/"],
+        [(("steps",), dict(metavar="STEPS.json", help="the steps.json of a run")),
+         (("--out",), dict(metavar="DIR", required=True, help="where to write report.html"))]),
+    "plot": (
+        "draw the Gaussian sphere of normals, the procedure tree or a scene (SVG, PNG)",
+        "Draw a picture: 'sphere' the contact normals and their admissible region,\n"
+        "'tree' the procedure tree (or the paths between --from and --to), 'scene' a\n"
+        "scene with the manipulated object's contacts. The format follows --out's suffix.",
+        ["apo-kb plot sphere 1,0,0 -1,0,0 0,0,1 --out sphere.svg",
+         "apo-kb plot tree --from 3d-s --to 3d-e --out tree.png",
+         "apo-kb plot scene scenes/curved/bar_across_cradles.yaml --out scene.svg"],
+        [(("what",), dict(choices=["sphere", "tree", "scene"], help="what to draw")),
+         (("inputs",), dict(nargs="*", metavar="INPUT", help="normals X,Y,Z for sphere; a scene file for scene")),
+         (("--from",), dict(dest="start", metavar="REL", help="tree: start relation")),
+         (("--to",), dict(dest="goal", metavar="REL", help="tree: end relation")),
+         (("--out",), dict(metavar="FILE", required=True, help="the picture to write (.svg, .png or .pdf)"))]),
     "init": (
         "copy the shipped knowledge into a folder to edit",
         "Copy the shipped knowledge (task_models/ and surface_rules/) into DIR, to\n"
@@ -223,15 +245,18 @@ _VECTOR = re.compile(r"^[-+]?[\d.]")
 
 def protect_vectors(argv):
     """Move X,Y,Z arguments that start with '-' behind '--' so argparse takes them
-    as values, not options (``apo-kb classify -1,0,0``)."""
+    as values, not options (``apo-kb classify -1,0,0``, ``apo-kb plot sphere -1,0,0``)."""
     argv = list(argv)
-    if "classify" not in argv or "--" in argv:
+    cmd = "classify" if "classify" in argv else ("sphere" if "plot" in argv and "sphere" in argv else None)
+    if cmd is None or "--" in argv:
         return argv
-    i = argv.index("classify")
+    i = argv.index(cmd)
     vectors = [a for a in argv[i + 1:] if a.startswith("-") and "," in a and _VECTOR.match(a[1:])]
     if not vectors:
         return argv
     rest = [a for a in argv[i + 1:] if a not in vectors]
     others = [a for a in rest if not ("," in a and _VECTOR.match(a.lstrip("-+")))]
     plain = [a for a in argv[i + 1:] if a not in others]
+    if cmd == "sphere":  # the word before the vectors is itself a positional: keep them together
+        return argv[:i] + others + ["sphere", "--"] + plain
     return argv[:i + 1] + others + ["--"] + plain

@@ -173,6 +173,10 @@ def cmd_run(args) -> int:
         from ..files.outputs import write_output_set
 
         written = write_output_set(args.out, files)
+    if args.report:
+        from .picture_commands import write_report
+
+        written.append(write_report(args.report, steps, programs, kb, str(args.demonstration)))
     if args.json:
         _emit({"steps": [s.to_dict() for s in steps], "program": [render_json(p) for p in programs]})
         return EXIT_OK
@@ -185,7 +189,7 @@ def cmd_run(args) -> int:
     print()
     print(_program_text(steps, programs, kb), end="")
     if written:
-        print(f"wrote {', '.join(written)} to {args.out}")
+        print(f"wrote {', '.join(written)}" + (f" to {args.out}" if args.out else ""))
     return EXIT_OK
 
 

@@ -1,0 +1,106 @@
+"""Commands that draw: plot, report, and the pictures of transitions and run."""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import tempfile
+from pathlib import Path
+
+from ..errors import InputError
+from .output import _kb, _parse_vector
+from .parser import EXIT_OK
+
+# The layers below (and matplotlib) are imported inside each command: a query
+# of the knowledge must not pay for them.
+
+__all__ = ["cmd_plot", "cmd_report", "write_report", "tree_svg"]
+
+
+def _save(fig, out) -> None:
+    from ..files.outputs import write_file
+
+    suffix = Path(out).suffix.lower()
+    if suffix not in (".svg", ".png", ".pdf"):
+        raise InputError(f"{out}: expected a picture file ending in .svg, .png or .pdf")
+    if suffix == ".svg":
+        buf = io.StringIO()
+        fig.savefig(buf, format="svg")
+        write_file(out, buf.getvalue())
+        return
+    fd, tmp = tempfile.mkstemp(suffix=suffix, dir=str(Path(out).resolve().parent))
+    os.close(fd)
+    try:
+        fig.savefig(tmp)
+        os.replace(tmp, out)
+    except OSError as exc:
+        Path(tmp).unlink(missing_ok=True)
+        raise InputError(f"{out}: cannot write: {exc.strerror}") from None
+
+
+def cmd_plot(args) -> int:
+    from ..report import figures
+
+    if args.what == "sphere":
+        from ..geometry.classifier import classify
+
+        normals = [_parse_vector(t) for t in args.inputs]
+        fig = figures.sphere_figure(classify(normals), normals)
+    elif args.what == "tree":
+        kb = _kb(args)
+        if (args.start is None) != (args.goal is None):
+            raise InputError("plot tree: --from and --to go together")
+        fig = figures.tree_figure(kb.tree, start=args.start, goal=args.goal)
+    else:
+        from ..facade import contacts, load_scene
+
+        if len(args.inputs) != 1:
+            raise InputError(f"plot scene: expected one scene file; found {len(args.inputs)}")
+        kb = _kb(args)
+        world = load_scene(args.inputs[0], kb=kb)
+        report = contacts(world, kb=kb)
+        fig = figures.scene_figure(world, report.manipulated, report)
+    _save(fig, args.out)
+    print(f"wrote {args.out}")
+    return EXIT_OK
+
+
+def tree_svg(kb, args) -> str:
+    """The procedure tree (or the paths of --from/--to) as SVG text."""
+    from ..report.figures import tree_figure
+
+    fig = tree_figure(kb.tree, start=args.start, goal=args.goal, families=args.family)
+    buf = io.StringIO()
+    fig.savefig(buf, format="svg")
+    return buf.getvalue()
+
+
+def write_report(folder, steps, programs, kb, title) -> str:
+    """Write ``folder/report.html`` whole; returns its path."""
+    from ..files.outputs import write_output_set
+    from ..report.html import report_html
+
+    write_output_set(folder, {"report.html": report_html(steps, programs, kb, title)})
+    return str(Path(folder) / "report.html")
+
+
+def cmd_report(args) -> int:
+    from ..facade import recognize_sequence
+    from ..files.reading import read_bytes
+    from ..robot.program import step_program
+
+    try:
+        record = json.loads(read_bytes(args.steps, "steps.json file"))
+        demo = record["demonstration"]
+    except (ValueError, KeyError, TypeError):
+        raise InputError(f"{args.steps}: expected the steps.json of 'apo-kb run --out'; found something else") from None
+    path = Path(demo)
+    if not path.is_absolute() and not path.exists():
+        path = Path(args.steps).resolve().parent / demo
+    kb = _kb(args)
+    steps = recognize_sequence(str(path), kb=kb)
+    out = write_report(args.out, steps, [step_program(s, kb) for s in steps], kb, str(demo))
+    print(f"wrote {out}")
+    return EXIT_OK
+
