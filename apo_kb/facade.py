@@ -131,8 +131,9 @@ def relation(world, manipulated: str | None = None, kb=None):
     return contacts(world, manipulated, kb).relation
 
 
-def recognize(before, after, kb=None, manipulated: str | None = None, gripper=None):
-    """Recognise the step from ``before`` to ``after`` (Worlds or scene paths): a Step."""
+def recognize(before, after, kb=None, manipulated: str | None = None, gripper=None, clean_up: bool = True):
+    """Recognise the step from ``before`` to ``after`` (Worlds or scene paths): a Step.
+    ``clean_up=False`` uses the observed pose as it is, uncorrected."""
     from .reasoning.recognition import recognize_step
     from .robot.grasp import grasp_chooser
 
@@ -140,7 +141,7 @@ def recognize(before, after, kb=None, manipulated: str | None = None, gripper=No
     if manipulated is not None and not isinstance(manipulated, str):
         raise InputError(f"expected manipulated as an object id; found {type(manipulated).__name__}")
     return recognize_step(_world(before, kb, "before"), _world(after, kb, "after"), kb,
-                          grasp_chooser(_gripper(kb, gripper)), manipulated)
+                          grasp_chooser(_gripper(kb, gripper)), manipulated, bool(clean_up))
 
 
 def recognize_sequence(states, kb=None, on_step=None, gripper=None) -> list:

@@ -29,14 +29,15 @@ from .choice import choose
 from .cleanup import cleanup
 from .disassembly import withdraw
 from .instantiation import fill_slots
-from .step import ArcStep, Decision, Settings, Step
+from .step import ArcStep, Cleanup, Decision, Settings, Step
 
 __all__ = ["recognize_step", "recognize_steps"]
 
 log = logging.getLogger("apo_kb.engine")
 
 
-def recognize_step(before, after, kb, choose_grasp, manipulated: str | None = None) -> Step:
+def recognize_step(before, after, kb, choose_grasp, manipulated: str | None = None,
+                   clean_up: bool = True) -> Step:
     """Recognise the step from world ``before`` to world ``after``.
 
     Parameters
@@ -47,6 +48,9 @@ def recognize_step(before, after, kb, choose_grasp, manipulated: str | None = No
         ``choose_grasp(step, final_position, approach_position) -> Grasp``.
     manipulated : str, optional
         The manipulated object (default: the scene's, else the one that moved).
+    clean_up : bool
+        Correct the observed pose from the relation (000 section 4.6); off, the
+        observed pose is used as it is (to measure what the clean-up absorbs).
 
     Raises
     ------
@@ -65,7 +69,7 @@ def recognize_step(before, after, kb, choose_grasp, manipulated: str | None = No
         raise RecognitionError(f"{mid} ends free (3d-s) in {after.path}: no assembly relation to achieve")
     direct = [kb.model(p[0].model) for p in kb.tree.paths("3d-s", rel) if len(p) == 1]
     chosen, verdicts = choose(direct, end, kb)
-    fix = cleanup(end)
+    fix = cleanup(end) if clean_up else Cleanup(np.zeros(3), 0.0, ())
     np_end = after.objects[mid].object2world[:3, 3] + fix.translation
     if chosen is not None and chosen.conditions:
         arcs = [ArcStep(chosen, np_end, new_contacts=list(end.contacts))]

@@ -1,0 +1,120 @@
+"""Robustness: pose noise on the observed after-states, with and without the clean-up.
+
+For every built-in demonstration and each noise level sigma (mm and degrees:
+every axis of the translation and the angle of a rotation about a random axis
+drawn with that standard deviation), the manipulated object's observed
+after-pose of each step is perturbed, the step is recognised from the noisy
+observation, its program generated, and the program run by the contract
+executor (tests/contract_executor.py, which follows only docs/programs.md)
+against the true scene. A step is
+
+* recognised when its relation and task models equal those of the noise-free
+  observation;
+* executed when the executed object ends within 1 mm and 1 degree of the true
+  after-pose, nothing is penetrated by more than 0.5 mm and every guarded move
+  ends in contact.
+
+This is the papers' claim that the clean-up absorbs observation error, in numbers.
+
+    .venv/bin/python bench/bench_robustness.py [--seeds 20] [--sigmas 0,0.5,1,2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+
+from apo_kb import ApoError, load_demonstration, load_kb, recognize, step_program  # noqa: E402
+from apo_kb.cli.step_commands import DEMONSTRATIONS  # noqa: E402
+from apo_kb.files.scene_files import example_scenes_dir  # noqa: E402
+from apo_kb.geometry.poses import matrix_about_axis  # noqa: E402
+from apo_kb.robot.grasp import gripper_parts  # noqa: E402
+from apo_kb.robot.renderers import pose_json, program_json  # noqa: E402
+from contract_executor import ContractExecutor  # noqa: E402
+
+
+def noisy(world, oid, sigma, rng):
+    w = copy.copy(world)
+    w.objects = dict(world.objects)
+    o = copy.copy(world.objects[oid])
+    t = o.object2world.copy()
+    if sigma > 0:
+        axis = rng.normal(size=3)
+        t[:3, :3] = matrix_about_axis(axis, rng.normal(0, sigma)) @ t[:3, :3]
+        t[:3, 3] = t[:3, 3] + rng.normal(0, sigma, size=3)
+    o.__dict__ = dict(o.__dict__)
+    o.object2world = t
+    w.objects[oid] = o
+    w._boxes = None
+    return w
+
+
+def executed(kb, truth, step):
+    """Whether the step's program, run against the true scene, ends where it should."""
+    doc = json.loads(json.dumps(program_json([step], [step_program(step, kb)], kb.gripper(), step.after.unit)))
+    m = truth.objects[step.manipulated]
+    doc["steps"][0]["object_after"] = pose_json(m.object2world)
+    env = [(o.id, o.world_vertices, o.body.triangles) for o in truth.objects.values() if o.id != step.manipulated]
+    opening = step.grasp.opening if step.grasp.opening is not None else kb.gripper().default_opening
+    parts = [c * np.array([1.0, -1.0, -1.0]) for c in gripper_parts(kb.gripper(), opening)]
+    r = ContractExecutor((m.body.vertices, m.body.triangles), env, parts).run(doc["steps"][0])
+    return (r.position_error <= 1.0 and r.angle_error_deg <= 1.0 and r.worst_penetration <= 0.5
+            and not r.guarded_without_contact)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--seeds", type=int, default=20)
+    ap.add_argument("--sigmas", default="0,0.5,1,2")
+    args = ap.parse_args()
+    sigmas = [float(s) for s in args.sigmas.split(",")]
+    kb = load_kb()
+    demos = [(d, load_demonstration(example_scenes_dir() / d, kb)) for d in DEMONSTRATIONS]
+    reference = {}
+    for d, states in demos:
+        for k, (b, a) in enumerate(zip(states, states[1:])):
+            s = recognize(b, a, kb=kb)
+            reference[(d, k)] = (s.end.relation.name, s.models)
+    print(f"robustness: {sum(len(s) - 1 for _, s in demos)} steps of {len(demos)} demonstrations, "
+          f"{args.seeds} seeds per noise level")
+    print(f"{'sigma':>6} {'clean-up':>9} {'recognised':>11} {'executed':>9} {'steps':>6} {'s':>6}")
+    for sigma in sigmas:
+        for clean in (True, False):
+            t0 = time.process_time()
+            ok_r = ok_x = n = 0
+            for seed in range(args.seeds if sigma > 0 else 1):
+                rng = np.random.default_rng(1000 * seed + int(sigma * 10))
+                for d, states in demos:
+                    for k, (b, a) in enumerate(zip(states, states[1:])):
+                        n += 1
+                        oid = a.manipulated or recognize(b, a, kb=kb).manipulated
+                        try:
+                            s = recognize(b, noisy(a, oid, sigma, rng), kb=kb, clean_up=clean)
+                        except ApoError:
+                            continue
+                        if (s.end.relation.name, s.models) == reference[(d, k)]:
+                            ok_r += 1
+                            try:
+                                ok_x += executed(kb, a, s)
+                            except ApoError:
+                                pass
+            dt = time.process_time() - t0
+            print(f"{sigma:>6g} {'on' if clean else 'off':>9} {100 * ok_r / n:>10.1f}% {100 * ok_x / n:>8.1f}% "
+                  f"{n:>6} {dt:>6.0f}")
+            if sigma == 0:
+                break  # no noise: the clean-up has nothing to do
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
