@@ -84,7 +84,10 @@ def knowledge_files(paths=None, builtin: bool = True) -> list[Path]:
         if src.is_file():
             files.append(src)
         elif src.is_dir():
-            found = sorted(p for p in src.rglob("*") if p.suffix in (".yaml", ".yml") and p.is_file())
+            root = src.resolve()
+            # A link inside a folder that leads out of it is not part of the folder.
+            found = sorted(p for p in src.rglob("*") if p.suffix in (".yaml", ".yml") and p.is_file()
+                           and p.resolve().is_relative_to(root))
             if not found:
                 raise KnowledgeError("expected a knowledge folder with *.yaml files; found none",
                                      file=str(src))

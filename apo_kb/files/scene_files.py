@@ -116,8 +116,9 @@ def scene_documents(path) -> list[tuple[Path, str | None, object]]:
     p = Path(path)
     if p.is_dir():
         files = []
+        root = p.resolve()
         for f in sorted(p.iterdir()):
-            if f.suffix in (".yaml", ".yml"):
+            if f.suffix in (".yaml", ".yml") and f.resolve().is_relative_to(root):
                 data = read_document(f, cls=InputError).data
                 if isinstance(data, dict) and data.get("kind") == "scene":
                     files.append((f, None, None))
@@ -133,8 +134,15 @@ def scene_documents(path) -> list[tuple[Path, str | None, object]]:
     errors = schema_errors(doc, kinds=("demonstration",))
     if errors:
         _raise_schema(errors)
-    return [(p.parent / st["scene"], st.get("manipulated"), (doc, ("states", i)))
-            for i, st in enumerate(doc.data["states"])]
+    root = p.resolve().parent
+    out = []
+    for i, st in enumerate(doc.data["states"]):
+        scene = p.parent / st["scene"]
+        if not scene.resolve().is_relative_to(root):
+            raise doc.error(f"expected a scene file inside the demonstration's folder {root}; found "
+                            f"{st['scene']!r}, which is outside it", ("states", i, "scene"), cls=InputError)
+        out.append((scene, st.get("manipulated"), (doc, ("states", i))))
+    return out
 
 
 def load_demonstration(path, kb) -> list[World]:

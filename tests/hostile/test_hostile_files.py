@@ -170,3 +170,18 @@ def test_an_interrupted_run_leaves_the_previous_outputs(tmp_path):
     assert again.returncode == 4
     assert {p.name: p.read_text() for p in out.iterdir()} == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad", "out"]
+
+
+def test_links_and_paths_out_of_a_folder_are_not_followed(tmp_path):
+    outside = tmp_path / "secret.yaml"
+    outside.write_text("kind: task_models\nmodels: [SECRET-CONTENT]\n")
+    kb = tmp_path / "kb"
+    shutil.copytree(MY_KB, kb)
+    (kb / "task_models" / "leak.yaml").symlink_to(outside)
+    out = run_cli("validate", kb)
+    assert out.clean and out.returncode == 0 and "SECRET" not in out.stdout + out.stderr
+    demo = tmp_path / "demo" / "d.yaml"
+    demo.parent.mkdir()
+    demo.write_text("kind: demonstration\nstates:\n  - {scene: ../secret.yaml}\n  - {scene: ../secret.yaml}\n")
+    out = run_cli("run", demo)
+    assert out.clean and out.returncode == 2 and "outside it" in out.stderr and "SECRET" not in out.stderr
