@@ -79,8 +79,7 @@ def _vec3(v) -> str:
 def _program_text(steps, programs, kb) -> str:
     from ..robot.renderers import render_text
 
-    return "".join(render_text(p, kb, f"step {k}: {s.manipulated} {s.start.relation.name} -> "
-                                      f"{s.end.relation.name}")
+    return "".join(render_text(p, kb, f"step {k}: {s.title}")
                    for k, (s, p) in enumerate(zip(steps, programs), 1))
 
 

@@ -100,7 +100,7 @@ def cmd_recognize(args) -> int:
     kb = _kb(args)
     step = recognize(args.before, args.after, kb=kb, manipulated=args.manipulated)
     commands = step_program(step, kb)
-    title = f"{step.manipulated}: {step.start.relation.name} -> 3d-s -> {step.end.relation.name}"
+    title = step.title
     if args.program:
         text = (json.dumps(program_json([step], [commands], kb.gripper(), step.after.unit), indent=2) + "\n"
                 if args.program.endswith(".json") else render_text(commands, kb, title))
@@ -112,8 +112,7 @@ def cmd_recognize(args) -> int:
         d["program"] = render_json(commands)
         _emit(d)
         return EXIT_OK
-    print(f"{step.manipulated}: {step.start.relation.name} on the part table -> {step.end.relation.name}; "
-          f"task model(s): {' -> '.join(a.model.id for a in step.arcs)}")
+    print(f"{step.title}; task model(s): {' -> '.join(a.model.id for a in step.arcs)}")
     fix = step.cleanup
     print(f"clean-up: moved the observed pose by ({_vec3(fix.translation)}), {_num(fix.size, '.3g')} {step.after.unit}")
     for item in fix.items:

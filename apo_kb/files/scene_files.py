@@ -44,15 +44,16 @@ def max_triangles() -> int:
 
 
 def mesh_roots(base: Path) -> list[Path]:
-    """The folders mesh files may be read from: the scene's own, and those in
-    ``APO_KB_MESH_ROOTS`` (separated like ``PATH``), links resolved."""
-    extra = [Path(p) for p in os.environ.get("APO_KB_MESH_ROOTS", "").split(os.pathsep) if p.strip()]
+    """The folders a scene's mesh files or a demonstration's scenes may be read
+    from: the file's own folder, and those in ``APO_KB_ROOTS`` (separated like
+    ``PATH``), links resolved."""
+    extra = [Path(p) for p in os.environ.get("APO_KB_ROOTS", "").split(os.pathsep) if p.strip()]
     return [p.resolve() for p in [base, *extra]]
 
 
 def mesh_loader_for(base: Path, limit: int | None = None):
     """A ``mesh_loader(file, where)`` that reads mesh files below ``base`` (or a
-    folder of ``APO_KB_MESH_ROOTS``) only, of at most ``limit`` triangles."""
+    folder of ``APO_KB_ROOTS``) only, of at most ``limit`` triangles."""
     roots = mesh_roots(base)
     root = roots[0]
     limit = max_triangles() if limit is None else limit
@@ -64,7 +65,7 @@ def mesh_loader_for(base: Path, limit: int | None = None):
         path = (root / file).resolve()
         if not any(path.is_relative_to(r) for r in roots):
             raise InputError(f"{where}: expected a mesh file inside the scene's folder {root} (or a folder "
-                             f"of APO_KB_MESH_ROOTS); found {file!r}, which is outside it")
+                             f"of APO_KB_ROOTS); found {file!r}, which is outside it")
         try:
             raw = read_bytes(path, "mesh file")
         except InputError:
@@ -134,13 +135,14 @@ def scene_documents(path) -> list[tuple[Path, str | None, object]]:
     errors = schema_errors(doc, kinds=("demonstration",))
     if errors:
         _raise_schema(errors)
-    root = p.resolve().parent
+    roots = mesh_roots(p.parent)
     out = []
     for i, st in enumerate(doc.data["states"]):
         scene = p.parent / st["scene"]
-        if not scene.resolve().is_relative_to(root):
-            raise doc.error(f"expected a scene file inside the demonstration's folder {root}; found "
-                            f"{st['scene']!r}, which is outside it", ("states", i, "scene"), cls=InputError)
+        if not any(scene.resolve().is_relative_to(r) for r in roots):
+            raise doc.error(f"expected a scene file inside the demonstration's folder {roots[0]} (or a folder of "
+                            f"APO_KB_ROOTS); found {st['scene']!r}, which is outside it", ("states", i, "scene"),
+                            cls=InputError)
         out.append((scene, st.get("manipulated"), (doc, ("states", i))))
     return out
 

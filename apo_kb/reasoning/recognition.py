@@ -18,6 +18,7 @@ knowledge base come in as arguments; nothing is read here.
 from __future__ import annotations
 
 import logging
+from dataclasses import replace
 
 import numpy as np
 
@@ -71,11 +72,16 @@ def recognize_step(before, after, kb, choose_grasp, manipulated: str | None = No
     chosen, verdicts = choose(direct, end, kb)
     fix = cleanup(end) if clean_up else Cleanup(np.zeros(3), 0.0, ())
     np_end = after.objects[mid].object2world[:3, 3] + fix.translation
+    all_paths = len(kb.tree.paths("3d-s", rel))
     if chosen is not None and chosen.conditions:
         arcs = [ArcStep(chosen, np_end, new_contacts=list(end.contacts))]
-        decision = Decision("specialised", tuple((m.id,) for m in direct))
+        decision = Decision("specialised", tuple((m.id,) for m in direct), all_paths=all_paths,
+                            why_not=tuple(_why_not(chosen, direct, verdicts)), source=_source(kb, chosen))
     else:
         arcs, decision = _tree_path(end, rel, kb, np_end, after.tolerances.distance)
+        decision = replace(decision, all_paths=all_paths, source=_source(kb, arcs[-1].model),
+                           why_not=tuple(_why_not(None, [m for m in direct if m.conditions], verdicts))
+                           + decision.why_not)
     step = Step(mid, before, after, start, end, arcs, decision, verdicts, fix, Settings.for_world(after))
     fill_slots(step, kb, choose_grasp)
     log.info("step of %s: %s via %s", mid, rel, " -> ".join(step.models))
@@ -105,9 +111,46 @@ def _tree_path(end, rel, kb, np_end, distance_tol):
         arcs.append(ArcStep(m or kb.model(a.model), np_end,
                             new_contacts=[end.contacts[i] for i in order[made:upto]]))
         made = upto
+    why = []
+    for p in candidates:
+        if p is path:
+            continue
+        rels = [p[0].from_] + [a.to for a in p]
+        missing = [r for r in w.relations if r not in rels]
+        why.append((" -> ".join(a.model for a in p),
+                    f"does not pass {', '.join(missing)}" if missing else f"longer ({len(p)} arcs, not {len(path)})"))
     decision = Decision("disassembly", tuple(tuple(x.model for x in p) for p in candidates),
-                        tuple(w.relations), w.direction, tuple(w.extents))
+                        tuple(w.relations), w.direction, tuple(w.extents), why_not=tuple(why))
     return arcs, decision
+
+
+def _source(kb, model) -> str:
+    """The file of a model that is not shipped knowledge, else ""."""
+    w = model.where
+    return "" if w is None or w.file in kb.shipped_files else str(w)
+
+
+def _why_not(chosen, models, verdicts) -> list[tuple[str, str]]:
+    """Why each direct candidate but ``chosen`` lost: a failed condition, fewer
+    conditions, a lower priority."""
+    out = []
+    for m in models:
+        if chosen is not None and m.id == chosen.id:
+            continue
+        failed = [v for v in verdicts if v.model == m.id and not v.holds]
+        if failed:
+            out.append((m.id, f"{failed[0].condition}: fails ({failed[0].why})"))
+        elif chosen is None:
+            out.append((m.id, "its conditions hold, but a tree path is taken without a specialised model"))
+        elif len(m.conditions) < len(chosen.conditions):
+            out.append((m.id, f"its conditions hold, but it has {len(m.conditions)} where {chosen.id} has "
+                              f"{len(chosen.conditions)} (the more specific wins)"))
+        elif m.priority < chosen.priority:
+            out.append((m.id, f"its conditions hold, but its priority {m.priority} is below {chosen.id}'s "
+                              f"{chosen.priority}"))
+        else:
+            out.append((m.id, f"ties with {chosen.id}, which comes first by id"))
+    return out
 
 
 def _uplift(contact) -> float:

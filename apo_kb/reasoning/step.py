@@ -44,6 +44,14 @@ class Decision:
         The withdrawal direction (disassembly only).
     extents : tuple of float
         How far each contact lasts when withdrawn (disassembly only).
+    all_paths : int
+        The paths of task models of every family from 3d-s to the end relation
+        (what ``apo-kb transitions --from 3d-s --to REL`` lists).
+    why_not : tuple of (str, str)
+        Each candidate (a model id, or a path of ids joined by ``->``) that was
+        not chosen, and why.
+    source : str
+        Where the chosen model is defined, when it is not shipped knowledge.
     """
 
     rule: str
@@ -51,11 +59,15 @@ class Decision:
     observed: tuple = ()
     withdrawal: np.ndarray | None = None
     extents: tuple = ()
+    all_paths: int = 0
+    why_not: tuple = ()
+    source: str = ""
 
     def to_dict(self) -> dict:
         return {"rule": self.rule, "candidates": [list(c) for c in self.candidates],
                 "observed": list(self.observed), "withdrawal": json_rounded(self.withdrawal),
-                "extents": [json_rounded(x) for x in self.extents]}
+                "extents": [json_rounded(x) for x in self.extents], "all_paths": self.all_paths,
+                "why_not": [{"candidate": c, "why": w} for c, w in self.why_not], "source": self.source}
 
 
 @dataclass(frozen=True)
@@ -148,6 +160,13 @@ class Step:
         return f"{self.start.relation.name} -> 3d-s -> {self.end.relation.name}"
 
     @property
+    def title(self) -> str:
+        """Where the object came from and went: ``castle: part-table (3d-a) -> table (3d-a)``."""
+        came = ", ".join(sorted({c.environment for c in self.start.contacts})) or "nowhere"
+        went = ", ".join(sorted({c.environment for c in self.end.contacts})) or "nothing"
+        return f"{self.manipulated}: {came} ({self.start.relation.name}) -> {went} ({self.end.relation.name})"
+
+    @property
     def models(self) -> list[str]:
         return [a.model.id for a in self.arcs]
 
@@ -174,16 +193,21 @@ class Step:
             out.append(f"candidate {model}: {'matches' if ok else 'rejected'}"
                        + (f" ({reasons})" if reasons else " (no conditions)"))
         d = self.decision
+        end = self.end.relation.name
         if d.rule == "specialised":
-            out.append(f"chosen: {self.arcs[0].model.id}, the most specific direct model whose "
-                       "conditions hold")
+            out.append(f"chosen: {self.arcs[0].model.id}, the most specific direct model whose conditions hold"
+                       + (f" (from your knowledge, {d.source})" if d.source else ""))
         else:
             out.append(f"no specialised model applies; disassembly along "
                        f"({', '.join(f'{x:.3g}' for x in d.withdrawal)}): contacts last "
                        f"{', '.join(f'{x:.3g}' for x in d.extents)}; relations passed: "
                        f"{' -> '.join(d.observed)}")
-            out.append(f"{len(d.candidates)} tree path(s) from 3d-s to {self.end.relation.name}; "
-                       f"chosen: {' -> '.join(self.models)}")
+            out.append(f"{len(d.candidates)} planar tree path(s) from 3d-s to {end} (of {d.all_paths} with the "
+                       f"curved and mechanical models: apo-kb transitions --from 3d-s --to {end}); chosen: "
+                       f"{' -> '.join(self.models)}, the shortest that passes {', '.join(d.observed)}"
+                       + (f" (from your knowledge, {d.source})" if d.source else ""))
+        for cand, why in d.why_not:
+            out.append(f"not {cand}: {why}")
         return out
 
     def to_dict(self) -> dict:

@@ -149,10 +149,13 @@ def test_cli_run_writes_whole_files_or_none(tmp_path):
     steps = json.loads((tmp_path / "o" / "steps.json").read_text())["steps"]
     assert [s["models"] for s in steps] == [["s-to-a"], ["s-to-a", "a-to-c"], ["s-to-e"]]
     # a demonstration whose second step moves nothing: refused, nothing written
+    import shutil
+
+    for name in ("s0_parts_waiting.yaml", "s1_castle_on_table.yaml"):
+        shutil.copy(SCENES / "papers/001_castle" / name, tmp_path / name)
     bad = tmp_path / "bad.yaml"
-    first = SCENES / "papers/001_castle/s1_castle_on_table.yaml"
-    bad.write_text(f"kind: demonstration\nstates:\n  - {{scene: {SCENES / 'papers/001_castle/s0_parts_waiting.yaml'}}}\n"
-                   f"  - {{scene: {first}}}\n  - {{scene: {first}}}\n")
+    bad.write_text("kind: demonstration\nstates:\n  - {scene: s0_parts_waiting.yaml}\n"
+                   "  - {scene: s1_castle_on_table.yaml}\n  - {scene: s1_castle_on_table.yaml}\n")
     out = cli("run", str(bad), "--out", str(tmp_path / "none"))
     assert out.returncode == 4 and "step 2" in out.stderr and "Traceback" not in out.stderr
     assert not (tmp_path / "none").exists() or not any((tmp_path / "none").iterdir())
