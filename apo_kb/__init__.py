@@ -19,7 +19,7 @@ The API, by stage of the pipeline:
 - worlds: ``load_scene``, ``load_demonstration``, ``World``, ``SceneObject``,
   ``manipulated_between``, ``contacts``, ``relation``, ``Contact``, ``ContactReport``
 - recognition: ``recognize``, ``recognize_sequence``, ``Step``, ``Verdict``
-- programs: ``step_program``, ``render_text``, ``render_json``, ``Command``
+- programs: ``step_program``, ``render_text``, ``commands_json``, ``program_json``, ``Command``
 - errors: ``ApoError`` and its subclasses
 
 Names are imported on first use, so ``import apo_kb`` (and a command-line
@@ -63,7 +63,8 @@ _EXPORTS = {
     "Step": "reasoning.step",
     "Verdict": "reasoning.engine",
     "Command": "robot.program",
-    "render_json": "robot.renderers",
+    "commands_json": "robot.renderers",
+    "program_json": "robot.renderers",
     "load_kb": "facade",
     "validate": "facade",
     "load_scene": "facade",

@@ -105,3 +105,34 @@ def test_documented_output_is_what_the_command_prints(page, command, shown, caps
     assert main(argv[1:]) == 0
     out = capsys.readouterr().out.rstrip("\n").split("\n")
     assert out[:len(shown)] == shown
+
+
+def _documented_commands():
+    """Every ``apo-kb`` command of the README's and the docs' shell blocks, in
+    order, as written (continuations joined, ``&&`` chains split, comments, pipes
+    into other programs and redirections left out)."""
+    pages = [DOCS.parent / "README.md"] + sorted(DOCS.glob("*.md"))
+    for page in pages:
+        for block in re.findall(r"```sh\n(.*?)```", page.read_text(), flags=re.S):
+            for line in block.replace("\\\n", " ").splitlines():
+                line = line.split(" #")[0].strip()
+                for part in line.split("&&"):
+                    part = part.split("|")[0].split(">")[0].strip()
+                    if part.startswith("apo-kb "):
+                        yield page.name, part
+
+
+def test_every_documented_command_runs_as_written(tmp_path, monkeypatch, capsys):
+    import shlex
+
+    for name in ("scenes", "docs"):
+        (tmp_path / name).symlink_to(DOCS.parent / name)
+    shutil.copytree(MY_KB, tmp_path / "my_kb")  # the tutorial's folder, as its steps leave it
+    monkeypatch.chdir(tmp_path)
+    ran = 0
+    for page, command in _documented_commands():
+        status = main(shlex.split(command)[1:])
+        err = capsys.readouterr().err
+        assert status == 0, f"{page}: {command}: {err}"
+        ran += 1
+    assert ran >= 35

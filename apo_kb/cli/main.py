@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import logging
+import os
 import sys
 
 from ..errors import ApoError, ApoInternalError, RecognitionError, ValidationFailed
@@ -17,7 +18,7 @@ from .knowledge_commands import cmd_classify, cmd_init, cmd_models, cmd_transiti
 from .picture_commands import cmd_plot, cmd_report
 from .output import one_line
 from .parser import (EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_NOT_RECOGNISED, EXIT_OK, build_parser,
-                     move_global_options, protect_vectors)
+                     completion_script, move_global_options, protect_vectors)
 from .step_commands import cmd_contacts, cmd_demo, cmd_recognize, cmd_run, cmd_scene
 
 __all__ = ["main"]
@@ -27,6 +28,7 @@ HANDLERS = {
     "transitions": cmd_transitions, "models": cmd_models, "classify": cmd_classify,
     "validate": cmd_validate, "init": cmd_init, "contacts": cmd_contacts, "scene": cmd_scene,
     "recognize": cmd_recognize, "run": cmd_run, "demo": cmd_demo, "plot": cmd_plot, "report": cmd_report,
+    "completion": lambda args: (sys.stdout.write(completion_script(args.shell)), EXIT_OK)[1],
 }
 
 
@@ -91,5 +93,8 @@ def fail(args, exc, status: int, message: str | None = None) -> int:
 
 
 def say(message: str) -> None:
-    """The one line of an error on stderr."""
-    print(f"apo-kb: {one_line(message)}", file=sys.stderr)
+    """The one line of an error on stderr; ``apo-kb:`` in red on a terminal, unless NO_COLOR is set."""
+    prefix = "apo-kb:"
+    if sys.stderr.isatty() and not os.environ.get("NO_COLOR"):
+        prefix = f"\033[31m{prefix}\033[0m"
+    print(f"{prefix} {one_line(message)}", file=sys.stderr)

@@ -8,7 +8,7 @@ import re
 
 from .. import __version__
 
-__all__ = ["build_parser", "protect_vectors", "move_global_options", "EXIT_OK", "EXIT_BAD_INPUT", "EXIT_INTERNAL",
+__all__ = ["build_parser", "protect_vectors", "move_global_options", "completion_script", "EXIT_OK", "EXIT_BAD_INPUT", "EXIT_INTERNAL",
            "EXIT_NOT_RECOGNISED"]
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_NOT_RECOGNISED = 0, 2, 3, 4
@@ -149,6 +149,13 @@ COMMANDS = {
          (("--from",), dict(dest="start", metavar="REL", help="tree: start relation")),
          (("--to",), dict(dest="goal", metavar="REL", help="tree: end relation")),
          (("--out",), dict(metavar="FILE", required=True, help="the picture to write (.svg, .png or .pdf)"))]),
+    "completion": (
+        "print a shell completion script",
+        "Print a completion script for bash or zsh: commands, options and files.\n"
+        "Load it from your shell's start-up file.",
+        ['eval "$(apo-kb completion bash)"        # in ~/.bashrc',
+         'eval "$(apo-kb completion zsh)"         # in ~/.zshrc'],
+        [(("shell",), dict(choices=["bash", "zsh"], help="the shell"))]),
     "init": (
         "copy the shipped knowledge into a folder to edit",
         "Copy the shipped knowledge (task_models/ and surface_rules/) into DIR, to\n"
@@ -238,6 +245,39 @@ def build_parser() -> argparse.ArgumentParser:
         for flags, kwargs in arguments:
             sp.add_argument(*flags, **kwargs)
     return p
+
+
+def completion_script(shell: str) -> str:
+    """A completion script for ``shell`` (bash, or zsh through bashcompinit),
+    from the grammar above."""
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    cases = []
+    for name, sp in sub.choices.items():
+        words = sorted({s for act in sp._actions for s in act.option_strings})
+        choices = sorted({c for act in sp._actions if not act.option_strings and act.choices for c in act.choices})
+        cases.append(f'    {name}) opts="{" ".join(words)}"; words="{" ".join(choices)}";;')
+    body = "\n".join(cases)
+    script = f"""_apo_kb() {{
+  local cur="${{COMP_WORDS[COMP_CWORD]}}" cmd="${{COMP_WORDS[1]}}" opts="" words=""
+  if [[ $COMP_CWORD -eq 1 ]]; then
+    COMPREPLY=($(compgen -W "{" ".join(sub.choices)} -h --help -V --version" -- "$cur"))
+    return
+  fi
+  case "$cmd" in
+{body}
+  esac
+  if [[ "$cur" == -* ]]; then
+    COMPREPLY=($(compgen -W "$opts" -- "$cur"))
+  else
+    COMPREPLY=($(compgen -W "$words" -- "$cur") $(compgen -f -- "$cur"))
+  fi
+}}
+complete -o filenames -F _apo_kb apo-kb
+"""
+    if shell == "zsh":
+        script = "autoload -U +X bashcompinit && bashcompinit\n" + script
+    return script
 
 
 _VECTOR = re.compile(r"^[-+]?[\d.]")

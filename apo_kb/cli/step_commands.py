@@ -95,7 +95,7 @@ def cmd_recognize(args) -> int:
 
     from ..facade import recognize
     from ..robot.program import step_program
-    from ..robot.renderers import program_json, render_json, render_text
+    from ..robot.renderers import program_json, commands_json, render_text
 
     kb = _kb(args)
     step = recognize(args.before, args.after, kb=kb, manipulated=args.manipulated)
@@ -106,10 +106,13 @@ def cmd_recognize(args) -> int:
                 if args.program.endswith(".json") else render_text(commands, kb, title))
         from ..files.outputs import write_file
 
+        if args.program == "-":  # the program alone on stdout
+            sys.stdout.write(text)
+            return EXIT_OK
         write_file(args.program, text)
     if args.json:
         d = step.to_dict()
-        d["program"] = render_json(commands)
+        d["program"] = commands_json(commands)
         _emit(d)
         return EXIT_OK
     print(f"{step.title}; task model(s): {' -> '.join(a.model.id for a in step.arcs)}")
@@ -153,7 +156,7 @@ def _recognize_all(states, kb, progress: bool = False):
 
 def cmd_run(args) -> int:
     from ..facade import load_demonstration
-    from ..robot.renderers import render_json
+    from ..robot.renderers import commands_json
 
     kb = _kb(args)
     states = load_demonstration(args.demonstration, kb=kb)
@@ -177,7 +180,7 @@ def cmd_run(args) -> int:
 
         written.append(write_report(args.report, steps, programs, kb, str(args.demonstration)))
     if args.json:
-        _emit({"steps": [s.to_dict() for s in steps], "program": [render_json(p) for p in programs]})
+        _emit({"steps": [s.to_dict() for s in steps], "program": [commands_json(p) for p in programs]})
         return EXIT_OK
     print(_steps_table(steps))
     if args.explain:
@@ -201,7 +204,7 @@ DEMONSTRATIONS = ("papers/001_castle/demonstration.yaml", "papers/000_assembly/d
 def cmd_demo(args) -> int:
     from ..facade import load_demonstration
     from ..files.scene_files import example_scenes_dir
-    from ..robot.renderers import render_json
+    from ..robot.renderers import commands_json
 
     kb = _kb(args)
     root = example_scenes_dir()
@@ -224,7 +227,7 @@ def cmd_demo(args) -> int:
         written = write_output_set(args.out, files)
     if args.json:
         _emit({"demonstrations": [{"demonstration": rel, "steps": [s.to_dict() for s in steps],
-                                   "program": [render_json(p) for p in programs]}
+                                   "program": [commands_json(p) for p in programs]}
                                   for rel, steps, programs in runs]})
         return EXIT_OK
     tree = kb.tree

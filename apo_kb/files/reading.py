@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import stat
+import sys
 from pathlib import Path
 
 from ..errors import InputError, KnowledgeError
@@ -22,7 +23,13 @@ def read_bytes(path, what: str = "file", cls=InputError, limit: int = MAX_FILE_B
 
     A device, a FIFO, a folder, a missing or unreadable path all give the same
     message, so that an error says nothing about paths other than the one named.
+    ``-`` is the standard input.
     """
+    if str(path) == "-":
+        data = sys.stdin.buffer.read(limit + 1)
+        if len(data) > limit:
+            raise cls(f"expected a {what} of at most {limit} bytes on the standard input; found more", file="-")
+        return data
     p = Path(path)
     try:
         fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))

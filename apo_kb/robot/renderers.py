@@ -16,7 +16,7 @@ import numpy as np
 from ..geometry.poses import RPY_CONVENTION, quaternion_from_matrix, rpy_deg_from_matrix
 from ..geometry.vectors import json_rounded
 
-__all__ = ["render_text", "render_json", "pose_json", "program_json", "PROGRAM_FORMAT", "PROGRAM_VERSION"]
+__all__ = ["render_text", "commands_json", "pose_json", "program_json", "PROGRAM_FORMAT", "PROGRAM_VERSION"]
 
 PROGRAM_FORMAT = "apo-kb-program"
 PROGRAM_VERSION = 2
@@ -88,8 +88,9 @@ def _value(v):
     return json_rounded(v)
 
 
-def render_json(commands) -> list[dict]:
-    """The commands as JSON-ready dictionaries."""
+def commands_json(commands) -> list[dict]:
+    """The commands as JSON-ready dictionaries (a list, for json.dumps): the
+    ``commands`` of a step in the contract."""
     return [{"command": c.op, "section": c.section, "tcp": pose_json(c.tcp), "object": pose_json(c.obj),
              "carried": c.carried, **{k: _value(v) for k, v in c.args.items()}}
             for c in commands]
@@ -107,6 +108,6 @@ def program_json(steps, programs, gripper, unit: str) -> dict:
         "steps": [{"title": f"step {k}", "manipulated": s.manipulated,
                    "object_before": pose_json(s.before.objects[s.manipulated].object2world),
                    "object_after": pose_json(s.after.objects[s.manipulated].object2world),
-                   "commands": render_json(p)}
+                   "commands": commands_json(p)}
                   for k, (s, p) in enumerate(zip(steps, programs), 1)],
     }

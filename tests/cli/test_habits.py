@@ -71,3 +71,36 @@ def test_init_json(tmp_path, capsys):
     assert main(["init", str(tmp_path / "k"), "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert doc["folder"] == str(tmp_path / "k") and len(doc["copied"]) >= 10
+
+
+def test_dash_reads_stdin_and_writes_stdout(capsys, monkeypatch):
+    import io
+    import sys as _sys
+
+    scene = (SCENES / "relations" / "3d-a_block_on_table.yaml").read_bytes()
+    monkeypatch.setattr(_sys, "stdin", io.TextIOWrapper(io.BytesIO(scene)))
+    assert main(["contacts", "-"]) == 0
+    assert "relation 3d-a" in capsys.readouterr().out
+    bar = SCENES / "papers" / "000_bar"
+    assert main(["recognize", str(bar / "s0_parts_waiting.yaml"), str(bar / "s1_bar_across_bodies.yaml"),
+                 "--program", "-"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("-- bar: part-table (3d-a) -> body-1, body-2 (3d-d)\n-- grasp")
+
+
+def test_completion_scripts(capsys):
+    import subprocess
+
+    assert main(["completion", "bash"]) == 0
+    script = capsys.readouterr().out
+    probe = ('COMP_WORDS=(apo-kb trans); COMP_CWORD=1; _apo_kb; echo "${COMPREPLY[@]}"; '
+             'COMP_WORDS=(apo-kb models --js); COMP_CWORD=2; _apo_kb; echo "${COMPREPLY[@]}"')
+    out = subprocess.run(["bash", "-c", script + "\n" + probe], capture_output=True, text=True).stdout.split("\n")
+    assert out[0] == "transitions" and out[1] == "--json"
+    assert main(["completion", "zsh"]) == 0
+    assert capsys.readouterr().out.startswith("autoload -U +X bashcompinit")
+
+
+def test_no_colour_off_a_terminal(capsys):
+    assert main(["models", "s-to-q"]) == 2
+    assert "\033[" not in capsys.readouterr().err

@@ -10,7 +10,7 @@ import pytest
 
 
 from apo_kb import load_kb  # noqa: E402
-from apo_kb import render_json, render_text, step_program  # noqa: E402
+from apo_kb import commands_json, render_text, step_program  # noqa: E402
 from apo_kb import recognize  # noqa: E402
 from apo_kb import load_demonstration  # noqa: E402
 
@@ -76,7 +76,7 @@ def test_slots_and_program_are_consistent(kb, demo):
         screws = sum(1 for c in cmds if c.op == "screw")
         assert regrasps in ((0,) if not screws else (screws - 1, screws))
         assert text.count("CLOSE (1)") == 1 + regrasps and "DEPARTS (1, (0.000, 0.000, 1.000), 30.000)" in text
-        assert json.loads(json.dumps(render_json(cmds)))
+        assert json.loads(json.dumps(commands_json(cmds)))
 
 
 def test_bolt_nut_turns_start_where_the_threads_meet(kb):

@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from apo_kb import load_kb, recognize, render_json, render_text, step_program
+from apo_kb import load_kb, recognize, commands_json, render_text, step_program
 from apo_kb.cli import main
 from helpers import SCENES, edit
 
@@ -52,7 +52,7 @@ def test_an_unknown_text_field_is_a_located_validation_error(kb_copy, capsys):
 
 def test_json_program_carries_every_argument(bar_step):
     kb, step = bar_step
-    cmds = render_json(step_program(step, kb))
+    cmds = commands_json(step_program(step, kb))
     depart = next(c for c in cmds if c["command"] == "depart")
     assert depart["distance"] == 30.0 and depart["direction"] == [0.0, 0.0, 1.0] and depart["carried"]
     guard = next(c for c in cmds if c["command"] == "move-to-contact")
