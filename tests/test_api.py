@@ -85,3 +85,16 @@ def test_documented_snippets_run_in_one_interpreter_and_show_their_values(monkey
                 else:
                     exec(compile(ast.Module([node], []), doc, "exec"), ns)
     assert checked >= 7
+
+
+def test_reprs_are_short():
+    from apo_kb.reasoning.engine import Verdict  # noqa: F401
+
+    kb = apo_kb.load_kb()
+    bar = REPO / "scenes/papers/000_bar"
+    step = apo_kb.recognize(bar / "s0_parts_waiting.yaml", bar / "s1_bar_across_bodies.yaml", kb=kb)
+    things = [kb, kb.model("s-to-d-curved"), step, step.after, step.after.objects["bar"], step.end,
+              step.end.contacts[0], step.end.relation, step.after.objects["bar"].body,
+              step.after.objects["bar"].body.surfaces[0], apo_kb.step_program(step, kb)[0], step.grasp]
+    for t in things:
+        assert len(repr(t)) < 200, repr(t)[:300]

@@ -41,7 +41,7 @@ def cmd_contacts(args) -> int:
         line = (f"  {report.manipulated}:{name(ms)} ~ {c.environment}:{name(es)}  {c.kind} "
                 f"{c.pair}  {normal}")
         if c.area:
-            line += f"  area {_num(c.area)}"
+            line += f"  area {_num(c.area)} {world.unit}^2"
         print(line)
         for side in ("manipulated", "environment"):
             for pid, params in c.properties[side].items():
@@ -82,7 +82,7 @@ def cmd_scene(args) -> int:
                 continue
             extra = "".join(f"  {pid}({', '.join(f'{k}={v}' for k, v in p.items())})"
                             for pid, p in srf.properties.items())
-            r = f" r={srf.params['radius']:g}" if "radius" in srf.params else ""
+            r = f" r={srf.params['radius']:g} {world.unit}" if "radius" in srf.params else ""
             print(f"      {srf.name or '#' + str(srf.index)}: {srf.kind} {srf.curvature_class}{r}{extra}")
         planes = sum(1 for srf in o.body.surfaces if srf.kind in ("plane", "facet") and not srf.name)
         if planes:
@@ -131,9 +131,26 @@ def cmd_recognize(args) -> int:
     for a in step.arcs:
         print(f"slots of {a.model.id}:")
         for k, v in a.slots.items():
-            print(f"  {k} = {_vec3(v) if np.ndim(v) else _num(v)}")
+            u = _slot_unit(a.model.slot(k), step.after.unit)
+            print(f"  {k} = {_vec3(v) if np.ndim(v) else _num(v)}{' ' + u if u else ''}")
     print(render_text(commands, kb, title), end="")
     return EXIT_OK
+
+
+#: Words of a slot's name that make it a length, or an angle.
+_LENGTH_WORDS = ("position", "distance", "height", "depth", "pitch", "engagement", "clearance", "start")
+
+
+def _slot_unit(slot, unit: str) -> str:
+    """The unit to print a slot's value with: the scene's length unit, degrees, or none (directions, counts)."""
+    name = slot.name
+    if slot.type == "rotation" or "orientation" in name:
+        return "deg (roll, pitch, yaw)"
+    if "direction" in name or "axis" in name or name in ("up", "turns", "handedness"):
+        return ""
+    if "force" in name:
+        return "N"
+    return unit if any(w in name for w in _LENGTH_WORDS) else ""
 
 
 def _recognize_all(states, kb, progress: bool = False):

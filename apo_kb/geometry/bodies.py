@@ -53,6 +53,10 @@ class GlobalSurface:
     properties: dict = field(default_factory=dict)
     curvature_class: str | None = None
 
+    def __repr__(self) -> str:
+        r = f", r={self.params['radius']:g}" if "radius" in self.params else ""
+        return f"GlobalSurface(#{self.index} {self.name or ''} {self.kind} {self.curvature_class or '?'}{r})"
+
     def principal_curvatures(self) -> tuple[float, float]:
         """(k1, k2), positive where the surface bends away from its outward
         normal; a cone's at its mid-height circle."""

@@ -82,6 +82,11 @@ class Classification:
     margin_deg: float | None = None
     tolerance_deg: float = DEFAULT_ANGLE_DEG
 
+    def __repr__(self) -> str:
+        c = self.centre
+        centre = "" if c is None else ", centre (" + ", ".join(f"{round(float(x), 6) + 0.0:g}" for x in c) + ")"
+        return f"Classification({self.name}: {self.region}, {len(self.groups)} directional groups{centre})"
+
     @property
     def centre(self) -> np.ndarray | None:
         """A direction inside the region, as central as the region allows.

@@ -92,6 +92,10 @@ class TaskModel:
         """Whether the model is an arc of the procedure tree (not a global model)."""
         return self.family != "global"
 
+    def __repr__(self) -> str:
+        return (f"TaskModel({self.id!r}: {self.from_} -> {self.to}, {self.family}, macro {self.macro!r}, "
+                f"{len(self.slots)} slots, {len(self.conditions)} conditions)")
+
     def slot(self, symbol: str) -> Slot:
         for s in self.slots:
             if s.symbol == symbol:

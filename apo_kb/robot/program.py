@@ -74,6 +74,10 @@ class Command:
     carried: bool
     args: dict = field(default_factory=dict)
 
+    def __repr__(self) -> str:
+        at = "" if self.tcp is None else " tcp at (" + ", ".join(f"{round(float(x), 3) + 0.0:g}" for x in self.tcp[:3, 3]) + ")"
+        return f"Command({self.op} in {self.section}{at}{', carrying' if self.carried else ''})"
+
 
 @dataclass
 class _State:

@@ -169,7 +169,7 @@ def test_cli_contacts_json_and_scene():
     assert shank["properties"]["environment"]["nut"]["pitch"] == 1.25
     out = subprocess.run([sys.executable, "-m", "apo_kb.cli", "scene", str(path)],
                          capture_output=True, text=True, check=True)
-    assert "hole: cylinder NC r=4  nut(pitch=1.25" in out.stdout
+    assert "hole: cylinder NC r=4 mm  nut(pitch=1.25" in out.stdout
 
 
 
