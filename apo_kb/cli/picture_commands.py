@@ -5,6 +5,7 @@ from __future__ import annotations
 import io
 import json
 import os
+import sys
 import tempfile
 from pathlib import Path
 
@@ -21,6 +22,11 @@ __all__ = ["cmd_plot", "cmd_report", "write_report", "tree_svg"]
 def _save(fig, out) -> None:
     from ..files.outputs import write_file
 
+    if str(out) == "-":  # SVG on the standard output
+        buf = io.StringIO()
+        fig.savefig(buf, format="svg")
+        sys.stdout.write(buf.getvalue())
+        return
     suffix = Path(out).suffix.lower()
     if suffix not in (".svg", ".png", ".pdf"):
         raise InputError(f"{out}: expected a picture file ending in .svg, .png or .pdf")
@@ -62,7 +68,12 @@ def cmd_plot(args) -> int:
         report = contacts(world, kb=kb)
         fig = figures.scene_figure(world, report.manipulated, report)
     _save(fig, args.out)
-    print(f"wrote {args.out}")
+    if args.out == "-":
+        return EXIT_OK
+    if args.json:
+        print(json.dumps({"wrote": str(args.out)}))
+    else:
+        print(f"wrote {args.out}")
     return EXIT_OK
 
 
@@ -101,6 +112,9 @@ def cmd_report(args) -> int:
     kb = _kb(args)
     steps = recognize_sequence(str(path), kb=kb)
     out = write_report(args.out, steps, [step_program(s, kb) for s in steps], kb, str(demo))
-    print(f"wrote {out}")
+    if args.json:
+        print(json.dumps({"wrote": out}))
+    else:
+        print(f"wrote {out}")
     return EXIT_OK
 

@@ -228,7 +228,7 @@ def cmd_demo(args) -> int:
     runs = []
     for rel in DEMONSTRATIONS:
         states = load_demonstration(root / rel, kb=kb)
-        steps, programs = _recognize_all(states, kb)
+        steps, programs = _recognize_all(states, kb, progress=True)
         runs.append((rel, steps, programs))
     # Everything is recognised before anything is written.
     written = []
