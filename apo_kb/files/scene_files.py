@@ -8,6 +8,7 @@ scene are read only from inside the scene's folder (links resolved first).
 
 from __future__ import annotations
 
+import hashlib
 import io
 import logging
 import os
@@ -18,12 +19,16 @@ from ..tolerances import DEFAULT_MAX_TRIANGLES, MAX_COORDINATE
 from .schema import schema_errors
 from ..world.scene import World
 from ..world.scene_build import world_from_document
+from ..knowledge.yaml_source import parse_document
 from .reading import read_bytes, read_document
 
 __all__ = ["load_scene", "load_demonstration", "scene_documents", "example_scenes_dir", "mesh_loader_for",
            "max_triangles", "mesh_roots"]
 
 log = logging.getLogger("apo_kb.scene")
+
+#: SHA-256 digests of scene files that passed their schema in this process.
+_VALID: set[bytes] = set()
 
 
 def _raise_schema(errors):
@@ -90,7 +95,7 @@ def mesh_loader_for(base: Path, limit: int | None = None):
     return load
 
 
-def load_scene(path, kb) -> World:
+def load_scene(path, kb, bodies: dict | None = None) -> World:
     """Read a scene file into a :class:`~apo_kb.world.scene.World`.
 
     Raises
@@ -100,13 +105,22 @@ def load_scene(path, kb) -> World:
         unknown or malformed shape, an unusable mesh file, a NaN or
         non-orthonormal rotation, a mechanical property the surface cannot carry.
     """
-    doc = read_document(path, cls=InputError)
-    errors = schema_errors(doc, kinds=("scene",))
-    if errors:
-        _raise_schema(errors)
+    raw = read_bytes(path, "YAML file")
+    digest = hashlib.sha256(raw).digest()
+    try:
+        doc = parse_document(raw.decode("utf-8"), str(path), cls=InputError)
+    except UnicodeDecodeError as exc:
+        raise InputError(f"expected UTF-8 text; found {exc.reason} at byte {exc.start}", file=str(path)) from None
+    if digest not in _VALID:  # the schema check of a scene is kept by content
+        errors = schema_errors(doc, kinds=("scene",))
+        if errors:
+            _raise_schema(errors)
+        _VALID.add(digest)
     budget = max_triangles()
+    if bodies is not None:  # the shared bodies hold mesh files of this folder only
+        bodies = bodies.setdefault(str(Path(path).resolve().parent), {})
     world = world_from_document(doc, kb, mesh_loader=mesh_loader_for(Path(path).parent, budget),
-                                max_triangles=budget)
+                                max_triangles=budget, bodies=bodies)
     log.debug("scene %s: %d objects", path, len(world.objects))
     return world
 
@@ -155,13 +169,13 @@ def load_demonstration(path, kb) -> list[World]:
     Each state's ``manipulated`` (if given) names the object moved in the step
     that ends in it.
     """
-    worlds = []
+    worlds, bodies = [], {}
     for scene, manipulated, where in scene_documents(path):
         if where is not None and not scene.is_file():
             doc, at = where
             raise doc.error("expected a scene file; found none that can be used", at + ("scene",),
                             cls=InputError)
-        w = load_scene(scene, kb)
+        w = load_scene(scene, kb, bodies)
         if manipulated is not None:
             w.object(manipulated)
             w.manipulated = manipulated

@@ -8,6 +8,7 @@ the knowledge base passed in. Every problem is one located error,
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -22,7 +23,8 @@ from .scene import Grasp, SceneObject, World
 __all__ = ["world_from_document"]
 
 
-def world_from_document(doc, kb, mesh_loader=None, max_triangles: int = DEFAULT_MAX_TRIANGLES) -> World:
+def world_from_document(doc, kb, mesh_loader=None, max_triangles: int = DEFAULT_MAX_TRIANGLES,
+                        bodies: dict | None = None) -> World:
     """The :class:`World` of a schema-valid scene document.
 
     Parameters
@@ -36,6 +38,10 @@ def world_from_document(doc, kb, mesh_loader=None, max_triangles: int = DEFAULT_
     max_triangles : int
         The geometry budget: the most triangles all shapes together may have,
         checked on an estimate before any shape is built.
+    bodies : dict, optional
+        Bodies already built, by their shape and features: the states of a
+        demonstration share one, so a shape that does not change between
+        states is built once.
 
     Raises
     ------
@@ -56,15 +62,20 @@ def world_from_document(doc, kb, mesh_loader=None, max_triangles: int = DEFAULT_
             t = transform_from_pose(o.get("pose"))
         except InputError as exc:
             raise doc.error(f"pose of {o['id']!r}: {exc.message}", p + ("pose",), cls=InputError) from None
-        try:
-            body = build_shape(o["shape"], kb.curvature, mesh_loader=mesh_loader, where=f"shape of {o['id']!r}")
-        except InputError as exc:
-            raise doc.error(exc.message, p + ("shape",), cls=InputError) from None
+        key = None if bodies is None else json.dumps([o["shape"], o.get("features")], sort_keys=True, default=str)
+        body = None if key is None else bodies.get(key)
+        if body is None:
+            try:
+                body = build_shape(o["shape"], kb.curvature, mesh_loader=mesh_loader, where=f"shape of {o['id']!r}")
+            except InputError as exc:
+                raise doc.error(exc.message, p + ("shape",), cls=InputError) from None
+            _attach_features(doc, p, o, body, kb)
+            if key is not None:
+                bodies[key] = body
         used += len(body.triangles)
         if used > max_triangles:  # mesh files are counted once read
             raise doc.error(f"expected at most {max_triangles} triangles in a scene; the shapes up to "
                             f"{o['id']!r} have {used}", p + ("shape",), cls=InputError)
-        _attach_features(doc, p, o, body, kb)
         grasps = [_grasp(doc, p + ("grasps", k), g) for k, g in enumerate(o.get("grasps", []))]
         objects[o["id"]] = SceneObject(o["id"], bool(o.get("fixed", False)), body, t,
                                        o.get("role", "part"), grasps, where=str(doc.error("", p).location))
