@@ -70,18 +70,7 @@ def group_directions(unit: np.ndarray, tolerance_deg: float = DEFAULT_ANGLE_DEG
     cos_tol = math.cos(math.radians(tolerance_deg))
     if n == 1:
         return [DirectionalGroup(unit[0].copy(), 1, (0,))]
-    near = unit @ unit.T >= math.cos(math.radians(2.0 * tolerance_deg))
-    # Each index takes the first index it is near; when every set of near
-    # directions is a clique that is already the component label. Otherwise
-    # propagate the smallest label until nothing changes.
-    labels = near.argmax(axis=1)
-    if not (near[labels] == near).all():
-        while True:
-            new = np.where(near, labels[None, :], n).min(axis=1)
-            new = new[new]
-            if np.array_equal(new, labels):
-                break
-            labels = new
+    labels = _components(unit, tolerance_deg) if n > _DENSE_LIMIT else _dense_components(unit, tolerance_deg)
     members: dict[int, list[int]] = {}
     for i, lab in enumerate(labels.tolist()):
         members.setdefault(lab, []).append(i)
@@ -89,9 +78,8 @@ def group_directions(unit: np.ndarray, tolerance_deg: float = DEFAULT_ANGLE_DEG
     inverse = np.empty(n, dtype=np.intp)
     for k, idx in enumerate(parts):
         inverse[idx] = k
-    onehot = np.zeros((len(parts), n))
-    onehot[inverse, np.arange(n)] = 1.0
-    sums = onehot @ unit
+    sums = np.zeros((len(parts), 3))
+    np.add.at(sums, inverse, unit)
     means = sums / np.sqrt(np.einsum("ij,ij->i", sums, sums))[:, None]
     member_cos = np.einsum("ij,ij->i", unit, means[inverse])
     groups = []
@@ -107,6 +95,81 @@ def group_directions(unit: np.ndarray, tolerance_deg: float = DEFAULT_ANGLE_DEG
                 groups.append(DirectionalGroup(means[k], len(idx), tuple(idx)))
     groups.sort(key=lambda g: (-g.count, g.members[0]))
     return groups
+
+
+#: Above this many directions the links come from a KD-tree (O(n log n) time,
+#: O(n) memory) instead of the all-pairs matrix (quicker for few).
+_DENSE_LIMIT = 96
+
+
+def _dense_components(unit: np.ndarray, tolerance_deg: float) -> np.ndarray:
+    """Component labels of the directions within twice the tolerance of each
+    other, from the all-pairs matrix."""
+    n = len(unit)
+    near = unit @ unit.T >= math.cos(math.radians(2.0 * tolerance_deg))
+    # Each index takes the first index it is near; when every set of near
+    # directions is a clique that is already the component label. Otherwise
+    # propagate the smallest label until nothing changes.
+    labels = near.argmax(axis=1)
+    if not (near[labels] == near).all():
+        while True:
+            new = np.where(near, labels[None, :], n).min(axis=1)
+            new = new[new]
+            if np.array_equal(new, labels):
+                break
+            labels = new
+    return labels
+
+
+def _components(unit: np.ndarray, tolerance_deg: float) -> np.ndarray:
+    """The same labels (each component's smallest index) in O(n log n): unit
+    vectors within an angle a of each other are within the chord 2 sin(a / 2).
+    Directions are binned in cells of a side so small that a cell's members
+    are all linked (a cluster of repeats costs nothing), and cells up to two
+    apart are linked when a KD-tree finds two members within the chord."""
+    from scipy.spatial import cKDTree  # heavy: only sets of many directions need it
+
+    n = len(unit)
+    chord = 2.0 * math.sin(math.radians(tolerance_deg)) * (1 + 1e-12)  # the chord of twice the tolerance
+    keys = np.floor(unit / (chord / math.sqrt(3.0))).astype(np.int64)
+    cells: dict[tuple, list[int]] = {}
+    for i, k in enumerate(map(tuple, keys.tolist())):
+        cells.setdefault(k, []).append(i)
+    parent = {k: k for k in cells}
+
+    def find(k):
+        while parent[k] != k:
+            parent[k] = parent[parent[k]]
+            k = parent[k]
+        return k
+
+    trees: dict[tuple, object] = {}
+    for k, idx in cells.items():
+        for d in _HALF_NEIGHBOURS:
+            other = (k[0] + d[0], k[1] + d[1], k[2] + d[2])
+            if other not in cells or find(k) == find(other):
+                continue
+            a, b = (k, other) if len(cells[k]) >= len(cells[other]) else (other, k)
+            if a not in trees:
+                trees[a] = cKDTree(unit[cells[a]])
+            dist, _ = trees[a].query(unit[cells[b]], k=1, distance_upper_bound=chord)
+            if np.isfinite(dist).any():
+                parent[find(k)] = find(other)
+    labels = np.empty(n, dtype=np.intp)
+    first: dict[tuple, int] = {}
+    for k, idx in cells.items():
+        root = find(k)
+        first[root] = min(first.get(root, n), idx[0])
+    for k, idx in cells.items():
+        labels[idx] = first[find(k)]
+    return labels
+
+
+#: Half of the cells that can hold a member within the chord (a cell's side is
+#: the chord over the square root of 3, so up to two cells away along an axis):
+#: each pair of cells is looked at once.
+_HALF_NEIGHBOURS = [(dx, dy, dz) for dx in range(-2, 3) for dy in range(-2, 3) for dz in range(-2, 3)
+                    if (dx, dy, dz) > (0, 0, 0)]
 
 
 def _split_wide(unit: np.ndarray, idx: np.ndarray, cos_tol: float) -> list[DirectionalGroup]:
