@@ -31,7 +31,8 @@ import numpy as np
 
 from ..errors import ApoInternalError, InputError
 from ..tolerances import DEFAULT_ANGLE_DEG, MAX_ANGLE_DEG, ZERO_LENGTH
-from .cones import deepest_facet_direction, min_norm_point, pairs, polygon_corners
+from .cones import (antipodal_pairs, deepest_facet_direction, min_norm_point, pairs, polygon_corners,
+                    polygon_corners_hull)
 from .grouping import DirectionalGroup, group_directions
 from .relations import RELATIONS
 from .vectors import canonical_sign, cross3, cross_rows, json_rounded, plane_basis_from_normal, row_norms
@@ -39,6 +40,10 @@ from .vectors import canonical_sign, cross3, cross_rows, json_rounded, plane_bas
 __all__ = ["Classification", "classify", "check_normals"]
 
 log = logging.getLogger("apo_kb.classifier")
+
+#: Up to this many directional groups the all-pairs methods decide (quick for
+#: few); above it the KD-tree and convex-hull ones (O(g log g)).
+_FEW = 64
 
 
 def _length(v: np.ndarray) -> float:
@@ -369,7 +374,7 @@ def _classify_spatial(d: np.ndarray, tol: float, sin_tol: float):
         margin = float(_length(p))
         if margin > sin_tol:
             centre = p / margin
-            corners = polygon_corners(d, tol)
+            corners = polygon_corners(d, tol) if len(d) <= _FEW else polygon_corners_hull(d, centre, tol)
             return "3d-f", {"centre": centre, "corners": corners}, math.degrees(math.asin(min(margin, 1.0)))
         return _classify_no_axis(d, tol, sin_tol, p)
     if len(axes) == 1:
@@ -380,8 +385,12 @@ def _classify_spatial(d: np.ndarray, tol: float, sin_tol: float):
 def _antipodal_axes(d: np.ndarray, tol: float) -> list[np.ndarray]:
     """Distinct axes of direction pairs within ``tol`` of opposite."""
     cos_tol = math.cos(math.radians(tol))
-    i, j = pairs(len(d))
-    hits = np.flatnonzero(np.einsum("ij,ij->i", d[i], d[j]) <= -cos_tol)
+    if len(d) <= _FEW:
+        i, j = pairs(len(d))
+        hits = np.flatnonzero(np.einsum("ij,ij->i", d[i], d[j]) <= -cos_tol)
+    else:
+        i, j = antipodal_pairs(d, tol)
+        hits = np.flatnonzero(np.einsum("ij,ij->i", d[i], d[j]) <= -cos_tol) if len(i) else np.zeros(0, int)
     axes: list[np.ndarray] = []
     for h in hits.tolist():
         u = d[i[h]] - d[j[h]]

@@ -11,7 +11,8 @@ import numpy as np
 from ..tolerances import BARYCENTRIC_EPS, ZERO_LENGTH
 from .vectors import cross3, cross_rows, dot3, row_norms, sub3
 
-__all__ = ["min_norm_point", "deepest_facet_direction", "polygon_corners", "pairs"]
+__all__ = ["min_norm_point", "deepest_facet_direction", "polygon_corners", "polygon_corners_hull",
+           "antipodal_pairs", "pairs"]
 
 #: Squared size below which a simplex of unit-scale points is degenerate
 #: (affinely dependent): ZERO_LENGTH squared.
@@ -77,6 +78,60 @@ def polygon_corners(d: np.ndarray, tol: float) -> np.ndarray:
         if not any(near[k, m] for m in keep):
             keep.append(k)
     return rays[keep]
+
+
+def polygon_corners_hull(d: np.ndarray, centre: np.ndarray, tol: float) -> np.ndarray:
+    """The corners of :func:`polygon_corners` in O(g log g), for many directions.
+
+    Cut the cone ``{x : d_i . x >= 0}`` with the plane ``centre . x = 1``
+    (``centre`` strictly inside): each constraint becomes a half-plane
+    ``a_i u + b_i v + c_i >= 0`` with ``c_i > 0`` that holds the origin, and the
+    polygon's edges are the vertices of the convex hull of the dual points
+    ``-(a_i, b_i) / c_i``; its corners, lifted back to the sphere, are the
+    cone's extreme rays. Rays closer than the tolerance are merged.
+    """
+    from scipy.spatial import ConvexHull  # heavy: only many directions need it
+
+    from .vectors import plane_basis_from_normal
+
+    e1, e2 = plane_basis_from_normal(centre)
+    a, b, c = d @ e1, d @ e2, d @ centre
+    dual = np.stack([-a / c, -b / c], axis=1)
+    try:
+        hull = ConvexHull(dual)
+    except Exception:  # qhull's errors for flat or tiny input: the exact small method decides
+        return polygon_corners(d, tol)
+    v = hull.vertices  # counter-clockwise
+    rays = []
+    for i, j in zip(v, np.roll(v, -1)):
+        m = np.array([[a[i], b[i]], [a[j], b[j]]])
+        uv = np.linalg.solve(m, [-c[i], -c[j]])
+        r = centre + uv[0] * e1 + uv[1] * e2
+        rays.append(r / math.sqrt(float(r @ r)))
+    rays = np.array(rays)
+    cos_tol = math.cos(math.radians(tol))
+    keep: list[int] = []
+    for k in range(len(rays)):
+        if not keep or float(rays[k] @ rays[keep[-1]]) < cos_tol:
+            keep.append(k)
+    if len(keep) > 1 and float(rays[keep[-1]] @ rays[keep[0]]) >= cos_tol:
+        keep.pop()
+    return rays[keep]
+
+
+def antipodal_pairs(d: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """Index pairs ``i < j`` (in order) of directions within ``tol`` of opposite,
+    found with a KD-tree: ``d_i`` is near ``-d_j``."""
+    from scipy.spatial import cKDTree  # heavy: only many directions need it
+
+    r = 2.0 * math.sin(math.radians(tol) / 2.0) * (1 + 1e-12)
+    hits = cKDTree(d).query_ball_point(-d, r)
+    out = sorted((min(i, j), max(i, j)) for j, row in enumerate(hits) for i in row if i != j)
+    out = list(dict.fromkeys(out))
+    if not out:
+        return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
+    i, j = np.array(out).T
+    return i, j
 
 
 def min_norm_point(p: np.ndarray, max_iter: int = 100) -> np.ndarray:
