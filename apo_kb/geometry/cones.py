@@ -22,6 +22,22 @@ DEGENERATE_VOLUME = BARYCENTRIC_EPS * BARYCENTRIC_EPS
 
 
 def deepest_facet_direction(d: np.ndarray):
+    """See :func:`_deepest_facet_exact`; above 64 directions from qhull's hull
+    (O(g log g)) instead of every triple."""
+    if len(d) <= 64:
+        return _deepest_facet_exact(d)
+    from scipy.spatial import ConvexHull  # heavy: only many directions need it
+
+    try:
+        hull = ConvexHull(d)
+    except Exception:  # qhull's errors for flat input: every triple decides
+        return _deepest_facet_exact(d)
+    normals, offsets = hull.equations[:, :3], hull.equations[:, 3]  # n . x + offset <= 0 inside
+    best = int(np.argmax(offsets))  # the facet nearest the origin: delta = -offset
+    return -normals[best], float(offsets[best])
+
+
+def _deepest_facet_exact(d: np.ndarray):
     """For directions whose hull contains the origin: the direction ``w`` that
     maximises ``min_i d_i . w`` and that value (<= 0).
 
