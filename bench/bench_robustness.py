@@ -38,7 +38,7 @@ from apo_kb import ApoError, load_demonstration, load_kb, recognize, step_progra
 from apo_kb.cli.step_commands import DEMONSTRATIONS  # noqa: E402
 from apo_kb.files.scene_files import example_scenes_dir  # noqa: E402
 from apo_kb.geometry.poses import matrix_about_axis  # noqa: E402
-from apo_kb.robot.grasp import gripper_parts  # noqa: E402
+from apo_kb.robot.collisions import gripper_parts  # noqa: E402
 from apo_kb.robot.renderers import pose_json, program_json  # noqa: E402
 from contract_executor import ContractExecutor  # noqa: E402
 

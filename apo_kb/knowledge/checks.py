@@ -189,26 +189,7 @@ def check_model_macros(kb: KnowledgeBase, vocab: Vocabulary):
                                 f"for {', '.join(missing)}")
             continue
         params = {p: types[p] for p in mac.parameters}
-        for j, step in enumerate(mac.steps):
-            prim = kb.primitives.get(step["command"])
-            if prim is None:
-                continue
-            w = mac.step_where[j] if j < len(mac.step_where) else {}
-            for a in prim.arguments:
-                if a["name"] not in step:
-                    continue
-                aw = w.get(a["name"], mac.where)
-                try:
-                    f = parse_formula(step[a["name"]], params, aw.file, aw.line, aw.column)
-                except FormulaError as exc:
-                    if "not a parameter" in str(exc) or "unknown symbol" in str(exc):
-                        continue  # reported once by check_macros
-                    yield exc
-                    continue
-                if f.type != a["type"]:
-                    yield _err(aw, f"argument {a['name']!r} of {prim.id!r} must be a {a['type']}; "
-                                   f"with the slots of task model {m.id!r}, {f.text!r} is a {f.type}",
-                               FormulaError)
+        yield from _macro_arguments(kb, mac, params, f"with the slots of task model {m.id!r}", rotations=True)
 
 
 def check_relations(kb: KnowledgeBase, vocab: Vocabulary):
@@ -413,18 +394,20 @@ def check_skeleton(kb: KnowledgeBase, vocab: Vocabulary):
                                     f"expected one of {', '.join(sorted(vocab.observables))}")
         if model is None and all(o in vocab.observables for o in bound.values()):
             yield from _macro_arguments(kb, mac, {sym: vocab.observables[o] for sym, o in bound.items()},
-                                        f"skeleton section {s.id!r}")
+                                        f"in skeleton section {s.id!r}")
 
 
-def _macro_arguments(kb, mac, params, user):
-    """Each argument of ``mac``'s steps parses with ``params`` and has its type."""
+def _macro_arguments(kb, mac, params, user, rotations=False):
+    """Each argument of ``mac``'s steps parses with ``params`` (``user`` says
+    whose) and has the type its primitive asks for; unknown symbols are
+    reported once, by check_macros."""
     for j, step in enumerate(mac.steps):
         prim = kb.primitives.get(step["command"])
         if prim is None:
             continue
         w = mac.step_where[j] if j < len(mac.step_where) else {}
         for a in prim.arguments:
-            if a["name"] not in step or a["type"] == "rotation":
+            if a["name"] not in step or (a["type"] == "rotation" and not rotations):
                 continue
             aw = w.get(a["name"], mac.where)
             try:
@@ -435,7 +418,7 @@ def _macro_arguments(kb, mac, params, user):
                 continue
             if f.type != a["type"]:
                 yield _err(aw, f"argument {a['name']!r} of {prim.id!r} must be a {a['type']}; "
-                               f"in {user}, {f.text!r} is a {f.type}", FormulaError)
+                               f"{user}, {f.text!r} is a {f.type}", FormulaError)
 
 
 #: The registered cross-checks, by stable id, in the order they run.

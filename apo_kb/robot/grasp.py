@@ -18,28 +18,12 @@ import manifold3d as mf
 import numpy as np
 
 from ..errors import NoFreeGraspError
-from ..knowledge.model import Gripper
 from ..geometry.vectors import perpendicular_to_vector
+from ..knowledge.model import Gripper
 from ..tolerances import mm_per_unit
+from .collisions import blocking, gripper_parts
 
-__all__ = ["gripper_parts", "choose_grasp", "grasp_frame", "grasp_chooser", "tcp_in_object"]
-
-
-def gripper_parts(gripper, opening: float, scale: float = 1.0) -> list[np.ndarray]:
-    """Corner points (8, 3) of each convex part of ``gripper`` (two fingers, the
-    palm), in the grasp frame (x closing, z from the fingertips to the palm,
-    origin the grasp point), fingers ``opening`` apart; ``scale`` converts mm to
-    the scene's unit."""
-    t, w, length, d = (scale * v for v in (gripper.finger_thickness, gripper.finger_width,
-                                           gripper.finger_length, gripper.tip_depth))
-    px, py, pz = (scale * v for v in gripper.palm)
-    half = opening / 2.0
-    boxes = [
-        ((half, half + t), (-w / 2, w / 2), (-d, length - d)),
-        ((-half - t, -half), (-w / 2, w / 2), (-d, length - d)),
-        ((-px / 2, px / 2), (-py / 2, py / 2), (length - d, length - d + pz)),
-    ]
-    return [np.array([[x, y, z] for x in bx for y in by for z in bz]) for bx, by, bz in boxes]
+__all__ = ["choose_grasp", "grasp_frame", "grasp_chooser", "tcp_in_object"]
 
 
 def tcp_in_object(grasp) -> np.ndarray:
@@ -123,34 +107,18 @@ def choose_grasp(world, manipulated: str, final_position, approach_position, han
     shift = np.asarray(approach_position, float) - np.asarray(final_position, float)
     report = []
     for g in order:
-        blocked = _blocking(world, manipulated, _sweep(gripper, g, t, shift, scale))
+        blocked = blocking(world, _sweep(gripper, g, t, shift, scale), exclude=(manipulated,))
         if start is not None:
             before, pre = start
             t0 = before.objects[manipulated].object2world
             lift = t0[:3, :3] @ g.approach * pre
-            blocked += [b for b in _blocking(before, manipulated, _sweep(gripper, g, t0, lift, scale))
+            blocked += [b for b in blocking(before, _sweep(gripper, g, t0, lift, scale), exclude=(manipulated,))
                         if b not in blocked]
         report.append((g.name or f"#{obj.grasps.index(g)}", blocked))
         if not blocked:
             return g, report
     raise NoFreeGraspError(f"no free grasp for {manipulated}: " + "; ".join(
         f"grasp {name} is blocked by {', '.join(b)}" for name, b in report))
-
-
-def _blocking(world, manipulated, sweep) -> list[str]:
-    """The objects (but the manipulated one) that ``sweep`` cuts into."""
-    lo, hi = np.asarray(sweep.bounding_box()).reshape(2, 3)
-    eps = world.tolerances.distance ** 3
-    out = []
-    for other in world.objects.values():
-        if other.id == manipulated:
-            continue
-        box = other.aabb
-        if (box[0] > hi).any() or (box[1] < lo).any():
-            continue
-        if (sweep ^ other.solid).volume() > eps:
-            out.append(other.id)
-    return out
 
 
 def grasp_chooser(gripper=None):

@@ -12,7 +12,7 @@ from __future__ import annotations
 import manifold3d as mf
 import numpy as np
 
-from .grasp import gripper_parts
+from .collisions import blocking, gripper_parts
 
 __all__ = ["translation_sweep", "gripper_solid", "blocking"]
 
@@ -36,19 +36,3 @@ def translation_sweep(gripper, opening: float, tcp0, tcp1, scale: float = 1.0):
 def gripper_solid(gripper, opening: float, tcp, scale: float = 1.0):
     """The gripper at TCP pose ``tcp`` (4, 4), fingers ``opening`` apart."""
     return translation_sweep(gripper, opening, tcp, tcp, scale)
-
-
-def blocking(world, sweep, exclude=()) -> list[str]:
-    """The objects of ``world`` (but ``exclude``) that ``sweep`` cuts into."""
-    lo, hi = np.asarray(sweep.bounding_box()).reshape(2, 3)
-    eps = world.tolerances.distance ** 3
-    out = []
-    for other in world.objects.values():
-        if other.id in exclude:
-            continue
-        box = other.aabb
-        if (box[0] > hi).any() or (box[1] < lo).any():
-            continue
-        if (sweep ^ other.solid).volume() > eps:
-            out.append(other.id)
-    return out

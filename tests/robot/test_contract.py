@@ -13,7 +13,7 @@ from apo_kb import load_kb, recognize_sequence, step_program
 from apo_kb.cli.step_commands import DEMONSTRATIONS
 from apo_kb.files.schema import load_schema
 from apo_kb.files.scene_files import example_scenes_dir
-from apo_kb.robot.grasp import gripper_parts
+from apo_kb.robot.collisions import gripper_parts
 from apo_kb.robot.renderers import program_json
 from contract_executor import ContractExecutor
 

@@ -1,0 +1,44 @@
+"""The gripper's geometry for collision checks, and what a volume cuts into.
+
+The one home of both, for grasp choice (:mod:`apo_kb.robot.grasp`) and the
+program's paths (:mod:`apo_kb.robot.paths`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["gripper_parts", "blocking"]
+
+
+def gripper_parts(gripper, opening: float, scale: float = 1.0) -> list[np.ndarray]:
+    """Corner points (8, 3) of each convex part of ``gripper`` (two fingers, the
+    palm), in the grasp frame (x closing, z from the fingertips to the palm,
+    origin the grasp point), fingers ``opening`` apart; ``scale`` converts mm to
+    the scene's unit."""
+    t, w, length, d = (scale * v for v in (gripper.finger_thickness, gripper.finger_width,
+                                           gripper.finger_length, gripper.tip_depth))
+    px, py, pz = (scale * v for v in gripper.palm)
+    half = opening / 2.0
+    boxes = [
+        ((half, half + t), (-w / 2, w / 2), (-d, length - d)),
+        ((-half - t, -half), (-w / 2, w / 2), (-d, length - d)),
+        ((-px / 2, px / 2), (-py / 2, py / 2), (length - d, length - d + pz)),
+    ]
+    return [np.array([[x, y, z] for x in bx for y in by for z in bz]) for bx, by, bz in boxes]
+
+
+def blocking(world, sweep, exclude=()) -> list[str]:
+    """The objects of ``world`` (but ``exclude``) that ``sweep`` cuts into."""
+    lo, hi = np.asarray(sweep.bounding_box()).reshape(2, 3)
+    eps = world.tolerances.distance ** 3
+    out = []
+    for other in world.objects.values():
+        if other.id in exclude:
+            continue
+        box = other.aabb
+        if (box[0] > hi).any() or (box[1] < lo).any():
+            continue
+        if (sweep ^ other.solid).volume() > eps:
+            out.append(other.id)
+    return out
