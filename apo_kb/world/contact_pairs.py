@@ -25,6 +25,7 @@ import math
 
 import manifold3d as mf
 import numpy as np
+from scipy.spatial import cKDTree
 
 from ..tolerances import BARYCENTRIC_EPS, INTERVAL_EPS_DEG, RADIUS_RTOL
 from ..geometry.vectors import plane_basis_from_normal
@@ -284,8 +285,10 @@ def _curved_overlap(es, etri, mtri, dt, normal_at):
     msize = np.linalg.norm(mtri[:, 1] - mtri[:, 0], axis=1).max()
     esize = np.linalg.norm(etri[:, 1] - etri[:, 0], axis=1).max()
     reach = max(msize, esize) + dt
-    d2 = ((centres[:, None, :] - mc[None, :, :]) ** 2).sum(-1)
-    hit = d2.min(axis=1) <= reach * reach
+    # The nearest manipulated centre of each environment centre, from a KD-tree:
+    # O((n + m) log m), where all pairs took n * m (10 GB at 25k faces).
+    dist, _ = cKDTree(mc).query(centres, k=1, distance_upper_bound=reach * (1 + 1e-12))
+    hit = dist <= reach
     if not hit.any():
         return None
     tri = etri[hit]
