@@ -188,10 +188,17 @@ def _split_wide(unit: np.ndarray, idx: np.ndarray, cos_tol: float) -> list[Direc
         s = int(np.argmin(best))
         seeds.append(s)
         best = np.maximum(best, pts @ pts[s])
-    assign = np.argmax(pts @ pts[seeds].T, axis=1)
+    if len(seeds) <= _DENSE_LIMIT:
+        assign = np.argmax(pts @ pts[seeds].T, axis=1)
+    else:  # the nearest seed from a KD-tree: no (members x seeds) matrix
+        from scipy.spatial import cKDTree  # heavy: only many directions need it
+
+        assign = cKDTree(pts[seeds]).query(pts, k=1)[1]
     out = []
+    order = np.argsort(assign, kind="stable")  # members of each seed, in input order
+    bounds = np.searchsorted(assign[order], np.arange(len(seeds) + 1))
     for k in range(len(seeds)):
-        members = idx[assign == k]
+        members = idx[order[bounds[k]:bounds[k + 1]]]
         d = unit[members].sum(axis=0)
         out.append(DirectionalGroup(d / math.hypot(*d), len(members),
                                     tuple(int(i) for i in members)))
