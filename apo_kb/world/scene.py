@@ -172,7 +172,14 @@ class World:
         objs = list(self.objects.values())
         versions = [(id(o), o.pose_version) for o in objs]
         if self._boxes is None or self._boxes[0] != versions:
-            self._boxes = (versions, objs, np.array([o.aabb for o in objs]).reshape(-1, 2, 3))
+            if objs:  # every object's eight corners moved at once: one vectorised step
+                corners = np.stack([o.body.corners for o in objs])                  # (k, 8, 3)
+                poses = np.stack([o.object2world for o in objs])                     # (k, 4, 4)
+                w = np.einsum("kij,kcj->kci", poses[:, :3, :3], corners) + poses[:, None, :3, 3]
+                boxes = np.stack([w.min(axis=1), w.max(axis=1)], axis=1)            # (k, 2, 3)
+            else:
+                boxes = np.zeros((0, 2, 3))
+            self._boxes = (versions, objs, boxes)
         return self._boxes[1], self._boxes[2]
 
     def object(self, object_id: str) -> SceneObject:
