@@ -54,13 +54,82 @@ def surface_contact(ms, es, mtri, etri, tol):
         return _plane_round(es, ms, etri, mtri, dt, at, flip=False)
     if ms.kind in _FLAT and es.kind in ("cylinder", "sphere") and es.convex:
         return _plane_round(ms, es, mtri, etri, dt, at, flip=True)
+    found = None
     if ms.kind == "cylinder" and es.kind == "cylinder":
-        return _cyl_cyl(ms, es, mtri, etri, dt, at)
-    if ms.kind == "sphere" and es.kind == "sphere":
-        return _sph_sph(ms, es, mtri, etri, dt)
-    if ms.kind == "sphere" and es.kind == "cylinder" and ms.convex and not es.convex:
-        return _ball_in_pipe(ms, es, etri, dt)
-    return None
+        found = _cyl_cyl(ms, es, mtri, etri, dt, at)
+    elif ms.kind == "sphere" and es.kind == "sphere":
+        found = _sph_sph(ms, es, mtri, etri, dt)
+    elif ms.kind == "sphere" and es.kind == "cylinder" and ms.convex and not es.convex:
+        found = _ball_in_pipe(ms, es, etri, dt)
+    if found is None and ms.kind in _ROUND and es.kind in _ROUND and (ms.convex or es.convex):
+        found = _touching_rounds(ms, es, mtri, etri, dt, at)
+    return found
+
+
+_ROUND = ("cylinder", "sphere")
+
+
+def _centre_line(s):
+    """(point, axis or None) of a cylinder's axis or a sphere's centre."""
+    if s.kind == "cylinder":
+        return s.params["point"], s.params["axis"]
+    return s.params["centre"], None
+
+
+def _closest(pm, am, pe, ae, cos_parallel=1.0 - 1e-12):
+    """The closest points of two axes (lines) or centres (points); axes within
+    the angle of ``cos_parallel`` count as parallel (across from ``pm``)."""
+    if am is None and ae is None:
+        return pm, pe
+    if am is None:
+        return pm, pe + ((pm - pe) @ ae) * ae
+    if ae is None:
+        return pm + ((pe - pm) @ am) * am, pe
+    w = pm - pe
+    b = float(am @ ae)
+    den = 1.0 - b * b
+    if abs(b) >= cos_parallel:  # parallel: the points across from the manipulated centre
+        return pm, pe + (w @ ae) * ae
+    d, e = float(am @ w), float(ae @ w)
+    s = (b * e - d) / den
+    u = (e - b * d) / den
+    return pm + s * am, pe + u * ae
+
+
+def _touching_rounds(ms, es, mtri, etri, dt, at):
+    """Curved surfaces of unequal curvature touching along a line (parallel
+    cylinders) or at a point (crossed cylinders, spheres, a sphere on or in a
+    cylinder): their centre lines at the distance the radii make, and the
+    touching point on both surfaces' facets. The normal is along the line
+    between the centres: away from the environment's for two convex surfaces,
+    toward it when one surface wraps the other."""
+    pm, am = _centre_line(ms)
+    pe, ae = _centre_line(es)
+    cm, ce = _closest(pm, am, pe, ae, math.cos(math.radians(at)))
+    gap = ce - cm
+    dist = float(np.linalg.norm(gap))
+    rm, re = ms.params["radius"], es.params["radius"]
+    both = ms.convex and es.convex
+    expected = rm + re if both else abs(re - rm) if (es.convex != ms.convex) else None
+    if expected is None or dist <= dt or abs(dist - expected) > dt:
+        return None
+    u = (cm - ce) / dist                       # from the environment's centre line to the manipulated's
+    if both:
+        x, normal = ce + re * u, u
+    elif ms.convex:                            # inside a wider concave surface
+        x, normal = ce + re * u, -u
+    else:                                      # wrapped around a thinner convex surface
+        x, normal = ce - re * u, -u
+    reach = max(np.linalg.norm(mtri[:, 1] - mtri[:, 0], axis=1).max(),
+                np.linalg.norm(etri[:, 1] - etri[:, 0], axis=1).max()) + dt
+    if min(np.linalg.norm(mtri.mean(axis=1) - x, axis=1).min(),
+           np.linalg.norm(etri.mean(axis=1) - x, axis=1).min()) > reach:
+        return None
+    if max(np.linalg.norm(mtri.mean(axis=1) - x, axis=1).min(),
+           np.linalg.norm(etri.mean(axis=1) - x, axis=1).min()) > reach:
+        return None
+    line = am is not None and ae is not None and abs(float(am @ ae)) >= math.cos(math.radians(at))
+    return ("line" if line else "point"), normal[None, :].copy(), 0.0
 
 
 def _polygon(tri2d):
