@@ -54,6 +54,10 @@ def surface_contact(ms, es, mtri, etri, tol):
         return _plane_round(es, ms, etri, mtri, dt, at, flip=False)
     if ms.kind in _FLAT and es.kind in ("cylinder", "sphere") and es.convex:
         return _plane_round(ms, es, mtri, etri, dt, at, flip=True)
+    if es.kind in _FLAT and ms.kind in ("cone", "torus") and ms.curvature_class in ("PC", "PE"):
+        return _plane_convex(es, ms, etri, mtri, dt, flip=False)
+    if ms.kind in _FLAT and es.kind in ("cone", "torus") and es.curvature_class in ("PC", "PE"):
+        return _plane_convex(ms, es, mtri, etri, dt, flip=True)
     found = None
     if ms.kind == "cylinder" and es.kind == "cylinder":
         found = _cyl_cyl(ms, es, mtri, etri, dt, at)
@@ -186,6 +190,30 @@ def _plane_round(plane, rnd, ptri, rtri, dt, at, flip):
         return None
     normal = -n if flip else n  # from the environment into the manipulated object
     return ("line" if rnd.kind == "cylinder" else "point"), normal[None, :].copy(), 0.0
+
+
+def _plane_convex(plane, surf, ptri, stri, dt, flip):
+    """A plane face against a convex cone's side or a torus's outer side: the
+    surface lies on one side of the plane and touches it (its facets' vertices
+    within the distance tolerance) inside the face; a line contact when the
+    touching points spread along a line or a circle, else a point."""
+    n = plane.params["normal"]
+    p0 = plane.params["point"]
+    pts = stri.reshape(-1, 3)
+    h = (pts - p0) @ n
+    if h.min() < -dt:  # the surface crosses the plane: no touching
+        return None
+    touching = pts[h <= dt]
+    if len(touching) == 0:
+        return None
+    e1, e2 = plane_basis_from_normal(n)
+    to2d = np.stack([e1, e2], axis=1)
+    inside = touching[_in_triangles(ptri @ to2d, touching @ to2d)]
+    if len(inside) == 0:
+        return None
+    spread = float(np.linalg.norm(inside.max(axis=0) - inside.min(axis=0)))
+    normal = -n if flip else n  # from the environment into the manipulated object
+    return ("line" if spread > dt else "point"), normal[None, :].copy(), 0.0
 
 
 def _in_triangles(tri2d: np.ndarray, q: np.ndarray) -> np.ndarray:

@@ -63,19 +63,23 @@ def test_a_rigid_motion_of_the_whole_scene_keeps_relation_and_pairs(path, rpy, s
         np.testing.assert_allclose(moved.relation.centre, t[:3, :3] @ base.relation.centre, atol=1e-6)
 
 
-@pytest.mark.parametrize("name, kind, pair", [("bar_in_wider_cradle.yaml", "line", "PC-NC"),
-                                              ("crossed_bars.yaml", "point", "PC-PC"),
-                                              ("ball_in_wider_socket.yaml", "point", "PE-NE")])
-def test_curved_surfaces_of_unequal_curvature_touch_along_a_line_or_at_a_point(name, kind, pair):
+# curvature_equal is only observed between two curved surfaces; a plane is not compared
+@pytest.mark.parametrize("name, kind, pair, equal", [("bar_in_wider_cradle.yaml", "line", "PC-NC", False),
+                                                     ("crossed_bars.yaml", "point", "PC-PC", False),
+                                                     ("ball_in_wider_socket.yaml", "point", "PE-NE", False),
+                                                     ("cone_on_table.yaml", "line", "PC-PL", None),
+                                                     ("ring_on_table.yaml", "line", "PE-PL", None)])
+def test_curved_surfaces_of_unequal_curvature_touch_along_a_line_or_at_a_point(name, kind, pair, equal):
     report = contacts(load_scene(SCENES / "curved" / name, KB), kb=KB)
     assert report.relation.name == "3d-a"
     (c,) = report.contacts
-    assert (c.kind, c.pair, c.mating.get("curvature_equal")) == (kind, pair, False)
+    assert (c.kind, c.pair, c.mating.get("curvature_equal")) == (kind, pair, equal)
     np.testing.assert_allclose(c.mean_normal, [0, 0, 1], atol=1e-9)
 
 
 @settings(max_examples=15)
-@given(name=st.sampled_from(["bar_in_wider_cradle.yaml", "crossed_bars.yaml", "ball_in_wider_socket.yaml"]),
+@given(name=st.sampled_from(["bar_in_wider_cradle.yaml", "crossed_bars.yaml", "ball_in_wider_socket.yaml",
+                             "cone_on_table.yaml", "ring_on_table.yaml"]),
        rpy=st.tuples(*[st.floats(-180, 180)] * 3), shift=st.tuples(*[st.floats(-300, 300)] * 3))
 def test_unequal_curvature_contacts_move_with_the_scene(name, rpy, shift):
     world = load_scene(SCENES / "curved" / name, KB)
