@@ -55,9 +55,9 @@ def surface_contact(ms, es, mtri, etri, tol):
     if ms.kind in _FLAT and es.kind in ("cylinder", "sphere") and es.convex:
         return _plane_round(ms, es, mtri, etri, dt, at, flip=True)
     if es.kind in _FLAT and ms.kind in ("cone", "torus") and ms.curvature_class in ("PC", "PE"):
-        return _plane_convex(es, ms, etri, mtri, dt, flip=False)
+        return _plane_convex(es, ms, etri, mtri, dt, at, flip=False)
     if ms.kind in _FLAT and es.kind in ("cone", "torus") and es.curvature_class in ("PC", "PE"):
-        return _plane_convex(ms, es, mtri, etri, dt, flip=True)
+        return _plane_convex(ms, es, mtri, etri, dt, at, flip=True)
     found = None
     if ms.kind == "cylinder" and es.kind == "cylinder":
         found = _cyl_cyl(ms, es, mtri, etri, dt, at)
@@ -192,7 +192,7 @@ def _plane_round(plane, rnd, ptri, rtri, dt, at, flip):
     return ("line" if rnd.kind == "cylinder" else "point"), normal[None, :].copy(), 0.0
 
 
-def _plane_convex(plane, surf, ptri, stri, dt, flip):
+def _plane_convex(plane, surf, ptri, stri, dt, at, flip):
     """A plane face against a convex cone's side or a torus's outer side: the
     surface lies on one side of the plane and touches it (its facets' vertices
     within the distance tolerance) inside the face; a line contact when the
@@ -212,8 +212,24 @@ def _plane_convex(plane, surf, ptri, stri, dt, flip):
     if len(inside) == 0:
         return None
     spread = float(np.linalg.norm(inside.max(axis=0) - inside.min(axis=0)))
+    if surf.kind == "cone" and not _cone_generator_on_plane(surf, n, at):
+        # Only the rim or the apex can touch: a point, never a line (a cone
+        # standing on its base touches with its cap, not its side).
+        if spread > dt:
+            return None
+        spread = 0.0
     normal = -n if flip else n  # from the environment into the manipulated object
     return ("line" if spread > dt else "point"), normal[None, :].copy(), 0.0
+
+
+def _cone_generator_on_plane(cone, n, at) -> bool:
+    """Whether a cone's side can lie along a plane of outward normal ``n``:
+    the side's outward normals make the slant angle with the axis's normal
+    plane, so the plane's must too, within the angle tolerance ``at`` (deg)."""
+    p = cone.params
+    slant = math.atan2(p["radius_bottom"] - p["radius_top"], p["height"])  # > 0 narrowing upward
+    tilt = math.asin(float(np.clip(-n @ p["axis"], -1.0, 1.0)))
+    return abs(tilt - slant) <= math.radians(at)
 
 
 def _in_triangles(tri2d: np.ndarray, q: np.ndarray) -> np.ndarray:

@@ -3,6 +3,7 @@ motion of the whole scene."""
 
 import numpy as np
 import pytest
+import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -90,3 +91,17 @@ def test_unequal_curvature_contacts_move_with_the_scene(name, rpy, shift):
     report = contacts(world, kb=KB)
     assert report.relation.name == "3d-a" and len(report.contacts) == 1
     np.testing.assert_allclose(report.contacts[0].mean_normal, t[:3, :3] @ [0, 0, 1], atol=1e-6)
+
+
+@pytest.mark.parametrize("pose, found", [({"position": [0, 0, 30]}, [("face", "PL-PL")]),
+                                         ({"position": [0, 0, 30], "rpy": [180, 0, 0]}, [("point", "PC-PL")]),
+                                         ({"position": [0, 0, 40]}, [])])
+def test_a_cone_standing_on_its_base_or_apex_touches_with_the_cap_or_a_point(tmp_path, pose, found):
+    # The side's rim lies on the table too when the cone stands on its base;
+    # that is the cap's face contact, not a second line contact of the side.
+    scene = yaml.safe_load((SCENES / "curved" / "cone_on_table.yaml").read_text())
+    scene["objects"][1]["pose"] = pose
+    path = tmp_path / "cone.yaml"
+    path.write_text(yaml.safe_dump(scene))
+    report = contacts(load_scene(path, KB), kb=KB)
+    assert [(c.kind, c.pair) for c in report.contacts] == found
