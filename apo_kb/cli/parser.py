@@ -192,19 +192,40 @@ def _common() -> argparse.ArgumentParser:
 class _Parser(argparse.ArgumentParser):
     """argparse with a "did you mean" for mistyped commands and options."""
 
-    def error(self, message):
-        words = [s for a in self._actions for s in getattr(a, "option_strings", [])]
+    def _commands(self) -> dict:
         subs = [a for a in self._actions if isinstance(a, argparse._SubParsersAction)]
-        commands = [c for a in subs for c in a.choices]
-        words += [s for a in subs for sp in a.choices.values() for act in sp._actions for s in act.option_strings]
+        return {c: sp for a in subs for c, sp in a.choices.items()}
+
+    def parse_args(self, args=None, namespace=None):
+        # Unknown words are judged against the command that was given, so a
+        # suggestion is always an option that command takes.
+        ns, extras = self.parse_known_args(args, namespace)
+        if extras:
+            self.error(self._unrecognized(extras, getattr(ns, "command", None)))
+        return ns
+
+    def _unrecognized(self, extras, command) -> str:
+        message = f"unrecognized arguments: {' '.join(extras)}"
+        commands = self._commands()
+        own = commands.get(command, self)
+        word = extras[0].split("=", 1)[0]
+        if not word.startswith("-"):
+            return message
+        options = [s for a in own._actions for s in a.option_strings]
+        close = difflib.get_close_matches(word, options, n=1)
+        if close:
+            return message + f"; did you mean '{close[0]}'?"
+        others = sorted(c for c, sp in commands.items() if c != command
+                        and any(word in a.option_strings for a in sp._actions))
+        if others and command:
+            return message + f"; {word} is an option of {', '.join(others)}, not of {command}"
+        return message
+
+    def error(self, message):
         m = re.search(r"invalid choice: '([^']*)'", message)
+        commands = list(self._commands())
         if m and commands:
             close = difflib.get_close_matches(m.group(1), commands, n=1)
-            if close:
-                message += f"; did you mean '{close[0]}'?"
-        m = re.search(r"unrecognized arguments: (\S+)", message)
-        if m:
-            close = difflib.get_close_matches(m.group(1), words, n=1)
             if close:
                 message += f"; did you mean '{close[0]}'?"
         super().error(message)

@@ -30,7 +30,11 @@ def test_global_options_before_the_command(argv, capsys, monkeypatch):
 
 @pytest.mark.parametrize("argv, hint", [(["trasitions"], "did you mean 'transitions'?"),
                                         (["models", "--jsn"], "did you mean '--json'?"),
-                                        (["models", "s-to-q"], "did you mean 's-to-s'")])
+                                        (["models", "s-to-q"], "did you mean 's-to-s'"),
+                                        # an option of another command is named as such, never
+                                        # suggested as a fix for itself
+                                        (["contacts", "scenes/curved/cone_on_table.yaml", "--explain"],
+                                         "--explain is an option of recognize, run, not of contacts")])
 def test_did_you_mean(argv, hint, capsys):
     assert main(argv) == 2
     assert hint in capsys.readouterr().err
