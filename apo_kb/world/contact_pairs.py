@@ -61,6 +61,8 @@ def surface_contact(ms, es, mtri, etri, tol):
     found = None
     if ms.kind == "cylinder" and es.kind == "cylinder":
         found = _cyl_cyl(ms, es, mtri, etri, dt, at)
+    elif ms.kind == "cone" and es.kind == "cone":
+        found = _cone_cone(ms, es, mtri, etri, dt, at)
     elif ms.kind == "sphere" and es.kind == "sphere":
         found = _sph_sph(ms, es, mtri, etri, dt)
     elif ms.kind == "sphere" and es.kind == "cylinder" and ms.convex and not es.convex:
@@ -265,11 +267,47 @@ def _cyl_cyl(ms, es, mtri, etri, dt, at):
     return _coaxial_overlap(ms, es, mtri, etri, dt)
 
 
-def _coaxial_overlap(ms, es, mtri, etri, dt):
-    """Two coaxial cylinders of one radius: the common patch is the product of
-    their common angular coverage around the axis and their common axial
-    range. Normals: the environment's analytic normals across the common
-    coverage, evenly spaced from its exact ends at most a degree apart."""
+def _cone_slant(c) -> float:
+    """A cone's slant angle (rad), positive where it narrows along its axis."""
+    p = c.params
+    return math.atan2(p["radius_bottom"] - p["radius_top"], p["height"])
+
+
+def _cone_radius(c, t: float, axis) -> float:
+    """A cone's radius at axial coordinate ``t`` along ``axis`` from its centre."""
+    p = c.params
+    rb, rt = (p["radius_bottom"], p["radius_top"]) if float(axis @ p["axis"]) > 0 else (p["radius_top"], p["radius_bottom"])
+    return (rb + rt) / 2.0 + (rt - rb) / p["height"] * t
+
+
+def _cone_cone(ms, es, mtri, etri, dt, at):
+    """A cone in a conical seat: coaxial, one convex and one concave, the same
+    slant and the same radius where their axial ranges overlap (the same apex)."""
+    am, ae = ms.params["axis"], es.params["axis"]
+    if abs(float(am @ ae)) < math.cos(math.radians(at)) or ms.convex == es.convex:
+        return None
+    d = ms.params["point"] - es.params["point"]
+    if np.linalg.norm(d - (d @ ae) * ae) > dt:
+        return None
+    sign = 1.0 if float(am @ ae) > 0 else -1.0
+    slant = _cone_slant(es)
+    if abs(sign * _cone_slant(ms) - slant) > math.radians(at):
+        return None
+    p = es.params["point"]
+    tm, te = _axial(mtri.reshape(-1, 3), p, ae), _axial(etri.reshape(-1, 3), p, ae)
+    mid = (max(tm.min(), te.min()) + min(tm.max(), te.max())) / 2.0
+    rm, re = _cone_radius(ms, mid - float(d @ ae), ae), _cone_radius(es, mid, ae)
+    if abs(rm - re) > max(RADIUS_RTOL * max(rm, re), dt * math.cos(slant)):
+        return None
+    return _coaxial_overlap(ms, es, mtri, etri, dt, slant=slant, radius=re)
+
+
+def _coaxial_overlap(ms, es, mtri, etri, dt, slant=0.0, radius=None):
+    """Two coaxial cylinders of one radius, or cones of one slant and apex: the
+    common patch is the product of their common angular coverage around the
+    axis and their common axial range. Normals: the environment's analytic
+    normals across the common coverage, evenly spaced from its exact ends at
+    most a degree apart (a cone's tilted by its ``slant`` towards the axis)."""
     axis, p = es.params["axis"], es.params["point"]
     e1, e2 = plane_basis_from_normal(axis)
     tm, te = _axial(mtri.reshape(-1, 3), p, axis), _axial(etri.reshape(-1, 3), p, axis)
@@ -291,9 +329,11 @@ def _coaxial_overlap(ms, es, mtri, etri, dt):
         angles.extend(np.linspace(a, b, n + 1))
     theta = np.radians(np.array(angles))
     radial = np.outer(np.cos(theta), e1) + np.outer(np.sin(theta), e2)
-    normals = radial if es.convex else -radial
+    outward = math.cos(slant) * radial + math.sin(slant) * axis
+    normals = outward if es.convex else -outward
     span = sum(b - a for a, b in common)
-    area = es.params["radius"] * math.radians(span) * (hi - lo)
+    r = es.params["radius"] if radius is None else radius
+    area = r * math.radians(span) * (hi - lo) / math.cos(slant)
     return "curved", normals, float(area)
 
 

@@ -39,7 +39,7 @@ def test_a_half_circle_across_the_seam_is_one_arc():
 
 
 SCENE_FILES = sorted((SCENES / "relations").glob("*.yaml")) + [SCENES / "curved" / n for n in
-                                                                 ("bar_across_cradles.yaml", "ball_in_socket.yaml",
+                                                                 ("bar_across_cradles.yaml", "ball_in_socket.yaml", "plug_in_countersink.yaml",
                                                                   "round_peg_through_hole.yaml")]
 BASELINE = {p: contacts(load_scene(p, KB), kb=KB) for p in SCENE_FILES}
 
@@ -105,3 +105,24 @@ def test_a_cone_standing_on_its_base_or_apex_touches_with_the_cap_or_a_point(tmp
     path.write_text(yaml.safe_dump(scene))
     report = contacts(load_scene(path, KB), kb=KB)
     assert [(c.kind, c.pair) for c in report.contacts] == found
+
+
+def test_a_plug_in_a_countersink_touches_over_the_cone_and_can_only_leave_upwards():
+    report = contacts(load_scene(SCENES / "curved" / "plug_in_countersink.yaml", KB), kb=KB)
+    (c,) = report.contacts
+    assert (c.kind, c.pair, c.mating.get("curvature_equal")) == ("curved", "PC-NC", True)
+    slant = np.arctan2(10, 20.2)  # the countersink's: radii 5 and 15 over a height of 20.2
+    np.testing.assert_allclose(c.normals[:, 2], np.sin(slant), atol=1e-9)
+    assert report.relation.name == "3d-f"
+    np.testing.assert_allclose(report.relation.centre, [0, 0, 1], atol=1e-6)
+
+
+@pytest.mark.parametrize("shape, pose", [({"radius_bottom": 5, "radius_top": 12, "height": 20}, [0, 0, 0]),
+                                         ({"radius_bottom": 5, "radius_top": 15, "height": 20}, [0, 0, 4])])
+def test_a_plug_of_another_slant_or_lifted_clear_does_not_touch_the_countersink(tmp_path, shape, pose):
+    scene = yaml.safe_load((SCENES / "curved" / "plug_in_countersink.yaml").read_text())
+    scene["objects"][1]["shape"]["cone"] = shape
+    scene["objects"][1]["pose"]["position"] = pose
+    path = tmp_path / "plug.yaml"
+    path.write_text(yaml.safe_dump(scene))
+    assert contacts(load_scene(path, KB), kb=KB).contacts == ()
