@@ -6,7 +6,7 @@ achieve the step and expand them into a robot program::
 
     import apo_kb
     step = apo_kb.recognize("before.yaml", "after.yaml")
-    print(apo_kb.render_text(apo_kb.step_program(step)))
+    text = apo_kb.render_text(apo_kb.step_program(step))  # one line a command
 
 The API, by stage of the pipeline:
 

@@ -228,10 +228,8 @@ def _cone_generator_on_plane(cone, n, at) -> bool:
     """Whether a cone's side can lie along a plane of outward normal ``n``:
     the side's outward normals make the slant angle with the axis's normal
     plane, so the plane's must too, within the angle tolerance ``at`` (deg)."""
-    p = cone.params
-    slant = math.atan2(p["radius_bottom"] - p["radius_top"], p["height"])  # > 0 narrowing upward
-    tilt = math.asin(float(np.clip(-n @ p["axis"], -1.0, 1.0)))
-    return abs(tilt - slant) <= math.radians(at)
+    tilt = math.asin(float(np.clip(-n @ cone.params["axis"], -1.0, 1.0)))
+    return abs(tilt - _cone_slant(cone)) <= math.radians(at)
 
 
 def _in_triangles(tri2d: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -253,16 +251,18 @@ def _axial(points, p0, axis):
     return (points - p0) @ axis
 
 
-def _cyl_cyl(ms, es, mtri, etri, dt, at):
+def _coaxial(ms, es, dt, at) -> bool:
+    """Axes parallel (either way) within ``at`` degrees and coincident: each
+    axis' point lies on the other axis within ``dt``."""
     am, ae = ms.params["axis"], es.params["axis"]
     if abs(float(am @ ae)) < math.cos(math.radians(at)):
-        return None
-    # Coaxial: the other axis' point lies on this axis within the tolerance.
+        return False
     d = es.params["point"] - ms.params["point"]
-    off = d - (d @ am) * am
-    if np.linalg.norm(off) > dt:
-        return None
-    if ms.convex == es.convex or not _equal_radius(ms, es):
+    return float(np.linalg.norm(d - (d @ am) * am)) <= dt
+
+
+def _cyl_cyl(ms, es, mtri, etri, dt, at):
+    if not _coaxial(ms, es, dt, at) or ms.convex == es.convex or not _equal_radius(ms, es):
         return None
     return _coaxial_overlap(ms, es, mtri, etri, dt)
 
@@ -283,12 +283,10 @@ def _cone_radius(c, t: float, axis) -> float:
 def _cone_cone(ms, es, mtri, etri, dt, at):
     """A cone in a conical seat: coaxial, one convex and one concave, the same
     slant and the same radius where their axial ranges overlap (the same apex)."""
+    if not _coaxial(ms, es, dt, at) or ms.convex == es.convex:
+        return None
     am, ae = ms.params["axis"], es.params["axis"]
-    if abs(float(am @ ae)) < math.cos(math.radians(at)) or ms.convex == es.convex:
-        return None
     d = ms.params["point"] - es.params["point"]
-    if np.linalg.norm(d - (d @ ae) * ae) > dt:
-        return None
     sign = 1.0 if float(am @ ae) > 0 else -1.0
     slant = _cone_slant(es)
     if abs(sign * _cone_slant(ms) - slant) > math.radians(at):
