@@ -44,6 +44,13 @@ objects:
   pose:
     position: [0, 0, 15]
   grasps:
+  # From above, the fingers on the base's sides: a Panda's wrist (100 mm across)
+  # clears the table only this way; from the side it would sweep the table top.
+  - name: top
+    position: [0, 0, 0]
+    approach: [0, 0, 1]
+    closing: [1, 0, 0]
+    opening: 80
   - name: base
     position: [0, 0, 0]
     approach: [0, 1, 0]

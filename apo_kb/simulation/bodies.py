@@ -1,0 +1,244 @@
+"""World objects as pybullet bodies.
+
+Fixed objects become static concave triangle meshes. A movable object becomes
+a compound of convex pieces: its solid is cut along the planes of its own
+faces until every piece is convex (a binary space partition, exact for the
+polyhedra that scene shapes are), and each piece is pulled in by the cell's
+clearance. The clearance is there because the observed fits are exact (a 14 mm
+stick in a 14 mm hole) and a rigid-body simulator jams at zero clearance, as a
+real peg without a chamfer would. Lengths enter pybullet in metres: this
+module and :mod:`apo_kb.simulation.robot` are the only places that convert.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError
+
+__all__ = ["convex_pieces", "shrunk_hull", "BodyMap", "add_world"]
+
+log = logging.getLogger("apo_kb.simulation")
+
+#: A piece counts as convex when its hull is at most this much larger in volume.
+_CONVEX_SLACK = 1e-6
+#: A face plane cuts a piece when vertices lie this far (times the mesh's size) on both sides.
+_CUT_TOLERANCE = 1e-5
+
+
+def _solid(vertices, triangles):
+    import manifold3d as mf
+    return mf.Manifold(mf.Mesh64(np.ascontiguousarray(vertices, dtype=np.float64),
+                                 np.ascontiguousarray(triangles, dtype=np.uint64)))
+
+
+def _face_planes(mesh) -> np.ndarray:
+    """Distinct planes (m, 4) of a manifold mesh's triangles: unit normal, offset."""
+    v = np.asarray(mesh.vert_properties)[:, :3]
+    t = np.asarray(mesh.tri_verts)
+    a, b, c = v[t[:, 0]], v[t[:, 1]], v[t[:, 2]]
+    n = np.cross(b - a, c - a)
+    area = np.linalg.norm(n, axis=1)
+    keep = area > 1e-12
+    n = n[keep] / area[keep, None]
+    d = np.einsum("ij,ij->i", n, a[keep])
+    planes = np.round(np.column_stack([n, d]), 6)
+    uniq, idx = np.unique(planes, axis=0, return_index=True)
+    order = np.argsort(-area[keep][idx])
+    return np.column_stack([n, d])[idx][order]
+
+
+def _best_cut(mesh, v, eps):
+    """The face plane that cuts the piece through the fewest triangles (so a
+    hole's wall is cut off without slicing the rest), or None."""
+    tri = np.asarray(mesh.tri_verts)
+    best, fewest = None, None
+    for plane in _face_planes(mesh):
+        s = v @ plane[:3] - plane[3]
+        if s.max() <= eps or s.min() >= -eps:
+            continue
+        st = s[tri]
+        crossing = int(((st.max(axis=1) > eps) & (st.min(axis=1) < -eps)).sum())
+        if fewest is None or crossing < fewest:
+            best, fewest = plane, crossing
+    return best
+
+
+def convex_pieces(vertices, triangles, max_pieces: int = 512) -> list[np.ndarray]:
+    """Convex pieces of a closed mesh, as vertex arrays.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float
+    triangles : (m, 3) int
+    max_pieces : int
+        Beyond this many pieces the remaining ones are replaced by their hulls
+        (a mesh file's free-form solid), with a warning.
+
+    Returns
+    -------
+    list of (k, 3) float
+        The vertices of each piece (its hull is the piece).
+    """
+    todo = [_solid(vertices, triangles)]
+    done = []
+    v0 = np.asarray(vertices, float)
+    eps = _CUT_TOLERANCE * float(np.linalg.norm(v0.max(axis=0) - v0.min(axis=0)))
+    capped = False
+    while todo:
+        piece = todo.pop()
+        if piece.is_empty() or piece.volume() <= eps ** 3:
+            continue
+        hull = piece.hull()
+        if hull.volume() - piece.volume() <= _CONVEX_SLACK * max(hull.volume(), 1.0) or \
+                len(done) + len(todo) + 1 >= max_pieces:
+            capped = capped or hull.volume() - piece.volume() > _CONVEX_SLACK * max(hull.volume(), 1.0)
+            done.append(np.asarray(piece.to_mesh().vert_properties)[:, :3].copy())
+            continue
+        mesh = piece.to_mesh()
+        v = np.asarray(mesh.vert_properties)[:, :3]
+        plane = _best_cut(mesh, v, eps)
+        if plane is None:    # no face plane cuts the piece: convex within the tolerance
+            done.append(v.copy())
+        else:
+            todo.extend(piece.split_by_plane(tuple(plane[:3]), float(plane[3])))
+    if capped:
+        log.warning("convex decomposition stopped at %d pieces; the rest are replaced by their hulls", max_pieces)
+    return done
+
+
+def shrunk_hull(points, clearance: float) -> np.ndarray:
+    """Vertices of the convex hull of ``points`` (k, 3) with every face moved
+    inward by ``clearance`` (a piece too thin for that keeps its hull)."""
+    from scipy.spatial import ConvexHull, HalfspaceIntersection
+    hull = ConvexHull(points)
+    if clearance <= 0:
+        return points[hull.vertices]
+    eq = hull.equations.copy()
+    eq[:, 3] += clearance
+    centre = points[hull.vertices].mean(axis=0)
+    if (eq[:, :3] @ centre + eq[:, 3]).max() >= 0:
+        return points[hull.vertices]
+    try:
+        return HalfspaceIntersection(eq, centre).intersections
+    except Exception as exc:  # qhull refuses degenerate pieces; the hull is the honest fallback
+        log.debug("piece kept unshrunk: %s", exc)
+        return points[hull.vertices]
+
+
+@dataclass
+class BodyMap:
+    """pybullet bodies of a world's objects.
+
+    Attributes
+    ----------
+    ids : dict
+        Object id -> pybullet body id.
+    com : dict
+        Object id -> (3,) centre of mass in the object frame (scene units);
+        the pybullet base frame is the object frame moved there.
+    mass : dict
+        Object id -> mass in kg (0 for fixed objects).
+    scale : float
+        Metres per scene unit.
+    """
+
+    ids: dict
+    com: dict
+    mass: dict
+    scale: float
+
+    def body2world(self, oid: str, object2world) -> tuple[list, list]:
+        """pybullet base position (m) and quaternion (x, y, z, w) for an object pose."""
+        from scipy.spatial.transform import Rotation
+        t = np.asarray(object2world, float)
+        pos = (t[:3, :3] @ self.com[oid] + t[:3, 3]) * self.scale
+        return pos.tolist(), Rotation.from_matrix(t[:3, :3]).as_quat().tolist()
+
+    def object2world(self, p, client, oid: str) -> np.ndarray:
+        """The object's pose (4, 4), scene units, read from the simulation."""
+        from scipy.spatial.transform import Rotation
+        pos, quat = p.getBasePositionAndOrientation(self.ids[oid], physicsClientId=client)
+        t = np.eye(4)
+        t[:3, :3] = Rotation.from_quat(quat).as_matrix()
+        t[:3, 3] = np.asarray(pos) / self.scale - t[:3, :3] @ self.com[oid]
+        return t
+
+
+def _static(p, client, obj, scale, colour):
+    v = (obj.body.vertices * scale).tolist()
+    idx = obj.body.triangles.reshape(-1).tolist()
+    col = p.createCollisionShape(p.GEOM_MESH, vertices=v, indices=idx,
+                                 flags=p.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=client)
+    vis = p.createVisualShape(p.GEOM_MESH, vertices=v, indices=idx, rgbaColor=colour, physicsClientId=client)
+    return col, vis
+
+
+def _pieces_obj(pieces, workdir, name) -> str:
+    """An OBJ file with one object per convex piece: pybullet makes a mesh file
+    of several objects a compound of their convex hulls (as for V-HACD's output),
+    which is the only way it takes a compound of convex meshes."""
+    import os
+    from scipy.spatial import ConvexHull
+    lines, base = [], 1
+    for k, q in enumerate(pieces):
+        hull = ConvexHull(q)
+        lines.append(f"o piece{k}")
+        lines += [f"v {x:.9g} {y:.9g} {z:.9g}" for x, y, z in q]
+        lines += [f"f {a + base} {b + base} {c + base}" for a, b, c in hull.simplices]
+        base += len(q)
+    path = os.path.join(workdir, f"part{abs(hash(name)) % 10**8}_{len(os.listdir(workdir))}.obj")
+    with open(path, "w", encoding="utf-8") as f:
+        f.write("\n".join(lines) + "\n")
+    return path
+
+
+def add_world(p, client, world, cell, workdir) -> BodyMap:
+    """Every object of ``world`` as a body: fixed ones static, movable ones
+    dynamic compounds of convex pieces (see the module docstring); ``workdir``
+    is a folder for the pieces' mesh files."""
+    from ..tolerances import mm_per_unit
+    scale = mm_per_unit(world.unit) / 1000.0
+    ids, com, mass = {}, {}, {}
+    for k, obj in enumerate(world.objects.values()):
+        colour = list(cell.colour(obj.role, k))
+        if obj.fixed:
+            col, vis = _static(p, client, obj, scale, colour)
+            centre, m = np.zeros(3), 0.0
+        else:
+            solid = obj.body and _solid(obj.body.vertices, obj.body.triangles)
+            volume = solid.volume()
+            if volume <= 0:
+                raise InputError(f"{obj.where}: expected a closed solid for {obj.id} to simulate; found no volume")
+            props = solid.to_mesh()
+            centre = _centroid(np.asarray(props.vert_properties)[:, :3], np.asarray(props.tri_verts))
+            clearance = cell.clearance_mm / 1000.0 / scale
+            pieces = [shrunk_hull(q - centre, clearance) * scale
+                      for q in convex_pieces(obj.body.vertices, obj.body.triangles)]
+            col = p.createCollisionShape(p.GEOM_MESH, fileName=_pieces_obj(pieces, workdir, obj.id),
+                                         physicsClientId=client)
+            v = ((obj.body.vertices - centre) * scale).tolist()
+            vis = p.createVisualShape(p.GEOM_MESH, vertices=v, indices=obj.body.triangles.reshape(-1).tolist(),
+                                      rgbaColor=colour, physicsClientId=client)
+            m = cell.density * volume * scale ** 3
+            log.debug("%s: %d convex pieces, %.3f kg", obj.id, len(pieces), m)
+        com[obj.id], mass[obj.id] = centre, m
+        bm = BodyMap(ids, com, mass, scale)
+        pos, quat = bm.body2world(obj.id, obj.object2world)
+        body = p.createMultiBody(baseMass=m, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
+                                 basePosition=pos, baseOrientation=quat, physicsClientId=client)
+        # pybullet pads every mesh by a 1 mm margin; two pads make a part float 2 mm high
+        p.changeDynamics(body, -1, lateralFriction=cell.friction, spinningFriction=0.001, collisionMargin=0.0,
+                         physicsClientId=client)
+        ids[obj.id] = body
+    return BodyMap(ids, com, mass, scale)
+
+
+def _centroid(v, t) -> np.ndarray:
+    """Centre of volume of a closed triangle mesh (divergence theorem)."""
+    a, b, c = v[t[:, 0]], v[t[:, 1]], v[t[:, 2]]
+    vol = np.einsum("ij,ij->i", a, np.cross(b, c))
+    return (vol[:, None] * (a + b + c)).sum(axis=0) / (4.0 * vol.sum())

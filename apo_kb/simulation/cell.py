@@ -1,0 +1,101 @@
+"""The robot cell: which robot stands where, and the physics of a simulation
+(``cells/panda.yaml`` by default; a user's cell is a YAML file of the same
+schema)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..geometry.poses import matrix_from_rpy_deg
+
+__all__ = ["Cell", "cell_from_data"]
+
+#: Colours of bodies in rendered frames, by role; parts cycle through the rest.
+_ROLE_COLOURS = {"table": (0.78, 0.72, 0.62, 1.0), "part-table": (0.62, 0.66, 0.7, 1.0)}
+_PART_COLOURS = ((0.85, 0.33, 0.25, 1.0), (0.25, 0.55, 0.85, 1.0), (0.35, 0.7, 0.35, 1.0),
+                 (0.9, 0.7, 0.2, 1.0), (0.6, 0.4, 0.75, 1.0), (0.3, 0.7, 0.7, 1.0))
+
+
+def _pose(d) -> np.ndarray:
+    t = np.eye(4)
+    t[:3, :3] = matrix_from_rpy_deg(d.get("rpy", (0, 0, 0)))
+    t[:3, 3] = d.get("position", (0, 0, 0))
+    return t
+
+
+@dataclass(frozen=True)
+class Cell:
+    """A robot on a base pose, and the simulation's physics (see the module
+    docstring). Lengths in mm, as in the cell file."""
+
+    id: str
+    robot: str
+    base2world_mm: np.ndarray
+    tcp_link: int
+    link2tcp_mm: np.ndarray
+    arm_joints: tuple
+    finger_joints: tuple
+    rest_joints: tuple
+    joint_speed: float = math.radians(90)
+    ik_tolerance_mm: float = 0.05
+    time_step: float = 1.0 / 240.0
+    density: float = 1200.0
+    friction: float = 1.0
+    clearance_mm: float = 0.1
+    settle_s: float = 0.5
+    grasp: str = "friction"
+    finger_max: float = 0.04
+    finger_friction: float = 1.0
+    finger_force_open: float = 20.0
+    position_gain: float = 0.3
+    ik_rounds: int = 40
+    hand_links: tuple = ()
+    finger_joint_names: tuple = ()
+    tcp_joint: str = ""
+    where: str = ""
+
+    @property
+    def settle_steps(self) -> int:
+        return int(round(0.25 / self.time_step))
+
+    @property
+    def grip_steps(self) -> int:
+        return int(round(0.4 / self.time_step))
+
+    def base2world(self) -> np.ndarray:
+        """The base pose (4, 4) in metres."""
+        t = self.base2world_mm.copy()
+        t[:3, 3] = t[:3, 3] / 1000.0
+        return t
+
+    def tcp_in_link(self, scale: float) -> np.ndarray:
+        """The TCP's pose (4, 4) in the TCP link's frame, in scene units
+        (``scale``: metres per scene unit)."""
+        t = self.link2tcp_mm.copy()
+        t[:3, 3] = t[:3, 3] / 1000.0 / scale
+        return t
+
+    def colour(self, role: str, k: int) -> tuple:
+        return _ROLE_COLOURS.get(role, _PART_COLOURS[k % len(_PART_COLOURS)])
+
+
+def cell_from_data(data: dict, where: str = "") -> Cell:
+    """A :class:`Cell` from a schema-valid cell document."""
+    r = data["robot"]
+    ph = data.get("physics", {})
+    link2tcp = _pose(r.get("tcp_in_link", {}))
+    return Cell(
+        id=data["id"], robot=r["urdf"], base2world_mm=_pose(r["base"]), tcp_link=int(r["tcp_link"]),
+        link2tcp_mm=link2tcp, arm_joints=tuple(r["arm_joints"]), finger_joints=tuple(r["finger_joints"]),
+        rest_joints=tuple(math.radians(x) for x in r["rest_joints_deg"]),
+        joint_speed=math.radians(r.get("joint_speed_deg_s", 90.0)),
+        ik_tolerance_mm=r.get("ik_tolerance_mm", 0.05),
+        time_step=ph.get("time_step_s", 1.0 / 240.0), density=ph.get("density_kg_m3", 1200.0),
+        friction=ph.get("friction", 1.0), clearance_mm=ph.get("clearance_mm", 0.1),
+        settle_s=ph.get("settle_s", 0.5), grasp=data.get("grasp", "friction"),
+        hand_links=tuple(r.get("hand", {}).get("links", ())),
+        finger_joint_names=tuple(r.get("hand", {}).get("finger_joints", ())),
+        tcp_joint=r.get("hand", {}).get("tcp_joint", ""), where=where)

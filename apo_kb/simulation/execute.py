@@ -1,0 +1,291 @@
+"""One step of a program (its JSON form, docs/programs.md) executed by the
+cell's robot in pybullet.
+
+Only the contract is read: each command's ``tcp`` pose, ``direction``,
+``centre``, ``stop_force_n``, ``max_travel``, the screw's axis, pitch, angle and
+handedness. Straight lines are cut into waypoints (the cell's resolution) that
+inverse kinematics turns into joint targets; the robot follows them in joint
+space. A guarded move advances until the contact force on the carried part
+reaches its threshold. The part is held by the fingers' friction (or, with
+``grasp: attach`` in the cell, by a rigid constraint). Environment objects are
+static while a step runs, so a ``hold`` (a second hand) is already in effect; a
+thread is not simulated: a screw's helix is the hand's path, and the part
+follows it in the fingers.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .robot import PlanningError
+
+__all__ = ["StepRun", "Executor"]
+
+log = logging.getLogger("apo_kb.simulation")
+
+#: Waypoint spacing of straight lines (mm) and turns (degrees).
+LINE_STEP_MM = 2.0
+TURN_STEP_DEG = 3.0
+#: Waypoint spacing of a guarded move, mm: the overshoot before the force is read.
+GUARD_STEP_MM = 0.1
+#: How far above everything the way to a step's first pose runs, mm.
+SAFE_CLEARANCE_MM = 50.0
+#: How far the fingers open beyond the part when they let go, mm.
+RELEASE_GAP_MM = 10.0
+
+
+def pose_from_json(p) -> np.ndarray:
+    from scipy.spatial.transform import Rotation
+    w, x, y, z = p["quaternion_wxyz"]
+    t = np.eye(4)
+    t[:3, :3] = Rotation.from_quat([x, y, z, w]).as_matrix()
+    t[:3, 3] = p["position"]
+    return t
+
+
+@dataclass
+class StepRun:
+    """What executing one step did.
+
+    Attributes
+    ----------
+    object2world : (4, 4) float
+        The manipulated object's pose after the step came to rest.
+    peak_force_n : float
+        The largest contact force on the part from anything but the robot.
+    failures : list of str
+        What went wrong, located by command (empty: the program ran).
+    commands : int
+    sim_time_s : float
+        Simulated time.
+    """
+
+    object2world: np.ndarray
+    peak_force_n: float = 0.0
+    failures: list = field(default_factory=list)
+    commands: int = 0
+    sim_time_s: float = 0.0
+
+
+class Executor:
+    """Runs program steps with one robot on one set of bodies."""
+
+    def __init__(self, p, client, robot, bodies, cell, gripper, on_frame=None):
+        self.p, self.client, self.robot, self.bodies, self.cell = p, client, robot, bodies, cell
+        self.gripper = gripper
+        self.mm = 1.0 / (1000.0 * bodies.scale)       # scene units per mm
+        self.on_frame = on_frame
+        self.tcp = None
+        self.constraint = None
+        self.part = None
+        self.peak = 0.0
+        self.frame_every = max(1, int(round(0.1 / cell.time_step)))
+
+    # -- helpers ------------------------------------------------------------
+    def _tick(self):
+        if self.part is not None:
+            f = self.part_force()
+            if f > self.peak:
+                self.peak = f
+        if self.on_frame is not None and self.robot.steps % self.frame_every == 0:
+            self.on_frame()
+
+    def part_force(self) -> float:
+        """Normal force (N) on the part from everything but the robot."""
+        pts = self.p.getContactPoints(bodyA=self.bodies.ids[self.part], physicsClientId=self.client)
+        return float(sum(x[9] for x in pts if x[2] != self.robot.id))
+
+    def _follow(self, poses, watch=None) -> bool:
+        q = self.robot.q
+        stopped = False
+        for k, t in enumerate(poses):
+            q = self.robot.ik(t, q)
+            if self.robot.drive(q, watch=watch, on_step=self._tick, settle=k == len(poses) - 1):
+                stopped = True
+                break
+        return stopped
+
+    def _line(self, t0, t1, step_mm=LINE_STEP_MM):
+        from scipy.spatial.transform import Rotation, Slerp
+        d = float(np.linalg.norm(t1[:3, 3] - t0[:3, 3])) / self.mm
+        ang = math.degrees(Rotation.from_matrix(t1[:3, :3] @ t0[:3, :3].T).magnitude())
+        n = max(1, int(math.ceil(max(d / step_mm, ang / TURN_STEP_DEG))))
+        slerp = Slerp([0, 1], Rotation.from_matrix([t0[:3, :3], t1[:3, :3]]))
+        out = []
+        for s in np.linspace(0, 1, n + 1)[1:]:
+            t = np.eye(4)
+            t[:3, :3] = slerp(s).as_matrix()
+            t[:3, 3] = t0[:3, 3] + s * (t1[:3, 3] - t0[:3, 3])
+            out.append(t)
+        return out
+
+    # -- commands -----------------------------------------------------------
+    def run_step(self, step: dict, label: str = "") -> StepRun:
+        self.part = step["manipulated"]
+        self.peak = 0.0
+        start_steps = self.robot.steps
+        self.tcp = self.robot.tcp2world()
+        self.fresh = True
+        failures = []
+        for k, c in enumerate(step["commands"]):
+            where = f"{label}command {k + 1} ({c['command']} in {c['section']})"
+            try:
+                self._command(c)
+                if log.isEnabledFor(logging.DEBUG):
+                    self._trace(where, c)
+            except PlanningError as exc:
+                failures.append(f"{where}: {exc}")
+                break
+            except _Failure as exc:
+                failures.append(f"{where}: {exc}")
+                break
+        self._release_constraint()
+        self.robot.step(int(round(self.cell.settle_s / self.cell.time_step)), self._tick)
+        obj = self.bodies.object2world(self.p, self.client, self.part)
+        run = StepRun(obj, self.peak, failures, len(step["commands"]),
+                      (self.robot.steps - start_steps) * self.cell.time_step)
+        self.part = None
+        return run
+
+    def _trace(self, where, c):
+        """Log how far the TCP and the part are from where the command says."""
+        tcp = self.robot.tcp2world()
+        obj = self.bodies.object2world(self.p, self.client, self.part)
+        want_obj = pose_from_json(c["object"])
+        fs = [x[3] for x in self.p.getJointStates(self.robot.id, self.robot.fingers, physicsClientId=self.client)]
+        msg = f"{where}: fingers {', '.join(f'{x:.1f}' for x in fs)} N; part off by {np.linalg.norm(obj[:3, 3] - want_obj[:3, 3]) / self.mm:.2f} mm"
+        if c.get("tcp") is not None:
+            msg += f", tcp off by {np.linalg.norm(tcp[:3, 3] - pose_from_json(c['tcp'])[:3, 3]) / self.mm:.2f} mm"
+        hits = {(x[3], x[2]) for x in self.p.getContactPoints(bodyA=self.robot.id, physicsClientId=self.client)}
+        log.debug(msg + f", force {self.part_force():.1f} N; robot links touching (link, body): {sorted(hits)}")
+
+    def _command(self, c):
+        op = c["command"]
+        target = None if c.get("tcp") is None else pose_from_json(c["tcp"])
+        if op == "release":
+            self._release(first=target is None)
+        elif op == "grasp":
+            self._grasp(float(c.get("force_n", self.gripper.closing_force)))
+        elif op == "hold":
+            log.debug("hold at %s: the environment is static during a step", c.get("at"))
+        elif op == "move-to-contact":
+            self._guarded(target, np.asarray(c["direction"], float), float(c["stop_force_n"]),
+                          float(c["max_travel"]))
+        elif op == "rotate":
+            self._rotate(target, np.asarray(c["centre"], float))
+        elif op == "screw":
+            self._screw(c)
+        elif target is not None and self.fresh:
+            self._transit(target)
+        elif target is not None:        # move, approach, depart and primitives added in YAML
+            self._follow(self._line(self.tcp, target))
+            self.tcp = target
+        if target is not None:
+            self.fresh = False
+
+    def _transit(self, target):
+        """The way to a step's first pose, which the contract leaves to the
+        executor: up to the safe height (50 mm over everything), across with the
+        target's orientation, and straight down."""
+        top = max(self.p.getAABB(b, physicsClientId=self.client)[1][2] for b in self.bodies.ids.values())
+        safe = top / self.bodies.scale + SAFE_CLEARANCE_MM * self.mm
+        up = self.tcp.copy()
+        up[2, 3] = max(up[2, 3], safe, target[2, 3])
+        over = target.copy()
+        over[2, 3] = up[2, 3]
+        for a, b in ((self.tcp, up), (up, over), (over, target)):
+            if np.linalg.norm(b[:3, 3] - a[:3, 3]) > 1e-9 or not np.allclose(a[:3, :3], b[:3, :3]):
+                self._follow(self._line(a, b))
+        self.tcp = target
+
+    def _release(self, first=False):
+        self._release_constraint()
+        if first:
+            opening = self.gripper.stroke * self.mm
+        else:
+            opening = min(self.gripper.stroke * self.mm, self.robot.finger_opening() + RELEASE_GAP_MM * self.mm)
+        self.robot.set_fingers(opening, self.cell.finger_force_open, self._tick)
+
+    def _release_constraint(self):
+        if self.constraint is not None:
+            self.p.removeConstraint(self.constraint, physicsClientId=self.client)
+            self.constraint = None
+
+    def _grasp(self, force):
+        self.robot.set_fingers(None, force / 2.0, self._tick)
+        body = self.bodies.ids[self.part]
+        touching = [j for j in self.robot.touching(body) if j in self.robot.fingers]
+        if len(touching) < len(self.robot.fingers):
+            raise _Failure(f"the fingers close on {len(touching)} of {len(self.robot.fingers)} sides of "
+                           f"{self.part}: the grasp misses it")
+        if self.cell.grasp == "attach":
+            p, c = self.p, self.client
+            link = p.getLinkState(self.robot.id, self.cell.tcp_link, physicsClientId=c)
+            pos, quat = p.getBasePositionAndOrientation(body, physicsClientId=c)
+            inv = p.invertTransform(link[4], link[5])
+            rel = p.multiplyTransforms(inv[0], inv[1], pos, quat)
+            self.constraint = p.createConstraint(self.robot.id, self.cell.tcp_link, body, -1, p.JOINT_FIXED,
+                                                 [0, 0, 0], rel[0], [0, 0, 0], rel[1], physicsClientId=c)
+            p.changeConstraint(self.constraint, maxForce=1000, physicsClientId=c)
+
+    def _guarded(self, target, direction, stop_force, max_travel):
+        direction = direction / np.linalg.norm(direction)
+        n = int(math.ceil(max_travel / (GUARD_STEP_MM * self.mm)))
+        poses = []
+        for k in range(1, n + 1):
+            t = self.tcp.copy()
+            t[:3, :3] = target[:3, :3]
+            t[:3, 3] = self.tcp[:3, 3] + direction * k * GUARD_STEP_MM * self.mm
+            poses.append(t)
+        # Far from the expected contact the move is fast; the fine steps begin 2 mm before it.
+        expected = float(direction @ (target[:3, 3] - self.tcp[:3, 3]))
+        coarse = [t for t in poses[:: int(LINE_STEP_MM / GUARD_STEP_MM)]
+                  if float(direction @ (t[:3, 3] - self.tcp[:3, 3])) < expected - 2.0 * self.mm]
+        if coarse and self._follow(coarse, watch=lambda: self.part_force() >= stop_force):
+            self.tcp = self.robot.tcp2world()
+            return
+        fine = [t for t in poses if float(direction @ (t[:3, 3] - self.tcp[:3, 3])) >= expected - 2.0 * self.mm]
+        if not self._follow(fine, watch=lambda: self.part_force() >= stop_force):
+            raise _Failure(f"no contact of {stop_force:g} N within {max_travel:g} of travel")
+        self.tcp = self.robot.tcp2world()
+        self.tcp[:3, :3] = target[:3, :3]
+
+    def _rotate(self, target, centre):
+        from scipy.spatial.transform import Rotation, Slerp
+        rot = target[:3, :3] @ self.tcp[:3, :3].T
+        ang = math.degrees(Rotation.from_matrix(rot).magnitude())
+        n = max(1, int(math.ceil(ang / TURN_STEP_DEG)))
+        slerp = Slerp([0, 1], Rotation.from_matrix([np.eye(3), rot]))
+        poses = []
+        for s in np.linspace(0, 1, n + 1)[1:]:
+            r = slerp(s).as_matrix()
+            t = np.eye(4)
+            t[:3, :3] = r @ self.tcp[:3, :3]
+            t[:3, 3] = centre + r @ (self.tcp[:3, 3] - centre)
+            poses.append(t)
+        self._follow(poses)
+        self.tcp = target
+
+    def _screw(self, c):
+        from scipy.spatial.transform import Rotation
+        axis = np.asarray(c["axis"], float)
+        point = np.asarray(c["axis_point"], float)
+        sign = 1.0 if c["handedness"] == "right" else -1.0
+        total = float(c["angle_deg"])
+        n = max(1, int(math.ceil(total / TURN_STEP_DEG)))
+        poses = []
+        for a in np.linspace(0, total, n + 1)[1:]:
+            m = np.eye(4)
+            m[:3, :3] = Rotation.from_rotvec(axis * math.radians(sign * a)).as_matrix()
+            m[:3, 3] = point - m[:3, :3] @ point + axis * float(c["pitch"]) * a / 360.0
+            poses.append(m @ self.tcp)
+        self._follow(poses)
+        self.tcp = poses[-1]
+
+
+class _Failure(Exception):
+    """A command that ran but did not do what the contract says (internal)."""

@@ -1,0 +1,77 @@
+"""The robot's URDF with its hand's collision geometry taken from the gripper
+file, so that the simulated gripper is the one grasp choice and path checks
+planned with (``grippers/*.yaml``): two finger boxes and a palm box, the tool
+centre point at the gripper's ``tcp_offset``. The visual meshes stay, so frames
+still show the robot's own hand.
+
+pybullet_data's Panda has coarse finger hulls whose tips end 12.8 mm short of
+its grasp target and whose inner faces are 60 mm apart when fully open, not the
+hand's 80 mm: a grasp planned for the real hand would miss in the simulation.
+"""
+
+from __future__ import annotations
+
+import os
+import xml.etree.ElementTree as ET
+
+from ..errors import InputError
+
+__all__ = ["robot_urdf"]
+
+
+def _box(parent, size_m, xyz_m):
+    col = ET.SubElement(parent, "collision")
+    ET.SubElement(col, "origin", rpy="0 0 0", xyz=" ".join(f"{v:.6g}" for v in xyz_m))
+    geo = ET.SubElement(col, "geometry")
+    ET.SubElement(geo, "box", size=" ".join(f"{v:.6g}" for v in size_m))
+
+
+def robot_urdf(cell, gripper, data_path: str, workdir: str) -> str:
+    """Path of the cell's URDF rewritten with ``gripper``'s hand (see the
+    module docstring); the cell's URDF unchanged when it names no hand links."""
+    src = cell.robot if os.path.isabs(cell.robot) else os.path.join(data_path, cell.robot)
+    if not os.path.isfile(src):
+        raise InputError(f"{cell.where or 'cell'}: expected the robot's URDF {cell.robot} in pybullet_data "
+                         f"or as a file; found none")
+    if not cell.hand_links:
+        return src
+    tree = ET.parse(src)
+    root = tree.getroot()
+    base = os.path.dirname(src)
+    for mesh in root.iter("mesh"):
+        name = mesh.get("filename", "")
+        if name.startswith("package://"):
+            name = name[len("package://"):]
+        if not os.path.isabs(name):
+            mesh.set("filename", os.path.join(base, name))
+    links = {link.get("name"): link for link in root.iter("link")}
+    joints = {j.get("name"): j for j in root.iter("joint")}
+    hand, left, right = cell.hand_links
+    missing = [n for n in (hand, left, right) if n not in links]
+    if missing or cell.tcp_joint not in joints:
+        raise InputError(f"{cell.where or 'cell'}: expected links {', '.join(cell.hand_links)} and joint "
+                         f"{cell.tcp_joint} in {cell.robot}; found no {', '.join(missing or [cell.tcp_joint])}")
+    for name in (hand, left, right):
+        for col in links[name].findall("collision"):
+            links[name].remove(col)
+        # The Panda's fingers are soft contacts (stiffness 30000 N/m): under a
+        # 35 N squeeze they sink 1.2 mm and let the part creep out of the grasp.
+        for contact in links[name].findall("contact"):
+            for soft in contact.findall("stiffness") + contact.findall("damping"):
+                contact.remove(soft)
+    mm = 1e-3
+    tcp = gripper.tcp_offset * mm
+    length, t, w, d = (v * mm for v in (gripper.finger_length, gripper.finger_thickness,
+                                        gripper.finger_width, gripper.tip_depth))
+    px, py, pz = (v * mm for v in gripper.palm)
+    # The finger joints sit at the hand's z = finger_base (0.0584 m on the Panda).
+    finger_base = float(joints[cell.finger_joint_names[0]].find("origin").get("xyz").split()[2])
+    z_mid = tcp + d - length / 2.0 - finger_base
+    _box(links[left], (w, t, length), (0.0, t / 2.0, z_mid))
+    _box(links[right], (w, t, length), (0.0, -t / 2.0, z_mid))
+    # The TCP's x (closing) is the hand's y, its y the hand's -x.
+    _box(links[hand], (py, px, pz), (0.0, 0.0, tcp + d - length - pz / 2.0))
+    joints[cell.tcp_joint].find("origin").set("xyz", f"0 0 {tcp:.6g}")
+    out = os.path.join(workdir, "robot.urdf")
+    tree.write(out)
+    return out

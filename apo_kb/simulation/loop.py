@@ -1,0 +1,159 @@
+"""The loop closed: a demonstration's program executed step by step, and what
+each executed step produced recognised again by the same pipeline.
+
+A step succeeds when the program ran to its end, the re-recognised relation and
+task models equal the observed ones, and the part rests within the pose
+tolerance of its observed after-pose (or of a pose its shape cannot be told
+apart from: a hex nut a sixth of a turn further).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import tempfile
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import RecognitionError
+from ..world.scene import SceneObject, World
+from .bodies import add_world
+from .bullet import pybullet_module, session
+from .execute import Executor, pose_from_json
+from .hand_urdf import robot_urdf
+from .robot import Robot
+
+__all__ = ["SimulatedStep", "simulate_steps", "POSITION_TOLERANCE_MM", "ANGLE_TOLERANCE_DEG"]
+
+log = logging.getLogger("apo_kb.simulation")
+
+#: A step succeeds when its part rests this close to the observed after-pose.
+POSITION_TOLERANCE_MM = 1.0
+ANGLE_TOLERANCE_DEG = 1.0
+
+
+@dataclass
+class SimulatedStep:
+    """One executed step, recognised again.
+
+    Attributes
+    ----------
+    title, manipulated : str
+    position_error_mm, angle_error_deg : float
+        The part's rest pose against the observed after-pose; the angle is to
+        the nearest pose of the same shape (a symmetric equivalent counts).
+    relation, models : str, list of str
+        Re-recognised from the simulated world (None, [] when recognition failed).
+    observed_relation, observed_models : str, list of str
+    peak_force_n : float
+    failures : list of str
+        Commands that failed, and a re-recognition that failed.
+    sim_time_s, cpu_time_s : float
+    """
+
+    title: str
+    manipulated: str
+    position_error_mm: float
+    angle_error_deg: float
+    relation: str | None
+    models: list
+    observed_relation: str
+    observed_models: list
+    peak_force_n: float
+    failures: list = field(default_factory=list)
+    sim_time_s: float = 0.0
+    cpu_time_s: float = 0.0
+
+    @property
+    def success(self) -> bool:
+        return (not self.failures and self.relation == self.observed_relation
+                and self.models == self.observed_models
+                and self.position_error_mm <= POSITION_TOLERANCE_MM
+                and self.angle_error_deg <= ANGLE_TOLERANCE_DEG)
+
+    def to_dict(self) -> dict:
+        r = lambda x: round(float(x), 3) + 0.0  # noqa: E731
+        return {"title": self.title, "manipulated": self.manipulated, "success": self.success,
+                "position_error_mm": r(self.position_error_mm), "angle_error_deg": r(self.angle_error_deg),
+                "relation": self.relation, "observed_relation": self.observed_relation,
+                "models": self.models, "observed_models": self.observed_models,
+                "peak_force_n": r(self.peak_force_n), "failures": list(self.failures),
+                "sim_time_s": r(self.sim_time_s), "cpu_time_s": r(self.cpu_time_s)}
+
+
+def _with_poses(world: World, poses: dict) -> World:
+    objs = {oid: SceneObject(o.id, o.fixed, o.body, poses.get(oid, o.object2world), o.role, o.grasps, o.where)
+            for oid, o in world.objects.items()}
+    return World(objs, world.tolerances, None, world.hand, world.path + " (simulated)", world.description)
+
+
+def _angle_deg(a, b) -> float:
+    r = a[:3, :3].T @ b[:3, :3]
+    return math.degrees(math.acos(max(-1.0, min(1.0, (np.trace(r) - 1) / 2))))
+
+
+def pose_error(obj, sim2world, observed2world, mm_per_unit: float) -> tuple[float, float]:
+    """Position error (mm) of the part's centre, and its angle error (degrees),
+    0 when the shape at the simulated pose, moved onto the observed centre,
+    fills the same space (within 0.05 mm of mean deviation)."""
+    from .bodies import _solid
+    c = obj.body.vertices.mean(axis=0)
+    pos = float(np.linalg.norm((sim2world[:3, :3] @ c + sim2world[:3, 3])
+                               - (observed2world[:3, :3] @ c + observed2world[:3, 3]))) * mm_per_unit
+    ang = _angle_deg(sim2world, observed2world)
+    if ang > ANGLE_TOLERANCE_DEG:
+        shifted = sim2world.copy()
+        shifted[:3, 3] += (observed2world[:3, :3] @ c + observed2world[:3, 3]) - (sim2world[:3, :3] @ c + sim2world[:3, 3])
+        v, t = obj.body.vertices, obj.body.triangles
+        a = _solid(v @ shifted[:3, :3].T + shifted[:3, 3], t)
+        b = _solid(v @ observed2world[:3, :3].T + observed2world[:3, 3], t)
+        deviation = (a ^ b).volume() and ((a - b).volume() + (b - a).volume()) / max(b.surface_area(), 1e-12)
+        if deviation * mm_per_unit <= 0.05:
+            ang = 0.0
+    return pos, ang
+
+
+def simulate_steps(states, steps, program: dict, kb, cell, gripper, recognize, on_frame=None,
+                   on_step=None, gui: bool = False) -> list[SimulatedStep]:
+    """Execute ``program`` (its JSON form) step by step from the first of
+    ``states`` and recognise each result with ``recognize(before, after,
+    manipulated)``; ``on_frame(p, client)`` is called ten times a simulated
+    second, ``on_step(k, n)`` after each step."""
+    import time
+    from ..tolerances import mm_per_unit
+    p, data = pybullet_module()
+    mpu = mm_per_unit(states[0].unit)
+    out = []
+    with session(gui, cell.time_step) as client, tempfile.TemporaryDirectory(prefix="apo-kb-sim-") as work:
+        bodies = add_world(p, client, states[0], cell, work)
+        robot = Robot(p, client, cell, bodies.scale, robot_urdf(cell, gripper, data.getDataPath(), work))
+        frame = None if on_frame is None else (lambda: on_frame(p, client))
+        ex = Executor(p, client, robot, bodies, cell, gripper, frame)
+        current = states[0]
+        for k, (step, prog) in enumerate(zip(steps, program["steps"])):
+            t0 = time.process_time()
+            mid = step.manipulated
+            for oid, body in bodies.ids.items():   # only the part moves during its step
+                p.changeDynamics(body, -1, mass=bodies.mass[oid] if oid == mid else 0.0, physicsClientId=client)
+            run = ex.run_step(prog, f"step {k + 1}: ")
+            p.changeDynamics(bodies.ids[mid], -1, mass=0.0, physicsClientId=client)
+            poses = {oid: bodies.object2world(p, client, oid) for oid in bodies.ids}
+            after = _with_poses(step.after, poses)
+            observed = pose_from_json(prog["object_after"])
+            pos, ang = pose_error(step.after.objects[mid], poses[mid], observed, mpu)
+            failures = list(run.failures)
+            relation, models = None, []
+            try:
+                again = recognize(current, after, mid)
+                relation, models = again.end.relation.name, [a.model.id for a in again.arcs]
+            except RecognitionError as exc:
+                failures.append(f"step {k + 1}: the simulated result is not recognised: {exc}")
+            out.append(SimulatedStep(prog.get("title", f"step {k + 1}"), mid, pos, ang, relation, models,
+                                     step.end.relation.name, [a.model.id for a in step.arcs],
+                                     run.peak_force_n, failures, run.sim_time_s, time.process_time() - t0))
+            log.info("%s: %s", out[-1].title, "success" if out[-1].success else "failure")
+            current = after
+            if on_step is not None:
+                on_step(k + 1, len(steps))
+    return out

@@ -1,0 +1,235 @@
+"""The robot of a cell in pybullet: inverse kinematics, joint-space motion,
+the fingers, and the contact forces a guarded move stops on.
+
+Inverse kinematics is solved on a second, collision-free copy of the robot
+(a kinematic ghost), so that each solution is checked by forward kinematics
+before the real robot is driven toward it; the real robot follows the joint
+path with position-controlled motors, one interpolated target per physics step.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+
+import numpy as np
+
+from ..errors import RecognitionError
+
+__all__ = ["Robot", "PlanningError"]
+
+log = logging.getLogger("apo_kb.simulation")
+
+
+class PlanningError(RecognitionError):
+    """The robot cannot execute a command: no inverse kinematics within its
+    joint limits, or a guarded move without contact."""
+
+
+def _pose_m(t, scale):
+    from scipy.spatial.transform import Rotation
+    return (np.asarray(t[:3, 3]) * scale).tolist(), Rotation.from_matrix(t[:3, :3]).as_quat().tolist()
+
+
+class Robot:
+    """A robot of ``cell`` (its URDF from pybullet_data) on the cell's base.
+
+    Parameters
+    ----------
+    p, client : the pybullet module and client id
+    cell : Cell
+    scale : float
+        Metres per scene unit.
+    """
+
+    def __init__(self, p, client, cell, scale: float, urdf: str | None = None):
+        self.p, self.client, self.cell, self.scale = p, client, cell, scale
+        urdf = urdf or cell.robot
+        self.link2tcp = cell.tcp_in_link(scale)
+        self.base_rotation = cell.base2world()[:3, :3]
+        pos, quat = _pose_m(cell.base2world(), 1.0)
+        self.id = p.loadURDF(urdf, pos, quat, useFixedBase=True, physicsClientId=client)
+        self.ghost = p.loadURDF(urdf, pos, quat, useFixedBase=True, physicsClientId=client)
+        for link in range(-1, p.getNumJoints(self.ghost, physicsClientId=client)):
+            p.setCollisionFilterGroupMask(self.ghost, link, 0, 0, physicsClientId=client)
+            p.changeVisualShape(self.ghost, link, rgbaColor=[0, 0, 0, 0], physicsClientId=client)
+        self.arm = list(cell.arm_joints)
+        self.fingers = list(cell.finger_joints)
+        info = [p.getJointInfo(self.id, j, physicsClientId=client) for j in self.arm]
+        self.lower = np.array([i[8] for i in info])
+        self.upper = np.array([i[9] for i in info])
+        self.max_force = [i[10] for i in info]
+        self.rest = np.asarray(cell.rest_joints, float)
+        self.movable = [j for j in range(p.getNumJoints(self.id, physicsClientId=client))
+                        if p.getJointInfo(self.id, j, physicsClientId=client)[2] != p.JOINT_FIXED]
+        for j, q in zip(self.arm, self.rest):
+            p.resetJointState(self.id, j, q, physicsClientId=client)
+            p.resetJointState(self.ghost, j, q, physicsClientId=client)
+        for j in self.fingers:
+            p.resetJointState(self.id, j, cell.finger_max, physicsClientId=client)
+            p.changeDynamics(self.id, j, lateralFriction=cell.finger_friction, physicsClientId=client)
+        self.q = self.rest.copy()
+        self.time_step = cell.time_step
+        self.finger_target = cell.finger_max
+        self.finger_force = cell.finger_force_open
+        self._command()
+        self.steps = 0
+
+    # kinematics -------------------------------------------------------------
+    def _tcp_of(self, body) -> np.ndarray:
+        from scipy.spatial.transform import Rotation
+        s = self.p.getLinkState(body, self.cell.tcp_link, computeForwardKinematics=True,
+                                physicsClientId=self.client)
+        t = np.eye(4)
+        t[:3, :3] = Rotation.from_quat(s[5]).as_matrix()
+        t[:3, 3] = np.asarray(s[4]) / self.scale
+        return t @ self.link2tcp
+
+    def tcp2world(self) -> np.ndarray:
+        """The real robot's TCP pose (4, 4), scene units."""
+        return self._tcp_of(self.id)
+
+    def ik(self, tcp2world, seed) -> np.ndarray:
+        """Joint angles (7,) that put the TCP at ``tcp2world``, near ``seed``.
+
+        Raises
+        ------
+        PlanningError
+            When no solution within the joint limits reaches the pose within
+            the cell's IK tolerance.
+        """
+        link = tcp2world @ np.linalg.inv(self.link2tcp)
+        pos, quat = _pose_m(link, self.scale)
+        flip = np.zeros(len(self.arm))
+        flip[-1] = math.pi
+        for start in (np.asarray(seed, float), self.rest, self.rest - flip, self.rest + flip):
+            # the path's own continuation first; the other branches of the wrist next
+            q = self._solve(start, pos, quat, tcp2world)
+            err, ang = self._error(self._tcp_of(self.ghost), tcp2world)
+            if err <= self.cell.ik_tolerance_mm / 1000.0 / self.scale and ang <= 0.1:
+                return q
+        raise PlanningError(f"no joint angles within the limits put the tool centre point at "
+                            f"({', '.join(f'{x:.1f}' for x in tcp2world[:3, 3])}): off by "
+                            f"{err * self.scale * 1000:.2f} mm, {ang:.2f} deg; move the cell's base "
+                            f"closer (cell file, base:)")
+
+    def _solve(self, q, pos, quat, tcp2world) -> np.ndarray:
+        p, c = self.p, self.client
+        q = np.clip(q, self.lower, self.upper)
+        for j, v in zip(self.arm, q):
+            p.resetJointState(self.ghost, j, v, physicsClientId=c)
+        ranges = (self.upper - self.lower).tolist()
+        sol = p.calculateInverseKinematics(
+            self.ghost, self.cell.tcp_link, pos, quat,
+            lowerLimits=self.lower.tolist(), upperLimits=self.upper.tolist(),
+            jointRanges=ranges, restPoses=q.tolist(), maxNumIterations=100,
+            residualThreshold=1e-6, physicsClientId=c)
+        return self._refine(np.clip(np.asarray(sol[:len(self.arm)]), self.lower, self.upper), tcp2world)
+
+    def _refine(self, q, tcp2world) -> np.ndarray:
+        """Newton steps on the ghost with the geometric Jacobian (damped least
+        squares), from pybullet's solution to the tolerance: pybullet's own
+        solver stops near 0.1 mm."""
+        from scipy.spatial.transform import Rotation
+        p, c = self.p, self.client
+        best, best_err = q, math.inf
+        for _ in range(self.cell.ik_rounds):
+            for j, v in zip(self.arm, q):
+                p.resetJointState(self.ghost, j, v, physicsClientId=c)
+            now = self._tcp_of(self.ghost)
+            e_pos = (tcp2world[:3, 3] - now[:3, 3]) * self.scale
+            e_rot = Rotation.from_matrix(tcp2world[:3, :3] @ now[:3, :3].T).as_rotvec()
+            size = float(np.linalg.norm(e_pos) + 0.1 * np.linalg.norm(e_rot))   # 0.1 m per radian
+            if size < best_err:
+                best, best_err = q, size
+            if np.linalg.norm(e_pos) < 1e-7 and np.linalg.norm(e_rot) < 1e-6:
+                break
+            states = p.getJointStates(self.ghost, self.movable, physicsClientId=c)
+            qs = [x[0] for x in states]
+            tcp_local = (self.link2tcp[:3, 3] * self.scale).tolist()
+            jl, ja = p.calculateJacobian(self.ghost, self.cell.tcp_link, tcp_local, qs, [0.0] * len(qs),
+                                         [0.0] * len(qs), physicsClientId=c)
+            cols = [self.movable.index(j) for j in self.arm]
+            # pybullet gives the Jacobian in the robot's base frame, not the world's
+            base = self.base_rotation
+            jac = np.vstack([base @ np.asarray(jl)[:, cols], base @ np.asarray(ja)[:, cols]])
+            err = np.concatenate([e_pos, e_rot])
+            dq = jac.T @ np.linalg.solve(jac @ jac.T + 1e-6 * np.eye(6), err)
+            dq *= min(1.0, 0.2 / max(float(np.abs(dq).max()), 1e-12))
+            q = np.clip(q + dq, self.lower, self.upper)
+        q = best
+        for j, v in zip(self.arm, q):
+            p.resetJointState(self.ghost, j, v, physicsClientId=c)
+        return q
+
+    @staticmethod
+    def _error(a, b) -> tuple[float, float]:
+        r = a[:3, :3].T @ b[:3, :3]
+        ang = math.degrees(math.acos(max(-1.0, min(1.0, (np.trace(r) - 1) / 2))))
+        return float(np.linalg.norm(a[:3, 3] - b[:3, 3])), ang
+
+    # motion -----------------------------------------------------------------
+    def _command(self, q=None):
+        p, c = self.p, self.client
+        q = self.q if q is None else q
+        p.setJointMotorControlArray(self.id, self.arm, p.POSITION_CONTROL, targetPositions=list(q),
+                                    forces=self.max_force, positionGains=[self.cell.position_gain] * len(self.arm),
+                                    physicsClientId=c)
+        p.setJointMotorControlArray(self.id, self.fingers, p.POSITION_CONTROL,
+                                    targetPositions=[self.finger_target] * len(self.fingers),
+                                    forces=[self.finger_force] * len(self.fingers), physicsClientId=c)
+
+    def step(self, n: int = 1, on_step=None):
+        for _ in range(n):
+            self.p.stepSimulation(physicsClientId=self.client)
+            self.steps += 1
+            if on_step is not None:
+                on_step()
+
+    def joints(self) -> np.ndarray:
+        s = self.p.getJointStates(self.id, self.arm, physicsClientId=self.client)
+        return np.array([x[0] for x in s])
+
+    def drive(self, q_target, watch=None, on_step=None, settle: bool = True) -> bool:
+        """Move the joints to ``q_target`` in joint space, at most the cell's
+        joint speed; ``watch()`` returning True stops the motion early (a
+        guarded move's contact). Returns whether ``watch`` stopped it."""
+        q0 = self.q.copy()
+        q1 = np.asarray(q_target, float)
+        n = max(1, int(math.ceil(np.abs(q1 - q0).max() / (self.cell.joint_speed * self.cell.time_step))))
+        for k in range(1, n + 1):
+            self.q = q0 + (q1 - q0) * k / n
+            self._command()
+            self.step(1, on_step)
+            if watch is not None and watch():
+                self.q = self.joints()
+                self._command()
+                return True
+        for _ in range(self.cell.settle_steps if settle else 0):
+            if np.abs(self.joints() - q1).max() < 1e-4:
+                break
+            self.step(1, on_step)
+            if watch is not None and watch():
+                self.q = self.joints()
+                self._command()
+                return True
+        return False
+
+    def set_fingers(self, opening_units: float | None, force: float, on_step=None, steps=None):
+        """Drive each finger to half of ``opening_units`` (None: closed) with
+        ``force`` newtons, for ``steps`` physics steps (the cell's default)."""
+        half = 0.0 if opening_units is None else opening_units * self.scale / 2.0
+        self.finger_target = float(min(max(half, 0.0), self.cell.finger_max))
+        self.finger_force = force
+        self._command()
+        self.step(steps or self.cell.grip_steps, on_step)
+
+    def finger_opening(self) -> float:
+        """The fingers' opening, scene units."""
+        s = self.p.getJointStates(self.id, self.fingers, physicsClientId=self.client)
+        return sum(x[0] for x in s) / self.scale
+
+    def touching(self, body) -> list[int]:
+        """The robot's links in contact with ``body``."""
+        pts = self.p.getContactPoints(self.id, body, physicsClientId=self.client)
+        return sorted({x[3] for x in pts})

@@ -1,0 +1,33 @@
+# The default robot cell of `apo-kb simulate`: a Franka Emika Panda from
+# pybullet_data beside the table of the shipped scenes. Lengths in mm and
+# angles in degrees, in the scenes' world frame; a user's own cell is a copy of
+# this file with its own base pose (`apo-kb simulate DEMO --cell my_cell.yaml`).
+kind: cell
+id: panda
+description: Franka Emika Panda on the floor beside the assembly table, facing -y
+robot:
+  urdf: franka_panda/panda.urdf        # in pybullet_data, or a path of your own
+  base: {position: [200, 420, 0], rpy: [0, 0, -90]}
+  # Its link 11 (panda_grasptarget) lies between the fingertips; the TCP's x (the
+  # closing direction) is the hand's y, so the TCP is the link turned 90 degrees about z (its pose in the link frame).
+  tcp_link: 11
+  tcp_in_link: {rpy: [0, 0, 90]}
+  # The hand's collision boxes come from the gripper file (grippers/franka_hand.yaml):
+  # the links whose collision shapes are replaced, the finger joints, the TCP joint.
+  hand:
+    links: [panda_hand, panda_leftfinger, panda_rightfinger]
+    finger_joints: [panda_finger_joint1, panda_finger_joint2]
+    tcp_joint: panda_grasptarget_hand
+  arm_joints: [0, 1, 2, 3, 4, 5, 6]
+  finger_joints: [9, 10]
+  # A pose with the hand down over the table: the seed of inverse kinematics.
+  rest_joints_deg: [0, -30, 0, -140, 0, 110, 45]
+  joint_speed_deg_s: 40
+  ik_tolerance_mm: 0.1
+physics:
+  time_step_s: 0.004166666666666667    # 240 Hz, pybullet's default
+  density_kg_m3: 1200                  # parts without a mass are plastic
+  friction: 1.0                        # parts and fingers (Coulomb)
+  clearance_mm: 0.1                    # a moved part's collision shape is this much smaller
+  settle_s: 0.5                        # time at rest after a release
+grasp: attach                          # friction: by the fingers alone (parts creep in pybullet; see docs/simulation.md)
