@@ -203,3 +203,49 @@ def build_shape(spec, kb=None, mesh_dir=None):
         raise InputError(f"expected a shape specification (a mapping); found {type(spec).__name__}")
     loader = None if mesh_dir is None else mesh_loader_for(Path(mesh_dir))
     return build(spec, _kb(kb).curvature, mesh_loader=loader)
+
+
+def load_cell(path=None):
+    """A robot cell file (default: the shipped Panda cell, ``cells/panda.yaml``)."""
+    from .files.cell_files import load_cell as load
+
+    return load(path)
+
+
+def simulate(states, kb=None, cell=None, gripper=None, on_frame=None, on_step=None, gui: bool = False) -> list:
+    """Execute a demonstration's program with the cell's robot in pybullet and
+    recognise what each executed step produced: a list of SimulatedStep (pose
+    error, relation, models, peak contact force, success).
+
+    ``states`` is a demonstration file or folder, or a list of Worlds or scene
+    paths; ``cell`` a Cell or a cell file (default: the shipped Panda);
+    ``on_frame(p, client)`` is called ten times a simulated second (to render
+    frames), ``on_step(k, n)`` after each step.
+    """
+    import json
+
+    from .reasoning.recognition import recognize_steps
+    from .robot.grasp import grasp_chooser
+    from .robot.program import step_program as program_of
+    from .robot.renderers import program_json
+    from .simulation.loop import simulate_steps
+
+    kb = _kb(kb)
+    grip = _gripper(kb, gripper)
+    if isinstance(states, (str, os.PathLike)):
+        worlds = load_demonstration(states, kb)
+    elif isinstance(states, (list, tuple)):
+        worlds = [_world(w, kb, f"state {k}") for k, w in enumerate(states)]
+    else:
+        raise InputError(f"expected a demonstration path or a list of worlds; found {type(states).__name__}")
+    if cell is None or isinstance(cell, (str, os.PathLike)):
+        cell = load_cell(cell)
+    steps = recognize_steps(worlds, kb, grasp_chooser(grip))
+    program = json.loads(json.dumps(program_json(steps, [program_of(s, kb, grip) for s in steps], grip,
+                                                 worlds[0].unit)))
+
+    def again(before, after, manipulated):
+        return recognize(before, after, kb, manipulated=manipulated, gripper=grip)
+
+    return simulate_steps(worlds, steps, program, kb, cell, grip, again, on_frame=on_frame,
+                          on_step=on_step, gui=gui)

@@ -163,6 +163,22 @@ COMMANDS = {
         "overwritten.",
         ["apo-kb init my_kb", "apo-kb validate --no-builtin my_kb"],
         [(("folder",), dict(metavar="DIR", help="where to copy the knowledge"))]),
+    "simulate": (
+        "execute a demonstration's program with a Panda in pybullet and recognise the result",
+        "Recognise every step of a demonstration, execute the program in pybullet\n"
+        "(headless) with the robot of a cell file, and recognise what each executed\n"
+        "step produced. A step succeeds when its program ran, the relation and task\n"
+        "models recognised again equal the observed ones, and the part rests within\n"
+        "1 mm and 1 degree of where it was observed. Exit status 4 when a step fails.",
+        ["apo-kb simulate scenes/papers/001_castle/demonstration.yaml",
+         "apo-kb simulate scenes/papers/001_castle/demonstration.yaml --json",
+         "apo-kb simulate scenes/papers/001_castle/demonstration.yaml --gif castle.gif",
+         "apo-kb simulate scenes/papers/001_castle/demonstration.yaml --cell my_cell.yaml --frames frames/"],
+        [(("demonstration",), dict(metavar="DEMONSTRATION", help="a demonstration file or a folder of scenes")),
+         (("--cell",), dict(metavar="FILE", help="the robot cell (default: the shipped Panda, cells/panda.yaml)")),
+         (("--frames",), dict(metavar="DIR", help="write the rendered frames here (frame_0000.png, ...)")),
+         (("--gif",), dict(metavar="FILE", help="write the rendered frames as an animated GIF")),
+         (("--gui",), dict(action="store_true", help="show pybullet's window (needs a display)"))]),
     "demo": (
         "the main job on the built-in demonstrations",
         "Show the procedure tree, then recognise the papers' demonstrations (the\n"

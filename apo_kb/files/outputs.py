@@ -24,22 +24,25 @@ def _reason(exc: OSError) -> str:
     return exc.strerror or type(exc).__name__
 
 
-def write_file(path, text: str) -> None:
-    """Write ``text`` to ``path`` whole: into a temporary file beside it, then renamed."""
+def write_file(path, text) -> None:
+    """Write ``text`` (or bytes) to ``path`` whole: into a temporary file beside it, then renamed."""
     path = Path(path)
     if path.is_dir():
         raise InputError(f"{path}: expected a file to write; found a folder")
     tmp = path.with_name(f".{path.name}.partial-{os.getpid()}")
     try:
-        tmp.write_text(text, encoding="utf-8")
+        if isinstance(text, bytes):
+            tmp.write_bytes(text)
+        else:
+            tmp.write_text(text, encoding="utf-8")
         os.replace(tmp, path)
     except OSError as exc:
         _discard(tmp)
         raise InputError(f"{path}: cannot write: {_reason(exc)}") from None
 
 
-def write_output_set(folder, files: dict[str, str]) -> list[str]:
-    """Write ``files`` (name -> text) into ``folder`` as one set.
+def write_output_set(folder, files: dict) -> list[str]:
+    """Write ``files`` (name -> text, or bytes) into ``folder`` as one set.
 
     Files already in the folder that the set does not name are kept.
 
@@ -57,8 +60,11 @@ def write_output_set(folder, files: dict[str, str]) -> list[str]:
         parent.mkdir(parents=True, exist_ok=True)
         _discard(tmp)
         tmp.mkdir()
-        for name, text in files.items():
-            (tmp / name).write_text(text, encoding="utf-8")
+        for name, content in files.items():
+            if isinstance(content, bytes):   # pictures: frames, an animation
+                (tmp / name).write_bytes(content)
+            else:
+                (tmp / name).write_text(content, encoding="utf-8")
         if not target.exists():
             os.rename(tmp, target)
             return list(files)

@@ -8,6 +8,9 @@ clearance. The clearance is there because the observed fits are exact (a 14 mm
 stick in a 14 mm hole) and a rigid-body simulator jams at zero clearance, as a
 real peg without a chamfer would. Lengths enter pybullet in metres: this
 module and :mod:`apo_kb.simulation.robot` are the only places that convert.
+
+Imports inside functions: scipy, manifold3d, pybullet and the simulation are heavy,
+and a knowledge query must not pay for them.
 """
 
 from __future__ import annotations

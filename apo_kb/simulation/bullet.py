@@ -4,6 +4,9 @@ pybullet's C module prints its build time on standard error when it is first
 imported; a command's stderr carries one line per error and nothing else, so
 the import runs with file descriptors 1 and 2 pointed at /dev/null. The import is lazy so that
 ``import apo_kb`` and knowledge queries never pay for it.
+
+Imports inside functions: scipy, manifold3d, pybullet and the simulation are heavy,
+and a knowledge query must not pay for them.
 """
 
 from __future__ import annotations

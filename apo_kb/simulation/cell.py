@@ -1,6 +1,10 @@
 """The robot cell: which robot stands where, and the physics of a simulation
 (``cells/panda.yaml`` by default; a user's cell is a YAML file of the same
-schema)."""
+schema).
+
+Imports inside functions: scipy, manifold3d, pybullet and the simulation are heavy,
+and a knowledge query must not pay for them.
+"""
 
 from __future__ import annotations
 

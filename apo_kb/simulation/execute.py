@@ -11,6 +11,9 @@ reaches its threshold. The part is held by the fingers' friction (or, with
 static while a step runs, so a ``hold`` (a second hand) is already in effect; a
 thread is not simulated: a screw's helix is the hand's path, and the part
 follows it in the fingers.
+
+Imports inside functions: scipy, manifold3d, pybullet and the simulation are heavy,
+and a knowledge query must not pay for them.
 """
 
 from __future__ import annotations
@@ -130,6 +133,7 @@ class Executor:
         start_steps = self.robot.steps
         self.tcp = self.robot.tcp2world()
         self.fresh = True
+        self.flip = self._choose_flip(step)
         failures = []
         for k, c in enumerate(step["commands"]):
             where = f"{label}command {k + 1} ({c['command']} in {c['section']})"
@@ -163,9 +167,26 @@ class Executor:
         hits = {(x[3], x[2]) for x in self.p.getContactPoints(bodyA=self.robot.id, physicsClientId=self.client)}
         log.debug(msg + f", force {self.part_force():.1f} N; robot links touching (link, body): {sorted(hits)}")
 
+    def _choose_flip(self, step) -> np.ndarray:
+        """The hand turned 0 or 180 degrees about the tool axis for the whole
+        step: the fingers are symmetric, so both are the same grasp, and the
+        wrist's range (340 degrees on the Panda) reaches every pose of a step
+        with one of them more often than with a fixed one."""
+        poses = [pose_from_json(c["tcp"]) for c in step["commands"] if c.get("tcp") is not None]
+        half = np.diag([-1.0, -1.0, 1.0, 1.0])
+        for flip in (np.eye(4), half):
+            q = self.robot.q
+            try:
+                for t in poses:
+                    q = self.robot.ik(t @ flip, q)
+            except PlanningError:
+                continue
+            return flip
+        return np.eye(4)
+
     def _command(self, c):
         op = c["command"]
-        target = None if c.get("tcp") is None else pose_from_json(c["tcp"])
+        target = None if c.get("tcp") is None else pose_from_json(c["tcp"]) @ self.flip
         if op == "release":
             self._release(first=target is None)
         elif op == "grasp":

@@ -7,6 +7,9 @@ still show the robot's own hand.
 pybullet_data's Panda has coarse finger hulls whose tips end 12.8 mm short of
 its grasp target and whose inner faces are 60 mm apart when fully open, not the
 hand's 80 mm: a grasp planned for the real hand would miss in the simulation.
+
+Imports inside functions: scipy, manifold3d, pybullet and the simulation are heavy,
+and a knowledge query must not pay for them.
 """
 
 from __future__ import annotations

@@ -5,6 +5,9 @@ A step succeeds when the program ran to its end, the re-recognised relation and
 task models equal the observed ones, and the part rests within the pose
 tolerance of its observed after-pose (or of a pose its shape cannot be told
 apart from: a hex nut a sixth of a turn further).
+
+Imports inside functions: scipy, manifold3d, pybullet and the simulation are heavy,
+and a knowledge query must not pay for them.
 """
 
 from __future__ import annotations
@@ -120,40 +123,49 @@ def simulate_steps(states, steps, program: dict, kb, cell, gripper, recognize, o
     ``states`` and recognise each result with ``recognize(before, after,
     manipulated)``; ``on_frame(p, client)`` is called ten times a simulated
     second, ``on_step(k, n)`` after each step."""
-    import time
     from ..tolerances import mm_per_unit
     p, data = pybullet_module()
     mpu = mm_per_unit(states[0].unit)
-    out = []
     with session(gui, cell.time_step) as client, tempfile.TemporaryDirectory(prefix="apo-kb-sim-") as work:
         bodies = add_world(p, client, states[0], cell, work)
         robot = Robot(p, client, cell, bodies.scale, robot_urdf(cell, gripper, data.getDataPath(), work))
-        frame = None if on_frame is None else (lambda: on_frame(p, client))
-        ex = Executor(p, client, robot, bodies, cell, gripper, frame)
-        current = states[0]
-        for k, (step, prog) in enumerate(zip(steps, program["steps"])):
-            t0 = time.process_time()
-            mid = step.manipulated
-            for oid, body in bodies.ids.items():   # only the part moves during its step
-                p.changeDynamics(body, -1, mass=bodies.mass[oid] if oid == mid else 0.0, physicsClientId=client)
-            run = ex.run_step(prog, f"step {k + 1}: ")
-            p.changeDynamics(bodies.ids[mid], -1, mass=0.0, physicsClientId=client)
-            poses = {oid: bodies.object2world(p, client, oid) for oid in bodies.ids}
-            after = _with_poses(step.after, poses)
-            observed = pose_from_json(prog["object_after"])
-            pos, ang = pose_error(step.after.objects[mid], poses[mid], observed, mpu)
-            failures = list(run.failures)
-            relation, models = None, []
-            try:
-                again = recognize(current, after, mid)
-                relation, models = again.end.relation.name, [a.model.id for a in again.arcs]
-            except RecognitionError as exc:
-                failures.append(f"step {k + 1}: the simulated result is not recognised: {exc}")
-            out.append(SimulatedStep(prog.get("title", f"step {k + 1}"), mid, pos, ang, relation, models,
-                                     step.end.relation.name, [a.model.id for a in step.arcs],
-                                     run.peak_force_n, failures, run.sim_time_s, time.process_time() - t0))
-            log.info("%s: %s", out[-1].title, "success" if out[-1].success else "failure")
-            current = after
-            if on_step is not None:
-                on_step(k + 1, len(steps))
+        try:
+            out = _run(p, client, robot, bodies, states, steps, program, cell, gripper, recognize,
+                       on_frame, on_step, mpu)
+        finally:
+            robot.close()
+    return out
+
+
+def _run(p, client, robot, bodies, states, steps, program, cell, gripper, recognize, on_frame, on_step, mpu):
+    import time
+    out = []
+    frame = None if on_frame is None else (lambda: on_frame(p, client))
+    ex = Executor(p, client, robot, bodies, cell, gripper, frame)
+    current = states[0]
+    for k, (step, prog) in enumerate(zip(steps, program["steps"])):
+        t0 = time.process_time()
+        mid = step.manipulated
+        for oid, body in bodies.ids.items():   # only the part moves during its step
+            p.changeDynamics(body, -1, mass=bodies.mass[oid] if oid == mid else 0.0, physicsClientId=client)
+        run = ex.run_step(prog, f"step {k + 1}: ")
+        p.changeDynamics(bodies.ids[mid], -1, mass=0.0, physicsClientId=client)
+        poses = {oid: bodies.object2world(p, client, oid) for oid in bodies.ids}
+        after = _with_poses(step.after, poses)
+        observed = pose_from_json(prog["object_after"])
+        pos, ang = pose_error(step.after.objects[mid], poses[mid], observed, mpu)
+        failures = list(run.failures)
+        relation, models = None, []
+        try:
+            again = recognize(current, after, mid)
+            relation, models = again.end.relation.name, [a.model.id for a in again.arcs]
+        except RecognitionError as exc:
+            failures.append(f"step {k + 1}: the simulated result is not recognised: {exc}")
+        out.append(SimulatedStep(prog.get("title", f"step {k + 1}"), mid, pos, ang, relation, models,
+                                 step.end.relation.name, [a.model.id for a in step.arcs],
+                                 run.peak_force_n, failures, run.sim_time_s, time.process_time() - t0))
+        log.info("%s: %s", out[-1].title, "success" if out[-1].success else "failure")
+        current = after
+        if on_step is not None:
+            on_step(k + 1, len(steps))
     return out

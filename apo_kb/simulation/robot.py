@@ -5,6 +5,9 @@ Inverse kinematics is solved on a second, collision-free copy of the robot
 (a kinematic ghost), so that each solution is checked by forward kinematics
 before the real robot is driven toward it; the real robot follows the joint
 path with position-controlled motors, one interpolated target per physics step.
+
+Imports inside functions: scipy, manifold3d, pybullet and the simulation are heavy,
+and a knowledge query must not pay for them.
 """
 
 from __future__ import annotations
@@ -49,10 +52,10 @@ class Robot:
         self.base_rotation = cell.base2world()[:3, :3]
         pos, quat = _pose_m(cell.base2world(), 1.0)
         self.id = p.loadURDF(urdf, pos, quat, useFixedBase=True, physicsClientId=client)
-        self.ghost = p.loadURDF(urdf, pos, quat, useFixedBase=True, physicsClientId=client)
-        for link in range(-1, p.getNumJoints(self.ghost, physicsClientId=client)):
-            p.setCollisionFilterGroupMask(self.ghost, link, 0, 0, physicsClientId=client)
-            p.changeVisualShape(self.ghost, link, rgbaColor=[0, 0, 0, 0], physicsClientId=client)
+        # The ghost lives in a physics client of its own: it is never stepped,
+        # never collides and never shows up in a rendered frame.
+        self.kin = p.connect(p.DIRECT)
+        self.ghost = p.loadURDF(urdf, pos, quat, useFixedBase=True, physicsClientId=self.kin)
         self.arm = list(cell.arm_joints)
         self.fingers = list(cell.finger_joints)
         info = [p.getJointInfo(self.id, j, physicsClientId=client) for j in self.arm]
@@ -64,10 +67,11 @@ class Robot:
                         if p.getJointInfo(self.id, j, physicsClientId=client)[2] != p.JOINT_FIXED]
         for j, q in zip(self.arm, self.rest):
             p.resetJointState(self.id, j, q, physicsClientId=client)
-            p.resetJointState(self.ghost, j, q, physicsClientId=client)
+            p.resetJointState(self.ghost, j, q, physicsClientId=self.kin)
         for j in self.fingers:
             p.resetJointState(self.id, j, cell.finger_max, physicsClientId=client)
-            p.changeDynamics(self.id, j, lateralFriction=cell.finger_friction, physicsClientId=client)
+            p.changeDynamics(self.id, j, lateralFriction=cell.finger_friction, collisionMargin=0.0,
+                             physicsClientId=client)
         self.q = self.rest.copy()
         self.time_step = cell.time_step
         self.finger_target = cell.finger_max
@@ -76,10 +80,11 @@ class Robot:
         self.steps = 0
 
     # kinematics -------------------------------------------------------------
-    def _tcp_of(self, body) -> np.ndarray:
+    def _tcp_of(self, ghost: bool) -> np.ndarray:
         from scipy.spatial.transform import Rotation
+        body, client = (self.ghost, self.kin) if ghost else (self.id, self.client)
         s = self.p.getLinkState(body, self.cell.tcp_link, computeForwardKinematics=True,
-                                physicsClientId=self.client)
+                                physicsClientId=client)
         t = np.eye(4)
         t[:3, :3] = Rotation.from_quat(s[5]).as_matrix()
         t[:3, 3] = np.asarray(s[4]) / self.scale
@@ -87,7 +92,7 @@ class Robot:
 
     def tcp2world(self) -> np.ndarray:
         """The real robot's TCP pose (4, 4), scene units."""
-        return self._tcp_of(self.id)
+        return self._tcp_of(False)
 
     def ik(self, tcp2world, seed) -> np.ndarray:
         """Joint angles (7,) that put the TCP at ``tcp2world``, near ``seed``.
@@ -105,7 +110,7 @@ class Robot:
         for start in (np.asarray(seed, float), self.rest, self.rest - flip, self.rest + flip):
             # the path's own continuation first; the other branches of the wrist next
             q = self._solve(start, pos, quat, tcp2world)
-            err, ang = self._error(self._tcp_of(self.ghost), tcp2world)
+            err, ang = self._error(self._tcp_of(True), tcp2world)
             if err <= self.cell.ik_tolerance_mm / 1000.0 / self.scale and ang <= 0.1:
                 return q
         raise PlanningError(f"no joint angles within the limits put the tool centre point at "
@@ -114,7 +119,7 @@ class Robot:
                             f"closer (cell file, base:)")
 
     def _solve(self, q, pos, quat, tcp2world) -> np.ndarray:
-        p, c = self.p, self.client
+        p, c = self.p, self.kin
         q = np.clip(q, self.lower, self.upper)
         for j, v in zip(self.arm, q):
             p.resetJointState(self.ghost, j, v, physicsClientId=c)
@@ -131,12 +136,12 @@ class Robot:
         squares), from pybullet's solution to the tolerance: pybullet's own
         solver stops near 0.1 mm."""
         from scipy.spatial.transform import Rotation
-        p, c = self.p, self.client
+        p, c = self.p, self.kin
         best, best_err = q, math.inf
         for _ in range(self.cell.ik_rounds):
             for j, v in zip(self.arm, q):
                 p.resetJointState(self.ghost, j, v, physicsClientId=c)
-            now = self._tcp_of(self.ghost)
+            now = self._tcp_of(True)
             e_pos = (tcp2world[:3, 3] - now[:3, 3]) * self.scale
             e_rot = Rotation.from_matrix(tcp2world[:3, :3] @ now[:3, :3].T).as_rotvec()
             size = float(np.linalg.norm(e_pos) + 0.1 * np.linalg.norm(e_rot))   # 0.1 m per radian
@@ -167,6 +172,10 @@ class Robot:
         r = a[:3, :3].T @ b[:3, :3]
         ang = math.degrees(math.acos(max(-1.0, min(1.0, (np.trace(r) - 1) / 2))))
         return float(np.linalg.norm(a[:3, 3] - b[:3, 3])), ang
+
+    def close(self) -> None:
+        """Disconnect the ghost's client."""
+        self.p.disconnect(physicsClientId=self.kin)
 
     # motion -----------------------------------------------------------------
     def _command(self, q=None):

@@ -1,0 +1,161 @@
+"""Programs executed in pybullet and recognised again (issue 8): what a user of
+``apo-kb simulate`` and ``apo_kb.simulate`` relies on."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+ROOT = Path(__file__).resolve().parents[2]
+CASTLE = ROOT / "scenes/papers/001_castle/demonstration.yaml"
+
+pytestmark = pytest.mark.pybullet
+
+
+def _cli(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "apo_kb.cli", *map(str, args)], capture_output=True,
+                          text=True, timeout=600, stdin=subprocess.DEVNULL, cwd=cwd)
+
+
+@pytest.fixture(scope="module")
+def castle_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("sim")
+    p = _cli("simulate", CASTLE, "--json", "--frames", out / "frames", "--gif", out / "castle.gif")
+    return p, out
+
+
+def test_simulate_castle_places_the_castle_as_observed(castle_run):
+    p, _ = castle_run
+    data = json.loads(p.stdout)
+    steps = data["steps"]
+    assert [s["manipulated"] for s in steps] == ["castle", "block", "stick"]
+    first = steps[0]
+    assert first["success"] and first["failures"] == []
+    assert first["relation"] == first["observed_relation"] == "3d-a"
+    assert first["models"] == first["observed_models"] == ["s-to-a"]
+    assert first["position_error_mm"] <= 1.0 and first["angle_error_deg"] <= 1.0
+    assert first["peak_force_n"] >= 10.0          # the guarded move stopped on contact
+
+
+def test_simulate_reports_a_step_whose_part_does_not_stay(castle_run):
+    # The stick is observed half-way down a through hole, held by friction in a
+    # zero-clearance fit; released in the simulation it slides on: the result is
+    # a failed step with what it became, and exit status 4, not a crash.
+    p, _ = castle_run
+    assert p.returncode == 4
+    stick = json.loads(p.stdout)["steps"][2]
+    assert not stick["success"]
+    assert json.loads(p.stdout)["success"] is False
+
+
+def test_simulate_writes_frames_and_gif_and_keeps_stderr_clean(castle_run):
+    p, out = castle_run
+    assert p.stderr == ""                      # no pybullet banner, no progress off a terminal
+    frames = sorted((out / "frames").glob("frame_*.png"))
+    assert len(frames) > 20
+    assert frames[0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    from PIL import Image
+    gif = Image.open(out / "castle.gif")
+    assert 20 < gif.n_frames <= len(frames)    # GIF merges identical consecutive frames
+    assert gif.size == (320, 240)
+
+
+def test_a_bad_cell_file_is_one_line_and_status_2(tmp_path):
+    bad = tmp_path / "cell.yaml"
+    bad.write_text("kind: cell\nid: x\nrobot: {urdf: franka_panda/panda.urdf}\n")
+    p = _cli("simulate", CASTLE, "--cell", bad)
+    assert p.returncode == 2
+    assert len(p.stderr.strip().splitlines()) == 1
+    assert "cell.yaml:3" in p.stderr and "base" in p.stderr
+
+
+def test_load_cell_gives_the_shipped_panda():
+    import apo_kb
+    cell = apo_kb.load_cell()
+    assert cell.robot == "franka_panda/panda.urdf"
+    assert cell.grasp in ("friction", "attach")
+    assert len(cell.arm_joints) == 7
+
+
+# -- the bodies ------------------------------------------------------------------
+
+def _block_with_hole(angle, axis):
+    import apo_kb
+    from scipy.spatial.transform import Rotation
+    body = apo_kb.build_shape({"difference": [{"box": {"size": [40, 40, 40]}},
+                                              {"box": {"size": [14, 14, 60]}}]})
+    r = Rotation.from_rotvec(np.asarray(axis) / np.linalg.norm(axis) * angle).as_matrix()
+    return body.vertices @ r.T, body.triangles
+
+
+@settings(max_examples=8, deadline=None, derandomize=True)
+@given(st.sampled_from([0.0, np.pi / 2, np.pi]), st.sampled_from([(0, 0, 1), (1, 0, 0), (0, 1, 0)]))
+def test_convex_pieces_are_convex_and_fill_the_solid(angle, axis):
+    _check_pieces(angle, axis)
+
+
+@pytest.mark.xfail(strict=True, reason="known defect: in a general rotation the cuts leave slivers "
+                   "and a piece that is not convex (issue 8 note)")
+@settings(max_examples=8, deadline=None, derandomize=True)
+@given(st.floats(0.1, 3.0), st.sampled_from([(1, 1, 1), (0.3, -0.5, 0.8)]))
+def test_convex_pieces_in_any_pose(angle, axis):
+    _check_pieces(angle, axis)
+
+
+def _check_pieces(angle, axis):
+    from scipy.spatial import ConvexHull
+
+    from apo_kb.simulation.bodies import convex_pieces
+    v, t = _block_with_hole(angle, axis)
+    pieces = convex_pieces(v, t)
+    assert 4 <= len(pieces) <= 8
+    volume = sum(ConvexHull(q).volume for q in pieces)
+    assert volume == pytest.approx(40 ** 3 - 14 * 14 * 40, rel=1e-6)
+
+
+def test_shrunk_hull_moves_every_face_in_by_the_clearance():
+    from scipy.spatial import ConvexHull
+
+    from apo_kb.simulation.bodies import shrunk_hull
+    cube = np.array([[x, y, z] for x in (0, 10) for y in (0, 10) for z in (0, 10)], float)
+    small = shrunk_hull(cube, 0.5)
+    assert ConvexHull(small).volume == pytest.approx(9.0 ** 3)
+
+
+def test_the_simulated_hand_is_the_gripper_file():
+    # Fully open, the fingers' inner faces are the gripper's stroke apart, and
+    # the fingertips reach the tool centre point (pybullet_data's own finger
+    # hulls open 60 mm and end 12.8 mm short of it).
+    import tempfile
+
+    import apo_kb
+    from apo_kb.simulation.bullet import pybullet_module, session
+    from apo_kb.simulation.hand_urdf import robot_urdf
+    from apo_kb.simulation.robot import Robot
+    p, data = pybullet_module()
+    cell, grip = apo_kb.load_cell(), apo_kb.load_kb().gripper()
+    with session() as client, tempfile.TemporaryDirectory() as work:
+        robot = Robot(p, client, cell, 0.001, robot_urdf(cell, grip, data.getDataPath(), work))
+        try:
+            robot.step(60)
+            tcp = robot.tcp2world()
+            inner, tips = [], []
+            for link in robot.fingers:
+                lo, hi = (np.asarray(x) * 1000 for x in p.getAABB(robot.id, link, physicsClientId=client))
+                corners = np.array([[x, y, z, 1] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                                    for z in (lo[2], hi[2])])
+                local = (np.linalg.inv(tcp) @ corners.T).T[:, :3]
+                inner.append(np.abs(local[:, 0]).min())
+                tips.append(local[:, 2].max())
+        finally:
+            robot.close()
+    pad = 1.0   # pybullet's AABB of a link pads its box by 1 mm on every side
+    assert sum(inner) == pytest.approx(grip.stroke - 2 * pad, abs=0.1)
+    assert max(tips) == pytest.approx(grip.tip_depth + pad, abs=0.1)
