@@ -115,11 +115,13 @@ def _documented_commands():
     for page in pages:
         for block in re.findall(r"```sh\n(.*?)```", page.read_text(), flags=re.S):
             for line in block.replace("\\\n", " ").splitlines():
-                line = line.split(" #")[0].strip()
-                for part in line.split("&&"):
+                line, _, comment = line.partition(" #")
+                # a command documented to fail says so: "# exits 4 ..."
+                status = re.search(r"exits (\d)", comment)
+                for part in line.strip().split("&&"):
                     part = part.split("|")[0].split(">")[0].strip()
                     if part.startswith("apo-kb "):
-                        yield page.name, part
+                        yield page.name, part, int(status.group(1)) if status else 0
 
 
 def test_every_documented_command_runs_as_written(tmp_path, monkeypatch, capsys):
@@ -130,9 +132,9 @@ def test_every_documented_command_runs_as_written(tmp_path, monkeypatch, capsys)
     shutil.copytree(MY_KB, tmp_path / "my_kb")  # the tutorial's folder, as its steps leave it
     monkeypatch.chdir(tmp_path)
     ran = 0
-    for page, command in _documented_commands():
+    for page, command, expected in _documented_commands():
         status = main(shlex.split(command)[1:])
         err = capsys.readouterr().err
-        assert status == 0, f"{page}: {command}: {err}"
+        assert status == expected, f"{page}: {command}: {err}"
         ran += 1
     assert ran >= 35
