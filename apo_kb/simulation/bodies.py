@@ -30,6 +30,8 @@ log = logging.getLogger("apo_kb.simulation")
 _CONVEX_SLACK = 1e-6
 #: A face plane cuts a piece when vertices lie this far (times the mesh's size) on both sides.
 _CUT_TOLERANCE = 1e-5
+#: Pieces smaller than this share of the solid's volume are numerical slivers of a cut.
+_SLIVER = 1e-9
 
 
 def _solid(vertices, triangles):
@@ -38,28 +40,38 @@ def _solid(vertices, triangles):
                                  np.ascontiguousarray(triangles, dtype=np.uint64)))
 
 
-def _face_planes(mesh) -> np.ndarray:
-    """Distinct planes (m, 4) of a manifold mesh's triangles: unit normal, offset."""
-    v = np.asarray(mesh.vert_properties)[:, :3]
-    t = np.asarray(mesh.tri_verts)
+def _cutting_planes(v, t, eps) -> np.ndarray:
+    """The distinct planes (m, 4) of the solid's faces that cut the solid (vertices
+    farther than ``eps`` on both sides): the planes of its reflex edges, the only
+    ones a convex decomposition needs. Taken from the original mesh once, so that
+    the pieces' own cut faces and their rounding never propose a plane."""
     a, b, c = v[t[:, 0]], v[t[:, 1]], v[t[:, 2]]
     n = np.cross(b - a, c - a)
     area = np.linalg.norm(n, axis=1)
-    keep = area > 1e-12
+    keep = area > 1e-12 * max(float(area.max()), 1e-300)
     n = n[keep] / area[keep, None]
     d = np.einsum("ij,ij->i", n, a[keep])
-    planes = np.round(np.column_stack([n, d]), 6)
-    uniq, idx = np.unique(planes, axis=0, return_index=True)
-    order = np.argsort(-area[keep][idx])
-    return np.column_stack([n, d])[idx][order]
+    planes, weights = [], []
+    for k in np.argsort(-area[keep]):
+        q = np.append(n[k], d[k])
+        if any(abs(float(np.dot(q[:3], o[:3]))) > 1 - 1e-9 and abs(q[3] * np.dot(q[:3], o[:3]) - o[3]) < eps
+               for o in planes):
+            continue
+        s = v @ q[:3] - q[3]
+        if s.max() > eps and s.min() < -eps:
+            planes.append(q)
+            weights.append(area[keep][k])
+    return np.array(planes).reshape(-1, 4)
 
 
-def _best_cut(mesh, v, eps):
-    """The face plane that cuts the piece through the fewest triangles (so a
+def _best_cut(piece, planes, eps):
+    """The plane that cuts ``piece`` through the fewest of its triangles (so a
     hole's wall is cut off without slicing the rest), or None."""
+    mesh = piece.to_mesh()
+    v = np.asarray(mesh.vert_properties)[:, :3]
     tri = np.asarray(mesh.tri_verts)
     best, fewest = None, None
-    for plane in _face_planes(mesh):
+    for plane in planes:
         s = v @ plane[:3] - plane[3]
         if s.max() <= eps or s.min() >= -eps:
             continue
@@ -84,28 +96,26 @@ def convex_pieces(vertices, triangles, max_pieces: int = 512) -> list[np.ndarray
     Returns
     -------
     list of (k, 3) float
-        The vertices of each piece (its hull is the piece).
+        The vertices of each piece (its hull is the piece); together they fill
+        the solid, and pieces thinner than the cut tolerance are left out.
     """
-    todo = [_solid(vertices, triangles)]
-    done = []
     v0 = np.asarray(vertices, float)
+    t0 = np.asarray(triangles)
     eps = _CUT_TOLERANCE * float(np.linalg.norm(v0.max(axis=0) - v0.min(axis=0)))
-    capped = False
+    solid = _solid(v0, t0)
+    total = solid.volume()
+    planes = _cutting_planes(v0, t0, eps)
+    todo, done, capped = [solid], [], False
     while todo:
         piece = todo.pop()
-        if piece.is_empty() or piece.volume() <= eps ** 3:
+        if piece.is_empty() or piece.volume() <= _SLIVER * total:
             continue
         hull = piece.hull()
-        if hull.volume() - piece.volume() <= _CONVEX_SLACK * max(hull.volume(), 1.0) or \
-                len(done) + len(todo) + 1 >= max_pieces:
-            capped = capped or hull.volume() - piece.volume() > _CONVEX_SLACK * max(hull.volume(), 1.0)
+        convex = hull.volume() - piece.volume() <= _CONVEX_SLACK * hull.volume()
+        plane = None if convex or len(done) + len(todo) + 1 >= max_pieces else _best_cut(piece, planes, eps)
+        if plane is None:
+            capped = capped or not convex
             done.append(np.asarray(piece.to_mesh().vert_properties)[:, :3].copy())
-            continue
-        mesh = piece.to_mesh()
-        v = np.asarray(mesh.vert_properties)[:, :3]
-        plane = _best_cut(mesh, v, eps)
-        if plane is None:    # no face plane cuts the piece: convex within the tolerance
-            done.append(v.copy())
         else:
             todo.extend(piece.split_by_plane(tuple(plane[:3]), float(plane[3])))
     if capped:

@@ -95,17 +95,9 @@ def _block_with_hole(angle, axis):
     return body.vertices @ r.T, body.triangles
 
 
-@settings(max_examples=8, deadline=None, derandomize=True)
-@given(st.sampled_from([0.0, np.pi / 2, np.pi]), st.sampled_from([(0, 0, 1), (1, 0, 0), (0, 1, 0)]))
-def test_convex_pieces_are_convex_and_fill_the_solid(angle, axis):
-    _check_pieces(angle, axis)
-
-
-@pytest.mark.xfail(strict=True, reason="known defect: in a general rotation the cuts leave slivers "
-                   "and a piece that is not convex (issue 8 note)")
-@settings(max_examples=8, deadline=None, derandomize=True)
-@given(st.floats(0.1, 3.0), st.sampled_from([(1, 1, 1), (0.3, -0.5, 0.8)]))
-def test_convex_pieces_in_any_pose(angle, axis):
+@settings(max_examples=12, deadline=None, derandomize=True)
+@given(st.floats(0, 3.1), st.sampled_from([(0, 0, 1), (1, 0, 0), (1, 1, 1), (0.3, -0.5, 0.8)]))
+def test_convex_pieces_are_convex_and_fill_the_solid_in_any_pose(angle, axis):
     _check_pieces(angle, axis)
 
 
@@ -115,7 +107,7 @@ def _check_pieces(angle, axis):
     from apo_kb.simulation.bodies import convex_pieces
     v, t = _block_with_hole(angle, axis)
     pieces = convex_pieces(v, t)
-    assert 4 <= len(pieces) <= 8
+    assert len(pieces) == 4               # a block with a square hole: four slabs, in any pose
     volume = sum(ConvexHull(q).volume for q in pieces)
     assert volume == pytest.approx(40 ** 3 - 14 * 14 * 40, rel=1e-6)
 
