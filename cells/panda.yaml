@@ -30,4 +30,4 @@ physics:
   friction: 1.0                        # parts and fingers (Coulomb)
   clearance_mm: 0.1                    # a moved part's collision shape is this much smaller
   settle_s: 0.5                        # time at rest after a release
-grasp: attach                          # friction: by the fingers alone (parts creep in pybullet; see docs/simulation.md)
+grasp: friction                        # the fingers hold the part; attach: a rigid constraint (fallback)

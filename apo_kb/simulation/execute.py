@@ -35,8 +35,13 @@ LINE_STEP_MM = 2.0
 TURN_STEP_DEG = 3.0
 #: Waypoint spacing of a guarded move, mm: the overshoot before the force is read.
 GUARD_STEP_MM = 0.1
+#: Waypoints over which a motion speeds up and slows down, and its slowest share.
+RAMP_WAYPOINTS = 12
+RAMP_FLOOR = 0.1
 #: How far above everything the way to a step's first pose runs, mm.
 SAFE_CLEARANCE_MM = 50.0
+#: The most a guarded stop backs off to ease its force, mm.
+EASE_MAX_MM = 1.0
 #: How far the fingers open beyond the part when they let go, mm.
 RELEASE_GAP_MM = 10.0
 
@@ -97,17 +102,27 @@ class Executor:
         if self.on_frame is not None and self.robot.steps % self.frame_every == 0:
             self.on_frame()
 
-    def part_force(self) -> float:
-        """Normal force (N) on the part from everything but the robot."""
+    def part_force(self, direction=None) -> float:
+        """Contact force (N) on the part from everything but the robot: the sum
+        of the normal forces, or with ``direction`` only what opposes a motion
+        along it (a block pushed along a table feels the table, but that does
+        not stop a push toward a wall)."""
         pts = self.p.getContactPoints(bodyA=self.bodies.ids[self.part], physicsClientId=self.client)
-        return float(sum(x[9] for x in pts if x[2] != self.robot.id))
+        if direction is None:
+            return float(sum(x[9] for x in pts if x[2] != self.robot.id))
+        # contactNormalOnB points from the other body toward the part
+        return float(sum(x[9] * max(0.0, -float(np.dot(x[7], direction))) for x in pts if x[2] != self.robot.id))
 
     def _follow(self, poses, watch=None) -> bool:
         q = self.robot.q
         stopped = False
+        n = len(poses)
         for k, t in enumerate(poses):
             q = self.robot.ik(t, q)
-            if self.robot.drive(q, watch=watch, on_step=self._tick, settle=k == len(poses) - 1):
+            # speed ramps up and down over the first and last waypoints: a carried
+            # part feels no jerk at a command's start and end
+            speed = max(RAMP_FLOOR, min(1.0, (k + 1) / RAMP_WAYPOINTS, (n - k) / RAMP_WAYPOINTS))
+            if self.robot.drive(q, watch=watch, on_step=self._tick, settle=k == n - 1, speed=speed):
                 stopped = True
                 break
         return stopped
@@ -266,14 +281,32 @@ class Executor:
         expected = float(direction @ (target[:3, 3] - self.tcp[:3, 3]))
         coarse = [t for t in poses[:: int(LINE_STEP_MM / GUARD_STEP_MM)]
                   if float(direction @ (t[:3, 3] - self.tcp[:3, 3])) < expected - 2.0 * self.mm]
-        if coarse and self._follow(coarse, watch=lambda: self.part_force() >= stop_force):
-            self.tcp = self.robot.tcp2world()
+        def touching():
+            return self.part_force(direction) >= stop_force
+
+        if coarse and self._follow(coarse, watch=touching):
+            self._ease(direction, stop_force, target)
             return
         fine = [t for t in poses if float(direction @ (t[:3, 3] - self.tcp[:3, 3])) >= expected - 2.0 * self.mm]
-        if not self._follow(fine, watch=lambda: self.part_force() >= stop_force):
+        if not self._follow(fine, watch=touching):
             raise _Failure(f"no contact of {stop_force:g} N within {max_travel:g} of travel")
-        self.tcp = self.robot.tcp2world()
-        self.tcp[:3, :3] = target[:3, :3]
+        self._ease(direction, stop_force, target)
+
+    def _ease(self, direction, stop_force, target):
+        """After a guarded stop, back off until the contact force is half the
+        threshold: a position-controlled arm that stops on a force keeps pressing
+        with what it overshot (tens of newtons), and the next move would drag the
+        part along the surface it pressed on."""
+        here = self.robot.tcp2world()
+        here[:3, :3] = target[:3, :3]
+        for _ in range(int(EASE_MAX_MM / GUARD_STEP_MM)):
+            if self.part_force(direction) <= 0.5 * stop_force:
+                break
+            here = here.copy()
+            here[:3, 3] -= direction * GUARD_STEP_MM * self.mm / 2.0
+            self.robot.drive(self.robot.ik(here, self.robot.q), on_step=self._tick, settle=False)
+            self.robot.step(2, self._tick)
+        self.tcp = here
 
     def _rotate(self, target, centre):
         from scipy.spatial.transform import Rotation, Slerp

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import RecognitionError
+from ..robot.renderers import pose_json
 from ..world.scene import SceneObject, World
 from .bodies import add_world
 from .bullet import pybullet_module, session
@@ -53,6 +54,8 @@ class SimulatedStep:
     failures : list of str
         Commands that failed, and a re-recognition that failed.
     sim_time_s, cpu_time_s : float
+    object2world, observed2world : (4, 4) float
+        The part's simulated rest pose and its observed after-pose.
     """
 
     title: str
@@ -67,6 +70,8 @@ class SimulatedStep:
     failures: list = field(default_factory=list)
     sim_time_s: float = 0.0
     cpu_time_s: float = 0.0
+    object2world: np.ndarray | None = None
+    observed2world: np.ndarray | None = None
 
     @property
     def success(self) -> bool:
@@ -82,7 +87,8 @@ class SimulatedStep:
                 "relation": self.relation, "observed_relation": self.observed_relation,
                 "models": self.models, "observed_models": self.observed_models,
                 "peak_force_n": r(self.peak_force_n), "failures": list(self.failures),
-                "sim_time_s": r(self.sim_time_s), "cpu_time_s": r(self.cpu_time_s)}
+                "sim_time_s": r(self.sim_time_s), "cpu_time_s": r(self.cpu_time_s),
+                "pose": pose_json(self.object2world), "observed_pose": pose_json(self.observed2world)}
 
 
 def _with_poses(world: World, poses: dict) -> World:
@@ -137,6 +143,15 @@ def simulate_steps(states, steps, program: dict, kb, cell, gripper, recognize, o
     return out
 
 
+def _hold(p, client, bodies, oid, still: bool) -> None:
+    """Make an object static (``still``) or give it back its mass; a static
+    body keeps the velocity it had, so that is zeroed first."""
+    body = bodies.ids[oid]
+    if still:
+        p.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0], physicsClientId=client)
+    p.changeDynamics(body, -1, mass=0.0 if still else bodies.mass[oid], physicsClientId=client)
+
+
 def _run(p, client, robot, bodies, states, steps, program, cell, gripper, recognize, on_frame, on_step, mpu):
     import time
     out = []
@@ -146,10 +161,10 @@ def _run(p, client, robot, bodies, states, steps, program, cell, gripper, recogn
     for k, (step, prog) in enumerate(zip(steps, program["steps"])):
         t0 = time.process_time()
         mid = step.manipulated
-        for oid, body in bodies.ids.items():   # only the part moves during its step
-            p.changeDynamics(body, -1, mass=bodies.mass[oid] if oid == mid else 0.0, physicsClientId=client)
+        for oid in bodies.ids:   # only the part moves during its step
+            _hold(p, client, bodies, oid, still=oid != mid)
         run = ex.run_step(prog, f"step {k + 1}: ")
-        p.changeDynamics(bodies.ids[mid], -1, mass=0.0, physicsClientId=client)
+        _hold(p, client, bodies, mid, still=True)
         poses = {oid: bodies.object2world(p, client, oid) for oid in bodies.ids}
         after = _with_poses(step.after, poses)
         observed = pose_from_json(prog["object_after"])
@@ -163,7 +178,8 @@ def _run(p, client, robot, bodies, states, steps, program, cell, gripper, recogn
             failures.append(f"step {k + 1}: the simulated result is not recognised: {exc}")
         out.append(SimulatedStep(prog.get("title", f"step {k + 1}"), mid, pos, ang, relation, models,
                                  step.end.relation.name, [a.model.id for a in step.arcs],
-                                 run.peak_force_n, failures, run.sim_time_s, time.process_time() - t0))
+                                 run.peak_force_n, failures, run.sim_time_s, time.process_time() - t0,
+                                 poses[mid], observed))
         log.info("%s: %s", out[-1].title, "success" if out[-1].success else "failure")
         current = after
         if on_step is not None:

@@ -72,6 +72,13 @@ class Robot:
             p.resetJointState(self.id, j, cell.finger_max, physicsClientId=client)
             p.changeDynamics(self.id, j, lateralFriction=cell.finger_friction, collisionMargin=0.0,
                              physicsClientId=client)
+        if len(self.fingers) == 2:
+            # The hand's fingers are geared to each other; pybullet does not enforce
+            # the URDF's mimic, and two free fingers of equal force let a held part
+            # drift between them until one finger reaches its stop.
+            gear = p.createConstraint(self.id, self.fingers[0], self.id, self.fingers[1], p.JOINT_GEAR,
+                                      [1, 0, 0], [0, 0, 0], [0, 0, 0], physicsClientId=client)
+            p.changeConstraint(gear, gearRatio=-1, erp=0.1, maxForce=200, physicsClientId=client)
         self.q = self.rest.copy()
         self.time_step = cell.time_step
         self.finger_target = cell.finger_max
@@ -199,13 +206,14 @@ class Robot:
         s = self.p.getJointStates(self.id, self.arm, physicsClientId=self.client)
         return np.array([x[0] for x in s])
 
-    def drive(self, q_target, watch=None, on_step=None, settle: bool = True) -> bool:
+    def drive(self, q_target, watch=None, on_step=None, settle: bool = True, speed: float = 1.0) -> bool:
         """Move the joints to ``q_target`` in joint space, at most the cell's
         joint speed; ``watch()`` returning True stops the motion early (a
-        guarded move's contact). Returns whether ``watch`` stopped it."""
+        guarded move's contact), ``speed`` a share of the joint speed. Returns
+        whether ``watch`` stopped it."""
         q0 = self.q.copy()
         q1 = np.asarray(q_target, float)
-        n = max(1, int(math.ceil(np.abs(q1 - q0).max() / (self.cell.joint_speed * self.cell.time_step))))
+        n = max(1, int(math.ceil(np.abs(q1 - q0).max() / (speed * self.cell.joint_speed * self.cell.time_step))))
         for k in range(1, n + 1):
             self.q = q0 + (q1 - q0) * k / n
             self._command()
