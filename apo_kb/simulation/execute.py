@@ -118,7 +118,7 @@ class Executor:
         stopped = False
         n = len(poses)
         for k, t in enumerate(poses):
-            q = self.robot.ik(t, q)
+            q = self.robot.ik(t, q, strict=True)
             # speed ramps up and down over the first and last waypoints: a carried
             # part feels no jerk at a command's start and end
             speed = max(RAMP_FLOOR, min(1.0, (k + 1) / RAMP_WAYPOINTS, (n - k) / RAMP_WAYPOINTS))
@@ -148,9 +148,14 @@ class Executor:
         start_steps = self.robot.steps
         self.tcp = self.robot.tcp2world()
         self.fresh = True
-        self.flip = self._choose_flip(step)
         failures = []
-        for k, c in enumerate(step["commands"]):
+        try:
+            self.flip, self.q_over, self.over = self._plan(step)
+            commands = step["commands"]
+        except PlanningError as exc:
+            failures.append(f"{label}no joint path through the step's poses: {exc}")
+            commands = []
+        for k, c in enumerate(commands):
             where = f"{label}command {k + 1} ({c['command']} in {c['section']})"
             try:
                 self._command(c)
@@ -182,22 +187,57 @@ class Executor:
         hits = {(x[3], x[2]) for x in self.p.getContactPoints(bodyA=self.robot.id, physicsClientId=self.client)}
         log.debug(msg + f", force {self.part_force():.1f} N; robot links touching (link, body): {sorted(hits)}")
 
-    def _choose_flip(self, step) -> np.ndarray:
-        """The hand turned 0 or 180 degrees about the tool axis for the whole
-        step: the fingers are symmetric, so both are the same grasp, and the
-        wrist's range (340 degrees on the Panda) reaches every pose of a step
-        with one of them more often than with a fixed one."""
-        poses = [pose_from_json(c["tcp"]) for c in step["commands"] if c.get("tcp") is not None]
+    def _plan(self, step):
+        """The hand's turn about the tool axis (0 or 180 degrees: the fingers are
+        symmetric, both are the same grasp) and the joint angles above the first
+        pose, such that every waypoint of the step follows from the one before
+        within the joint limits: the wrist's 340 degrees reach a step's turns
+        from one start and not from another. ``(flip, q_over, over)``."""
         half = np.diag([-1.0, -1.0, 1.0, 1.0])
+        seeds = [self.robot.rest + np.eye(len(self.robot.rest))[-1] * a
+                 for a in (0.0, -math.pi / 2, math.pi / 2, -math.pi, math.pi)]
+        problem = None
         for flip in (np.eye(4), half):
-            q = self.robot.q
-            try:
-                for t in poses:
-                    q = self.robot.ik(t @ flip, q)
-            except PlanningError:
+            poses, over = self._nominal_path(step, flip)
+            if over is None:
+                return flip, None, None
+            for seed in seeds:
+                try:
+                    q = q_over = self.robot.ik(over, seed)
+                    for t in poses:
+                        q = self.robot.ik(t, q, strict=True)
+                except PlanningError as exc:
+                    problem = exc
+                    continue
+                return flip, q_over, over
+        raise problem
+
+    def _nominal_path(self, step, flip):
+        """Every waypoint of the step's motions as the program states them, and
+        the pose above its first one (None without motions)."""
+        tcp, over, out = None, None, []
+        for c in step["commands"]:
+            if c.get("tcp") is None:
                 continue
-            return flip
-        return np.eye(4)
+            target = pose_from_json(c["tcp"]) @ flip
+            op = c["command"]
+            if tcp is None:
+                over = target.copy()
+                over[2, 3] = max(target[2, 3], self._safe_height())
+                out += self._line(over, target)
+            elif op == "rotate":
+                out += self._rotation(tcp, target, np.asarray(c["centre"], float))
+            elif op == "screw":
+                out += self._helix(tcp, c)
+                target = out[-1]
+            else:
+                out += self._line(tcp, target)
+            tcp = target
+        return out, over
+
+    def _safe_height(self) -> float:
+        top = max(self.p.getAABB(b, physicsClientId=self.client)[1][2] for b in self.bodies.ids.values())
+        return top / self.bodies.scale + SAFE_CLEARANCE_MM * self.mm
 
     def _command(self, c):
         op = c["command"]
@@ -225,17 +265,14 @@ class Executor:
 
     def _transit(self, target):
         """The way to a step's first pose, which the contract leaves to the
-        executor: up to the safe height (50 mm over everything), across with the
-        target's orientation, and straight down."""
-        top = max(self.p.getAABB(b, physicsClientId=self.client)[1][2] for b in self.bodies.ids.values())
-        safe = top / self.bodies.scale + SAFE_CLEARANCE_MM * self.mm
+        executor: straight up to the safe height (50 mm over everything), across
+        in joint space to the planned angles above the target, straight down."""
         up = self.tcp.copy()
-        up[2, 3] = max(up[2, 3], safe, target[2, 3])
-        over = target.copy()
-        over[2, 3] = up[2, 3]
-        for a, b in ((self.tcp, up), (up, over), (over, target)):
-            if np.linalg.norm(b[:3, 3] - a[:3, 3]) > 1e-9 or not np.allclose(a[:3, :3], b[:3, :3]):
-                self._follow(self._line(a, b))
+        up[2, 3] = max(up[2, 3], self.over[2, 3])
+        if np.linalg.norm(up[:3, 3] - self.tcp[:3, 3]) > 1e-9:
+            self._follow(self._line(self.tcp, up))
+        self.robot.drive(self.q_over, on_step=self._tick, speed=0.5)
+        self._follow(self._line(self.over, target))
         self.tcp = target
 
     def _release(self, first=False):
@@ -304,13 +341,24 @@ class Executor:
                 break
             here = here.copy()
             here[:3, 3] -= direction * GUARD_STEP_MM * self.mm / 2.0
-            self.robot.drive(self.robot.ik(here, self.robot.q), on_step=self._tick, settle=False)
+            self.robot.drive(self.robot.ik(here, self.robot.q, strict=True), on_step=self._tick, settle=False)
             self.robot.step(2, self._tick)
         self.tcp = here
 
     def _rotate(self, target, centre):
+        self._follow(self._rotation(self.tcp, target, centre))
+        self.tcp = target
+
+    def _screw(self, c):
+        poses = self._helix(self.tcp, c)
+        self._follow(poses)
+        self.tcp = poses[-1]
+
+    @staticmethod
+    def _rotation(tcp, target, centre):
+        """Waypoints of a turn about ``centre`` from ``tcp``'s orientation to ``target``'s."""
         from scipy.spatial.transform import Rotation, Slerp
-        rot = target[:3, :3] @ self.tcp[:3, :3].T
+        rot = target[:3, :3] @ tcp[:3, :3].T
         ang = math.degrees(Rotation.from_matrix(rot).magnitude())
         n = max(1, int(math.ceil(ang / TURN_STEP_DEG)))
         slerp = Slerp([0, 1], Rotation.from_matrix([np.eye(3), rot]))
@@ -318,13 +366,14 @@ class Executor:
         for s in np.linspace(0, 1, n + 1)[1:]:
             r = slerp(s).as_matrix()
             t = np.eye(4)
-            t[:3, :3] = r @ self.tcp[:3, :3]
-            t[:3, 3] = centre + r @ (self.tcp[:3, 3] - centre)
+            t[:3, :3] = r @ tcp[:3, :3]
+            t[:3, 3] = centre + r @ (tcp[:3, 3] - centre)
             poses.append(t)
-        self._follow(poses)
-        self.tcp = target
+        return poses
 
-    def _screw(self, c):
+    @staticmethod
+    def _helix(tcp, c):
+        """Waypoints of a screw command from ``tcp``: a helix about its axis."""
         from scipy.spatial.transform import Rotation
         axis = np.asarray(c["axis"], float)
         point = np.asarray(c["axis_point"], float)
@@ -336,9 +385,8 @@ class Executor:
             m = np.eye(4)
             m[:3, :3] = Rotation.from_rotvec(axis * math.radians(sign * a)).as_matrix()
             m[:3, 3] = point - m[:3, :3] @ point + axis * float(c["pitch"]) * a / 360.0
-            poses.append(m @ self.tcp)
-        self._follow(poses)
-        self.tcp = poses[-1]
+            poses.append(m @ tcp)
+        return poses
 
 
 class _Failure(Exception):

@@ -101,8 +101,10 @@ class Robot:
         """The real robot's TCP pose (4, 4), scene units."""
         return self._tcp_of(False)
 
-    def ik(self, tcp2world, seed) -> np.ndarray:
-        """Joint angles (7,) that put the TCP at ``tcp2world``, near ``seed``.
+    def ik(self, tcp2world, seed, strict: bool = False) -> np.ndarray:
+        """Joint angles (7,) that put the TCP at ``tcp2world``, near ``seed``;
+        ``strict`` keeps to the seed's branch (a path's next waypoint), else the
+        wrist's other branches are tried too.
 
         Raises
         ------
@@ -114,7 +116,10 @@ class Robot:
         pos, quat = _pose_m(link, self.scale)
         flip = np.zeros(len(self.arm))
         flip[-1] = math.pi
-        for start in (np.asarray(seed, float), self.rest, self.rest - flip, self.rest + flip):
+        starts = [np.asarray(seed, float)]
+        if not strict:
+            starts += [self.rest, self.rest - flip, self.rest + flip]
+        for start in starts:
             # the path's own continuation first; the other branches of the wrist next
             q = self._solve(start, pos, quat, tcp2world)
             err, ang = self._error(self._tcp_of(True), tcp2world)
