@@ -27,6 +27,7 @@ robot:
 physics:
   time_step_s: 0.004166666666666667    # 240 Hz, pybullet's default
   density_kg_m3: 1200                  # parts without a mass are plastic
+  min_mass_kg: 0.05                    # lighter parts jitter in the fingers (pybullet's solver)
   friction: 1.0                        # parts and fingers (Coulomb)
   clearance_mm: 0.1                    # a moved part's collision shape is this much smaller
   settle_s: 0.5                        # time at rest after a release

@@ -14,4 +14,4 @@ grippers:
     tcp_offset: 103.4
     closing_force: 70
     contact_force: 10
-    wrist_turn_deg: 300
+    wrist_turn_deg: 170

@@ -236,7 +236,8 @@ def add_world(p, client, world, cell, workdir) -> BodyMap:
             v = ((obj.body.vertices - centre) * scale).tolist()
             vis = p.createVisualShape(p.GEOM_MESH, vertices=v, indices=obj.body.triangles.reshape(-1).tolist(),
                                       rgbaColor=colour, physicsClientId=client)
-            m = cell.density * volume * scale ** 3
+            # pybullet's solver loses a few grams squeezed by 70 N: a floor on the mass
+            m = max(cell.density * volume * scale ** 3, cell.min_mass_kg)
             log.debug("%s: %d convex pieces, %.3f kg", obj.id, len(pieces), m)
         com[obj.id], mass[obj.id] = centre, m
         bm = BodyMap(ids, com, mass, scale)

@@ -47,6 +47,7 @@ class Cell:
     ik_tolerance_mm: float = 0.05
     time_step: float = 1.0 / 240.0
     density: float = 1200.0
+    min_mass_kg: float = 0.05
     friction: float = 1.0
     clearance_mm: float = 0.1
     settle_s: float = 0.5
@@ -98,6 +99,7 @@ def cell_from_data(data: dict, where: str = "") -> Cell:
         joint_speed=math.radians(r.get("joint_speed_deg_s", 90.0)),
         ik_tolerance_mm=r.get("ik_tolerance_mm", 0.05),
         time_step=ph.get("time_step_s", 1.0 / 240.0), density=ph.get("density_kg_m3", 1200.0),
+        min_mass_kg=ph.get("min_mass_kg", 0.05),
         friction=ph.get("friction", 1.0), clearance_mm=ph.get("clearance_mm", 0.1),
         settle_s=ph.get("settle_s", 0.5), grasp=data.get("grasp", "friction"),
         hand_links=tuple(r.get("hand", {}).get("links", ())),

@@ -9,8 +9,8 @@ space. A guarded move advances until the contact force on the carried part
 reaches its threshold. The part is held by the fingers' friction (or, with
 ``grasp: attach`` in the cell, by a rigid constraint). Environment objects are
 static while a step runs, so a ``hold`` (a second hand) is already in effect; a
-thread is not simulated: a screw's helix is the hand's path, and the part
-follows it in the fingers.
+thread is not simulated: a screw's helix is the hand's path, the part follows
+it in the fingers, and a part let go in its thread stays where it is.
 
 Imports inside functions: scipy, manifold3d, pybullet and the simulation are heavy,
 and a knowledge query must not pay for them.
@@ -104,14 +104,20 @@ class Executor:
 
     def part_force(self, direction=None) -> float:
         """Contact force (N) on the part from everything but the robot: the sum
-        of the normal forces, or with ``direction`` only what opposes a motion
-        along it (a block pushed along a table feels the table, but that does
-        not stop a push toward a wall)."""
-        pts = self.p.getContactPoints(bodyA=self.bodies.ids[self.part], physicsClientId=self.client)
+        of the normal forces, or with ``direction`` what a wrist's force sensor
+        feels against a motion along it: the forces opposing the motion on the
+        part and on the hand (a block pushed along a table feels the table, but
+        that does not stop a push toward a wall; fingers that land on a rim do)."""
+        p, c = self.p, self.client
+        part = self.bodies.ids[self.part]
+        pts = p.getContactPoints(bodyA=part, physicsClientId=c)
         if direction is None:
             return float(sum(x[9] for x in pts if x[2] != self.robot.id))
-        # contactNormalOnB points from the other body toward the part
-        return float(sum(x[9] * max(0.0, -float(np.dot(x[7], direction))) for x in pts if x[2] != self.robot.id))
+        pts = [x for x in pts if x[2] != self.robot.id]
+        pts += [x for x in p.getContactPoints(bodyA=self.robot.id, physicsClientId=c)
+                if x[2] != part and x[2] != self.robot.id and x[3] in self.robot.hand_links]
+        # contactNormalOnB points from the other body toward the part (or the hand)
+        return float(sum(x[9] * max(0.0, -float(np.dot(x[7], direction))) for x in pts))
 
     def _follow(self, poses, watch=None) -> bool:
         q = self.robot.q
@@ -148,16 +154,23 @@ class Executor:
         start_steps = self.robot.steps
         self.tcp = self.robot.tcp2world()
         self.fresh = True
+        self.threaded = False
+        self.thread = None
         failures = []
         try:
-            self.flip, self.q_over, self.over = self._plan(step)
+            self.plan = self._plan(step)
             commands = step["commands"]
+            self.flip = self.plan[min(self.plan)][0] if self.plan else np.eye(4)
         except PlanningError as exc:
             failures.append(f"{label}no joint path through the step's poses: {exc}")
             commands = []
         for k, c in enumerate(commands):
             where = f"{label}command {k + 1} ({c['command']} in {c['section']})"
             try:
+                if k in self.plan and not self.fresh:
+                    self._regrip_branch(*self.plan[k])
+                    if _open_turn(commands, k):
+                        continue      # the joint move above was the open hand's turn
                 self._command(c)
                 if log.isEnabledFor(logging.DEBUG):
                     self._trace(where, c)
@@ -169,6 +182,8 @@ class Executor:
                 break
         self._release_constraint()
         self.robot.step(int(round(self.cell.settle_s / self.cell.time_step)), self._tick)
+        if self.thread is not None:   # the loop makes the part static for the steps after
+            self._thread_hold(False)
         obj = self.bodies.object2world(self.p, self.client, self.part)
         run = StepRun(obj, self.peak, failures, len(step["commands"]),
                       (self.robot.steps - start_steps) * self.cell.time_step)
@@ -187,53 +202,84 @@ class Executor:
         hits = {(x[3], x[2]) for x in self.p.getContactPoints(bodyA=self.robot.id, physicsClientId=self.client)}
         log.debug(msg + f", force {self.part_force():.1f} N; robot links touching (link, body): {sorted(hits)}")
 
-    def _plan(self, step):
-        """The hand's turn about the tool axis (0 or 180 degrees: the fingers are
-        symmetric, both are the same grasp) and the joint angles above the first
-        pose, such that every waypoint of the step follows from the one before
-        within the joint limits: the wrist's 340 degrees reach a step's turns
-        from one start and not from another. ``(flip, q_over, over)``."""
-        half = np.diag([-1.0, -1.0, 1.0, 1.0])
-        seeds = [self.robot.rest + np.eye(len(self.robot.rest))[-1] * a
-                 for a in (0.0, -math.pi / 2, math.pi / 2, -math.pi, math.pi)]
-        problem = None
-        for flip in (np.eye(4), half):
-            poses, over = self._nominal_path(step, flip)
-            if over is None:
-                return flip, None, None
-            for seed in seeds:
-                try:
-                    q = q_over = self.robot.ik(over, seed)
-                    for t in poses:
-                        q = self.robot.ik(t, q, strict=True)
-                except PlanningError as exc:
-                    problem = exc
-                    continue
-                return flip, q_over, over
-        raise problem
+    def _plan(self, step) -> dict:
+        """Where the hand's joint branch is chosen: command index -> (flip, q, pose).
 
-    def _nominal_path(self, step, flip):
-        """Every waypoint of the step's motions as the program states them, and
-        the pose above its first one (None without motions)."""
-        tcp, over, out = None, None, []
-        for c in step["commands"]:
+        A step is cut at each turn of the open hand about its own tool axis (a
+        screw's turn back between regrasps); for each piece the hand's turn about
+        the tool axis (0 or 180 degrees: the fingers are symmetric, both are the
+        same grasp) and the joint angles at its start are chosen so that every
+        waypoint follows from the one before within the joint limits: the
+        wrist's 340 degrees reach a piece's turns from one start and not from
+        another. The open hand's turn itself is made in joint space, mostly by
+        the wrist, whichever way reaches the next piece's start.
+        """
+        half = np.diag([-1.0, -1.0, 1.0, 1.0])
+        plan, tcp, q_end = {}, None, None
+        for start, stop in _pieces(step["commands"]):
+            seeds = self._seeds(q_end)
+            problem = None
+            for flip in (np.eye(4), half):
+                commands = step["commands"][start:stop]
+                turn = commands[0]["command"] == "rotate" and start > 0
+                poses, first, end = self._nominal_path(commands[1:] if turn else commands,
+                                                       _tcp_pose(commands[0]) if turn else tcp, flip)
+                if first is None:
+                    break
+                found = []
+                for seed in seeds:
+                    try:
+                        q = q0 = self.robot.ik(first, seed)
+                        for t in poses:
+                            q = self.robot.ik(t, q, strict=True)
+                    except PlanningError as exc:
+                        problem = exc
+                        continue
+                    found.append((0.0 if q_end is None else float(np.abs(q0 - q_end).sum()), q0, q))
+                if found:
+                    _, q0, q_end = min(found, key=lambda x: x[0])
+                    plan[start] = (flip, q0, first)
+                    break
+            else:
+                raise problem
+            tcp = end if end is not None else tcp
+        return plan
+
+    def _seeds(self, q_end):
+        """Starting angles for a piece: the rest pose (first piece), or the end
+        of the piece before with the wrist anywhere in its range."""
+        wrist = np.eye(len(self.robot.rest))[-1]
+        if q_end is None:
+            return [self.robot.rest + wrist * a for a in (0.0, -math.pi / 2, math.pi / 2, -math.pi, math.pi)]
+        lo, hi = self.robot.lower[-1], self.robot.upper[-1]
+        return [q_end + wrist * (a - q_end[-1]) for a in np.linspace(lo + 0.05, hi - 0.05, 9)]
+
+    def _nominal_path(self, commands, tcp, flip):
+        """The waypoints of ``commands`` as the program states them, starting at
+        nominal TCP pose ``tcp`` (None: above the first pose, at the safe
+        height): ``(poses, first pose, nominal end pose)``, flipped by ``flip``."""
+        first, out = None, []
+        cur = None if tcp is None else tcp @ flip
+        if cur is not None:
+            first = cur
+        for c in commands:
             if c.get("tcp") is None:
                 continue
             target = pose_from_json(c["tcp"]) @ flip
             op = c["command"]
-            if tcp is None:
-                over = target.copy()
-                over[2, 3] = max(target[2, 3], self._safe_height())
-                out += self._line(over, target)
+            if cur is None:
+                first = target.copy()
+                first[2, 3] = max(target[2, 3], self._safe_height())
+                out += self._line(first, target)
             elif op == "rotate":
-                out += self._rotation(tcp, target, np.asarray(c["centre"], float))
+                out += self._rotation(cur, target, np.asarray(c["centre"], float))
             elif op == "screw":
-                out += self._helix(tcp, c)
+                out += self._helix(cur, c)
                 target = out[-1]
             else:
-                out += self._line(tcp, target)
-            tcp = target
-        return out, over
+                out += self._line(cur, target)
+            cur = target
+        return out, first, None if cur is None else cur @ flip
 
     def _safe_height(self) -> float:
         top = max(self.p.getAABB(b, physicsClientId=self.client)[1][2] for b in self.bodies.ids.values())
@@ -263,20 +309,29 @@ class Executor:
         if target is not None:
             self.fresh = False
 
+    def _regrip_branch(self, flip, q, first):
+        """The open hand onto the planned branch for the next piece of the step."""
+        self.flip = flip
+        self.robot.drive(q, on_step=self._tick, speed=0.5)
+        self.tcp = first
+
     def _transit(self, target):
         """The way to a step's first pose, which the contract leaves to the
         executor: straight up to the safe height (50 mm over everything), across
         in joint space to the planned angles above the target, straight down."""
+        _, q_over, over = self.plan[min(self.plan)]
         up = self.tcp.copy()
-        up[2, 3] = max(up[2, 3], self.over[2, 3])
+        up[2, 3] = max(up[2, 3], over[2, 3])
         if np.linalg.norm(up[:3, 3] - self.tcp[:3, 3]) > 1e-9:
             self._follow(self._line(self.tcp, up))
-        self.robot.drive(self.q_over, on_step=self._tick, speed=0.5)
-        self._follow(self._line(self.over, target))
+        self.robot.drive(q_over, on_step=self._tick, speed=0.5)
+        self._follow(self._line(over, target))
         self.tcp = target
 
     def _release(self, first=False):
         self._release_constraint()
+        if self.threaded:
+            self._thread_hold(True)
         if first:
             opening = self.gripper.stroke * self.mm
         else:
@@ -288,7 +343,24 @@ class Executor:
             self.p.removeConstraint(self.constraint, physicsClientId=self.client)
             self.constraint = None
 
+    def _thread_hold(self, hold: bool):
+        """A thread is not simulated: a part let go in its thread stays where it
+        is (a fixed constraint to the world), and moves again when the fingers
+        hold it."""
+        p, c = self.p, self.client
+        if self.thread is not None:
+            p.removeConstraint(self.thread, physicsClientId=c)
+            self.thread = None
+        if hold:
+            body = self.bodies.ids[self.part]
+            pos, quat = p.getBasePositionAndOrientation(body, physicsClientId=c)
+            self.thread = p.createConstraint(body, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], pos,
+                                             childFrameOrientation=quat, physicsClientId=c)
+            p.changeConstraint(self.thread, maxForce=1000, physicsClientId=c)
+
     def _grasp(self, force):
+        if self.threaded:
+            self._thread_hold(False)
         self.robot.set_fingers(None, force / 2.0, self._tick)
         body = self.bodies.ids[self.part]
         touching = [j for j in self.robot.touching(body) if j in self.robot.fingers]
@@ -353,6 +425,7 @@ class Executor:
         poses = self._helix(self.tcp, c)
         self._follow(poses)
         self.tcp = poses[-1]
+        self.threaded = True
 
     @staticmethod
     def _rotation(tcp, target, centre):
@@ -387,6 +460,32 @@ class Executor:
             m[:3, 3] = point - m[:3, :3] @ point + axis * float(c["pitch"]) * a / 360.0
             poses.append(m @ tcp)
         return poses
+
+
+def _tcp_pose(c) -> np.ndarray:
+    return pose_from_json(c["tcp"])
+
+
+def _open_turn(commands, k) -> bool:
+    """Command ``k`` turns the open hand about its own tool axis: the TCP stays
+    where it was, and the turn's centre lies on the tool axis."""
+    c = commands[k]
+    if k == 0 or c["command"] != "rotate" or c.get("carried") or c.get("tcp") is None:
+        return False
+    before = next((d for d in reversed(commands[:k]) if d.get("tcp") is not None), None)
+    if before is None:
+        return False
+    t, t0 = _tcp_pose(c), _tcp_pose(before)
+    off = np.asarray(c["centre"], float) - t[:3, 3]
+    on_axis = np.linalg.norm(np.cross(off, t[:3, 2])) < 1e-6 * max(1.0, float(np.linalg.norm(off)))
+    return bool(on_axis and np.linalg.norm(t[:3, 3] - t0[:3, 3]) < 1e-6 and abs(t0[:3, 2] @ t[:3, 2]) > 1 - 1e-9)
+
+
+def _pieces(commands) -> list[tuple[int, int]]:
+    """``(start, stop)`` command ranges of a step, cut before each turn of the
+    open hand about its own tool axis."""
+    cuts = [0] + [k for k in range(len(commands)) if _open_turn(commands, k)] + [len(commands)]
+    return [(a, b) for a, b in zip(cuts, cuts[1:]) if b > a]
 
 
 class _Failure(Exception):

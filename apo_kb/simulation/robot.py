@@ -63,6 +63,8 @@ class Robot:
         self.upper = np.array([i[9] for i in info])
         self.max_force = [i[10] for i in info]
         self.rest = np.asarray(cell.rest_joints, float)
+        # the links at and after the wrist's flange: what a wrist force sensor carries
+        self.hand_links = set(range(self.arm[-1] + 1, p.getNumJoints(self.id, physicsClientId=client)))
         self.movable = [j for j in range(p.getNumJoints(self.id, physicsClientId=client))
                         if p.getJointInfo(self.id, j, physicsClientId=client)[2] != p.JOINT_FIXED]
         for j, q in zip(self.arm, self.rest):
