@@ -18,7 +18,8 @@ EPILOG_EXIT = """exit status:
   2  bad input: arguments, a knowledge file, a scene, a number (one message, no traceback)
   3  internal error (a bug; run again with --debug and report it)
   4  not recognised: valid input whose step no task model covers, with no free
-     grasp, or with interpenetrating objects"""
+     grasp, or with interpenetrating objects; with simulate, a step whose
+     execution did not repeat what was observed"""
 
 MAIN_HELP = """\
 Assembly Plan from Observation: a knowledge base of assembly relations, task
@@ -185,8 +186,11 @@ COMMANDS = {
         "castle, the block and the stick of 001; the bar, a bolt and a head of 000):\n"
         "for each step the object that moved, its contacts, the task models chosen\n"
         "and why the others were not, and the robot program of the whole assembly.",
-        ["apo-kb demo", "apo-kb demo --out out/", "apo-kb demo --json"],
-        [(("--out",), dict(metavar="DIR", help="write each demonstration's programs (text, JSON) and steps"))]),
+        ["apo-kb demo", "apo-kb demo --out out/", "apo-kb demo --json", "apo-kb demo --simulate"],
+        [(("--out",), dict(metavar="DIR", help="write each demonstration's programs (text, JSON) and steps")),
+         (("--simulate",), dict(action="store_true",
+                                help="also execute every program in pybullet and recognise the results "
+                                     "(minutes; exit status 4 when a step fails)"))]),
 }
 
 

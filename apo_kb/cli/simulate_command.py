@@ -33,6 +33,13 @@ def _table(results) -> str:
     return "\n".join(lines)
 
 
+def _progress(k, n):
+    """Steps simulated, on a terminal only."""
+    if sys.stderr.isatty():
+        sys.stderr.write(f"\rsimulated step {k} of {n}" + ("\n" if k == n else ""))
+        sys.stderr.flush()
+
+
 def cmd_simulate(args) -> int:
     from ..facade import load_cell, simulate
     from ..files.outputs import write_file, write_output_set
@@ -44,12 +51,7 @@ def cmd_simulate(args) -> int:
         from ..simulation.frames import FrameRecorder
         recorder = FrameRecorder()
 
-    def progress(k, n):
-        if sys.stderr.isatty():
-            sys.stderr.write(f"\rsimulated step {k} of {n}" + ("\n" if k == n else ""))
-            sys.stderr.flush()
-
-    results = simulate(args.demonstration, kb=kb, cell=cell, on_frame=recorder, on_step=progress, gui=args.gui)
+    results = simulate(args.demonstration, kb=kb, cell=cell, on_frame=recorder, on_step=_progress, gui=args.gui)
     written = []
     if recorder is not None and args.frames:
         write_output_set(args.frames, recorder.png_files())

@@ -230,6 +230,13 @@ def cmd_demo(args) -> int:
         states = load_demonstration(root / rel, kb=kb)
         steps, programs = _recognize_all(states, kb, progress=True)
         runs.append((rel, steps, programs))
+    simulated = {}
+    if getattr(args, "simulate", False):
+        from ..facade import simulate
+        from .simulate_command import _progress
+
+        for rel, _, _ in runs:
+            simulated[rel] = simulate(root / rel, kb=kb, on_step=_progress)
     # Everything is recognised before anything is written.
     written = []
     if args.out:
@@ -245,8 +252,9 @@ def cmd_demo(args) -> int:
     if args.json:
         _emit({"demonstrations": [{"demonstration": rel, "steps": [s.to_dict() for s in steps],
                                    "program": [commands_json(p) for p in programs]}
+                                  | ({"simulation": [r.to_dict() for r in simulated[rel]]} if simulated else {})
                                   for rel, steps, programs in runs]})
-        return EXIT_OK
+        return _simulated_status(simulated)
     tree = kb.tree
     print(f"apo-kb {__version__}: {len(kb.models)} task models, {len(kb.macros)} macros, "
           f"{len(kb.sources)} knowledge files\n")
@@ -272,6 +280,19 @@ def cmd_demo(args) -> int:
             print(f"  task model(s): {' -> '.join(a.model.id + ' [' + a.model.macro + ']' for a in st.arcs)}")
         print()
         print(_program_text(steps, programs, kb), end="")
+    if simulated:
+        from .simulate_command import _table
+
+        for rel, results in simulated.items():
+            print(f"\n== {rel}, executed in pybullet")
+            print(_table(results))
     if written:
         print(f"\nwrote {', '.join(written)} to {args.out}")
-    return EXIT_OK
+    return _simulated_status(simulated)
+
+
+def _simulated_status(simulated) -> int:
+    """0, or 4 when a simulated step did not succeed."""
+    from .parser import EXIT_NOT_RECOGNISED
+    ok = all(r.success for results in simulated.values() for r in results)
+    return EXIT_OK if ok else EXIT_NOT_RECOGNISED

@@ -31,17 +31,29 @@ def castle_run(tmp_path_factory):
     return p, out
 
 
-def test_simulate_castle_places_the_castle_as_observed(castle_run):
+def test_simulate_castle_places_the_castle_and_the_block_as_observed(castle_run):
     p, _ = castle_run
     data = json.loads(p.stdout)
     steps = data["steps"]
     assert [s["manipulated"] for s in steps] == ["castle", "block", "stick"]
-    first = steps[0]
-    assert first["success"] and first["failures"] == []
-    assert first["relation"] == first["observed_relation"] == "3d-a"
-    assert first["models"] == first["observed_models"] == ["s-to-a"]
-    assert first["position_error_mm"] <= 1.0 and first["angle_error_deg"] <= 1.0
-    assert first["peak_force_n"] >= 10.0          # the guarded move stopped on contact
+    for step, relation, models in ((steps[0], "3d-a", ["s-to-a"]), (steps[1], "3d-c", ["s-to-a", "a-to-c"])):
+        assert step["success"] and step["failures"] == []
+        assert step["relation"] == step["observed_relation"] == relation
+        assert step["models"] == step["observed_models"] == models
+        assert step["position_error_mm"] <= 1.0 and step["angle_error_deg"] <= 1.0
+        assert step["peak_force_n"] >= 10.0          # the guarded moves stopped on contact
+        assert len(step["pose"]["position"]) == 3
+
+
+def test_simulate_lays_the_bar_in_its_cradles():
+    # 000's bar across two bodies (3d-d, a curved contact): the fingers land on the
+    # bodies' rims as the bar seats, and the guarded move stops there.
+    import apo_kb
+    states = apo_kb.load_demonstration(ROOT / "scenes/papers/000_bar/demonstration.yaml")
+    (bar,) = apo_kb.simulate(states[:2])
+    assert bar.success, bar.failures
+    assert (bar.relation, bar.models) == ("3d-d", ["s-to-d-curved"])
+    assert bar.position_error_mm <= 1.0 and bar.angle_error_deg <= 1.0
 
 
 def test_simulate_reports_a_step_whose_part_does_not_stay(castle_run):
