@@ -157,7 +157,15 @@ def _run(p, client, robot, bodies, states, steps, program, cell, gripper, recogn
     out = []
     frame = None if on_frame is None else (lambda: on_frame(p, client))
     ex = Executor(p, client, robot, bodies, cell, gripper, frame)
-    current = states[0]
+    # The parts first come to rest where they were observed (a part's collision
+    # shape is the clearance smaller, so it sits that much lower), then stand still.
+    for oid in bodies.ids:
+        if bodies.mass[oid] > 0:
+            _hold(p, client, bodies, oid, still=False)
+    robot.step(int(round(cell.settle_s / cell.time_step)))
+    for oid in bodies.ids:
+        _hold(p, client, bodies, oid, still=True)
+    current = _with_poses(states[0], {oid: bodies.object2world(p, client, oid) for oid in bodies.ids})
     for k, (step, prog) in enumerate(zip(steps, program["steps"])):
         t0 = time.process_time()
         mid = step.manipulated

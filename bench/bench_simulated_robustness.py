@@ -1,0 +1,108 @@
+"""Robustness in simulation: pose noise on the observed after-states, executed by
+the Panda in pybullet, with and without the clean-up (issue 8, item 7).
+
+For each step that the simulation repeats without noise (the castle's first two
+steps and the bar's first), the manipulated object's observed after-pose is
+perturbed (every axis of the translation and the angle of a rotation about a
+random axis with standard deviation sigma, mm and degrees), the step is
+recognised from the noisy observation, its program generated and executed by
+``apo_kb.simulation`` from the true before-state. A step is
+
+* recognised when its relation and task models equal those of the noise-free
+  observation;
+* executed when, in addition, the part comes to rest within 1 mm and 1 degree of
+  the true after-pose and the simulated world is recognised with the same
+  relation and models.
+
+    .venv/bin/python bench/bench_simulated_robustness.py [--seeds 5] [--sigmas 0,0.5,1,2]
+
+Each run is a physics simulation of a few seconds of CPU time; the default of 5
+seeds (not the 20 of bench_robustness.py) keeps the table under 15 minutes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "bench"))
+
+from bench_robustness import noisy  # noqa: E402
+
+from apo_kb import ApoError, load_cell, load_demonstration, load_kb, recognize, step_program  # noqa: E402
+from apo_kb.robot.renderers import pose_json, program_json  # noqa: E402
+from apo_kb.simulation.loop import simulate_steps  # noqa: E402
+
+#: (demonstration, step index): the steps the simulation repeats without noise.
+STEPS = (("scenes/papers/001_castle/demonstration.yaml", 0), ("scenes/papers/001_castle/demonstration.yaml", 1),
+         ("scenes/papers/000_bar/demonstration.yaml", 0))
+
+
+def run(kb, cell, before, truth, step):
+    grip = kb.gripper()
+    doc = json.loads(json.dumps(program_json([step], [step_program(step, kb)], grip, truth.unit)))
+    doc["steps"][0]["object_after"] = pose_json(truth.objects[step.manipulated].object2world)
+
+    def again(b, a, m):
+        return recognize(b, a, kb, manipulated=m)
+
+    (r,) = simulate_steps([before, truth], [step], doc, kb, cell, grip, again)
+    return r
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--seeds", type=int, default=5)
+    ap.add_argument("--sigmas", default="0,0.5,1,2")
+    ap.add_argument("-v", "--verbose", action="store_true", help="print each failed run")
+    args = ap.parse_args()
+    sigmas = [float(s) for s in args.sigmas.split(",")]
+    kb, cell = load_kb(), load_cell()
+    cases = []
+    for demo, k in STEPS:
+        states = load_demonstration(ROOT / demo, kb)
+        b, a = states[k], states[k + 1]
+        ref = recognize(b, a, kb=kb)
+        cases.append((b, a, ref.manipulated, (ref.end.relation.name, ref.models)))
+    print(f"robustness in simulation: {len(cases)} steps, {args.seeds} seeds per noise level, "
+          f"cell {cell.id} (grasp: {cell.grasp})")
+    print(f"{'sigma':>6} {'clean-up':>9} {'recognised':>11} {'executed':>9} {'runs':>5} {'cpu s':>6}")
+    for sigma in sigmas:
+        for clean in (True, False):
+            t0 = time.process_time()
+            ok_r = ok_x = n = 0
+            for seed in range(args.seeds if sigma > 0 else 1):
+                rng = np.random.default_rng(1000 * seed + int(sigma * 10))
+                for b, a, oid, reference in cases:
+                    n += 1
+                    try:
+                        s = recognize(b, noisy(a, oid, sigma, rng), kb=kb, clean_up=clean)
+                    except ApoError:
+                        continue
+                    if (s.end.relation.name, s.models) != reference:
+                        continue
+                    ok_r += 1
+                    try:
+                        r = run(kb, cell, b, a, s)
+                    except ApoError:
+                        continue
+                    good = r.success and (r.relation, r.models) == reference
+                    ok_x += good
+                    if args.verbose and not good:
+                        print(f"  {r.manipulated}: {r.relation} {r.models} {r.position_error_mm:.2f} mm "
+                              f"{r.angle_error_deg:.2f} deg {r.failures}", flush=True)
+            print(f"{sigma:>6g} {'on' if clean else 'off':>9} {100 * ok_r / n:>10.1f}% {100 * ok_x / n:>8.1f}% "
+                  f"{n:>5} {time.process_time() - t0:>6.0f}", flush=True)
+            if sigma == 0:
+                break  # no noise: the clean-up has nothing to do
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
