@@ -123,7 +123,9 @@ def cmd_recognize(args) -> int:
         print(f"  contact {item.contact} ({item.kind}): off by {_num(item.offset, '.3g')} {step.after.unit}{extra}")
     grasp = step.grasp
     print(f"grasp: {grasp.name or 'unnamed'} at ({_vec3(grasp.position)}) in the body frame; "
-          + "; ".join(f"{n} {'blocked by ' + ', '.join(b) if b else 'free'}" for n, b in step.grasp_report))
+          + "; ".join(f"{n} " + ("blocked by " + ", ".join(b) if b else
+                                 "free, within 1 mm of " + ", ".join(near) if near else "free")
+                      for n, b, near in step.grasp_report))
     if args.explain:
         print("why:")
         for line in step.explain():
@@ -230,13 +232,7 @@ def cmd_demo(args) -> int:
         states = load_demonstration(root / rel, kb=kb)
         steps, programs = _recognize_all(states, kb, progress=True)
         runs.append((rel, steps, programs))
-    simulated = {}
-    if getattr(args, "simulate", False):
-        from ..facade import simulate
-        from .simulate_command import _progress
-
-        for rel, _, _ in runs:
-            simulated[rel] = simulate(root / rel, kb=kb, on_step=_progress)
+    simulated = _simulate_all(root, runs, kb) if args.simulate else {}
     # Everything is recognised before anything is written.
     written = []
     if args.out:
@@ -280,15 +276,26 @@ def cmd_demo(args) -> int:
             print(f"  task model(s): {' -> '.join(a.model.id + ' [' + a.model.macro + ']' for a in st.arcs)}")
         print()
         print(_program_text(steps, programs, kb), end="")
-    if simulated:
-        from .simulate_command import _table
-
-        for rel, results in simulated.items():
-            print(f"\n== {rel}, executed in pybullet")
-            print(_table(results))
+    _print_simulated(simulated)
     if written:
         print(f"\nwrote {', '.join(written)} to {args.out}")
     return _simulated_status(simulated)
+
+
+def _simulate_all(root, runs, kb) -> dict:
+    """Each demonstration of ``runs`` executed in pybullet: {name: [SimulatedStep]}."""
+    from ..facade import simulate
+    from .simulate_command import _progress
+
+    return {rel: simulate(root / rel, kb=kb, on_step=_progress) for rel, _, _ in runs}
+
+
+def _print_simulated(simulated) -> None:
+    from .simulate_command import _table
+
+    for rel, results in simulated.items():
+        print(f"\n== {rel}, executed in pybullet")
+        print(_table(results))
 
 
 def _simulated_status(simulated) -> int:

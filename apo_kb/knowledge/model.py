@@ -203,7 +203,7 @@ class Gripper:
     tcp_offset: float = 103.4
     closing_force: float = 70.0
     contact_force: float = 10.0
-    wrist_turn_deg: float = 300.0
+    wrist_turn_deg: float = 170.0
     description: str = ""
     where: Where | None = None
 

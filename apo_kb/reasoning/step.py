@@ -139,7 +139,7 @@ class Step:
     cleanup : Cleanup
     settings : Settings
     grasp : Grasp
-    grasp_report : list of (grasp name, blocking object ids)
+    grasp_report : list of (grasp name, blocking object ids, object ids within 1 mm)
     """
 
     manipulated: str

@@ -14,6 +14,8 @@ every grasp and what blocks it.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import manifold3d as mf
 import numpy as np
 
@@ -63,9 +65,22 @@ def _sweep(gripper, grasp, object2world, shift, scale):
     return out
 
 
+#: A grasp has room when its gripper, this much larger all round, is still free (mm).
+GRASP_ROOM_MM = 1.0
+
+
+def _inflated(gripper, margin: float):
+    """The gripper with every box ``margin`` larger on each side."""
+    return replace(gripper, finger_thickness=gripper.finger_thickness + 2 * margin,
+                   finger_width=gripper.finger_width + 2 * margin, finger_length=gripper.finger_length + 2 * margin,
+                   tip_depth=gripper.tip_depth + margin, palm=tuple(x + 2 * margin for x in gripper.palm))
+
+
 def choose_grasp(world, manipulated: str, final_position, approach_position, hand=None,
                  gripper=None, scale: float = 1.0, start=None):
-    """The first grasp (nearest the hand, else highest) whose sweeps are free.
+    """The first grasp (nearest the hand, else highest) whose sweeps are free,
+    preferring one with room: free also for a gripper ``GRASP_ROOM_MM`` larger
+    all round.
 
     Parameters
     ----------
@@ -83,7 +98,7 @@ def choose_grasp(world, manipulated: str, final_position, approach_position, han
     Returns
     -------
     grasp : Grasp
-    report : list of (grasp name, blocking object ids)
+    report : list of (grasp name, blocking object ids, object ids within GRASP_ROOM_MM)
 
     Raises
     ------
@@ -105,7 +120,8 @@ def choose_grasp(world, manipulated: str, final_position, approach_position, han
     else:
         order = sorted(obj.grasps, key=lambda g: -float(at(g)[2]))
     shift = np.asarray(approach_position, float) - np.asarray(final_position, float)
-    report = []
+    report, fallback = [], None
+    roomy = _inflated(gripper, GRASP_ROOM_MM)
     for g in order:
         blocked = blocking(world, _sweep(gripper, g, t, shift, scale), exclude=(manipulated,))
         if start is not None:
@@ -114,11 +130,19 @@ def choose_grasp(world, manipulated: str, final_position, approach_position, han
             lift = t0[:3, :3] @ g.approach * pre
             blocked += [b for b in blocking(before, _sweep(gripper, g, t0, lift, scale), exclude=(manipulated,))
                         if b not in blocked]
-        report.append((g.name or f"#{obj.grasps.index(g)}", blocked))
-        if not blocked:
+        # A free grasp whose fingers only graze something (a finger sliding over the
+        # castle's top while the block is pushed against its side) is kept for last.
+        near = [] if blocked else blocking(world, _sweep(roomy, g, t, shift, scale), exclude=(manipulated,))
+        report.append((g.name or f"#{obj.grasps.index(g)}", blocked, near))
+        if blocked:
+            continue
+        if not near:
             return g, report
+        fallback = fallback or g
+    if fallback is not None:
+        return fallback, report
     raise NoFreeGraspError(f"no free grasp for {manipulated}: " + "; ".join(
-        f"grasp {name} is blocked by {', '.join(b)}" for name, b in report))
+        f"grasp {name} is blocked by {', '.join(b)}" for name, b, _ in report))
 
 
 def grasp_chooser(gripper=None):

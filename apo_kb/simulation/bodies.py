@@ -64,9 +64,11 @@ def _cutting_planes(v, t, eps) -> np.ndarray:
     return np.array(planes).reshape(-1, 4)
 
 
-def _best_cut(piece, planes, eps):
+def _best_cut(piece, planes, eps, walls=None):
     """The plane that cuts ``piece`` through the fewest of its triangles (so a
-    hole's wall is cut off without slicing the rest), or None."""
+    hole's wall is cut off without slicing the rest), or None; with ``walls``
+    (the solid's reflex planes, (m, 4)) only a plane that cuts no triangle lying
+    in one of them: one that sets features apart without touching any."""
     mesh = piece.to_mesh()
     v = np.asarray(mesh.vert_properties)[:, :3]
     tri = np.asarray(mesh.tri_verts)
@@ -76,13 +78,51 @@ def _best_cut(piece, planes, eps):
         if s.max() <= eps or s.min() >= -eps:
             continue
         st = s[tri]
-        crossing = int(((st.max(axis=1) > eps) & (st.min(axis=1) < -eps)).sum())
+        cut = (st.max(axis=1) > eps) & (st.min(axis=1) < -eps)
+        crossing = int(cut.sum())
+        if walls is not None and crossing and _cuts_a_wall(v, tri[cut], walls, eps):
+            continue
         if fewest is None or crossing < fewest:
             best, fewest = plane, crossing
     return best
 
 
-def convex_pieces(vertices, triangles, max_pieces: int = 512) -> list[np.ndarray]:
+def feature_planes(surfaces) -> np.ndarray:
+    """Planes (m, 4) that bound each hole (a concave cylinder or cone) without
+    cutting it: the four faces of its square prism. Cutting along them first sets
+    a body's holes apart, so that each hole's own faces then cut only its slab
+    (000's head, a cradle and two holes: 317 pieces instead of 1,168).
+
+    Parameters
+    ----------
+    surfaces : list of GlobalSurface
+        A body's global surfaces, in its frame.
+    """
+    from ..geometry.vectors import plane_basis_from_normal
+    out = []
+    for srf in surfaces:
+        if srf.kind not in ("cylinder", "cone") or srf.convex:
+            continue
+        prm = srf.params
+        axis = np.asarray(prm["axis"], float)
+        r = float(prm.get("radius", max(prm.get("radius_bottom", 0.0), prm.get("radius_top", 0.0))))
+        point = np.asarray(prm["point"], float)
+        for u in plane_basis_from_normal(axis):
+            for sign in (1.0, -1.0):
+                n = sign * np.asarray(u, float)
+                out.append(np.append(n, float(n @ point) + r))
+    return np.array(out).reshape(-1, 4)
+
+
+def _cuts_a_wall(v, tri, walls, eps) -> bool:
+    """Whether any triangle (k, 3) of ``v`` lies in one of the planes ``walls``."""
+    if not len(walls):
+        return False
+    d = np.einsum("kij,mj->kim", v[tri], walls[:, :3]) - walls[:, 3]      # (k, 3, m)
+    return bool((np.abs(d).max(axis=1) <= eps).any())
+
+
+def convex_pieces(vertices, triangles, max_pieces: int = 512, extra_planes=()) -> list[np.ndarray]:
     """Convex pieces of a closed mesh, as vertex arrays.
 
     Parameters
@@ -92,6 +132,9 @@ def convex_pieces(vertices, triangles, max_pieces: int = 512) -> list[np.ndarray
     max_pieces : int
         Beyond this many pieces the remaining ones are replaced by their hulls
         (a mesh file's free-form solid), with a warning.
+    extra_planes : (k, 4) float
+        Planes (unit normal, offset) to try before the face planes, such as
+        :func:`feature_planes`.
 
     Returns
     -------
@@ -105,6 +148,10 @@ def convex_pieces(vertices, triangles, max_pieces: int = 512) -> list[np.ndarray
     solid = _solid(v0, t0)
     total = solid.volume()
     planes = _cutting_planes(v0, t0, eps)
+    extra = np.asarray(extra_planes, float).reshape(-1, 4)
+    if len(extra):
+        s = v0 @ extra[:, :3].T - extra[:, 3]
+        extra = extra[(s.max(axis=0) > eps) & (s.min(axis=0) < -eps)]     # only those that cut the solid
     todo, done, capped = [solid], [], False
     while todo:
         piece = todo.pop()
@@ -112,7 +159,12 @@ def convex_pieces(vertices, triangles, max_pieces: int = 512) -> list[np.ndarray
             continue
         hull = piece.hull()
         convex = hull.volume() - piece.volume() <= _CONVEX_SLACK * hull.volume()
-        plane = None if convex or len(done) + len(todo) + 1 >= max_pieces else _best_cut(piece, planes, eps)
+        plane = None
+        if not convex and len(done) + len(todo) + 1 < max_pieces:
+            # a plane that sets features apart without cutting any first, then the faces'
+            plane = _best_cut(piece, extra, eps, walls=planes) if len(extra) else None
+            if plane is None:
+                plane = _best_cut(piece, planes, eps)
         if plane is None:
             capped = capped or not convex
             done.append(np.asarray(piece.to_mesh().vert_properties)[:, :3].copy())
@@ -230,7 +282,8 @@ def add_world(p, client, world, cell, workdir) -> BodyMap:
             centre = _centroid(np.asarray(props.vert_properties)[:, :3], np.asarray(props.tri_verts))
             clearance = cell.clearance_mm / 1000.0 / scale
             pieces = [shrunk_hull(q - centre, clearance) * scale
-                      for q in convex_pieces(obj.body.vertices, obj.body.triangles)]
+                      for q in convex_pieces(obj.body.vertices, obj.body.triangles,
+                                             extra_planes=feature_planes(obj.body.surfaces))]
             col = p.createCollisionShape(p.GEOM_MESH, fileName=_pieces_obj(pieces, workdir, obj.id),
                                          physicsClientId=client)
             v = ((obj.body.vertices - centre) * scale).tolist()

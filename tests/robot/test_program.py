@@ -32,7 +32,7 @@ def test_text_forms_come_from_the_primitives(bar_step, kb_copy):
     mine = load_kb([kb_copy], builtin=False, use_cache=False)
     step2 = recognize(BAR / "s0_parts_waiting.yaml", BAR / "s1_bar_across_bodies.yaml", kb=mine)
     text2 = render_text(step_program(step2, mine), mine)
-    assert "GRIP (400.000, 75.000, 8.000), 70.000" in text2 and "CLOSE (1)" not in text2
+    assert "GRIP (400.000, 0.000, 8.000), 70.000" in text2 and "CLOSE (1)" not in text2
 
 
 def test_a_skeleton_without_the_detach_is_a_yaml_edit(kb_copy):
