@@ -26,6 +26,8 @@ __all__ = ["convex_pieces", "shrunk_hull", "BodyMap", "add_world"]
 
 log = logging.getLogger("apo_kb.simulation")
 
+#: The collision margin of a movable part's convex pieces, mm (pybullet pads by it).
+PART_MARGIN_MM = 0.5
 #: A piece counts as convex when its hull is at most this much larger in volume.
 _CONVEX_SLACK = 1e-6
 #: A face plane cuts a piece when vertices lie this far (times the mesh's size) on both sides.
@@ -280,7 +282,8 @@ def add_world(p, client, world, cell, workdir) -> BodyMap:
                 raise InputError(f"{obj.where}: expected a closed solid for {obj.id} to simulate; found no volume")
             props = solid.to_mesh()
             centre = _centroid(np.asarray(props.vert_properties)[:, :3], np.asarray(props.tri_verts))
-            clearance = cell.clearance_mm / 1000.0 / scale
+            # each piece is pulled in by the clearance and by the margin pybullet pads it with
+            clearance = (cell.clearance_mm + PART_MARGIN_MM) / 1000.0 / scale
             pieces = [shrunk_hull(q - centre, clearance) * scale
                       for q in convex_pieces(obj.body.vertices, obj.body.triangles,
                                              extra_planes=feature_planes(obj.body.surfaces))]
@@ -297,9 +300,14 @@ def add_world(p, client, world, cell, workdir) -> BodyMap:
         pos, quat = bm.body2world(obj.id, obj.object2world)
         body = p.createMultiBody(baseMass=m, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
                                  basePosition=pos, baseOrientation=quat, physicsClientId=client)
-        # pybullet pads every mesh by a 1 mm margin; two pads make a part float 2 mm high
-        p.changeDynamics(body, -1, lateralFriction=cell.friction, spinningFriction=0.001, collisionMargin=0.0,
+        # pybullet pads a mesh by a 1 mm margin (two pads made a part float 2 mm high):
+        # none on the static meshes, PART_MARGIN_MM on the parts' hulls, which are
+        # shrunk by as much; with no margin at all, box fingers passed through hulls
+        p.changeDynamics(body, -1, lateralFriction=cell.friction, spinningFriction=0.001,
+                         collisionMargin=0.0 if obj.fixed else PART_MARGIN_MM / 1000.0,
                          physicsClientId=client)
+        if not obj.fixed:   # a part at rest in its thread went to sleep, and closing fingers passed through it
+            p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING, physicsClientId=client)
         ids[obj.id] = body
     return BodyMap(ids, com, mass, scale)
 

@@ -9,8 +9,9 @@ space. A guarded move advances until the contact force on the carried part
 reaches its threshold. The part is held by the fingers' friction (or, with
 ``grasp: attach`` in the cell, by a rigid constraint). Environment objects are
 static while a step runs, so a ``hold`` (a second hand) is already in effect; a
-thread is not simulated: a screw's helix is the hand's path, the part follows
-it in the fingers, and a part let go in its thread stays where it is.
+thread is not simulated: a guarded move onto a thread's start stops where the
+program expects the contact, a screw's helix is the hand's path, the part
+follows it in the fingers, and a part let go in its thread stays where it is.
 
 Imports inside functions: scipy, manifold3d, pybullet and the simulation are heavy,
 and a knowledge query must not pay for them.
@@ -166,6 +167,7 @@ class Executor:
             commands = []
         for k, c in enumerate(commands):
             where = f"{label}command {k + 1} ({c['command']} in {c['section']})"
+            self.thread_next = any(d["command"] == "screw" for d in commands[k + 1:k + 2])
             try:
                 if k in self.plan and not self.fresh:
                     self._regrip_branch(*self.plan[k])
@@ -340,8 +342,18 @@ class Executor:
 
     def _release_constraint(self):
         if self.constraint is not None:
-            self.p.removeConstraint(self.constraint, physicsClientId=self.client)
+            p, c = self.p, self.client
+            p.removeConstraint(self.constraint, physicsClientId=c)
             self.constraint = None
+            # A constraint turns off collisions between the hand and the part, and the
+            # broadphase forgets their overlapping pairs; removing it brings them back
+            # only once the boxes part and meet again, so closing fingers passed
+            # through the part. Putting the part where it is re-registers it.
+            body = self.bodies.ids[self.part]
+            pos, quat = p.getBasePositionAndOrientation(body, physicsClientId=c)
+            lin, ang = p.getBaseVelocity(body, physicsClientId=c)
+            p.resetBasePositionAndOrientation(body, pos, quat, physicsClientId=c)
+            p.resetBaseVelocity(body, lin, ang, physicsClientId=c)
 
     def _thread_hold(self, hold: bool):
         """A thread is not simulated: a part let go in its thread stays where it
@@ -359,23 +371,28 @@ class Executor:
             p.changeConstraint(self.thread, maxForce=1000, physicsClientId=c)
 
     def _grasp(self, force):
-        if self.threaded:
-            self._thread_hold(False)
         self.robot.set_fingers(None, force / 2.0, self._tick)
         body = self.bodies.ids[self.part]
         touching = [j for j in self.robot.touching(body) if j in self.robot.fingers]
         if len(touching) < len(self.robot.fingers):
             raise _Failure(f"the fingers close on {len(touching)} of {len(self.robot.fingers)} sides of "
                            f"{self.part}: the grasp misses it")
+        if self.threaded:     # the thread lets go once the fingers hold the part
+            self._thread_hold(False)
         if self.cell.grasp == "attach":
-            p, c = self.p, self.client
-            link = p.getLinkState(self.robot.id, self.cell.tcp_link, physicsClientId=c)
-            pos, quat = p.getBasePositionAndOrientation(body, physicsClientId=c)
-            inv = p.invertTransform(link[4], link[5])
-            rel = p.multiplyTransforms(inv[0], inv[1], pos, quat)
-            self.constraint = p.createConstraint(self.robot.id, self.cell.tcp_link, body, -1, p.JOINT_FIXED,
-                                                 [0, 0, 0], rel[0], [0, 0, 0], rel[1], physicsClientId=c)
-            p.changeConstraint(self.constraint, maxForce=1000, physicsClientId=c)
+            self._attach()
+
+    def _attach(self):
+        """Fix the part to the hand where it is now."""
+        p, c = self.p, self.client
+        body = self.bodies.ids[self.part]
+        link = p.getLinkState(self.robot.id, self.cell.tcp_link, physicsClientId=c)
+        pos, quat = p.getBasePositionAndOrientation(body, physicsClientId=c)
+        inv = p.invertTransform(link[4], link[5])
+        rel = p.multiplyTransforms(inv[0], inv[1], pos, quat)
+        self.constraint = p.createConstraint(self.robot.id, self.cell.tcp_link, body, -1, p.JOINT_FIXED,
+                                             [0, 0, 0], rel[0], [0, 0, 0], rel[1], physicsClientId=c)
+        p.changeConstraint(self.constraint, maxForce=1000, physicsClientId=c)
 
     def _guarded(self, target, direction, stop_force, max_travel):
         direction = direction / np.linalg.norm(direction)
@@ -392,6 +409,13 @@ class Executor:
                   if float(direction @ (t[:3, 3] - self.tcp[:3, 3])) < expected - 2.0 * self.mm]
         def touching():
             return self.part_force(direction) >= stop_force
+
+        if self.thread_next:
+            # A thread is not simulated, so nothing stops the part at the thread's
+            # start, where the program expects the contact: it stops there.
+            self._follow(self._line(self.tcp, target))
+            self.tcp = target
+            return
 
         if coarse and self._follow(coarse, watch=touching):
             self._ease(direction, stop_force, target)
@@ -422,10 +446,39 @@ class Executor:
         self.tcp = target
 
     def _screw(self, c):
+        # The thread guides the part along the helix; it is not simulated, so the
+        # part is held to the hand for the screw's duration (as by its thread).
+        guide = self.constraint is None
+        start = self.bodies.object2world(self.p, self.client, self.part)
+        if guide:
+            self._attach()
         poses = self._helix(self.tcp, c)
         self._follow(poses)
         self.tcp = poses[-1]
         self.threaded = True
+        if guide:
+            self._release_constraint()
+        self._onto_thread(start, c)
+
+    def _onto_thread(self, start, c):
+        """Put the part where its thread holds it: the thread couples the advance
+        to the turn and keeps the part on its axis, so the part goes to the pose
+        the program states for the screw's end, turned by what the hand turned
+        short of or past the command. (Held by a constraint in the fingers, a
+        simulated part sags a little each cycle: 2 mm over a bolt's 60 regrasps.)"""
+        from scipy.spatial.transform import Rotation
+        axis = np.asarray(c["axis"], float)
+        point = np.asarray(c["axis_point"], float)
+        sign = 1.0 if c["handedness"] == "right" else -1.0
+        now = self.bodies.object2world(self.p, self.client, self.part)
+        turned = math.degrees(float(Rotation.from_matrix(now[:3, :3] @ start[:3, :3].T).as_rotvec() @ axis)) * sign
+        short = turned - float(c["angle_deg"])
+        short = (short + 180.0) % 360.0 - 180.0
+        m = np.eye(4)
+        m[:3, :3] = Rotation.from_rotvec(axis * math.radians(sign * short)).as_matrix()
+        m[:3, 3] = point - m[:3, :3] @ point + axis * float(c["pitch"]) * short / 360.0
+        pos, quat = self.bodies.body2world(self.part, m @ pose_from_json(c["object"]))
+        self.p.resetBasePositionAndOrientation(self.bodies.ids[self.part], pos, quat, physicsClientId=self.client)
 
     @staticmethod
     def _rotation(tcp, target, centre):

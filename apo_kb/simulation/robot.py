@@ -72,8 +72,7 @@ class Robot:
             p.resetJointState(self.ghost, j, q, physicsClientId=self.kin)
         for j in self.fingers:
             p.resetJointState(self.id, j, cell.finger_max, physicsClientId=client)
-            p.changeDynamics(self.id, j, lateralFriction=cell.finger_friction, collisionMargin=0.0,
-                             physicsClientId=client)
+            p.changeDynamics(self.id, j, lateralFriction=cell.finger_friction, physicsClientId=client)
         if len(self.fingers) == 2:
             # The hand's fingers are geared to each other; pybullet does not enforce
             # the URDF's mimic, and two free fingers of equal force let a held part
