@@ -26,14 +26,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .robot import PlanningError
+from .waypoints import LINE_STEP_MM, helix, line, open_turn, pieces, pose_from_json, rotation, tcp_pose
 
 __all__ = ["StepRun", "Executor"]
 
 log = logging.getLogger("apo_kb.simulation")
 
-#: Waypoint spacing of straight lines (mm) and turns (degrees).
-LINE_STEP_MM = 2.0
-TURN_STEP_DEG = 3.0
 #: Waypoint spacing of a guarded move, mm: the overshoot before the force is read.
 GUARD_STEP_MM = 0.1
 #: Waypoints over which a motion speeds up and slows down, and its slowest share.
@@ -41,19 +39,12 @@ RAMP_WAYPOINTS = 12
 RAMP_FLOOR = 0.1
 #: How far above everything the way to a step's first pose runs, mm.
 SAFE_CLEARANCE_MM = 50.0
+#: Share of the joint speed for the last 2 mm of a guarded move.
+GUARD_SLOW = 0.1
 #: The most a guarded stop backs off to ease its force, mm.
 EASE_MAX_MM = 1.0
 #: How far the fingers open beyond the part when they let go, mm.
 RELEASE_GAP_MM = 10.0
-
-
-def pose_from_json(p) -> np.ndarray:
-    from scipy.spatial.transform import Rotation
-    w, x, y, z = p["quaternion_wxyz"]
-    t = np.eye(4)
-    t[:3, :3] = Rotation.from_quat([x, y, z, w]).as_matrix()
-    t[:3, 3] = p["position"]
-    return t
 
 
 @dataclass
@@ -120,7 +111,7 @@ class Executor:
         # contactNormalOnB points from the other body toward the part (or the hand)
         return float(sum(x[9] * max(0.0, -float(np.dot(x[7], direction))) for x in pts))
 
-    def _follow(self, poses, watch=None) -> bool:
+    def _follow(self, poses, watch=None, slow: float = 1.0) -> bool:
         q = self.robot.q
         stopped = False
         n = len(poses)
@@ -128,25 +119,11 @@ class Executor:
             q = self.robot.ik(t, q, strict=True)
             # speed ramps up and down over the first and last waypoints: a carried
             # part feels no jerk at a command's start and end
-            speed = max(RAMP_FLOOR, min(1.0, (k + 1) / RAMP_WAYPOINTS, (n - k) / RAMP_WAYPOINTS))
+            speed = slow * max(RAMP_FLOOR, min(1.0, (k + 1) / RAMP_WAYPOINTS, (n - k) / RAMP_WAYPOINTS))
             if self.robot.drive(q, watch=watch, on_step=self._tick, settle=k == n - 1, speed=speed):
                 stopped = True
                 break
         return stopped
-
-    def _line(self, t0, t1, step_mm=LINE_STEP_MM):
-        from scipy.spatial.transform import Rotation, Slerp
-        d = float(np.linalg.norm(t1[:3, 3] - t0[:3, 3])) / self.mm
-        ang = math.degrees(Rotation.from_matrix(t1[:3, :3] @ t0[:3, :3].T).magnitude())
-        n = max(1, int(math.ceil(max(d / step_mm, ang / TURN_STEP_DEG))))
-        slerp = Slerp([0, 1], Rotation.from_matrix([t0[:3, :3], t1[:3, :3]]))
-        out = []
-        for s in np.linspace(0, 1, n + 1)[1:]:
-            t = np.eye(4)
-            t[:3, :3] = slerp(s).as_matrix()
-            t[:3, 3] = t0[:3, 3] + s * (t1[:3, 3] - t0[:3, 3])
-            out.append(t)
-        return out
 
     # -- commands -----------------------------------------------------------
     def run_step(self, step: dict, label: str = "") -> StepRun:
@@ -171,7 +148,7 @@ class Executor:
             try:
                 if k in self.plan and not self.fresh:
                     self._regrip_branch(*self.plan[k])
-                    if _open_turn(commands, k):
+                    if open_turn(commands, k):
                         continue      # the joint move above was the open hand's turn
                 self._command(c)
                 if log.isEnabledFor(logging.DEBUG):
@@ -218,14 +195,14 @@ class Executor:
         """
         half = np.diag([-1.0, -1.0, 1.0, 1.0])
         plan, tcp, q_end = {}, None, None
-        for start, stop in _pieces(step["commands"]):
+        for start, stop in pieces(step["commands"]):
             seeds = self._seeds(q_end)
             problem = None
             for flip in (np.eye(4), half):
                 commands = step["commands"][start:stop]
                 turn = commands[0]["command"] == "rotate" and start > 0
                 poses, first, end = self._nominal_path(commands[1:] if turn else commands,
-                                                       _tcp_pose(commands[0]) if turn else tcp, flip)
+                                                       tcp_pose(commands[0]) if turn else tcp, flip)
                 if first is None:
                     break
                 found = []
@@ -272,14 +249,14 @@ class Executor:
             if cur is None:
                 first = target.copy()
                 first[2, 3] = max(target[2, 3], self._safe_height())
-                out += self._line(first, target)
+                out += line(first, target, self.mm)
             elif op == "rotate":
-                out += self._rotation(cur, target, np.asarray(c["centre"], float))
+                out += rotation(cur, target, np.asarray(c["centre"], float))
             elif op == "screw":
-                out += self._helix(cur, c)
+                out += helix(cur, c)
                 target = out[-1]
             else:
-                out += self._line(cur, target)
+                out += line(cur, target, self.mm)
             cur = target
         return out, first, None if cur is None else cur @ flip
 
@@ -306,7 +283,7 @@ class Executor:
         elif target is not None and self.fresh:
             self._transit(target)
         elif target is not None:        # move, approach, depart and primitives added in YAML
-            self._follow(self._line(self.tcp, target))
+            self._follow(line(self.tcp, target, self.mm))
             self.tcp = target
         if target is not None:
             self.fresh = False
@@ -325,9 +302,9 @@ class Executor:
         up = self.tcp.copy()
         up[2, 3] = max(up[2, 3], over[2, 3])
         if np.linalg.norm(up[:3, 3] - self.tcp[:3, 3]) > 1e-9:
-            self._follow(self._line(self.tcp, up))
+            self._follow(line(self.tcp, up, self.mm))
         self.robot.drive(q_over, on_step=self._tick, speed=0.5)
-        self._follow(self._line(over, target))
+        self._follow(line(over, target, self.mm))
         self.tcp = target
 
     def _release(self, first=False):
@@ -413,7 +390,7 @@ class Executor:
         if self.thread_next:
             # A thread is not simulated, so nothing stops the part at the thread's
             # start, where the program expects the contact: it stops there.
-            self._follow(self._line(self.tcp, target))
+            self._follow(line(self.tcp, target, self.mm))
             self.tcp = target
             return
 
@@ -421,7 +398,9 @@ class Executor:
             self._ease(direction, stop_force, target)
             return
         fine = [t for t in poses if float(direction @ (t[:3, 3] - self.tcp[:3, 3])) >= expected - 2.0 * self.mm]
-        if not self._follow(fine, watch=touching):
+        # the last 2 mm slowly: a stiff contact overshoots the threshold by what
+        # one physics step of travel presses into it
+        if not self._follow(fine, watch=touching, slow=GUARD_SLOW):
             raise _Failure(f"no contact of {stop_force:g} N within {max_travel:g} of travel")
         self._ease(direction, stop_force, target)
 
@@ -442,7 +421,7 @@ class Executor:
         self.tcp = here
 
     def _rotate(self, target, centre):
-        self._follow(self._rotation(self.tcp, target, centre))
+        self._follow(rotation(self.tcp, target, centre))
         self.tcp = target
 
     def _screw(self, c):
@@ -452,7 +431,7 @@ class Executor:
         start = self.bodies.object2world(self.p, self.client, self.part)
         if guide:
             self._attach()
-        poses = self._helix(self.tcp, c)
+        poses = helix(self.tcp, c)
         self._follow(poses)
         self.tcp = poses[-1]
         self.threaded = True
@@ -479,66 +458,6 @@ class Executor:
         m[:3, 3] = point - m[:3, :3] @ point + axis * float(c["pitch"]) * short / 360.0
         pos, quat = self.bodies.body2world(self.part, m @ pose_from_json(c["object"]))
         self.p.resetBasePositionAndOrientation(self.bodies.ids[self.part], pos, quat, physicsClientId=self.client)
-
-    @staticmethod
-    def _rotation(tcp, target, centre):
-        """Waypoints of a turn about ``centre`` from ``tcp``'s orientation to ``target``'s."""
-        from scipy.spatial.transform import Rotation, Slerp
-        rot = target[:3, :3] @ tcp[:3, :3].T
-        ang = math.degrees(Rotation.from_matrix(rot).magnitude())
-        n = max(1, int(math.ceil(ang / TURN_STEP_DEG)))
-        slerp = Slerp([0, 1], Rotation.from_matrix([np.eye(3), rot]))
-        poses = []
-        for s in np.linspace(0, 1, n + 1)[1:]:
-            r = slerp(s).as_matrix()
-            t = np.eye(4)
-            t[:3, :3] = r @ tcp[:3, :3]
-            t[:3, 3] = centre + r @ (tcp[:3, 3] - centre)
-            poses.append(t)
-        return poses
-
-    @staticmethod
-    def _helix(tcp, c):
-        """Waypoints of a screw command from ``tcp``: a helix about its axis."""
-        from scipy.spatial.transform import Rotation
-        axis = np.asarray(c["axis"], float)
-        point = np.asarray(c["axis_point"], float)
-        sign = 1.0 if c["handedness"] == "right" else -1.0
-        total = float(c["angle_deg"])
-        n = max(1, int(math.ceil(total / TURN_STEP_DEG)))
-        poses = []
-        for a in np.linspace(0, total, n + 1)[1:]:
-            m = np.eye(4)
-            m[:3, :3] = Rotation.from_rotvec(axis * math.radians(sign * a)).as_matrix()
-            m[:3, 3] = point - m[:3, :3] @ point + axis * float(c["pitch"]) * a / 360.0
-            poses.append(m @ tcp)
-        return poses
-
-
-def _tcp_pose(c) -> np.ndarray:
-    return pose_from_json(c["tcp"])
-
-
-def _open_turn(commands, k) -> bool:
-    """Command ``k`` turns the open hand about its own tool axis: the TCP stays
-    where it was, and the turn's centre lies on the tool axis."""
-    c = commands[k]
-    if k == 0 or c["command"] != "rotate" or c.get("carried") or c.get("tcp") is None:
-        return False
-    before = next((d for d in reversed(commands[:k]) if d.get("tcp") is not None), None)
-    if before is None:
-        return False
-    t, t0 = _tcp_pose(c), _tcp_pose(before)
-    off = np.asarray(c["centre"], float) - t[:3, 3]
-    on_axis = np.linalg.norm(np.cross(off, t[:3, 2])) < 1e-6 * max(1.0, float(np.linalg.norm(off)))
-    return bool(on_axis and np.linalg.norm(t[:3, 3] - t0[:3, 3]) < 1e-6 and abs(t0[:3, 2] @ t[:3, 2]) > 1 - 1e-9)
-
-
-def _pieces(commands) -> list[tuple[int, int]]:
-    """``(start, stop)`` command ranges of a step, cut before each turn of the
-    open hand about its own tool axis."""
-    cuts = [0] + [k for k in range(len(commands)) if _open_turn(commands, k)] + [len(commands)]
-    return [(a, b) for a, b in zip(cuts, cuts[1:]) if b > a]
 
 
 class _Failure(Exception):

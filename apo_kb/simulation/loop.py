@@ -24,7 +24,8 @@ from ..robot.renderers import pose_json
 from ..world.scene import SceneObject, World
 from .bodies import add_world
 from .bullet import pybullet_module, session
-from .execute import Executor, pose_from_json
+from .execute import Executor
+from .waypoints import pose_from_json
 from .hand_urdf import robot_urdf
 from .robot import Robot
 

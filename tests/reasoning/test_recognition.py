@@ -181,11 +181,37 @@ def test_grasp_sweep_skips_blocked_grasps(tmp_path, kb):
     final, ap = [0, 0, 20], [0, 0, 60]
     w = scene(f"[{x}, {y}]", hand=[0, 0, 20])  # the hand is nearest side-x
     g, report = choose_grasp(w, "block", final, ap, hand=w.hand)
-    assert g.name == "top-y" and report == [("side-x", ["wall"]), ("top-y", [])]
+    assert g.name == "top-y" and report == [("side-x", ["wall"], []), ("top-y", [], [])]
     with pytest.raises(NoFreeGraspError, match=r"no free grasp for block: grasp side-x is blocked by wall"):
         choose_grasp(scene(f"[{x}]"), "block", final, ap)
     with pytest.raises(NoFreeGraspError, match="block has no grasp points"):
         choose_grasp(scene("[]"), "block", final, ap)
+
+
+def test_grasp_choice_prefers_a_grasp_with_room(tmp_path, kb):
+    # side-x's outer finger face is at x = -33 (opening 50, fingers 8 thick); a wall
+    # below the palm with its face at -33.5 leaves it 0.5 mm: side-x is free but
+    # tight, so top-y is taken although the hand is nearer side-x; alone, side-x is.
+    from apo_kb import load_scene
+    from apo_kb.robot.grasp import choose_grasp
+
+    def scene(grasps):
+        (tmp_path / "s.yaml").write_text(
+            "kind: scene\nmanipulated: block\nhand: {position: [0, 0, 20]}\nobjects:\n"
+            "  - {id: table, fixed: true, shape: {box: {size: [400, 400, 20]}}, pose: {position: [0, 0, -10]}}\n"
+            "  - {id: wall, fixed: true, shape: {box: {size: [20, 400, 60]}}, pose: {position: [-43.5, 0, 30]}}\n"
+            "  - id: block\n    shape: {box: {size: [40, 40, 40]}}\n    pose: {position: [0, 0, 20]}\n"
+            f"    grasps: {grasps}\n")
+        return load_scene(tmp_path / "s.yaml", kb=kb)
+
+    x = "{name: side-x, position: [0, 0, 0], approach: [0, 0, 1], closing: [1, 0, 0], opening: 50}"
+    y = "{name: top-y, position: [0, 0, 10], approach: [0, 0, 1], closing: [0, 1, 0], opening: 50}"
+    w = scene(f"[{x}, {y}]")
+    g, report = choose_grasp(w, "block", [0, 0, 20], [0, 0, 60], hand=w.hand)
+    assert g.name == "top-y"
+    assert report == [("side-x", [], ["wall"]), ("top-y", [], [])]
+    w = scene(f"[{x}]")
+    assert choose_grasp(w, "block", [0, 0, 20], [0, 0, 60], hand=w.hand)[0].name == "side-x"
 
 
 def test_cleanup_corrects_noisy_poses(kb):

@@ -163,3 +163,15 @@ def test_the_simulated_hand_is_the_gripper_file():
     pad = 1.0   # pybullet's AABB of a link pads its box by 1 mm on every side
     assert sum(inner) == pytest.approx(grip.stroke - 2 * pad, abs=0.1)
     assert max(tips) == pytest.approx(grip.tip_depth + pad, abs=0.1)
+
+
+@pytest.mark.slow
+def test_simulate_screws_the_bolt_home_in_its_regrasp_cycles():
+    # 000's bolt into body-1: a guarded move to the thread's start, then 60 screw
+    # cycles of at most 170 degrees, each a regrasp; it must end seated (3d-h)
+    # within 1 mm and 1 degree, and be recognised again as the same model.
+    import apo_kb
+    states = apo_kb.load_demonstration(ROOT / "scenes/papers/000_bar/demonstration.yaml")
+    (bolt,) = apo_kb.simulate(states[1:3])
+    assert bolt.success, bolt.failures
+    assert (bolt.relation, bolt.models) == ("3d-h", ["s-to-h-bolt-nut"])

@@ -117,8 +117,10 @@ objects:
     position: [470, -60, 10]
     rpy: [0, 0, 0]
   grasps:
+  # The grasp point is where the fingertips close: 10 mm down the head's 20 mm
+  # sides (at its top face the fingers would hold nothing).
   - name: top
-    position: [0, 0, 10]
+    position: [0, 0, 0]
     approach: [0, 0, 1]
     closing: [1, 0, 0]
     opening: 50

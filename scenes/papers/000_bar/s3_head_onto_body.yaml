@@ -118,8 +118,10 @@ objects:
     position: [60, 0, 50]
     rpy: [0, 0, 90]
   grasps:
+  # The grasp point is where the fingertips close: 10 mm down the head's 20 mm
+  # sides (at its top face the fingers would hold nothing).
   - name: top
-    position: [0, 0, 10]
+    position: [0, 0, 0]
     approach: [0, 0, 1]
     closing: [1, 0, 0]
     opening: 50
