@@ -57,6 +57,15 @@ def _world(world, kb, what="world"):
     raise InputError(f"expected {what} as a World or a scene file path; found {type(world).__name__}")
 
 
+def _worlds(states, kb) -> list:
+    """Worlds of a demonstration file or folder, or of a list of Worlds or scene paths."""
+    if isinstance(states, (str, os.PathLike)):
+        return load_demonstration(states, kb)
+    if isinstance(states, (list, tuple)):
+        return [_world(w, kb, f"state {k}") for k, w in enumerate(states)]
+    raise InputError(f"expected a demonstration path or a list of worlds; found {type(states).__name__}")
+
+
 def _gripper(kb, gripper):
     """A Gripper from an id (or None: the knowledge base's default) or a Gripper."""
     from .knowledge.model import Gripper
@@ -153,13 +162,7 @@ def recognize_sequence(states, kb=None, on_step=None, gripper=None) -> list:
     from .robot.grasp import grasp_chooser
 
     kb = _kb(kb)
-    if isinstance(states, (str, os.PathLike)):
-        worlds = load_demonstration(states, kb)
-    elif isinstance(states, (list, tuple)):
-        worlds = [_world(w, kb, f"state {k}") for k, w in enumerate(states)]
-    else:
-        raise InputError(f"expected a demonstration path or a list of worlds; found {type(states).__name__}")
-    return recognize_steps(worlds, kb, grasp_chooser(_gripper(kb, gripper)), on_step)
+    return recognize_steps(_worlds(states, kb), kb, grasp_chooser(_gripper(kb, gripper)), on_step)
 
 
 def step_program(step, kb=None) -> list:
@@ -232,15 +235,11 @@ def simulate(states, kb=None, cell=None, gripper=None, on_frame=None, on_step=No
 
     kb = _kb(kb)
     grip = _gripper(kb, gripper)
-    if isinstance(states, (str, os.PathLike)):
-        worlds = load_demonstration(states, kb)
-    elif isinstance(states, (list, tuple)):
-        worlds = [_world(w, kb, f"state {k}") for k, w in enumerate(states)]
-    else:
-        raise InputError(f"expected a demonstration path or a list of worlds; found {type(states).__name__}")
+    worlds = _worlds(states, kb)
     if cell is None or isinstance(cell, (str, os.PathLike)):
         cell = load_cell(cell)
     steps = recognize_steps(worlds, kb, grasp_chooser(grip))
+    # the executor reads the program as a file of the contract would give it: plain JSON
     program = json.loads(json.dumps(program_json(steps, [program_of(s, kb, grip) for s in steps], grip,
                                                  worlds[0].unit)))
 

@@ -269,14 +269,14 @@ def add_world(p, client, world, cell, workdir) -> BodyMap:
     is a folder for the pieces' mesh files."""
     from ..tolerances import mm_per_unit
     scale = mm_per_unit(world.unit) / 1000.0
-    ids, com, mass = {}, {}, {}
+    bodies = BodyMap({}, {}, {}, scale)
     for k, obj in enumerate(world.objects.values()):
         colour = list(cell.colour(obj.role, k))
         if obj.fixed:
             col, vis = _static(p, client, obj, scale, colour)
             centre, m = np.zeros(3), 0.0
         else:
-            solid = obj.body and _solid(obj.body.vertices, obj.body.triangles)
+            solid = _solid(obj.body.vertices, obj.body.triangles)
             volume = solid.volume()
             if volume <= 0:
                 raise InputError(f"{obj.where}: expected a closed solid for {obj.id} to simulate; found no volume")
@@ -295,9 +295,8 @@ def add_world(p, client, world, cell, workdir) -> BodyMap:
             # pybullet's solver loses a few grams squeezed by 70 N: a floor on the mass
             m = max(cell.density * volume * scale ** 3, cell.min_mass_kg)
             log.debug("%s: %d convex pieces, %.3f kg", obj.id, len(pieces), m)
-        com[obj.id], mass[obj.id] = centre, m
-        bm = BodyMap(ids, com, mass, scale)
-        pos, quat = bm.body2world(obj.id, obj.object2world)
+        bodies.com[obj.id], bodies.mass[obj.id] = centre, m
+        pos, quat = bodies.body2world(obj.id, obj.object2world)
         body = p.createMultiBody(baseMass=m, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
                                  basePosition=pos, baseOrientation=quat, physicsClientId=client)
         # pybullet pads a mesh by a 1 mm margin (two pads made a part float 2 mm high):
@@ -308,8 +307,8 @@ def add_world(p, client, world, cell, workdir) -> BodyMap:
                          physicsClientId=client)
         if not obj.fixed:   # a part at rest in its thread went to sleep, and closing fingers passed through it
             p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING, physicsClientId=client)
-        ids[obj.id] = body
-    return BodyMap(ids, com, mass, scale)
+        bodies.ids[obj.id] = body
+    return bodies
 
 
 def _centroid(v, t) -> np.ndarray:

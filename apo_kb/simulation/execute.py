@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .robot import PlanningError
-from .waypoints import LINE_STEP_MM, helix, line, open_turn, pieces, pose_from_json, rotation, tcp_pose
+from ..robot.waypoints import arc, helix, line, open_turn, pieces, pose_from_json
 
 __all__ = ["StepRun", "Executor"]
 
@@ -37,6 +37,9 @@ GUARD_STEP_MM = 0.1
 #: Waypoints over which a motion speeds up and slows down, and its slowest share.
 RAMP_WAYPOINTS = 12
 RAMP_FLOOR = 0.1
+#: Waypoint spacing of straight lines (mm) and turns (degrees).
+LINE_STEP_MM = 2.0
+TURN_STEP_DEG = 3.0
 #: How far above everything the way to a step's first pose runs, mm.
 SAFE_CLEARANCE_MM = 50.0
 #: Share of the joint speed for the last 2 mm of a guarded move.
@@ -125,6 +128,9 @@ class Executor:
                 break
         return stopped
 
+    def _line(self, t0, t1):
+        return line(t0, t1, LINE_STEP_MM * self.mm, TURN_STEP_DEG)
+
     # -- commands -----------------------------------------------------------
     def run_step(self, step: dict, label: str = "") -> StepRun:
         self.part = step["manipulated"]
@@ -202,7 +208,7 @@ class Executor:
                 commands = step["commands"][start:stop]
                 turn = commands[0]["command"] == "rotate" and start > 0
                 poses, first, end = self._nominal_path(commands[1:] if turn else commands,
-                                                       tcp_pose(commands[0]) if turn else tcp, flip)
+                                                       pose_from_json(commands[0]["tcp"]) if turn else tcp, flip)
                 if first is None:
                     break
                 found = []
@@ -249,14 +255,14 @@ class Executor:
             if cur is None:
                 first = target.copy()
                 first[2, 3] = max(target[2, 3], self._safe_height())
-                out += line(first, target, self.mm)
+                out += self._line(first, target)
             elif op == "rotate":
-                out += rotation(cur, target, np.asarray(c["centre"], float))
+                out += arc(cur, np.asarray(c["centre"], float), target, TURN_STEP_DEG)
             elif op == "screw":
-                out += helix(cur, c)
+                out += helix(cur, c, TURN_STEP_DEG)
                 target = out[-1]
             else:
-                out += line(cur, target, self.mm)
+                out += self._line(cur, target)
             cur = target
         return out, first, None if cur is None else cur @ flip
 
@@ -283,7 +289,7 @@ class Executor:
         elif target is not None and self.fresh:
             self._transit(target)
         elif target is not None:        # move, approach, depart and primitives added in YAML
-            self._follow(line(self.tcp, target, self.mm))
+            self._follow(self._line(self.tcp, target))
             self.tcp = target
         if target is not None:
             self.fresh = False
@@ -302,9 +308,9 @@ class Executor:
         up = self.tcp.copy()
         up[2, 3] = max(up[2, 3], over[2, 3])
         if np.linalg.norm(up[:3, 3] - self.tcp[:3, 3]) > 1e-9:
-            self._follow(line(self.tcp, up, self.mm))
+            self._follow(self._line(self.tcp, up))
         self.robot.drive(q_over, on_step=self._tick, speed=0.5)
-        self._follow(line(over, target, self.mm))
+        self._follow(self._line(over, target))
         self.tcp = target
 
     def _release(self, first=False):
@@ -390,7 +396,7 @@ class Executor:
         if self.thread_next:
             # A thread is not simulated, so nothing stops the part at the thread's
             # start, where the program expects the contact: it stops there.
-            self._follow(line(self.tcp, target, self.mm))
+            self._follow(self._line(self.tcp, target))
             self.tcp = target
             return
 
@@ -421,7 +427,7 @@ class Executor:
         self.tcp = here
 
     def _rotate(self, target, centre):
-        self._follow(rotation(self.tcp, target, centre))
+        self._follow(arc(self.tcp, centre, target, TURN_STEP_DEG))
         self.tcp = target
 
     def _screw(self, c):
@@ -431,7 +437,7 @@ class Executor:
         start = self.bodies.object2world(self.p, self.client, self.part)
         if guide:
             self._attach()
-        poses = helix(self.tcp, c)
+        poses = helix(self.tcp, c, TURN_STEP_DEG)
         self._follow(poses)
         self.tcp = poses[-1]
         self.threaded = True

@@ -25,7 +25,7 @@ from ..world.scene import SceneObject, World
 from .bodies import add_world
 from .bullet import pybullet_module, session
 from .execute import Executor
-from .waypoints import pose_from_json
+from ..robot.waypoints import pose_from_json
 from .hand_urdf import robot_urdf
 from .robot import Robot
 
@@ -118,7 +118,7 @@ def pose_error(obj, sim2world, observed2world, mm_per_unit: float) -> tuple[floa
         v, t = obj.body.vertices, obj.body.triangles
         a = _solid(v @ shifted[:3, :3].T + shifted[:3, 3], t)
         b = _solid(v @ observed2world[:3, :3].T + observed2world[:3, 3], t)
-        deviation = (a ^ b).volume() and ((a - b).volume() + (b - a).volume()) / max(b.surface_area(), 1e-12)
+        deviation = ((a - b).volume() + (b - a).volume()) / max(b.surface_area(), 1e-12)
         if deviation * mm_per_unit <= 0.05:
             ang = 0.0
     return pos, ang

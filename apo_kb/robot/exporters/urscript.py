@@ -10,12 +10,12 @@ the gripper and the second hand are functions the user binds to their drivers
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
-from ...geometry.poses import matrix_about_axis, matrix_from_quaternion, rotvec_from_matrix
+from ...geometry.poses import rotvec_from_matrix
 from ...tolerances import mm_per_unit
+from ..waypoints import arc, helix, pose_from_json
 from .registry import exporter
 
 __all__ = ["to_urscript"]
@@ -62,42 +62,6 @@ def _pose(t, k) -> str:
     return "p[" + ", ".join(f"{c:.6f}" for c in (*x, *v)) + "]"
 
 
-def _matrix(p):
-    t = np.eye(4)
-    t[:3, :3] = matrix_from_quaternion(p["quaternion_wxyz"])
-    t[:3, 3] = p["position"]
-    return t
-
-
-def _arc(t0, centre, t1):
-    """Waypoints (4, 4) of the TCP turning about ``centre`` from ``t0`` to ``t1``."""
-    r = t1[:3, :3] @ t0[:3, :3].T
-    v = rotvec_from_matrix(r)
-    angle = math.degrees(np.linalg.norm(v))
-    n = max(1, math.ceil(angle / ARC_STEP_DEG))
-    out = []
-    for s in np.linspace(0, 1, n + 1)[1:]:
-        step = matrix_about_axis(v, angle * s) if angle > 0 else np.eye(3)
-        t = np.eye(4)
-        t[:3, :3] = step @ t0[:3, :3]
-        t[:3, 3] = centre + step @ (t0[:3, 3] - centre)
-        out.append(t)
-    return out
-
-
-def _helix(t0, c):
-    axis, point = np.asarray(c["axis"], float), np.asarray(c["axis_point"], float)
-    sign = 1.0 if c["handedness"] == "right" else -1.0
-    total = float(c["angle_deg"])
-    out = []
-    for a in np.linspace(0, total, max(1, math.ceil(total / ARC_STEP_DEG)) + 1)[1:]:
-        m = np.eye(4)
-        m[:3, :3] = matrix_about_axis(axis, sign * a)
-        m[:3, 3] = point - m[:3, :3] @ point + axis * float(c["pitch"]) * a / 360.0
-        out.append(m @ t0)
-    return out
-
-
 @exporter("urscript", ".urscript", "URScript for Universal Robots (movel, force_mode, bound gripper calls)")
 def to_urscript(program: dict) -> str:
     """The program as a URScript program."""
@@ -107,7 +71,7 @@ def to_urscript(program: dict) -> str:
     for step in program["steps"]:
         lines.append(f"  # {step['title']}: {step['manipulated']}")
         for c in step["commands"]:
-            end = None if c["tcp"] is None else _matrix(c["tcp"])
+            end = None if c["tcp"] is None else pose_from_json(c["tcp"])
             op = c["command"]
             if op == "grasp":
                 lines.append(f"  apo_grasp({c.get('force_n', 0):g})")
@@ -120,11 +84,11 @@ def to_urscript(program: dict) -> str:
                 lines.append(f"  apo_guarded([{d[0]:.6f}, {d[1]:.6f}, {d[2]:.6f}], {c['stop_force_n']:g}, "
                              f"{c['max_travel'] * k:.6f})")
             elif op == "rotate" and tcp is not None:
-                for t in _arc(tcp, np.asarray(c["centre"], float), end):
+                for t in arc(tcp, np.asarray(c["centre"], float), end, ARC_STEP_DEG):
                     lines.append(f"  movel({_pose(t, k)}, a={ACCEL}, v={SPEED})")
             elif op == "screw" and tcp is not None:
                 lines.append(f"  # screw {c['angle_deg']:g} deg, pitch {c['pitch']:g}, torque limit {c['torque_nm']:g} N m")
-                for t in _helix(tcp, c):
+                for t in helix(tcp, c, ARC_STEP_DEG):
                     lines.append(f"  movel({_pose(t, k)}, a={ACCEL}, v={GUARD_SPEED})")
             elif end is not None:
                 lines.append(f"  movel({_pose(end, k)}, a={ACCEL}, v={SPEED})  # {op}")
