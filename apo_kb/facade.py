@@ -225,12 +225,6 @@ def simulate(states, kb=None, cell=None, gripper=None, on_frame=None, on_step=No
     ``on_frame(p, client)`` is called ten times a simulated second (to render
     frames), ``on_step(k, n)`` after each step.
     """
-    import json
-
-    from .reasoning.recognition import recognize_steps
-    from .robot.grasp import grasp_chooser
-    from .robot.program import step_program as program_of
-    from .robot.renderers import program_json
     from .simulation.loop import simulate_steps
 
     kb = _kb(kb)
@@ -238,13 +232,142 @@ def simulate(states, kb=None, cell=None, gripper=None, on_frame=None, on_step=No
     worlds = _worlds(states, kb)
     if cell is None or isinstance(cell, (str, os.PathLike)):
         cell = load_cell(cell)
-    steps = recognize_steps(worlds, kb, grasp_chooser(grip))
-    # the executor reads the program as a file of the contract would give it: plain JSON
-    program = json.loads(json.dumps(program_json(steps, [program_of(s, kb, grip) for s in steps], grip,
-                                                 worlds[0].unit)))
+    steps, program = _program_of(worlds, kb, grip)
 
     def again(before, after, manipulated):
         return recognize(before, after, kb, manipulated=manipulated, gripper=grip)
 
     return simulate_steps(worlds, steps, program, kb, cell, grip, again, on_frame=on_frame,
                           on_step=on_step, gui=gui)
+
+
+def _program_of(worlds, kb, grip) -> dict:
+    """The contract program (plain JSON, as a file would give it) of a demonstration."""
+    import json
+
+    from .reasoning.recognition import recognize_steps
+    from .robot.grasp import grasp_chooser
+    from .robot.program import step_program as program_of
+    from .robot.renderers import program_json
+
+    steps = recognize_steps(worlds, kb, grasp_chooser(grip))
+    return steps, json.loads(json.dumps(program_json(steps, [program_of(s, kb, grip) for s in steps], grip,
+                                                     worlds[0].unit)))
+
+
+def record(demonstration, out, cameras: int = 2, noise_mm: float = 0.0, fps: float = 10.0, seed: int = 0,
+           size=(640, 480), kb=None, gripper=None, on_frame=None) -> dict:
+    """Render a demonstration (a demonstration file or folder) into a recording
+    folder ``out`` (docs/observation.md): its cameras, frames, model library and
+    first state, and the truth for evaluation. ``on_frame(k)`` is called after
+    each frame. Returns the truth (step frames, poses)."""
+    import json
+
+    import numpy as np
+
+    from .files.recording_files import RecordingWriter
+    from .files.reading import read_document
+    from .files.scene_files import scene_documents
+    from .observation.cameras import cameras_around
+    from .simulation.recorder import RecordOptions, record_frames
+    from .tolerances import mm_per_unit
+
+    if not isinstance(demonstration, (str, os.PathLike)):
+        raise InputError(f"expected a demonstration file or folder path; found {type(demonstration).__name__}")
+    opts = RecordOptions(fps=_positive(fps, "fps", 1.0, 120.0), noise_mm=_positive(noise_mm, "noise", 0.0, 20.0),
+                         seed=int(seed))
+    n = int(cameras)
+    if not 1 <= n <= 16:
+        raise InputError(f"expected 1 to 16 cameras; found {cameras}")
+    kb = _kb(kb)
+    grip = _gripper(kb, gripper)
+    worlds = load_demonstration(demonstration, kb)
+    first = read_document(scene_documents(demonstration)[0][0], cls=InputError).data
+    for o in first["objects"]:
+        if "mesh" in json.dumps(o.get("shape", {})):
+            raise InputError(f"{o['id']}: expected shapes without mesh files to record (a recording does not "
+                             "carry mesh files yet); found a mesh shape")
+    mpu = mm_per_unit(worlds[0].unit)
+    _, program = _program_of(worlds, kb, grip)
+    movable = [o for w in worlds for o in w.objects.values() if not o.fixed]
+    lo = np.min([o.aabb[0] for o in movable], axis=0) * mpu
+    hi = np.max([o.aabb[1] for o in movable], axis=0) * mpu
+    cams = cameras_around(lo - 30.0, hi + 30.0, n, size=size)
+    writer = RecordingWriter(out)
+    count = [0]
+
+    def frame(k, t, cam, grey, depth):
+        writer.frame(k, t, cam, grey, depth)
+        if on_frame is not None and cam is cams[-1]:
+            on_frame(k)
+        count[0] = k
+
+    try:
+        truth = record_frames(worlds, [s["commands"] for s in program["steps"]], cams, opts, frame, mpu)
+        library = {"kind": "model_library", "description": f"the objects of {demonstration}",
+                   "units": first.get("units", {"length": "mm"}),
+                   "objects": [{k: v for k, v in o.items() if k != "pose"} for o in first["objects"]]}
+        truth.update(demonstration=str(demonstration), noise_mm=opts.noise_mm, seed=opts.seed, fps=opts.fps)
+        writer.finish(f"recorded from {demonstration}", library, first, truth)
+    except BaseException:
+        writer.abort()
+        raise
+    return truth
+
+
+def _positive(value, what, lo, hi) -> float:
+    import math
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"expected {what} as a number; found {value!r}") from None
+    if not (math.isfinite(v) and lo <= v <= hi):
+        raise InputError(f"expected {what} from {lo:g} to {hi:g}; found {v:g}")
+    return v
+
+
+def observe(recording, kb=None, gripper=None, on_progress=None):
+    """Observe a recording folder (docs/observation.md): the world state after
+    every step found in its frames, from the cameras, the model library and
+    the first state alone (never its truth).
+
+    Returns
+    -------
+    worlds : list of World
+        The first state, then one a step, each naming its manipulated object and
+        the observed hand.
+    steps : list of ObservedStep
+        What was found: frames, votes, fit, clean-up, hand, grasp.
+    """
+    from .files.recording_files import load_recording
+    from .observation.observer import observe_frames
+    from .tolerances import mm_per_unit
+
+    kb = _kb(kb)
+    grip = _gripper(kb, gripper)
+    rec = load_recording(recording)
+    world = _initial_world(rec, kb)
+
+    def again(before, after, manipulated):
+        return recognize(before, after, kb, manipulated=manipulated, gripper=grip)
+
+    return observe_frames(rec, rec.cameras, len(rec.frame_ids), world, again, mm_per_unit=mm_per_unit(world.unit),
+                          on_progress=on_progress)
+
+
+def _initial_world(rec, kb):
+    """The recording's first state, its objects checked against the model library."""
+    from .files.reading import read_document
+    from .files.schema import schema_errors
+
+    doc = read_document(rec.library, cls=InputError)
+    problems = schema_errors(doc, kinds=("model_library",))
+    if problems:
+        raise InputError(str(problems[0]))
+    world = load_scene(rec.initial_scene, kb)
+    library = {o["id"] for o in doc.data["objects"]}
+    missing = [oid for oid in world.objects if oid not in library]
+    if missing:
+        raise doc.error(f"expected every object of the first state in the model library; found no model for "
+                        f"{', '.join(missing)}", ("objects",), cls=InputError)
+    return world

@@ -1,7 +1,9 @@
 """Grasp choice: the first grasp whose gripper sweep to the approach point is free.
 
-The object's grasp points are sorted by distance to the observed hand position
-(000 section 4.5), or, without one, from the highest down. For each, the gripper
+The object's grasps are sorted by the distance of the observed hand position
+from each grasp's approach ray (000 section 4.5: the hand sits behind the grasp
+point, on the side the gripper comes from), or, without one, from the highest
+down. For each, the gripper
 (a two-finger model with real dimensions, :class:`Gripper`) is placed at the grasp
 with the object at its final pose and swept to the approach position. The sweep
 is a pure translation, and the sweep of a convex body under a translation is
@@ -25,7 +27,18 @@ from ..knowledge.model import Gripper
 from ..tolerances import mm_per_unit
 from .collisions import blocking, gripper_parts
 
-__all__ = ["choose_grasp", "grasp_frame", "grasp_chooser", "tcp_in_object"]
+__all__ = ["choose_grasp", "grasp_frame", "grasp_chooser", "tcp_in_object", "hand_distance"]
+
+
+def hand_distance(grasp, object2world, hand) -> float:
+    """Distance of the observed hand (3,) from the grasp's approach ray: the
+    half-line from the grasp point (world) along its approach direction."""
+    t = np.asarray(object2world, float)
+    p = t[:3, :3] @ grasp.position + t[:3, 3]
+    a = t[:3, :3] @ grasp.approach
+    d = np.asarray(hand, float) - p
+    along = max(0.0, float(d @ a))
+    return float(np.linalg.norm(d - along * a))
 
 
 def tcp_in_object(grasp) -> np.ndarray:
@@ -112,13 +125,10 @@ def choose_grasp(world, manipulated: str, final_position, approach_position, han
     t = obj.object2world.copy()
     t[:3, 3] = np.asarray(final_position, float)
 
-    def at(g):
-        return t[:3, :3] @ g.position + t[:3, 3]
-
     if hand is not None:
-        order = sorted(obj.grasps, key=lambda g: float(np.linalg.norm(at(g) - hand)))
+        order = sorted(obj.grasps, key=lambda g: hand_distance(g, t, hand))
     else:
-        order = sorted(obj.grasps, key=lambda g: -float(at(g)[2]))
+        order = sorted(obj.grasps, key=lambda g: -float((t[:3, :3] @ g.position + t[:3, 3])[2]))
     shift = np.asarray(approach_position, float) - np.asarray(final_position, float)
     report, fallback = [], None
     roomy = _inflated(gripper, GRASP_ROOM_MM)

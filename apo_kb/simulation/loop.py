@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import RecognitionError
 from ..robot.renderers import pose_json
-from ..world.scene import SceneObject, World
+from ..world.scene import World
 from .bodies import add_world
 from .bullet import pybullet_module, session
 from .execute import Executor
@@ -93,9 +93,7 @@ class SimulatedStep:
 
 
 def _with_poses(world: World, poses: dict) -> World:
-    objs = {oid: SceneObject(o.id, o.fixed, o.body, poses.get(oid, o.object2world), o.role, o.grasps, o.where)
-            for oid, o in world.objects.items()}
-    return World(objs, world.tolerances, None, world.hand, world.path + " (simulated)", world.description)
+    return world.with_poses(poses, path=world.path + " (simulated)")
 
 
 def _angle_deg(a, b) -> float:

@@ -182,6 +182,14 @@ class World:
             self._boxes = (versions, objs, boxes)
         return self._boxes[1], self._boxes[2]
 
+    def with_poses(self, poses: dict, manipulated: str | None = None, hand=None, path: str | None = None) -> "World":
+        """A new world state: these objects moved (id -> (4, 4) object2world), the
+        others where they are; shapes shared, not rebuilt."""
+        objs = {oid: SceneObject(o.id, o.fixed, o.body, poses.get(oid, o.object2world), o.role, o.grasps, o.where)
+                for oid, o in self.objects.items()}
+        return World(objs, self.tolerances, manipulated, self.hand if hand is None else np.asarray(hand, float),
+                     self.path if path is None else path, self.description)
+
     def object(self, object_id: str) -> SceneObject:
         try:
             return self.objects[object_id]

@@ -1,0 +1,238 @@
+"""Recording folders (docs/observation.md): written by ``apo-kb record``, read by
+the observer, and the layout a real RGB-D recording is brought in.
+
+::
+
+    REC/recording.json            kind: recording; cameras, frames (id, time_s), files
+    REC/models.yaml               kind: model_library: the objects, without poses
+    REC/initial_scene.yaml        the first world state (a scene file)
+    REC/cameras/<id>/scene_camera.json   BOP: {"<frame id>": {cam_K, cam_R_w2c, cam_t_w2c, depth_scale}}
+    REC/cameras/<id>/gray/000000.png     8-bit grey (or rgb/000000.png, turned grey)
+    REC/cameras/<id>/depth/000000.png    16-bit depth, depth_scale mm a unit, 0 missing
+    REC/truth/truth.json          true poses and step frames (evaluation only)
+
+Imports inside functions: Pillow and the observation's numpy work are heavy, and a
+knowledge query must not pay for them.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import logging
+import os
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from .outputs import _discard
+from .reading import read_bytes, read_document
+from .schema import schema_errors
+
+__all__ = ["Recording", "load_recording", "RecordingWriter", "is_recording"]
+
+log = logging.getLogger("apo_kb.files")
+
+#: Largest image read, pixels (Pillow's decompression-bomb guard, made strict).
+MAX_IMAGE_PIXELS = 4096 * 4096
+
+
+def is_recording(path) -> bool:
+    """True for a folder holding ``recording.json``."""
+    return Path(path).is_dir() and (Path(path) / "recording.json").is_file()
+
+
+def _inside(base: Path, rel: str, doc, at) -> Path:
+    p = base / rel
+    if not p.resolve().is_relative_to(base.resolve()):
+        raise doc.error(f"expected a file inside the recording folder {base}; found {rel!r}", at, cls=InputError)
+    return p
+
+
+@dataclass
+class Recording:
+    """A recording folder, read lazily: images are decoded when asked for.
+
+    Attributes
+    ----------
+    path : Path
+    cameras : list of Camera
+    frame_ids : list of int
+    times : (n,) float
+        Seconds.
+    library : Path
+        The model library file.
+    initial_scene : Path
+    description : str
+    """
+
+    path: Path
+    cameras: list
+    frame_ids: list
+    times: np.ndarray
+    library: Path
+    initial_scene: Path
+    description: str = ""
+
+    def _image(self, cam, folder: str, k: int) -> np.ndarray:
+        from PIL import Image
+        Image.MAX_IMAGE_PIXELS = MAX_IMAGE_PIXELS
+        fid = self.frame_ids[k]
+        base = self.path / "cameras" / cam.id
+        names = [base / folder / f"{fid:06d}.png"]
+        if folder == "gray":
+            names.append(base / "rgb" / f"{fid:06d}.png")
+        f = next((n for n in names if n.is_file()), names[0])
+        try:
+            img = Image.open(io.BytesIO(read_bytes(f, "PNG image")))
+            arr = np.asarray(img.convert("L") if folder == "gray" and img.mode not in ("L",) else img)
+        except InputError:
+            raise
+        except Exception as exc:  # Pillow raises many kinds for a damaged file
+            raise InputError(f"expected a PNG image; found one Pillow cannot read ({type(exc).__name__}: {exc})",
+                             file=str(f)) from None
+        if arr.shape[:2] != (cam.size[1], cam.size[0]):
+            raise InputError(f"expected an image of {cam.size[0]}x{cam.size[1]} pixels; found "
+                             f"{arr.shape[1] if arr.ndim > 1 else 0}x{arr.shape[0]}", file=str(f))
+        return arr
+
+    def grey(self, cam, k: int) -> np.ndarray:
+        """Frame ``k``'s grey image (h, w) uint8 from camera ``cam``."""
+        a = self._image(cam, "gray", k)
+        return a.astype(np.uint8) if a.ndim == 2 else a[:, :, 0].astype(np.uint8)
+
+    def depth_mm(self, cam, k: int) -> np.ndarray:
+        """Frame ``k``'s depth (h, w) float mm from camera ``cam``; 0 where missing."""
+        a = self._image(cam, "depth", k)
+        if a.ndim != 2:
+            raise InputError(f"expected a one-channel 16-bit depth image; found {a.ndim} channels",
+                             file=str(self.path / "cameras" / cam.id / "depth"))
+        return a.astype(np.float64) * cam.depth_scale
+
+
+def load_recording(path) -> Recording:
+    """Read and check a recording folder's ``recording.json`` and its cameras.
+
+    Raises
+    ------
+    InputError
+        For a missing or malformed file, located; a camera whose parameters change
+        between frames; frames out of time order.
+    """
+    from ..observation.cameras import check_camera
+    base = Path(path)
+    if not base.is_dir():
+        raise InputError(f"{base}: expected a recording folder (holding recording.json); found none")
+    doc = read_document(base / "recording.json", cls=InputError)
+    problems = schema_errors(doc, kinds=("recording",))
+    if problems:
+        raise InputError(str(problems[0]))
+    data = doc.data
+    times = np.array([f["time_s"] for f in data["frames"]], float)
+    if np.any(np.diff(times) <= 0):
+        k = int(np.argmax(np.diff(times) <= 0)) + 1
+        raise doc.error(f"expected frames in increasing time; found {times[k]:g} s after {times[k - 1]:g} s",
+                        ("frames", k, "time_s"), cls=InputError)
+    size = data.get("image_size")
+    cameras = []
+    for i, cid in enumerate(data["cameras"]):
+        f = _inside(base, f"cameras/{cid}/scene_camera.json", doc, ("cameras", i))
+        try:
+            entries = json.loads(read_bytes(f, "camera file (scene_camera.json)"))
+        except (ValueError, UnicodeDecodeError) as exc:
+            raise InputError(f"expected JSON; found {exc}", file=str(f)) from None
+        if not isinstance(entries, dict) or not entries or not all(isinstance(e, dict) for e in entries.values()):
+            raise InputError("expected a mapping of frame ids to camera entries (BOP scene_camera.json); found "
+                             f"{type(entries).__name__}", file=str(f))
+        first = next(iter(entries.values()))
+        if any({k: first.get(k) for k in ("cam_K", "cam_R_w2c", "cam_t_w2c")} !=
+               {k: e.get(k) for k in ("cam_K", "cam_R_w2c", "cam_t_w2c")} for e in entries.values()):
+            raise InputError("expected a fixed camera (the same entry for every frame); found entries that differ",
+                             file=str(f))
+        wh = first.get("width_height", size)
+        if wh is None:
+            raise doc.error("expected image_size [width, height] (or width_height in the camera file); found none",
+                            (), cls=InputError)
+        cameras.append(check_camera(cid, first, wh, str(f)))
+    return Recording(base, cameras, [f["id"] for f in data["frames"]], times,
+                     _inside(base, data["library"], doc, ("library",)),
+                     _inside(base, data["initial_scene"], doc, ("initial_scene",)), data.get("description", ""))
+
+
+def _png(arr: np.ndarray) -> bytes:
+    from PIL import Image
+    buf = io.BytesIO()
+    Image.fromarray(arr).save(buf, format="PNG", compress_level=1)
+    return buf.getvalue()
+
+
+class RecordingWriter:
+    """Write a recording folder as one set: into a folder beside the target,
+    renamed into place by :meth:`finish` (an interrupted recording leaves nothing)."""
+
+    def __init__(self, target):
+        self.target = Path(target)
+        if self.target.exists() and not self.target.is_dir():
+            raise InputError(f"{self.target}: expected a folder for the recording; found a file")
+        self.tmp = self.target.parent / f".{self.target.name}.partial-{os.getpid()}"
+        self.frames: list = []
+        self.cameras: dict = {}
+        try:
+            self.target.parent.mkdir(parents=True, exist_ok=True)
+            _discard(self.tmp)
+            self.tmp.mkdir()
+        except OSError as exc:
+            raise InputError(f"{self.target}: cannot write the recording: {exc.strerror}") from None
+
+    def frame(self, index: int, time_s: float, cam, grey, depth_units) -> None:
+        """Store one camera's images of frame ``index``."""
+        base = self.tmp / "cameras" / cam.id
+        try:
+            if cam.id not in self.cameras:
+                (base / "gray").mkdir(parents=True)
+                (base / "depth").mkdir()
+                self.cameras[cam.id] = cam
+            (base / "gray" / f"{index:06d}.png").write_bytes(_png(grey))
+            (base / "depth" / f"{index:06d}.png").write_bytes(_png(depth_units))
+        except OSError as exc:
+            self.abort()
+            raise InputError(f"{self.target}: cannot write the recording: {exc.strerror}") from None
+        if not self.frames or self.frames[-1]["id"] != index:
+            self.frames.append({"id": index, "time_s": round(float(time_s), 6)})
+
+    def finish(self, description: str, library: dict, initial_scene: dict, truth: dict) -> None:
+        """Write the metadata and move the folder into place."""
+        import yaml
+        meta = {"kind": "recording", "version": 1, "description": description, "units": {"length": "mm"},
+                "cameras": list(self.cameras),
+                "image_size": list(next(iter(self.cameras.values())).size),
+                "frames": self.frames, "library": "models.yaml", "initial_scene": "initial_scene.yaml",
+                "truth": "truth/truth.json"}
+        try:
+            for cid, cam in self.cameras.items():
+                entry = dict(cam.to_bop(), width_height=list(cam.size))
+                (self.tmp / "cameras" / cid / "scene_camera.json").write_text(
+                    json.dumps({str(f["id"]): entry for f in self.frames}), encoding="utf-8")
+            (self.tmp / "recording.json").write_text(json.dumps(meta, indent=1), encoding="utf-8")
+            (self.tmp / "models.yaml").write_text(yaml.safe_dump(library, sort_keys=False), encoding="utf-8")
+            (self.tmp / "initial_scene.yaml").write_text(yaml.safe_dump(initial_scene, sort_keys=False),
+                                                         encoding="utf-8")
+            (self.tmp / "truth").mkdir()
+            (self.tmp / "truth" / "truth.json").write_text(json.dumps(truth, indent=1), encoding="utf-8")
+            if self.target.exists():
+                previous = self.target.parent / f".{self.target.name}.previous-{os.getpid()}"
+                os.rename(self.target, previous)
+                os.rename(self.tmp, self.target)
+                shutil.rmtree(previous, ignore_errors=True)
+            else:
+                os.rename(self.tmp, self.target)
+        except OSError as exc:
+            self.abort()
+            raise InputError(f"{self.target}: cannot write the recording: {exc.strerror}") from None
+
+    def abort(self) -> None:
+        """Remove the partial folder."""
+        _discard(self.tmp)

@@ -1,0 +1,336 @@
+"""The observer: from a recording's frames to the world state after every
+step (000 and 001: segmentation, range difference, recognition of the moved
+object, its pose, the parameter clean-up, the hand).
+
+Arrays in, worlds out: the frames come from any object with ``grey(camera, k)``
+and ``depth_mm(camera, k)`` (:class:`apo_kb.files.recording_files.Recording`
+reads a folder); the step recogniser is passed in, so this module reads no
+file.
+
+Imports inside functions: scipy is heavy, and a knowledge query must not pay for it.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError, RecognitionError
+from ..geometry.poses import rotation_angle_deg
+from ..geometry.vectors import json_rounded
+from ..robot.grasp import hand_distance
+from .changes import ChangeOptions, depth_change, object_points, still_depth
+from .hand import fit_superquadric, hand_region
+from .registration import register, starts_about, surface_model
+from .segmentation import changed_pixels, segments_from_changes
+
+__all__ = ["ObserveOptions", "ObservedStep", "observe_frames"]
+
+log = logging.getLogger("apo_kb.observation")
+
+
+@dataclass(frozen=True)
+class ObserveOptions:
+    """The observer's thresholds.
+
+    Attributes
+    ----------
+    grey_level : int
+        A pixel moves when its grey level changes by more than this.
+    min_moving_pixels : int
+        A frame moves when more pixels than this move (in any camera).
+    change : ChangeOptions
+    inlier_mm : float
+        A point is explained by a posed model within this distance.
+    tie : float
+        Poses whose scores are within this of the best are alternatives (a symmetric part).
+    hand_radius_mm : float
+        The hand is looked for this close to the placed object.
+    """
+
+    grey_level: int = 12
+    min_moving_pixels: int = 30
+    change: ChangeOptions = field(default_factory=ChangeOptions)
+    inlier_mm: float = 1.5
+    tie: float = 0.03
+    hand_radius_mm: float = 120.0
+
+
+@dataclass
+class ObservedStep:
+    """What the observer found in one step (all lengths in the world's unit)."""
+
+    index: int
+    segment: object
+    manipulated: str
+    votes: dict
+    observed2world: np.ndarray
+    cleaned2world: np.ndarray
+    inliers: float
+    rms: float
+    conflicts: float
+    alternatives: int
+    points: int
+    noise_mm: float
+    hand: object = None
+    hand_frame: int | None = None
+    grasp: str | None = None
+    problem: str | None = None
+    seconds: float = 0.0
+
+    def to_dict(self) -> dict:
+        from ..robot.renderers import pose_json
+        return {"step": self.index, **self.segment.to_dict(), "manipulated": self.manipulated,
+                "votes": self.votes, "observed_pose": pose_json(self.observed2world),
+                "cleaned_pose": pose_json(self.cleaned2world),
+                "cleanup_mm": json_rounded(float(np.linalg.norm(self.cleaned2world[:3, 3]
+                                                                - self.observed2world[:3, 3]))),
+                "fit": {"inliers": json_rounded(self.inliers), "rms": json_rounded(self.rms),
+                        "conflicts": json_rounded(self.conflicts), "alternatives": self.alternatives,
+                        "points": self.points},
+                "depth_noise_mm": json_rounded(self.noise_mm),
+                "hand": None if self.hand is None else dict(self.hand.to_dict(), frame=self.hand_frame),
+                "grasp": self.grasp, "problem": self.problem, "seconds": json_rounded(self.seconds)}
+
+
+class _Models:
+    """Surface samples of every object, built once."""
+
+    def __init__(self, world):
+        self.world = world
+        self.cache: dict = {}
+
+    def __call__(self, oid, spacing=0.8):
+        if (oid, spacing) not in self.cache:
+            b = self.world.objects[oid].body
+            self.cache[oid, spacing] = surface_model(b.vertices, b.triangles, spacing)
+        return self.cache[oid, spacing]
+
+    def others(self, world, oid):
+        """A cKDTree of the surfaces of every object but ``oid``, posed in ``world``."""
+        from scipy.spatial import cKDTree
+        pts = [self(o, 1.0).points @ world.objects[o].object2world[:3, :3].T + world.objects[o].object2world[:3, 3]
+               for o in world.objects if o != oid]
+        return cKDTree(np.concatenate(pts)) if pts else None
+
+
+def _segments(source, cameras, n, opts, on_progress):
+    changes = np.zeros(n, dtype=np.int64)
+    prev = [None] * len(cameras)
+    for k in range(n):
+        for i, cam in enumerate(cameras):
+            g = source.grey(cam, k)
+            if prev[i] is not None:
+                changes[k] = max(changes[k], changed_pixels(prev[i], g, opts.grey_level))
+            prev[i] = g
+        if on_progress is not None:
+            on_progress("segmentation", k + 1, n)
+    return segments_from_changes(changes, opts.min_moving_pixels), changes
+
+
+def _left_votes(world, models, left_pts, tol) -> dict:
+    votes = {}
+    for oid, o in world.objects.items():
+        if o.fixed or len(left_pts) == 0:
+            continue
+        local = (left_pts - o.object2world[:3, 3]) @ o.object2world[:3, :3]
+        d, _ = models(oid).tree.query(local, distance_upper_bound=tol)
+        votes[oid] = int(np.isfinite(d).sum())
+    return votes
+
+
+def _free_space(model, cameras, afters, noise):
+    """``share(pose)`` of the posed model's camera-facing samples that lie clearly
+    in front of what a camera saw there."""
+    idx = np.random.default_rng(1).choice(len(model.points), min(3000, len(model.points)), replace=False)
+    pts0, nrm0 = model.points[idx], model.normals[idx]
+    margin = 4.0 + 3.0 * noise
+
+    def share(pose):
+        p = pts0 @ pose[:3, :3].T + pose[:3, 3]
+        n = nrm0 @ pose[:3, :3].T
+        bad = tot = 0
+        for cam, after in zip(cameras, afters):
+            facing = np.einsum("ij,ij->i", n, cam.eye - p) > 0
+            uv, z = cam.pixels_from_points(p[facing])
+            u, v = np.round(uv[:, 0]).astype(int), np.round(uv[:, 1]).astype(int)
+            w, h = cam.size
+            ok = (z > 0) & (u >= 0) & (u < w) & (v >= 0) & (v < h)
+            seen = after[v[ok], u[ok]]
+            tot += int(ok.sum())
+            bad += int(np.count_nonzero((seen > 0) & (z[ok] < seen - margin)))
+        return bad / tot if tot else 0.0
+
+    return share
+
+
+def _in_place_mask(model, pose, cam, after, tol=3.0):
+    """Pixels of the after image that the posed model explains."""
+    p = model.points @ pose[:3, :3].T + pose[:3, 3]
+    n = model.normals @ pose[:3, :3].T
+    p = p[np.einsum("ij,ij->i", n, cam.eye - p) > 0]
+    uv, z = cam.pixels_from_points(p)
+    u, v = np.round(uv[:, 0]).astype(int), np.round(uv[:, 1]).astype(int)
+    w, h = cam.size
+    ok = (z > 0) & (u >= 0) & (u < w) & (v >= 0) & (v < h)
+    m = np.zeros((h, w), bool)
+    u, v, z = u[ok], v[ok], z[ok]
+    hit = np.abs(after[v, u] - z) < tol
+    m[v[hit], u[hit]] = True
+    return m
+
+
+def _window(mask, pad: int):
+    """The slices of ``mask``'s bounding box grown by ``pad`` pixels."""
+    v, u = np.nonzero(mask)
+    h, w = mask.shape
+    return (slice(max(0, v.min() - pad), min(h, v.max() + pad + 1)),
+            slice(max(0, u.min() - pad), min(w, u.max() + pad + 1)))
+
+
+def _hand(source, cameras, seg, afters, model, pose, opts):
+    """The hand's superquadric in the earliest frame of the step's end in which
+    the object is already in place, and that frame."""
+    masks = [_in_place_mask(model, pose, cam, a) for cam, a in zip(cameras, afters)]
+    centre = pose[:3, :3] @ model.centre + pose[:3, 3]
+    best = None
+    for t in range(seg.last, seg.first - 1, -1):
+        pts, placed, seen = [], True, 0.0
+        for cam, after, m in zip(cameras, afters, masks):
+            if m.sum() < 20:
+                continue
+            d = source.depth_mm(cam, t)
+            valid = (d[m] > 0) & (after[m] > 0)
+            agree = (np.abs(d[m] - after[m]) < 3.0)[valid]
+            hidden = (d[m] < after[m] - 3.0)[valid]
+            # in place where seen, hidden (by the hand) elsewhere
+            if not valid.any() or (agree | hidden).mean() < 0.9:
+                placed = False
+                break
+            seen = max(seen, float(agree.mean()))
+            win = _window(m, 120)
+            region = np.zeros(d.shape, bool)
+            region[win] = hand_region(d[win], after[win], 5.0)
+            q = cam.points_from_depth(d, region)
+            pts.append(q[np.linalg.norm(q - centre, axis=1) < opts.hand_radius_mm])
+        if not placed or seen < 0.3:
+            break
+        pts = np.concatenate(pts) if pts else np.zeros((0, 3))
+        if len(pts) >= 60:
+            best = (t, pts)
+    if best is None:
+        return None, None
+    return fit_superquadric(best[1]), best[0]
+
+
+def _decide(tied, r_prev, grasps, hand):
+    """One of the poses that fit equally well (a symmetric part): the one that
+    puts a grasp's approach nearest the observed hand, then the one the person
+    turned least."""
+    def turn(f):
+        return rotation_angle_deg(r_prev.T @ f.object2world[:3, :3])
+
+    if hand is None or not grasps:
+        return min(tied, key=turn)
+    return min(tied, key=lambda f: (round(min(hand_distance(g, f.object2world, hand) for g in grasps) / 5.0),
+                                    turn(f)))
+
+
+def observe_frames(source, cameras, n_frames: int, world, recognize, opts: ObserveOptions | None = None,
+                   mm_per_unit: float = 1.0, on_progress=None) -> tuple[list, list]:
+    """Observe a recording.
+
+    Parameters
+    ----------
+    source : object
+        ``grey(camera, k)`` (h, w) uint8 and ``depth_mm(camera, k)`` (h, w) float.
+    cameras : list of Camera
+    n_frames : int
+    world : World
+        The first world state (the library's objects at their first poses).
+    recognize : callable
+        ``recognize(before, after, manipulated) -> Step`` (raises RecognitionError):
+        the recognised relation gives the clean-up and the grasp.
+    mm_per_unit : float
+        The world's unit; cameras and depth are in mm.
+    on_progress : callable, optional
+        ``on_progress(stage, done, total)``.
+
+    Returns
+    -------
+    worlds : list of World
+        The first state, then the state after every step found.
+    steps : list of ObservedStep
+    """
+    if mm_per_unit != 1.0:
+        raise InputError(f"expected a world in millimetres to observe (cameras and depth are in mm); found "
+                         f"{world.unit}")
+    opts = opts or ObserveOptions()
+    segments, _ = _segments(source, cameras, n_frames, opts, on_progress)
+    if not segments:
+        raise InputError("expected at least one step in the recording (frames that change between still ones); "
+                         "found none: every frame is still, or the motion touches the first or last frame")
+    models = _Models(world)
+    worlds, steps = [world], []
+    for k, seg in enumerate(segments, 1):
+        t0 = time.process_time()
+        cur = worlds[-1]
+        befores, noise_b = zip(*[still_depth([source.depth_mm(c, f) for f in seg.still_before]) for c in cameras])
+        afters, noise_a = zip(*[still_depth([source.depth_mm(c, f) for f in seg.still_after]) for c in cameras])
+        noise = float(max(max(noise_b), max(noise_a)))
+        left, arrived, after_pts, eyes = [], [], [], []
+        for cam, b, a in zip(cameras, befores, afters):
+            ch = depth_change(b, a, noise, opts.change)
+            left.append(cam.points_from_depth(b, ch.left))
+            arrived.append(cam.points_from_depth(a, ch.arrived))
+        left = np.concatenate(left)
+        votes = _left_votes(cur, models, left, opts.change.explained_mm + 2.0 * noise)
+        if not votes or max(votes.values()) < 10:
+            raise InputError(f"step {k} (frames {seg.first}-{seg.last}): expected an object of the library to "
+                             f"have left the changed region; found none (votes {votes})")
+        m = max(votes, key=votes.get)
+        model = models(m)
+        others = models.others(cur, m)
+        pts, nrm, eyes = [], [], []
+        for cam, a, arr in zip(cameras, afters, arrived):
+            q, qn = object_points(cam.points_from_depth(a), cam.normals_from_depth(a), arr, others,
+                                  model.radius + 10.0, noise, opts.change)
+            pts.append(q)
+            nrm.append(qn)
+            eyes.append(np.broadcast_to(cam.eye, q.shape))
+        pts, nrm, eyes = np.concatenate(pts), np.concatenate(nrm), np.concatenate(eyes)
+        if len(pts) < 30:
+            raise InputError(f"step {k} ({m}, frames {seg.first}-{seg.last}): expected the moved object to be "
+                             f"seen where it arrived; found {len(pts)} points")
+        r_prev = cur.objects[m].object2world[:3, :3]
+        fits = register(model, pts, nrm, eyes, starts_about(r_prev), inlier=opts.inlier_mm + 2.0 * noise,
+                        free_space=_free_space(model, cameras, afters, noise))
+        tied = [f for f in fits if f.score >= fits[0].score - opts.tie]
+        sq, hand_frame = _hand(source, cameras, seg, afters, model, fits[0].object2world, opts)
+        fit = _decide(tied, r_prev, cur.objects[m].grasps, None if sq is None else sq.centre)
+        log.debug("step %d: %d poses fit: %s", k, len(tied),
+                  "; ".join(f"score {f.score:.3f} at {np.round(f.object2world[:3, 3], 2)}" for f in fits))
+        observed = fit.object2world
+        after = cur.with_poses({m: observed}, manipulated=m, hand=None if sq is None else sq.centre,
+                               path=f"<observed step {k}>")
+        cleaned, grasp, problem = observed, None, None
+        try:
+            step = recognize(cur, after, m)
+            cleaned = observed.copy()
+            cleaned[:3, 3] = observed[:3, 3] + step.cleanup.translation
+            grasp = getattr(step.grasp, "name", None)
+            after = cur.with_poses({m: cleaned}, manipulated=m, hand=after.hand, path=after.path)
+        except RecognitionError as exc:
+            problem = str(exc)
+        worlds.append(after)
+        steps.append(ObservedStep(k, seg, m, votes, observed, cleaned, fit.inliers, fit.rms, fit.conflicts,
+                                  len(tied), len(pts), noise, sq, hand_frame, grasp, problem,
+                                  time.process_time() - t0))
+        log.info("step %d: %s moved (frames %d-%d), %d points, inliers %.2f, rms %.2f mm", k, m, seg.first,
+                 seg.last, len(pts), fit.inliers, fit.rms)
+        if on_progress is not None:
+            on_progress("steps", k, len(segments))
+    return worlds, steps

@@ -1,0 +1,248 @@
+"""Locating a model in depth points (000 section 3, 001 section 5.2): a coarse
+fit from many starting orientations, then a fine registration.
+
+The fine registration is point-to-plane ICP against dense samples of the
+model's surface, each correspondence kept only where the model's surface faces
+the camera that saw the point: a depth camera sees one side of a part, and
+point-to-point ICP (trimesh's) pulls a partial view toward the unseen side.
+Poses that explain the points equally well (a symmetric part) are all kept as
+alternatives; the caller decides among them.
+
+Imports inside functions: scipy is heavy, and a knowledge query must not pay for it.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..geometry.poses import matrix_about_axis, matrix_from_rotvec, rotation_angle_deg
+
+__all__ = ["SurfaceModel", "surface_model", "Fit", "register", "cube_rotations", "starts_about", "NORMAL_WEIGHT"]
+
+#: How far apart (mm) two unit normals at right angles count, in matching.
+NORMAL_WEIGHT = 8.0
+
+
+@dataclass(frozen=True)
+class SurfaceModel:
+    """Dense samples of a body's surface in its own frame.
+
+    Attributes
+    ----------
+    points, normals : (n, 3) float
+    centre : (3,) float
+        The samples' mean.
+    radius : float
+        Largest distance of a sample from ``centre``.
+    tree : scipy.spatial.cKDTree
+        Of the points.
+    tree6 : scipy.spatial.cKDTree
+        Of points and normals times NORMAL_WEIGHT: a correspondence of similar
+        surfaces (a stick's top is not matched to its side 7 mm away).
+    """
+
+    points: np.ndarray
+    normals: np.ndarray
+    centre: np.ndarray
+    radius: float
+    tree: object
+    tree6: object
+
+
+def surface_model(vertices, triangles, spacing: float = 0.8, seed: int = 0, max_points: int = 200_000) -> SurfaceModel:
+    """Sample a triangle mesh ((m, 3) vertices, (k, 3) triangles) about one point
+    per ``spacing``² of area (at most ``max_points``), seeded: the same model
+    gives the same samples."""
+    from scipy.spatial import cKDTree
+    v, t = np.asarray(vertices, float), np.asarray(triangles)
+    a, b, c = v[t[:, 0]], v[t[:, 1]], v[t[:, 2]]
+    cr = np.cross(b - a, c - a)
+    area = 0.5 * np.linalg.norm(cr, axis=1)
+    keep = area > 0
+    a, b, c, cr, area = a[keep], b[keep], c[keep], cr[keep], area[keep]
+    n = int(min(max_points, max(500, area.sum() / spacing ** 2)))
+    rng = np.random.default_rng(seed)
+    face = rng.choice(len(area), size=n, p=area / area.sum())
+    r1, r2 = rng.random(n), rng.random(n)
+    s = np.sqrt(r1)
+    pts = (1 - s)[:, None] * a[face] + (s * (1 - r2))[:, None] * b[face] + (s * r2)[:, None] * c[face]
+    normals = cr[face] / np.linalg.norm(cr[face], axis=1)[:, None]
+    centre = pts.mean(axis=0)
+    return SurfaceModel(pts, normals, centre, float(np.linalg.norm(pts - centre, axis=1).max()), cKDTree(pts),
+                        cKDTree(np.hstack([pts, NORMAL_WEIGHT * normals])))
+
+
+def cube_rotations() -> list[np.ndarray]:
+    """The 24 rotations (3, 3) that map the coordinate axes onto themselves."""
+    out = []
+    for perm in itertools.permutations(range(3)):
+        for signs in itertools.product((1, -1), repeat=3):
+            m = np.zeros((3, 3))
+            for i, (j, s) in enumerate(zip(perm, signs)):
+                m[i, j] = s
+            if np.linalg.det(m) > 0:
+                out.append(m)
+    return out
+
+
+@dataclass(frozen=True)
+class Fit:
+    """One registration result.
+
+    Attributes
+    ----------
+    object2world : (4, 4) float
+    inliers : float
+        Share of the points within the inlier distance of the posed surface.
+    rms : float
+        Root mean square point-to-plane distance of the inliers.
+    conflicts : float
+        Share of the posed model's camera-facing samples that would hide a point
+        the cameras saw behind them (the pose is in free space where it should not be).
+    """
+
+    object2world: np.ndarray
+    inliers: float
+    rms: float
+    conflicts: float
+
+    @property
+    def score(self) -> float:
+        return self.inliers - 2.0 * self.conflicts
+
+
+def _correspond(model, pose, q, qn, eyes, gate, six: bool = True):
+    """Model samples (world) and normals matched to the points ``q`` (n, 3) with
+    normals ``qn`` (n, 3) (zero where unknown), within ``gate``; by position
+    alone when ``six`` is false (the cheaper query of the coarse stage)."""
+    r, t = pose[:3, :3], pose[:3, 3]
+    local = (q - t) @ r
+    if six:
+        d, idx = model.tree6.query(np.hstack([local, NORMAL_WEIGHT * (qn @ r)]),
+                                   distance_upper_bound=float(np.hypot(gate, NORMAL_WEIGHT)))
+    else:
+        d, idx = model.tree.query(local, distance_upper_bound=gate)
+    ok = np.isfinite(d)
+    idx = np.where(ok, idx, 0)
+    ok &= np.linalg.norm(local - model.points[idx], axis=1) < gate
+    n_w = model.normals[idx] @ r.T
+    p_w = model.points[idx] @ r.T + t
+    facing = np.einsum("ij,ij->i", n_w, eyes - q) > 0
+    return ok & facing, p_w, n_w
+
+
+def _icp(model, pose, q, qn, eyes, gates, iters: int, six: bool = True) -> np.ndarray:
+    """Point-to-plane ICP (Gauss-Newton on a small rotation about the points'
+    centre and a translation), the rejection gate tightening along ``gates``."""
+    pose = pose.copy()
+    for gate in gates:
+        for _ in range(iters):
+            ok, p_w, n_w = _correspond(model, pose, q, qn, eyes, gate, six)
+            if ok.sum() < 12:
+                return pose
+            qq, pp, nn = q[ok], p_w[ok], n_w[ok]
+            c = qq.mean(axis=0)
+            e = np.einsum("ij,ij->i", pp - qq, nn)
+            w = 1.0 / np.maximum(1.0, np.abs(e) / (0.3 * gate))   # Huber: far pairs count less
+            a = np.hstack([np.cross(pp - c, nn), nn]) * w[:, None]
+            x, *_ = np.linalg.lstsq(a, -e * w, rcond=None)
+            rot = matrix_from_rotvec(x[:3])
+            new = np.eye(4)
+            new[:3, :3] = rot @ pose[:3, :3]
+            new[:3, 3] = rot @ (pose[:3, 3] - c) + c + x[3:]
+            pose = new
+            if np.linalg.norm(x[:3]) < 1e-6 and np.linalg.norm(x[3:]) < 1e-5:
+                break
+    return pose
+
+
+def _assess(model, pose, q, qn, eyes, inlier: float, free_space, six: bool = True) -> Fit:
+    ok, p_w, n_w = _correspond(model, pose, q, qn, eyes, 3.0 * inlier, six)
+    e = np.abs(np.einsum("ij,ij->i", p_w - q, n_w))
+    good = ok & (e < inlier)
+    conflicts = free_space(pose) if free_space is not None else 0.0
+    rms = float(np.sqrt(np.mean(e[good] ** 2))) if good.any() else math.inf
+    return Fit(pose, float(good.mean()), rms, conflicts)
+
+
+def register(model: SurfaceModel, points, normals, eyes, start_rotations, inlier: float = 1.5, free_space=None,
+             keep: int = 8, coarse_points: int = 250, fine_points: int = 1500, seed: int = 0) -> list[Fit]:
+    """Fit ``model`` to observed points.
+
+    Parameters
+    ----------
+    model : SurfaceModel
+    points : (n, 3) float
+        Observed points of the object, world frame.
+    normals : (n, 3) float
+        Their surface normals (zero where unknown).
+    eyes : (n, 3) float
+        The centre of the camera that saw each point.
+    start_rotations : list of list of (3, 3) float
+        Rounds of orientations to start from: a later round is tried only when
+        no start of the earlier ones explained nine points in ten.
+    inlier : float
+        A point is explained within this distance (scene units).
+    free_space : callable, optional
+        ``free_space(object2world) -> share`` of the posed model that would hide
+        what the cameras saw (see :class:`Fit`).
+    keep : int
+        Coarse results refined fully.
+
+    Returns
+    -------
+    list of Fit
+        Best first; distinct poses only.
+    """
+    q = np.asarray(points, float)
+    qn = np.asarray(normals, float)
+    eyes = np.asarray(eyes, float)
+    rng = np.random.default_rng(seed)
+    sub = rng.choice(len(q), size=min(coarse_points, len(q)), replace=False)
+    qs, ns, es = q[sub], qn[sub], eyes[sub]
+    sub = rng.choice(len(q), size=min(fine_points, len(q)), replace=False)
+    qf, nf, ef = q[sub], qn[sub], eyes[sub]
+    gate0 = max(4.0 * inlier, 0.5 * model.radius)
+    coarse = []
+    view = np.mean(q - eyes, axis=0)
+    view /= np.linalg.norm(view)
+    for rotations in start_rotations:
+        if coarse and max(f.inliers for f in coarse) >= 0.9:
+            break
+        for r in rotations:
+            pose = np.eye(4)
+            pose[:3, :3] = r
+            # the visible side is nearer the cameras than the centre: start in front of it
+            pose[:3, 3] = q.mean(axis=0) - r @ model.centre + 0.3 * model.radius * view
+            pose = _icp(model, pose, qs, ns, es, (gate0, gate0 / 2, 3 * inlier), 5, six=False)
+            coarse.append(_assess(model, pose, qs, ns, es, inlier, None, six=False))
+    coarse.sort(key=lambda f: -f.inliers)
+    fine = []
+    for f in coarse[: 3 * keep]:
+        if len(fine) >= keep:
+            break
+        if any(_same(f.object2world, g.object2world) for g in fine):
+            continue
+        pose = _icp(model, f.object2world, qf, nf, ef, (gate0 / 2, 3 * inlier, inlier), 10)
+        fit = _assess(model, pose, qf, nf, ef, inlier, free_space)
+        if not any(_same(fit.object2world, g.object2world) for g in fine):
+            fine.append(fit)
+    fine.sort(key=lambda f: (-round(f.score, 3), f.rms))
+    return fine
+
+
+def _same(a, b, mm: float = 1.0, deg: float = 2.0) -> bool:
+    return (np.linalg.norm(a[:3, 3] - b[:3, 3]) < mm
+            and rotation_angle_deg(a[:3, :3].T @ b[:3, :3]) < deg)
+
+
+def starts_about(r_prev, yaw_steps_deg=(30.0, 60.0)) -> list[list[np.ndarray]]:
+    """Rounds of starting orientations: the previous one turned by every
+    axis-aligned rotation of the world; then each of those also yawed by
+    ``yaw_steps_deg`` about world z."""
+    cube = [c @ r_prev for c in cube_rotations()]
+    return [cube, [matrix_about_axis((0, 0, 1), y) @ c for y in yaw_steps_deg for c in cube]]
