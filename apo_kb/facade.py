@@ -326,10 +326,12 @@ def _positive(value, what, lo, hi) -> float:
     return v
 
 
-def observe(recording, kb=None, gripper=None, on_progress=None):
+def observe(recording, out=None, kb=None, gripper=None, on_progress=None):
     """Observe a recording folder (docs/observation.md): the world state after
     every step found in its frames, from the cameras, the model library and
-    the first state alone (never its truth).
+    the first state alone (never its truth). With ``out``, also write the
+    observed demonstration there (``demonstration.yaml``, one scene a state,
+    ``observation.json``), as one set.
 
     Returns
     -------
@@ -351,8 +353,16 @@ def observe(recording, kb=None, gripper=None, on_progress=None):
     def again(before, after, manipulated):
         return recognize(before, after, kb, manipulated=manipulated, gripper=grip)
 
-    return observe_frames(rec, rec.cameras, len(rec.frame_ids), world, again, mm_per_unit=mm_per_unit(world.unit),
-                          on_progress=on_progress)
+    worlds, steps = observe_frames(rec, rec.cameras, len(rec.frame_ids), world, again,
+                                   mm_per_unit=mm_per_unit(world.unit), on_progress=on_progress)
+    if out is not None:
+        from .files.outputs import write_output_set
+        from .files.reading import read_document
+        from .files.recording_files import observed_demonstration_files
+
+        first = read_document(rec.initial_scene, cls=InputError).data
+        write_output_set(out, observed_demonstration_files(first, worlds, steps, str(recording)))
+    return worlds, steps
 
 
 def _initial_world(rec, kb):

@@ -19,6 +19,7 @@ from .picture_commands import cmd_plot, cmd_report
 from .output import one_line
 from .parser import (EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_NOT_RECOGNISED, EXIT_OK, build_parser,
                      completion_script, move_global_options, protect_vectors)
+from .observe_commands import cmd_observe, cmd_record
 from .simulate_command import cmd_simulate
 from .step_commands import cmd_contacts, cmd_demo, cmd_recognize, cmd_run, cmd_scene
 
@@ -28,7 +29,8 @@ __all__ = ["main"]
 HANDLERS = {
     "transitions": cmd_transitions, "models": cmd_models, "classify": cmd_classify,
     "validate": cmd_validate, "init": cmd_init, "contacts": cmd_contacts, "scene": cmd_scene,
-    "recognize": cmd_recognize, "run": cmd_run, "simulate": cmd_simulate, "demo": cmd_demo, "plot": cmd_plot, "report": cmd_report,
+    "recognize": cmd_recognize, "run": cmd_run, "simulate": cmd_simulate, "record": cmd_record,
+    "observe": cmd_observe, "demo": cmd_demo, "plot": cmd_plot, "report": cmd_report,
     "completion": lambda args: (sys.stdout.write(completion_script(args.shell)), EXIT_OK)[1],
 }
 

@@ -116,14 +116,17 @@ COMMANDS = {
     "run": (
         "recognise every step of a demonstration and print the whole program",
         "Recognise every step of a demonstration (a demonstration file or a folder of\n"
-        "scene files) and print a table of the steps and the program of the whole\n"
-        "assembly. With --out DIR, write program.txt, program.json and steps.json;\n"
-        "nothing is written unless every step was recognised.",
+        "scene files; a recording folder is observed first, see 'apo-kb observe')\n"
+        "and print a table of the steps and the program of the whole assembly.\n"
+        "With --out DIR, write program.txt, program.json and steps.json; nothing\n"
+        "is written unless every step was recognised.",
         ["apo-kb run scenes/papers/001_castle/demonstration.yaml",
          "apo-kb run scenes/papers/000_bar --out out/",
          "apo-kb run scenes/papers/000_bar --out out/ --export urscript",
-         "apo-kb run scenes/papers/001_castle/demonstration.yaml --report report/"],
-        [(("demonstration",), dict(metavar="DEMONSTRATION", help="a demonstration file or a folder of scenes")),
+         "apo-kb run scenes/papers/001_castle/demonstration.yaml --report report/",
+         "apo-kb run castle_rec                    a recording (apo-kb record)"],
+        [(("demonstration",), dict(metavar="DEMONSTRATION",
+                                   help="a demonstration file, a folder of scenes, or a recording folder")),
          (("--out",), dict(metavar="DIR", help="write the program and a record of every step here")),
          (("--report",), dict(metavar="DIR", help="write report.html here: a page of every step with pictures")),
          (("--export",), dict(metavar="LANGUAGE", choices=["urscript"],
@@ -180,14 +183,51 @@ COMMANDS = {
          (("--frames",), dict(metavar="DIR", help="write the rendered frames here (frame_0000.png, ...)")),
          (("--gif",), dict(metavar="FILE", help="write the rendered frames as an animated GIF")),
          (("--gui",), dict(action="store_true", help="show pybullet's window (needs a display)"))]),
+    "record": (
+        "render a demonstration into an RGB-D recording (cameras, frames, truth)",
+        "Render a demonstration headless with pybullet's CPU renderer, as a person\n"
+        "doing it would be seen by fixed depth cameras: between the states of each\n"
+        "step a hand carries the moved object along the step's path; between steps\n"
+        "the hand rests. Writes the recording folder of docs/observation.md (BOP\n"
+        "camera files, grey and 16-bit depth PNGs, the model library, the first\n"
+        "state) and, for evaluation only, the true poses and step frames in truth/.",
+        ["apo-kb record scenes/papers/001_castle/demonstration.yaml --out castle_rec",
+         "apo-kb record scenes/papers/000_bar/demonstration.yaml --out bar_rec --noise 1 --cameras 3",
+         "apo-kb record scenes/papers/001_castle/demonstration.yaml --out rec --fps 15 --seed 7 --size 320x240"],
+        [(("demonstration",), dict(metavar="DEMONSTRATION", help="a demonstration file or a folder of scenes")),
+         (("--out",), dict(metavar="REC", required=True, help="the recording folder to write")),
+         (("--cameras",), dict(type=int, default=2, metavar="N", help="fixed depth cameras around the parts (default 2)")),
+         (("--noise",), dict(type=float, default=0.0, metavar="MM",
+                             help="standard deviation of the depth noise in mm (default 0)")),
+         (("--fps",), dict(type=float, default=10.0, metavar="F", help="frames a second (default 10)")),
+         (("--seed",), dict(type=int, default=0, metavar="S", help="seed of the noise (default 0)")),
+         (("--size",), dict(default="640x480", metavar="WxH", help="image size in pixels (default 640x480)"))]),
+    "observe": (
+        "observe a recording: the world state after every step, from its frames",
+        "Find the steps of a recording by brightness change, the object each step\n"
+        "moved by the range difference, its pose by registering its model (ICP),\n"
+        "the hand by a superquadric fit, and clean the pose up from the recognised\n"
+        "relation. Reads the cameras, frames, model library and first state only,\n"
+        "never truth/. Writes DIR/demonstration.yaml, one scene a state and\n"
+        "observation.json; 'apo-kb run DIR' then gives the program.",
+        ["apo-kb observe castle_rec --out castle_observed",
+         "apo-kb observe castle_rec --out castle_observed --json",
+         "apo-kb run castle_rec"],
+        [(("recording",), dict(metavar="REC", help="a recording folder (holding recording.json)")),
+         (("--out",), dict(metavar="DIR", required=True, help="where to write the observed demonstration"))]),
     "demo": (
         "the main job on the built-in demonstrations",
         "Show the procedure tree, then recognise the papers' demonstrations (the\n"
         "castle, the block and the stick of 001; the bar, a bolt and a head of 000):\n"
         "for each step the object that moved, its contacts, the task models chosen\n"
         "and why the others were not, and the robot program of the whole assembly.",
-        ["apo-kb demo", "apo-kb demo --out out/", "apo-kb demo --json", "apo-kb demo --simulate"],
+        ["apo-kb demo", "apo-kb demo --out out/", "apo-kb demo --json", "apo-kb demo --simulate",
+         "apo-kb demo --observe"],
         [(("--out",), dict(metavar="DIR", help="write each demonstration's programs (text, JSON) and steps")),
+         (("--observe",), dict(action="store_true",
+                               help="also record every demonstration (1 mm depth noise), observe the "
+                                    "recording and compare its program with the one from the world models "
+                                    "(minutes; exit status 4 when they differ)")),
          (("--simulate",), dict(action="store_true",
                                 help="also execute every program in pybullet and recognise the results "
                                      "(minutes; exit status 4 when a step fails)"))]),

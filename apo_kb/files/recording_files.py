@@ -236,3 +236,51 @@ class RecordingWriter:
     def abort(self) -> None:
         """Remove the partial folder."""
         _discard(self.tmp)
+
+
+def observed_demonstration_files(initial_scene: dict, worlds, steps, source: str) -> dict:
+    """The files of an observed demonstration: ``demonstration.yaml``, one scene
+    a state (the first state's document with the observed poses and hand) and
+    ``observation.json`` (what the observer found in each step).
+
+    Parameters
+    ----------
+    initial_scene : dict
+        The first state's scene document.
+    worlds : list of World
+        The observed states, the first one first.
+    steps : list of ObservedStep
+    source : str
+        The recording, for the descriptions.
+    """
+    import copy
+
+    import yaml
+
+    from ..geometry.poses import quaternion_from_matrix
+    from ..geometry.vectors import json_rounded
+
+    files, states = {}, []
+    for k, w in enumerate(worlds):
+        doc = copy.deepcopy(initial_scene)
+        for o in doc["objects"]:
+            t = w.objects[o["id"]].object2world
+            if not o.get("fixed", False):
+                o["pose"] = {"position": json_rounded(t[:3, 3]), "quaternion": json_rounded(quaternion_from_matrix(t[:3, :3]))}
+        name = "s0_initial.yaml"
+        if k:
+            st = steps[k - 1]
+            doc["description"] = f"observed in {source}: step {k}, {st.manipulated} moved (frames " \
+                                 f"{st.segment.first}-{st.segment.last})"
+            doc["manipulated"] = st.manipulated
+            doc.pop("hand", None)
+            if w.hand is not None:
+                doc["hand"] = {"position": json_rounded(w.hand)}
+            name = f"s{k}_{st.manipulated}.yaml"
+        states.append({"scene": name} | ({"manipulated": steps[k - 1].manipulated} if k else {}))
+        files[name] = yaml.safe_dump(doc, sort_keys=False)
+    files["demonstration.yaml"] = yaml.safe_dump({"kind": "demonstration",
+                                                  "description": f"observed from the recording {source}",
+                                                  "states": states}, sort_keys=False)
+    files["observation.json"] = json.dumps({"recording": source, "steps": [s.to_dict() for s in steps]}, indent=1)
+    return files

@@ -10,7 +10,11 @@ import numpy as np
 from ..geometry.vectors import plane_basis_from_normal
 from .step import Cleanup, Correction
 
-__all__ = ["cleanup"]
+__all__ = ["cleanup", "CLEANUP_RCOND"]
+
+#: Directions whose constraint is weaker than this share of the strongest are
+#: left as observed (a pose is constrained by contacts, or not at all).
+CLEANUP_RCOND = 0.1
 
 
 def cleanup(report) -> Cleanup:
@@ -43,5 +47,9 @@ def cleanup(report) -> Cleanup:
             items.append(Correction(k, f"{c.pair} coaxial", float(np.linalg.norm(perp)), ang))
     if not rows:
         return Cleanup(np.zeros(3), 0.0, ())
-    t, *_ = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)
+    # A direction no contact constrains (along a shaft) must not move: with an
+    # observed axis 0.06 degrees off, a plain least-squares solve turned a
+    # 0.02 mm disagreement between a face and a shaft into a 60 mm slide along
+    # it. Singular values below CLEANUP_RCOND of the largest are dropped.
+    t, *_ = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=CLEANUP_RCOND)
     return Cleanup(t, float(np.linalg.norm(t)), tuple(items))

@@ -47,6 +47,8 @@ class RecordOptions:
     seed : int
     speed_mm_s, speed_deg_s : float
         The hand's speed along its path.
+    screw_deg_s : float
+        How fast the fingers turn a screw.
     still_s : float
         How long the hand rests before, between and after the steps.
     dropout : float
@@ -59,6 +61,7 @@ class RecordOptions:
     seed: int = 0
     speed_mm_s: float = 300.0
     speed_deg_s: float = 120.0
+    screw_deg_s: float = 720.0
     still_s: float = 1.0
     dropout: float = 0.002
 
@@ -98,21 +101,33 @@ class _Track:
         self.objects.append(obj)
 
 
-def _travel(a, b, opts) -> float:
+def _travel(a, b, opts, deg_s: float | None = None) -> float:
     """Seconds the hand takes from pose ``a`` to ``b`` (4, 4)."""
     from scipy.spatial.transform import Rotation
     dist = float(np.linalg.norm(b[:3, 3] - a[:3, 3]))
     ang = math.degrees(Rotation.from_matrix(b[:3, :3] @ a[:3, :3].T).magnitude())
-    return max(dist / opts.speed_mm_s, ang / opts.speed_deg_s, 1e-3)
+    return max(dist / opts.speed_mm_s, ang / (deg_s or opts.speed_deg_s), 1e-3)
 
 
 def _track(commands, start_obj, rest, opts) -> _Track:
-    """The step's keyframes: rest, every commanded tool pose, rest again."""
+    """The step's keyframes: rest, every commanded tool pose, rest again. A
+    person turns a screw in one go: from the first screw command to the last,
+    the hand turns with the part (the robot's regrasps are left out)."""
     tr = _Track()
     tr.add(0.0, rest, start_obj)
     hand, obj = rest, start_obj
-    for c in commands:
+    screws = [i for i, c in enumerate(commands) if c["command"] == "screw"]
+    grip = None
+    for i, c in enumerate(commands):
         if c.get("tcp") is None:
+            continue
+        if screws and screws[0] <= i <= screws[-1]:
+            if c["command"] != "screw":
+                continue
+            grip = np.linalg.inv(obj) @ hand if grip is None else grip
+            o = pose_from_json(c["object"])
+            tr.add(_travel(obj, o, opts, opts.screw_deg_s), o @ grip, o)
+            hand, obj = o @ grip, o
             continue
         h = pose_from_json(c["tcp"])
         o = pose_from_json(c["object"]) if c.get("object") else obj

@@ -275,3 +275,23 @@ def test_named_object_that_did_not_move(kb):
     after = load_scene(SCENES / "papers/001_castle/s2_block_against_castle.yaml", kb=kb)
     with pytest.raises(RecognitionError, match="names castle as the manipulated object, but block is the object that moved"):
         recognize(before, after, kb=kb, manipulated="castle")
+
+
+@pytest.mark.parametrize("turn_deg", [0.03, 0.08, 0.3])
+def test_cleanup_leaves_the_free_direction_alone(kb, turn_deg):
+    """The head on the bar, observed a fraction of a degree turned: its face
+    and its cradle agree to 0.02 mm, and nothing pins it along the bar, so the
+    clean-up must not slide it along the bar (it slid 60 mm once)."""
+    from apo_kb import load_scene
+    from apo_kb.geometry.poses import matrix_about_axis
+
+    before = load_scene(SCENES / "papers/000_bar/s2_bolt_into_body.yaml", kb=kb)
+    after = load_scene(SCENES / "papers/000_bar/s3_head_onto_body.yaml", kb=kb)
+    for name in ("bar", "head"):   # the bar's axis observed off too
+        t = after.objects[name].object2world.copy()
+        t[:3, :3] = matrix_about_axis((0, 1, 1), turn_deg) @ t[:3, :3]
+        t[:3, 3] += [0.0, 0.0, 0.02 if name == "head" else 0.0]
+        after.objects[name].object2world = t
+    step = recognize(before, after, kb=kb, manipulated="head")
+    assert abs(step.cleanup.translation[0]) < 0.05
+    assert step.cleanup.translation[2] == pytest.approx(-0.02, abs=0.02)

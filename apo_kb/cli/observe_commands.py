@@ -1,0 +1,86 @@
+"""``apo-kb record`` and ``apo-kb observe``: a demonstration rendered into a
+recording, and a recording observed back into world states.
+
+Imports inside functions: scipy, pybullet and the observation are heavy, and a
+knowledge query must not pay for them.
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+
+from ..errors import InputError
+from .output import _emit, _kb
+from .parser import EXIT_NOT_RECOGNISED, EXIT_OK
+
+
+def progress(stage: str, done: int, total: int) -> None:
+    """A progress line on a terminal only: ``stage done/total``."""
+    if sys.stderr.isatty():
+        width = 30
+        filled = int(width * done / max(total, 1))
+        sys.stderr.write(f"\r{stage:<13} [{'#' * filled}{'.' * (width - filled)}] {done}/{total}"
+                         + ("\n" if done >= total else ""))
+        sys.stderr.flush()
+
+
+def _size(text: str) -> tuple[int, int]:
+    m = re.fullmatch(r"\s*(\d{1,4})\s*[xX]\s*(\d{1,4})\s*", text or "")
+    if not m or not (16 <= int(m.group(1)) <= 4096 and 16 <= int(m.group(2)) <= 4096):
+        raise InputError(f"expected --size as WIDTHxHEIGHT (16 to 4096 pixels each, like 640x480); found {text!r}")
+    return int(m.group(1)), int(m.group(2))
+
+
+def cmd_record(args) -> int:
+    from ..facade import record
+
+    size = _size(args.size)
+    frames = {"n": 0}
+
+    def on_frame(k):
+        frames["n"] = k + 1
+        if sys.stderr.isatty() and k % 10 == 0:
+            sys.stderr.write(f"\rrecorded {k + 1} frames")
+            sys.stderr.flush()
+
+    truth = record(args.demonstration, args.out, cameras=args.cameras, noise_mm=args.noise, fps=args.fps,
+                   seed=args.seed, size=size, kb=_kb(args), on_frame=on_frame)
+    if sys.stderr.isatty():
+        sys.stderr.write("\n")
+    if args.json:
+        _emit({"recording": str(args.out), "frames": truth["frames"], "steps": truth["steps"]})
+        return EXIT_OK
+    print(f"recorded {len(truth['steps'])} steps in {truth['frames']} frames from {args.cameras} camera(s) "
+          f"at {args.fps:g} fps, depth noise {args.noise:g} mm")
+    for k, s in enumerate(truth["steps"], 1):
+        print(f"  step {k}: {s['manipulated']} moved, frames {s['first_frame']}-{s['last_frame']}")
+    print(f"wrote {args.out} (true poses in {args.out}/truth/, for evaluation only)")
+    return EXIT_OK
+
+
+def observed_table(steps) -> str:
+    """The observer's findings, one row a step."""
+    head = ("step", "frames", "moved", "points", "fit rms", "clean-up", "hand", "grasp")
+    rows = [head]
+    for s in steps:
+        rows.append((str(s.index), f"{s.segment.first}-{s.segment.last}", s.manipulated, str(s.points),
+                     f"{s.rms:.2f} mm",
+                     f"{float(((s.cleaned2world - s.observed2world)[:3, 3] ** 2).sum() ** 0.5):.2f} mm",
+                     "seen" if s.hand is not None else "-", s.grasp or "-"))
+    widths = [max(len(r[i]) for r in rows) for i in range(len(head))]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]
+    lines += [f"  step {s.index}: {s.problem}" for s in steps if s.problem]
+    return "\n".join(lines)
+
+
+def cmd_observe(args) -> int:
+    from ..facade import observe
+
+    _, steps = observe(args.recording, out=args.out, kb=_kb(args), on_progress=progress)
+    if args.json:
+        _emit({"observed": str(args.out), "steps": [s.to_dict() for s in steps]})
+    else:
+        print(observed_table(steps))
+        print(f"wrote {args.out}/demonstration.yaml, {len(steps) + 1} scenes and observation.json")
+    return EXIT_NOT_RECOGNISED if any(s.problem for s in steps) else EXIT_OK
