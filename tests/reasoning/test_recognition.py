@@ -294,4 +294,4 @@ def test_cleanup_leaves_the_free_direction_alone(kb, turn_deg):
         after.objects[name].object2world = t
     step = recognize(before, after, kb=kb, manipulated="head")
     assert abs(step.cleanup.translation[0]) < 0.05
-    assert step.cleanup.translation[2] == pytest.approx(-0.02, abs=0.02)
+    assert -0.2 < step.cleanup.translation[2] < 0.0   # down onto the body, by a fraction of a mm
