@@ -9,6 +9,7 @@ arguments and raises :class:`~apo_kb.errors.InputError` for one it cannot use.
 from __future__ import annotations
 
 import os
+from dataclasses import replace
 from pathlib import Path
 
 from .errors import InputError
@@ -289,10 +290,8 @@ def record(demonstration, out, cameras: int = 2, noise_mm: float = 0.0, fps: flo
                              "carry mesh files yet); found a mesh shape")
     mpu = mm_per_unit(worlds[0].unit)
     _, program = _program_of(worlds, kb, grip)
-    movable = [o for w in worlds for o in w.objects.values() if not o.fixed]
-    lo = np.min([o.aabb[0] for o in movable], axis=0) * mpu
-    hi = np.max([o.aabb[1] for o in movable], axis=0) * mpu
-    cams = cameras_around(lo - 30.0, hi + 30.0, n, size=size)
+    moved = [st["manipulated"] for st in program["steps"]]
+    cams = _recording_cameras(worlds, moved, n, size, mpu)
     writer = RecordingWriter(out)
     count = [0]
 
@@ -303,7 +302,7 @@ def record(demonstration, out, cameras: int = 2, noise_mm: float = 0.0, fps: flo
         count[0] = k
 
     try:
-        truth = record_frames(worlds, [s["commands"] for s in program["steps"]], cams, opts, frame, mpu)
+        truth = record_frames(worlds, program["steps"], cams, opts, frame, mpu)
         library = {"kind": "model_library", "description": f"the objects of {demonstration}",
                    "units": first.get("units", {"length": "mm"}),
                    "objects": [{k: v for k, v in o.items() if k != "pose"} for o in first["objects"]]}
@@ -313,6 +312,26 @@ def record(demonstration, out, cameras: int = 2, noise_mm: float = 0.0, fps: flo
         writer.abort()
         raise
     return truth
+
+
+def _recording_cameras(worlds, moved, n: int, size, mpu: float) -> list:
+    """One camera over every part's places; the others closer round the places
+    where the parts arrive, where small parts (a nut on a stud) need the pixels."""
+    import numpy as np
+
+    from .observation.cameras import cameras_around
+
+    def box(objs):
+        return (np.min([o.aabb[0] for o in objs], axis=0) * mpu - 30.0,
+                np.max([o.aabb[1] for o in objs], axis=0) * mpu + 30.0)
+
+    movable = [o for w in worlds for o in w.objects.values() if not o.fixed]
+    cams = cameras_around(*box(movable), 1, size=size, azimuth_deg=-90.0, elevation_deg=60.0)
+    if n > 1:
+        arrived = [w.objects[m] for w, m in zip(worlds[1:], moved)]
+        near = cameras_around(*box(arrived or movable), n - 1, size=size, azimuth_deg=-30.0, elevation_deg=45.0)
+        cams += [replace(c, id=f"cam{k + 1}") for k, c in enumerate(near)]
+    return cams
 
 
 def _positive(value, what, lo, hi) -> float:

@@ -70,10 +70,11 @@ class Camera:
         return cam @ c2w[:3, :3].T + c2w[:3, 3]
 
     def normals_from_depth(self, depth_mm: np.ndarray, mask: np.ndarray | None = None, step: int = 2,
-                           jump_mm: float = 4.0) -> np.ndarray:
+                           steepness: float = 3.0) -> np.ndarray:
         """Unit surface normals (n, 3), world frame, toward the camera, of the same
         pixels as :meth:`points_from_depth`: from the neighbours ``step`` pixels
-        away; zero where a neighbour is missing or the depth jumps."""
+        away; zero where a neighbour is missing or the depth jumps (changes by
+        more than ``steepness`` times the neighbours' distance across the view)."""
         d = np.asarray(depth_mm, float)
         h, w = d.shape
         v, u = np.mgrid[0:h, 0:w]
@@ -86,7 +87,8 @@ class Camera:
         ok = np.zeros((h, w), bool)
         ok[s:-s, s:-s] = True
         for a, b in ((d[:, 2 * s:], d[:, :-2 * s]), (d[2 * s:, :], d[:-2 * s, :])):
-            bad = (a <= 0) | (b <= 0) | (np.abs(a - b) > jump_mm * 2 * s)
+            across = 2 * s * np.maximum(a, b) / self.K[0, 0]
+            bad = (a <= 0) | (b <= 0) | (np.abs(a - b) > steepness * across)
             if a.shape[1] != w:
                 ok[:, s:-s] &= ~bad
             else:

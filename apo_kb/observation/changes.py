@@ -30,14 +30,14 @@ class ChangeOptions:
     """
 
     level_mm: float = 3.0
-    min_pixels: int = 25
+    min_pixels: int = 6
     explained_mm: float = 2.0
 
 
 def still_depth(frames) -> tuple[np.ndarray, float]:
     """The mean of still depth images (k, h, w) mm over their valid pixels (0 is
-    missing), and the noise they show (the median over pixels of the standard
-    deviation, mm)."""
+    missing), and its noise: the median over pixels of the standard deviation
+    of the mean, mm (a frame's noise over the square root of the frames)."""
     a = np.asarray(frames, float)
     valid = a > 0
     count = valid.sum(axis=0)
@@ -46,7 +46,7 @@ def still_depth(frames) -> tuple[np.ndarray, float]:
         return mean, 0.0
     both = count >= 2
     dev = np.where(valid, a - mean, 0.0)
-    var = (dev ** 2).sum(axis=0)[both] / (count[both] - 1)
+    var = (dev ** 2).sum(axis=0)[both] / (count[both] - 1) / count[both]
     return mean, float(np.sqrt(np.median(var))) if var.size else 0.0
 
 
@@ -70,11 +70,12 @@ def depth_change(before, after, noise_mm: float, opts: ChangeOptions) -> Change:
     """The changed regions between two still depth images (h, w) mm."""
     from scipy import ndimage
     valid = (before > 0) & (after > 0)
-    level = max(opts.level_mm, 4.0 * noise_mm)
+    level = max(opts.level_mm, 6.0 * noise_mm)   # noise_mm: of each mean; their difference has sqrt 2 of it
     d = np.where(valid, after - before, 0.0)
     out = []
     for m in (d > level, d < -level):
-        m = ndimage.binary_opening(m, structure=np.ones((3, 3)))
+        # no opening: a nut's ring on a stud is two pixels wide; the level is
+        # five standard deviations of the difference, so noise alone seldom passes
         lab, n = ndimage.label(m)
         if n:
             sizes = ndimage.sum(m, lab, index=np.arange(1, n + 1))

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -22,9 +22,10 @@ from ..errors import InputError, RecognitionError
 from ..geometry.poses import rotation_angle_deg
 from ..geometry.vectors import json_rounded
 from ..robot.grasp import hand_distance
+from .alignment import align_orientation
 from .changes import ChangeOptions, depth_change, object_points, still_depth
 from .hand import fit_superquadric, hand_region
-from .registration import register, starts_about, surface_model
+from .registration import least_turn, register, starts_about, surface_model, symmetry_axes
 from .segmentation import changed_pixels, segments_from_changes
 
 __all__ = ["ObserveOptions", "ObservedStep", "observe_frames"]
@@ -67,6 +68,8 @@ class ObservedStep:
     segment: object
     manipulated: str
     votes: dict
+    fitted2world: np.ndarray
+    aligned_deg: float
     observed2world: np.ndarray
     cleaned2world: np.ndarray
     inliers: float
@@ -84,7 +87,8 @@ class ObservedStep:
     def to_dict(self) -> dict:
         from ..robot.renderers import pose_json
         return {"step": self.index, **self.segment.to_dict(), "manipulated": self.manipulated,
-                "votes": self.votes, "observed_pose": pose_json(self.observed2world),
+                "votes": self.votes, "fitted_pose": pose_json(self.fitted2world),
+                "aligned_deg": json_rounded(self.aligned_deg), "observed_pose": pose_json(self.observed2world),
                 "cleaned_pose": pose_json(self.cleaned2world),
                 "cleanup_mm": json_rounded(float(np.linalg.norm(self.cleaned2world[:3, 3]
                                                                 - self.observed2world[:3, 3]))),
@@ -108,6 +112,12 @@ class _Models:
             b = self.world.objects[oid].body
             self.cache[oid, spacing] = surface_model(b.vertices, b.triangles, spacing)
         return self.cache[oid, spacing]
+
+    def axes(self, oid):
+        """The object's axes of continuous symmetry (see symmetry_axes)."""
+        if ("axes", oid) not in self.cache:
+            self.cache["axes", oid] = symmetry_axes(self(oid))
+        return self.cache["axes", oid]
 
     def others(self, world, oid):
         """A cKDTree of the surfaces of every object but ``oid``, posed in ``world``."""
@@ -310,10 +320,13 @@ def observe_frames(source, cameras, n_frames: int, world, recognize, opts: Obser
                         free_space=_free_space(model, cameras, afters, noise))
         tied = [f for f in fits if f.score >= fits[0].score - opts.tie]
         sq, hand_frame = _hand(source, cameras, seg, afters, model, fits[0].object2world, opts)
+        axes = models.axes(m)
+        tied = [replace(f, object2world=least_turn(model, f.object2world, r_prev, axes)) for f in tied]
         fit = _decide(tied, r_prev, cur.objects[m].grasps, None if sq is None else sq.centre)
         log.debug("step %d: %d poses fit: %s", k, len(tied),
                   "; ".join(f"score {f.score:.3f} at {np.round(f.object2world[:3, 3], 2)}" for f in fits))
-        observed = fit.object2world
+        aligned = align_orientation(cur.with_poses({m: fit.object2world}), m)
+        observed = aligned.object2world
         after = cur.with_poses({m: observed}, manipulated=m, hand=None if sq is None else sq.centre,
                                path=f"<observed step {k}>")
         cleaned, grasp, problem = observed, None, None
@@ -326,7 +339,7 @@ def observe_frames(source, cameras, n_frames: int, world, recognize, opts: Obser
         except RecognitionError as exc:
             problem = str(exc)
         worlds.append(after)
-        steps.append(ObservedStep(k, seg, m, votes, observed, cleaned, fit.inliers, fit.rms, fit.conflicts,
+        steps.append(ObservedStep(k, seg, m, votes, fit.object2world, aligned.angle_deg, observed, cleaned, fit.inliers, fit.rms, fit.conflicts,
                                   len(tied), len(pts), noise, sq, hand_frame, grasp, problem,
                                   time.process_time() - t0))
         log.info("step %d: %s moved (frames %d-%d), %d points, inliers %.2f, rms %.2f mm", k, m, seg.first,

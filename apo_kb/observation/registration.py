@@ -21,7 +21,8 @@ import numpy as np
 
 from ..geometry.poses import matrix_about_axis, matrix_from_rotvec, rotation_angle_deg
 
-__all__ = ["SurfaceModel", "surface_model", "Fit", "register", "cube_rotations", "starts_about", "NORMAL_WEIGHT"]
+__all__ = ["SurfaceModel", "surface_model", "Fit", "register", "cube_rotations", "starts_about",
+           "symmetry_axes", "least_turn", "NORMAL_WEIGHT"]
 
 #: How far apart (mm) two unit normals at right angles count, in matching.
 NORMAL_WEIGHT = 8.0
@@ -35,7 +36,7 @@ class SurfaceModel:
     ----------
     points, normals : (n, 3) float
     centre : (3,) float
-        The samples' mean.
+        The surface's centroid (exact, from the triangles).
     radius : float
         Largest distance of a sample from ``centre``.
     tree : scipy.spatial.cKDTree
@@ -43,6 +44,8 @@ class SurfaceModel:
     tree6 : scipy.spatial.cKDTree
         Of points and normals times NORMAL_WEIGHT: a correspondence of similar
         surfaces (a stick's top is not matched to its side 7 mm away).
+    axes : (3, 3) float
+        The surface's principal axes (rows), exact.
     """
 
     points: np.ndarray
@@ -51,6 +54,7 @@ class SurfaceModel:
     radius: float
     tree: object
     tree6: object
+    axes: np.ndarray
 
 
 def surface_model(vertices, triangles, spacing: float = 0.8, seed: int = 0, max_points: int = 200_000) -> SurfaceModel:
@@ -71,9 +75,17 @@ def surface_model(vertices, triangles, spacing: float = 0.8, seed: int = 0, max_
     s = np.sqrt(r1)
     pts = (1 - s)[:, None] * a[face] + (s * (1 - r2))[:, None] * b[face] + (s * r2)[:, None] * c[face]
     normals = cr[face] / np.linalg.norm(cr[face], axis=1)[:, None]
-    centre = pts.mean(axis=0)
+    # the surface's exact centroid and second moments (a uniform triangle's are
+    # area/12 (sum v v^T + s s^T) about the origin): a symmetric mesh gives its
+    # axes to the last bit, where random samples were 2.5 degrees off a bolt's
+    total = area.sum()
+    centre = ((a + b + c) / 3.0 * area[:, None]).sum(axis=0) / total
+    a0, b0, c0 = a - centre, b - centre, c - centre
+    s0 = a0 + b0 + c0
+    moment = sum(np.einsum("ki,kj,k->ij", x, x, area) for x in (a0, b0, c0)) + np.einsum("ki,kj,k->ij", s0, s0, area)
+    _, axes = np.linalg.eigh(moment / 12.0)
     return SurfaceModel(pts, normals, centre, float(np.linalg.norm(pts - centre, axis=1).max()), cKDTree(pts),
-                        cKDTree(np.hstack([pts, NORMAL_WEIGHT * normals])))
+                        cKDTree(np.hstack([pts, NORMAL_WEIGHT * normals])), axes.T)
 
 
 def cube_rotations() -> list[np.ndarray]:
@@ -246,3 +258,49 @@ def starts_about(r_prev, yaw_steps_deg=(30.0, 60.0)) -> list[list[np.ndarray]]:
     ``yaw_steps_deg`` about world z."""
     cube = [c @ r_prev for c in cube_rotations()]
     return [cube, [matrix_about_axis((0, 0, 1), y) @ c for y in yaw_steps_deg for c in cube]]
+
+
+def symmetry_axes(model: SurfaceModel, tol: float = 0.05) -> list[np.ndarray]:
+    """The model's axes of continuous rotational symmetry (object frame, unit
+    (3,), through ``model.centre``): principal axes of its samples about which a
+    turn of 10 and of 37 degrees maps the surface onto itself (median
+    point-to-plane distance below ``tol``). A body of revolution has one; a
+    ball has three."""
+    p = model.points - model.centre
+    out = []
+    for u in model.axes:
+        ok = True
+        for deg in (10.0, 37.0):
+            q = p @ matrix_about_axis(u, deg).T + model.centre
+            _, idx = model.tree.query(q)
+            e = np.abs(np.einsum("ij,ij->i", q - model.points[idx], model.normals[idx]))
+            if np.median(e) > tol or np.percentile(e, 90) > 10 * tol:
+                ok = False
+                break
+        if ok:
+            out.append(u)
+    return out
+
+
+def least_turn(model: SurfaceModel, object2world, r_prev, axes) -> np.ndarray:
+    """``object2world`` turned about the model's symmetry ``axes`` (the same
+    shape in the same place) to the orientation nearest ``r_prev`` (3, 3): the
+    turn about a symmetry axis is not observable, and a person turns a part
+    the least. With several axes (a ball), ``r_prev`` itself."""
+    t = np.asarray(object2world, float).copy()
+    r = t[:3, :3]
+    c_world = r @ model.centre + t[:3, 3]
+    if len(axes) >= 2:
+        new = np.asarray(r_prev, float)
+    elif len(axes) == 1:
+        u = axes[0]
+        m = np.asarray(r_prev, float).T @ r
+        ux = np.array([[0, -u[2], u[1]], [u[2], 0, -u[0]], [-u[1], u[0], 0]])
+        a = np.trace(m) - u @ m @ u
+        b = np.trace(m @ ux)
+        new = r @ matrix_about_axis(u, math.degrees(math.atan2(b, a)))
+    else:
+        return t
+    t[:3, :3] = new
+    t[:3, 3] = c_world - new @ model.centre
+    return t

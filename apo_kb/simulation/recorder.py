@@ -165,9 +165,10 @@ def _rest_pose(worlds) -> np.ndarray:
     return t
 
 
-def record_frames(worlds, programs, cameras, opts: RecordOptions, on_frame, mm_per_unit: float = 1.0) -> dict:
-    """Render the demonstration ``worlds`` (its states) carried out by
-    ``programs`` (one list of contract commands a step) through ``cameras``.
+def record_frames(worlds, steps, cameras, opts: RecordOptions, on_frame, mm_per_unit: float = 1.0) -> dict:
+    """Render the demonstration ``worlds`` (its states) carried out by the
+    program ``steps`` (the contract's steps: ``manipulated`` and ``commands``)
+    through ``cameras``.
 
     ``on_frame(index, time_s, camera, grey, depth_units)`` receives every frame
     of every camera: grey (h, w) uint8, depth (h, w) uint16 in the camera's
@@ -203,8 +204,8 @@ def record_frames(worlds, programs, cameras, opts: RecordOptions, on_frame, mm_p
         for _ in range(still):
             shoot(clock)
             clock += 1.0 / opts.fps
-        for k, (before, after, commands) in enumerate(zip(worlds, worlds[1:], programs)):
-            m = after.manipulated
+        for k, (before, after, step) in enumerate(zip(worlds, worlds[1:], steps)):
+            m, commands = step["manipulated"], step["commands"]
             tr = _track(commands, before.objects[m].object2world, rest, opts)
             first = frame
             n = max(2, int(math.ceil(tr.times[-1] * opts.fps)))

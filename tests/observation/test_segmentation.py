@@ -1,0 +1,33 @@
+"""Temporal segmentation by brightness change."""
+
+import numpy as np
+
+from apo_kb.observation.segmentation import changed_pixels, segments_from_changes
+
+
+def test_steps_are_the_runs_of_change_between_still_frames():
+    c = np.zeros(40, int)
+    c[5:12] = 500
+    c[8] = 0            # the hand pauses one frame: the same step
+    c[20:31] = 900
+    segs = segments_from_changes(c)
+    assert [(s.first, s.last) for s in segs] == [(5, 11), (20, 30)]
+    assert segs[0].still_before == (0, 1, 2, 3, 4)
+    assert segs[0].still_after == (11, 12, 13, 14, 15)
+    assert segs[1].still_before == (15, 16, 17, 18, 19)   # never frames of the step before
+
+
+def test_motion_touching_the_ends_is_not_a_step_and_noise_is_still():
+    c = np.full(30, 10)   # sensor noise: a few pixels a frame
+    c[0] = 0
+    c[:4] = 400
+    c[26:] = 400
+    assert segments_from_changes(c) == []
+
+
+def test_changed_pixels_counts_only_changes_above_the_level():
+    a = np.full((10, 10), 100, np.uint8)
+    b = a.copy()
+    b[:2] = 200
+    b[5, 5] = 105
+    assert changed_pixels(a, b, level=12) == 20
