@@ -19,7 +19,7 @@ from .errors import InputError
 
 __all__ = ["load_kb", "validate", "load_scene", "load_demonstration", "contacts", "relation",
            "recognize", "recognize_sequence", "step_program", "render_text", "curvature_class",
-           "curvature_class_of", "build_shape"]
+           "curvature_class_of", "build_shape", "load_cell", "simulate", "record", "observe"]
 
 
 def _paths(paths, what="paths") -> list:

@@ -177,8 +177,16 @@ def cmd_run(args) -> int:
     from ..facade import load_demonstration
     from ..robot.renderers import commands_json
 
+    from ..files.recording_files import is_recording
+
     kb = _kb(args)
-    states = load_demonstration(args.demonstration, kb=kb)
+    if is_recording(args.demonstration):   # observe it first: the world states from its frames
+        from ..facade import observe
+        from .observe_commands import progress
+
+        states, _ = observe(args.demonstration, kb=kb, on_progress=progress)
+    else:
+        states = load_demonstration(args.demonstration, kb=kb)
     steps, programs = _recognize_all(states, kb, progress=True)
     written = []
     files = _output_files("", args.demonstration, steps, programs, kb)

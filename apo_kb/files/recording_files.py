@@ -124,8 +124,9 @@ def load_recording(path) -> Recording:
     """
     from ..observation.cameras import check_camera
     base = Path(path)
-    if not base.is_dir():
-        raise InputError(f"{base}: expected a recording folder (holding recording.json); found none")
+    if not base.is_dir() or not (base / "recording.json").is_file():
+        found = "a folder without one" if base.is_dir() else "no folder"
+        raise InputError(f"{base}: expected a recording folder (holding recording.json); found {found}")
     doc = read_document(base / "recording.json", cls=InputError)
     problems = schema_errors(doc, kinds=("recording",))
     if problems:

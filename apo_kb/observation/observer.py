@@ -25,7 +25,8 @@ from ..robot.grasp import hand_distance
 from .alignment import align_orientation
 from .changes import ChangeOptions, depth_change, object_points, still_depth
 from .hand import fit_superquadric, hand_region
-from .registration import least_turn, register, starts_about, surface_model, symmetry_axes
+from .registration import (cube_rotations, least_turn, register, starts_about, surface_model, symmetric_poses, symmetries,
+                           symmetry_axes)
 from .segmentation import changed_pixels, segments_from_changes
 
 __all__ = ["ObserveOptions", "ObservedStep", "observe_frames"]
@@ -50,6 +51,12 @@ class ObserveOptions:
         Poses whose scores are within this of the best are alternatives (a symmetric part).
     hand_radius_mm : float
         The hand is looked for this close to the placed object.
+    round_deg : float
+        A turn from the previous orientation within this of a turn by multiples
+        of 90 degrees about the world axes (none at all included) is taken as
+        that turn: the observation resolves a few tenths of a degree, and a
+        0.01-degree turn would put a rotation into the program. 0 keeps the
+        turn as observed.
     """
 
     grey_level: int = 12
@@ -58,11 +65,19 @@ class ObserveOptions:
     inlier_mm: float = 1.5
     tie: float = 0.03
     hand_radius_mm: float = 120.0
+    round_deg: float = 0.5
 
 
 @dataclass
 class ObservedStep:
-    """What the observer found in one step (all lengths in the world's unit)."""
+    """What the observer found in one step (all lengths in the world's unit).
+
+    The poses: ``fitted2world`` as registered, ``observed2world`` after the
+    orientation clean-up (``aligned_deg``), ``cleaned2world`` after the
+    recognition's translation clean-up (the pose written to the scene).
+    ``equal_fits`` are the registered poses that explain the points as well
+    (the chosen one first): a symmetric part's equivalents.
+    """
 
     index: int
     segment: object
@@ -83,6 +98,7 @@ class ObservedStep:
     grasp: str | None = None
     problem: str | None = None
     seconds: float = 0.0
+    equal_fits: tuple = ()
 
     def to_dict(self) -> dict:
         from ..robot.renderers import pose_json
@@ -95,6 +111,8 @@ class ObservedStep:
                 "fit": {"inliers": json_rounded(self.inliers), "rms": json_rounded(self.rms),
                         "conflicts": json_rounded(self.conflicts), "alternatives": self.alternatives,
                         "points": self.points},
+                "equal_fits": [pose_json(self.cleaned2world @ np.linalg.inv(self.fitted2world) @ f)
+                               for f in self.equal_fits],
                 "depth_noise_mm": json_rounded(self.noise_mm),
                 "hand": None if self.hand is None else dict(self.hand.to_dict(), frame=self.hand_frame),
                 "grasp": self.grasp, "problem": self.problem, "seconds": json_rounded(self.seconds)}
@@ -112,6 +130,12 @@ class _Models:
             b = self.world.objects[oid].body
             self.cache[oid, spacing] = surface_model(b.vertices, b.triangles, spacing)
         return self.cache[oid, spacing]
+
+    def symmetries(self, oid):
+        """The object's discrete symmetry rotations (see symmetries)."""
+        if ("symmetries", oid) not in self.cache:
+            self.cache["symmetries", oid] = symmetries(self(oid))
+        return self.cache["symmetries", oid]
 
     def axes(self, oid):
         """The object's axes of continuous symmetry (see symmetry_axes)."""
@@ -236,6 +260,27 @@ def _hand(source, cameras, seg, afters, model, pose, opts):
     return fit_superquadric(best[1]), best[0]
 
 
+def _round_turn(model, object2world, r_prev, within_deg: float):
+    """The pose turned about the part's centre to the nearest orientation that is
+    ``r_prev`` turned by a multiple of 90 degrees about the world axes, when it is
+    within ``within_deg`` of it."""
+    if within_deg <= 0:
+        return object2world
+    r = object2world[:3, :3]
+    best = min((c @ r_prev for c in cube_rotations()), key=lambda q: rotation_angle_deg(q.T @ r))
+    if rotation_angle_deg(best.T @ r) > within_deg:
+        return object2world
+    t = object2world.copy()
+    c = r @ model.centre + t[:3, 3]
+    t[:3, :3] = best
+    t[:3, 3] = c - best @ model.centre
+    return t
+
+
+def _close(a, b, mm: float = 1.0, deg: float = 2.0) -> bool:
+    return bool(np.linalg.norm(a[:3, 3] - b[:3, 3]) < mm and rotation_angle_deg(a[:3, :3].T @ b[:3, :3]) < deg)
+
+
 def _decide(tied, r_prev, grasps, hand):
     """One of the poses that fit equally well (a symmetric part): the one that
     puts a grasp's approach nearest the observed hand, then the one the person
@@ -286,64 +331,92 @@ def observe_frames(source, cameras, n_frames: int, world, recognize, opts: Obser
     models = _Models(world)
     worlds, steps = [world], []
     for k, seg in enumerate(segments, 1):
-        t0 = time.process_time()
-        cur = worlds[-1]
-        befores, noise_b = zip(*[still_depth([source.depth_mm(c, f) for f in seg.still_before]) for c in cameras])
-        afters, noise_a = zip(*[still_depth([source.depth_mm(c, f) for f in seg.still_after]) for c in cameras])
-        noise = float(max(max(noise_b), max(noise_a)))
-        left, arrived, after_pts, eyes = [], [], [], []
-        for cam, b, a in zip(cameras, befores, afters):
-            ch = depth_change(b, a, noise, opts.change)
-            left.append(cam.points_from_depth(b, ch.left))
-            arrived.append(cam.points_from_depth(a, ch.arrived))
-        left = np.concatenate(left)
-        votes = _left_votes(cur, models, left, opts.change.explained_mm + 2.0 * noise)
-        if not votes or max(votes.values()) < 10:
-            raise InputError(f"step {k} (frames {seg.first}-{seg.last}): expected an object of the library to "
-                             f"have left the changed region; found none (votes {votes})")
-        m = max(votes, key=votes.get)
-        model = models(m)
-        others = models.others(cur, m)
-        pts, nrm, eyes = [], [], []
-        for cam, a, arr in zip(cameras, afters, arrived):
-            q, qn = object_points(cam.points_from_depth(a), cam.normals_from_depth(a), arr, others,
-                                  model.radius + 10.0, noise, opts.change)
-            pts.append(q)
-            nrm.append(qn)
-            eyes.append(np.broadcast_to(cam.eye, q.shape))
-        pts, nrm, eyes = np.concatenate(pts), np.concatenate(nrm), np.concatenate(eyes)
-        if len(pts) < 30:
-            raise InputError(f"step {k} ({m}, frames {seg.first}-{seg.last}): expected the moved object to be "
-                             f"seen where it arrived; found {len(pts)} points")
-        r_prev = cur.objects[m].object2world[:3, :3]
-        fits = register(model, pts, nrm, eyes, starts_about(r_prev), inlier=opts.inlier_mm + 2.0 * noise,
-                        free_space=_free_space(model, cameras, afters, noise))
-        tied = [f for f in fits if f.score >= fits[0].score - opts.tie]
-        sq, hand_frame = _hand(source, cameras, seg, afters, model, fits[0].object2world, opts)
-        axes = models.axes(m)
-        tied = [replace(f, object2world=least_turn(model, f.object2world, r_prev, axes)) for f in tied]
-        fit = _decide(tied, r_prev, cur.objects[m].grasps, None if sq is None else sq.centre)
-        log.debug("step %d: %d poses fit: %s", k, len(tied),
-                  "; ".join(f"score {f.score:.3f} at {np.round(f.object2world[:3, 3], 2)}" for f in fits))
-        aligned = align_orientation(cur.with_poses({m: fit.object2world}), m)
-        observed = aligned.object2world
-        after = cur.with_poses({m: observed}, manipulated=m, hand=None if sq is None else sq.centre,
-                               path=f"<observed step {k}>")
-        cleaned, grasp, problem = observed, None, None
-        try:
-            step = recognize(cur, after, m)
-            cleaned = observed.copy()
-            cleaned[:3, 3] = observed[:3, 3] + step.cleanup.translation
-            grasp = getattr(step.grasp, "name", None)
-            after = cur.with_poses({m: cleaned}, manipulated=m, hand=after.hand, path=after.path)
-        except RecognitionError as exc:
-            problem = str(exc)
+        after, step = _observe_step(k, seg, worlds[-1], source, cameras, models, recognize, opts)
         worlds.append(after)
-        steps.append(ObservedStep(k, seg, m, votes, fit.object2world, aligned.angle_deg, observed, cleaned, fit.inliers, fit.rms, fit.conflicts,
-                                  len(tied), len(pts), noise, sq, hand_frame, grasp, problem,
-                                  time.process_time() - t0))
-        log.info("step %d: %s moved (frames %d-%d), %d points, inliers %.2f, rms %.2f mm", k, m, seg.first,
-                 seg.last, len(pts), fit.inliers, fit.rms)
+        steps.append(step)
         if on_progress is not None:
             on_progress("steps", k, len(segments))
     return worlds, steps
+
+
+def _difference(source, cameras, seg, opts):
+    """The still range images around a step, their noise, and the points that
+    left (before image) and arrived (after image), every camera's together."""
+    befores, noise_b = zip(*[still_depth([source.depth_mm(c, f) for f in seg.still_before]) for c in cameras])
+    afters, noise_a = zip(*[still_depth([source.depth_mm(c, f) for f in seg.still_after]) for c in cameras])
+    noise = float(max(max(noise_b), max(noise_a)))
+    left, arrived = [], []
+    for cam, b, a in zip(cameras, befores, afters):
+        ch = depth_change(b, a, noise, opts.change)
+        left.append(cam.points_from_depth(b, ch.left))
+        arrived.append(cam.points_from_depth(a, ch.arrived))
+    return afters, noise, np.concatenate(left), arrived
+
+
+def _moved_points(cameras, afters, arrived, others, model, noise, opts):
+    """The moved object's points (n, 3), normals (n, 3) and the eye of the
+    camera that saw each (n, 3), from the after images."""
+    pts, nrm, eyes = [], [], []
+    for cam, a, arr in zip(cameras, afters, arrived):
+        q, qn = object_points(cam.points_from_depth(a), cam.normals_from_depth(a), arr, others,
+                              model.radius + 10.0, noise, opts.change)
+        pts.append(q)
+        nrm.append(qn)
+        eyes.append(np.broadcast_to(cam.eye, q.shape))
+    return np.concatenate(pts), np.concatenate(nrm), np.concatenate(eyes)
+
+
+def _equal_fits(fits, model, models, m, r_prev, opts):
+    """Every pose that fits as well as the best: its symmetric poses, exactly,
+    and any other that scores as well; each turned least about the part's axes
+    of continuous symmetry."""
+    same = symmetric_poses(model, fits[0].object2world, models.symmetries(m))
+    tied = [replace(fits[0], object2world=p) for p in same]
+    tied += [f for f in fits[1:] if f.score >= fits[0].score - opts.tie
+             and not any(_close(f.object2world, p) for p in same)]
+    axes = models.axes(m)
+    return [replace(f, object2world=least_turn(model, f.object2world, r_prev, axes)) for f in tied]
+
+
+def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
+    """The world after step ``k`` (segment ``seg``) and what was found in it."""
+    t0 = time.process_time()
+    afters, noise, left, arrived = _difference(source, cameras, seg, opts)
+    votes = _left_votes(cur, models, left, opts.change.explained_mm + 2.0 * noise)
+    if not votes or max(votes.values()) < 10:
+        raise InputError(f"step {k} (frames {seg.first}-{seg.last}): expected an object of the library to "
+                         f"have left the changed region; found none (votes {votes})")
+    m = max(votes, key=votes.get)
+    model = models(m)
+    pts, nrm, eyes = _moved_points(cameras, afters, arrived, models.others(cur, m), model, noise, opts)
+    if len(pts) < 30:
+        raise InputError(f"step {k} ({m}, frames {seg.first}-{seg.last}): expected the moved object to be "
+                         f"seen where it arrived; found {len(pts)} points")
+    r_prev = cur.objects[m].object2world[:3, :3]
+    fits = register(model, pts, nrm, eyes, starts_about(r_prev), inlier=opts.inlier_mm + 2.0 * noise,
+                    free_space=_free_space(model, cameras, afters, noise))
+    log.debug("step %d: %d poses fit: %s", k, len(fits),
+              "; ".join(f"score {f.score:.3f} at {np.round(f.object2world[:3, 3], 2)}" for f in fits))
+    tied = _equal_fits(fits, model, models, m, r_prev, opts)
+    sq, hand_frame = _hand(source, cameras, seg, afters, model, fits[0].object2world, opts)
+    hand = None if sq is None else sq.centre
+    fit = _decide(tied, r_prev, cur.objects[m].grasps, hand)
+    aligned = align_orientation(cur.with_poses({m: fit.object2world}), m)
+    observed = _round_turn(model, aligned.object2world, r_prev, opts.round_deg)
+    after = cur.with_poses({m: observed}, manipulated=m, hand=hand, path=f"<observed step {k}>")
+    cleaned, grasp, problem = observed, None, None
+    try:
+        step = recognize(cur, after, m)
+        cleaned = observed.copy()
+        cleaned[:3, 3] = observed[:3, 3] + step.cleanup.translation
+        grasp = getattr(step.grasp, "name", None)
+        after = cur.with_poses({m: cleaned}, manipulated=m, hand=hand, path=after.path)
+    except RecognitionError as exc:
+        problem = str(exc)
+    log.info("step %d: %s moved (frames %d-%d), %d points, inliers %.2f, rms %.2f mm", k, m, seg.first,
+             seg.last, len(pts), fit.inliers, fit.rms)
+    # the chosen pose first, then the others that fit as well (a symmetric part)
+    equal = (fit.object2world,) + tuple(f.object2world for f in tied if f is not fit)
+    return after, ObservedStep(k, seg, m, votes, fit.object2world, aligned.angle_deg, observed, cleaned,
+                               fit.inliers, fit.rms, fit.conflicts, len(tied), len(pts), noise, sq, hand_frame,
+                               grasp, problem, time.process_time() - t0, equal)

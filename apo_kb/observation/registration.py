@@ -22,7 +22,7 @@ import numpy as np
 from ..geometry.poses import matrix_about_axis, matrix_from_rotvec, rotation_angle_deg
 
 __all__ = ["SurfaceModel", "surface_model", "Fit", "register", "cube_rotations", "starts_about",
-           "symmetry_axes", "least_turn", "NORMAL_WEIGHT"]
+           "symmetry_axes", "least_turn", "pose_error", "symmetries", "symmetric_poses", "NORMAL_WEIGHT"]
 
 #: How far apart (mm) two unit normals at right angles count, in matching.
 NORMAL_WEIGHT = 8.0
@@ -304,3 +304,82 @@ def least_turn(model: SurfaceModel, object2world, r_prev, axes) -> np.ndarray:
     t[:3, :3] = new
     t[:3, 3] = c_world - new @ model.centre
     return t
+
+
+def pose_error(model: SurfaceModel, observed2world, truth2world, alternatives=(), axes=()) -> tuple[float, float]:
+    """Position (of the surface centroid) and angle error of an observed pose,
+    modulo the part's symmetry: the least over the poses that fit equally well
+    (``alternatives``, each moved as ``observed2world`` was moved from the first
+    of them) and over turns about the symmetry ``axes``.
+
+    Returns
+    -------
+    (float, float)
+        Millimetres (scene units) and degrees.
+    """
+    obs = np.asarray(observed2world, float)
+    truth = np.asarray(truth2world, float)
+    cands = [obs]
+    if len(alternatives):
+        fix = obs @ np.linalg.inv(alternatives[0])
+        cands += [fix @ a for a in alternatives[1:]]
+    best = None
+    for c in cands:
+        c = least_turn(model, c, truth[:3, :3], axes) if len(axes) else c
+        pos = float(np.linalg.norm((c[:3, :3] - truth[:3, :3]) @ model.centre + c[:3, 3] - truth[:3, 3]))
+        ang = rotation_angle_deg(c[:3, :3].T @ truth[:3, :3])
+        if best is None or (ang, pos) < (best[1], best[0]):
+            best = (pos, ang)
+    return best
+
+
+def symmetries(model: SurfaceModel, tol: float = 0.05, samples: int = 3000) -> list[np.ndarray]:
+    """The model's discrete self-symmetries: rotations (3, 3) about its centre
+    (object frame) that map its surface onto itself, the identity first.
+    Candidates are the 24 axis-aligned turns of its principal frame and turns
+    by 360/n degrees (n = 2, 3, 4, 6, 8) about each principal axis, and their
+    products; a hex nut has 12, a square stick 8, a box 4 or 8, an L-shaped
+    part 1. Turns about an axis of continuous symmetry (:func:`symmetry_axes`)
+    are left to :func:`least_turn`."""
+    rng = np.random.default_rng(2)
+    pick = rng.choice(len(model.points), min(samples, len(model.points)), replace=False)
+    p = model.points[pick] - model.centre
+
+    def maps(r):
+        q = p @ r.T + model.centre
+        _, idx = model.tree.query(q)
+        e = np.abs(np.einsum("ij,ij->i", q - model.points[idx], model.normals[idx]))
+        return np.median(e) <= tol and np.percentile(e, 90) <= 10 * tol
+
+    def known(r, found):
+        return any(rotation_angle_deg(r.T @ s) < 1.0 for s in found)
+
+    frame = model.axes.T    # columns: the principal axes
+    continuous = [u for u in model.axes if any(abs(float(u @ a)) > 0.999 for a in symmetry_axes(model, tol))]
+    cands = [frame @ c @ frame.T for c in cube_rotations()]
+    for u in model.axes:
+        if any(abs(float(u @ a)) > 0.999 for a in continuous):
+            continue
+        cands += [matrix_about_axis(u, 360.0 * k / n) for n in (3, 6, 8) for k in range(1, n)]
+    out = [np.eye(3)]
+    for r in cands:
+        if not known(r, out) and maps(r):
+            out.append(r)
+    for a in list(out):   # products: a flip and a sixth turn give the flip's other turns
+        for b in list(out):
+            c = a @ b
+            if len(out) < 48 and not known(c, out) and maps(c):
+                out.append(c)
+    return out
+
+
+def symmetric_poses(model: SurfaceModel, object2world, rotations) -> list[np.ndarray]:
+    """``object2world`` composed with each symmetry rotation (about the model's
+    centre): the poses that put the same shape in the same place."""
+    t = np.asarray(object2world, float)
+    out = []
+    for r in rotations:
+        s = np.eye(4)
+        s[:3, :3], s[:3, 3] = r, model.centre - r @ model.centre
+        out.append(t @ s)
+    return out

@@ -1,0 +1,166 @@
+"""End to end: a demonstration recorded, observed from its frames alone, and
+its program compared with the one the true world models give."""
+
+import json
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from apo_kb import load_demonstration, load_recording, observe, recognize_sequence
+from apo_kb.observation.registration import pose_error, surface_model, symmetry_axes
+from apo_kb.robot.waypoints import pose_from_json
+from helpers import SCENES
+
+CASTLE = SCENES / "papers/001_castle/demonstration.yaml"
+
+
+def cli(*args):
+    return subprocess.run([sys.executable, "-m", "apo_kb.cli", *map(str, args)], capture_output=True, text=True)
+
+
+@pytest.fixture(scope="module")
+def recording(tmp_path_factory):
+    """The castle recorded with 1 mm of depth noise; its truth moved out of the
+    folder, so that the observer cannot read it."""
+    base = tmp_path_factory.mktemp("rec")
+    rec = base / "castle_rec"
+    out = cli("record", CASTLE, "--out", rec, "--noise", "1", "--seed", "3", "--cameras", "3")
+    assert out.returncode == 0, out.stderr
+    assert "recorded 3 steps" in out.stdout and out.stderr == ""
+    truth = json.loads((rec / "truth" / "truth.json").read_text())
+    shutil.move(rec / "truth", base / "truth")
+    return rec, truth
+
+
+@pytest.fixture(scope="module")
+def observed(recording, tmp_path_factory):
+    rec, truth = recording
+    out_dir = tmp_path_factory.mktemp("obs") / "castle_observed"
+    out = cli("observe", rec, "--out", out_dir, "--json")
+    assert out.returncode == 0, out.stderr
+    return out_dir, json.loads(out.stdout), truth
+
+
+def test_every_step_found_identified_and_located(observed):
+    out_dir, report, truth = observed
+    steps = report["steps"]
+    assert [s["manipulated"] for s in steps] == [t["manipulated"] for t in truth["steps"]]
+    for s, t in zip(steps, truth["steps"]):
+        assert abs(s["first_frame"] - t["first_frame"]) <= 2 and abs(s["last_frame"] - t["last_frame"]) <= 2
+        assert s["hand"] is not None and s["problem"] is None
+    worlds = load_demonstration(out_dir / "demonstration.yaml")
+    first = load_demonstration(CASTLE)[0]
+    for k, s in enumerate(steps, 1):
+        b = first.objects[s["manipulated"]].body
+        model = surface_model(b.vertices, b.triangles)
+        # modulo the part's symmetry: the poses that fit as well, cleaned up alike
+        equal = [pose_from_json(p) for p in s["equal_fits"]]
+        mm, deg = pose_error(model, worlds[k].objects[s["manipulated"]].object2world,
+                             np.array(truth["states"][k][s["manipulated"]]), equal, symmetry_axes(model))
+        assert mm < 1.0 and deg < 1.0, (s["manipulated"], mm, deg)
+
+
+def test_the_observed_demonstration_gives_the_true_program(observed):
+    out_dir, _, _ = observed
+    seen = cli("run", out_dir / "demonstration.yaml", "--json")
+    true = cli("run", CASTLE, "--json")
+    assert seen.returncode == 0 and true.returncode == 0
+    a, b = json.loads(seen.stdout), json.loads(true.stdout)
+    for sa, sb in zip(a["steps"], b["steps"]):
+        assert (sa["manipulated"], sa["relation_after"], sa["models"]) == (sb["manipulated"], sb["relation_after"],
+                                                                          sb["models"])
+    for pa, pb in zip(a["program"], b["program"]):
+        assert [c["command"] for c in pa] == [c["command"] for c in pb]
+        for ca, cb in zip(pa, pb):
+            if ca["tcp"] is not None:
+                assert np.linalg.norm(np.subtract(ca["tcp"]["position"], cb["tcp"]["position"])) < 1.0
+
+
+def test_run_takes_the_recording_itself(recording):
+    rec, _ = recording
+    seen = cli("run", rec)
+    true = cli("run", CASTLE)
+    assert seen.returncode == 0, seen.stderr
+    table = lambda text: [line.split()[:6] for line in text.splitlines()[:4]]   # noqa: E731
+    assert table(seen.stdout) == table(true.stdout)
+
+
+def test_a_real_sensor_layout_loads_the_same(recording, tmp_path):
+    """Colour images instead of grey ones and depth in whole millimetres (BOP's
+    depth_scale 1.0), as a real RGB-D camera writes them."""
+    from PIL import Image
+    rec, _ = recording
+    real = tmp_path / "real"
+    shutil.copytree(rec, real)
+    cam_dir = real / "cameras" / "cam0"
+    (cam_dir / "rgb").mkdir()
+    for f in sorted((cam_dir / "gray").glob("*.png"))[:3]:
+        g = np.asarray(Image.open(f))
+        Image.fromarray(np.stack([g] * 3, axis=2)).save(cam_dir / "rgb" / f.name)
+        f.unlink()
+    entries = json.loads((cam_dir / "scene_camera.json").read_text())
+    for f in sorted((cam_dir / "depth").glob("*.png"))[:3]:
+        d = np.asarray(Image.open(f)).astype(float) * entries["0"]["depth_scale"]
+        Image.fromarray(np.round(d).astype(np.uint16)).save(f)
+    for e in entries.values():
+        e["depth_scale"] = 1.0
+    (cam_dir / "scene_camera.json").write_text(json.dumps(entries))
+    a, b = load_recording(rec), load_recording(real)
+    for k in range(3):
+        np.testing.assert_array_equal(a.grey(a.cameras[0], k), b.grey(b.cameras[0], k))
+        assert np.abs(a.depth_mm(a.cameras[0], k) - b.depth_mm(b.cameras[0], k)).max() <= 0.5
+
+
+def test_the_api_observes_and_writes(recording, tmp_path):
+    rec, truth = recording
+    worlds, steps = observe(rec, out=tmp_path / "obs")
+    assert [s.manipulated for s in steps] == ["castle", "block", "stick"]
+    assert [s.grasp for s in steps] == [getattr(s.grasp, "name", None) for s in recognize_sequence(CASTLE)]
+    assert (tmp_path / "obs" / "observation.json").is_file()
+
+
+@pytest.mark.parametrize("damage, message", [
+    ("no recording.json", "expected a recording folder"),
+    ("frames out of order", "expected frames in increasing time"),
+    ("moving camera", "expected a fixed camera"),
+    ("broken image", "expected a PNG image"),
+    ("small image", "expected an image of 640x480 pixels"),
+])
+def test_a_damaged_recording_is_one_line_and_exit_2(recording, tmp_path, damage, message):
+    from PIL import Image
+    rec, _ = recording
+    bad = tmp_path / "bad"
+    shutil.copytree(rec, bad)
+    meta = json.loads((bad / "recording.json").read_text())
+    cams = bad / "cameras" / "cam0"
+    if damage == "no recording.json":
+        (bad / "recording.json").unlink()
+    elif damage == "frames out of order":
+        meta["frames"][5]["time_s"] = 0.0
+        (bad / "recording.json").write_text(json.dumps(meta))
+    elif damage == "moving camera":
+        entries = json.loads((cams / "scene_camera.json").read_text())
+        entries["7"]["cam_t_w2c"][0] += 5.0
+        (cams / "scene_camera.json").write_text(json.dumps(entries))
+    elif damage == "broken image":
+        (cams / "gray" / "000004.png").write_bytes(b"\x89PNG\r\n\x1a\n garbage")
+    else:
+        Image.new("L", (64, 48)).save(cams / "gray" / "000004.png")
+    out = cli("observe", bad, "--out", tmp_path / "obs")
+    assert out.returncode == 2, out.stderr
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0] and "Traceback" not in out.stderr
+    assert not (tmp_path / "obs").exists()   # nothing half-written
+
+
+def test_record_refuses_bad_options(tmp_path):
+    for args, message in ((("--size", "12x12"), "expected --size as WIDTHxHEIGHT"),
+                          (("--fps", "0"), "expected fps from 1 to 120"),
+                          (("--noise", "-1"), "expected noise from 0 to 20"),
+                          (("--cameras", "0"), "expected 1 to 16 cameras")):
+        out = cli("record", CASTLE, "--out", tmp_path / "r", *args)
+        assert out.returncode == 2 and message in out.stderr, (args, out.stderr)
+        assert not (tmp_path / "r").exists()
