@@ -75,9 +75,19 @@ class Camera:
         pixels as :meth:`points_from_depth`: from the neighbours ``step`` pixels
         away; zero where a neighbour is missing or the depth jumps (changes by
         more than ``steepness`` times the neighbours' distance across the view)."""
-        d = np.asarray(depth_mm, float)
+        full = np.asarray(depth_mm, float)
+        keep = full > 0 if mask is None else (full > 0) & mask
+        if not keep.any():
+            return np.zeros((0, 3))
+        # only the box around the pixels asked for (and ``step`` beyond it) is worked on
+        rows, cols = np.nonzero(keep)
+        r0, c0 = max(0, rows.min() - step), max(0, cols.min() - step)
+        r1, c1 = min(full.shape[0], rows.max() + step + 1), min(full.shape[1], cols.max() + step + 1)
+        d = full[r0:r1, c0:c1]
         h, w = d.shape
-        v, u = np.mgrid[0:h, 0:w]
+        if h <= 2 * step or w <= 2 * step:
+            return np.zeros((int(keep.sum()), 3))
+        v, u = np.mgrid[r0:r1, c0:c1]
         cam = np.stack([(u - self.K[0, 2]) * d / self.K[0, 0], (v - self.K[1, 2]) * d / self.K[1, 1], d], axis=2)
         s = step
         du = np.zeros_like(cam)
@@ -99,8 +109,7 @@ class Camera:
         n = n / np.where(length > 0, length, 1.0)[:, :, None]
         n[np.einsum("hwi,hwi->hw", n, cam) > 0] *= -1.0   # toward the camera
         n[~ok] = 0.0
-        keep = d > 0 if mask is None else (d > 0) & mask
-        return n[keep] @ self.camera2world[:3, :3].T
+        return n[keep[r0:r1, c0:c1]] @ self.camera2world[:3, :3].T
 
     def pixels_from_points(self, points) -> tuple[np.ndarray, np.ndarray]:
         """Pixel coordinates (n, 2) (u, v) and depths (n,) mm of world points (n, 3)."""

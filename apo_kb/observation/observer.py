@@ -134,7 +134,7 @@ class _Models:
     def symmetries(self, oid):
         """The object's discrete symmetry rotations (see symmetries)."""
         if ("symmetries", oid) not in self.cache:
-            self.cache["symmetries", oid] = symmetries(self(oid))
+            self.cache["symmetries", oid] = symmetries(self(oid), axes=self.axes(oid))
         return self.cache["symmetries", oid]
 
     def axes(self, oid):
@@ -143,12 +143,20 @@ class _Models:
             self.cache["axes", oid] = symmetry_axes(self(oid))
         return self.cache["axes", oid]
 
-    def others(self, world, oid):
-        """A cKDTree of the surfaces of every object but ``oid``, posed in ``world``."""
+    def others(self, world, oid, centre, radius):
+        """A cKDTree of the surfaces of every object but ``oid``, posed in
+        ``world``, within ``radius`` of ``centre`` (None if there are none)."""
         from scipy.spatial import cKDTree
-        pts = [self(o, 1.0).points @ world.objects[o].object2world[:3, :3].T + world.objects[o].object2world[:3, 3]
-               for o in world.objects if o != oid]
-        return cKDTree(np.concatenate(pts)) if pts else None
+        pts = []
+        for o, obj in world.objects.items():
+            lo, hi = obj.aabb
+            if o == oid or np.any(centre < lo - radius) or np.any(centre > hi + radius):
+                continue
+            t = obj.object2world
+            p = self(o, 1.0).points @ t[:3, :3].T + t[:3, 3]
+            pts.append(p[np.linalg.norm(p - centre, axis=1) < radius])
+        pts = np.concatenate(pts) if pts else np.zeros((0, 3))
+        return cKDTree(pts) if len(pts) else None
 
 
 def _segments(source, cameras, n, opts, on_progress):
@@ -156,7 +164,12 @@ def _segments(source, cameras, n, opts, on_progress):
     prev = [None] * len(cameras)
     for k in range(n):
         for i, cam in enumerate(cameras):
+            if changes[k] > opts.min_moving_pixels:   # moving already: the other cameras cannot change that
+                prev[i] = None
+                continue
             g = source.grey(cam, k)
+            if prev[i] is None and k:
+                prev[i] = source.grey(cam, k - 1)
             if prev[i] is not None:
                 changes[k] = max(changes[k], changed_pixels(prev[i], g, opts.grey_level))
             prev[i] = g
@@ -227,37 +240,51 @@ def _window(mask, pad: int):
 
 def _hand(source, cameras, seg, afters, model, pose, opts):
     """The hand's superquadric in the earliest frame of the step's end in which
-    the object is already in place, and that frame."""
+    the object is already in place (the hand has just let go of it), and that
+    frame; the two cameras that see most of the placed object are used."""
     masks = [_in_place_mask(model, pose, cam, a) for cam, a in zip(cameras, afters)]
+    views = sorted(range(len(cameras)), key=lambda i: -int(masks[i].sum()))[:2]
+    views = [i for i in views if masks[i].sum() >= 20]
     centre = pose[:3, :3] @ model.centre + pose[:3, 3]
-    best = None
-    for t in range(seg.last, seg.first - 1, -1):
-        pts, placed, seen = [], True, 0.0
-        for cam, after, m in zip(cameras, afters, masks):
-            if m.sum() < 20:
-                continue
+
+    def look(t):
+        """(placed, hand points) at frame ``t``."""
+        pts, seen = [], 0.0
+        for i in views:
+            cam, after, m = cameras[i], afters[i], masks[i]
             d = source.depth_mm(cam, t)
             valid = (d[m] > 0) & (after[m] > 0)
             agree = (np.abs(d[m] - after[m]) < 3.0)[valid]
             hidden = (d[m] < after[m] - 3.0)[valid]
             # in place where seen, hidden (by the hand) elsewhere
             if not valid.any() or (agree | hidden).mean() < 0.9:
-                placed = False
-                break
+                return False, None
             seen = max(seen, float(agree.mean()))
             win = _window(m, 120)
             region = np.zeros(d.shape, bool)
             region[win] = hand_region(d[win], after[win], 5.0)
             q = cam.points_from_depth(d, region)
             pts.append(q[np.linalg.norm(q - centre, axis=1) < opts.hand_radius_mm])
-        if not placed or seen < 0.3:
-            break
-        pts = np.concatenate(pts) if pts else np.zeros((0, 3))
-        if len(pts) >= 60:
-            best = (t, pts)
-    if best is None:
+        return seen >= 0.3, (np.concatenate(pts) if pts else np.zeros((0, 3)))
+
+    if not views:
         return None, None
-    return fit_superquadric(best[1]), best[0]
+    # the object stays in place from the moment it is let go: the earliest such
+    # frame by bisection, then the first from there on with enough of the hand
+    lo, hi = seg.first, seg.last
+    if not look(hi)[0]:
+        return None, None
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if look(mid)[0]:
+            hi = mid
+        else:
+            lo = mid + 1
+    for t in range(hi, min(seg.last, hi + 5) + 1):
+        placed, pts = look(t)
+        if placed and len(pts) >= 60:
+            return fit_superquadric(pts), t
+    return None, None
 
 
 def _round_turn(model, object2world, r_prev, within_deg: float):
@@ -358,12 +385,28 @@ def _moved_points(cameras, afters, arrived, others, model, noise, opts):
     camera that saw each (n, 3), from the after images."""
     pts, nrm, eyes = [], [], []
     for cam, a, arr in zip(cameras, afters, arrived):
-        q, qn = object_points(cam.points_from_depth(a), cam.normals_from_depth(a), arr, others,
+        near = _near_mask(cam, a, arr, model.radius + 10.0)
+        q, qn = object_points(cam.points_from_depth(a, near), cam.normals_from_depth(a, near), arr, others,
                               model.radius + 10.0, noise, opts.change)
         pts.append(q)
         nrm.append(qn)
         eyes.append(np.broadcast_to(cam.eye, q.shape))
     return np.concatenate(pts), np.concatenate(nrm), np.concatenate(eyes)
+
+
+def _near_mask(cam, depth, arrived, radius):
+    """Pixels (h, w) bool of the image box around where the arrived points
+    project, grown by ``radius`` (scene units) at their depth."""
+    mask = np.zeros(depth.shape, bool)
+    if len(arrived) == 0:
+        return mask
+    uv, z = cam.pixels_from_points(arrived)
+    pad = int(np.ceil(radius * cam.K[0, 0] / max(float(np.min(z)), 1.0))) + 3
+    h, w = depth.shape
+    u0, v0 = np.floor(uv.min(axis=0)).astype(int) - pad
+    u1, v1 = np.ceil(uv.max(axis=0)).astype(int) + pad
+    mask[max(0, v0):min(h, v1 + 1), max(0, u0):min(w, u1 + 1)] = True
+    return mask
 
 
 def _equal_fits(fits, model, models, m, r_prev, opts):
@@ -388,7 +431,10 @@ def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
                          f"have left the changed region; found none (votes {votes})")
     m = max(votes, key=votes.get)
     model = models(m)
-    pts, nrm, eyes = _moved_points(cameras, afters, arrived, models.others(cur, m), model, noise, opts)
+    everything = np.concatenate(arrived)
+    centre = np.median(everything, axis=0) if len(everything) else np.zeros(3)
+    others = models.others(cur, m, centre, model.radius + 15.0)
+    pts, nrm, eyes = _moved_points(cameras, afters, arrived, others, model, noise, opts)
     if len(pts) < 30:
         raise InputError(f"step {k} ({m}, frames {seg.first}-{seg.last}): expected the moved object to be "
                          f"seen where it arrived; found {len(pts)} points")

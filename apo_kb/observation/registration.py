@@ -182,7 +182,7 @@ def _assess(model, pose, q, qn, eyes, inlier: float, free_space, six: bool = Tru
 
 
 def register(model: SurfaceModel, points, normals, eyes, start_rotations, inlier: float = 1.5, free_space=None,
-             keep: int = 8, coarse_points: int = 250, fine_points: int = 1500, seed: int = 0) -> list[Fit]:
+             keep: int = 3, coarse_points: int = 200, fine_points: int = 1500, seed: int = 0) -> list[Fit]:
     """Fit ``model`` to observed points.
 
     Parameters
@@ -203,7 +203,8 @@ def register(model: SurfaceModel, points, normals, eyes, start_rotations, inlier
         ``free_space(object2world) -> share`` of the posed model that would hide
         what the cameras saw (see :class:`Fit`).
     keep : int
-        Coarse results refined fully.
+        Distinct coarse results refined fully (a symmetric part's other poses
+        follow from its symmetries, :func:`symmetric_poses`).
 
     Returns
     -------
@@ -333,7 +334,7 @@ def pose_error(model: SurfaceModel, observed2world, truth2world, alternatives=()
     return best
 
 
-def symmetries(model: SurfaceModel, tol: float = 0.05, samples: int = 3000) -> list[np.ndarray]:
+def symmetries(model: SurfaceModel, tol: float = 0.05, samples: int = 1500, axes=None) -> list[np.ndarray]:
     """The model's discrete self-symmetries: rotations (3, 3) about its centre
     (object frame) that map its surface onto itself, the identity first.
     Candidates are the 24 axis-aligned turns of its principal frame and turns
@@ -355,7 +356,8 @@ def symmetries(model: SurfaceModel, tol: float = 0.05, samples: int = 3000) -> l
         return any(rotation_angle_deg(r.T @ s) < 1.0 for s in found)
 
     frame = model.axes.T    # columns: the principal axes
-    continuous = [u for u in model.axes if any(abs(float(u @ a)) > 0.999 for a in symmetry_axes(model, tol))]
+    axes = symmetry_axes(model, tol) if axes is None else axes
+    continuous = [u for u in model.axes if any(abs(float(u @ a)) > 0.999 for a in axes)]
     cands = [frame @ c @ frame.T for c in cube_rotations()]
     for u in model.axes:
         if any(abs(float(u @ a)) > 0.999 for a in continuous):
