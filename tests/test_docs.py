@@ -131,10 +131,13 @@ def test_every_documented_command_runs_as_written(tmp_path, monkeypatch, capsys)
         (tmp_path / name).symlink_to(DOCS.parent / name)
     shutil.copytree(MY_KB, tmp_path / "my_kb")  # the tutorial's folder, as its steps leave it
     monkeypatch.chdir(tmp_path)
-    ran = 0
+    ran, done = 0, set()
     for page, command, expected in _documented_commands():
+        if command in done:   # documented on several pages; one run writes the same files
+            continue
+        done.add(command)
         status = main(shlex.split(command)[1:])
         err = capsys.readouterr().err
         assert status == expected, f"{page}: {command}: {err}"
         ran += 1
-    assert ran >= 35
+    assert ran >= 30

@@ -84,3 +84,33 @@ def cmd_observe(args) -> int:
         print(observed_table(steps))
         print(f"wrote {args.out}/demonstration.yaml, {len(steps) + 1} scenes and observation.json")
     return EXIT_NOT_RECOGNISED if any(s.problem for s in steps) else EXIT_OK
+
+
+def observe_all(root, demonstrations, kb) -> dict:
+    """Each built-in demonstration recorded (3 cameras, 1 mm depth noise),
+    observed from its frames and compared with its truth: {name: Evaluation}."""
+    import tempfile
+    from pathlib import Path
+
+    from ..facade import load_demonstration, observe, record
+    from ..observation.evaluation import evaluate
+
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for k, rel in enumerate(demonstrations):
+            rec = Path(tmp) / f"rec{k}"
+            truth = record(root / rel, rec, cameras=3, noise_mm=1.0, seed=0, kb=kb)
+            worlds, steps = observe(rec, kb=kb, on_progress=progress)
+            out[rel] = evaluate(truth, worlds, steps, load_demonstration(root / rel, kb=kb), kb, kb.gripper())
+    return out
+
+
+def observed_summary(evaluations) -> str:
+    """One row a demonstration: what its observation found, against the truth."""
+    head = ("demonstration", "steps found", "frame error", "pose error", "same models", "program equal")
+    rows = [head]
+    for rel, e in evaluations.items():
+        rows.append((rel, f"{e.found}/{e.steps}", str(e.frame_error), f"{e.pose_mm:.2f} mm {e.pose_deg:.2f} deg",
+                     f"{e.same_models}/{e.steps}", f"{e.program}/{e.steps}"))
+    widths = [max(len(r[i]) for r in rows) for i in range(len(head))]
+    return "\n".join("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows)

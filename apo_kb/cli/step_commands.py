@@ -241,6 +241,10 @@ def cmd_demo(args) -> int:
         steps, programs = _recognize_all(states, kb, progress=True)
         runs.append((rel, steps, programs))
     simulated = _simulate_all(root, runs, kb) if args.simulate else {}
+    observed = {}
+    if args.observe:
+        from .observe_commands import observe_all
+        observed = observe_all(root, DEMONSTRATIONS, kb)
     # Everything is recognised before anything is written.
     written = []
     if args.out:
@@ -257,8 +261,9 @@ def cmd_demo(args) -> int:
         _emit({"demonstrations": [{"demonstration": rel, "steps": [s.to_dict() for s in steps],
                                    "program": [commands_json(p) for p in programs]}
                                   | ({"simulation": [r.to_dict() for r in simulated[rel]]} if simulated else {})
+                                  | ({"observation": vars(observed[rel])} if observed else {})
                                   for rel, steps, programs in runs]})
-        return _simulated_status(simulated)
+        return _status(simulated, observed)
     tree = kb.tree
     print(f"apo-kb {__version__}: {len(kb.models)} task models, {len(kb.macros)} macros, "
           f"{len(kb.sources)} knowledge files\n")
@@ -285,9 +290,13 @@ def cmd_demo(args) -> int:
         print()
         print(_program_text(steps, programs, kb), end="")
     _print_simulated(simulated)
+    if observed:
+        from .observe_commands import observed_summary
+        print("\n== the demonstrations recorded (3 cameras, 1 mm depth noise) and observed from their frames")
+        print(observed_summary(observed))
     if written:
         print(f"\nwrote {', '.join(written)} to {args.out}")
-    return _simulated_status(simulated)
+    return _status(simulated, observed)
 
 
 def _simulate_all(root, runs, kb) -> dict:
@@ -306,8 +315,10 @@ def _print_simulated(simulated) -> None:
         print(_table(results))
 
 
-def _simulated_status(simulated) -> int:
-    """0, or 4 when a simulated step did not succeed."""
+def _status(simulated, observed) -> int:
+    """0, or 4 when a simulated step did not succeed or an observation's program
+    differs from the true one."""
     from .parser import EXIT_NOT_RECOGNISED
     ok = all(r.success for results in simulated.values() for r in results)
+    ok = ok and all(e.all_equal for e in observed.values())
     return EXIT_OK if ok else EXIT_NOT_RECOGNISED

@@ -231,12 +231,14 @@ def register(model: SurfaceModel, points, normals, eyes, start_rotations, inlier
             pose[:3, :3] = r
             # the visible side is nearer the cameras than the centre: start in front of it
             pose[:3, 3] = q.mean(axis=0) - r @ model.centre + 0.3 * model.radius * view
-            pose = _icp(model, pose, qs, ns, es, (gate0, gate0 / 2, 3 * inlier), 5, six=False)
-            coarse.append(_assess(model, pose, qs, ns, es, inlier, None, six=False))
+            pose = _icp(model, pose, qs, ns, es, (gate0, gate0 / 2, 3 * inlier), 5)
+            coarse.append(_assess(model, pose, qs, ns, es, inlier, None))
     coarse.sort(key=lambda f: -f.inliers)
     fine = []
-    for f in coarse[: 3 * keep]:
-        if len(fine) >= keep:
+    for f in coarse:
+        # a poor best fit (a part seen only in part, its start far off) asks for more candidates
+        enough = keep if fine and max(g.score for g in fine) >= 0.8 else 3 * keep
+        if len(fine) >= enough:
             break
         if any(_same(f.object2world, g.object2world) for g in fine):
             continue
