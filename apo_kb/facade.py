@@ -256,7 +256,7 @@ def _program_of(worlds, kb, grip) -> dict:
                                                      worlds[0].unit)))
 
 
-def record(demonstration, out, cameras: int = 2, noise_mm: float = 0.0, fps: float = 10.0, seed: int = 0,
+def record(demonstration, out, cameras: int = 3, noise_mm: float = 0.0, fps: float = 10.0, seed: int = 0,
            size=(640, 480), kb=None, gripper=None, on_frame=None) -> dict:
     """Render a demonstration (a demonstration file or folder) into a recording
     folder ``out`` (docs/observation.md): its cameras, frames, model library and

@@ -196,7 +196,9 @@ COMMANDS = {
          "apo-kb record scenes/papers/001_castle/demonstration.yaml --out rec --fps 15 --seed 7 --size 320x240"],
         [(("demonstration",), dict(metavar="DEMONSTRATION", help="a demonstration file or a folder of scenes")),
          (("--out",), dict(metavar="REC", required=True, help="the recording folder to write")),
-         (("--cameras",), dict(type=int, default=2, metavar="N", help="fixed depth cameras around the parts (default 2)")),
+         (("--cameras",), dict(type=int, default=3, metavar="N",
+                               help="fixed depth cameras: one over the parts, the others near where they "
+                                    "arrive (default 3)")),
          (("--noise",), dict(type=float, default=0.0, metavar="MM",
                              help="standard deviation of the depth noise in mm (default 0)")),
          (("--fps",), dict(type=float, default=10.0, metavar="F", help="frames a second (default 10)")),
