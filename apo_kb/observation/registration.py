@@ -162,6 +162,10 @@ def _icp(model, pose, q, qn, eyes, gates, iters: int, six: bool = True) -> np.nd
             w = 1.0 / np.maximum(1.0, np.abs(e) / (0.3 * gate))   # Huber: far pairs count less
             a = np.hstack([np.cross(pp - c, nn), nn]) * w[:, None]
             x, *_ = np.linalg.lstsq(a, -e * w, rcond=None)
+            # a step longer than the gate (or a turn over 0.2 rad) leaves the
+            # linearisation behind: shortened, it converges instead of running off
+            x[:3] *= min(1.0, 0.2 / max(float(np.linalg.norm(x[:3])), 1e-12))
+            x[3:] *= min(1.0, 0.5 * gate / max(float(np.linalg.norm(x[3:])), 1e-12))
             rot = matrix_from_rotvec(x[:3])
             new = np.eye(4)
             new[:3, :3] = rot @ pose[:3, :3]
