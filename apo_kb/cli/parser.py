@@ -211,7 +211,8 @@ COMMANDS = {
         "the hand by a superquadric fit, and clean the pose up from the recognised\n"
         "relation. Reads the cameras, frames, model library and first state only,\n"
         "never truth/. Writes DIR/demonstration.yaml, one scene a state and\n"
-        "observation.json; 'apo-kb run DIR' then gives the program.",
+        "observation.json; 'apo-kb run DIR/demonstration.yaml' then gives the\n"
+        "program.",
         ["apo-kb observe castle_rec --out castle_observed",
          "apo-kb observe castle_rec --out castle_observed --json",
          "apo-kb run castle_rec"],

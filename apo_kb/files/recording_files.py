@@ -268,7 +268,7 @@ def observed_demonstration_files(initial_scene: dict, worlds, steps, source: str
             t = w.objects[o["id"]].object2world
             if not o.get("fixed", False):
                 o["pose"] = {"position": json_rounded(t[:3, 3]), "quaternion": json_rounded(quaternion_from_matrix(t[:3, :3]))}
-        name = "s0_initial.yaml"
+        name = "s00_initial.yaml"   # two digits: a folder of scenes is taken in name order
         if k:
             st = steps[k - 1]
             doc["description"] = f"observed in {source}: step {k}, {st.manipulated} moved (frames " \
@@ -277,7 +277,7 @@ def observed_demonstration_files(initial_scene: dict, worlds, steps, source: str
             doc.pop("hand", None)
             if w.hand is not None:
                 doc["hand"] = {"position": json_rounded(w.hand)}
-            name = f"s{k}_{st.manipulated}.yaml"
+            name = f"s{k:02d}_{st.manipulated}.yaml"
         states.append({"scene": name} | ({"manipulated": steps[k - 1].manipulated} if k else {}))
         files[name] = yaml.safe_dump(doc, sort_keys=False)
     files["demonstration.yaml"] = yaml.safe_dump({"kind": "demonstration",
