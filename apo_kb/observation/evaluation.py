@@ -20,10 +20,30 @@ from .registration import pose_error, surface_model, symmetry_axes
 __all__ = ["Evaluation", "evaluate", "same_program"]
 
 
+def _significant(commands, mm, deg):
+    """The commands without the motions that move the tool and the object by less
+    than ``mm`` and ``deg`` (a 0.9-degree turn is within 1 degree of none)."""
+    out, last = [], None
+    for c in commands:
+        if c["command"] in ("move", "rotate") and last is not None and c.get("tcp") and last.get("tcp"):
+            small = True
+            for key in ("tcp", "object"):
+                p, q = pose_from_json(c[key]), pose_from_json(last[key])
+                small &= (np.linalg.norm(p[:3, 3] - q[:3, 3]) <= mm
+                          and rotation_angle_deg(p[:3, :3].T @ q[:3, :3]) <= deg)
+            if small:
+                continue
+        out.append(c)
+        last = c
+    return out
+
+
 def same_program(a, b, mm: float = 1.0, deg: float = 1.0) -> tuple[bool, bool]:
     """``(equal, equal in positions)`` of two steps' commands (contract JSON):
-    the same commands, every tool-centre-point and object position within
-    ``mm``, and (for ``equal``) every orientation within ``deg``."""
+    the same commands once motions smaller than ``mm`` and ``deg`` are left out,
+    every tool-centre-point and object position within ``mm``, and (for
+    ``equal``) every orientation within ``deg``."""
+    a, b = _significant(a, mm, deg), _significant(b, mm, deg)
     if [c["command"] for c in a] != [c["command"] for c in b]:
         return False, False
     exact = positions = True

@@ -107,3 +107,19 @@ def test_demonstration_folder_and_errors(tmp_path):
     (tmp_path / "e.yaml").write_text("kind: demonstration\nstates:\n  - {scene: a.yaml}\n")
     with pytest.raises(InputError, match=r"expected states to have at least 2 item"):
         load_demonstration(tmp_path / "e.yaml")
+
+
+@pytest.mark.parametrize("demo", ["papers/001_castle/demonstration.yaml", "papers/000_assembly/demonstration.yaml",
+                                  "papers/000_bar/demonstration.yaml", "curved/bolt_unthreaded.demonstration.yaml",
+                                  "curved/nut_wrong_pitch.demonstration.yaml"])
+def test_a_demonstrations_objects_keep_their_shapes_and_features(demo):
+    """A part does not change its shape, thread or grasps by being moved; an
+    observer knows only the first state's (a nut's pitch once changed between
+    the states of a demonstration)."""
+    from apo_kb.files.reading import read_document
+    from apo_kb.files.scene_files import scene_documents
+
+    docs = [read_document(p).data for p, _, _ in scene_documents(SCENES / demo)]
+    first = {o["id"]: {k: v for k, v in o.items() if k != "pose"} for o in docs[0]["objects"]}
+    for d in docs[1:]:
+        assert {o["id"]: {k: v for k, v in o.items() if k != "pose"} for o in d["objects"]} == first
