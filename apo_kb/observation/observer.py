@@ -372,22 +372,28 @@ def _difference(source, cameras, seg, opts):
     befores, noise_b = zip(*[still_depth([source.depth_mm(c, f) for f in seg.still_before]) for c in cameras])
     afters, noise_a = zip(*[still_depth([source.depth_mm(c, f) for f in seg.still_after]) for c in cameras])
     noise = float(max(max(noise_b), max(noise_a)))
-    left, arrived = [], []
+    left, arrived, masks = [], [], []
     for cam, b, a in zip(cameras, befores, afters):
         ch = depth_change(b, a, noise, opts.change)
         left.append(cam.points_from_depth(b, ch.left))
         arrived.append(cam.points_from_depth(a, ch.arrived))
-    return afters, noise, np.concatenate(left), arrived
+        masks.append(ch.arrived)
+    return afters, noise, np.concatenate(left), arrived, masks
 
 
-def _moved_points(cameras, afters, arrived, others, model, noise, opts):
+def _moved_points(cameras, afters, arrived, masks, others, model, noise, opts):
     """The moved object's points (n, 3), normals (n, 3) and the eye of the
-    camera that saw each (n, 3), from the after images."""
+    camera that saw each (n, 3), from the after images: the pixels that came
+    nearer, and the unchanged ones near them that no other object explains (a
+    part put down where it overlaps its old place)."""
     pts, nrm, eyes = [], [], []
-    for cam, a, arr in zip(cameras, afters, arrived):
+    for cam, a, arr, came in zip(cameras, afters, arrived, masks):
         near = _near_mask(cam, a, arr, model.radius + 10.0)
-        q, qn = object_points(cam.points_from_depth(a, near), cam.normals_from_depth(a, near), arr, others,
-                              model.radius + 10.0, noise, opts.change)
+        q, qn = object_points(cam.points_from_depth(a, near & ~came), cam.normals_from_depth(a, near & ~came), arr,
+                              others, model.radius + 10.0, noise, opts.change)
+        # a nut on a stud lies within a noise-wide band of the stud: what changed is the nut's
+        q = np.vstack([cam.points_from_depth(a, near & came), q])
+        qn = np.vstack([cam.normals_from_depth(a, near & came), qn])
         pts.append(q)
         nrm.append(qn)
         eyes.append(np.broadcast_to(cam.eye, q.shape))
@@ -424,7 +430,7 @@ def _equal_fits(fits, model, models, m, r_prev, opts):
 def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
     """The world after step ``k`` (segment ``seg``) and what was found in it."""
     t0 = time.process_time()
-    afters, noise, left, arrived = _difference(source, cameras, seg, opts)
+    afters, noise, left, arrived, masks = _difference(source, cameras, seg, opts)
     votes = _left_votes(cur, models, left, opts.change.explained_mm + 2.0 * noise)
     if not votes or max(votes.values()) < 10:
         raise InputError(f"step {k} (frames {seg.first}-{seg.last}): expected an object of the library to "
@@ -434,7 +440,7 @@ def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
     everything = np.concatenate(arrived)
     centre = np.median(everything, axis=0) if len(everything) else np.zeros(3)
     others = models.others(cur, m, centre, model.radius + 15.0)
-    pts, nrm, eyes = _moved_points(cameras, afters, arrived, others, model, noise, opts)
+    pts, nrm, eyes = _moved_points(cameras, afters, arrived, masks, others, model, noise, opts)
     if len(pts) < 30:
         raise InputError(f"step {k} ({m}, frames {seg.first}-{seg.last}): expected the moved object to be "
                          f"seen where it arrived; found {len(pts)} points")
