@@ -293,13 +293,11 @@ def record(demonstration, out, cameras: int = 3, noise_mm: float = 0.0, fps: flo
     moved = [st["manipulated"] for st in program["steps"]]
     cams = _recording_cameras(worlds, moved, n, size, mpu)
     writer = RecordingWriter(out)
-    count = [0]
 
     def frame(k, t, cam, grey, depth):
         writer.frame(k, t, cam, grey, depth)
         if on_frame is not None and cam is cams[-1]:
             on_frame(k)
-        count[0] = k
 
     try:
         truth = record_frames(worlds, program["steps"], cams, opts, frame, mpu)

@@ -36,10 +36,8 @@ def cmd_record(args) -> int:
     from ..facade import record
 
     size = _size(args.size)
-    frames = {"n": 0}
 
     def on_frame(k):
-        frames["n"] = k + 1
         if sys.stderr.isatty() and k % 10 == 0:
             sys.stderr.write(f"\rrecorded {k + 1} frames")
             sys.stderr.flush()
@@ -65,8 +63,7 @@ def observed_table(steps) -> str:
     rows = [head]
     for s in steps:
         rows.append((str(s.index), f"{s.segment.first}-{s.segment.last}", s.manipulated, str(s.points),
-                     f"{s.rms:.2f} mm",
-                     f"{float(((s.cleaned2world - s.observed2world)[:3, 3] ** 2).sum() ** 0.5):.2f} mm",
+                     f"{s.rms:.2f} mm", f"{s.cleanup_mm:.2f} mm",
                      "seen" if s.hand is not None else "-", s.grasp or "-"))
     widths = [max(len(r[i]) for r in rows) for i in range(len(head))]
     lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]

@@ -25,7 +25,7 @@ from ..robot.grasp import hand_distance
 from .alignment import align_orientation
 from .changes import ChangeOptions, depth_change, object_points, still_depth
 from .hand import fit_superquadric, hand_region
-from .registration import (cube_rotations, least_turn, register, starts_about, surface_model, symmetric_poses, symmetries,
+from .registration import (cube_rotations, least_turn, same_pose, register, starts_about, surface_model, symmetric_poses, symmetries,
                            symmetry_axes)
 from .segmentation import changed_pixels, segments_from_changes
 
@@ -90,7 +90,6 @@ class ObservedStep:
     inliers: float
     rms: float
     conflicts: float
-    alternatives: int
     points: int
     noise_mm: float
     hand: object = None
@@ -100,16 +99,20 @@ class ObservedStep:
     seconds: float = 0.0
     equal_fits: tuple = ()
 
+    @property
+    def cleanup_mm(self) -> float:
+        """How far the recognition's clean-up moved the observed pose."""
+        return float(np.linalg.norm(self.cleaned2world[:3, 3] - self.observed2world[:3, 3]))
+
     def to_dict(self) -> dict:
         from ..robot.renderers import pose_json
         return {"step": self.index, **self.segment.to_dict(), "manipulated": self.manipulated,
                 "votes": self.votes, "fitted_pose": pose_json(self.fitted2world),
                 "aligned_deg": json_rounded(self.aligned_deg), "observed_pose": pose_json(self.observed2world),
                 "cleaned_pose": pose_json(self.cleaned2world),
-                "cleanup_mm": json_rounded(float(np.linalg.norm(self.cleaned2world[:3, 3]
-                                                                - self.observed2world[:3, 3]))),
+                "cleanup_mm": json_rounded(self.cleanup_mm),
                 "fit": {"inliers": json_rounded(self.inliers), "rms": json_rounded(self.rms),
-                        "conflicts": json_rounded(self.conflicts), "alternatives": self.alternatives,
+                        "conflicts": json_rounded(self.conflicts), "alternatives": len(self.equal_fits),
                         "points": self.points},
                 "equal_fits": [pose_json(self.cleaned2world @ np.linalg.inv(self.fitted2world) @ f)
                                for f in self.equal_fits],
@@ -189,6 +192,18 @@ def _left_votes(world, models, left_pts, tol) -> dict:
     return votes
 
 
+def _facing_pixels(points, normals, pose, cam):
+    """The pixels (u, v) (k,) int and depths (k,) of the model samples (object
+    frame) that, posed, face ``cam`` and fall inside its image."""
+    p = points @ pose[:3, :3].T + pose[:3, 3]
+    n = normals @ pose[:3, :3].T
+    uv, z = cam.pixels_from_points(p[np.einsum("ij,ij->i", n, cam.eye - p) > 0])
+    u, v = np.round(uv[:, 0]).astype(int), np.round(uv[:, 1]).astype(int)
+    w, h = cam.size
+    ok = (z > 0) & (u >= 0) & (u < w) & (v >= 0) & (v < h)
+    return u[ok], v[ok], z[ok]
+
+
 def _free_space(model, cameras, afters, noise):
     """``share(pose)`` of the posed model's camera-facing samples that lie clearly
     in front of what a camera saw there."""
@@ -197,18 +212,12 @@ def _free_space(model, cameras, afters, noise):
     margin = 4.0 + 3.0 * noise
 
     def share(pose):
-        p = pts0 @ pose[:3, :3].T + pose[:3, 3]
-        n = nrm0 @ pose[:3, :3].T
         bad = tot = 0
         for cam, after in zip(cameras, afters):
-            facing = np.einsum("ij,ij->i", n, cam.eye - p) > 0
-            uv, z = cam.pixels_from_points(p[facing])
-            u, v = np.round(uv[:, 0]).astype(int), np.round(uv[:, 1]).astype(int)
-            w, h = cam.size
-            ok = (z > 0) & (u >= 0) & (u < w) & (v >= 0) & (v < h)
-            seen = after[v[ok], u[ok]]
-            tot += int(ok.sum())
-            bad += int(np.count_nonzero((seen > 0) & (z[ok] < seen - margin)))
+            u, v, z = _facing_pixels(pts0, nrm0, pose, cam)
+            seen = after[v, u]
+            tot += len(z)
+            bad += int(np.count_nonzero((seen > 0) & (z < seen - margin)))
         return bad / tot if tot else 0.0
 
     return share
@@ -216,15 +225,8 @@ def _free_space(model, cameras, afters, noise):
 
 def _in_place_mask(model, pose, cam, after, tol=3.0):
     """Pixels of the after image that the posed model explains."""
-    p = model.points @ pose[:3, :3].T + pose[:3, 3]
-    n = model.normals @ pose[:3, :3].T
-    p = p[np.einsum("ij,ij->i", n, cam.eye - p) > 0]
-    uv, z = cam.pixels_from_points(p)
-    u, v = np.round(uv[:, 0]).astype(int), np.round(uv[:, 1]).astype(int)
-    w, h = cam.size
-    ok = (z > 0) & (u >= 0) & (u < w) & (v >= 0) & (v < h)
-    m = np.zeros((h, w), bool)
-    u, v, z = u[ok], v[ok], z[ok]
+    u, v, z = _facing_pixels(model.points, model.normals, pose, cam)
+    m = np.zeros(after.shape, bool)
     hit = np.abs(after[v, u] - z) < tol
     m[v[hit], u[hit]] = True
     return m
@@ -302,10 +304,6 @@ def _round_turn(model, object2world, r_prev, within_deg: float):
     t[:3, :3] = best
     t[:3, 3] = c - best @ model.centre
     return t
-
-
-def _close(a, b, mm: float = 1.0, deg: float = 2.0) -> bool:
-    return bool(np.linalg.norm(a[:3, 3] - b[:3, 3]) < mm and rotation_angle_deg(a[:3, :3].T @ b[:3, :3]) < deg)
 
 
 def _decide(tied, r_prev, grasps, hand):
@@ -422,7 +420,7 @@ def _equal_fits(fits, model, models, m, r_prev, opts):
     same = symmetric_poses(model, fits[0].object2world, models.symmetries(m))
     tied = [replace(fits[0], object2world=p) for p in same]
     tied += [f for f in fits[1:] if f.score >= fits[0].score - opts.tie
-             and not any(_close(f.object2world, p) for p in same)]
+             and not any(same_pose(f.object2world, p) for p in same)]
     axes = models.axes(m)
     return [replace(f, object2world=least_turn(model, f.object2world, r_prev, axes)) for f in tied]
 
@@ -470,5 +468,5 @@ def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
     # the chosen pose first, then the others that fit as well (a symmetric part)
     equal = (fit.object2world,) + tuple(f.object2world for f in tied if f is not fit)
     return after, ObservedStep(k, seg, m, votes, fit.object2world, aligned.angle_deg, observed, cleaned,
-                               fit.inliers, fit.rms, fit.conflicts, len(tied), len(pts), noise, sq, hand_frame,
+                               fit.inliers, fit.rms, fit.conflicts, len(pts), noise, sq, hand_frame,
                                grasp, problem, time.process_time() - t0, equal)

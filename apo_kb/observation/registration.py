@@ -22,7 +22,8 @@ import numpy as np
 from ..geometry.poses import matrix_about_axis, matrix_from_rotvec, rotation_angle_deg
 
 __all__ = ["SurfaceModel", "surface_model", "Fit", "register", "cube_rotations", "starts_about",
-           "symmetry_axes", "least_turn", "pose_error", "symmetries", "symmetric_poses", "NORMAL_WEIGHT"]
+           "symmetry_axes", "least_turn", "pose_error", "symmetries", "symmetric_poses", "same_pose",
+           "NORMAL_WEIGHT"]
 
 #: How far apart (mm) two unit normals at right angles count, in matching.
 NORMAL_WEIGHT = 8.0
@@ -244,19 +245,20 @@ def register(model: SurfaceModel, points, normals, eyes, start_rotations, inlier
         enough = keep if fine and max(g.score for g in fine) >= 0.8 else 3 * keep
         if len(fine) >= enough:
             break
-        if any(_same(f.object2world, g.object2world) for g in fine):
+        if any(same_pose(f.object2world, g.object2world) for g in fine):
             continue
         pose = _icp(model, f.object2world, qf, nf, ef, (gate0 / 2, 3 * inlier, inlier), 10)
         fit = _assess(model, pose, qf, nf, ef, inlier, free_space)
-        if not any(_same(fit.object2world, g.object2world) for g in fine):
+        if not any(same_pose(fit.object2world, g.object2world) for g in fine):
             fine.append(fit)
     fine.sort(key=lambda f: (-round(f.score, 3), f.rms))
     return fine
 
 
-def _same(a, b, mm: float = 1.0, deg: float = 2.0) -> bool:
-    return (np.linalg.norm(a[:3, 3] - b[:3, 3]) < mm
-            and rotation_angle_deg(a[:3, :3].T @ b[:3, :3]) < deg)
+def same_pose(a, b, mm: float = 1.0, deg: float = 2.0) -> bool:
+    """True when two poses (4, 4) are within ``mm`` and ``deg`` of each other."""
+    return bool(np.linalg.norm(a[:3, 3] - b[:3, 3]) < mm
+                and rotation_angle_deg(a[:3, :3].T @ b[:3, :3]) < deg)
 
 
 def starts_about(r_prev, yaw_steps_deg=(30.0, 60.0)) -> list[list[np.ndarray]]:

@@ -157,11 +157,9 @@ def _at(tr: _Track, t: float):
 
 def _rest_pose(worlds) -> np.ndarray:
     """The hand's resting place: above the far corner of the parts, pointing down."""
-    lo = np.min([o.aabb[0] for w in worlds for o in w.objects.values() if not o.fixed], axis=0)
     hi = np.max([o.aabb[1] for w in worlds for o in w.objects.values() if not o.fixed], axis=0)
     t = np.diag([1.0, -1.0, -1.0, 1.0])
     t[:3, 3] = (hi[0] + 40.0, hi[1] + 40.0, hi[2] + 220.0)
-    del lo
     return t
 
 
