@@ -26,6 +26,7 @@ from __future__ import annotations
 import logging
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -33,7 +34,7 @@ from ..errors import ApoInternalError, InputError
 from ..tolerances import DEFAULT_ANGLE_DEG, MAX_ANGLE_DEG, ZERO_LENGTH
 from .cones import (antipodal_pairs, deepest_facet_direction, min_norm_point, pairs, polygon_corners,
                     polygon_corners_hull)
-from .grouping import DirectionalGroup, group_directions
+from .grouping import DirectionalGroup, Grouping, grouping_of
 from .relations import RELATIONS
 from .vectors import canonical_sign, cross3, cross_rows, json_rounded, plane_basis_from_normal, row_norms
 
@@ -70,7 +71,9 @@ class Classification:
         Representative directions, by name (see :data:`RELATIONS`): unit (3,)
         arrays, or (k, 3) arrays for ``corners`` and ``ends``.
     groups : tuple of DirectionalGroup
-        The contact directional groups.
+        The contact directional groups (built when first asked for).
+    grouping : Grouping
+        The same groups as arrays.
     margin_deg : float or None
         For full-dimensional regions, the angle by which the centre direction
         clears every contact plane (the largest possible).
@@ -83,14 +86,19 @@ class Classification:
     lin: int
     region: str
     directions: dict = field(default_factory=dict)
-    groups: tuple[DirectionalGroup, ...] = ()
+    grouping: Grouping = field(default_factory=lambda: grouping_of(np.zeros((0, 3))), repr=False)
     margin_deg: float | None = None
     tolerance_deg: float = DEFAULT_ANGLE_DEG
 
     def __repr__(self) -> str:
         c = self.centre
         centre = "" if c is None else ", centre (" + ", ".join(f"{round(float(x), 6) + 0.0:g}" for x in c) + ")"
-        return f"Classification({self.name}: {self.region}, {len(self.groups)} directional groups{centre})"
+        return f"Classification({self.name}: {self.region}, {len(self.grouping.counts)} directional groups{centre})"
+
+    @cached_property
+    def groups(self) -> tuple[DirectionalGroup, ...]:
+        """The contact directional groups, largest first."""
+        return self.grouping.groups
 
     @property
     def centre(self) -> np.ndarray | None:
@@ -117,8 +125,6 @@ class Classification:
             "margin_deg": json_rounded(self.margin_deg),
             "tolerance_deg": self.tolerance_deg,
         }
-
-
 
 
 # ----------------------------------------------------------------------------------
@@ -178,14 +184,6 @@ def _check_tolerance(tolerance_deg) -> float:
 
 
 # ----------------------------------------------------------------------------------
-# grouping
-
-
-
-
-
-
-# ----------------------------------------------------------------------------------
 # the classifier
 
 
@@ -226,15 +224,15 @@ def classify(normals, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> Classificatio
     """
     tol = _check_tolerance(tolerance_deg)
     unit = check_normals(normals)
-    groups = tuple(group_directions(unit, tol))
-    dirs = np.array([g.direction for g in groups]).reshape(-1, 3)
+    grouping = grouping_of(unit, tol)
+    dirs = grouping.directions
     name, directions, margin = _classify_directions(dirs, tol)
     info = RELATIONS[name]
     result = Classification(name=name, dim=info.dim, lin=info.lin, region=info.region,
-                            directions=directions, groups=groups, margin_deg=margin,
+                            directions=directions, grouping=grouping, margin_deg=margin,
                             tolerance_deg=tol)
     _verify(result, dirs)
-    log.debug("classified %d normals in %d groups as %s", len(unit), len(groups), name)
+    log.debug("classified %d normals in %d groups as %s", len(unit), len(dirs), name)
     return result
 
 
@@ -321,8 +319,6 @@ def _plane_fit(d: np.ndarray, lsq_normal: np.ndarray, sin_tol: float) -> np.ndar
     return None
 
 
-
-
 def _largest_gap(d: np.ndarray, e1: np.ndarray, e2: np.ndarray):
     """Largest circular gap between the directions' angles in the plane (e1, e2).
 
@@ -336,10 +332,10 @@ def _largest_gap(d: np.ndarray, e1: np.ndarray, e2: np.ndarray):
         ``start + gap + 90``, of width ``gap - 180``, centred on
         ``start + gap / 2 + 180``.
     """
-    ang = sorted(np.degrees(np.arctan2(d @ e2, d @ e1)).tolist())
-    ang.append(ang[0] + 360.0)
-    gap, k = max((ang[i + 1] - ang[i], i) for i in range(len(ang) - 1))
-    return gap, ang[k]
+    ang = np.sort(np.degrees(np.arctan2(d @ e2, d @ e1)))
+    gaps = np.diff(np.append(ang, ang[0] + 360.0))
+    k = int(np.argmax(gaps))
+    return float(gaps[k]), float(ang[k])
 
 
 def _dir_in_plane(deg: float, e1, e2) -> np.ndarray:
@@ -383,14 +379,32 @@ def _classify_spatial(d: np.ndarray, tol: float, sin_tol: float):
 
 
 def _antipodal_axes(d: np.ndarray, tol: float) -> list[np.ndarray]:
-    """Distinct axes of direction pairs within ``tol`` of opposite."""
+    """Distinct axes of direction pairs within ``tol`` of opposite.
+
+    Beyond three, more axes decide nothing: one axis leaves a plane, two a line,
+    three independent ones nothing. Of many pairs, the first axis is kept, then
+    the axis least parallel to it, then the one farthest from their plane."""
     cos_tol = math.cos(math.radians(tol))
     if len(d) <= _FEW:
         i, j = pairs(len(d))
-        hits = np.flatnonzero(np.einsum("ij,ij->i", d[i], d[j]) <= -cos_tol)
     else:
         i, j = antipodal_pairs(d, tol)
-        hits = np.flatnonzero(np.einsum("ij,ij->i", d[i], d[j]) <= -cos_tol) if len(i) else np.zeros(0, int)
+    if not len(i):
+        return []
+    hits = np.flatnonzero(np.einsum("ij,ij->i", d[i], d[j]) <= -cos_tol)
+    if len(hits) > _FEW:
+        u = d[i[hits]] - d[j[hits]]
+        u = u / row_norms(u)[:, None]
+        first = u[0]
+        k = int(np.argmin(np.abs(u @ first)))
+        if abs(float(u[k] @ first)) >= cos_tol:
+            return [first]
+        second = u[k]
+        w = cross3_np(first, second)
+        w = w / _length(w)
+        k3 = int(np.argmax(np.abs(u @ w)))
+        third = [u[k3]] if abs(float(u[k3] @ w)) > math.sin(math.radians(tol)) else []
+        return [first, second] + third
     axes: list[np.ndarray] = []
     for h in hits.tolist():
         u = d[i[h]] - d[j[h]]
@@ -457,38 +471,6 @@ def _classify_no_axis(d: np.ndarray, tol: float, sin_tol: float, p: np.ndarray):
     if w is not None and value >= -sin_tol:
         return "3d-h", {"direction": w}, None
     return "3d-i", {}, None
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
 
 
 # Directions a classification reports that lie in the admissible region; the

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
 from ..tolerances import DEFAULT_ANGLE_DEG
 from .vectors import json_rounded
 
-__all__ = ["DirectionalGroup", "group_directions"]
+__all__ = ["DirectionalGroup", "Grouping", "group_directions", "grouping_of"]
 
 
 @dataclass(frozen=True)
@@ -40,6 +41,37 @@ class DirectionalGroup:
         return f"DirectionalGroup(direction=({d}), count={self.count})"
 
 
+@dataclass(frozen=True)
+class Grouping:
+    """Directional groups as arrays: what the classifier needs, without one
+    object a group (a finely tessellated ball in a socket makes thousands).
+
+    Attributes
+    ----------
+    labels : (n,) int
+        The group of each input direction.
+    directions : (g, 3) float
+        Unit direction of each group (normalised mean of its members).
+    counts : (g,) int
+        Members of each group; groups are ordered by decreasing count, then by
+        their first member.
+    """
+
+    labels: np.ndarray
+    directions: np.ndarray
+    counts: np.ndarray
+
+    @cached_property
+    def groups(self) -> tuple[DirectionalGroup, ...]:
+        """The groups as :class:`DirectionalGroup` objects, in order."""
+        if not len(self.counts):
+            return ()
+        order = np.argsort(self.labels, kind="stable")
+        cuts = np.cumsum(self.counts)[:-1]
+        return tuple(DirectionalGroup(self.directions[k], int(self.counts[k]), tuple(m.tolist()))
+                     for k, m in enumerate(np.split(order, cuts)))
+
+
 def group_directions(unit: np.ndarray, tolerance_deg: float = DEFAULT_ANGLE_DEG
                      ) -> list[DirectionalGroup]:
     """Merge unit directions closer than the tolerance into directional groups.
@@ -47,10 +79,11 @@ def group_directions(unit: np.ndarray, tolerance_deg: float = DEFAULT_ANGLE_DEG
     Directions that lie within ``tolerance_deg`` of a common direction are one
     direction: directions are linked when within twice the tolerance of each
     other, each connected set becomes a group, and a set wider than that (a
-    finely tessellated curved face chains its facets) is split around mutually
-    farthest directions, so that no member lies farther than the tolerance from
-    its group's direction. The result depends only on the geometry, not on the
-    input order.
+    finely tessellated curved face chains its facets) is split, so that no
+    member lies farther than the tolerance from its group's direction: around
+    mutually farthest directions, or, above ``_GRID_LIMIT`` members, by the
+    cells of a grid on the sphere. The result depends only on the geometry, not
+    on the input order.
 
     Parameters
     ----------
@@ -64,37 +97,67 @@ def group_directions(unit: np.ndarray, tolerance_deg: float = DEFAULT_ANGLE_DEG
     groups : list of DirectionalGroup
         Sorted by decreasing count, then by first member.
     """
+    return list(grouping_of(unit, tolerance_deg).groups)
+
+
+def grouping_of(unit: np.ndarray, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> Grouping:
+    """The groups of :func:`group_directions` as arrays, in O(n log n) time and
+    O(n) memory.
+
+    Parameters
+    ----------
+    unit : (n, 3) float
+        Unit directions.
+    tolerance_deg : float
+        Merge angle in degrees.
+    """
     n = len(unit)
     if n == 0:
-        return []
+        return Grouping(np.zeros(0, dtype=np.intp), np.zeros((0, 3)), np.zeros(0, dtype=np.intp))
     cos_tol = math.cos(math.radians(tolerance_deg))
-    if n == 1:
-        return [DirectionalGroup(unit[0].copy(), 1, (0,))]
+    mean = unit.sum(axis=0)
+    norm = math.sqrt(float(mean @ mean))
+    if norm > 0 and float((unit @ mean).min()) >= cos_tol * norm:  # one group: repeats of one normal
+        return Grouping(np.zeros(n, dtype=np.intp), (mean / norm)[None, :], np.array([n]))
     labels = _components(unit, tolerance_deg) if n > _DENSE_LIMIT else _dense_components(unit, tolerance_deg)
-    members: dict[int, list[int]] = {}
-    for i, lab in enumerate(labels.tolist()):
-        members.setdefault(lab, []).append(i)
-    parts = list(members.values())
-    inverse = np.empty(n, dtype=np.intp)
-    for k, idx in enumerate(parts):
-        inverse[idx] = k
-    sums = np.zeros((len(parts), 3))
-    np.add.at(sums, inverse, unit)
-    means = sums / np.sqrt(np.einsum("ij,ij->i", sums, sums))[:, None]
-    member_cos = np.einsum("ij,ij->i", unit, means[inverse])
-    groups = []
-    if (member_cos >= cos_tol).all():
-        for k, idx in enumerate(parts):
-            groups.append(DirectionalGroup(means[k], len(idx), tuple(idx)))
-    else:
-        wide = (member_cos < cos_tol).tolist()
-        for k, idx in enumerate(parts):
-            if any(wide[i] for i in idx):
-                groups.extend(_split_wide(unit, np.array(idx), cos_tol))
-            else:
-                groups.append(DirectionalGroup(means[k], len(idx), tuple(idx)))
-    groups.sort(key=lambda g: (-g.count, g.members[0]))
-    return groups
+    _, labels = np.unique(labels, return_inverse=True)
+    labels = labels.reshape(-1)
+    count = int(labels.max()) + 1
+    means = _unit_rows(_sums(labels, unit, count))
+    wide = np.zeros(count, dtype=bool)
+    wide[labels[np.einsum("ij,ij->i", unit, means[labels]) < cos_tol]] = True
+    if wide.any():
+        labels = labels.copy()
+        order = np.argsort(labels, kind="stable")  # members by component, in input order
+        bounds = np.searchsorted(labels[order], np.arange(count + 1))
+        for k in np.flatnonzero(wide).tolist():
+            idx = order[bounds[k]:bounds[k + 1]]
+            local = _split_grid(unit[idx], tolerance_deg) if len(idx) > _GRID_LIMIT else \
+                _split_farthest(unit[idx], cos_tol)
+            labels[idx] = np.where(local == 0, k, count + local - 1)
+            count += int(local.max())
+    return _ordered(unit, labels, count)
+
+
+def _ordered(unit: np.ndarray, labels: np.ndarray, count: int) -> Grouping:
+    """Groups renumbered by decreasing count, then first member."""
+    counts = np.bincount(labels, minlength=count)
+    first = np.full(count, len(labels), dtype=np.intp)
+    np.minimum.at(first, labels, np.arange(len(labels)))
+    order = np.lexsort((first, -counts))
+    rank = np.empty(count, dtype=np.intp)
+    rank[order] = np.arange(count)
+    labels = rank[labels]
+    return Grouping(labels, _unit_rows(_sums(labels, unit, count)), counts[order])
+
+
+def _unit_rows(a: np.ndarray) -> np.ndarray:
+    return a / np.sqrt(np.einsum("ij,ij->i", a, a))[:, None]
+
+
+def _sums(inverse: np.ndarray, unit: np.ndarray, count: int) -> np.ndarray:
+    """Row sums (count, 3) of ``unit`` by label (np.add.at is ten times slower)."""
+    return np.stack([np.bincount(inverse, weights=unit[:, c], minlength=count) for c in range(3)], axis=1)
 
 
 #: Above this many directions the links come from a KD-tree (O(n log n) time,
@@ -122,47 +185,97 @@ def _dense_components(unit: np.ndarray, tolerance_deg: float) -> np.ndarray:
 
 
 def _components(unit: np.ndarray, tolerance_deg: float) -> np.ndarray:
-    """The same labels (each component's smallest index) in O(n log n): unit
-    vectors within an angle a of each other are within the chord 2 sin(a / 2).
-    Directions are binned in cells of a side so small that a cell's members
-    are all linked (a cluster of repeats costs nothing), and cells up to two
-    apart are linked when a KD-tree finds two members within the chord."""
-    from scipy.spatial import cKDTree  # heavy: only sets of many directions need it
+    """The same labels (each component's smallest index) in O(n log n) time and
+    O(n) memory: unit vectors within an angle a of each other are within the
+    chord 2 sin(a / 2). Directions are binned in cells of a side so small that a
+    cell's members are all linked (a cluster of repeats costs nothing). Two
+    cells up to two apart are surely linked when their members nearest their
+    means are within the chord, surely not when their bounding boxes are
+    farther; only the pairs between, and only those not yet joined, are
+    decided member by member (KD-tree)."""
+    from scipy.sparse import coo_matrix  # heavy: only sets of many directions need it
+    from scipy.sparse.csgraph import connected_components
 
     n = len(unit)
     chord = 2.0 * math.sin(math.radians(tolerance_deg)) * (1 + 1e-12)  # the chord of twice the tolerance
-    keys = np.floor(unit / (chord / math.sqrt(3.0))).astype(np.int64)
-    cells: dict[tuple, list[int]] = {}
-    for i, k in enumerate(map(tuple, keys.tolist())):
-        cells.setdefault(k, []).append(i)
-    parent = {k: k for k in cells}
+    side = chord / math.sqrt(3.0)
+    base = int(math.ceil(1.0 / side)) + 3
+    width = 2 * base + 1
+    k = np.floor(unit / side).astype(np.int64) + base
+    packed = (k[:, 0] * width + k[:, 1]) * width + k[:, 2]
+    cell_keys, first, cell_of = np.unique(packed, return_index=True, return_inverse=True)
+    m = len(cell_keys)
+    if m == 1:
+        return np.zeros(n, dtype=np.intp)
+    order = np.argsort(cell_of, kind="stable")
+    starts = np.searchsorted(cell_of[order], np.arange(m))
+    by_cell = unit[order]
+    lo = np.minimum.reduceat(by_cell, starts, axis=0)
+    hi = np.maximum.reduceat(by_cell, starts, axis=0)
+    counts = np.diff(np.append(starts, n))
+    means = _sums(cell_of, unit, m) / counts[:, None]
+    dist = np.einsum("ij,ij->i", unit - means[cell_of], unit - means[cell_of])
+    nearest = np.lexsort((dist, cell_of))[starts]  # each cell's member nearest its mean
+    reps = unit[nearest]
+    a_parts, b_parts = [], []
+    for dx, dy, dz in _HALF_NEIGHBOURS:
+        want = cell_keys + ((dx * width + dy) * width + dz)
+        pos = np.minimum(np.searchsorted(cell_keys, want), m - 1)
+        hit = np.flatnonzero(cell_keys[pos] == want)
+        a_parts.append(hit)
+        b_parts.append(pos[hit])
+    a, b = np.concatenate(a_parts), np.concatenate(b_parts)
+    rep_d = reps[a] - reps[b]
+    sure = np.einsum("ij,ij->i", rep_d, rep_d) <= chord * chord
+    gap = np.maximum(0.0, np.maximum(lo[b] - hi[a], lo[a] - hi[b]))
+    maybe = ~sure & (np.einsum("ij,ij->i", gap, gap) <= chord * chord)
 
-    def find(k):
-        while parent[k] != k:
-            parent[k] = parent[parent[k]]
-            k = parent[k]
-        return k
+    def components(pa, pb):
+        graph = coo_matrix((np.ones(len(pa), dtype=np.int8), (pa, pb)), shape=(m, m))
+        return connected_components(graph, directed=False)[1]
 
-    trees: dict[tuple, object] = {}
-    for k, idx in cells.items():
-        for d in _HALF_NEIGHBOURS:
-            other = (k[0] + d[0], k[1] + d[1], k[2] + d[2])
-            if other not in cells or find(k) == find(other):
-                continue
-            a, b = (k, other) if len(cells[k]) >= len(cells[other]) else (other, k)
-            if a not in trees:
-                trees[a] = cKDTree(unit[cells[a]])
-            dist, _ = trees[a].query(unit[cells[b]], k=1, distance_upper_bound=chord)
-            if np.isfinite(dist).any():
-                parent[find(k)] = find(other)
-    labels = np.empty(n, dtype=np.intp)
-    first: dict[tuple, int] = {}
-    for k, idx in cells.items():
-        root = find(k)
-        first[root] = min(first.get(root, n), idx[0])
-    for k, idx in cells.items():
-        labels[idx] = first[find(k)]
-    return labels
+    comp = components(a[sure], b[sure])
+    maybe &= comp[a] != comp[b]
+    if maybe.any():
+        pa, pb = a[maybe], b[maybe]
+        linked = _cells_linked(by_cell, starts, counts, pa, pb, chord)
+        if linked.any():
+            comp = components(np.concatenate([a[sure], pa[linked]]), np.concatenate([b[sure], pb[linked]]))
+    smallest = np.full(comp.max() + 1, n, dtype=np.intp)
+    np.minimum.at(smallest, comp, first)
+    return smallest[comp][cell_of]
+
+
+def _cells_linked(by_cell, starts, counts, pa, pb, chord) -> np.ndarray:
+    """For pairs of cells (pa, pb): whether some members are within the chord.
+    Pairs of few members are compared all against all in one step; pairs of
+    many through a KD-tree."""
+    work = counts[pa] * counts[pb]
+    small = work <= 256
+    linked = np.zeros(len(pa), dtype=bool)
+    if small.any():
+        sa, sb, w = pa[small], pb[small], work[small]
+        pair = np.repeat(np.arange(len(sa)), w)
+        offset = np.arange(int(w.sum())) - np.repeat(np.cumsum(w) - w, w)
+        cb = counts[sb][pair]
+        ma = by_cell[starts[sa][pair] + offset // cb]
+        mb = by_cell[starts[sb][pair] + offset % cb]
+        diff = ma - mb
+        close = np.einsum("ij,ij->i", diff, diff) <= chord * chord
+        hit = np.zeros(len(sa), dtype=bool)
+        hit[pair[close]] = True
+        linked[np.flatnonzero(small)] = hit
+    if not small.all():
+        from scipy.spatial import cKDTree  # heavy: only large cells need it
+
+        for k in np.flatnonzero(~small).tolist():
+            i, j = int(pa[k]), int(pb[k])
+            pi, pj = by_cell[starts[i]:starts[i] + counts[i]], by_cell[starts[j]:starts[j] + counts[j]]
+            if len(pi) < len(pj):
+                pi, pj = pj, pi
+            d, _ = cKDTree(pi).query(pj, k=1, distance_upper_bound=chord)
+            linked[k] = bool(np.isfinite(d).any())
+    return linked
 
 
 #: Half of the cells that can hold a member within the chord (a cell's side is
@@ -172,16 +285,13 @@ _HALF_NEIGHBOURS = [(dx, dy, dz) for dx in range(-2, 3) for dy in range(-2, 3) f
                     if (dx, dy, dz) > (0, 0, 0)]
 
 
-def _split_wide(unit: np.ndarray, idx: np.ndarray, cos_tol: float) -> list[DirectionalGroup]:
-    mean = unit[idx].sum(axis=0)
-    norm = math.hypot(*mean)
-    if norm > 0:
-        mean = mean / norm
-        if (unit[idx] @ mean).min() >= cos_tol:
-            return [DirectionalGroup(mean, len(idx), tuple(int(i) for i in idx))]
-    # Farthest-point seeding: start from the member farthest from the mean, add the
-    # member farthest from all seeds until every member is within the tolerance.
-    pts = unit[idx]
+def _split_farthest(pts: np.ndarray, cos_tol: float) -> np.ndarray:
+    """Local labels (0 first) of a wide set split around farthest seeds: start
+    from the member farthest from the mean, add the member farthest from all
+    seeds until every member is within the tolerance of one; each member joins
+    its nearest seed."""
+    mean = pts.sum(axis=0)
+    norm = math.sqrt(float(mean @ mean))
     seeds = [int(np.argmin(pts @ mean)) if norm > 0 else 0]
     best = pts @ pts[seeds[0]]
     while best.min() < cos_tol:
@@ -189,17 +299,46 @@ def _split_wide(unit: np.ndarray, idx: np.ndarray, cos_tol: float) -> list[Direc
         seeds.append(s)
         best = np.maximum(best, pts @ pts[s])
     if len(seeds) <= _DENSE_LIMIT:
-        assign = np.argmax(pts @ pts[seeds].T, axis=1)
-    else:  # the nearest seed from a KD-tree: no (members x seeds) matrix
-        from scipy.spatial import cKDTree  # heavy: only many directions need it
+        return np.argmax(pts @ pts[seeds].T, axis=1)
+    from scipy.spatial import cKDTree  # heavy: only many directions need it: no (members x seeds) matrix
 
-        assign = cKDTree(pts[seeds]).query(pts, k=1)[1]
-    out = []
-    order = np.argsort(assign, kind="stable")  # members of each seed, in input order
-    bounds = np.searchsorted(assign[order], np.arange(len(seeds) + 1))
-    for k in range(len(seeds)):
-        members = idx[order[bounds[k]:bounds[k + 1]]]
-        d = unit[members].sum(axis=0)
-        out.append(DirectionalGroup(d / math.hypot(*d), len(members),
-                                    tuple(int(i) for i in members)))
-    return out
+    return cKDTree(pts[seeds]).query(pts, k=1)[1]
+
+
+#: Wide components of more members than this are split on a grid (linear)
+#: rather than around farthest seeds (a pass over the members for each seed).
+_GRID_LIMIT = 1024
+#: Grid step over the tolerance: a cell's corners lie within 0.85 of the
+#: tolerance of its centre, so its members' mean is within the tolerance of
+#: nearly all of them; the few cells where it is not are split around seeds.
+_GRID_STEP = 1.2
+
+
+def _split_grid(pts: np.ndarray, tolerance_deg: float) -> np.ndarray:
+    """Local labels of a wide set split by the cells of an equal-angle grid on
+    the faces of a cube (the step is the angle along each face axis); a cell
+    with a member farther than the tolerance from the cell's mean is split
+    around farthest seeds."""
+    cos_tol = math.cos(math.radians(tolerance_deg))
+    axis = np.argmax(np.abs(pts), axis=1)
+    rows = np.arange(len(pts))
+    major = pts[rows, axis]
+    u = np.arctan2(pts[rows, (axis + 1) % 3], np.abs(major))
+    v = np.arctan2(pts[rows, (axis + 2) % 3], np.abs(major))
+    step = _GRID_STEP * math.radians(tolerance_deg)
+    span = int(math.ceil(math.pi / 4 / step)) + 1
+    cu = np.floor(u / step).astype(np.int64) + span
+    cv = np.floor(v / step).astype(np.int64) + span
+    face = axis * 2 + (major > 0)
+    key = (face * (2 * span + 1) + cu) * (2 * span + 1) + cv
+    _, cell = np.unique(key, return_inverse=True)
+    cell = cell.reshape(-1)
+    count = int(cell.max()) + 1
+    means = _unit_rows(_sums(cell, pts, count))
+    bad = np.unique(cell[np.einsum("ij,ij->i", pts, means[cell]) < cos_tol])
+    for k in bad.tolist():
+        idx = np.flatnonzero(cell == k)
+        local = _split_farthest(pts[idx], cos_tol)
+        cell[idx] = np.where(local == 0, k, count + local - 1)
+        count += int(local.max())
+    return cell
