@@ -136,18 +136,21 @@ def polygon_corners_hull(d: np.ndarray, centre: np.ndarray, tol: float) -> np.nd
 
 
 def antipodal_pairs(d: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
-    """Index pairs ``i < j`` (in order) of directions within ``tol`` of opposite,
-    found with a KD-tree: ``d_i`` is near ``-d_j``."""
+    """Index pairs ``i < j`` (sorted) of directions within ``tol`` of opposite,
+    found with a KD-tree: ``d_i`` is the direction nearest ``-d_j``. Every
+    direction with an antipode is in a pair (with its nearest one)."""
     from scipy.spatial import cKDTree  # heavy: only many directions need it
 
     r = 2.0 * math.sin(math.radians(tol) / 2.0) * (1 + 1e-12)
-    hits = cKDTree(d).query_ball_point(-d, r)
-    out = sorted((min(i, j), max(i, j)) for j, row in enumerate(hits) for i in row if i != j)
-    out = list(dict.fromkeys(out))
-    if not out:
+    dist, near = cKDTree(d).query(-d, k=1, distance_upper_bound=r)
+    j = np.flatnonzero(np.isfinite(dist))
+    i = near[j]
+    keep = i != j
+    lo, hi = np.minimum(i[keep], j[keep]), np.maximum(i[keep], j[keep])
+    if not len(lo):
         return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
-    i, j = np.array(out).T
-    return i, j
+    pair = np.unique(lo * len(d) + hi)
+    return pair // len(d), pair % len(d)
 
 
 def min_norm_point(p: np.ndarray, max_iter: int = 100) -> np.ndarray:
@@ -168,18 +171,27 @@ def min_norm_point(p: np.ndarray, max_iter: int = 100) -> np.ndarray:
     x : (3,) float
         Zero when the origin is in the hull.
     """
-    pts = [tuple(r) for r in p.tolist()]
+    many = len(p) > _PLAIN_LIMIT  # then the passes over every point are numpy's
+    pts = _PointRows(p) if many else [tuple(r) for r in p.tolist()]
     eps = ZERO_LENGTH
-    sq = [a * a + b * b + c * c for a, b, c in pts]
-    active = [min(range(len(pts)), key=sq.__getitem__)]
+    if many:
+        first = int(np.argmin(np.einsum("ij,ij->i", p, p)))
+    else:
+        sq = [a * a + b * b + c * c for a, b, c in pts]
+        first = min(range(len(pts)), key=sq.__getitem__)
+    active = [first]
     w = [1.0]
     for _ in range(max_iter):
         x = _combine(pts, active, w)
         xx = x[0] * x[0] + x[1] * x[1] + x[2] * x[2]
         if xx <= eps:
             return np.zeros(3)
-        dots = [a * x[0] + b * x[1] + c * x[2] for a, b, c in pts]
-        j = min(range(len(pts)), key=dots.__getitem__)
+        if many:
+            dots = p @ np.array(x)
+            j = int(np.argmin(dots))
+        else:
+            dots = [a * x[0] + b * x[1] + c * x[2] for a, b, c in pts]
+            j = min(range(len(pts)), key=dots.__getitem__)
         if xx - dots[j] <= ZERO_LENGTH * max(1.0, xx) or j in active:
             return np.array(x)
         active.append(j)
@@ -200,6 +212,24 @@ def min_norm_point(p: np.ndarray, max_iter: int = 100) -> np.ndarray:
             total = sum(w[i] for i in keep)
             w = [w[i] / total for i in keep]
     return np.array(_combine(pts, active, w))
+
+
+#: Up to this many points, Wolfe's passes run on plain floats.
+_PLAIN_LIMIT = 64
+
+
+class _PointRows:
+    """Rows of an (n, 3) array as float tuples, converted when first read."""
+
+    def __init__(self, p: np.ndarray):
+        self._p = p
+        self._rows: dict[int, tuple] = {}
+
+    def __getitem__(self, i: int) -> tuple:
+        row = self._rows.get(i)
+        if row is None:
+            row = self._rows[i] = tuple(self._p[i].tolist())
+        return row
 
 
 def _combine(pts, active, w):

@@ -119,7 +119,18 @@ def grouping_of(unit: np.ndarray, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> G
     norm = math.sqrt(float(mean @ mean))
     if norm > 0 and float((unit @ mean).min()) >= cos_tol * norm:  # one group: repeats of one normal
         return Grouping(np.zeros(n, dtype=np.intp), (mean / norm)[None, :], np.array([n]))
-    labels = _components(unit, tolerance_deg) if n > _DENSE_LIMIT else _dense_components(unit, tolerance_deg)
+    if n <= _DENSE_LIMIT:
+        labels = _dense_components(unit, tolerance_deg)
+        first, labels, counts = np.unique(labels, return_inverse=True, return_counts=True)
+        order = np.lexsort((first, -counts))
+        rank = np.empty_like(order)
+        rank[order] = np.arange(len(order))
+        labels = rank[labels.reshape(-1)]
+        means = _unit_rows((labels[None, :] == np.arange(len(order))[:, None]) @ unit)
+        if (np.einsum("ij,ij->i", unit, means[labels]) >= cos_tol).all():  # no wide group: the common case
+            return Grouping(labels, means, counts[order])
+    else:
+        labels = _components(unit, tolerance_deg)
     _, labels = np.unique(labels, return_inverse=True)
     labels = labels.reshape(-1)
     count = int(labels.max()) + 1
@@ -128,20 +139,32 @@ def grouping_of(unit: np.ndarray, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> G
     wide[labels[np.einsum("ij,ij->i", unit, means[labels]) < cos_tol]] = True
     if wide.any():
         labels = labels.copy()
-        order = np.argsort(labels, kind="stable")  # members by component, in input order
-        bounds = np.searchsorted(labels[order], np.arange(count + 1))
-        for k in np.flatnonzero(wide).tolist():
-            idx = order[bounds[k]:bounds[k + 1]]
-            local = _split_grid(unit[idx], tolerance_deg) if len(idx) > _GRID_LIMIT else \
-                _split_farthest(unit[idx], cos_tol)
-            labels[idx] = np.where(local == 0, k, count + local - 1)
-            count += int(local.max())
+        in_wide = wide[labels]
+        if int(in_wide.sum()) > _GRID_LIMIT:  # all wide sets at once, on one grid
+            idx = np.flatnonzero(in_wide)
+            local = _split_grid(unit[idx], tolerance_deg, labels[idx])
+            labels[idx] = count + local
+            count += int(local.max()) + 1
+        else:
+            order = np.argsort(labels, kind="stable")  # members by component, in input order
+            bounds = np.searchsorted(labels[order], np.arange(count + 1))
+            for k in np.flatnonzero(wide).tolist():
+                idx = order[bounds[k]:bounds[k + 1]]
+                local = _split_farthest(unit[idx], cos_tol)
+                labels[idx] = np.where(local == 0, k, count + local - 1)
+                count += int(local.max())
     return _ordered(unit, labels, count)
 
 
 def _ordered(unit: np.ndarray, labels: np.ndarray, count: int) -> Grouping:
-    """Groups renumbered by decreasing count, then first member."""
+    """Groups renumbered by decreasing count, then first member (labels
+    without members dropped)."""
     counts = np.bincount(labels, minlength=count)
+    if not counts.all():
+        _, labels = np.unique(labels, return_inverse=True)
+        labels = labels.reshape(-1)
+        count = int(labels.max()) + 1
+        counts = np.bincount(labels, minlength=count)
     first = np.full(count, len(labels), dtype=np.intp)
     np.minimum.at(first, labels, np.arange(len(labels)))
     order = np.lexsort((first, -counts))
@@ -207,6 +230,15 @@ def _components(unit: np.ndarray, tolerance_deg: float) -> np.ndarray:
     m = len(cell_keys)
     if m == 1:
         return np.zeros(n, dtype=np.intp)
+    if n < _SPARSE_OCCUPANCY * m:  # few members a cell: the linked pairs themselves are few
+        from scipy.spatial import cKDTree
+
+        linked = cKDTree(unit).query_pairs(chord, output_type="ndarray")
+        graph = coo_matrix((np.ones(len(linked), dtype=np.int8), (linked[:, 0], linked[:, 1])), shape=(n, n))
+        comp = connected_components(graph, directed=False)[1]
+        smallest = np.full(comp.max() + 1, n, dtype=np.intp)
+        np.minimum.at(smallest, comp, np.arange(n))
+        return smallest[comp]
     order = np.argsort(cell_of, kind="stable")
     starts = np.searchsorted(cell_of[order], np.arange(m))
     by_cell = unit[order]
@@ -218,10 +250,18 @@ def _components(unit: np.ndarray, tolerance_deg: float) -> np.ndarray:
     nearest = np.lexsort((dist, cell_of))[starts]  # each cell's member nearest its mean
     reps = unit[nearest]
     a_parts, b_parts = [], []
+    table = None
+    if width ** 3 <= _TABLE_CELLS:  # a cell's neighbours by index, not by search
+        table = np.full(width ** 3, -1, dtype=np.int32)
+        table[cell_keys] = np.arange(m, dtype=np.int32)
     for dx, dy, dz in _HALF_NEIGHBOURS:
         want = cell_keys + ((dx * width + dy) * width + dz)
-        pos = np.minimum(np.searchsorted(cell_keys, want), m - 1)
-        hit = np.flatnonzero(cell_keys[pos] == want)
+        if table is not None:
+            pos = table[want]
+            hit = np.flatnonzero(pos >= 0)
+        else:
+            pos = np.minimum(np.searchsorted(cell_keys, want), m - 1)
+            hit = np.flatnonzero(cell_keys[pos] == want)
         a_parts.append(hit)
         b_parts.append(pos[hit])
     a, b = np.concatenate(a_parts), np.concatenate(b_parts)
@@ -244,6 +284,15 @@ def _components(unit: np.ndarray, tolerance_deg: float) -> np.ndarray:
     smallest = np.full(comp.max() + 1, n, dtype=np.intp)
     np.minimum.at(smallest, comp, first)
     return smallest[comp][cell_of]
+
+
+#: Below this many members a cell on average, the links are looked for
+#: between members directly (a KD-tree's pairs: about ten a member).
+_SPARSE_OCCUPANCY = 4
+
+#: Grids of up to this many cells (a tolerance of a degree or more) find
+#: neighbouring cells in a table (8 MB) instead of by binary search.
+_TABLE_CELLS = 2_000_000
 
 
 def _cells_linked(by_cell, starts, counts, pa, pb, chord) -> np.ndarray:
@@ -305,8 +354,9 @@ def _split_farthest(pts: np.ndarray, cos_tol: float) -> np.ndarray:
     return cKDTree(pts[seeds]).query(pts, k=1)[1]
 
 
-#: Wide components of more members than this are split on a grid (linear)
-#: rather than around farthest seeds (a pass over the members for each seed).
+#: When wide components have more members than this together, they are split
+#: on a grid (linear) rather than around farthest seeds (a pass over the
+#: members for each seed).
 _GRID_LIMIT = 1024
 #: Grid step over the tolerance: a cell's corners lie within 0.85 of the
 #: tolerance of its centre, so its members' mean is within the tolerance of
@@ -314,11 +364,12 @@ _GRID_LIMIT = 1024
 _GRID_STEP = 1.2
 
 
-def _split_grid(pts: np.ndarray, tolerance_deg: float) -> np.ndarray:
-    """Local labels of a wide set split by the cells of an equal-angle grid on
-    the faces of a cube (the step is the angle along each face axis); a cell
-    with a member farther than the tolerance from the cell's mean is split
-    around farthest seeds."""
+def _split_grid(pts: np.ndarray, tolerance_deg: float, part: np.ndarray) -> np.ndarray:
+    """Local labels (from 0) of wide sets split by the cells of an equal-angle
+    grid on the faces of a cube (the step is the angle along each face axis),
+    no cell across two sets (``part``, the set of each row); a cell with a
+    member farther than the tolerance from the cell's mean is split around
+    farthest seeds."""
     cos_tol = math.cos(math.radians(tolerance_deg))
     axis = np.argmax(np.abs(pts), axis=1)
     rows = np.arange(len(pts))
@@ -330,7 +381,7 @@ def _split_grid(pts: np.ndarray, tolerance_deg: float) -> np.ndarray:
     cu = np.floor(u / step).astype(np.int64) + span
     cv = np.floor(v / step).astype(np.int64) + span
     face = axis * 2 + (major > 0)
-    key = (face * (2 * span + 1) + cu) * (2 * span + 1) + cv
+    key = ((part.astype(np.int64) * 6 + face) * (2 * span + 1) + cu) * (2 * span + 1) + cv
     _, cell = np.unique(key, return_inverse=True)
     cell = cell.reshape(-1)
     count = int(cell.max()) + 1
