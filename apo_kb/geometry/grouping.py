@@ -212,10 +212,10 @@ def _components(unit: np.ndarray, tolerance_deg: float) -> np.ndarray:
     O(n) memory: unit vectors within an angle a of each other are within the
     chord 2 sin(a / 2). Directions are binned in cells of a side so small that a
     cell's members are all linked (a cluster of repeats costs nothing). Two
-    cells up to two apart are surely linked when their members nearest their
-    means are within the chord, surely not when their bounding boxes are
-    farther; only the pairs between, and only those not yet joined, are
-    decided member by member (KD-tree)."""
+    cells up to two apart are surely linked when their first members are
+    within the chord, surely not when their bounding boxes are farther; only
+    the pairs between, and only those not yet joined, are decided member by
+    member. A sparse set (few members a cell) takes a KD-tree's pairs instead."""
     from scipy.sparse import coo_matrix  # heavy: only sets of many directions need it
     from scipy.sparse.csgraph import connected_components
 
@@ -242,49 +242,66 @@ def _components(unit: np.ndarray, tolerance_deg: float) -> np.ndarray:
     order = np.argsort(cell_of, kind="stable")
     starts = np.searchsorted(cell_of[order], np.arange(m))
     by_cell = unit[order]
-    lo = np.minimum.reduceat(by_cell, starts, axis=0)
-    hi = np.maximum.reduceat(by_cell, starts, axis=0)
     counts = np.diff(np.append(starts, n))
-    means = _sums(cell_of, unit, m) / counts[:, None]
-    dist = np.einsum("ij,ij->i", unit - means[cell_of], unit - means[cell_of])
-    nearest = np.lexsort((dist, cell_of))[starts]  # each cell's member nearest its mean
-    reps = unit[nearest]
-    a_parts, b_parts = [], []
+    reps = by_cell[starts]
     table = None
     if width ** 3 <= _TABLE_CELLS:  # a cell's neighbours by index, not by search
         table = np.full(width ** 3, -1, dtype=np.int32)
         table[cell_keys] = np.arange(m, dtype=np.int32)
-    for dx, dy, dz in _HALF_NEIGHBOURS:
-        want = cell_keys + ((dx * width + dy) * width + dz)
-        if table is not None:
-            pos = table[want]
-            hit = np.flatnonzero(pos >= 0)
-        else:
-            pos = np.minimum(np.searchsorted(cell_keys, want), m - 1)
-            hit = np.flatnonzero(cell_keys[pos] == want)
-        a_parts.append(hit)
-        b_parts.append(pos[hit])
-    a, b = np.concatenate(a_parts), np.concatenate(b_parts)
-    rep_d = reps[a] - reps[b]
-    sure = np.einsum("ij,ij->i", rep_d, rep_d) <= chord * chord
-    gap = np.maximum(0.0, np.maximum(lo[b] - hi[a], lo[a] - hi[b]))
-    maybe = ~sure & (np.einsum("ij,ij->i", gap, gap) <= chord * chord)
+
+    def neighbours(offsets):
+        a_parts, b_parts = [], []
+        for dx, dy, dz in offsets:
+            want = cell_keys + ((dx * width + dy) * width + dz)
+            if table is not None:
+                pos = table[want]
+                hit = np.flatnonzero(pos >= 0)
+            else:
+                pos = np.minimum(np.searchsorted(cell_keys, want), m - 1)
+                hit = np.flatnonzero(cell_keys[pos] == want)
+            a_parts.append(hit)
+            b_parts.append(pos[hit])
+        return np.concatenate(a_parts), np.concatenate(b_parts)
+
+    def close(a, b):
+        d = reps[a] - reps[b]
+        return np.einsum("ij,ij->i", d, d) <= chord * chord
 
     def components(pa, pb):
         graph = coo_matrix((np.ones(len(pa), dtype=np.int8), (pa, pb)), shape=(m, m))
         return connected_components(graph, directed=False)[1]
 
-    comp = components(a[sure], b[sure])
-    maybe &= comp[a] != comp[b]
-    if maybe.any():
-        pa, pb = a[maybe], b[maybe]
-        linked = _cells_linked(by_cell, starts, counts, pa, pb, chord)
-        if linked.any():
-            comp = components(np.concatenate([a[sure], pa[linked]]), np.concatenate([b[sure], pb[linked]]))
+    # Adjacent cells first: in a dense set they join nearly everything, and the
+    # farther pairs are then looked at only between different components.
+    a, b = neighbours(_ADJACENT)
+    sure = close(a, b)
+    la, lb = a[sure], b[sure]
+    comp = components(la, lb)
+    a, b = neighbours(_HALF_NEIGHBOURS)
+    apart = comp[a] != comp[b]
+    a, b = a[apart], b[apart]
+    if len(a):
+        lo = np.minimum.reduceat(by_cell, starts, axis=0)
+        hi = np.maximum.reduceat(by_cell, starts, axis=0)
+        sure = close(a, b)
+        gap = np.maximum(0.0, np.maximum(lo[b] - hi[a], lo[a] - hi[b]))
+        maybe = ~sure & (np.einsum("ij,ij->i", gap, gap) <= chord * chord)
+        la, lb = np.concatenate([la, a[sure]]), np.concatenate([lb, b[sure]])
+        comp = components(la, lb)
+        maybe &= comp[a] != comp[b]
+        if maybe.any():
+            pa, pb = a[maybe], b[maybe]
+            linked = _cells_linked(by_cell, starts, counts, pa, pb, chord)
+            if linked.any():
+                comp = components(np.concatenate([la, pa[linked]]), np.concatenate([lb, pb[linked]]))
     smallest = np.full(comp.max() + 1, n, dtype=np.intp)
     np.minimum.at(smallest, comp, first)
     return smallest[comp][cell_of]
 
+
+#: The half of the cells next to a cell (sharing a face, an edge or a corner).
+_ADJACENT = [(dx, dy, dz) for dx in range(-1, 2) for dy in range(-1, 2) for dz in range(-1, 2)
+             if (dx, dy, dz) > (0, 0, 0)]
 
 #: Below this many members a cell on average, the links are looked for
 #: between members directly (a KD-tree's pairs: about ten a member).
