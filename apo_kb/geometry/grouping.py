@@ -355,12 +355,30 @@ def _split_farthest(pts: np.ndarray, cos_tol: float) -> np.ndarray:
     """Local labels (0 first) of a wide set split around farthest seeds: start
     from the member farthest from the mean, add the member farthest from all
     seeds until every member is within the tolerance of one; each member joins
-    its nearest seed."""
+    its nearest seed. A group whose mean (its direction) is then farther than
+    the tolerance from a member is split again, in two at least."""
+    labels = _nearest_seed(pts, cos_tol, 1)
+    while True:
+        count = int(labels.max()) + 1
+        means = _unit_rows(_sums(labels, pts, count))
+        bad = np.unique(labels[np.einsum("ij,ij->i", pts, means[labels]) < cos_tol])
+        if not len(bad):
+            return labels
+        for k in bad.tolist():
+            idx = np.flatnonzero(labels == k)
+            local = _nearest_seed(pts[idx], cos_tol, 2)
+            labels[idx] = np.where(local == 0, k, count + local - 1)
+            count += int(local.max())
+
+
+def _nearest_seed(pts: np.ndarray, cos_tol: float, at_least: int) -> np.ndarray:
+    """The nearest of farthest seeds for each member (at least ``at_least``
+    seeds when there are as many members)."""
     mean = pts.sum(axis=0)
     norm = math.sqrt(float(mean @ mean))
     seeds = [int(np.argmin(pts @ mean)) if norm > 0 else 0]
     best = pts @ pts[seeds[0]]
-    while best.min() < cos_tol:
+    while best.min() < cos_tol or len(seeds) < min(at_least, len(pts)):
         s = int(np.argmin(best))
         seeds.append(s)
         best = np.maximum(best, pts @ pts[s])

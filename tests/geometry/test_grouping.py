@@ -6,19 +6,23 @@ from hypothesis import strategies as st
 
 from apo_kb import classify
 from apo_kb.geometry import grouping
+from normal_sets import GENERATORS, dense_set, disguise, random_rotation
 
 
-@settings(max_examples=60)
-@given(seed=st.integers(0, 2**20), n=st.integers(2, 400), kind=st.sampled_from(["sphere", "clusters", "cap"]),
-       tol=st.sampled_from([0.5, 1.5, 4.0]))
+@settings(max_examples=60, derandomize=True)
+@given(seed=st.integers(0, 2**20), n=st.integers(2, 1500),
+       kind=st.sampled_from(["sphere", "clusters", "cap", "dense cap"]), tol=st.sampled_from([0.5, 1.5, 4.0]))
 def test_kd_tree_components_equal_the_dense_ones(seed, n, kind, tol):
+    """Both large-set paths (a KD-tree's pairs for sparse sets, linked cells for
+    dense ones) give the all-pairs matrix's components."""
     rng = np.random.default_rng(seed)
     if kind == "sphere":
         v = rng.normal(size=(n, 3))
     elif kind == "clusters":
         v = np.repeat(rng.normal(size=(n // 10 + 1, 3)), 10, axis=0)[:n] + rng.normal(scale=0.004, size=(n, 3))
     else:
-        th, ph = np.radians(rng.uniform(0, 20, n)), rng.uniform(0, 2 * np.pi, n)
+        th = np.radians(rng.uniform(0, 20 if kind == "cap" else 3 * tol, n))
+        ph = rng.uniform(0, 2 * np.pi, n)
         v = np.stack([np.sin(th) * np.cos(ph), np.sin(th) * np.sin(ph), np.cos(th)], 1)
     v /= np.linalg.norm(v, axis=1, keepdims=True)
     np.testing.assert_array_equal(grouping._components(v, tol), grouping._dense_components(v, tol))
@@ -29,3 +33,25 @@ def test_many_repeats_of_one_normal_are_one_group():
     without an all-pairs matrix (3 GB)."""
     r = classify(np.tile([[0, 0, 1.0]], (20000, 1)))
     assert r.name == "3d-a" and len(r.groups) == 1 and r.groups[0].count == 20000
+
+
+@settings(max_examples=12, derandomize=True, deadline=None)
+@given(seed=st.integers(0, 2**20), n=st.sampled_from([1500, 6000, 30000]),
+       name=st.sampled_from([k for k in GENERATORS if k != "3d-s"]))
+def test_large_sets_classify_right_and_groups_stay_narrow(seed, n, name):
+    """Thousands of normals as curved contacts give them (arcs, rings, caps,
+    spheres): the right relation under rotation, permutation, duplication and
+    0.5 degree noise, groups that partition the input, and every member within
+    the tolerance of its group's direction."""
+    rng = np.random.default_rng(seed)
+    v = disguise(rng, dense_set(rng, name, n), duplicate=False)
+    v = np.vstack([v, v[: n // 10]])  # duplicates, as shared mesh vertices give
+    r = classify(v)
+    assert r.name == name
+    unit = v / np.linalg.norm(v, axis=1, keepdims=True)
+    members = np.concatenate([np.array(g.members) for g in r.groups])
+    assert np.array_equal(np.sort(members), np.arange(len(v)))
+    for g in r.groups:
+        assert (unit[list(g.members)] @ g.direction).min() >= np.cos(np.radians(1.5)) - 1e-12
+    rot = random_rotation(rng)
+    assert classify((v @ rot.T)[rng.permutation(len(v))]).name == name
