@@ -1,131 +1,229 @@
-"""Benchmark: apo_kb.classify against an LP formulation of the same cone (scipy HiGHS).
+"""Benchmark: apo_kb.classify against an LP formulation of the same cone.
 
 The reference decides the relation the textbook way (APO_REFERENCE.md section 1):
 lin(C) = 3 - rank(N); the implicit equalities I are the constraints that cannot be
 made strict, found by one LP (maximise sum t subject to N x >= t, 0 <= t <= 1, x
-free); dim(C) = 3 - rank(N_I). An exact LP has no tolerance, so the sets compared
-are noise-free (the ten classes' generators rotated, scaled, duplicated and
-permuted, plus unstructured random normals) and the agreement is checked with
-classify at 0.001 degrees, where it too is exact for them: both must give the same
-relation on every set. Each method is timed in its own loop (best of three), at
-0.01 degrees and at the default tolerance.
+free, the constraint matrix sparse); dim(C) = 3 - rank(N_I). The LP is solved by
+HiGHS twice: through scipy's ``linprog`` wrapper and, when the bench extra
+``highspy`` is installed, directly. Both sides get the same sets, the same
+repeats and the same clock (CPU time of the process; medians).
 
-Run: .venv/bin/pip install -e '.[bench]' && .venv/bin/python bench/bench_classify.py [N]
+Two tables:
+
+1. Small sets (at most 32 normals, what face contacts give), every one of the
+   ten relations: the canonical configurations rotated, scaled, duplicated and
+   permuted, without noise, so that the exact LP and the classifier at 0.001
+   degrees must agree on every set (checked). Per set the median of the
+   repeats, per relation the median over its sets.
+2. Sizes from 4 to 65,536 normals, every relation but 3d-s, as curved and
+   tessellated contacts give them (arcs, rings, caps, spheres; noise 0.5
+   degrees, `tests/normal_sets.py:dense_set`): CPU-time median and peak traced
+   memory (tracemalloc: numpy's buffers included) of each side. The classifier's
+   relation must be the set's; the LP, which has no tolerance, is shown for
+   its time (it calls a ring of noisy normals 3d-f or 3d-i where they are
+   within the tolerance of a plane).
+
+Run: .venv/bin/pip install -e '.[bench]' && .venv/bin/python bench/bench_classify.py
+     [--sets N] [--repeat R] [--max-size S]
 """
 
 from __future__ import annotations
 
+import argparse
+import platform
+import statistics
 import sys
 import time
-from collections import defaultdict
+import tracemalloc
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 
-from normal_sets import GENERATORS, disguise  # noqa: E402
+from normal_sets import GENERATORS, dense_set, disguise  # noqa: E402
 
 from apo_kb import classify  # noqa: E402
 from apo_kb.geometry.relations import relation_from_dims  # noqa: E402
 
+SIZES = [4, 16, 64, 256, 1024, 4096, 16384, 65536]
+RANK_TOL = 1e-7
 
-def lp_relation(normals: np.ndarray) -> str:
-    from scipy.optimize import linprog
 
-    n = len(normals)
-    if n == 0:
-        return "3d-s"
-    u = normals / np.linalg.norm(normals, axis=1, keepdims=True)
-    rank = int(np.linalg.matrix_rank(u, tol=1e-7))
-    c = np.concatenate([np.zeros(3), -np.ones(n)])
-    a_ub = np.hstack([-u, np.eye(n)])  # t_i - N_i x <= 0
-    bounds = [(None, None)] * 3 + [(0.0, 1.0)] * n
-    res = linprog(c, A_ub=a_ub, b_ub=np.zeros(n), bounds=bounds, method="highs")
-    if res.status != 0:
-        raise RuntimeError(f"LP failed: {res.message}")
-    implicit = res.x[3:] < 0.5
-    rank_i = int(np.linalg.matrix_rank(u[implicit], tol=1e-7)) if implicit.any() else 0
+def _lp_parts(u: np.ndarray):
+    import scipy.sparse as sp
+
+    n = len(u)
+    cost = np.concatenate([np.zeros(3), -np.ones(n)])
+    a_ub = sp.hstack([sp.csr_matrix(-u), sp.identity(n, format="csr")], format="csr")  # t_i - N_i x <= 0
+    return cost, a_ub
+
+
+def _relation_from_lp(u: np.ndarray, t: np.ndarray) -> str:
+    rank = int(np.linalg.matrix_rank(u, tol=RANK_TOL))
+    implicit = t < 0.5
+    rank_i = int(np.linalg.matrix_rank(u[implicit], tol=RANK_TOL)) if implicit.any() else 0
     return relation_from_dims(3 - rank_i, 3 - rank)
 
 
-def lp_margin(normals: np.ndarray) -> float:
-    """The largest t with N x >= t for some x in the unit box: 0 when C has no
-    interior, tiny for sets degenerate to numerical precision."""
+def _unit(normals) -> np.ndarray:
+    u = np.asarray(normals, dtype=float).reshape(-1, 3)
+    return u / np.linalg.norm(u, axis=1, keepdims=True)
+
+
+def lp_scipy(normals) -> str:
+    """The relation from scipy's HiGHS wrapper."""
     from scipy.optimize import linprog
 
-    u = normals / np.linalg.norm(normals, axis=1, keepdims=True)
+    u = _unit(normals)
+    if len(u) == 0:
+        return "3d-s"
+    cost, a_ub = _lp_parts(u)
+    res = linprog(cost, A_ub=a_ub, b_ub=np.zeros(len(u)), bounds=[(None, None)] * 3 + [(0.0, 1.0)] * len(u),
+                  method="highs")
+    if res.status != 0:
+        raise RuntimeError(f"LP failed: {res.message}")
+    return _relation_from_lp(u, res.x[3:])
+
+
+def lp_highspy(normals) -> str:
+    """The relation from HiGHS called directly (highspy)."""
+    import highspy
+
+    u = _unit(normals)
     n = len(u)
-    res = linprog(np.r_[0, 0, 0, -1.0], A_ub=np.hstack([-u, np.ones((n, 1))]), b_ub=np.zeros(n),
-                  bounds=[(-1, 1)] * 3 + [(None, None)], method="highs")
-    return float(res.x[3])
+    if n == 0:
+        return "3d-s"
+    cost, a_ub = _lp_parts(u)
+    inf = highspy.kHighsInf
+    lp = highspy.HighsLp()
+    lp.num_col_, lp.num_row_ = n + 3, n
+    lp.col_cost_ = cost
+    lp.col_lower_ = np.concatenate([np.full(3, -inf), np.zeros(n)])
+    lp.col_upper_ = np.concatenate([np.full(3, inf), np.ones(n)])
+    lp.row_lower_, lp.row_upper_ = np.full(n, -inf), np.zeros(n)
+    csc = a_ub.tocsc()
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    lp.a_matrix_.num_col_, lp.a_matrix_.num_row_ = n + 3, n
+    lp.a_matrix_.start_, lp.a_matrix_.index_, lp.a_matrix_.value_ = csc.indptr, csc.indices, csc.data
+    h = highspy.Highs()
+    h.setOptionValue("output_flag", False)
+    h.passModel(lp)
+    h.run()
+    if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+        raise RuntimeError(f"LP failed: {h.modelStatusToString(h.getModelStatus())}")
+    return _relation_from_lp(u, np.asarray(h.getSolution().col_value)[3:])
 
 
-def random_sets(rng, count):
-    names = list(GENERATORS)
+def _have_highspy() -> bool:
+    try:
+        import highspy  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def cpu_median(fn, v, repeat: int) -> float:
+    """Median CPU seconds of ``repeat`` calls."""
+    times = []
+    for _ in range(repeat):
+        t0 = time.process_time()
+        fn(v)
+        times.append(time.process_time() - t0)
+    return statistics.median(times)
+
+
+def peak_mb(fn, v) -> float:
+    """Peak traced memory of one call, in MB."""
+    tracemalloc.start()
+    tracemalloc.reset_peak()
+    try:
+        fn(v)
+        return tracemalloc.get_traced_memory()[1] / 1e6
+    finally:
+        tracemalloc.stop()
+
+
+def small_sets(rng, per_relation: int) -> list[tuple[str, np.ndarray]]:
     out = []
-    for i in range(count):
-        if i % 5 == 4:  # unstructured: 1 to 8 random directions
-            v = rng.normal(size=(rng.integers(1, 9), 3))
-            out.append(("random", v))
-        else:
-            name = names[i % len(names)]
-            out.append((name, disguise(rng, GENERATORS[name](rng), noise_deg=0.0)))
+    for name, gen in GENERATORS.items():
+        while sum(1 for k, _ in out if k == name) < per_relation:
+            v = disguise(rng, gen(rng), noise_deg=0.0)
+            if len(v) <= 32:
+                out.append((name, v))
     return out
 
 
-def _time_per_set(fn, sets, repeat=3):
-    """Seconds per call for each set, best of ``repeat`` passes over all sets."""
-    best = [float("inf")] * len(sets)
-    for _ in range(repeat):
-        for i, (_, v) in enumerate(sets):
-            t0 = time.perf_counter()
-            fn(v)
-            best[i] = min(best[i], time.perf_counter() - t0)
-    return best
+def table_small(rng, per_relation: int, repeat: int, refs: dict) -> int:
+    exact = lambda v: classify(v, tolerance_deg=0.001)  # noqa: E731
+    sets = small_sets(rng, per_relation)
+    wrong = [(k, exact(v).name, refs["scipy LP"](v)) for k, v in sets]
+    wrong = [w for w in wrong if not (w[0] == w[1] == w[2])]
+    fns = {"classify": classify, "classify exact": exact, **refs}
+    per_set = {name: [cpu_median(fn, v, repeat) for _, v in sets] for name, fn in fns.items()}
+    cols = list(fns)
+    print(f"\nSmall sets (at most 32 normals, no noise), {per_relation} sets a relation, {repeat} repeats a set;"
+          " CPU-time medians in microseconds")
+    print("| relation | sets | normals | " + " | ".join(cols) + " | " +
+          " | ".join(f"{r} / classify" for r in refs) + " |")
+    print("| --- " * (3 + len(cols) + len(refs)) + "|")
+    for rel in list(GENERATORS) + ["all"]:
+        idx = [i for i, (k, _) in enumerate(sets) if rel in (k, "all")]
+        med = {c: statistics.median(per_set[c][i] for i in idx) * 1e6 for c in cols}
+        normals = statistics.median(len(sets[i][1]) for i in idx)
+        print(f"| {rel} | {len(idx)} | {normals:g} | " + " | ".join(f"{med[c]:.1f}" for c in cols) + " | " +
+              " | ".join(f"{med[r] / med['classify']:.1f}x" for r in refs) + " |")
+    print(f"relation of classify at 0.001 deg, the scipy LP and the generator differ on {len(wrong)} of "
+          f"{len(sets)} sets")
+    for w in wrong[:5]:
+        print("  ", w)
+    return len(wrong)
 
 
-def main(count: int = 2000) -> int:
+def table_sizes(rng, max_size: int, repeat: int, refs: dict) -> int:
+    print(f"\nSizes (dense sets with 0.5 degree noise; {repeat} repeats); CPU-time medians in ms, "
+          "peak traced memory in MB")
+    head = ["classify ms", "classify MB"] + [f"{r} {u}" for r in refs for u in ("ms", "MB")]
+    print("| relation | normals | groups | " + " | ".join(head) + " | LP says |")
+    print("| --- " * (4 + len(head)) + "|")
+    wrong = 0
+    for name in GENERATORS:
+        if name == "3d-s":
+            continue
+        for n in [s for s in SIZES if s <= max_size]:
+            v = disguise(rng, dense_set(rng, name, n), duplicate=False)
+            r = classify(v)
+            wrong += r.name != name
+            cells = [f"{cpu_median(classify, v, repeat) * 1e3:.2f}", f"{peak_mb(classify, v):.1f}"]
+            said = set()
+            for fn in refs.values():
+                cells += [f"{cpu_median(fn, v, repeat) * 1e3:.2f}", f"{peak_mb(fn, v):.1f}"]
+                said.add(fn(v))
+            mark = "" if r.name == name else f" (classify: {r.name})"
+            print(f"| {name}{mark} | {len(v)} | {len(r.groups)} | " + " | ".join(cells) +
+                  f" | {', '.join(sorted(said))} |", flush=True)
+    print(f"classify's relation differs from the set's on {wrong} sets")
+    return wrong
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sets", type=int, default=40, help="small sets a relation (default 40)")
+    ap.add_argument("--repeat", type=int, default=5, help="repeats of every call, both sides (default 5)")
+    ap.add_argument("--max-size", type=int, default=SIZES[-1], help="largest set in table 2 (default 65536)")
+    args = ap.parse_args(argv)
+    refs = {"scipy LP": lp_scipy}
+    if _have_highspy():
+        refs["highspy LP"] = lp_highspy
+    else:
+        print("highspy is not installed (pip install -e '.[bench]'): the direct HiGHS column is left out")
+    print(f"machine: {platform.processor() or platform.machine()}, Python {platform.python_version()}, "
+          f"numpy {np.__version__}; seed 20261214")
     rng = np.random.default_rng(20261214)
-    sets = random_sets(rng, count)
-    exact = 0.001
-    ours = [classify(v, tolerance_deg=exact).name for _, v in sets]
-    refs = [lp_relation(v) for _, v in sets]
-    # A set whose admissible region is thinner than the comparison tolerance is
-    # degenerate at that resolution: the scale-free LP calls any positive margin
-    # 3d-f, the classifier a lower-dimensional region. Count those apart.
-    degenerate, disagree = [], []
-    for (lab, v), o, r in zip(sets, ours, refs):
-        if o != r:
-            m = lp_margin(v) if len(v) else 1.0
-            (degenerate if 0.0 < m < np.sin(np.radians(exact)) else disagree).append((lab, o, r, v, m))
-
-    t_exact = _time_per_set(lambda v: classify(v, tolerance_deg=exact), sets)
-    t_default = _time_per_set(classify, sets)
-    t_lp = _time_per_set(lp_relation, sets, repeat=1)
-
-    groups = defaultdict(list)
-    for i, ((label, _), ref) in enumerate(zip(sets, refs)):
-        groups["random" if label == "random" else ref].append(i)
-    print(f"classify vs LP (scipy HiGHS), {count} noise-free sets, seed 20261214")
-    print(f"{'relation':<9} {'sets':>5} {'LP us':>9} {'classify us':>12} {'ratio':>7}"
-          f" {'default-tol us':>15} {'ratio':>7}")
-
-    def row(name, idx):
-        lp = sum(t_lp[i] for i in idx) / len(idx) * 1e6
-        ex = sum(t_exact[i] for i in idx) / len(idx) * 1e6
-        de = sum(t_default[i] for i in idx) / len(idx) * 1e6
-        print(f"{name:<9} {len(idx):>5} {lp:>9.1f} {ex:>12.1f} {lp / ex:>6.1f}x {de:>15.1f} {lp / de:>6.1f}x")
-
-    for k in sorted(groups, key=lambda k: (k == "random", k)):
-        row(k, groups[k])
-    row("all", list(range(len(sets))))
-    print(f"disagreements at {exact} deg: {len(disagree)}; sets degenerate below {exact} deg "
-          f"(margin in the LP's box under sin {exact} deg), left out: {len(degenerate)}")
-    for label, o, r, v, m in (disagree + degenerate)[:5]:
-        print(f"  {label}: classify {o}, LP {r}, box margin {m:.3g}: {np.round(v, 4).tolist()}")
-    return 1 if disagree else 0
+    bad = table_small(rng, args.sets, args.repeat, refs)
+    bad += table_sizes(rng, args.max_size, args.repeat, refs)
+    return 1 if bad else 0
 
 
 if __name__ == "__main__":
-    raise SystemExit(main(int(sys.argv[1]) if len(sys.argv) > 1 else 2000))
+    raise SystemExit(main())

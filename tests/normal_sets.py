@@ -190,6 +190,7 @@ def random_case(rng, name=None):
 
 def _sphere_points(rng, n, lo_deg, hi_deg):
     """n directions uniform on the zone of polar angle [lo_deg, hi_deg] about +z."""
+    n = max(0, n)
     c = rng.uniform(np.cos(np.radians(hi_deg)), np.cos(np.radians(lo_deg)), size=n)
     phi = rng.uniform(0, 2 * np.pi, size=n)
     s = np.sqrt(1 - c * c)
@@ -197,38 +198,50 @@ def _sphere_points(rng, n, lo_deg, hi_deg):
 
 
 def _arc(rng, n, lo_deg, hi_deg):
-    return _circle(np.concatenate([[lo_deg, hi_deg], rng.uniform(lo_deg, hi_deg, size=max(0, n - 2))]))
+    """The arc's two ends and n - 2 directions between (n >= 2)."""
+    return _circle(np.concatenate([[lo_deg, hi_deg], rng.uniform(lo_deg, hi_deg, size=max(0, n - 2))]))[:max(n, 2)]
 
 
 def dense_set(rng, name, n):
-    """About ``n`` normals of the named relation, as curved and tessellated
-    contacts hand them over: many, close together, covering arcs, rings, caps
-    and spheres (a bar in a cradle, a peg in a hole, a ball in a socket), in the
+    """``n`` normals of the named relation, as curved and tessellated contacts
+    hand them over: many, close together, covering arcs, rings, caps and
+    spheres (a bar in a cradle, a peg in a hole, a ball in a socket), in the
     canonical frame; :func:`disguise` (without duplication) rotates and
-    perturbs them. Every decisive feature is at least ``FEATURE_DEG`` clear."""
+    perturbs them. The decisive directions (an arc's ends, three directions
+    around a ring, the corners of an octahedron on a sphere) come first, so that
+    even a few normals keep every feature at least ``FEATURE_DEG`` clear."""
     if name == "3d-s":
         return np.zeros((0, 3))
     if name == "3d-a":  # a face on a face: one normal, many times
         return np.tile([[0.0, 0.0, 1.0]], (n, 1))
     if name == "3d-b":  # between two parallel faces
-        return np.repeat([[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]], [n // 2, n - n // 2], axis=0)
+        return np.repeat([[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]], [n - n // 2, n // 2], axis=0)
     if name == "3d-c":  # a bar against a rounded corner: an arc under 180 degrees
         return _arc(rng, n, 0.0, rng.uniform(30, 180 - 3 * FEATURE_DEG))
     if name == "3d-d":  # a bar in a half-round cradle: a half circle
         return _arc(rng, n, 0.0, 180.0)
     if name == "3d-e":  # a peg in a hole: the whole circle
-        return _arc(rng, n, 0.0, 360.0)
+        return _ring(rng, n)
     if name == "3d-f":  # a ball in a conical seat: a cap
-        return _sphere_points(rng, n, 0.0, rng.uniform(15, 90 - 4 * FEATURE_DEG))
+        radius = rng.uniform(15, 90 - 4 * FEATURE_DEG)
+        rim = _circle([0.0, 120.0, 240.0]) * np.sin(np.radians(radius)) + [0, 0, np.cos(np.radians(radius))]
+        return np.vstack([rim, _sphere_points(rng, n - 3, 0.0, radius)])[:n]
     if name == "3d-g":  # a bar between two walls on a rounded floor: +-x and an arc in yz
-        k = n // 4
+        k = max(1, n // 4)
         arc = _rot_x(_arc(rng, n - 2 * k, 0.0, rng.uniform(30, 180 - 3 * FEATURE_DEG)))
-        return np.vstack([np.tile([[1.0, 0, 0]], (k, 1)), np.tile([[-1.0, 0, 0]], (k, 1)), arc])
+        return np.vstack([[[1.0, 0, 0], [-1.0, 0, 0]], arc, np.tile([[1.0, 0, 0]], (k - 1, 1)),
+                          np.tile([[-1.0, 0, 0]], (k - 1, 1))])
     if name == "3d-h":  # a ball in a hemispherical socket, or a peg in a blind hole
         if rng.integers(0, 2):
-            return _sphere_points(rng, n, 0.0, 90.0)
-        ring = _arc(rng, n - n // 4, 0.0, 360.0)
-        return np.vstack([ring, _sphere_points(rng, n // 4, 0.0, 60.0)])
+            return np.vstack([_circle([0.0, 120.0, 240.0]), [[0, 0, 1.0]],
+                              _sphere_points(rng, n - 4, 0.0, 90.0)])[:n]
+        ring = _ring(rng, n - max(1, n // 4))
+        return np.vstack([ring, [[0, 0, 1.0]], _sphere_points(rng, max(1, n // 4) - 1, 0.0, 60.0)])
     if name == "3d-i":  # a ball held all round
-        return _sphere_points(rng, n, 0.0, 180.0)
+        return np.vstack([np.eye(3), -np.eye(3), _sphere_points(rng, n - 6, 0.0, 180.0)])[:max(n, 6)]
     raise KeyError(name)
+
+
+def _ring(rng, n):
+    """n >= 3 directions around the xy circle, three of them 120 degrees apart."""
+    return np.vstack([_circle([0.0, 120.0, 240.0]), _arc(rng, n - 3, 0.0, 360.0)])[:max(n, 3)]
