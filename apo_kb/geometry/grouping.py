@@ -120,13 +120,14 @@ def grouping_of(unit: np.ndarray, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> G
     if norm > 0 and float((unit @ mean).min()) >= cos_tol * norm:  # one group: repeats of one normal
         return Grouping(np.zeros(n, dtype=np.intp), (mean / norm)[None, :], np.array([n]))
     if n <= _DENSE_LIMIT:
-        labels = _dense_components(unit, tolerance_deg)
-        first, labels, counts = np.unique(labels, return_inverse=True, return_counts=True)
-        order = np.lexsort((first, -counts))
-        rank = np.empty_like(order)
-        rank[order] = np.arange(len(order))
-        labels = rank[labels.reshape(-1)]
-        means = _unit_rows((labels[None, :] == np.arange(len(order))[:, None]) @ unit)
+        labels = _dense_components(unit, tolerance_deg)  # each component's first member
+        first = np.flatnonzero(labels == np.arange(n))
+        counts = np.bincount(labels, minlength=n)[first]
+        order = np.argsort(-counts, kind="stable")  # ties: by first member
+        rank = np.empty(n, dtype=np.intp)
+        rank[first[order]] = np.arange(len(first))
+        labels = rank[labels]
+        means = _unit_rows((labels[None, :] == np.arange(len(first))[:, None]) @ unit)
         if (np.einsum("ij,ij->i", unit, means[labels]) >= cos_tol).all():  # no wide group: the common case
             return Grouping(labels, means, counts[order])
     else:
@@ -245,7 +246,7 @@ def _components(unit: np.ndarray, tolerance_deg: float) -> np.ndarray:
     counts = np.diff(np.append(starts, n))
     reps = by_cell[starts]
     table = None
-    if width ** 3 <= _TABLE_CELLS:  # a cell's neighbours by index, not by search
+    if m > _TABLE_FROM and width ** 3 <= _TABLE_CELLS:  # a cell's neighbours by index, not by search
         table = np.full(width ** 3, -1, dtype=np.int32)
         table[cell_keys] = np.arange(m, dtype=np.int32)
 
@@ -310,6 +311,8 @@ _SPARSE_OCCUPANCY = 4
 #: Grids of up to this many cells (a tolerance of a degree or more) find
 #: neighbouring cells in a table (8 MB) instead of by binary search.
 _TABLE_CELLS = 2_000_000
+#: ... when there are more cells than this (for fewer, filling the table costs more).
+_TABLE_FROM = 2048
 
 
 def _cells_linked(by_cell, starts, counts, pa, pb, chord) -> np.ndarray:
