@@ -21,3 +21,36 @@ def write(tmp_path, text, name="bad.yaml"):
 
 HEAD = "kind: scene\nmanipulated: block\nobjects:\n" \
        "  - {id: table, fixed: true, shape: {box: {size: [200, 200, 20]}}, pose: {position: [0, 0, -10]}}\n"
+
+
+def as_changes(demo: Path, out: Path) -> Path:
+    """Write a scene-file demonstration as its first scene and changes of
+    state (each later state: the objects whose pose changed, the objects added
+    and removed), into ``out``; return the new demonstration file."""
+    import yaml
+
+    from apo_kb.files.reading import read_document
+    from apo_kb.files.scene_files import scene_documents
+
+    entries = scene_documents(demo)
+    docs = [read_document(p).data for p, _, _ in entries]
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "first.yaml").write_text(yaml.safe_dump(docs[0], sort_keys=False))
+    states = [{"scene": "first.yaml"}]
+    for (_, manipulated, _), before, after in zip(entries[1:], docs, docs[1:]):
+        was = {o["id"]: o for o in before["objects"]}
+        now = {o["id"]: o for o in after["objects"]}
+        change = {}
+        moved = [{"id": k, "pose": o["pose"]} for k, o in now.items() if k in was and o.get("pose") != was[k].get("pose")]
+        added = [o for k, o in now.items() if k not in was]
+        removed = [k for k in was if k not in now]
+        for key, items in (("move", moved), ("add", added), ("remove", removed)):
+            if items:
+                change[key] = items
+        state = {"change": change}
+        if manipulated or after.get("manipulated"):
+            state["manipulated"] = manipulated or after["manipulated"]
+        states.append(state)
+    path = out / "demonstration.yaml"
+    path.write_text(yaml.safe_dump({"kind": "demonstration", "states": states}, sort_keys=False))
+    return path

@@ -18,7 +18,7 @@ from ..errors import InputError
 from ..tolerances import DEFAULT_MAX_TRIANGLES, MAX_COORDINATE
 from .schema import schema_errors
 from ..world.scene import World
-from ..world.scene_build import world_from_document
+from ..world.scene_build import world_from_change, world_from_document
 from ..knowledge.yaml_source import parse_document
 from .reading import read_bytes, read_document
 
@@ -125,9 +125,10 @@ def load_scene(path, kb, bodies: dict | None = None) -> World:
     return world
 
 
-def scene_documents(path) -> list[tuple[Path, str | None, object]]:
-    """The scene files of a demonstration: ``(scene path, manipulated, where)``
-    in order; ``where`` locates the entry for errors (a Document and a path)."""
+def scene_documents(path) -> list[tuple[Path | None, str | None, object]]:
+    """The states of a demonstration: ``(scene path, manipulated, where)`` in
+    order; ``where`` locates the entry (a Document and a path); the scene path
+    of a change of state is None."""
     p = Path(path)
     if p.is_dir():
         files = []
@@ -152,6 +153,12 @@ def scene_documents(path) -> list[tuple[Path, str | None, object]]:
     roots = mesh_roots(p.parent)
     out = []
     for i, st in enumerate(doc.data["states"]):
+        if "change" in st:
+            if i == 0:
+                raise doc.error("expected the first state to be a scene file (a change needs a state before it); "
+                                "found a change", ("states", 0, "change"), cls=InputError)
+            out.append((None, st.get("manipulated"), (doc, ("states", i))))
+            continue
         scene = p.parent / st["scene"]
         if not any(scene.resolve().is_relative_to(r) for r in roots):
             raise doc.error(f"expected a scene file inside the demonstration's folder {roots[0]} (or a folder of "
@@ -167,10 +174,20 @@ def load_demonstration(path, kb) -> list[World]:
     ``path`` is a demonstration file (``kind: demonstration``, listing scene
     files relative to it) or a folder of scene files, taken in name order.
     Each state's ``manipulated`` (if given) names the object moved in the step
-    that ends in it.
+    that ends in it. A state given as a change of the one before shares the
+    unchanged objects' bodies and pose-dependent data with it.
     """
     worlds, bodies = [], {}
     for scene, manipulated, where in scene_documents(path):
+        if scene is None:  # a change of the state before
+            doc, at = where
+            base = Path(doc.path).parent
+            budget = max_triangles()
+            w = world_from_change(worlds[-1], doc, at + ("change",), doc.data[at[0]][at[1]]["change"], kb,
+                                  mesh_loader=mesh_loader_for(base, budget), max_triangles=budget,
+                                  bodies=bodies.setdefault(str(base.resolve()), {}), manipulated=manipulated)
+            worlds.append(w)
+            continue
         if where is not None and not scene.is_file():
             doc, at = where
             raise doc.error("expected a scene file; found none that can be used", at + ("scene",),

@@ -26,7 +26,11 @@ KINDS = ("task_models", "macros", "curvature_classes", "mating_table", "mechanic
 def load_schema(kind: str) -> dict:
     """The JSON Schema of one kind of file."""
     text = resources.files("apo_kb.files.schemas").joinpath(f"{kind}.schema.json").read_text("utf-8")
-    return json.loads(text)
+    schema = json.loads(text)
+    if kind == "demonstration":  # a change of state writes objects and poses as scene files do: one definition
+        scene = load_schema("scene")
+        schema["$defs"] = {**scene["$defs"], "hand": scene["properties"]["hand"]}
+    return schema
 
 
 @functools.cache
@@ -96,6 +100,16 @@ def _what(path) -> str:
     return out or "the file"
 
 
+def _exclusive_keys(alternatives) -> list[str] | None:
+    """The fields of a oneOf whose alternatives each only require one field."""
+    keys = []
+    for alt in alternatives:
+        if not (isinstance(alt, dict) and set(alt) - {"description"} == {"required"} and len(alt["required"]) == 1):
+            return None
+        keys.append(alt["required"][0])
+    return keys
+
+
 def _explain(err, doc: Document) -> list[KnowledgeError]:
     path = tuple(err.absolute_path)
     v = err.validator
@@ -128,10 +142,15 @@ def _explain(err, doc: Document) -> list[KnowledgeError]:
     if v == "pattern":
         desc = err.schema.get("description", f"text matching {err.validator_value}")
         return [doc.error(f"expected {where} to be {desc[0].lower() + desc[1:]}; found {_describe(inst)}", path)]
-    if v == "oneOf" and isinstance(inst, dict) and {"observe", "formula"} & set(err.schema.get("properties", {})):
-        both = "observe" in inst and "formula" in inst
-        found = "both" if both else "neither"
-        return [doc.error(f"expected {where} to have exactly one of 'observe' or 'formula'; found {found}", path)]
+    keys = _exclusive_keys(err.validator_value) if v == "oneOf" else None
+    if keys and isinstance(inst, dict):  # one field of several, as a oneOf of required fields
+        present = [k for k in keys if k in inst]
+        found = "neither" if not present else "both" if len(keys) == 2 else " and ".join(map(repr, present))
+        return [doc.error(f"expected {where} to have exactly one of {' or '.join(map(repr, keys))}; "
+                          f"found {found}", path)]
+    if v == "minProperties":
+        return [doc.error(f"expected {where} to have at least {err.validator_value} field(s); found "
+                          f"{len(inst) if isinstance(inst, dict) else '?'}", path)]
     if v in ("minItems", "maxItems"):
         n = len(inst) if isinstance(inst, list) else "?"
         bound = "at least" if v == "minItems" else "at most"

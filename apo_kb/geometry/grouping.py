@@ -232,37 +232,13 @@ def _components(unit: np.ndarray, tolerance_deg: float) -> np.ndarray:
     if m == 1:
         return np.zeros(n, dtype=np.intp)
     if n < _SPARSE_OCCUPANCY * m:  # few members a cell: the linked pairs themselves are few
-        from scipy.spatial import cKDTree
-
-        linked = cKDTree(unit).query_pairs(chord, output_type="ndarray")
-        graph = coo_matrix((np.ones(len(linked), dtype=np.int8), (linked[:, 0], linked[:, 1])), shape=(n, n))
-        comp = connected_components(graph, directed=False)[1]
-        smallest = np.full(comp.max() + 1, n, dtype=np.intp)
-        np.minimum.at(smallest, comp, np.arange(n))
-        return smallest[comp]
+        return _pair_components(unit, chord)
     order = np.argsort(cell_of, kind="stable")
     starts = np.searchsorted(cell_of[order], np.arange(m))
     by_cell = unit[order]
     counts = np.diff(np.append(starts, n))
     reps = by_cell[starts]
-    table = None
-    if m > _TABLE_FROM and width ** 3 <= _TABLE_CELLS:  # a cell's neighbours by index, not by search
-        table = np.full(width ** 3, -1, dtype=np.int32)
-        table[cell_keys] = np.arange(m, dtype=np.int32)
-
-    def neighbours(offsets):
-        a_parts, b_parts = [], []
-        for dx, dy, dz in offsets:
-            want = cell_keys + ((dx * width + dy) * width + dz)
-            if table is not None:
-                pos = table[want]
-                hit = np.flatnonzero(pos >= 0)
-            else:
-                pos = np.minimum(np.searchsorted(cell_keys, want), m - 1)
-                hit = np.flatnonzero(cell_keys[pos] == want)
-            a_parts.append(hit)
-            b_parts.append(pos[hit])
-        return np.concatenate(a_parts), np.concatenate(b_parts)
+    neighbours = _Neighbours(cell_keys, width)
 
     def close(a, b):
         d = reps[a] - reps[b]
@@ -274,11 +250,11 @@ def _components(unit: np.ndarray, tolerance_deg: float) -> np.ndarray:
 
     # Adjacent cells first: in a dense set they join nearly everything, and the
     # farther pairs are then looked at only between different components.
-    a, b = neighbours(_ADJACENT)
+    a, b = neighbours.pairs(_ADJACENT)
     sure = close(a, b)
     la, lb = a[sure], b[sure]
     comp = components(la, lb)
-    a, b = neighbours(_HALF_NEIGHBOURS)
+    a, b = neighbours.pairs(_HALF_NEIGHBOURS)
     apart = comp[a] != comp[b]
     a, b = a[apart], b[apart]
     if len(a):
@@ -298,6 +274,49 @@ def _components(unit: np.ndarray, tolerance_deg: float) -> np.ndarray:
     smallest = np.full(comp.max() + 1, n, dtype=np.intp)
     np.minimum.at(smallest, comp, first)
     return smallest[comp][cell_of]
+
+
+class _Neighbours:
+    """Pairs of occupied cells at given offsets; cells packed as sorted keys of
+    a grid ``width`` cells wide."""
+
+    def __init__(self, cell_keys: np.ndarray, width: int):
+        self.keys, self.width = cell_keys, width
+        m = len(cell_keys)
+        self.table = None
+        if m > _TABLE_FROM and width ** 3 <= _TABLE_CELLS:  # a cell's neighbours by index, not by search
+            self.table = np.full(width ** 3, -1, dtype=np.int32)
+            self.table[cell_keys] = np.arange(m, dtype=np.int32)
+
+    def pairs(self, offsets) -> tuple[np.ndarray, np.ndarray]:
+        keys, w = self.keys, self.width
+        a_parts, b_parts = [], []
+        for dx, dy, dz in offsets:
+            want = keys + ((dx * w + dy) * w + dz)
+            if self.table is not None:
+                pos = self.table[want]
+                hit = np.flatnonzero(pos >= 0)
+            else:
+                pos = np.minimum(np.searchsorted(keys, want), len(keys) - 1)
+                hit = np.flatnonzero(keys[pos] == want)
+            a_parts.append(hit)
+            b_parts.append(pos[hit])
+        return np.concatenate(a_parts), np.concatenate(b_parts)
+
+
+def _pair_components(unit: np.ndarray, chord: float) -> np.ndarray:
+    """Component labels (smallest index) from a KD-tree's pairs within the chord."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+
+    n = len(unit)
+    linked = cKDTree(unit).query_pairs(chord, output_type="ndarray")
+    graph = coo_matrix((np.ones(len(linked), dtype=np.int8), (linked[:, 0], linked[:, 1])), shape=(n, n))
+    comp = connected_components(graph, directed=False)[1]
+    smallest = np.full(comp.max() + 1, n, dtype=np.intp)
+    np.minimum.at(smallest, comp, np.arange(n))
+    return smallest[comp]
 
 
 #: The half of the cells next to a cell (sharing a face, an edge or a corner).

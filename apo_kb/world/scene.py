@@ -83,6 +83,7 @@ class SceneObject:
         self.where = where
         self.pose_version = 0
         self._object2world = np.asarray(object2world, dtype=float)
+        self._origin = None
 
     @property
     def object2world(self) -> np.ndarray:
@@ -96,15 +97,38 @@ class SceneObject:
         for name in _POSE_CACHES:
             self.__dict__.pop(name, None)
 
+    def copy(self, object2world=None, where: str | None = None) -> "SceneObject":
+        """The same object in another world state: at ``object2world``, or at
+        its pose, sharing what is computed from it (vertices, surfaces, solid,
+        box) with this object whichever of the two computes it first."""
+        pose = self._object2world if object2world is None else object2world
+        out = SceneObject(self.id, self.fixed, self.body, pose, self.role, self.grasps,
+                          self.where if where is None else where)
+        if object2world is None:
+            origin = self._same_pose_origin() or self
+            out._origin = (origin, origin.pose_version)
+        return out
+
+    def _same_pose_origin(self) -> "SceneObject | None":
+        """The object this one was copied from at the same pose, while neither moved."""
+        if self._origin is None or self.pose_version:
+            return None
+        origin, version = self._origin
+        return origin if origin.pose_version == version else None
+
     @functools.cached_property
     def world_vertices(self) -> np.ndarray:
         """Vertices (n, 3) in the world frame."""
+        if (origin := self._same_pose_origin()) is not None:
+            return origin.world_vertices
         r, t = self._object2world[:3, :3], self._object2world[:3, 3]
         return self.body.vertices @ r.T + t
 
     @functools.cached_property
     def world_surfaces(self) -> list[GlobalSurface]:
         """The global surfaces with their equations in the world frame."""
+        if (origin := self._same_pose_origin()) is not None:
+            return origin.world_surfaces
         return [s.transformed(self._object2world) for s in self.body.surfaces]
 
     def surface_triangles(self, index: int) -> np.ndarray:
@@ -122,6 +146,8 @@ class SceneObject:
     @functools.cached_property
     def solid(self):
         """The object as a manifold3d solid in the world frame."""
+        if (origin := self._same_pose_origin()) is not None:
+            return origin.solid
         v = np.ascontiguousarray(self.world_vertices, dtype=np.float64)
         return mf.Manifold(mf.Mesh64(v, np.ascontiguousarray(self.body.triangles, dtype=np.uint64)))
 

@@ -20,7 +20,7 @@ from ..geometry.shapes import build_shape, estimate_triangles
 from ..tolerances import DEFAULT_MAX_TRIANGLES, ZERO_LENGTH, Tolerances
 from .scene import Grasp, SceneObject, World
 
-__all__ = ["world_from_document"]
+__all__ = ["world_from_document", "world_from_change", "object_from_entry"]
 
 
 def world_from_document(doc, kb, mesh_loader=None, max_triangles: int = DEFAULT_MAX_TRIANGLES,
@@ -58,27 +58,11 @@ def world_from_document(doc, kb, mesh_loader=None, max_triangles: int = DEFAULT_
         p = ("objects", i)
         if o["id"] in objects:
             raise doc.error(f"expected each object id once; found {o['id']!r} again", p + ("id",), cls=InputError)
-        try:
-            t = transform_from_pose(o.get("pose"))
-        except InputError as exc:
-            raise doc.error(f"pose of {o['id']!r}: {exc.message}", p + ("pose",), cls=InputError) from None
-        key = None if bodies is None else json.dumps([o["shape"], o.get("features")], sort_keys=True, default=str)
-        body = None if key is None else bodies.get(key)
-        if body is None:
-            try:
-                body = build_shape(o["shape"], kb.curvature, mesh_loader=mesh_loader, where=f"shape of {o['id']!r}")
-            except InputError as exc:
-                raise doc.error(exc.message, p + ("shape",), cls=InputError) from None
-            _attach_features(doc, p, o, body, kb)
-            if key is not None:
-                bodies[key] = body
-        used += len(body.triangles)
+        objects[o["id"]] = obj = object_from_entry(doc, p, o, kb, mesh_loader, bodies)
+        used += len(obj.body.triangles)
         if used > max_triangles:  # mesh files are counted once read
             raise doc.error(f"expected at most {max_triangles} triangles in a scene; the shapes up to "
                             f"{o['id']!r} have {used}", p + ("shape",), cls=InputError)
-        grasps = [_grasp(doc, p + ("grasps", k), g) for k, g in enumerate(o.get("grasps", []))]
-        objects[o["id"]] = SceneObject(o["id"], bool(o.get("fixed", False)), body, t,
-                                       o.get("role", "part"), grasps, where=str(doc.error("", p).location))
     hand = None
     if "hand" in data and "position" in data["hand"]:
         hand = _finite(doc, ("hand", "position"), data["hand"]["position"], "hand position")
@@ -88,6 +72,86 @@ def world_from_document(doc, kb, mesh_loader=None, max_triangles: int = DEFAULT_
         raise doc.error(f"manipulated object {world.manipulated!r} is not among the objects "
                         f"({', '.join(objects)})", ("manipulated",), cls=InputError)
     return world
+
+
+def object_from_entry(doc, p: tuple, o: dict, kb, mesh_loader=None, bodies: dict | None = None) -> SceneObject:
+    """The :class:`SceneObject` of a schema-valid object entry at path ``p`` of
+    ``doc``; its body from ``bodies`` when one of the same shape and features
+    was built before."""
+    t = _pose(doc, p, o.get("pose"), o["id"])
+    key = None if bodies is None else json.dumps([o["shape"], o.get("features")], sort_keys=True, default=str)
+    body = None if key is None else bodies.get(key)
+    if body is None:
+        try:
+            body = build_shape(o["shape"], kb.curvature, mesh_loader=mesh_loader, where=f"shape of {o['id']!r}")
+        except InputError as exc:
+            raise doc.error(exc.message, p + ("shape",), cls=InputError) from None
+        _attach_features(doc, p, o, body, kb)
+        if key is not None:
+            bodies[key] = body
+    grasps = [_grasp(doc, p + ("grasps", k), g) for k, g in enumerate(o.get("grasps", []))]
+    return SceneObject(o["id"], bool(o.get("fixed", False)), body, t, o.get("role", "part"), grasps,
+                       where=str(doc.error("", p).location))
+
+
+def _pose(doc, p: tuple, pose, oid: str) -> np.ndarray:
+    try:
+        return transform_from_pose(pose)
+    except InputError as exc:
+        raise doc.error(f"pose of {oid!r}: {exc.message}", p + ("pose",), cls=InputError) from None
+
+
+def world_from_change(before: World, doc, at: tuple, change: dict, kb, mesh_loader=None,
+                      max_triangles: int = DEFAULT_MAX_TRIANGLES, bodies: dict | None = None,
+                      manipulated: str | None = None) -> World:
+    """The world state that a demonstration's ``change`` entry (at path ``at``
+    of ``doc``) makes of ``before``: objects removed, moved, then added. Objects
+    that do not move keep what was computed from their pose, so a state costs
+    what changed, not what it holds.
+
+    Raises
+    ------
+    InputError
+        Located: an id that the state before does not have (to move or remove)
+        or already has (to add), a bad pose or shape, the geometry budget.
+    """
+    objects = {k: o.copy() for k, o in before.objects.items()}
+    ids = lambda: ", ".join(objects) or "none"  # noqa: E731
+    for k, rid in enumerate(change.get("remove", [])):
+        if rid not in objects:
+            raise doc.error(f"expected an object of the state before to remove (one of {ids()}); found {rid!r}",
+                            at + ("remove", k), cls=InputError)
+        del objects[rid]
+    moved = []
+    for k, m in enumerate(change.get("move", [])):
+        p = at + ("move", k)
+        if m["id"] not in objects:
+            raise doc.error(f"expected an object of the state before to move (one of {ids()}); "
+                            f"found {m['id']!r}", p + ("id",), cls=InputError)
+        objects[m["id"]] = objects[m["id"]].copy(_pose(doc, p, m["pose"], m["id"]),
+                                                 where=str(doc.error("", p).location))
+        moved.append(m["id"])
+    for k, o in enumerate(change.get("add", [])):
+        p = at + ("add", k)
+        if o["id"] in objects:
+            raise doc.error(f"expected a new object id to add; found {o['id']!r}, which the state before has",
+                            p + ("id",), cls=InputError)
+        objects[o["id"]] = object_from_entry(doc, p, o, kb, mesh_loader, bodies)
+    used = sum(len(o.body.triangles) for o in objects.values())
+    if used > max_triangles:
+        raise doc.error(f"expected at most {max_triangles} triangles in a state; this one has {used}", at,
+                        cls=InputError)
+    if manipulated is None and len(moved) == 1:
+        manipulated = moved[0]
+    if manipulated is not None and manipulated not in objects:
+        raise doc.error(f"manipulated object {manipulated!r} is not among the objects ({ids()})", at,
+                        cls=InputError)
+    hand = None
+    if "position" in change.get("hand", {}):
+        hand = _finite(doc, at + ("hand", "position"), change["hand"]["position"], "hand position")
+    where = doc.error("", at).location
+    return World(objects=objects, tolerances=before.tolerances, manipulated=manipulated, hand=hand,
+                 path=str(where), description=before.description)
 
 
 def _check_budget(doc, objects, max_triangles) -> None:

@@ -1,0 +1,83 @@
+"""Demonstrations written as changes of state: the same worlds and programs as
+scene files give, unchanged objects shared, every mistake located."""
+
+import numpy as np
+import pytest
+
+from apo_kb import InputError, load_demonstration, load_kb, recognize_sequence, render_text, step_program
+from helpers import SCENES, as_changes
+
+
+def _programs(states, kb):
+    return [render_text(step_program(s, kb), kb) for s in recognize_sequence(states, kb)]
+
+
+@pytest.mark.parametrize("demo", ["papers/000_assembly/demonstration.yaml", "papers/001_castle/demonstration.yaml",
+                                  "curved/nut_wrong_pitch.demonstration.yaml"])
+def test_changes_give_the_scene_files_worlds_and_programs(tmp_path, demo):
+    kb = load_kb()
+    scenes = load_demonstration(SCENES / demo, kb)
+    changes = load_demonstration(as_changes(SCENES / demo, tmp_path), kb)
+    assert len(changes) == len(scenes)
+    for a, b in zip(scenes, changes):
+        assert list(a.objects) == list(b.objects) and a.manipulated == b.manipulated
+        for k, o in a.objects.items():
+            np.testing.assert_allclose(b.objects[k].object2world, o.object2world, atol=1e-12)
+            assert repr(b.objects[k].grasps) == repr(o.grasps) and b.objects[k].fixed == o.fixed
+    assert _programs(changes, kb) == _programs(scenes, kb)
+
+
+def test_unchanged_objects_share_their_body_and_world_data(tmp_path):
+    kb = load_kb()
+    states = load_demonstration(as_changes(SCENES / "papers/000_assembly/demonstration.yaml", tmp_path), kb)
+    first, second = states[0], states[1]
+    verts = first.objects["head-1"].world_vertices  # computed once, in the first state
+    assert second.objects["head-1"] is not first.objects["head-1"]  # each state's own objects
+    assert second.objects["head-1"].world_vertices is verts
+    solid = states[3].objects["nut-1"].solid  # computed in a later state: shared backwards too
+    assert states[1].objects["nut-1"].solid is solid
+    states[1].objects["nut-1"].object2world = np.eye(4)  # moving one copy ends the sharing
+    assert states[1].objects["nut-1"].solid is not solid and states[2].objects["nut-1"].solid is solid
+    assert second.objects["bar"].body is first.objects["bar"].body
+    assert not np.allclose(second.objects["bar"].object2world, first.objects["bar"].object2world)
+
+
+def test_objects_added_and_removed(tmp_path):
+    (tmp_path / "first.yaml").write_text((SCENES / "curved/bolt_waiting.yaml").read_text())
+    (tmp_path / "d.yaml").write_text(
+        "kind: demonstration\nstates:\n- {scene: first.yaml}\n"
+        "- change: {move: [{id: bolt, pose: {position: [0, 0, 40]}}]}\n"
+        "- change:\n    add: [{id: cap, shape: {box: {size: [20, 20, 5]}}, pose: {position: [300, 0, 2.5]}}]\n"
+        "    remove: [bolt]\n")
+    states = load_demonstration(tmp_path / "d.yaml")
+    assert states[1].manipulated == "bolt"
+    assert "bolt" not in states[2].objects and "cap" in states[2].objects
+    assert states[2].manipulated is None
+
+
+@pytest.mark.parametrize("states, match", [
+    ("- change: {move: [{id: bolt, pose: {position: [0, 0, 40]}}]}\n- {scene: first.yaml}\n",
+     r"d.yaml:3:\d+: expected the first state to be a scene file .*; found a change"),
+    ("- {scene: first.yaml}\n- change: {move: [{id: blot, pose: {position: [0, 0, 40]}}]}\n",
+     r"d.yaml:4:\d+: expected an object of the state before to move \(one of table, part-table, body, bolt\); "
+     r"found 'blot'"),
+    ("- {scene: first.yaml}\n- change: {remove: [nut]}\n",
+     r"d.yaml:4:\d+: expected an object of the state before to remove .*; found 'nut'"),
+    ("- {scene: first.yaml}\n- change: {add: [{id: body, shape: {box: {size: [1, 1, 1]}}}]}\n",
+     r"d.yaml:4:\d+: expected a new object id to add; found 'body', which the state before has"),
+    ("- {scene: first.yaml}\n- {scene: first.yaml, change: {remove: [bolt]}}\n",
+     r"d.yaml:4:\d+: expected states\[1\] to have exactly one of 'scene' or 'change'; found both"),
+    ("- {scene: first.yaml}\n- change: {}\n",
+     r"d.yaml:4:\d+: expected states\[1\].change to have at least 1 field"),
+    ("- {scene: first.yaml}\n- change: {move: [{id: bolt, pose: {position: [0, 0]}}]}\n",
+     r"d.yaml:4:\d+: expected states\[1\].change.move\[0\].pose.position to have at least 3 item"),
+    ("- {scene: first.yaml}\n- change: {move: [{id: bolt, pose: {position: [0, 0, 1], rpy_deg: [.nan, 0, 0]}}]}\n",
+     r"d.yaml:4:\d+: "),
+    ("- {scene: first.yaml}\n- change: {add: [{id: cap, shape: {box: {size: [0, 1, 1]}}}]}\n",
+     r"d.yaml:4:\d+: .*size"),
+])
+def test_bad_changes_are_located(tmp_path, states, match):
+    (tmp_path / "first.yaml").write_text((SCENES / "curved/bolt_waiting.yaml").read_text())
+    (tmp_path / "d.yaml").write_text("kind: demonstration\nstates:\n" + states)
+    with pytest.raises(InputError, match=match):
+        load_demonstration(tmp_path / "d.yaml")
