@@ -81,3 +81,15 @@ def test_bad_changes_are_located(tmp_path, states, match):
     (tmp_path / "d.yaml").write_text("kind: demonstration\nstates:\n" + states)
     with pytest.raises(InputError, match=match):
         load_demonstration(tmp_path / "d.yaml")
+
+
+def test_the_documented_example_loads(tmp_path):
+    import re
+
+    page = (SCENES.parent / "docs" / "world-model.md").read_text()
+    section = page[page.index("## Demonstrations"):page.index("## Example scenes")]
+    (block,) = re.findall(r"```yaml\n(.*?)```", section, flags=re.S)
+    (tmp_path / "bolt_waiting.yaml").write_text((SCENES / "curved/bolt_waiting.yaml").read_text())
+    (tmp_path / "d.yaml").write_text(block)
+    states = load_demonstration(tmp_path / "d.yaml")
+    assert [s.manipulated for s in states[1:]] == ["bolt", None] and "cap" in states[2].objects
