@@ -59,7 +59,7 @@ def recognize_step(before, after, kb, choose_grasp, manipulated: str | None = No
         Nothing or several objects moved, the object ends free, no task model
         covers the step, no grasp is free, or the state interpenetrates.
     """
-    moved = manipulated_between(before, after)
+    moved = manipulated_between(before, after, manipulated or after.manipulated)
     mid = manipulated or after.manipulated or moved
     if mid != moved:
         raise RecognitionError(f"{after.path} names {mid} as the manipulated object, but {moved} is the "

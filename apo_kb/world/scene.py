@@ -228,12 +228,14 @@ class World:
                 + (f", manipulated {self.manipulated!r}" if self.manipulated else "") + ")")
 
 
-def manipulated_between(before: World, after: World) -> str:
+def manipulated_between(before: World, after: World, named: str | None = None) -> str:
     """The one movable object whose pose changed between two world states.
 
     An object counts as moved when its position changed by more than the
     distance tolerance or its orientation by more than the angle tolerance, or
-    when it appears in only one of the states.
+    when it appears in only one of the states; but when the step's object is
+    ``named``, other objects that appear or disappear are parts brought in or
+    taken away, not moved by the step.
 
     Raises
     ------
@@ -246,7 +248,7 @@ def manipulated_between(before: World, after: World) -> str:
         a, b = before.objects.get(oid), after.objects.get(oid)
         if a is None or b is None:
             obj = a or b
-            if not obj.fixed:
+            if not obj.fixed and (named is None or oid == named):
                 moved.append((oid, "appears" if a is None else "disappears"))
             continue
         if a.fixed and b.fixed:

@@ -93,3 +93,21 @@ def test_the_documented_example_loads(tmp_path):
     (tmp_path / "d.yaml").write_text(block)
     states = load_demonstration(tmp_path / "d.yaml")
     assert [s.manipulated for s in states[1:]] == ["bolt", None] and "cap" in states[2].objects
+
+
+def test_parts_brought_in_are_not_the_steps_object(tmp_path):
+    """A part that appears (brought in) while the named object moves is not
+    moved by the step; unnamed, the step is ambiguous and says so."""
+    (tmp_path / "first.yaml").write_text((SCENES / "curved/bolt_waiting.yaml").read_text())
+    cap = "{id: cap, shape: {box: {size: [20, 20, 5]}}, pose: {position: [330, 40, 2.5]}}"
+    (tmp_path / "d.yaml").write_text(
+        "kind: demonstration\nstates:\n- {scene: first.yaml}\n"
+        f"- change: {{move: [{{id: bolt, pose: {{position: [0, 0, 40]}}}}], add: [{cap}]}}\n")
+    (step,) = recognize_sequence(tmp_path / "d.yaml")
+    assert step.manipulated == "bolt" and step.end.relation.name == "3d-h"
+    from apo_kb import RecognitionError, recognize
+
+    states = load_demonstration(tmp_path / "d.yaml")
+    states[1].manipulated = None
+    with pytest.raises(RecognitionError, match=r"found several that moved: bolt \(moved .*\); cap \(appears\)"):
+        recognize(states[0], states[1])
