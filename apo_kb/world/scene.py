@@ -140,6 +140,8 @@ class SceneObject:
         """World-frame bounding box (2, 3): the body-frame box's eight corners
         transformed, so its cost does not grow with the mesh (a little larger
         than the tight box when rotated; the broad phase only needs a bound)."""
+        if (origin := self._same_pose_origin()) is not None:
+            return origin.aabb
         w = self.body.corners @ self._object2world[:3, :3].T + self._object2world[:3, 3]
         return np.array([w.min(axis=0), w.max(axis=0)])
 
