@@ -1,0 +1,85 @@
+"""Edge-face and vertex-face contacts of polyhedra: a tilted block against a
+wall, a plate across a ridge, a cube on its corner, a wedge in a V-groove; the
+face's normal, under rigid motions of the scene and pose noise."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from apo_kb import contacts, load_kb, load_scene
+from apo_kb.geometry.poses import matrix_from_rpy_deg
+from helpers import SCENES
+
+KB = load_kb()
+CASES = {
+    # scene: relation, [(environment, kind, normal)]
+    "tilted_block_against_wall.yaml": ("3d-c", [("table", "line", [0, 0, 1]), ("wall", "line", [1, 0, 0])]),
+    "block_across_ridge.yaml": ("3d-a", [("ridge", "line", [0, 0, 1])]),
+    "cube_on_its_corner.yaml": ("3d-a", [("table", "point", [0, 0, 1])]),
+    "wedge_in_groove.yaml": ("3d-c", [("groove", "line", [-0.707107, 0, 0.707107]),
+                                      ("groove", "line", [0.707107, 0, 0.707107])]),
+}
+
+
+def _summary(report, rot=np.eye(3)):
+    return sorted((c.environment, c.kind, tuple(np.round(rot.T @ c.mean_normal, 6) + 0.0)) for c in report.contacts)
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_edges_and_corners_touch_faces_with_the_faces_normal(name):
+    rel, want = CASES[name]
+    report = contacts(load_scene(SCENES / "polyhedra" / name, KB), kb=KB)
+    assert report.relation.name == rel
+    assert _summary(report) == sorted((e, k, tuple(float(x) for x in n)) for e, k, n in want)
+    assert all(c.pair == "PL-PL" and c.area == 0.0 for c in report.contacts)
+
+
+@settings(max_examples=20, derandomize=True)
+@given(name=st.sampled_from(sorted(CASES)), rpy=st.tuples(*[st.floats(-180, 180)] * 3),
+       shift=st.tuples(*[st.floats(-500, 500)] * 3), seed=st.integers(0, 2**16))
+def test_a_rigid_motion_and_pose_noise_keep_the_relation(name, rpy, shift, seed):
+    """The whole scene moved, then the manipulated object's pose disturbed by up
+    to 0.5 mm and 0.5 degrees (toward contact: noise that lifts an edge more than
+    the distance tolerance would end it)."""
+    world = load_scene(SCENES / "polyhedra" / name, KB)
+    rng = np.random.default_rng(seed)
+    t = np.eye(4)
+    t[:3, :3], t[:3, 3] = matrix_from_rpy_deg(rpy), shift
+    m = world.objects[world.manipulated]
+    noise = np.eye(4)
+    axis = rng.normal(size=3)
+    noise[:3, :3] = _turn(axis, rng.uniform(0, 0.5))
+    noise[:3, 3] = rng.uniform(-0.5, 0.5, 3) / np.sqrt(3)
+    centre = m.object2world[:3, 3]
+    about = np.eye(4)
+    about[:3, 3] = centre
+    m.object2world = about @ noise @ np.linalg.inv(about) @ m.object2world
+    for o in world.objects.values():
+        o.object2world = t @ o.object2world
+    rel, want = CASES[name]
+    report = contacts(world, kb=KB)
+    assert report.relation.name == rel
+    got = [(c.environment, c.kind) for c in report.contacts]
+    assert sorted(got) == sorted((e, k) for e, k, _ in want)
+    for c in report.contacts:
+        n = dict(((e, k), n) for e, k, n in want)[(c.environment, c.kind)]
+        assert float(c.mean_normal @ (t[:3, :3] @ np.array(n, float))) > np.cos(np.radians(0.5 + 1e-6))
+
+
+def _turn(axis, deg):
+    a = np.asarray(axis, float) / np.linalg.norm(axis)
+    k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    r = np.radians(deg)
+    return np.eye(3) + np.sin(r) * k + (1 - np.cos(r)) * k @ k
+
+
+@pytest.mark.parametrize("name, lift", [("cube_on_its_corner.yaml", 2.5), ("tilted_block_against_wall.yaml", 2.5)])
+def test_an_edge_or_corner_lifted_beyond_the_tolerance_touches_nothing(name, lift):
+    world = load_scene(SCENES / "polyhedra" / name, KB)
+    m = world.objects[world.manipulated]
+    pose = m.object2world.copy()
+    pose[:3, 3] += lift * np.array([1.0, 0, 1.0])  # off the table and off the wall
+    m.object2world = pose
+    assert contacts(world, kb=KB).relation.name == "3d-s"
+
