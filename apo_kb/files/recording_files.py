@@ -240,9 +240,11 @@ class RecordingWriter:
 
 
 def observed_demonstration_files(initial_scene: dict, worlds, steps, source: str) -> dict:
-    """The files of an observed demonstration: ``demonstration.yaml``, one scene
-    a state (the first state's document with the observed poses and hand) and
-    ``observation.json`` (what the observer found in each step).
+    """The files of an observed demonstration: ``demonstration.yaml`` (the first
+    state's scene, then each step's change: the moved object's observed pose and
+    the hand), one scene a state (the first state's document with the observed
+    poses and hand: a folder of scenes, and each state for ``apo-kb recognize``)
+    and ``observation.json`` (what the observer found in each step).
 
     Parameters
     ----------
@@ -278,7 +280,13 @@ def observed_demonstration_files(initial_scene: dict, worlds, steps, source: str
             if w.hand is not None:
                 doc["hand"] = {"position": json_rounded(w.hand)}
             name = f"s{k:02d}_{st.manipulated}.yaml"
-        states.append({"scene": name} | ({"manipulated": steps[k - 1].manipulated} if k else {}))
+        if k:  # the demonstration gives each later state as a change: linear in its length
+            moved = next(o for o in doc["objects"] if o["id"] == steps[k - 1].manipulated)
+            change = {"move": [{"id": moved["id"], "pose": moved["pose"]}]} | \
+                ({"hand": doc["hand"]} if "hand" in doc else {})
+            states.append({"change": change, "manipulated": moved["id"], "note": doc["description"]})
+        else:
+            states.append({"scene": name})
         files[name] = yaml.safe_dump(doc, sort_keys=False)
     files["demonstration.yaml"] = yaml.safe_dump({"kind": "demonstration",
                                                   "description": f"observed from the recording {source}",

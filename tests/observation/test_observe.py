@@ -61,6 +61,14 @@ def test_every_step_found_identified_and_located(observed):
         mm, deg = pose_error(model, worlds[k].objects[s["manipulated"]].object2world,
                              np.array(truth["states"][k][s["manipulated"]]), equal, symmetry_axes(model))
         assert mm < 1.0 and deg < 1.0, (s["manipulated"], mm, deg)
+    # the demonstration gives each later state as a change; its folder of scenes, the same worlds
+    import yaml
+
+    states = yaml.safe_load((out_dir / "demonstration.yaml").read_text())["states"]
+    assert "scene" in states[0] and all(list(st["change"]) == ["move", "hand"] for st in states[1:])
+    for a, b in zip(worlds, load_demonstration(out_dir), strict=True):
+        for oid, o in a.objects.items():
+            np.testing.assert_allclose(b.objects[oid].object2world, o.object2world, atol=1e-9)
 
 
 def test_the_observed_demonstration_gives_the_true_program(observed):
