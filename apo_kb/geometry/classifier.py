@@ -227,6 +227,12 @@ def classify(normals, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> Classificatio
     grouping = grouping_of(unit, tol)
     dirs = grouping.directions
     name, directions, margin = _classify_directions(dirs, tol)
+    if name in ("3d-c", "3d-d"):
+        directions = _centre_from_members(name, directions, unit)
+    elif name == "3d-f" and len(unit) > len(dirs):  # the largest margin of the normals themselves
+        p = min_norm_point(unit)
+        if _length(p) > ZERO_LENGTH:
+            directions = dict(directions, centre=p / _length(p))
     info = RELATIONS[name]
     result = Classification(name=name, dim=info.dim, lin=info.lin, region=info.region,
                             directions=directions, grouping=grouping, margin_deg=margin,
@@ -358,6 +364,28 @@ def _classify_planar(d: np.ndarray, n: np.ndarray, tol: float):
     plane_normal = canonical_sign(cross3_np(centre, axis))
     return "3d-d", {"centre": centre, "plane_normal": plane_normal,
                     "ends": np.vstack([axis, -axis])}, None
+
+
+def _centre_from_members(name: str, directions: dict, unit: np.ndarray) -> dict:
+    """A planar region's centre from the normals themselves, not their groups'
+    means: a group at an arc's end reaches up to the tolerance inward, and which
+    way an arc or a ring is split into groups depends on ties, so the centre of
+    a symmetric set would tilt by a fraction of a degree (and differently after
+    a rotation). The same holds for 3d-f's centre, the normals' own
+    minimum-norm point."""
+    axis = directions["edge_axis"] if name == "3d-c" else directions["ends"][0]
+    fit = np.linalg.eigh(unit.T @ unit)[1][:, 0]  # the normals' own plane (the groups' is within the noise)
+    axis = fit if float(fit @ axis) >= 0 else -fit
+    e1, e2 = plane_basis_from_normal(axis)
+    gap, start = _largest_gap(unit, e1, e2)
+    out = dict(directions)
+    out["centre"] = _dir_in_plane(start + gap / 2.0 + 180.0, e1, e2)
+    if name == "3d-d":
+        out["plane_normal"] = canonical_sign(cross3_np(out["centre"], axis))
+        out["ends"] = np.vstack([axis, -axis])
+    else:
+        out["edge_axis"] = axis
+    return out
 
 
 def _classify_spatial(d: np.ndarray, tol: float, sin_tol: float):

@@ -58,6 +58,10 @@ def surface_contact(ms, es, mtri, etri, tol):
         return _plane_convex(es, ms, etri, mtri, dt, at, flip=False)
     if ms.kind in _FLAT and es.kind in ("cone", "torus") and es.curvature_class in ("PC", "PE"):
         return _plane_convex(ms, es, mtri, etri, dt, at, flip=True)
+    if ms.kind == "cylinder" and ms.convex and es.kind == "torus" and es.curvature_class == "HY":
+        return _bar_in_groove(ms, es, etri, dt, at, flip=False)
+    if es.kind == "cylinder" and es.convex and ms.kind == "torus" and ms.curvature_class == "HY":
+        return _bar_in_groove(es, ms, mtri, dt, at, flip=True)
     found = None
     if ms.kind == "cylinder" and es.kind == "cylinder":
         found = _cyl_cyl(ms, es, mtri, etri, dt, at)
@@ -131,6 +135,43 @@ def touch_kind(touching, dt) -> str:
 
 #: The most points looked at along one edge.
 _EDGE_SAMPLES = 512
+
+
+def _bar_in_groove(bar, groove, gtri, dt, at, flip):
+    """A convex cylinder in a torus's inner side of its tube's radius (a bar in
+    a pulley's groove): the bar's axis tangent to the tube's centre circle,
+    radii equal. The straight bar meets the curving groove in one
+    cross-section, along the arc of it that the groove's facets cover (a half
+    circle in a full groove); the normals are the groove's analytic ones there,
+    at most a degree apart, from the groove into the bar (reversed when the
+    pulley is the manipulated object)."""
+    c, a = groove.params["centre"], groove.params["axis"]
+    big, small = groove.params["major"], groove.params["minor"]
+    p, t = bar.params["point"], bar.params["axis"]
+    if abs(bar.params["radius"] - small) > RADIUS_RTOL * small:
+        return None
+    if abs(float(t @ a)) > math.sin(math.radians(at)) or abs(float((p - c) @ a)) > dt:
+        return None
+    along = float((c - p) @ t)
+    q = p + along * t                            # the bar's axis point nearest the pulley's axis
+    d = float(np.linalg.norm(q - c))
+    if abs(d - big) > dt or abs(along) > bar.params.get("height", np.inf) / 2 + dt:
+        return None
+    u = (q - c) / d
+    q0 = c + big * u                              # the tube's centre in that cross-section
+    pts = gtri.reshape(-1, 3)
+    slab = float(np.linalg.norm(gtri[:, 1] - gtri[:, 0], axis=1).max())
+    r = pts - q0
+    near = (np.abs(r @ t) <= slab) & (np.abs(np.linalg.norm(r - np.outer(r @ t, t), axis=1) - small) <= dt)
+    if not near.any():
+        return None
+    phi = np.degrees(np.arctan2(r[near] @ a, -(r[near] @ u)))
+    lo, hi = max(float(phi.min()), -90.0), min(float(phi.max()), 90.0)
+    if hi - lo < INTERVAL_EPS_DEG:
+        return None
+    ang = np.radians(np.linspace(lo, hi, int(np.ceil(hi - lo)) + 1))
+    normals = np.cos(ang)[:, None] * u - np.sin(ang)[:, None] * a
+    return "curved", (-normals if flip else normals), 0.0
 
 
 def _centre_line(s):

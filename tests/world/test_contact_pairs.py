@@ -40,7 +40,7 @@ def test_a_half_circle_across_the_seam_is_one_arc():
 
 SCENE_FILES = sorted((SCENES / "relations").glob("*.yaml")) + [SCENES / "curved" / n for n in
                                                                  ("bar_across_cradles.yaml", "ball_in_socket.yaml", "plug_in_countersink.yaml",
-                                                                  "round_peg_through_hole.yaml")]
+                                                                  "round_peg_through_hole.yaml", "bar_in_pulley_groove.yaml")]
 BASELINE = {p: contacts(load_scene(p, KB), kb=KB) for p in SCENE_FILES}
 
 
@@ -126,3 +126,32 @@ def test_a_plug_of_another_slant_or_lifted_clear_does_not_touch_the_countersink(
     path = tmp_path / "plug.yaml"
     path.write_text(yaml.safe_dump(scene))
     assert contacts(load_scene(path, KB), kb=KB).contacts == ()
+
+
+def test_a_bar_in_a_pulley_groove_touches_along_a_half_circle_either_way_round():
+    """The torus's inner side (hyperbolic) against a bar of its tube's radius:
+    the groove's normals over a half circle across the bar, PC-HY, 3d-d; with
+    the pulley as the manipulated object on a fixed bar, reversed, HY-PC."""
+    world = load_scene(SCENES / "curved" / "bar_in_pulley_groove.yaml", KB)
+    report = contacts(world, kb=KB)
+    (c,) = report.contacts
+    assert (report.relation.name, c.kind, c.pair) == ("3d-d", "curved", "PC-HY")
+    assert "3d-d" in c.mating["relations"] and c.mating["curvature_equal"] is True
+    assert len(c.normals) == 181 and np.allclose(c.normals[:, 0], 0) and c.normals[:, 2].min() > -1e-9
+    np.testing.assert_allclose(report.relation.centre, [0, 0, 1], atol=1e-9)
+    world.objects["bar"].fixed, world.objects["pulley"].fixed = True, False
+    report = contacts(world, "pulley", kb=KB)
+    assert report.relation.name == "3d-d" and [x.pair for x in report.contacts if x.environment == "bar"] == ["HY-PC"]
+    np.testing.assert_allclose(report.relation.centre, [0, 0, -1], atol=1e-9)
+
+
+@pytest.mark.parametrize("radius, lift", [(6, 2.5), (5, 0.0)])
+def test_a_lifted_or_thinner_bar_has_no_groove_contact(radius, lift, tmp_path):
+    text = (SCENES / "curved" / "bar_in_pulley_groove.yaml").read_text()
+    text = text.replace("{cylinder: {radius: 6, height: 120}, name: bar}",
+                        f"{{cylinder: {{radius: {radius}, height: 120}}, name: bar}}")
+    text = text.replace("pose: {position: [0, 0, 90], rpy: [0, 90, 0]}", f"pose: {{position: [0, 0, {90 + lift}], "
+                        "rpy: [0, 90, 0]}")
+    (tmp_path / "s.yaml").write_text(text)
+    report = contacts(load_scene(tmp_path / "s.yaml", KB), kb=KB)
+    assert not [c for c in report.contacts if c.kind == "curved"]
