@@ -227,9 +227,14 @@ def classify(normals, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> Classificatio
     grouping = grouping_of(unit, tol)
     dirs = grouping.directions
     name, directions, margin = _classify_directions(dirs, tol)
-    if name in ("3d-c", "3d-d"):
+    merged = len(unit) > len(dirs)  # else the groups are the normals themselves
+    if name in ("3d-c", "3d-d", "3d-e") and merged:
+        name, directions, margin = _planar_from_members(name, directions, margin, unit, tol)
+    if name in ("3d-c", "3d-d") and merged:
         directions = _centre_from_members(name, directions, unit)
-    elif name == "3d-f" and len(unit) > len(dirs):  # the largest margin of the normals themselves
+    elif name == "3d-i":
+        name, directions = _confirm_empty(dirs, tol)
+    elif name == "3d-f" and merged:  # the largest margin of the normals themselves
         p = min_norm_point(unit)
         if _length(p) > ZERO_LENGTH:
             directions = dict(directions, centre=p / _length(p))
@@ -366,6 +371,38 @@ def _classify_planar(d: np.ndarray, n: np.ndarray, tol: float):
                     "ends": np.vstack([axis, -axis])}, None
 
 
+def _plane_axis(name: str, directions: dict) -> np.ndarray:
+    return {"3d-c": lambda: directions["edge_axis"], "3d-d": lambda: directions["ends"][0],
+            "3d-e": lambda: directions["axis"]}[name]()
+
+
+def _planar_from_members(name: str, directions: dict, margin, unit: np.ndarray, tol: float):
+    """The planar decision again, on the largest gap between the normals
+    themselves: a group's mean at an arc's end lies inward of its outermost
+    member, so the groups' gap is wider than the normals' (a noisy half circle
+    would read as an arc under 180 degrees)."""
+    axis = _plane_axis(name, directions)
+    e1, e2 = plane_basis_from_normal(axis)
+    gap, _ = _largest_gap(unit, e1, e2)
+    if gap > 180.0 + tol or name == "3d-e":  # the normals' gap is narrower: only 3d-c can change
+        return name, directions, margin
+    if gap >= 180.0 - tol:
+        return "3d-d", {"centre": directions["centre"], "plane_normal": np.zeros(3),
+                        "ends": np.vstack([axis, -axis])}, None
+    return "3d-e", {"axis": canonical_sign(axis)}, None
+
+
+def _confirm_empty(d: np.ndarray, tol: float):
+    """3d-i only when no direction clears every normal within the tolerance:
+    the best direction is the inner normal of the normals' hull's facet nearest
+    the origin (the tests before it, on axes fitted from few antipodal pairs,
+    can miss the one direction of a 3d-h)."""
+    best, value = deepest_facet_direction(d)
+    if best is not None and value >= -math.sin(math.radians(tol)):
+        return "3d-h", {"direction": best}
+    return "3d-i", {}
+
+
 def _centre_from_members(name: str, directions: dict, unit: np.ndarray) -> dict:
     """A planar region's centre from the normals themselves, not their groups'
     means: a group at an arc's end reaches up to the tolerance inward, and which
@@ -407,11 +444,8 @@ def _classify_spatial(d: np.ndarray, tol: float, sin_tol: float):
 
 
 def _antipodal_axes(d: np.ndarray, tol: float) -> list[np.ndarray]:
-    """Distinct axes of direction pairs within ``tol`` of opposite.
-
-    Beyond three, more axes decide nothing: one axis leaves a plane, two a line,
-    three independent ones nothing. Of many pairs, the first axis is kept, then
-    the axis least parallel to it, then the one farthest from their plane."""
+    """Distinct axes of direction pairs within ``tol`` of opposite (of many
+    pairs, every pair's axis, or one when all are parallel)."""
     cos_tol = math.cos(math.radians(tol))
     if len(d) <= _FEW:
         i, j = pairs(len(d))
@@ -423,16 +457,9 @@ def _antipodal_axes(d: np.ndarray, tol: float) -> list[np.ndarray]:
     if len(hits) > _FEW:
         u = d[i[hits]] - d[j[hits]]
         u = u / row_norms(u)[:, None]
-        first = u[0]
-        k = int(np.argmin(np.abs(u @ first)))
-        if abs(float(u[k] @ first)) >= cos_tol:
-            return [first]
-        second = u[k]
-        w = cross3_np(first, second)
-        w = w / _length(w)
-        k3 = int(np.argmax(np.abs(u @ w)))
-        third = [u[k3]] if abs(float(u[k3] @ w)) > math.sin(math.radians(tol)) else []
-        return [first, second] + third
+        if (np.abs(u @ u[0]) >= cos_tol).all():
+            return [u[0]]
+        return list(u)  # many axes: their plane is fitted to all of them
     axes: list[np.ndarray] = []
     for h in hits.tolist():
         u = d[i[h]] - d[j[h]]
@@ -465,12 +492,13 @@ def _classify_about_axis(d: np.ndarray, u: np.ndarray, tol: float):
 
 
 def _classify_two_axes(d: np.ndarray, axes: list[np.ndarray], sin_tol: float):
-    """Two or more antipodal axes: C lies on the line normal to two of them."""
+    """Two or more antipodal axes: C lies on the line normal to their plane.
+
+    The plane is fitted to every axis (least squares: each pair's axis is off
+    by up to the tolerance, so the plane of any two can be tilted by as much);
+    an axis farther than the tolerance from it pins the last direction."""
     a = np.array(axes)
-    i, j = pairs(len(a))
-    c = cross_rows(a[i], a[j])
-    k = int(np.argmax(row_norms(c)))
-    w = c[k] / _length(c[k])
+    w = np.linalg.eigh(a.T @ a)[1][:, 0]
     if np.abs(a @ w).max() > sin_tol:
         return "3d-i", {}, None  # three independent axes pin every direction
     s = d @ w
@@ -478,6 +506,11 @@ def _classify_two_axes(d: np.ndarray, axes: list[np.ndarray], sin_tol: float):
         return "3d-h", {"direction": w}, None
     if s.max() <= sin_tol:
         return "3d-h", {"direction": -w}, None
+    # Axes close to each other fix their plane poorly: the direction that
+    # clears the normals best (the hull's facet nearest the origin) decides.
+    best, value = deepest_facet_direction(d)
+    if best is not None and value >= -sin_tol:
+        return "3d-h", {"direction": best}, None
     return "3d-i", {}, None
 
 

@@ -22,9 +22,9 @@ DEGENERATE_VOLUME = BARYCENTRIC_EPS * BARYCENTRIC_EPS
 
 
 def deepest_facet_direction(d: np.ndarray):
-    """See :func:`_deepest_facet_exact`; above 64 directions from qhull's hull
+    """See :func:`_deepest_facet_exact`; above 24 directions from qhull's hull
     (O(g log g)) instead of every triple."""
-    if len(d) <= 64:
+    if len(d) <= 24:  # every triple: 2,024 facets at most
         return _deepest_facet_exact(d)
     from scipy.spatial import ConvexHull  # heavy: only many directions need it
 
@@ -137,20 +137,15 @@ def polygon_corners_hull(d: np.ndarray, centre: np.ndarray, tol: float) -> np.nd
 
 def antipodal_pairs(d: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
     """Index pairs ``i < j`` (sorted) of directions within ``tol`` of opposite,
-    found with a KD-tree: ``d_i`` is the direction nearest ``-d_j``. Every
-    direction with an antipode is in a pair (with its nearest one)."""
+    found with KD-trees: ``d_i`` is near ``-d_j``."""
     from scipy.spatial import cKDTree  # heavy: only many directions need it
 
     r = 2.0 * math.sin(math.radians(tol) / 2.0) * (1 + 1e-12)
-    dist, near = cKDTree(d).query(-d, k=1, distance_upper_bound=r)
-    j = np.flatnonzero(np.isfinite(dist))
-    i = near[j]
-    keep = i != j
-    lo, hi = np.minimum(i[keep], j[keep]), np.maximum(i[keep], j[keep])
-    if not len(lo):
-        return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
-    pair = np.unique(lo * len(d) + hi)
-    return pair // len(d), pair % len(d)
+    near = cKDTree(d).sparse_distance_matrix(cKDTree(-d), r, output_type="ndarray")
+    i, j = near["i"].astype(np.intp), near["j"].astype(np.intp)
+    keep = i < j
+    order = np.lexsort((j[keep], i[keep]))
+    return i[keep][order], j[keep][order]
 
 
 def min_norm_point(p: np.ndarray, max_iter: int = 100) -> np.ndarray:

@@ -1,6 +1,7 @@
 """Directional groups: the KD-tree path links exactly what the all-pairs matrix does."""
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -35,14 +36,16 @@ def test_many_repeats_of_one_normal_are_one_group():
     assert r.name == "3d-a" and len(r.groups) == 1 and r.groups[0].count == 20000
 
 
-@settings(max_examples=12, derandomize=True, deadline=None)
-@given(seed=st.integers(0, 2**20), n=st.sampled_from([1500, 6000, 30000]),
-       name=st.sampled_from([k for k in GENERATORS if k != "3d-s"]))
-def test_large_sets_classify_right_and_groups_stay_narrow(seed, n, name):
-    """Thousands of normals as curved contacts give them (arcs, rings, caps,
-    spheres): the right relation under rotation, permutation, duplication and
-    0.5 degree noise, groups that partition the input, and every member within
-    the tolerance of its group's direction."""
+@pytest.mark.parametrize("name", [k for k in GENERATORS if k != "3d-s"])
+@settings(max_examples=8, derandomize=True, deadline=None)
+@given(seed=st.integers(0, 2**20), n=st.sampled_from([100, 300, 1500, 6000, 16384, 30000]))
+def test_large_sets_classify_right_and_groups_stay_narrow(name, seed, n):
+    """Hundreds to thousands of normals as curved contacts give them (arcs,
+    rings, caps, spheres): the right relation under rotation, permutation,
+    duplication and 0.5 degree noise, groups that partition the input, and every
+    member within the tolerance of its group's direction. (Sets like these found a noisy half
+    circle read as 3d-c from its groups' wider gap, and hemispheres read as 3d-i
+    from axes fitted to two close antipodal pairs.)"""
     rng = np.random.default_rng(seed)
     v = disguise(rng, dense_set(rng, name, n), duplicate=False)
     v = np.vstack([v, v[: n // 10]])  # duplicates, as shared mesh vertices give
@@ -51,7 +54,7 @@ def test_large_sets_classify_right_and_groups_stay_narrow(seed, n, name):
     unit = v / np.linalg.norm(v, axis=1, keepdims=True)
     members = np.concatenate([np.array(g.members) for g in r.groups])
     assert np.array_equal(np.sort(members), np.arange(len(v)))
-    for g in r.groups:
-        assert (unit[list(g.members)] @ g.direction).min() >= np.cos(np.radians(1.5)) - 1e-12
+    g = r.grouping
+    assert (np.einsum("ij,ij->i", unit, g.directions[g.labels]) >= np.cos(np.radians(1.5)) - 1e-12).all()
     rot = random_rotation(rng)
     assert classify((v @ rot.T)[rng.permutation(len(v))]).name == name
