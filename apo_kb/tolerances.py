@@ -14,7 +14,7 @@ from .errors import InputError
 
 __all__ = ["Tolerances", "UNIT_MM", "DEFAULT_ANGLE_DEG", "MAX_ANGLE_DEG", "DEFAULT_DISTANCE_MM",
            "ZERO_LENGTH", "ORTHONORMAL_TOL", "INTERVAL_EPS_DEG", "BARYCENTRIC_EPS",
-           "RADIUS_RTOL", "MAX_COORDINATE", "DEFAULT_MAX_TRIANGLES", "mm_per_unit"]
+           "RADIUS_RTOL", "MAX_COORDINATE", "DEFAULT_MAX_TRIANGLES", "MAX_OBJECT_STATES", "mm_per_unit"]
 
 #: Millimetres per length unit of a scene file.
 UNIT_MM = {"mm": 1.0, "cm": 10.0, "m": 1000.0, "in": 25.4}
@@ -45,6 +45,10 @@ MAX_COORDINATE = 1e9
 #: Most triangles the shapes of one world state may have, by default (a scene
 #: setting or APO_KB_MAX_TRIANGLES changes it).
 DEFAULT_MAX_TRIANGLES = 2_000_000
+#: Most objects a demonstration may hold over all its states together (each
+#: state's objects counted): 200 steps of 200 objects are 40,000; a file of
+#: small changes each adding an object would otherwise grow as the square.
+MAX_OBJECT_STATES = 1_000_000
 
 #: A vector shorter than this (relative to unit inputs) is zero.
 ZERO_LENGTH = 1e-12

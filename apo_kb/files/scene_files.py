@@ -15,7 +15,7 @@ import os
 from pathlib import Path
 
 from ..errors import InputError
-from ..tolerances import DEFAULT_MAX_TRIANGLES, MAX_COORDINATE
+from ..tolerances import DEFAULT_MAX_TRIANGLES, MAX_COORDINATE, MAX_OBJECT_STATES
 from .schema import schema_errors
 from ..world.scene import World
 from ..world.scene_build import world_from_change, world_from_document
@@ -177,8 +177,16 @@ def load_demonstration(path, kb) -> list[World]:
     that ends in it. A state given as a change of the one before shares the
     unchanged objects' bodies and pose-dependent data with it.
     """
-    worlds, bodies = [], {}
+    worlds, bodies, held = [], {}, 0
     for scene, manipulated, where in scene_documents(path):
+        if worlds:
+            held += len(worlds[-1].objects)
+            if held > MAX_OBJECT_STATES:
+                msg = (f"expected at most {MAX_OBJECT_STATES} objects over all states of a demonstration; the "
+                       f"states before this one hold {held}")
+                if where is None:
+                    raise InputError(f"{scene}: {msg}")
+                raise where[0].error(msg, where[1], cls=InputError)
         if scene is None:  # a change of the state before
             doc, at = where
             base = Path(doc.path).parent

@@ -131,6 +131,16 @@ def world_from_change(before: World, doc, at: tuple, change: dict, kb, mesh_load
         objects[m["id"]] = objects[m["id"]].copy(_pose(doc, p, m["pose"], m["id"]),
                                                  where=str(doc.error("", p).location))
         moved.append(m["id"])
+    used = sum(len(o.body.triangles) for o in objects.values())
+    for k, o in enumerate(change.get("add", [])):  # estimated before anything is built
+        try:
+            used += estimate_triangles(o.get("shape"), where=f"shape of {o.get('id')!r}")
+        except InputError as exc:
+            raise doc.error(exc.message, at + ("add", k, "shape"), cls=InputError) from None
+        if used > max_triangles:
+            raise doc.error(f"expected at most {max_triangles} triangles in a state (the geometry budget); with "
+                            f"{o.get('id')!r} this one would have about {used}: lower its segments, or raise the "
+                            f"budget (APO_KB_MAX_TRIANGLES)", at + ("add", k, "shape"), cls=InputError)
     for k, o in enumerate(change.get("add", [])):
         p = at + ("add", k)
         if o["id"] in objects:

@@ -111,3 +111,29 @@ def test_parts_brought_in_are_not_the_steps_object(tmp_path):
     states[1].manipulated = None
     with pytest.raises(RecognitionError, match=r"found several that moved: bolt \(moved .*\); cap \(appears\)"):
         recognize(states[0], states[1])
+
+
+def test_an_added_shape_over_the_geometry_budget_is_refused_before_it_is_built(tmp_path):
+    (tmp_path / "first.yaml").write_text((SCENES / "curved/bolt_waiting.yaml").read_text())
+    (tmp_path / "d.yaml").write_text(
+        "kind: demonstration\nstates:\n- {scene: first.yaml}\n"
+        "- change: {add: [" + ", ".join(f"{{id: ball-{k}, shape: {{sphere: {{radius: 5, segments: 1024}}}}}}"
+                                        for k in range(4)) + "]}\n")
+    with pytest.raises(InputError, match=r"d.yaml:4:\d+: expected at most \d+ triangles in a state \(the geometry "
+                                         r"budget\); with 'ball-3' this one would have about \d+"):
+        load_demonstration(tmp_path / "d.yaml")
+
+
+def test_a_demonstration_that_grows_as_the_square_is_refused(tmp_path, monkeypatch):
+    """States that each add an object hold the square of their number over
+    the whole demonstration: past the limit, one located error."""
+    from apo_kb.files import scene_files
+
+    monkeypatch.setattr(scene_files, "MAX_OBJECT_STATES", 60)
+    (tmp_path / "first.yaml").write_text((SCENES / "curved/bolt_waiting.yaml").read_text())
+    states = "".join(f"- change: {{add: [{{id: p{k}, shape: {{box: {{size: [1, 1, 1]}}}}, "
+                     f"pose: {{position: [{2 * k}, 150, 0.5]}}}}]}}\n" for k in range(20))
+    (tmp_path / "d.yaml").write_text("kind: demonstration\nstates:\n- {scene: first.yaml}\n" + states)
+    with pytest.raises(InputError, match=r"d.yaml:\d+:\d+: expected at most 60 objects over all states of a "
+                                         r"demonstration; the states before this one hold \d+"):
+        load_demonstration(tmp_path / "d.yaml")
