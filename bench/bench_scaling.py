@@ -17,8 +17,8 @@ fresh objects (nothing computed before the clock starts but the shapes):
    and the peak memory of ``apo-kb demo``.
 
 Peak memory: tracemalloc's peak (Python and numpy buffers) for the timed call,
-and for the largest cases the growth of the process's peak resident size
-(manifold3d and qhull allocate outside tracemalloc's view).
+and for the ball in a socket the process's peak resident size so far (an upper
+bound: manifold3d and qhull allocate outside tracemalloc's view).
 
 Run: .venv/bin/python bench/bench_scaling.py [--quick]
 """
@@ -155,7 +155,7 @@ def _socket_scene(tmp: Path, faces: int) -> Path:
 def table_socket(kb, sizes, repeat):
     print("\n2. A ball in a hemispherical socket (fresh worlds; CPU-time medians)")
     print("| ball triangles | load s | contacts ms | t / t(first) | size / first | traced peak MB "
-          "| process peak growth MB | relation |")
+          "| process peak so far MB | relation |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     bad, first = 0, None
     with tempfile.TemporaryDirectory() as d:
@@ -166,9 +166,8 @@ def table_socket(kb, sizes, repeat):
             t, rep = cpu(lambda: contacts(load_scene(path, kb), kb=kb), repeat) if repeat > 1 else \
                 cpu(lambda: contacts(world, kb=kb), 1)
             fresh = load_scene(path, kb)
-            before = rss_mb()
             peak = traced_peak_mb(lambda: contacts(fresh, kb=kb))
-            growth = rss_mb() - before
+            growth = rss_mb()
             first = first or (t, tri)
             bad += rep.relation.name != "3d-h"
             print(f"| {tri} | {t_load:.2f} | {t * 1e3:.1f} | {t / first[0]:.1f} | {tri / first[1]:.1f} | "
@@ -264,8 +263,10 @@ def table_shipped(kb):
     print("\n4. Shipped demonstrations and example scenes: the slowest step to recognise (CPU time)")
     root = example_scenes_dir()
     worst = []
-    demos = sorted(root.rglob("*demonstration.yaml")) + sorted((REPO / "docs").rglob("*demonstration.yaml"))
-    for demo in demos:
+    tutorial = load_kb([REPO / "docs" / "tutorial" / "my_kb"])  # the tutorial's own knowledge
+    demos = [(d, kb) for d in sorted(root.rglob("*demonstration.yaml"))] + \
+        [(d, tutorial) for d in sorted((REPO / "docs").rglob("*demonstration.yaml"))]
+    for demo, kb in demos:
         states = load_demonstration(demo, kb)
         for k, (a, b) in enumerate(zip(states, states[1:]), 1):
             t, _ = cpu(lambda: recognize(a, b, kb=kb), 3)
