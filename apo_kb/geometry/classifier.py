@@ -227,11 +227,11 @@ def classify(normals, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> Classificatio
     grouping = grouping_of(unit, tol)
     dirs = grouping.directions
     name, directions, margin = _classify_directions(dirs, tol)
-    merged = len(unit) > len(dirs)  # else the groups are the normals themselves
+    # Groups of repeats are their normals; groups of different normals are not.
+    merged = len(unit) > len(dirs) and \
+        float(np.einsum("ij,ij->i", unit, dirs[grouping.labels]).min()) < 1.0 - ZERO_LENGTH
     if name in ("3d-c", "3d-d", "3d-e") and merged:
         name, directions, margin = _planar_from_members(name, directions, margin, unit, tol)
-    if name in ("3d-c", "3d-d") and merged:
-        directions = _centre_from_members(name, directions, unit)
     elif name == "3d-i":
         name, directions = _confirm_empty(dirs, tol)
     elif name == "3d-f" and merged:  # the largest margin of the normals themselves
@@ -371,25 +371,27 @@ def _classify_planar(d: np.ndarray, n: np.ndarray, tol: float):
                     "ends": np.vstack([axis, -axis])}, None
 
 
-def _plane_axis(name: str, directions: dict) -> np.ndarray:
-    return {"3d-c": lambda: directions["edge_axis"], "3d-d": lambda: directions["ends"][0],
-            "3d-e": lambda: directions["axis"]}[name]()
-
-
 def _planar_from_members(name: str, directions: dict, margin, unit: np.ndarray, tol: float):
-    """The planar decision again, on the largest gap between the normals
-    themselves: a group's mean at an arc's end lies inward of its outermost
+    """The planar decision and centre again, on the normals themselves, not
+    their groups' means: a group at an arc's end lies inward of its outermost
     member, so the groups' gap is wider than the normals' (a noisy half circle
-    would read as an arc under 180 degrees)."""
-    axis = _plane_axis(name, directions)
+    would read as an arc under 180 degrees), and which way an arc is split into
+    groups depends on ties (the centre of a symmetric arc would tilt by a
+    fraction of a degree, differently after a rotation). The same holds for
+    3d-f's centre, the normals' own minimum-norm point."""
+    axis = {"3d-c": "edge_axis", "3d-d": "ends", "3d-e": "axis"}[name]
+    axis = np.atleast_2d(directions[axis])[0]
+    fit = np.linalg.eigh(unit.T @ unit)[1][:, 0]  # the normals' own plane (the groups' is within the noise)
+    axis = fit if float(fit @ axis) >= 0 else -fit
     e1, e2 = plane_basis_from_normal(axis)
-    gap, _ = _largest_gap(unit, e1, e2)
-    if gap > 180.0 + tol or name == "3d-e":  # the normals' gap is narrower: only 3d-c can change
-        return name, directions, margin
-    if gap >= 180.0 - tol:
-        return "3d-d", {"centre": directions["centre"], "plane_normal": np.zeros(3),
-                        "ends": np.vstack([axis, -axis])}, None
-    return "3d-e", {"axis": canonical_sign(axis)}, None
+    gap, start = _largest_gap(unit, e1, e2)
+    if name == "3d-e" or gap < 180.0 - tol:  # the normals' gap is no wider than the groups'
+        return "3d-e", {"axis": canonical_sign(axis)}, None
+    centre = _dir_in_plane(start + gap / 2.0 + 180.0, e1, e2)
+    if gap > 180.0 + tol:
+        return "3d-c", {"centre": centre, "edge_axis": canonical_sign(axis)}, margin
+    return "3d-d", {"centre": centre, "plane_normal": canonical_sign(cross3_np(centre, axis)),
+                    "ends": np.vstack([axis, -axis])}, None
 
 
 def _confirm_empty(d: np.ndarray, tol: float):
@@ -401,28 +403,6 @@ def _confirm_empty(d: np.ndarray, tol: float):
     if best is not None and value >= -math.sin(math.radians(tol)):
         return "3d-h", {"direction": best}
     return "3d-i", {}
-
-
-def _centre_from_members(name: str, directions: dict, unit: np.ndarray) -> dict:
-    """A planar region's centre from the normals themselves, not their groups'
-    means: a group at an arc's end reaches up to the tolerance inward, and which
-    way an arc or a ring is split into groups depends on ties, so the centre of
-    a symmetric set would tilt by a fraction of a degree (and differently after
-    a rotation). The same holds for 3d-f's centre, the normals' own
-    minimum-norm point."""
-    axis = directions["edge_axis"] if name == "3d-c" else directions["ends"][0]
-    fit = np.linalg.eigh(unit.T @ unit)[1][:, 0]  # the normals' own plane (the groups' is within the noise)
-    axis = fit if float(fit @ axis) >= 0 else -fit
-    e1, e2 = plane_basis_from_normal(axis)
-    gap, start = _largest_gap(unit, e1, e2)
-    out = dict(directions)
-    out["centre"] = _dir_in_plane(start + gap / 2.0 + 180.0, e1, e2)
-    if name == "3d-d":
-        out["plane_normal"] = canonical_sign(cross3_np(out["centre"], axis))
-        out["ends"] = np.vstack([axis, -axis])
-    else:
-        out["edge_axis"] = axis
-    return out
 
 
 def _classify_spatial(d: np.ndarray, tol: float, sin_tol: float):
