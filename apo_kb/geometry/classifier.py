@@ -232,8 +232,6 @@ def classify(normals, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> Classificatio
         float(np.einsum("ij,ij->i", unit, dirs[grouping.labels]).min()) < 1.0 - ZERO_LENGTH
     if name in ("3d-c", "3d-d", "3d-e") and merged:
         name, directions, margin = _planar_from_members(name, directions, margin, unit, tol)
-    elif name == "3d-i":
-        name, directions = _confirm_empty(dirs, tol)
     elif name == "3d-f" and merged:  # the largest margin of the normals themselves
         p = min_norm_point(unit)
         if _length(p) > ZERO_LENGTH:
@@ -397,12 +395,12 @@ def _planar_from_members(name: str, directions: dict, margin, unit: np.ndarray, 
 def _confirm_empty(d: np.ndarray, tol: float):
     """3d-i only when no direction clears every normal within the tolerance:
     the best direction is the inner normal of the normals' hull's facet nearest
-    the origin (the tests before it, on axes fitted from few antipodal pairs,
-    can miss the one direction of a 3d-h)."""
+    the origin (the gap about one antipodal axis, itself off by up to the
+    tolerance, can miss the one direction of a 3d-h)."""
     best, value = deepest_facet_direction(d)
     if best is not None and value >= -math.sin(math.radians(tol)):
-        return "3d-h", {"direction": best}
-    return "3d-i", {}
+        return "3d-h", {"direction": best}, None
+    return "3d-i", {}, None
 
 
 def _classify_spatial(d: np.ndarray, tol: float, sin_tol: float):
@@ -468,7 +466,7 @@ def _classify_about_axis(d: np.ndarray, u: np.ndarray, tol: float):
         return "3d-g", {"centre": centre, "ends": ends}, None
     if gap >= 180.0 - tol:
         return "3d-h", {"direction": _dir_in_plane(start + gap / 2.0 + 180.0, e1, e2)}, None
-    return "3d-i", {}, None
+    return _confirm_empty(d, tol)
 
 
 def _classify_two_axes(d: np.ndarray, axes: list[np.ndarray], sin_tol: float):
