@@ -16,6 +16,7 @@ and a knowledge query must not pay for them.
 from __future__ import annotations
 
 import logging
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -89,16 +90,28 @@ def _best_cut(piece, planes, eps, walls=None):
     return best
 
 
-def feature_planes(surfaces) -> np.ndarray:
+def feature_planes(surfaces, rim: float = 0.0, body=None) -> np.ndarray:
     """Planes (m, 4) that bound each hole (a concave cylinder or cone) without
-    cutting it: the four faces of its square prism. Cutting along them first sets
-    a body's holes apart, so that each hole's own faces then cut only its slab
-    (000's head, a cradle and two holes: 317 pieces instead of 1,168).
+    cutting it: the four faces of its square prism, ``rim`` beyond its radius.
+    Cutting along them first sets a body's holes apart, so that each hole's own
+    faces then cut only its slab (000's head, a cradle and two holes: 317 pieces
+    instead of 1,168); with a rim, the pieces along the hole's wall are at least
+    that thick (touching the hole's square, they were slivers a few hundredths
+    of a millimetre thick, too thin to shrink by the clearance).
 
     Parameters
     ----------
     surfaces : list of GlobalSurface
         A body's global surfaces, in its frame.
+    rim : float
+        How far beyond the radius the planes lie, body units.
+    body : Body, optional
+        With it, also the planes through each hole's axis and the edges between
+        its wall's facets: cut along them, the ring around a hole falls into
+        pieces each with one facet of the wall and the rim's thickness behind it
+        (cut along the facets' own planes, it fell into slivers: a facet's plane
+        passes within a hundredth of a millimetre of the circle near its
+        neighbours).
     """
     from ..geometry.vectors import plane_basis_from_normal
     out = []
@@ -112,7 +125,13 @@ def feature_planes(surfaces) -> np.ndarray:
         for u in plane_basis_from_normal(axis):
             for sign in (1.0, -1.0):
                 n = sign * np.asarray(u, float)
-                out.append(np.append(n, float(n @ point) + r))
+                out.append(np.append(n, float(n @ point) + r + rim))
+        if body is not None and srf.kind == "cylinder":
+            e1, e2 = plane_basis_from_normal(axis)
+            w = body.vertices[body.surface_triangles(srf.index)].reshape(-1, 3) - point
+            for a in np.unique(np.round(np.arctan2(w @ e2, w @ e1), 9)):
+                n = -math.sin(a) * e1 + math.cos(a) * e2      # the plane holds the axis and the edge at angle a
+                out.append(np.append(n, float(n @ point)))
     return np.array(out).reshape(-1, 4)
 
 
@@ -177,20 +196,68 @@ def convex_pieces(vertices, triangles, max_pieces: int = 512, extra_planes=()) -
     return done
 
 
-def shrunk_hull(points, clearance: float) -> np.ndarray:
-    """Vertices of the convex hull of ``points`` (k, 3) with every face moved
-    inward by ``clearance`` (a piece too thin for that keeps its hull)."""
+def _least_shift(eq, on, norms, clearance) -> float:
+    """The largest shift every surface face of a piece can take together."""
+    from scipy.optimize import linprog
+    a_ub = np.hstack([eq[:, :3], on[:, None].astype(float), norms[:, None]])
+    res = linprog(np.r_[0, 0, 0, -1.0, 0.0], A_ub=a_ub, b_ub=-eq[:, 3],
+                  bounds=[(None, None)] * 3 + [(0.0, clearance), (0.01 * clearance, None)], method="highs")
+    return float(res.x[3]) * (1 - 1e-9) if res.status == 0 else 0.0
+
+
+def surface_planes(vertices, triangles) -> np.ndarray:
+    """The planes (unit outward normal, offset) of a mesh's triangles, one each
+    (k, 4): where a piece's faces lie on the solid's surface."""
+    v = np.asarray(vertices, float)[np.asarray(triangles)]
+    n = np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0])
+    lens = np.linalg.norm(n, axis=1)
+    ok = lens > 0
+    n = n[ok] / lens[ok, None]
+    planes = np.hstack([n, np.einsum("ij,ij->i", n, v[ok, 0])[:, None]])
+    return np.unique(np.round(planes, 9), axis=0)
+
+
+def shrunk_hull(points, clearance: float, surface=None) -> np.ndarray:
+    """Vertices of the convex hull of ``points`` (k, 3) with its faces on the
+    solid's surface (``surface``: planes (k, 4) of :func:`surface_planes`; every
+    face when None) moved inward by ``clearance``, or by as much as the piece
+    allows. The faces where pieces meet stay: moving them too left most pieces
+    of a part with holes (slivers between the holes' facet planes) too thin to
+    shrink, and their padding closed the holes by half a millimetre."""
+    from scipy.optimize import linprog
     from scipy.spatial import ConvexHull, HalfspaceIntersection
     hull = ConvexHull(points)
     if clearance <= 0:
         return points[hull.vertices]
-    eq = hull.equations.copy()
-    eq[:, 3] += clearance
-    centre = points[hull.vertices].mean(axis=0)
-    if (eq[:, :3] @ centre + eq[:, 3]).max() >= 0:
+    eq = hull.equations.copy()                      # n . x + d <= 0 inside
+    on = np.ones(len(eq), dtype=bool)
+    if surface is not None and len(surface):
+        # a face lies on the surface when its outward plane is one of the surface's
+        scale = float(np.abs(points).max()) + 1.0
+        diff = np.abs(eq[:, None, :3] - surface[None, :, :3]).max(axis=2)
+        off = np.abs(-eq[:, None, 3] - surface[None, :, 3])
+        on = ((diff <= 1e-4) & (off <= 1e-4 * scale)).any(axis=1)  # pieces come in float32
+    if not on.any():
         return points[hull.vertices]
+    # each surface face moved in as far as it can (<= clearance), an interior point kept
+    k = int(on.sum())
+    norms = np.linalg.norm(eq[:, :3], axis=1)
+    move = np.zeros((len(eq), k))
+    move[np.flatnonzero(on), np.arange(k)] = 1.0
+    a_ub = np.hstack([eq[:, :3], move, norms[:, None]])
+    # first the least-moved face as far as it goes, then every face as far as it can
+    lo = _least_shift(eq, on, norms, clearance)
+    res = linprog(np.r_[0, 0, 0, -np.ones(k), 0.0], A_ub=a_ub, b_ub=-eq[:, 3],
+                  bounds=[(None, None)] * 3 + [(lo, clearance)] * k + [(0.01 * clearance, None)], method="highs")
+    if res.status != 0:
+        log.debug("piece kept unshrunk: %s", res.message)
+        return points[hull.vertices]
+    shift = res.x[3:3 + k]
+    if shift.min() < clearance * (1 - 1e-6):
+        log.debug("a piece's surface moved in by %.3g to %.3g of %.3g (too thin)", shift.min(), shift.max(), clearance)
+    eq[on, 3] += shift
     try:
-        return HalfspaceIntersection(eq, centre).intersections
+        return HalfspaceIntersection(eq, res.x[:3]).intersections
     except Exception as exc:  # qhull refuses degenerate pieces; the hull is the honest fallback
         log.debug("piece kept unshrunk: %s", exc)
         return points[hull.vertices]
@@ -284,9 +351,10 @@ def add_world(p, client, world, cell, workdir) -> BodyMap:
             centre = _centroid(np.asarray(props.vert_properties)[:, :3], np.asarray(props.tri_verts))
             # each piece is pulled in by the clearance and by the margin pybullet pads it with
             clearance = (cell.clearance_mm + PART_MARGIN_MM) / 1000.0 / scale
-            pieces = [shrunk_hull(q - centre, clearance) * scale
+            surface = surface_planes(obj.body.vertices - centre, obj.body.triangles)
+            pieces = [shrunk_hull(q - centre, clearance, surface) * scale
                       for q in convex_pieces(obj.body.vertices, obj.body.triangles,
-                                             extra_planes=feature_planes(obj.body.surfaces))]
+                                             extra_planes=feature_planes(obj.body.surfaces, 2.0 * clearance, obj.body))]
             col = p.createCollisionShape(p.GEOM_MESH, fileName=_pieces_obj(pieces, workdir, obj.id),
                                          physicsClientId=client)
             v = ((obj.body.vertices - centre) * scale).tolist()

@@ -20,6 +20,12 @@ from ..errors import InputError
 
 __all__ = ["pybullet_module", "session"]
 
+#: Contacts are made within this gap, m. pybullet's default of 2 cm let the
+#: solver push back across a 0.3 mm gap at the speed of a moving hand (a head
+#: hung on its studs' rims, a tenth of a millimetre clear of them); 0.2 mm let a
+#: block pushed against a wall overshoot by 5 mm.
+CONTACT_THRESHOLD_M = 0.005
+
 log = logging.getLogger("apo_kb.simulation")
 
 _MODULE = None
@@ -66,7 +72,7 @@ def session(gui: bool = False, time_step: float = 1.0 / 240.0, solver_iterations
         p.setAdditionalSearchPath(data.getDataPath(), physicsClientId=client)
         p.setGravity(0, 0, -9.81, physicsClientId=client)
         p.setPhysicsEngineParameter(fixedTimeStep=time_step, numSolverIterations=solver_iterations,
-                                    physicsClientId=client)
+                                    contactBreakingThreshold=CONTACT_THRESHOLD_M, physicsClientId=client)
         log.debug("pybullet client %d (%s)", client, "GUI" if gui else "DIRECT")
         yield client
     finally:
