@@ -22,9 +22,11 @@ __all__ = ["pybullet_module", "session"]
 
 #: Contacts are made within this gap, m. pybullet's default of 2 cm let the
 #: solver push back across a 0.3 mm gap at the speed of a moving hand (a head
-#: hung on its studs' rims, a tenth of a millimetre clear of them); 0.2 mm let a
-#: block pushed against a wall overshoot by 5 mm.
-CONTACT_THRESHOLD_M = 0.005
+#: hung on its studs' rims, a tenth of a millimetre clear of them). The castle's
+#: block pushed against the castle is sensitive to it (0.2 mm off at 1 and 1.5 mm,
+#: 1.5 to 20 mm off at 0.8, 2, 3 and 5 mm): an honest sign of how fragile
+#: the end of a guarded push is here.
+CONTACT_THRESHOLD_M = 0.0015
 
 log = logging.getLogger("apo_kb.simulation")
 
