@@ -9,6 +9,8 @@ import sys
 from pathlib import Path
 
 import numpy as np
+
+import apo_kb
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -131,6 +133,34 @@ def test_shrunk_hull_moves_every_face_in_by_the_clearance():
     cube = np.array([[x, y, z] for x in (0, 10) for y in (0, 10) for z in (0, 10)], float)
     small = shrunk_hull(cube, 0.5)
     assert ConvexHull(small).volume == pytest.approx(9.0 ** 3)
+
+
+@pytest.mark.parametrize("part", ["head-1", "nut-1"])
+def test_a_parts_holes_stay_open_by_the_clearance_in_its_shrunk_pieces(part):
+    """Every surface of a part with holes moves in by the clearance, the holes'
+    walls too: no piece along a hole is too thin to shrink (they were, and the
+    margin closed 000's head onto its studs)."""
+    from apo_kb.simulation.bodies import convex_pieces, feature_planes, shrunk_hull, surface_planes
+
+    world = apo_kb.load_scene(ROOT / "scenes/papers/000_assembly/s7_nut-4.yaml")
+    body = world.objects[part].body
+    inward = 0.6
+    surface = surface_planes(body.vertices, body.triangles)
+    pieces = [shrunk_hull(q, inward, surface)
+              for q in convex_pieces(body.vertices, body.triangles,
+                                     extra_planes=feature_planes(body.surfaces, 2 * inward, body))]
+    points = np.vstack(pieces)
+    holes = [s for s in body.surfaces if s.kind == "cylinder" and not s.convex]
+    assert holes
+    for hole in holes:
+        axis, centre, radius = hole.params["axis"], hole.params["point"], hole.params["radius"]
+        rel = points - centre
+        r = np.linalg.norm(rel - np.outer(rel @ axis, axis), axis=1)
+        # the wall's facets (64 a circle) each moved in by the clearance
+        assert r[r < radius + 2].min() >= radius * np.cos(np.pi / 64) + inward - 1e-6
+    # the outer faces too, but where a hole's planes cut a wedge off an end face, by less
+    lo, hi = body.vertices.min(axis=0), body.vertices.max(axis=0)
+    assert (points.min(axis=0) >= lo + inward / 2).all() and (points.max(axis=0) <= hi - inward / 2).all()
 
 
 def test_the_simulated_hand_is_the_gripper_file():
