@@ -35,8 +35,9 @@ from ..tolerances import DEFAULT_ANGLE_DEG, MAX_ANGLE_DEG, ZERO_LENGTH
 from .cones import (antipodal_pairs, deepest_facet_direction, min_norm_point, pairs, polygon_corners,
                     polygon_corners_hull)
 from .grouping import DirectionalGroup, Grouping, grouping_of
+from .planar import classify_planar, cross3_np, dir_in_plane, largest_gap, planar_from_members
 from .relations import RELATIONS
-from .vectors import canonical_sign, cross3, cross_rows, json_rounded, plane_basis_from_normal, row_norms
+from .vectors import canonical_sign, cross_rows, json_rounded, plane_basis_from_normal, row_norms
 
 __all__ = ["Classification", "classify", "check_normals"]
 
@@ -49,10 +50,6 @@ _FEW = 64
 
 def _length(v: np.ndarray) -> float:
     return math.sqrt(float(v @ v))
-
-
-def cross3_np(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.array(cross3(a.tolist(), b.tolist()))
 
 
 @dataclass(frozen=True)
@@ -231,7 +228,7 @@ def classify(normals, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> Classificatio
     merged = len(unit) > len(dirs) and \
         float(np.einsum("ij,ij->i", unit, dirs[grouping.labels]).min()) < 1.0 - ZERO_LENGTH
     if name in ("3d-c", "3d-d", "3d-e") and merged:
-        name, directions, margin = _planar_from_members(name, directions, margin, unit, tol)
+        name, directions, margin = planar_from_members(name, directions, margin, unit, tol)
     elif name == "3d-f" and merged:  # the largest margin of the normals themselves
         p = min_norm_point(unit)
         if _length(p) > ZERO_LENGTH:
@@ -279,7 +276,7 @@ def _classify_directions(d: np.ndarray, tol: float):
     dev = np.abs(d @ normal)
     worst = float(dev.max()) / length
     if worst <= sin_tol:
-        return _classify_planar(d, normal / length, tol)
+        return classify_planar(d, normal / length, tol)
     if worst * length > 3.0 * sin_tol * (1.0 + sin_tol):
         return _classify_spatial(d, tol, sin_tol)
     # The least-squares plane's root-mean-square sine is a lower bound for the
@@ -289,7 +286,7 @@ def _classify_directions(d: np.ndarray, tol: float):
     if evals[0] <= g * sin_tol * sin_tol:
         plane_n = _plane_fit(d, evecs[:, 0], sin_tol)
     if plane_n is not None:
-        return _classify_planar(d, plane_n, tol)
+        return classify_planar(d, plane_n, tol)
     return _classify_spatial(d, tol, sin_tol)
 
 
@@ -326,70 +323,6 @@ def _plane_fit(d: np.ndarray, lsq_normal: np.ndarray, sin_tol: float) -> np.ndar
         if worst[k] <= sin_tol:
             return c[k]
     return None
-
-
-def _largest_gap(d: np.ndarray, e1: np.ndarray, e2: np.ndarray):
-    """Largest circular gap between the directions' angles in the plane (e1, e2).
-
-    Returns
-    -------
-    gap_deg : float
-    start_deg : float
-        Angle at which the empty gap begins (counter-clockwise from e1). The
-        admissible directions lie opposite the gap: those within 90 degrees of
-        every direction form the sector from ``start - 90`` to
-        ``start + gap + 90``, of width ``gap - 180``, centred on
-        ``start + gap / 2 + 180``.
-    """
-    ang = np.sort(np.degrees(np.arctan2(d @ e2, d @ e1)))
-    gaps = np.diff(np.append(ang, ang[0] + 360.0))
-    k = int(np.argmax(gaps))
-    return float(gaps[k]), float(ang[k])
-
-
-def _dir_in_plane(deg: float, e1, e2) -> np.ndarray:
-    r = math.radians(deg)
-    v = math.cos(r) * e1 + math.sin(r) * e2
-    return v / math.sqrt(float(v @ v))
-
-
-def _classify_planar(d: np.ndarray, n: np.ndarray, tol: float):
-    """Rank 2: all directions within the tolerance of the plane normal to ``n``."""
-    e1, e2 = plane_basis_from_normal(n)
-    gap, start = _largest_gap(d, e1, e2)
-    axis = canonical_sign(n)
-    if gap > 180.0 + tol:
-        centre = _dir_in_plane(start + gap / 2.0 + 180.0, e1, e2)
-        return "3d-c", {"centre": centre, "edge_axis": axis}, (gap - 180.0) / 2.0
-    if gap < 180.0 - tol:
-        return "3d-e", {"axis": axis}, None
-    centre = _dir_in_plane(start + gap / 2.0 + 180.0, e1, e2)
-    plane_normal = canonical_sign(cross3_np(centre, axis))
-    return "3d-d", {"centre": centre, "plane_normal": plane_normal,
-                    "ends": np.vstack([axis, -axis])}, None
-
-
-def _planar_from_members(name: str, directions: dict, margin, unit: np.ndarray, tol: float):
-    """The planar decision and centre again, on the normals themselves, not
-    their groups' means: a group at an arc's end lies inward of its outermost
-    member, so the groups' gap is wider than the normals' (a noisy half circle
-    would read as an arc under 180 degrees), and which way an arc is split into
-    groups depends on ties (the centre of a symmetric arc would tilt by a
-    fraction of a degree, differently after a rotation). The same holds for
-    3d-f's centre, the normals' own minimum-norm point."""
-    axis = {"3d-c": "edge_axis", "3d-d": "ends", "3d-e": "axis"}[name]
-    axis = np.atleast_2d(directions[axis])[0]
-    fit = np.linalg.eigh(unit.T @ unit)[1][:, 0]  # the normals' own plane (the groups' is within the noise)
-    axis = fit if float(fit @ axis) >= 0 else -fit
-    e1, e2 = plane_basis_from_normal(axis)
-    gap, start = _largest_gap(unit, e1, e2)
-    if name == "3d-e" or gap < 180.0 - tol:  # the normals' gap is no wider than the groups'
-        return "3d-e", {"axis": canonical_sign(axis)}, None
-    centre = _dir_in_plane(start + gap / 2.0 + 180.0, e1, e2)
-    if gap > 180.0 + tol:
-        return "3d-c", {"centre": centre, "edge_axis": canonical_sign(axis)}, margin
-    return "3d-d", {"centre": centre, "plane_normal": canonical_sign(cross3_np(centre, axis)),
-                    "ends": np.vstack([axis, -axis])}, None
 
 
 def _confirm_empty(d: np.ndarray, tol: float):
@@ -458,14 +391,14 @@ def _classify_about_axis(d: np.ndarray, u: np.ndarray, tol: float):
     off_axis = d[np.abs(d @ u) < cos_tol]
     e1, e2 = plane_basis_from_normal(u)
     proj = off_axis - np.outer(off_axis @ u, u)
-    gap, start = _largest_gap(proj, e1, e2)
+    gap, start = largest_gap(proj, e1, e2)
     if gap > 180.0 + tol:
-        centre = _dir_in_plane(start + gap / 2.0 + 180.0, e1, e2)
-        ends = np.vstack([_dir_in_plane(start - 90.0, e1, e2),
-                          _dir_in_plane(start + gap + 90.0, e1, e2)])
+        centre = dir_in_plane(start + gap / 2.0 + 180.0, e1, e2)
+        ends = np.vstack([dir_in_plane(start - 90.0, e1, e2),
+                          dir_in_plane(start + gap + 90.0, e1, e2)])
         return "3d-g", {"centre": centre, "ends": ends}, None
     if gap >= 180.0 - tol:
-        return "3d-h", {"direction": _dir_in_plane(start + gap / 2.0 + 180.0, e1, e2)}, None
+        return "3d-h", {"direction": dir_in_plane(start + gap / 2.0 + 180.0, e1, e2)}, None
     return _confirm_empty(d, tol)
 
 

@@ -30,7 +30,7 @@ from scipy.spatial import cKDTree
 from ..tolerances import BARYCENTRIC_EPS, INTERVAL_EPS_DEG, RADIUS_RTOL
 from ..geometry.vectors import plane_basis_from_normal
 
-__all__ = ["surface_contact", "corner_on_face", "touch_kind"]
+__all__ = ["surface_contact", "in_triangles"]
 
 _FLAT = ("plane", "facet")
 
@@ -77,65 +77,6 @@ def surface_contact(ms, es, mtri, etri, tol):
 
 
 _ROUND = ("cylinder", "sphere")
-
-def corner_on_face(tri, face, ftri, dt):
-    """Where a polyhedron's flat faces touch a plane face with an edge or a
-    corner: the corners and the points of the edges within ``dt`` of it (in
-    front or behind: observation noise) that lie inside the face, while no
-    corner over the face lies farther behind it.
-
-    Parameters
-    ----------
-    tri : (k, 3, 3) float
-        The other object's flat-face triangles, world frame.
-    face : GlobalSurface
-        A plane surface (world frame).
-    ftri : (f, 3, 3) float
-        Its triangles.
-
-    Returns
-    -------
-    (kind, touching, height) or None
-        ``line`` when the touching points spread along an edge (more than
-        ``dt``), else ``point``; touching : (t, 3) float; height : (t,) float,
-        their distance in front of the face.
-    """
-    n, p0 = face.params["normal"], face.params["point"]
-    points = tri.reshape(-1, 3)
-    h = (points - p0) @ n
-    if not (np.abs(h) <= dt).any():
-        return None
-    e1, e2 = plane_basis_from_normal(n)
-    to2d = np.stack([e1, e2], axis=1)
-    over = _in_triangles(ftri @ to2d, points @ to2d)
-    if (over & (h < -dt)).any():  # the polyhedron reaches behind the face: no touching
-        return None
-    # Edges lying along the face may cross it between corners that do not (a
-    # ridge under a plate): their points, a tolerance apart.
-    ends = np.stack([tri, np.roll(tri, -1, axis=1)], axis=2).reshape(-1, 2, 3)
-    eh = (ends - p0) @ n
-    flat = (np.abs(eh) <= dt).all(axis=1)
-    samples = [points[np.abs(h) <= dt]]
-    for a, b in ends[flat]:
-        k = int(min(np.ceil(np.linalg.norm(b - a) / dt), _EDGE_SAMPLES)) + 1
-        samples.append(a + np.linspace(0.0, 1.0, k)[:, None] * (b - a))
-    cand = np.vstack(samples)
-    touching = cand[_in_triangles(ftri @ to2d, cand @ to2d)]
-    if len(touching) == 0:
-        return None
-    return touch_kind(touching, dt), touching, (touching - p0) @ n
-
-
-def touch_kind(touching, dt) -> str:
-    """``line`` for points (t, 3) spread more than ``dt``, else ``point``."""
-    spread = touching - touching.mean(axis=0)
-    extent = 2.0 * float(np.sqrt(np.einsum("ij,ij->i", spread, spread).max()))
-    return "line" if extent > dt else "point"
-
-
-#: The most points looked at along one edge.
-_EDGE_SAMPLES = 512
-
 
 def _bar_in_groove(bar, groove, gtri, dt, at, flip):
     """A convex cylinder in a torus's inner side of its tube's radius (a bar in
@@ -287,7 +228,7 @@ def _plane_round(plane, rnd, ptri, rtri, dt, at, flip):
         return None
     e1, e2 = plane_basis_from_normal(n)
     to2d = np.stack([e1, e2], axis=1)
-    if not _in_triangles(ptri @ to2d, touching @ to2d).any():
+    if not in_triangles(ptri @ to2d, touching @ to2d).any():
         return None
     normal = -n if flip else n  # from the environment into the manipulated object
     return ("line" if rnd.kind == "cylinder" else "point"), normal[None, :].copy(), 0.0
@@ -309,7 +250,7 @@ def _plane_convex(plane, surf, ptri, stri, dt, at, flip):
         return None
     e1, e2 = plane_basis_from_normal(n)
     to2d = np.stack([e1, e2], axis=1)
-    inside = touching[_in_triangles(ptri @ to2d, touching @ to2d)]
+    inside = touching[in_triangles(ptri @ to2d, touching @ to2d)]
     if len(inside) == 0:
         return None
     spread = float(np.linalg.norm(inside.max(axis=0) - inside.min(axis=0)))
@@ -331,7 +272,7 @@ def _cone_generator_on_plane(cone, n, at) -> bool:
     return abs(tilt - _cone_slant(cone)) <= math.radians(at)
 
 
-def _in_triangles(tri2d: np.ndarray, q: np.ndarray) -> np.ndarray:
+def in_triangles(tri2d: np.ndarray, q: np.ndarray) -> np.ndarray:
     """Which points q (p, 2) lie in some 2-D triangle of tri2d (k, 3, 2)."""
     a, b, c = tri2d[:, 0], tri2d[:, 1], tri2d[:, 2]
     v0, v1 = b - a, c - a

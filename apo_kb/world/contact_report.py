@@ -20,7 +20,8 @@ from ..errors import InputError, InterpenetrationError
 from ..geometry.classifier import classify
 from ..geometry.vectors import json_rounded
 from ..tolerances import ZERO_LENGTH
-from .contact_pairs import corner_on_face, surface_contact, touch_kind
+from .contact_pairs import surface_contact
+from .corner_contacts import corner_on_face, touch_kind
 
 __all__ = ["Contact", "ContactReport", "find_contacts", "manipulated_id"]
 
