@@ -40,6 +40,7 @@ import numpy as np
 import yaml
 
 from apo_kb import Tolerances, build_shape, contacts, load_demonstration, load_kb, load_scene, recognize_sequence
+from apo_kb.geometry.poses import transform_from_pose
 from apo_kb.world.contact_report import _pair_contacts
 from apo_kb.world.scene import SceneObject, World
 
@@ -71,11 +72,7 @@ def rss_mb() -> float:
 
 
 def _at(p, yaw=0.0):
-    t = np.eye(4)
-    c, s = np.cos(np.radians(yaw)), np.sin(np.radians(yaw))
-    t[:3, :3] = [[c, -s, 0], [s, c, 0], [0, 0, 1]]
-    t[:3, 3] = p
-    return t
+    return transform_from_pose({"position": list(p), "rpy": [0.0, 0.0, float(yaw)]})
 
 
 class Clutter:
@@ -131,7 +128,7 @@ def table_clutter(kb, sizes, repeat):
             ref = f"{tb * 1e3:.1f} | {tb / t:.0f}x"
         else:
             same, ref = "", "| "
-        print(f"| {min(n, 8) + max(0, n - 8) + 2} | {len(rep.examined)} | "
+        print(f"| {n + 2} | {len(rep.examined)} | "
               f"{t * 1e3:.2f} | {peak:.1f} | {ref} | {t / t10:.2f} | {same} |", flush=True)
     return bad
 

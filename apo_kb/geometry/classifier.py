@@ -26,7 +26,6 @@ from __future__ import annotations
 import logging
 import math
 from dataclasses import dataclass, field
-from functools import cached_property
 
 import numpy as np
 
@@ -92,9 +91,9 @@ class Classification:
         centre = "" if c is None else ", centre (" + ", ".join(f"{round(float(x), 6) + 0.0:g}" for x in c) + ")"
         return f"Classification({self.name}: {self.region}, {len(self.grouping.counts)} directional groups{centre})"
 
-    @cached_property
+    @property
     def groups(self) -> tuple[DirectionalGroup, ...]:
-        """The contact directional groups, largest first."""
+        """The contact directional groups, largest first (built once, by the grouping)."""
         return self.grouping.groups
 
     @property
@@ -229,7 +228,7 @@ def classify(normals, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> Classificatio
         float(np.einsum("ij,ij->i", unit, dirs[grouping.labels]).min()) < 1.0 - ZERO_LENGTH
     if name in ("3d-c", "3d-d", "3d-e") and merged:
         name, directions, margin = planar_from_members(name, directions, margin, unit, tol)
-    elif name == "3d-f" and merged:  # the largest margin of the normals themselves
+    elif name == "3d-f" and merged:  # the normals' own largest margin (ties split the groups)
         p = min_norm_point(unit)
         if _length(p) > ZERO_LENGTH:
             directions = dict(directions, centre=p / _length(p))
@@ -325,13 +324,13 @@ def _plane_fit(d: np.ndarray, lsq_normal: np.ndarray, sin_tol: float) -> np.ndar
     return None
 
 
-def _confirm_empty(d: np.ndarray, tol: float):
+def _confirm_empty(d: np.ndarray, sin_tol: float):
     """3d-i only when no direction clears every normal within the tolerance:
     the best direction is the inner normal of the normals' hull's facet nearest
     the origin (the gap about one antipodal axis, itself off by up to the
-    tolerance, can miss the one direction of a 3d-h)."""
+    tolerance, and the plane of close axes can miss the one direction of a 3d-h)."""
     best, value = deepest_facet_direction(d)
-    if best is not None and value >= -math.sin(math.radians(tol)):
+    if best is not None and value >= -sin_tol:
         return "3d-h", {"direction": best}, None
     return "3d-i", {}, None
 
@@ -399,7 +398,7 @@ def _classify_about_axis(d: np.ndarray, u: np.ndarray, tol: float):
         return "3d-g", {"centre": centre, "ends": ends}, None
     if gap >= 180.0 - tol:
         return "3d-h", {"direction": dir_in_plane(start + gap / 2.0 + 180.0, e1, e2)}, None
-    return _confirm_empty(d, tol)
+    return _confirm_empty(d, math.sin(math.radians(tol)))
 
 
 def _classify_two_axes(d: np.ndarray, axes: list[np.ndarray], sin_tol: float):
@@ -417,12 +416,7 @@ def _classify_two_axes(d: np.ndarray, axes: list[np.ndarray], sin_tol: float):
         return "3d-h", {"direction": w}, None
     if s.max() <= sin_tol:
         return "3d-h", {"direction": -w}, None
-    # Axes close to each other fix their plane poorly: the direction that
-    # clears the normals best (the hull's facet nearest the origin) decides.
-    best, value = deepest_facet_direction(d)
-    if best is not None and value >= -sin_tol:
-        return "3d-h", {"direction": best}, None
-    return "3d-i", {}, None
+    return _confirm_empty(d, sin_tol)  # axes close to each other fix their plane poorly
 
 
 def _classify_no_axis(d: np.ndarray, tol: float, sin_tol: float, p: np.ndarray):
@@ -439,10 +433,7 @@ def _classify_no_axis(d: np.ndarray, tol: float, sin_tol: float, p: np.ndarray):
     norm_p = _length(p)
     if norm_p > ZERO_LENGTH:
         return "3d-h", {"direction": p / norm_p}, None
-    w, value = deepest_facet_direction(d)
-    if w is not None and value >= -sin_tol:
-        return "3d-h", {"direction": w}, None
-    return "3d-i", {}, None
+    return _confirm_empty(d, sin_tol)
 
 
 # Directions a classification reports that lie in the admissible region; the

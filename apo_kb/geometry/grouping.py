@@ -101,16 +101,8 @@ def group_directions(unit: np.ndarray, tolerance_deg: float = DEFAULT_ANGLE_DEG
 
 
 def grouping_of(unit: np.ndarray, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> Grouping:
-    """The groups of :func:`group_directions` as arrays, in O(n log n) time and
-    O(n) memory.
-
-    Parameters
-    ----------
-    unit : (n, 3) float
-        Unit directions.
-    tolerance_deg : float
-        Merge angle in degrees.
-    """
+    """The groups of :func:`group_directions` (same parameters) as arrays, in
+    O(n log n) time and O(n) memory."""
     n = len(unit)
     if n == 0:
         return Grouping(np.zeros(0, dtype=np.intp), np.zeros((0, 3)), np.zeros(0, dtype=np.intp))

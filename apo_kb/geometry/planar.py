@@ -59,23 +59,15 @@ def classify_planar(d: np.ndarray, n: np.ndarray, tol: float):
 
 
 def planar_from_members(name: str, directions: dict, margin, unit: np.ndarray, tol: float):
-    """The planar decision and centre again, on the normals themselves, not
-    their groups' means: a group at an arc's end lies inward of its outermost
-    member, so the groups' gap is wider than the normals' (a noisy half circle
-    would read as an arc under 180 degrees), and which way an arc is split into
-    groups depends on ties (the centre of a symmetric arc would tilt by a
-    fraction of a degree, differently after a rotation). The same holds for
-    3d-f's centre, the normals' own minimum-norm point."""
+    """The planar decision and centre again, on the normals themselves in their
+    own plane, not on their groups' means: a group at an arc's end lies inward
+    of its outermost member, so the groups' gap is wider than the normals' (a
+    noisy half circle would read as an arc under 180 degrees), and which way an
+    arc is split into groups depends on ties (the centre of a symmetric arc
+    would tilt by a fraction of a degree, differently after a rotation). A
+    lune keeps the groups' margin."""
     axis = {"3d-c": "edge_axis", "3d-d": "ends", "3d-e": "axis"}[name]
     axis = np.atleast_2d(directions[axis])[0]
     fit = np.linalg.eigh(unit.T @ unit)[1][:, 0]  # the normals' own plane (the groups' is within the noise)
-    axis = fit if float(fit @ axis) >= 0 else -fit
-    e1, e2 = plane_basis_from_normal(axis)
-    gap, start = largest_gap(unit, e1, e2)
-    if name == "3d-e" or gap < 180.0 - tol:  # the normals' gap is no wider than the groups'
-        return "3d-e", {"axis": canonical_sign(axis)}, None
-    centre = dir_in_plane(start + gap / 2.0 + 180.0, e1, e2)
-    if gap > 180.0 + tol:
-        return "3d-c", {"centre": centre, "edge_axis": canonical_sign(axis)}, margin
-    return "3d-d", {"centre": centre, "plane_normal": canonical_sign(cross3_np(centre, axis)),
-                    "ends": np.vstack([axis, -axis])}, None
+    again = classify_planar(unit, fit if float(fit @ axis) >= 0 else -fit, tol)
+    return (again[0], again[1], margin) if again[0] == "3d-c" else again

@@ -196,13 +196,17 @@ def convex_pieces(vertices, triangles, max_pieces: int = 512, extra_planes=()) -
     return done
 
 
-def _least_shift(eq, on, norms, clearance) -> float:
-    """The largest shift every surface face of a piece can take together."""
+def _largest_shifts(eq, move, clearance, least: float = 0.0):
+    """The largest shifts (each from ``least`` to ``clearance``) of the faces
+    that the columns of ``move`` (faces, shifts) move, keeping an interior point
+    a hundredth of the clearance deep: (point, shifts), or None."""
     from scipy.optimize import linprog
-    a_ub = np.hstack([eq[:, :3], on[:, None].astype(float), norms[:, None]])
-    res = linprog(np.r_[0, 0, 0, -1.0, 0.0], A_ub=a_ub, b_ub=-eq[:, 3],
-                  bounds=[(None, None)] * 3 + [(0.0, clearance), (0.01 * clearance, None)], method="highs")
-    return float(res.x[3]) * (1 - 1e-9) if res.status == 0 else 0.0
+    k = move.shape[1]
+    norms = np.linalg.norm(eq[:, :3], axis=1)
+    res = linprog(np.r_[0, 0, 0, -np.ones(k), 0.0], A_ub=np.hstack([eq[:, :3], move, norms[:, None]]),
+                  b_ub=-eq[:, 3], bounds=[(None, None)] * 3 + [(least, clearance)] * k + [(0.01 * clearance, None)],
+                  method="highs")
+    return None if res.status != 0 else (res.x[:3], res.x[3:3 + k])
 
 
 def surface_planes(vertices, triangles) -> np.ndarray:
@@ -224,7 +228,6 @@ def shrunk_hull(points, clearance: float, surface=None) -> np.ndarray:
     allows. The faces where pieces meet stay: moving them too left most pieces
     of a part with holes (slivers between the holes' facet planes) too thin to
     shrink, and their padding closed the holes by half a millimetre."""
-    from scipy.optimize import linprog
     from scipy.spatial import ConvexHull, HalfspaceIntersection
     hull = ConvexHull(points)
     if clearance <= 0:
@@ -239,25 +242,21 @@ def shrunk_hull(points, clearance: float, surface=None) -> np.ndarray:
         on = ((diff <= 1e-4) & (off <= 1e-4 * scale)).any(axis=1)  # pieces come in float32
     if not on.any():
         return points[hull.vertices]
-    # each surface face moved in as far as it can (<= clearance), an interior point kept
-    k = int(on.sum())
-    norms = np.linalg.norm(eq[:, :3], axis=1)
-    move = np.zeros((len(eq), k))
-    move[np.flatnonzero(on), np.arange(k)] = 1.0
-    a_ub = np.hstack([eq[:, :3], move, norms[:, None]])
-    # first the least-moved face as far as it goes, then every face as far as it can
-    lo = _least_shift(eq, on, norms, clearance)
-    res = linprog(np.r_[0, 0, 0, -np.ones(k), 0.0], A_ub=a_ub, b_ub=-eq[:, 3],
-                  bounds=[(None, None)] * 3 + [(lo, clearance)] * k + [(0.01 * clearance, None)], method="highs")
-    if res.status != 0:
-        log.debug("piece kept unshrunk: %s", res.message)
+    # first as far as every surface face can go together, then each as far as it can
+    together = _largest_shifts(eq, on[:, None].astype(float), clearance)
+    least = float(together[1][0]) * (1 - 1e-9) if together is not None else 0.0
+    each = np.zeros((len(eq), int(on.sum())))
+    each[np.flatnonzero(on), np.arange(each.shape[1])] = 1.0
+    found = _largest_shifts(eq, each, clearance, least)
+    if found is None:
+        log.debug("piece kept unshrunk: no interior point")
         return points[hull.vertices]
-    shift = res.x[3:3 + k]
+    inside, shift = found
     if shift.min() < clearance * (1 - 1e-6):
         log.debug("a piece's surface moved in by %.3g to %.3g of %.3g (too thin)", shift.min(), shift.max(), clearance)
     eq[on, 3] += shift
     try:
-        return HalfspaceIntersection(eq, res.x[:3]).intersections
+        return HalfspaceIntersection(eq, inside).intersections
     except Exception as exc:  # qhull refuses degenerate pieces; the hull is the honest fallback
         log.debug("piece kept unshrunk: %s", exc)
         return points[hull.vertices]

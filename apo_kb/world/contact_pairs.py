@@ -30,9 +30,10 @@ from scipy.spatial import cKDTree
 from ..tolerances import BARYCENTRIC_EPS, INTERVAL_EPS_DEG, RADIUS_RTOL
 from ..geometry.vectors import plane_basis_from_normal
 
-__all__ = ["surface_contact", "in_triangles"]
+__all__ = ["surface_contact", "in_triangles", "FLAT_KINDS"]
 
-_FLAT = ("plane", "facet")
+#: The kinds of flat surfaces.
+FLAT_KINDS = ("plane", "facet")
 
 
 def surface_contact(ms, es, mtri, etri, tol):
@@ -48,15 +49,15 @@ def surface_contact(ms, es, mtri, etri, tol):
     area : float
     """
     dt, at = tol.distance, tol.angle_deg
-    if ms.kind in _FLAT and es.kind in _FLAT:
+    if ms.kind in FLAT_KINDS and es.kind in FLAT_KINDS:
         return _plane_plane(ms, es, mtri, etri, dt, at)
-    if es.kind in _FLAT and ms.kind in ("cylinder", "sphere") and ms.convex:
+    if es.kind in FLAT_KINDS and ms.kind in ("cylinder", "sphere") and ms.convex:
         return _plane_round(es, ms, etri, mtri, dt, at, flip=False)
-    if ms.kind in _FLAT and es.kind in ("cylinder", "sphere") and es.convex:
+    if ms.kind in FLAT_KINDS and es.kind in ("cylinder", "sphere") and es.convex:
         return _plane_round(ms, es, mtri, etri, dt, at, flip=True)
-    if es.kind in _FLAT and ms.kind in ("cone", "torus") and ms.curvature_class in ("PC", "PE"):
+    if es.kind in FLAT_KINDS and ms.kind in ("cone", "torus") and ms.curvature_class in ("PC", "PE"):
         return _plane_convex(es, ms, etri, mtri, dt, at, flip=False)
-    if ms.kind in _FLAT and es.kind in ("cone", "torus") and es.curvature_class in ("PC", "PE"):
+    if ms.kind in FLAT_KINDS and es.kind in ("cone", "torus") and es.curvature_class in ("PC", "PE"):
         return _plane_convex(ms, es, mtri, etri, dt, at, flip=True)
     if ms.kind == "cylinder" and ms.convex and es.kind == "torus" and es.curvature_class == "HY":
         return _bar_in_groove(ms, es, etri, dt, at, flip=False)

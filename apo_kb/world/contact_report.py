@@ -11,7 +11,6 @@ mechanical properties of both surfaces and whether they mate.
 from __future__ import annotations
 
 import logging
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -20,8 +19,8 @@ from ..errors import InputError, InterpenetrationError
 from ..geometry.classifier import classify
 from ..geometry.vectors import json_rounded
 from ..tolerances import ZERO_LENGTH
-from .contact_pairs import surface_contact
-from .corner_contacts import corner_on_face, touch_kind
+from .contact_pairs import FLAT_KINDS, surface_contact
+from .corner_contacts import corners_on_faces
 
 __all__ = ["Contact", "ContactReport", "find_contacts", "manipulated_id"]
 
@@ -223,59 +222,22 @@ def _pair_contacts(world, m, env, kb) -> list[Contact]:
 
 
 def _corner_contacts(world, m, env, kb, found) -> list[Contact]:
-    """Edges and corners of one object's flat faces on a flat face of the
-    other that no surface contact covers: the normal is the face's (the
-    environment's face's normal, or the manipulated face's, reversed). A
-    point behind a face touches it only if no other face has it less far
-    behind (a corner sunk a little into a box's top, near its side)."""
-    dt = world.tolerances.distance
-    facing = math.sin(math.radians(world.tolerances.angle_deg))
+    """Edges and corners of one object's flat faces on a flat face of the other
+    that no surface contact covers (world/corner_contacts.py): the normal is
+    the face's, the environment's, or the manipulated object's reversed."""
+    tol = world.tolerances
     out = []
     for obj, other, sign in ((env, m, 1.0), (m, env, -1.0)):
         taken = {id(c.environment_surface if sign > 0 else c.manipulated_surface) for c in found}
         touched = {id(c.manipulated_surface if sign > 0 else c.environment_surface) for c in found}
-        faces = [(s, other.surface_triangles(s.index)) for s in other.world_surfaces
-                 if s.kind in _FLAT_KINDS and id(s) not in touched]
-        if not faces:
-            continue
-        points = np.vstack([t.reshape(-1, 3) for _, t in faces])
-        owner = np.repeat(np.arange(len(faces)), [t.shape[0] * 3 for _, t in faces])
-        boxes = np.array([[t.reshape(-1, 3).min(axis=0), t.reshape(-1, 3).max(axis=0)] for _, t in faces])
-        hits = []  # (face, other's face, touching points, their heights)
-        for face in obj.world_surfaces:
-            if face.kind not in _FLAT_KINDS or id(face) in taken:
-                continue
-            ftri = obj.surface_triangles(face.index)
-            # Only faces with a corner near the plane and a box near the face's are looked at.
-            lo, hi = ftri.reshape(-1, 3).min(axis=0) - dt, ftri.reshape(-1, 3).max(axis=0) + dt
-            near = np.zeros(len(faces), dtype=bool)
-            near[owner[np.abs((points - face.params["point"]) @ face.params["normal"]) <= dt]] = True
-            near &= ((boxes[:, 0] <= hi) & (boxes[:, 1] >= lo)).all(axis=1)
-            for k in np.flatnonzero(near).tolist():
-                s, t = faces[k]
-                # Only faces turned toward this face touch it with their edges: a face
-                # turned the same way lies behind it (a plug flush in its plate).
-                if float(s.params["normal"] @ face.params["normal"]) < -facing:
-                    h = corner_on_face(t, face, ftri, dt)
-                    if h is not None:
-                        hits.append((face, s, h[1], h[2]))
-        best: dict[bytes, float] = {}  # each point's least depth behind a face it touches
-        for _, _, pts, hs in hits:
-            for key, v in zip(map(bytes, np.round(pts, 6)), np.minimum(hs, 0.0).tolist()):
-                best[key] = max(best.get(key, -np.inf), v)
-        per_face: dict[int, tuple] = {}
-        for face, s, pts, hs in hits:
-            keep = np.array([v >= best[k] for k, v in zip(map(bytes, np.round(pts, 6)),
-                                                          np.minimum(hs, 0.0).tolist())])
-            if keep.any() and (id(face) not in per_face or keep.sum() > len(per_face[id(face)][2])):
-                per_face[id(face)] = (face, s, pts[keep])
-        for face, mine, pts in per_face.values():
+        faces = [(s, obj.surface_triangles(s.index)) for s in obj.world_surfaces
+                 if s.kind in FLAT_KINDS and id(s) not in taken]
+        edges = [(s, other.surface_triangles(s.index)) for s in other.world_surfaces
+                 if s.kind in FLAT_KINDS and id(s) not in touched]
+        for face, mine, kind in corners_on_faces(faces, edges, tol.distance, tol.angle_deg):
             ms, es = (mine, face) if sign > 0 else (face, mine)
-            out.append(_describe(env.id, ms, es, touch_kind(pts, dt), sign * face.params["normal"][None, :], 0.0, kb))
+            out.append(_describe(env.id, ms, es, kind, sign * face.params["normal"][None, :], 0.0, kb))
     return out
-
-
-_FLAT_KINDS = ("plane", "facet")
 
 
 def _describe(env_id, ms, es, kind, normals, area, kb) -> Contact:
