@@ -29,6 +29,8 @@ physics:
   density_kg_m3: 1200                  # parts without a mass are plastic
   min_mass_kg: 0.05                    # lighter parts jitter in the fingers (pybullet's solver)
   friction: 1.0                        # parts and fingers (Coulomb)
+  rolling_friction_mm: 0.1             # rolling resistance of the fixed objects (lever): a bar on a table rolled away by itself without it
   clearance_mm: 0.1                    # a moved part's collision shape is this much smaller
+  fit_hold_n: 5                        # a zero-clearance fit's friction: holds a part let go in it (3d-e)
   settle_s: 0.5                        # time at rest after a release
 grasp: friction                        # the fingers hold the part; attach: a rigid constraint (fallback)

@@ -40,8 +40,8 @@ primitives:
     text: "CLOSE (1)"
     arguments: []
   - id: release
-    description: open the gripper
-    text: "OPEN (1)"
+    description: open the gripper, the fingers `opening` apart
+    text: "OPEN (1, {opening})"
     arguments: []
   - id: hold
     description: a second hand (or fixture) holds a part in place

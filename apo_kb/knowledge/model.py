@@ -122,7 +122,7 @@ class TaskModel:
 #: ``orientation`` and ``yaw`` are the first version's names of ``tcp``,
 #: ``object_rpy`` and its yaw.
 TEXT_FIELDS = ("tcp", "tcp_rpy", "tcp_quaternion", "object", "object_rpy", "direction", "distance", "centre",
-               "stop_force_n", "max_travel", "force_n", "axis_point", "angle_deg", "handedness", "torque_nm",
+               "stop_force_n", "max_travel", "force_n", "opening", "axis_point", "angle_deg", "handedness", "torque_nm",
                "hand", "orientation", "yaw")
 
 

@@ -63,7 +63,7 @@ class Command:
     args : dict
         The command's own fields (``direction``, ``distance``, ``centre``,
         ``stop_force_n``, ``max_travel``, ``axis``, ``axis_point``, ``pitch``,
-        ``angle_deg``, ``handedness``, ``torque_nm``, ``at`` and the arguments
+        ``angle_deg``, ``handedness``, ``torque_nm``, ``opening``, ``at`` and the arguments
         of primitives added in YAML).
     """
 
@@ -172,7 +172,9 @@ def _commands(section, op, args, frame, state, step, gripper) -> list[Command]:
     if op == "screw":
         return _screw(section, args, state, step, gripper)
     if state.tcp is None:
-        if op in ("release", "grasp", "hold") and "to" not in args:  # before the first motion
+        if op == "release":   # before the first motion
+            return [_emit(section, op, state, opening=opening_of(step, gripper))]
+        if op in ("grasp", "hold") and "to" not in args:
             return [_emit(section, op, state, **_plain(args))]
         state.tcp = state.obj @ state.grasp  # the grasp's orientation; the first motion sets the place
     if "orientation" in args:  # turn the object in place, about its origin
@@ -213,12 +215,21 @@ def _commands(section, op, args, frame, state, step, gripper) -> list[Command]:
         return [_emit(section, op, state, force_n=gripper.closing_force)]
     if op == "release":
         state.carried = False
-        return [_emit(section, op, state)]
+        return [_emit(section, op, state, opening=opening_of(step, gripper))]
     return [_emit(section, op, state, **_plain(args))]
 
 
 def _plain(args) -> dict:
     return {k: (float(v) if np.ndim(v) == 0 else np.asarray(v, float)) for k, v in args.items()}
+
+
+def opening_of(step, gripper) -> float:
+    """How far apart (scene units) the fingers open to let go of and to come
+    to the step's part: its grasp's opening, else the gripper's default; the
+    width every path check of the step assumes."""
+    if step.grasp is not None and step.grasp.opening is not None:
+        return float(step.grasp.opening)
+    return gripper.default_opening / _mm(step)
 
 
 def _mm(step) -> float:
@@ -244,7 +255,7 @@ def _screw(section, args, state, step, gripper) -> list[Command]:
         angle = helix.room(state.tcp, state.obj, limit)
         if angle < min(_MIN_CYCLE_DEG, limit) - _STILL:  # no room this way: regrasp first
             back = helix.best_back_turn(state, wrist, total - done)
-            out.extend(_regrasp(section, state, axis, -hand * back, step.settings.grasp_clearance, gripper))
+            out.extend(_regrasp(section, state, axis, -hand * back, step, gripper))
             wrist -= back
             limit = min(span - wrist, total - done)
             angle = helix.room(state.tcp, state.obj, limit)
@@ -259,7 +270,7 @@ def _screw(section, args, state, step, gripper) -> list[Command]:
         wrist += angle
         if total - done > _STILL:
             back = helix.best_back_turn(state, wrist, total - done)
-            out.extend(_regrasp(section, state, axis, -hand * back, step.settings.grasp_clearance, gripper))
+            out.extend(_regrasp(section, state, axis, -hand * back, step, gripper))
             wrist -= back
     return out
 
@@ -278,8 +289,7 @@ class _Helix:
     def __init__(self, state, step, gripper, axis, pitch, hand):
         self.step, self.gripper, self.axis, self.pitch, self.hand = step, gripper, axis, pitch, hand
         self.scale = 1.0 / _mm(step)
-        self.opening = (step.grasp.opening if step.grasp.opening is not None
-                        else gripper.default_opening * self.scale)
+        self.opening = opening_of(step, gripper)
         self._blocking, self._solid, self._sweep = blocking, gripper_solid, translation_sweep
 
     def turn(self, obj, angle) -> np.ndarray:
@@ -329,11 +339,12 @@ class _Helix:
         return best
 
 
-def _regrasp(section, state, axis, angle, lift, gripper) -> list[Command]:
+def _regrasp(section, state, axis, angle, step, gripper) -> list[Command]:
     """Open, withdraw the fingers off the part, turn the wrist back by ``angle``
     about the axis, come back and close."""
     state.carried = False
-    out = [_emit(section, "release", state)]
+    lift = step.settings.grasp_clearance
+    out = [_emit(section, "release", state, opening=opening_of(step, gripper))]
     up = -state.tcp[:3, 2]  # from the fingertips toward the palm
     _move_tcp(state, _translated(state.tcp, up * lift))
     out.append(_emit(section, "depart", state, direction=up, distance=lift))

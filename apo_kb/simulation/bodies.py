@@ -369,7 +369,13 @@ def add_world(p, client, world, cell, workdir) -> BodyMap:
         # pybullet pads a mesh by a 1 mm margin (two pads made a part float 2 mm high):
         # none on the static meshes, PART_MARGIN_MM on the parts' hulls, which are
         # shrunk by as much; with no margin at all, box fingers passed through hulls
+        # pybullet's solver set a bar resting on a table rolling on its own, rocking
+        # ever wider (0.8 rad/s within a second); a real bar has rolling resistance.
+        # pybullet adds each body's rolling friction times the other's friction: on
+        # the fixed objects only, it acts between them and the parts, not in the
+        # fingers, where it made a held block creep about the fingers' axis.
         p.changeDynamics(body, -1, lateralFriction=cell.friction, spinningFriction=0.001,
+                         rollingFriction=cell.rolling_friction_mm / 1000.0 if obj.fixed else 0.0,
                          collisionMargin=0.0 if obj.fixed else PART_MARGIN_MM / 1000.0,
                          physicsClientId=client)
         if not obj.fixed:   # a part at rest in its thread went to sleep, and closing fingers passed through it

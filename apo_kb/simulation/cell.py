@@ -49,7 +49,9 @@ class Cell:
     density: float = 1200.0
     min_mass_kg: float = 0.05
     friction: float = 1.0
+    rolling_friction_mm: float = 0.1
     clearance_mm: float = 0.1
+    fit_hold_n: float = 5.0
     settle_s: float = 0.5
     grasp: str = "friction"
     finger_max: float = 0.04
@@ -100,7 +102,8 @@ def cell_from_data(data: dict, where: str = "") -> Cell:
         ik_tolerance_mm=r.get("ik_tolerance_mm", 0.05),
         time_step=ph.get("time_step_s", 1.0 / 240.0), density=ph.get("density_kg_m3", 1200.0),
         min_mass_kg=ph.get("min_mass_kg", 0.05),
-        friction=ph.get("friction", 1.0), clearance_mm=ph.get("clearance_mm", 0.1),
+        friction=ph.get("friction", 1.0), rolling_friction_mm=ph.get("rolling_friction_mm", 0.1),
+        clearance_mm=ph.get("clearance_mm", 0.1), fit_hold_n=ph.get("fit_hold_n", 5.0),
         settle_s=ph.get("settle_s", 0.5), grasp=data.get("grasp", "friction"),
         hand_links=tuple(r.get("hand", {}).get("links", ())),
         finger_joint_names=tuple(r.get("hand", {}).get("finger_joints", ())),

@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .holds import THREAD_HOLD_N, hold_in_place, in_fit, onto_thread
 from .robot import PlanningError
 from ..robot.waypoints import arc, helix, line, open_turn, pieces, pose_from_json
 
@@ -40,14 +41,18 @@ RAMP_FLOOR = 0.1
 #: Waypoint spacing of straight lines (mm) and turns (degrees).
 LINE_STEP_MM = 2.0
 TURN_STEP_DEG = 3.0
-#: How far above everything the way to a step's first pose runs, mm.
+#: How far above everything the way to a step's first pose runs, mm, and how
+#: much higher it crosses where a joint move at that height would dip.
 SAFE_CLEARANCE_MM = 50.0
+TRANSIT_LIFTS_MM = (0.0, 50.0, 100.0, 200.0, 300.0, 400.0)
 #: Share of the joint speed for the last 2 mm of a guarded move.
 GUARD_SLOW = 0.1
 #: The most a guarded stop backs off to ease its force, mm.
 EASE_MAX_MM = 1.0
-#: How far the fingers open beyond the part when they let go, mm.
+#: How far the fingers open beyond the part when they let go (without an
+#: ``opening`` in the command, and at least), mm.
 RELEASE_GAP_MM = 10.0
+RELEASE_MIN_GAP_MM = 1.0
 
 
 @dataclass
@@ -132,8 +137,13 @@ class Executor:
         return line(t0, t1, LINE_STEP_MM * self.mm, TURN_STEP_DEG)
 
     # -- commands -----------------------------------------------------------
-    def run_step(self, step: dict, label: str = "") -> StepRun:
+    def run_step(self, step: dict, label: str = "", fit_axis=None) -> StepRun:
+        """Execute one step of the program; ``fit_axis`` (3,) when the step ends
+        in a fit along that axis (3d-e): see :meth:`_hold_by_fit`."""
         self.part = step["manipulated"]
+        self.fit_axis = None if fit_axis is None else np.asarray(fit_axis, float)
+        releases = [k for k, c in enumerate(step["commands"]) if c["command"] == "release"]
+        self.last_release = releases[-1] if releases else -1
         self.peak = 0.0
         start_steps = self.robot.steps
         self.tcp = self.robot.tcp2world()
@@ -156,6 +166,8 @@ class Executor:
                     self._regrip_branch(*self.plan[k])
                     if open_turn(commands, k):
                         continue      # the joint move above was the open hand's turn
+                if k == self.last_release and self.fit_axis is not None:
+                    self._hold_by_fit()
                 self._command(c)
                 if log.isEnabledFor(logging.DEBUG):
                     self._trace(where, c)
@@ -274,7 +286,7 @@ class Executor:
         op = c["command"]
         target = None if c.get("tcp") is None else pose_from_json(c["tcp"]) @ self.flip
         if op == "release":
-            self._release(first=target is None)
+            self._release(c)
         elif op == "grasp":
             self._grasp(float(c.get("force_n", self.gripper.closing_force)))
         elif op == "hold":
@@ -303,25 +315,56 @@ class Executor:
     def _transit(self, target):
         """The way to a step's first pose, which the contract leaves to the
         executor: straight up to the safe height (50 mm over everything), across
-        in joint space to the planned angles above the target, straight down."""
+        in joint space to the planned angles above the target, straight down.
+        A joint move between far poses dips (from above one stud to the part
+        table, 000's hand swept down to 6 mm through the bar and a head): the
+        move across is made as much higher as keeps the hand above the top of
+        everything by half the safe clearance on the kinematic copy."""
         _, q_over, over = self.plan[min(self.plan)]
         up = self.tcp.copy()
         up[2, 3] = max(up[2, 3], over[2, 3])
         if np.linalg.norm(up[:3, 3] - self.tcp[:3, 3]) > 1e-9:
             self._follow(self._line(self.tcp, up))
-        self.robot.drive(q_over, on_step=self._tick, speed=0.5)
+        floor = self._safe_height() - 0.5 * SAFE_CLEARANCE_MM * self.mm
+        for lift in TRANSIT_LIFTS_MM:
+            a, b = up.copy(), over.copy()
+            a[2, 3] += lift * self.mm
+            b[2, 3] += lift * self.mm
+            try:
+                q_a = self.robot.ik(a, self.robot.q, strict=True)
+                q_b = self.robot.ik(b, q_over, strict=True)
+            except PlanningError:
+                continue
+            if self.robot.lowest_between(q_a, q_b) >= floor:
+                break
+        else:
+            raise PlanningError(f"no way across above everything to ({', '.join(f'{x:.1f}' for x in over[:3, 3])}): "
+                                f"every joint move there dips below {floor:.1f}")
+        if lift:
+            log.debug("transit across %g mm higher: the joint move dips", lift)
+            self._follow(self._line(up, a))
+        self.robot.drive(q_b, on_step=self._tick, speed=0.5)
+        if lift:
+            self._follow(self._line(b, over))
         self._follow(self._line(over, target))
         self.tcp = target
 
-    def _release(self, first=False):
+    def _release(self, c):
+        """Open the fingers to the command's ``opening`` (what the program's path
+        checks assumed: wider, a finger landed on the bar beside a bolt's head),
+        and at least ``RELEASE_MIN_GAP_MM`` off the part; without one, the whole
+        stroke before a step's first motion, else ``RELEASE_GAP_MM`` off the part."""
         self._release_constraint()
         if self.threaded:
             self._thread_hold(True)
-        if first:
-            opening = self.gripper.stroke * self.mm
+        stroke, now = self.gripper.stroke * self.mm, self.robot.finger_opening()
+        if c.get("opening") is not None:
+            opening = max(float(c["opening"]), now + RELEASE_MIN_GAP_MM * self.mm)
+        elif c.get("tcp") is None:
+            opening = stroke
         else:
-            opening = min(self.gripper.stroke * self.mm, self.robot.finger_opening() + RELEASE_GAP_MM * self.mm)
-        self.robot.set_fingers(opening, self.cell.finger_force_open, self._tick)
+            opening = now + RELEASE_GAP_MM * self.mm
+        self.robot.set_fingers(min(stroke, opening), self.cell.finger_force_open, self._tick)
 
     def _release_constraint(self):
         if self.constraint is not None:
@@ -338,20 +381,26 @@ class Executor:
             p.resetBasePositionAndOrientation(body, pos, quat, physicsClientId=c)
             p.resetBaseVelocity(body, lin, ang, physicsClientId=c)
 
-    def _thread_hold(self, hold: bool):
+    def _thread_hold(self, hold: bool, max_force: float = THREAD_HOLD_N):
         """A thread is not simulated: a part let go in its thread stays where it
-        is (a fixed constraint to the world), and moves again when the fingers
-        hold it."""
-        p, c = self.p, self.client
+        is, and moves again when the fingers hold it (``hold`` False)."""
         if self.thread is not None:
-            p.removeConstraint(self.thread, physicsClientId=c)
+            self.p.removeConstraint(self.thread, physicsClientId=self.client)
             self.thread = None
         if hold:
-            body = self.bodies.ids[self.part]
-            pos, quat = p.getBasePositionAndOrientation(body, physicsClientId=c)
-            self.thread = p.createConstraint(body, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], pos,
-                                             childFrameOrientation=quat, physicsClientId=c)
-            p.changeConstraint(self.thread, maxForce=1000, physicsClientId=c)
+            self.thread = hold_in_place(self.p, self.client, self.bodies.ids[self.part], max_force)
+
+    def _hold_by_fit(self):
+        """A part let go in its fit stays there (see :func:`holds.in_fit`)
+        unless pushed with more than the cell's ``fit_hold_n``."""
+        if self.cell.fit_hold_n <= 0 or self.thread is not None:
+            return
+        part = self.bodies.ids[self.part]
+        if not in_fit(self.p, self.client, part, [b for b in self.bodies.ids.values() if b != part], self.fit_axis):
+            log.debug("%s: no walls on opposite sides; not held by its fit", self.part)
+            return
+        self._thread_hold(True, self.cell.fit_hold_n)
+        log.debug("%s: held by its fit (at most %g N)", self.part, self.cell.fit_hold_n)
 
     def _grasp(self, force):
         self.robot.set_fingers(None, force / 2.0, self._tick)
@@ -443,27 +492,7 @@ class Executor:
         self.threaded = True
         if guide:
             self._release_constraint()
-        self._onto_thread(start, c)
-
-    def _onto_thread(self, start, c):
-        """Put the part where its thread holds it: the thread couples the advance
-        to the turn and keeps the part on its axis, so the part goes to the pose
-        the program states for the screw's end, turned by what the hand turned
-        short of or past the command. (Held by a constraint in the fingers, a
-        simulated part sags a little each cycle: 2 mm over a bolt's 60 regrasps.)"""
-        from scipy.spatial.transform import Rotation
-        axis = np.asarray(c["axis"], float)
-        point = np.asarray(c["axis_point"], float)
-        sign = 1.0 if c["handedness"] == "right" else -1.0
-        now = self.bodies.object2world(self.p, self.client, self.part)
-        turned = math.degrees(float(Rotation.from_matrix(now[:3, :3] @ start[:3, :3].T).as_rotvec() @ axis)) * sign
-        short = turned - float(c["angle_deg"])
-        short = (short + 180.0) % 360.0 - 180.0
-        m = np.eye(4)
-        m[:3, :3] = Rotation.from_rotvec(axis * math.radians(sign * short)).as_matrix()
-        m[:3, 3] = point - m[:3, :3] @ point + axis * float(c["pitch"]) * short / 360.0
-        pos, quat = self.bodies.body2world(self.part, m @ pose_from_json(c["object"]))
-        self.p.resetBasePositionAndOrientation(self.bodies.ids[self.part], pos, quat, physicsClientId=self.client)
+        onto_thread(self.p, self.client, self.bodies, self.part, start, c)
 
 
 class _Failure(Exception):

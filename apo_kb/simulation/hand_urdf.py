@@ -21,12 +21,42 @@ from ..errors import InputError
 
 __all__ = ["robot_urdf"]
 
+#: A finger pad: spheres of this radius at this pitch, their tips this far
+#: ahead of the finger's box (mm).
+PAD_SPHERE_MM = 1.5
+PAD_PITCH_MM = 4.0
+PAD_RECESS_MM = 0.3
+
 
 def _box(parent, size_m, xyz_m):
     col = ET.SubElement(parent, "collision")
     ET.SubElement(col, "origin", rpy="0 0 0", xyz=" ".join(f"{v:.6g}" for v in xyz_m))
     geo = ET.SubElement(col, "geometry")
     ET.SubElement(geo, "box", size=" ".join(f"{v:.6g}" for v in size_m))
+
+
+def _sphere(parent, radius_m, xyz_m):
+    col = ET.SubElement(parent, "collision")
+    ET.SubElement(col, "origin", rpy="0 0 0", xyz=" ".join(f"{v:.6g}" for v in xyz_m))
+    geo = ET.SubElement(col, "geometry")
+    ET.SubElement(geo, "sphere", radius=f"{radius_m:.6g}")
+
+
+def _finger(link, side, length, t, w, z_mid):
+    """A finger: its box, recessed by ``PAD_RECESS_MM`` behind a pad of small
+    spheres whose tips are the finger's inner face. pybullet's box-on-hull
+    contact keeps one or two points a finger, where it likes: two pads 14 mm
+    apart squeezed a block with a couple that turned it in the grasp; the
+    spheres' points spread the squeeze over the pad like a pressure."""
+    recess, r = PAD_RECESS_MM * 1e-3, PAD_SPHERE_MM * 1e-3
+    _box(link, (w, t - recess, length), (0.0, side * (t + recess) / 2.0, z_mid))
+    across = max(2, int(round(w / (PAD_PITCH_MM * 1e-3))))
+    along = max(2, int(round(length / (PAD_PITCH_MM * 1e-3))))
+    for i in range(across):
+        x = (i + 0.5) / across * (w - 2 * r) - (w - 2 * r) / 2.0
+        for k in range(along):
+            z = z_mid - length / 2.0 + r + k / (along - 1) * (length - 2 * r)
+            _sphere(link, r, (x, side * r, z))
 
 
 def robot_urdf(cell, gripper, data_path: str, workdir: str) -> str:
@@ -70,8 +100,8 @@ def robot_urdf(cell, gripper, data_path: str, workdir: str) -> str:
     # The finger joints sit at the hand's z = finger_base (0.0584 m on the Panda).
     finger_base = float(joints[cell.finger_joint_names[0]].find("origin").get("xyz").split()[2])
     z_mid = tcp + d - length / 2.0 - finger_base
-    _box(links[left], (w, t, length), (0.0, t / 2.0, z_mid))
-    _box(links[right], (w, t, length), (0.0, -t / 2.0, z_mid))
+    _finger(links[left], 1.0, length, t, w, z_mid)
+    _finger(links[right], -1.0, length, t, w, z_mid)
     # The TCP's x (closing) is the hand's y, its y the hand's -x.
     _box(links[hand], (py, px, pz), (0.0, 0.0, tcp + d - length - pz / 2.0))
     joints[cell.tcp_joint].find("origin").set("xyz", f"0 0 {tcp:.6g}")

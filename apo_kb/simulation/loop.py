@@ -133,7 +133,9 @@ def simulate_steps(states, steps, program: dict, kb, cell, gripper, recognize, o
     mpu = mm_per_unit(states[0].unit)
     with session(gui, cell.time_step) as client, tempfile.TemporaryDirectory(prefix="apo-kb-sim-") as work:
         bodies = add_world(p, client, states[0], cell, work)
-        robot = Robot(p, client, cell, bodies.scale, robot_urdf(cell, gripper, data.getDataPath(), work))
+        # a square pad's pressure turns about its centre with a mean lever of a third of its width
+        robot = Robot(p, client, cell, bodies.scale, robot_urdf(cell, gripper, data.getDataPath(), work),
+                      pad_lever_m=gripper.finger_width / 3.0 / 1000.0)
         try:
             out = _run(p, client, robot, bodies, states, steps, program, cell, gripper, recognize,
                        on_frame, on_step, mpu)
@@ -170,7 +172,9 @@ def _run(p, client, robot, bodies, states, steps, program, cell, gripper, recogn
         mid = step.manipulated
         for oid in bodies.ids:   # only the part moves during its step
             _hold(p, client, bodies, oid, still=oid != mid)
-        run = ex.run_step(prog, f"step {k + 1}: ")
+        # an observed fit (3d-e) holds its part by friction at zero clearance
+        fit = step.end.relation.centre if step.end.relation.name == "3d-e" else None
+        run = ex.run_step(prog, f"step {k + 1}: ", fit_axis=fit)
         _hold(p, client, bodies, mid, still=True)
         poses = {oid: bodies.object2world(p, client, oid) for oid in bodies.ids}
         after = _with_poses(step.after, poses)

@@ -43,9 +43,11 @@ class Robot:
     cell : Cell
     scale : float
         Metres per scene unit.
+    pad_lever_m : float
+        The fingers' torsional friction lever (pybullet's spinning friction), m.
     """
 
-    def __init__(self, p, client, cell, scale: float, urdf: str | None = None):
+    def __init__(self, p, client, cell, scale: float, urdf: str | None = None, pad_lever_m: float = 0.0):
         self.p, self.client, self.cell, self.scale = p, client, cell, scale
         urdf = urdf or cell.robot
         self.link2tcp = cell.tcp_in_link(scale)
@@ -72,7 +74,11 @@ class Robot:
             p.resetJointState(self.ghost, j, q, physicsClientId=self.kin)
         for j in self.fingers:
             p.resetJointState(self.id, j, cell.finger_max, physicsClientId=client)
-            p.changeDynamics(self.id, j, lateralFriction=cell.finger_friction, physicsClientId=client)
+            # pybullet's few contact points give a finger pad no torsional friction:
+            # a held block crept about the fingers' axis under the couple of pads
+            # a millimetre apart; a pad's pressure resists turning with its mean lever
+            p.changeDynamics(self.id, j, lateralFriction=cell.finger_friction, spinningFriction=pad_lever_m,
+                             physicsClientId=client)
         if len(self.fingers) == 2:
             # The hand's fingers are geared to each other; pybullet does not enforce
             # the URDF's mimic, and two free fingers of equal force let a held part
@@ -101,6 +107,21 @@ class Robot:
     def tcp2world(self) -> np.ndarray:
         """The real robot's TCP pose (4, 4), scene units."""
         return self._tcp_of(False)
+
+    def lowest_between(self, q0, q1, samples: int = 24) -> float:
+        """The lowest height (scene units) that the TCP and the hand's link
+        origins reach as the joints go from ``q0`` to ``q1`` in a straight line
+        in joint space (on the kinematic copy): how far a joint move dips."""
+        p, c = self.p, self.kin
+        low = math.inf
+        for s in np.linspace(0.0, 1.0, samples + 1):
+            for j, v in zip(self.arm, np.asarray(q0) + s * (np.asarray(q1) - np.asarray(q0))):
+                p.resetJointState(self.ghost, j, v, physicsClientId=c)
+            low = min(low, float(self._tcp_of(True)[2, 3]))
+            for link in self.hand_links:
+                z = p.getLinkState(self.ghost, link, computeForwardKinematics=True, physicsClientId=c)[4][2]
+                low = min(low, z / self.scale)
+        return low
 
     def ik(self, tcp2world, seed, strict: bool = False) -> np.ndarray:
         """Joint angles (7,) that put the TCP at ``tcp2world``, near ``seed``;

@@ -29,7 +29,10 @@ def executed(demo):
     for s, st in zip(steps, doc["steps"]):
         m = s.after.objects[s.manipulated]
         env = [(o.id, o.world_vertices, o.body.triangles) for o in s.after.objects.values() if o.id != s.manipulated]
-        opening = s.grasp.opening if s.grasp.opening is not None else KB.gripper().default_opening
+        # the fingers open as the step's release commands say (the contract's field)
+        openings = {c["opening"] for c in st["commands"] if c["command"] == "release"}
+        assert len(openings) == 1, openings
+        opening = openings.pop()
         parts = [c * np.array([1.0, -1.0, -1.0]) for c in gripper_parts(KB.gripper(), opening)]
         ex = ContractExecutor((m.body.vertices, m.body.triangles), env, parts)
         out.append((s, ex.run(st)))

@@ -59,3 +59,19 @@ def test_json_program_carries_every_argument(bar_step):
     assert guard["stop_force_n"] == 10.0 and guard["max_travel"] == pytest.approx(36.0 + 5.0)
     assert set(guard["tcp"]) == {"position", "quaternion_wxyz", "rpy_deg"}
     json.dumps(cmds)
+
+
+@pytest.mark.parametrize("demo, opening", [("000_bar", {"bar": 30.0, "bolt": 20.0}),
+                                           ("001_castle", {"castle": 80.0, "block": 60.0, "stick": 30.0})])
+def test_every_release_opens_the_fingers_to_the_grasps_width(demo, opening):
+    # the width the path checks assumed: a hand that opens wider than its grasp
+    # can land a finger on a neighbour (the bar beside 000's bolt head)
+    from apo_kb import recognize_sequence
+    kb = load_kb()
+    for step in recognize_sequence(SCENES / "papers" / demo / "demonstration.yaml", kb=kb):
+        if step.manipulated not in opening:
+            continue
+        program = step_program(step, kb)
+        releases = [c for c in commands_json(program) if c["command"] == "release"]
+        assert releases and {c["opening"] for c in releases} == {opening[step.manipulated]}
+        assert f"OPEN (1, {opening[step.manipulated]:.3f})" in render_text(program, kb)

@@ -33,39 +33,57 @@ def castle_run(tmp_path_factory):
     return p, out
 
 
-def test_simulate_castle_places_the_castle_and_the_block_as_observed(castle_run):
+def test_simulate_castle_repeats_every_step_as_observed(castle_run):
     p, _ = castle_run
+    assert p.returncode == 0, p.stdout
     data = json.loads(p.stdout)
     steps = data["steps"]
+    assert data["success"] is True
     assert [s["manipulated"] for s in steps] == ["castle", "block", "stick"]
-    for step, relation, models in ((steps[0], "3d-a", ["s-to-a"]), (steps[1], "3d-c", ["s-to-a", "a-to-c"])):
+    for step, relation, models in zip(steps, ("3d-a", "3d-c", "3d-e"),
+                                      (["s-to-a"], ["s-to-a", "a-to-c"], ["s-to-e"])):
         assert step["success"] and step["failures"] == []
         assert step["relation"] == step["observed_relation"] == relation
         assert step["models"] == step["observed_models"] == models
         assert step["position_error_mm"] <= 1.0 and step["angle_error_deg"] <= 1.0
-        assert step["peak_force_n"] >= 10.0          # the guarded moves stopped on contact
         assert len(step["pose"]["position"]) == 3
+    for step in steps[:2]:
+        assert step["peak_force_n"] >= 10.0          # the guarded moves stopped on contact
 
 
-def test_simulate_lays_the_bar_in_its_cradles():
+@pytest.mark.parametrize("demo", ["000_bar", "000_assembly"])
+def test_simulate_lays_the_bar_in_its_cradles(demo):
     # 000's bar across two bodies (3d-d, a curved contact): the fingers land on the
-    # bodies' rims as the bar seats, and the guarded move stops there.
-    import apo_kb
-    states = apo_kb.load_demonstration(ROOT / "scenes/papers/000_bar/demonstration.yaml")
+    # bodies' rims as the bar seats, and the guarded move stops there. In the
+    # assembly the bar waits on the part table among the other parts and must
+    # stay put until the fingers close on it (pybullet set a resting bar rolling
+    # by itself until the fixed objects had rolling resistance).
+    states = apo_kb.load_demonstration(ROOT / f"scenes/papers/{demo}/demonstration.yaml")
     (bar,) = apo_kb.simulate(states[:2])
     assert bar.success, bar.failures
     assert (bar.relation, bar.models) == ("3d-d", ["s-to-d-curved"])
     assert bar.position_error_mm <= 1.0 and bar.angle_error_deg <= 1.0
 
 
-def test_simulate_reports_a_step_whose_part_does_not_stay(castle_run):
-    # The stick is observed half-way down a through hole, held by friction in a
-    # zero-clearance fit; released in the simulation it slides on: the result is
-    # a failed step with what it became, and exit status 4, not a crash.
-    p, _ = castle_run
+def test_simulate_reports_a_part_that_slides_out_of_its_fit(tmp_path):
+    # The stick is observed half-way down the block's through hole, held there by
+    # the friction of a zero-clearance fit. A cell without that friction
+    # (fit_hold_n: 0) lets it slide to the table: the step fails, is recognised as
+    # what it became, and the command exits with status 4, not a crash.
+    castle = CASTLE.parent
+    for name in ("s2_block_against_castle.yaml", "s3_stick_in_block.yaml"):
+        (tmp_path / name).write_text((castle / name).read_text())
+    (tmp_path / "demo.yaml").write_text("kind: demonstration\nstates:\n- {scene: s2_block_against_castle.yaml}\n"
+                                        "- {scene: s3_stick_in_block.yaml, manipulated: stick}\n")
+    cell = (ROOT / "cells/panda.yaml").read_text()
+    assert "fit_hold_n: 5" in cell
+    (tmp_path / "cell.yaml").write_text(cell.replace("fit_hold_n: 5", "fit_hold_n: 0"))
+    p = _cli("simulate", tmp_path / "demo.yaml", "--json", "--cell", tmp_path / "cell.yaml")
     assert p.returncode == 4
-    stick = json.loads(p.stdout)["steps"][2]
+    (stick,) = json.loads(p.stdout)["steps"]
     assert not stick["success"]
+    assert (stick["relation"], stick["observed_relation"]) == ("3d-h", "3d-e")
+    assert stick["position_error_mm"] > 5.0          # it fell 10 mm to the table
     assert json.loads(p.stdout)["success"] is False
 
 
