@@ -19,7 +19,7 @@ from ..geometry.vectors import json_rounded
 __all__ = ["render_text", "commands_json", "pose_json", "program_json", "PROGRAM_FORMAT", "PROGRAM_VERSION"]
 
 PROGRAM_FORMAT = "apo-kb-program"
-PROGRAM_VERSION = 2
+PROGRAM_VERSION = 3
 
 _FIELD = re.compile(r"\{([a-z_]+)\}")
 
