@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .holds import THREAD_HOLD_N, hold_in_place, in_fit, onto_thread
+from .holds import THREAD_HOLD_N, hold_in_place, in_fit, onto_thread, set_collisions
 from .robot import PlanningError
 from ..robot.waypoints import arc, helix, line, open_turn, pieces, pose_from_json
 
@@ -481,9 +481,15 @@ class Executor:
 
     def _screw(self, c):
         # The thread guides the part along the helix; it is not simulated, so the
-        # part is held to the hand for the screw's duration (as by its thread).
+        # part is held to the hand for the screw's duration (as by its thread),
+        # and its thread is its contact: it meets nothing else while it turns.
+        # (A nut a tenth of a millimetre off its stud's axis in the fingers was
+        # forced through the stud by the helix, with kilonewtons, and slipped.)
         guide = self.constraint is None
+        part = self.bodies.ids[self.part]
+        others = [b for b in self.bodies.ids.values() if b != part]
         start = self.bodies.object2world(self.p, self.client, self.part)
+        set_collisions(self.p, self.client, part, others, False)
         if guide:
             self._attach()
         poses = helix(self.tcp, c, TURN_STEP_DEG)
@@ -492,6 +498,7 @@ class Executor:
         self.threaded = True
         if guide:
             self._release_constraint()
+        set_collisions(self.p, self.client, part, others, True)
         onto_thread(self.p, self.client, self.bodies, self.part, start, c)
 
 

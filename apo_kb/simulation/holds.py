@@ -14,7 +14,7 @@ import numpy as np
 
 from ..robot.waypoints import pose_from_json
 
-__all__ = ["hold_in_place", "in_fit", "onto_thread", "THREAD_HOLD_N"]
+__all__ = ["hold_in_place", "in_fit", "onto_thread", "set_collisions", "THREAD_HOLD_N"]
 
 #: The force that keeps a part let go in its thread where it is, N.
 THREAD_HOLD_N = 1000.0
@@ -67,3 +67,10 @@ def onto_thread(p, client, bodies, part: str, start, c) -> None:
     m[:3, 3] = point - m[:3, :3] @ point + axis * float(c["pitch"]) * short / 360.0
     pos, quat = bodies.body2world(part, m @ pose_from_json(c["object"]))
     p.resetBasePositionAndOrientation(bodies.ids[part], pos, quat, physicsClientId=client)
+
+
+def set_collisions(p, client, body: int, others, enabled: bool) -> None:
+    """Turn the collisions of ``body`` with each of ``others`` (body ids) off
+    or on again (a part turning in its thread, whose contact is the thread)."""
+    for other in others:
+        p.setCollisionFilterPair(body, other, -1, -1, int(enabled), physicsClientId=client)
