@@ -1,8 +1,8 @@
 """Robustness in simulation: pose noise on the observed after-states, executed by
 the Panda in pybullet, with and without the clean-up (issue 8, item 7).
 
-For each step that the simulation repeats without noise (the castle's first two
-steps and the bar's first), the manipulated object's observed after-pose is
+For each step that the simulation repeats without noise but the screws (the
+castle's three steps, 000_bar's bar and head), the manipulated object's observed after-pose is
 perturbed (every axis of the translation and the angle of a rotation about a
 random axis with standard deviation sigma, mm and degrees), the step is
 recognised from the noisy observation, its program generated and executed by
@@ -39,9 +39,11 @@ from apo_kb import ApoError, load_cell, load_demonstration, load_kb, recognize, 
 from apo_kb.robot.renderers import pose_json, program_json  # noqa: E402
 from apo_kb.simulation.loop import simulate_steps  # noqa: E402
 
-#: (demonstration, step index): the steps the simulation repeats without noise.
+#: (demonstration, step index): the steps the simulation repeats without noise,
+#: but the screws (60 regrasp cycles each: minutes a run).
 STEPS = (("scenes/papers/001_castle/demonstration.yaml", 0), ("scenes/papers/001_castle/demonstration.yaml", 1),
-         ("scenes/papers/000_bar/demonstration.yaml", 0))
+         ("scenes/papers/001_castle/demonstration.yaml", 2), ("scenes/papers/000_bar/demonstration.yaml", 0),
+         ("scenes/papers/000_bar/demonstration.yaml", 2))
 
 
 def run(kb, cell, before, truth, step):
