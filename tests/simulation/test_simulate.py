@@ -277,3 +277,39 @@ def test_the_way_to_a_steps_first_pose_passes_above_everything():
     assert run.failures == []
     assert touched == set(), touched
     assert low == pytest.approx(prog["commands"][2]["tcp"]["position"][2], abs=0.5)
+
+
+def test_the_shipped_cell_reaches_every_pose_of_the_built_in_programs():
+    # The default cell must reach every shipped scene: each step's poses follow
+    # one another within the Panda's joint limits from one joint branch (the
+    # executor's plan). The screws' cycles are left to the bolt's test: their
+    # thousands of waypoints take minutes.
+    import tempfile
+
+    from apo_kb.cli.step_commands import DEMONSTRATIONS
+    from apo_kb.files.scene_files import example_scenes_dir
+    from apo_kb.simulation.bodies import add_world
+    from apo_kb.simulation.bullet import pybullet_module, session
+    from apo_kb.simulation.execute import Executor
+    from apo_kb.simulation.hand_urdf import robot_urdf
+    from apo_kb.simulation.robot import Robot
+    kb, cell = apo_kb.load_kb(), apo_kb.load_cell()
+    grip = kb.gripper()
+    p, data = pybullet_module()
+    planned = []
+    for demo in DEMONSTRATIONS:
+        steps = apo_kb.recognize_sequence(example_scenes_dir() / demo, kb=kb)
+        doc = json.loads(json.dumps(apo_kb.program_json(steps, [apo_kb.step_program(s, kb) for s in steps],
+                                                        grip, steps[0].after.unit)))
+        with session(time_step=cell.time_step) as client, tempfile.TemporaryDirectory() as work:
+            bodies = add_world(p, client, steps[0].before, cell, work)
+            robot = Robot(p, client, cell, bodies.scale, robot_urdf(cell, grip, data.getDataPath(), work))
+            try:
+                ex = Executor(p, client, robot, bodies, cell, grip)
+                for st in doc["steps"]:
+                    if not any(c["command"] == "screw" for c in st["commands"]):
+                        assert ex._plan(st), (demo, st["manipulated"])   # raises PlanningError if not
+                        planned.append(st["manipulated"])
+            finally:
+                robot.close()
+    assert len(planned) == 10          # 15 steps, 5 of them screws
