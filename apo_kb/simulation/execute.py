@@ -149,7 +149,7 @@ class Executor:
         self.tcp = self.robot.tcp2world()
         self.fresh = True
         self.threaded = False
-        self.thread = None
+        self.still = None
         failures = []
         try:
             self.plan = self._plan(step)
@@ -179,8 +179,8 @@ class Executor:
                 break
         self._release_constraint()
         self.robot.step(int(round(self.cell.settle_s / self.cell.time_step)), self._tick)
-        if self.thread is not None:   # the loop makes the part static for the steps after
-            self._thread_hold(False)
+        if self.still is not None:   # the loop makes the part static for the steps after
+            self._hold_still(False)
         obj = self.bodies.object2world(self.p, self.client, self.part)
         run = StepRun(obj, self.peak, failures, len(step["commands"]),
                       (self.robot.steps - start_steps) * self.cell.time_step)
@@ -356,7 +356,7 @@ class Executor:
         stroke before a step's first motion, else ``RELEASE_GAP_MM`` off the part."""
         self._release_constraint()
         if self.threaded:
-            self._thread_hold(True)
+            self._hold_still(True)
         stroke, now = self.gripper.stroke * self.mm, self.robot.finger_opening()
         if c.get("opening") is not None:
             opening = max(float(c["opening"]), now + RELEASE_MIN_GAP_MM * self.mm)
@@ -381,25 +381,26 @@ class Executor:
             p.resetBasePositionAndOrientation(body, pos, quat, physicsClientId=c)
             p.resetBaseVelocity(body, lin, ang, physicsClientId=c)
 
-    def _thread_hold(self, hold: bool, max_force: float = THREAD_HOLD_N):
-        """A thread is not simulated: a part let go in its thread stays where it
-        is, and moves again when the fingers hold it (``hold`` False)."""
-        if self.thread is not None:
-            self.p.removeConstraint(self.thread, physicsClientId=self.client)
-            self.thread = None
+    def _hold_still(self, hold: bool, max_force: float = THREAD_HOLD_N):
+        """Hold the part where it is, yielding above ``max_force`` (a part let go
+        in its thread, which is not simulated, or in its fit), or let it go
+        (``hold`` False) when the fingers take it again."""
+        if self.still is not None:
+            self.p.removeConstraint(self.still, physicsClientId=self.client)
+            self.still = None
         if hold:
-            self.thread = hold_in_place(self.p, self.client, self.bodies.ids[self.part], max_force)
+            self.still = hold_in_place(self.p, self.client, self.bodies.ids[self.part], max_force)
 
     def _hold_by_fit(self):
         """A part let go in its fit stays there (see :func:`holds.in_fit`)
         unless pushed with more than the cell's ``fit_hold_n``."""
-        if self.cell.fit_hold_n <= 0 or self.thread is not None:
+        if self.cell.fit_hold_n <= 0 or self.still is not None:
             return
         part = self.bodies.ids[self.part]
         if not in_fit(self.p, self.client, part, [b for b in self.bodies.ids.values() if b != part], self.fit_axis):
             log.debug("%s: no walls on opposite sides; not held by its fit", self.part)
             return
-        self._thread_hold(True, self.cell.fit_hold_n)
+        self._hold_still(True, self.cell.fit_hold_n)
         log.debug("%s: held by its fit (at most %g N)", self.part, self.cell.fit_hold_n)
 
     def _grasp(self, force):
@@ -410,7 +411,7 @@ class Executor:
             raise _Failure(f"the fingers close on {len(touching)} of {len(self.robot.fingers)} sides of "
                            f"{self.part}: the grasp misses it")
         if self.threaded:     # the thread lets go once the fingers hold the part
-            self._thread_hold(False)
+            self._hold_still(False)
         if self.cell.grasp == "attach":
             self._attach()
 

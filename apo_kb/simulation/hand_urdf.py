@@ -19,7 +19,7 @@ import xml.etree.ElementTree as ET
 
 from ..errors import InputError
 
-__all__ = ["robot_urdf"]
+__all__ = ["robot_urdf", "pad_lever_m"]
 
 #: A finger pad: spheres of this radius at this pitch, their tips this far
 #: ahead of the finger's box (mm).
@@ -57,6 +57,13 @@ def _finger(link, side, length, t, w, z_mid):
         for k in range(along):
             z = z_mid - length / 2.0 + r + k / (along - 1) * (length - 2 * r)
             _sphere(link, r, (x, side * r, z))
+
+
+def pad_lever_m(gripper) -> float:
+    """The torsional friction lever (m) of a finger pad, pybullet's spinning
+    friction: a square pad's pressure turns about its centre with a mean lever
+    of a third of its width."""
+    return gripper.finger_width / 3.0 / 1000.0
 
 
 def robot_urdf(cell, gripper, data_path: str, workdir: str) -> str:

@@ -26,7 +26,7 @@ from .bodies import add_world
 from .bullet import pybullet_module, session
 from .execute import Executor
 from ..robot.waypoints import pose_from_json
-from .hand_urdf import robot_urdf
+from .hand_urdf import pad_lever_m, robot_urdf
 from .robot import Robot
 
 __all__ = ["SimulatedStep", "simulate_steps", "POSITION_TOLERANCE_MM", "ANGLE_TOLERANCE_DEG"]
@@ -133,9 +133,8 @@ def simulate_steps(states, steps, program: dict, kb, cell, gripper, recognize, o
     mpu = mm_per_unit(states[0].unit)
     with session(gui, cell.time_step) as client, tempfile.TemporaryDirectory(prefix="apo-kb-sim-") as work:
         bodies = add_world(p, client, states[0], cell, work)
-        # a square pad's pressure turns about its centre with a mean lever of a third of its width
         robot = Robot(p, client, cell, bodies.scale, robot_urdf(cell, gripper, data.getDataPath(), work),
-                      pad_lever_m=gripper.finger_width / 3.0 / 1000.0)
+                      pad_lever_m=pad_lever_m(gripper))
         try:
             out = _run(p, client, robot, bodies, states, steps, program, cell, gripper, recognize,
                        on_frame, on_step, mpu)

@@ -75,8 +75,8 @@ class Robot:
         for j in self.fingers:
             p.resetJointState(self.id, j, cell.finger_max, physicsClientId=client)
             # pybullet's few contact points give a finger pad no torsional friction:
-            # a held block crept about the fingers' axis under the couple of pads
-            # a millimetre apart; a pad's pressure resists turning with its mean lever
+            # a held block turned about the fingers' axis under the couple of two
+            # contacts 14 mm apart; a pad's pressure resists turning with its mean lever
             p.changeDynamics(self.id, j, lateralFriction=cell.finger_friction, spinningFriction=pad_lever_m,
                              physicsClientId=client)
         if len(self.fingers) == 2:
