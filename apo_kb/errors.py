@@ -17,6 +17,7 @@ __all__ = [
     "ValidationFailed",
     "RecognitionError",
     "NoTaskModelError",
+    "PlanningError",
     "NoFreeGraspError",
     "InterpenetrationError",
     "ApoInternalError",
@@ -119,6 +120,12 @@ class NoTaskModelError(RecognitionError):
 
 class NoFreeGraspError(RecognitionError):
     """Every grasp of the manipulated object is blocked on its way in."""
+
+
+class PlanningError(RecognitionError):
+    """No program the robot can execute: a motion of the program cuts into an
+    object, no joint angles within the limits reach a pose, or a guarded move
+    meets no contact."""
 
 
 class InterpenetrationError(RecognitionError):

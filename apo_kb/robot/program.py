@@ -12,7 +12,8 @@ the object is carried (the contract of ``docs/programs.md``): positions in the
 macros are of the object's origin (or, in sections with ``frame: hand``, of the
 tool centre point), and the TCP follows from the grasp while the object is
 carried. Commands that change nothing are left out; a screw longer than the
-wrist's turn is split into regrasp cycles.
+wrist's turn is split into regrasp cycles. Every motion is checked for
+collisions before the program is returned (:mod:`apo_kb.robot.path_check`).
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from ..reasoning.instantiation import slot_values
 from ..reasoning.observables import OBSERVABLES, SlotContext, observe
 from ..tolerances import mm_per_unit
 from .grasp import tcp_in_object
+from .path_check import PATH_STEP_DEG, PATH_STEP_MM, PathScene, check_paths, poses_along
 from .paths import blocking, gripper_solid, translation_sweep
 
 __all__ = ["Command", "step_program", "GUARD_OVERTRAVEL_MM", "SCREW_TORQUE_NM"]
@@ -101,6 +103,7 @@ def step_program(step, kb, gripper=None) -> list[Command]:
             prim = kb.primitives[macro.steps[idx]["command"]]
             args = _arguments(macro, idx, prim, values, types, name)
             out.extend(_commands(name, prim.id, args, frame, state, step, gripper))
+    check_paths(out, step, gripper)
     return out
 
 
@@ -279,8 +282,11 @@ def _screw(section, args, state, step, gripper) -> list[Command]:
 _MIN_CYCLE_DEG = 10.0
 #: Angular step of the collision search along the helix, degrees.
 _ARC_STEP_DEG = 5.0
-#: Step between the candidate back-turns of a regrasp, degrees.
+#: Step between the candidate back-turns of a regrasp, degrees; where none of
+#: them is free, the finer step (fingers beside an obstacle are free in a few
+#: degrees of the turn only: 000_bar's bolt seats beside the bar).
 _BACK_STEP_DEG = 15.0
+_FINE_BACK_STEP_DEG = 5.0
 
 
 class _Helix:
@@ -291,6 +297,19 @@ class _Helix:
         self.scale = 1.0 / _mm(step)
         self.opening = opening_of(step, gripper)
         self._blocking, self._solid, self._sweep = blocking, gripper_solid, translation_sweep
+        self._paths = None
+
+    @property
+    def paths(self) -> PathScene:
+        """The step's scene for the path check's criterion (built when first needed)."""
+        if self._paths is None:
+            self._paths = PathScene(self.step, self.gripper, self.opening)
+        return self._paths
+
+    def _cuts(self, tcps, obj_pose=None) -> bool:
+        """Whether the gripper at any of ``tcps`` (n, 4, 4) cuts into something
+        by the path check's measure (the part at ``obj_pose`` an obstacle too)."""
+        return bool(self.paths.gripper_collisions(np.asarray(tcps), obj_pose, first=True))
 
     def turn(self, obj, angle) -> np.ndarray:
         """The rigid motion (4, 4) of ``angle`` degrees along the helix through ``obj``'s origin."""
@@ -305,27 +324,53 @@ class _Helix:
         return not self._blocking(self.step.after, g, exclude=(self.step.manipulated,))
 
     def room(self, tcp, obj, limit) -> float:
-        """How far (degrees, up to ``limit``) the closed gripper can turn along the helix."""
+        """How far (degrees, up to ``limit``) the closed gripper can turn along
+        the helix: free at each of the search's steps and, between them, at the
+        path check's resolution."""
+        done = 0.0
         for d in np.arange(_ARC_STEP_DEG, limit + _ARC_STEP_DEG, _ARC_STEP_DEG):
-            if not self._free(self.turn(obj, min(d, limit)) @ tcp):
-                return max(0.0, d - _ARC_STEP_DEG)
+            d = min(float(d), limit)
+            n = max(1, int(np.ceil((d - done) / PATH_STEP_DEG)))
+            between = [self.turn(obj, a) @ tcp for a in np.linspace(done, d, n + 1)[1:]]
+            if not self._free(self.turn(obj, d) @ tcp) or self._cuts(between):
+                return done
+            done = d
         return float(limit)
 
     def best_back_turn(self, state, wrist, remaining) -> float:
         """The back-turn (at most the wrist's present turn ``wrist``) after which
         the open fingers come down freely and the next cycle has the most room."""
+        coarse = np.arange(wrist, _ARC_STEP_DEG / 2, -_BACK_STEP_DEG)
+        best, room = self._best_of(coarse, state, wrist, remaining)
+        if best is None or room < min(_MIN_CYCLE_DEG, remaining) - _STILL:
+            fine = [b for b in np.arange(wrist, _ARC_STEP_DEG / 2, -_FINE_BACK_STEP_DEG)
+                    if not np.isclose(coarse, b).any()]
+            other, more = self._best_of(fine, state, wrist, remaining)
+            if other is not None and more > room + _STILL:
+                best = other
+        if best is None:
+            raise RecognitionError(f"no free regrasp for {self.step.manipulated} while screwing: the fingers "
+                                   f"meet something at every turn back")
+        return best
+
+    def _best_of(self, candidates, state, wrist, remaining) -> tuple:
+        """``(back-turn, room)``: of the back-turns ``candidates``, the one after
+        which the open fingers come down freely and the next cycle has the most
+        room (None and -1 where none is free)."""
         span = self.gripper.wrist_turn_deg
         up = -state.tcp[:3, 2]
         lift = self.step.settings.grasp_clearance
         best, room = None, -1.0
-        for b in np.arange(wrist, _ARC_STEP_DEG / 2, -_BACK_STEP_DEG):
+        for b in candidates:
             rot = np.eye(4)  # a turn of the open gripper alone: no advance
             rot[:3, :3] = matrix_about_axis(self.axis, -self.hand * b)
             point = state.obj[:3, 3]
             rot[:3, 3] = point - rot[:3, :3] @ point
             down = rot @ state.tcp
-            sweep = self._sweep(self.gripper, self.opening, _translated(down, up * lift), down, self.scale)
-            if self._blocking(self.step.after, sweep, exclude=(self.step.manipulated,)):
+            above = _translated(down, up * lift)
+            sweep = self._sweep(self.gripper, self.opening, above, down, self.scale)
+            if self._blocking(self.step.after, sweep, exclude=(self.step.manipulated,)) or \
+                    self._cuts(poses_along(above, down, PATH_STEP_MM * self.scale), state.obj):
                 continue
             limit = min(span - (wrist - b), remaining)
             here = self.room(down, state.obj, limit)
@@ -333,10 +378,7 @@ class _Helix:
                 best, room = float(b), here
             if room >= limit - _STILL:
                 break
-        if best is None:
-            raise RecognitionError(f"no free regrasp for {self.step.manipulated} while screwing: the fingers "
-                                   f"meet something at every turn back")
-        return best
+        return best, room
 
 
 def _regrasp(section, state, axis, angle, step, gripper) -> list[Command]:

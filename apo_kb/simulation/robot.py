@@ -17,16 +17,11 @@ import math
 
 import numpy as np
 
-from ..errors import RecognitionError
+from ..errors import PlanningError
 
 __all__ = ["Robot", "PlanningError"]
 
 log = logging.getLogger("apo_kb.simulation")
-
-
-class PlanningError(RecognitionError):
-    """The robot cannot execute a command: no inverse kinematics within its
-    joint limits, or a guarded move without contact."""
 
 
 def _pose_m(t, scale):

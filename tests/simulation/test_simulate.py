@@ -215,7 +215,7 @@ def test_the_simulated_hand_is_the_gripper_file():
 
 @pytest.mark.slow
 def test_simulate_screws_the_bolt_home_in_its_regrasp_cycles():
-    # 000's bolt into body-1: a guarded move to the thread's start, then 60 screw
+    # 000's bolt into body-1: a guarded move to the thread's start, then 89 screw
     # cycles of at most 170 degrees, each a regrasp; it must end seated (3d-h)
     # within 1 mm and 1 degree, and be recognised again as the same model.
     import apo_kb
