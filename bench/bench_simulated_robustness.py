@@ -1,8 +1,9 @@
 """Robustness in simulation: pose noise on the observed after-states, executed by
 the Panda in pybullet, with and without the clean-up (issue 8, item 7).
 
-For each step that the simulation repeats without noise but the screws (the
-castle's three steps, 000_bar's bar and head), the manipulated object's observed after-pose is
+For each step of the built-in demonstrations but the screws (the castle's
+three steps, 000_bar's bar and head, 000's bar and heads, the bolt into a plain
+hole, the nut of the wrong pitch), the manipulated object's observed after-pose is
 perturbed (every axis of the translation and the angle of a rotation about a
 random axis with standard deviation sigma, mm and degrees), the step is
 recognised from the noisy observation, its program generated and executed by
@@ -17,7 +18,7 @@ recognised from the noisy observation, its program generated and executed by
     .venv/bin/python bench/bench_simulated_robustness.py [--seeds 5] [--sigmas 0,0.5,1,2]
 
 Each run is a physics simulation of a few seconds of CPU time; the default of 5
-seeds (not the 20 of bench_robustness.py) keeps the table under 15 minutes.
+seeds (not the 20 of bench_robustness.py) keeps the table near 15 minutes.
 """
 
 from __future__ import annotations
@@ -39,11 +40,14 @@ from apo_kb import ApoError, load_cell, load_demonstration, load_kb, recognize, 
 from apo_kb.robot.renderers import pose_json, program_json  # noqa: E402
 from apo_kb.simulation.loop import simulate_steps  # noqa: E402
 
-#: (demonstration, step index): the steps the simulation repeats without noise,
-#: but the screws (60 regrasp cycles each: minutes a run).
+#: (demonstration, step index): every built-in step but the screws (16 to 89
+#: regrasp cycles each: minutes a run).
 STEPS = (("scenes/papers/001_castle/demonstration.yaml", 0), ("scenes/papers/001_castle/demonstration.yaml", 1),
          ("scenes/papers/001_castle/demonstration.yaml", 2), ("scenes/papers/000_bar/demonstration.yaml", 0),
-         ("scenes/papers/000_bar/demonstration.yaml", 2))
+         ("scenes/papers/000_bar/demonstration.yaml", 2), ("scenes/papers/000_assembly/demonstration.yaml", 0),
+         ("scenes/papers/000_assembly/demonstration.yaml", 1), ("scenes/papers/000_assembly/demonstration.yaml", 2),
+         ("scenes/curved/bolt_unthreaded.demonstration.yaml", 0),
+         ("scenes/curved/nut_wrong_pitch.demonstration.yaml", 0))
 
 
 def run(kb, cell, before, truth, step):

@@ -32,5 +32,6 @@ physics:
   rolling_friction_mm: 0.1             # rolling resistance of the fixed objects (lever): a bar on a table rolled away by itself without it
   clearance_mm: 0.1                    # a moved part's collision shape is this much smaller
   fit_hold_n: 5                        # a zero-clearance fit's friction: holds a part let go in it (3d-e)
+  first_grip_n: 2                      # the fingers close gently until both touch: at 70 N the first one tipped a part standing on the table a degree
   settle_s: 0.5                        # time at rest after a release
 grasp: friction                        # the fingers hold the part; attach: a rigid constraint (fallback)

@@ -52,6 +52,7 @@ class Cell:
     rolling_friction_mm: float = 0.1
     clearance_mm: float = 0.1
     fit_hold_n: float = 5.0
+    first_grip_n: float = 2.0
     settle_s: float = 0.5
     grasp: str = "friction"
     finger_max: float = 0.04
@@ -104,6 +105,7 @@ def cell_from_data(data: dict, where: str = "") -> Cell:
         min_mass_kg=ph.get("min_mass_kg", 0.05),
         friction=ph.get("friction", 1.0), rolling_friction_mm=ph.get("rolling_friction_mm", 0.1),
         clearance_mm=ph.get("clearance_mm", 0.1), fit_hold_n=ph.get("fit_hold_n", 5.0),
+        first_grip_n=ph.get("first_grip_n", 2.0),
         settle_s=ph.get("settle_s", 0.5), grasp=data.get("grasp", "friction"),
         hand_links=tuple(r.get("hand", {}).get("links", ())),
         finger_joint_names=tuple(r.get("hand", {}).get("finger_joints", ())),

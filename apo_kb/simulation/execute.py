@@ -404,6 +404,11 @@ class Executor:
         log.debug("%s: held by its fit (at most %g N)", self.part, self.cell.fit_hold_n)
 
     def _grasp(self, force):
+        # The finger that touches first pushes the part alone until the other
+        # comes; at the full force it tipped 000's head-2, standing on the part
+        # table, a degree in the grasp, and a 0.1 mm fit takes a third of that.
+        if 0 < self.cell.first_grip_n < force:
+            self.robot.set_fingers(None, self.cell.first_grip_n / 2.0, self._tick)
         self.robot.set_fingers(None, force / 2.0, self._tick)
         body = self.bodies.ids[self.part]
         touching = [j for j in self.robot.touching(body) if j in self.robot.fingers]

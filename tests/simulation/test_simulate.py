@@ -87,6 +87,32 @@ def test_simulate_reports_a_part_that_slides_out_of_its_fit(tmp_path):
     assert json.loads(p.stdout)["success"] is False
 
 
+def test_a_part_standing_on_the_table_comes_up_square_and_goes_over_its_studs(tmp_path):
+    # 000's head-2 stands on the part table; its holes take body-2's studs with
+    # 0.1 mm to spare, which tolerates about a third of a degree. Closed at full
+    # force at once, the first finger to touch tipped it a degree in the grasp and
+    # it jammed on the studs' tops (3d-i); the fingers close gently until both
+    # touch (the cell's first_grip_n), and it goes down over them.
+    states = apo_kb.load_demonstration(ROOT / "scenes/papers/000_assembly/demonstration.yaml")
+    (head,) = apo_kb.simulate(states[2:4])
+    assert head.success, head.failures
+    assert (head.relation, head.models) == ("3d-h", ["s-to-e", "e-to-h"])
+    cell = (ROOT / "cells/panda.yaml").read_text()
+    assert "first_grip_n: 2" in cell
+    (tmp_path / "cell.yaml").write_text(cell.replace("first_grip_n: 2", "first_grip_n: 0"))
+    (tipped,) = apo_kb.simulate(states[2:4], cell=apo_kb.load_cell(tmp_path / "cell.yaml"))
+    assert not tipped.success
+
+
+def test_simulate_lets_a_bolt_standing_on_its_tip_into_a_plain_hole():
+    # picked up standing on its tip, the bolt hung 1.4 degrees askew and landed on
+    # the hole's rim before the fingers closed gently
+    p = _cli("simulate", ROOT / "scenes/curved/bolt_unthreaded.demonstration.yaml", "--json")
+    assert p.returncode == 0, p.stdout + p.stderr
+    (bolt,) = json.loads(p.stdout)["steps"]
+    assert bolt["success"] and bolt["relation"] == "3d-h"
+
+
 def test_simulate_writes_frames_and_gif_and_keeps_stderr_clean(castle_run):
     p, out = castle_run
     assert p.stderr == ""                      # no pybullet banner, no progress off a terminal
