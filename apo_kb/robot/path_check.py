@@ -124,6 +124,7 @@ def path_collisions(commands, step, gripper, first_only: bool = False) -> list[P
                 return out
         if c.tcp is not None:
             tcp = c.tcp
+    log.debug("%s: %d commands checked, %d collisions", step.manipulated, len(commands), len(out))
     return out
 
 
@@ -143,7 +144,10 @@ def poses_along(t0, t1, step_length: float, centre=None) -> np.ndarray:
     from scipy.spatial.transform import Rotation, Slerp  # heavy: import apo_kb must not pay for it
     rot = t1[:3, :3] @ t0[:3, :3].T
     turn = math.degrees(Rotation.from_matrix(rot).magnitude())
-    travel = 0.0 if centre is not None else float(np.linalg.norm(t1[:3, 3] - t0[:3, 3])) / step_length
+    if centre is None:
+        travel = float(np.linalg.norm(t1[:3, 3] - t0[:3, 3])) / step_length
+    else:   # the arc's length, the tool centre point's distance from the centre times the turn
+        travel = float(np.linalg.norm(t0[:3, 3] - np.asarray(centre, float))) * math.radians(turn) / step_length
     n = max(1, math.ceil(max(travel, turn / PATH_STEP_DEG)))
     s = np.linspace(0.0, 1.0, n + 1)[1:]
     out = np.repeat(t0[None], n, axis=0)

@@ -106,3 +106,28 @@ def test_a_rigid_motion_of_the_whole_scene_finds_the_same_collisions(rotvec, shi
 def test_fingers_that_stop_above_the_table_touch_nothing():
     castle = steps("papers/001_castle/demonstration.yaml")[0]
     assert path_collisions(_depart_down(castle, 15.0 + PATH_CONTACT_MM / 2), castle, KB.gripper()) == []
+
+
+@seed(9)
+@settings(max_examples=25, deadline=None)
+@given(radius=st.floats(0.0, 400.0), angle=st.floats(-179.0, 179.0), travel=st.floats(0.0, 300.0))
+def test_samples_are_never_farther_apart_than_the_stated_resolution(radius, angle, travel):
+    from apo_kb.robot.path_check import PATH_STEP_DEG, poses_along
+    from apo_kb.geometry.poses import matrix_about_axis
+    t0 = np.eye(4)
+    t0[:3, 3] = [radius, 0.0, 50.0]
+    t1 = t0.copy()
+    t1[:3, :3] = matrix_about_axis(np.array([0.0, 0.0, 1.0]), angle)
+    t1[:3, 3] = t1[:3, :3] @ t0[:3, 3]
+    turned = poses_along(t0, t1, 1.0, centre=np.zeros(3))          # a turn about the origin
+    t2 = t0.copy()
+    t2[:3, 3] += [0.0, travel, 0.0]
+    moved = poses_along(t0, t2, 1.0)                                 # a straight line
+    for poses in (turned, moved):
+        path = np.vstack([t0[None], poses])
+        steps = np.linalg.norm(np.diff(path[:, :3, 3], axis=0), axis=1)
+        assert steps.max() <= 1.0 + 1e-9
+        cos = [(np.trace(a[:3, :3].T @ b[:3, :3]) - 1) / 2 for a, b in zip(path, path[1:])]
+        assert math.degrees(math.acos(min(1.0, min(cos)))) <= PATH_STEP_DEG + 1e-6
+    np.testing.assert_allclose(turned[-1], t1, atol=1e-9)
+    np.testing.assert_allclose(moved[-1], t2, atol=1e-9)
