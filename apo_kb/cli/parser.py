@@ -18,8 +18,8 @@ EPILOG_EXIT = """exit status:
   2  bad input: arguments, a knowledge file, a scene, a number (one message, no traceback)
   3  internal error (a bug; run again with --debug and report it)
   4  not recognised: valid input whose step no task model covers, with no free
-     grasp, or with interpenetrating objects; with simulate, a step whose
-     execution did not repeat what was observed"""
+     grasp, with interpenetrating objects, or whose program cuts into something;
+     with simulate, a step whose execution did not repeat what was observed"""
 
 MAIN_HELP = """\
 Assembly Plan from Observation: a knowledge base of assembly relations, task
