@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["gripper_parts", "blocking"]
+__all__ = ["gripper_parts", "gripper_parts_tcp", "blocking"]
 
 
 def gripper_parts(gripper, opening: float, scale: float = 1.0) -> list[np.ndarray]:
@@ -26,6 +26,13 @@ def gripper_parts(gripper, opening: float, scale: float = 1.0) -> list[np.ndarra
         ((-px / 2, px / 2), (-py / 2, py / 2), (length - d, length - d + pz)),
     ]
     return [np.array([[x, y, z] for x in bx for y in by for z in bz]) for bx, by, bz in boxes]
+
+
+def gripper_parts_tcp(gripper, opening: float, scale: float = 1.0) -> list[np.ndarray]:
+    """The corners of :func:`gripper_parts` in the tool centre point's frame,
+    whose z points from the palm to the fingertips (the grasp frame's z points
+    the other way; x, the closing direction, is shared)."""
+    return [c * np.array([1.0, -1.0, -1.0]) for c in gripper_parts(gripper, opening, scale)]
 
 
 def blocking(world, sweep, exclude=()) -> list[str]:

@@ -34,7 +34,7 @@ import numpy as np
 
 from ..errors import PlanningError
 from ..tolerances import mm_per_unit
-from .collisions import gripper_parts
+from .collisions import gripper_parts_tcp
 from .waypoints import helix
 
 __all__ = ["PathCollision", "PathScene", "path_collisions", "check_paths", "poses_along",
@@ -47,8 +47,6 @@ PATH_STEP_MM = 1.0
 PATH_STEP_DEG = 2.0
 #: Deepest touch (mm) that is contact rather than collision.
 PATH_CONTACT_MM = 0.5
-#: The gripper's parts are given with z toward the palm; the TCP's z points to the fingertips.
-_TCP_FROM_GRASP = np.array([1.0, -1.0, -1.0])
 
 
 @dataclass(frozen=True)
@@ -188,8 +186,7 @@ class PathScene:
         self.highs = np.array([self.objects[i].aabb[1] for i in self.ids]).reshape(-1, 3)
         self.request = fcl.CollisionRequest()
         self.boxes = []
-        for corners in gripper_parts(gripper, opening, scale):
-            c = corners * _TCP_FROM_GRASP
+        for c in gripper_parts_tcp(gripper, opening, scale):
             lo, hi = c.min(axis=0), c.max(axis=0)
             self.boxes.append((c, (lo + hi) / 2.0, fcl.CollisionObject(fcl.Box(*(hi - lo)), fcl.Transform())))
         self.box_corners = np.array([c for c, _, _ in self.boxes])   # (boxes, 8, 3)

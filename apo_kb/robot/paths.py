@@ -12,20 +12,16 @@ from __future__ import annotations
 import manifold3d as mf
 import numpy as np
 
-from .collisions import blocking, gripper_parts
+from .collisions import blocking, gripper_parts_tcp
 
 __all__ = ["translation_sweep", "gripper_solid", "blocking"]
-
-#: The gripper's parts are given with z toward the palm; the TCP's z points to the fingertips.
-_TCP_FROM_GRASP = np.array([1.0, -1.0, -1.0])
 
 
 def translation_sweep(gripper, opening: float, tcp0, tcp1, scale: float = 1.0):
     """The volume the gripper sweeps moving in a straight line from TCP pose
     ``tcp0`` to ``tcp1`` (4, 4) of the same orientation."""
     out = None
-    for corners in gripper_parts(gripper, opening, scale):
-        c = corners * _TCP_FROM_GRASP
+    for c in gripper_parts_tcp(gripper, opening, scale):
         a = c @ tcp0[:3, :3].T + tcp0[:3, 3]
         b = c @ tcp1[:3, :3].T + tcp1[:3, 3]
         hull = mf.Manifold.hull_points(np.vstack([a, b]).tolist())
