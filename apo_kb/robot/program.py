@@ -323,16 +323,33 @@ class _Helix:
         g = self._solid(self.gripper, self.opening, tcp, self.scale)
         return not self._blocking(self.step.after, g, exclude=(self.step.manipulated,))
 
+    def turns(self, obj, angles) -> np.ndarray:
+        """:meth:`turn` for each of ``angles`` (n,) at once: (n, 4, 4)."""
+        from scipy.spatial.transform import Rotation  # heavy: import apo_kb must not pay for it
+        angles = np.asarray(angles, float)
+        point = obj[:3, 3]
+        out = np.repeat(np.eye(4)[None], len(angles), axis=0)
+        r = Rotation.from_rotvec(np.outer(np.radians(self.hand * angles), self.axis)).as_matrix()
+        out[:, :3, :3] = r
+        out[:, :3, 3] = point - r @ point + np.outer(angles * self.pitch / 360.0, self.axis)
+        return out
+
     def room(self, tcp, obj, limit) -> float:
         """How far (degrees, up to ``limit``) the closed gripper can turn along
         the helix: free at each of the search's steps and, between them, at the
         path check's resolution."""
+        grid = [min(float(d), limit) for d in np.arange(_ARC_STEP_DEG, limit + _ARC_STEP_DEG, _ARC_STEP_DEG)]
+        # the path check's samples of every step at once (one call, not one a step)
+        between, step_of = [], []
+        for k, (a, b) in enumerate(zip([0.0] + grid, grid)):
+            n = max(1, int(np.ceil((b - a) / PATH_STEP_DEG)))
+            between.extend(np.linspace(a, b, n + 1)[1:])
+            step_of.extend([k] * n)
+        hit = self.paths.gripper_collisions(self.turns(obj, between) @ tcp, None, first=True)
+        cut = step_of[hit[0][0]] if hit else len(grid)
         done = 0.0
-        for d in np.arange(_ARC_STEP_DEG, limit + _ARC_STEP_DEG, _ARC_STEP_DEG):
-            d = min(float(d), limit)
-            n = max(1, int(np.ceil((d - done) / PATH_STEP_DEG)))
-            between = [self.turn(obj, a) @ tcp for a in np.linspace(done, d, n + 1)[1:]]
-            if not self._free(self.turn(obj, d) @ tcp) or self._cuts(between):
+        for k, d in enumerate(grid):
+            if k == cut or not self._free(self.turn(obj, d) @ tcp):
                 return done
             done = d
         return float(limit)
