@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .holds import THREAD_HOLD_N, hold_in_place, in_fit, onto_thread, set_collisions
-from .robot import PlanningError
+from ..errors import PlanningError
 from ..robot.waypoints import arc, helix, line, open_turn, pieces, pose_from_json
 
 __all__ = ["StepRun", "Executor"]

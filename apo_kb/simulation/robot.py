@@ -19,7 +19,7 @@ import numpy as np
 
 from ..errors import PlanningError
 
-__all__ = ["Robot", "PlanningError"]
+__all__ = ["Robot"]
 
 log = logging.getLogger("apo_kb.simulation")
 
