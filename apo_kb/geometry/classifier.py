@@ -31,20 +31,18 @@ import numpy as np
 
 from ..errors import ApoInternalError, InputError
 from ..tolerances import DEFAULT_ANGLE_DEG, MAX_ANGLE_DEG, ZERO_LENGTH
-from .cones import (antipodal_pairs, deepest_facet_direction, min_norm_point, pairs, polygon_corners,
-                    polygon_corners_hull)
+from .axes import FEW, antipodal_axes, classify_about_axis, classify_two_axes, confirm_empty
+from .cones import min_norm_point, pairs, polygon_corners, polygon_corners_hull
+from .few_normals import classify_few
 from .grouping import DirectionalGroup, Grouping, grouping_of
-from .planar import classify_planar, cross3_np, dir_in_plane, largest_gap, planar_from_members
+from .planar import classify_planar, cross3_np, planar_from_members
 from .relations import RELATIONS
-from .vectors import canonical_sign, cross_rows, json_rounded, plane_basis_from_normal, row_norms
+from .vectors import PLAIN_LIMIT, canonical_sign, cross_rows, dot3, json_rounded, row_norms
 
 __all__ = ["Classification", "classify", "check_normals"]
 
 log = logging.getLogger("apo_kb.classifier")
 
-#: Up to this many directional groups the all-pairs methods decide (quick for
-#: few); above it the KD-tree and convex-hull ones (O(g log g)).
-_FEW = 64
 
 
 def _length(v: np.ndarray) -> float:
@@ -156,16 +154,38 @@ def check_normals(normals) -> np.ndarray:
         a = a[None, :]
     if a.ndim != 2 or a.shape[1] != 3:
         raise InputError(f"contact normals must have shape (n, 3); found shape {a.shape}")
-    lengths = np.sqrt(np.einsum("ij,ij->i", a, a))
-    lo, hi = float(lengths.min()), float(lengths.max())
-    if not math.isfinite(hi) or hi != hi or lo != lo:  # NaN fails every comparison
-        bad = ~np.isfinite(a).all(axis=1)
+    sq = np.einsum("ij,ij->i", a, a)
+    s = sq.tolist() if len(sq) <= PLAIN_LIMIT else None  # few: plain floats, no numpy calls
+    lo, hi = (min(s), max(s)) if s is not None else (float(sq.min()), float(sq.max()))
+    if not _TINY_SQ < lo <= hi < _HUGE_SQ or (s is not None and math.isnan(sum(s))):
+        return _unit_carefully(a)  # every length outside the safe range of squares, a NaN or an infinity
+    if lo <= ZERO_LENGTH * ZERO_LENGTH * hi:
+        i = int(np.argmin(sq))
+        raise InputError(f"contact normal {i} has zero length: {a[i].tolist()}")
+    return a / np.sqrt(sq)[:, None]
+
+
+#: Squared lengths between these are computed without overflow or lost digits.
+_TINY_SQ, _HUGE_SQ = 1e-290, 1e290
+
+
+def _unit_carefully(a: np.ndarray) -> np.ndarray:
+    """Unit rows of ``a`` scaled first by their largest component (no square
+    overflows or underflows), or the error for a non-finite or zero row."""
+    bad = ~np.isfinite(a).all(axis=1)
+    if bad.any():
         i = int(np.flatnonzero(bad)[0])
         raise InputError(f"contact normal {i} is not finite: {a[i].tolist()}")
-    if lo <= ZERO_LENGTH * hi or hi == 0.0:
+    big = np.abs(a).max(axis=1)
+    if big.min() == 0.0:
+        i = int(np.argmin(big))
+        raise InputError(f"contact normal {i} has zero length: {a[i].tolist()}")
+    scaled = a / big[:, None]
+    lengths = np.sqrt(np.einsum("ij,ij->i", scaled, scaled)) * big
+    if float(lengths.min()) <= ZERO_LENGTH * float(lengths.max()):
         i = int(np.argmin(lengths))
         raise InputError(f"contact normal {i} has zero length: {a[i].tolist()}")
-    return a / lengths[:, None]
+    return scaled / np.sqrt(np.einsum("ij,ij->i", scaled, scaled))[:, None]
 
 
 def _check_tolerance(tolerance_deg) -> float:
@@ -220,18 +240,8 @@ def classify(normals, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> Classificatio
     """
     tol = _check_tolerance(tolerance_deg)
     unit = check_normals(normals)
-    grouping = grouping_of(unit, tol)
-    dirs = grouping.directions
-    name, directions, margin = _classify_directions(dirs, tol)
-    # Groups of repeats are their normals; groups of different normals are not.
-    merged = len(unit) > len(dirs) and \
-        float(np.einsum("ij,ij->i", unit, dirs[grouping.labels]).min()) < 1.0 - ZERO_LENGTH
-    if name in ("3d-c", "3d-d", "3d-e") and merged:
-        name, directions, margin = planar_from_members(name, directions, margin, unit, tol)
-    elif name == "3d-f" and merged:  # the normals' own largest margin (ties split the groups)
-        p = min_norm_point(unit)
-        if _length(p) > ZERO_LENGTH:
-            directions = dict(directions, centre=p / _length(p))
+    few = classify_few(unit, tol) if 0 < len(unit) <= PLAIN_LIMIT else None
+    grouping, name, directions, margin, dirs = few or _classify_general(unit, tol)
     info = RELATIONS[name]
     result = Classification(name=name, dim=info.dim, lin=info.lin, region=info.region,
                             directions=directions, grouping=grouping, margin_deg=margin,
@@ -239,6 +249,30 @@ def classify(normals, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> Classificatio
     _verify(result, dirs)
     log.debug("classified %d normals in %d groups as %s", len(unit), len(dirs), name)
     return result
+
+
+def _classify_general(unit: np.ndarray, tol: float):
+    """``(grouping, name, directions, margin_deg, group directions)`` of unit normals, any count."""
+    grouping = grouping_of(unit, tol)
+    dirs = grouping.directions
+    name, directions, margin = _classify_directions(dirs, tol)
+    # Groups of repeats are their normals; groups of different normals are not.
+    merged = len(unit) > len(dirs) and _least_member_dot(unit, grouping) < 1.0 - ZERO_LENGTH
+    if name in ("3d-c", "3d-d", "3d-e") and merged:
+        name, directions, margin = planar_from_members(name, directions, margin, unit, tol)
+    elif name == "3d-f" and merged:  # the normals' own largest margin (ties split the groups)
+        p = min_norm_point(unit)
+        if _length(p) > ZERO_LENGTH:
+            directions = dict(directions, centre=p / _length(p))
+    return grouping, name, directions, margin, dirs
+
+
+def _least_member_dot(unit: np.ndarray, grouping: Grouping) -> float:
+    """The least dot product of a normal with its group's direction."""
+    if len(unit) <= PLAIN_LIMIT:
+        dirs = grouping.directions.tolist()
+        return min(dot3(r, dirs[g]) for r, g in zip(unit.tolist(), grouping.labels.tolist()))
+    return float(np.einsum("ij,ij->i", unit, grouping.directions[grouping.labels]).min())
 
 
 def _classify_directions(d: np.ndarray, tol: float):
@@ -250,8 +284,8 @@ def _classify_directions(d: np.ndarray, tol: float):
     cos_tol = math.cos(math.radians(tol))
     # Rank 1: one axis within the tolerance of every direction. The first
     # direction is within 2 tol of that axis' other members, so it decides fast.
-    first = np.abs(d @ d[0])
-    lo = float(first.min())
+    rows = d.tolist() if g <= PLAIN_LIMIT else None  # few: plain floats, no numpy calls
+    lo, k = _least_abs_dot(d, rows, d[0])
     if lo >= cos_tol:
         axis = d[0]
     elif lo >= math.cos(math.radians(2.0 * tol)):
@@ -260,20 +294,17 @@ def _classify_directions(d: np.ndarray, tol: float):
     else:
         axis = None
     if axis is not None:
-        signs = d @ axis
-        if (signs > 0).all() or (signs < 0).all():
-            normal = axis if signs[0] > 0 else -axis
-            return "3d-a", {"normal": normal}, 90.0
+        side = _common_side(d, rows, axis)
+        if side:
+            return "3d-a", {"normal": axis if side > 0 else -axis}, 90.0
         return "3d-b", {"pole": canonical_sign(axis)}, None
     # Rank 2 or 3. Try the plane through d[0] and the direction least parallel
     # to it. If every direction lies within eps = sin(tol) of some plane, any
     # three have |det| <= 3 eps (1 + eps); a larger one proves rank 3. Only the
     # band between needs the minimax plane search.
-    k = int(np.argmin(first))
     normal = cross3_np(d[0], d[k])
     length = _length(normal)
-    dev = np.abs(d @ normal)
-    worst = float(dev.max()) / length
+    worst = _largest_abs_dot(d, rows, normal) / length
     if worst <= sin_tol:
         return classify_planar(d, normal / length, tol)
     if worst * length > 3.0 * sin_tol * (1.0 + sin_tol):
@@ -287,6 +318,35 @@ def _classify_directions(d: np.ndarray, tol: float):
     if plane_n is not None:
         return classify_planar(d, plane_n, tol)
     return _classify_spatial(d, tol, sin_tol)
+
+
+def _least_abs_dot(d: np.ndarray, rows: list | None, v: np.ndarray) -> tuple[float, int]:
+    """The least ``|d_i . v|`` and the first row that has it (``rows``: ``d`` as lists, for few)."""
+    if rows is None:
+        a = np.abs(d @ v)
+        k = int(np.argmin(a))
+        return float(a[k]), k
+    w = v.tolist()
+    a = [abs(dot3(r, w)) for r in rows]
+    lo = min(a)
+    return lo, a.index(lo)
+
+
+def _common_side(d: np.ndarray, rows: list | None, v: np.ndarray) -> int:
+    """1 when every ``d_i . v`` is positive, -1 when every one is negative, else 0."""
+    if rows is None:
+        signs = d @ v
+        return 1 if (signs > 0).all() else -1 if (signs < 0).all() else 0
+    w = v.tolist()
+    signs = [dot3(r, w) for r in rows]
+    return 1 if min(signs) > 0 else -1 if max(signs) < 0 else 0
+
+
+def _largest_abs_dot(d: np.ndarray, rows: list | None, v: np.ndarray) -> float:
+    if rows is None:
+        return float(np.abs(d @ v).max())
+    w = v.tolist()
+    return max(abs(dot3(r, w)) for r in rows)
 
 
 def _line_fit(d: np.ndarray, principal: np.ndarray, cos_tol: float) -> np.ndarray | None:
@@ -324,99 +384,22 @@ def _plane_fit(d: np.ndarray, lsq_normal: np.ndarray, sin_tol: float) -> np.ndar
     return None
 
 
-def _confirm_empty(d: np.ndarray, sin_tol: float):
-    """3d-i only when no direction clears every normal within the tolerance:
-    the best direction is the inner normal of the normals' hull's facet nearest
-    the origin (the gap about one antipodal axis, itself off by up to the
-    tolerance, and the plane of close axes can miss the one direction of a 3d-h)."""
-    best, value = deepest_facet_direction(d)
-    if best is not None and value >= -sin_tol:
-        return "3d-h", {"direction": best}, None
-    return "3d-i", {}, None
-
-
 def _classify_spatial(d: np.ndarray, tol: float, sin_tol: float):
     """Rank 3: the directions span space; lin(C) = 0."""
     # Two directions within tol of opposite leave no direction a margin above
     # sin(tol / 2), so an antipodal pair rules out 3d-f without the margin.
-    axes = _antipodal_axes(d, tol)
+    axes = antipodal_axes(d, tol)
     if not axes:
         p = min_norm_point(d)
         margin = float(_length(p))
         if margin > sin_tol:
             centre = p / margin
-            corners = polygon_corners(d, tol) if len(d) <= _FEW else polygon_corners_hull(d, centre, tol)
+            corners = polygon_corners(d, tol) if len(d) <= FEW else polygon_corners_hull(d, centre, tol)
             return "3d-f", {"centre": centre, "corners": corners}, math.degrees(math.asin(min(margin, 1.0)))
         return _classify_no_axis(d, tol, sin_tol, p)
     if len(axes) == 1:
-        return _classify_about_axis(d, axes[0], tol)
-    return _classify_two_axes(d, axes, sin_tol)
-
-
-def _antipodal_axes(d: np.ndarray, tol: float) -> list[np.ndarray]:
-    """Distinct axes of direction pairs within ``tol`` of opposite (of many
-    pairs, every pair's axis, or one when all are parallel)."""
-    cos_tol = math.cos(math.radians(tol))
-    if len(d) <= _FEW:
-        i, j = pairs(len(d))
-    else:
-        i, j = antipodal_pairs(d, tol)
-    if not len(i):
-        return []
-    hits = np.flatnonzero(np.einsum("ij,ij->i", d[i], d[j]) <= -cos_tol)
-    if len(hits) > _FEW:
-        u = d[i[hits]] - d[j[hits]]
-        u = u / row_norms(u)[:, None]
-        if (np.abs(u @ u[0]) >= cos_tol).all():
-            return [u[0]]
-        return list(u)  # many axes: their plane is fitted to all of them
-    axes: list[np.ndarray] = []
-    for h in hits.tolist():
-        u = d[i[h]] - d[j[h]]
-        u = u / _length(u)
-        if all(abs(float(u @ w)) < cos_tol for w in axes):
-            axes.append(u)
-    return axes
-
-
-def _classify_about_axis(d: np.ndarray, u: np.ndarray, tol: float):
-    """One antipodal axis ``u``: C lies in the plane normal to ``u``.
-
-    For directions ``y`` normal to ``u``, ``s . y`` equals the projection of ``s``
-    on that plane dotted with ``y``, so the problem is the 2-D gap problem of the
-    other directions' projections.
-    """
-    cos_tol = math.cos(math.radians(tol))
-    off_axis = d[np.abs(d @ u) < cos_tol]
-    e1, e2 = plane_basis_from_normal(u)
-    proj = off_axis - np.outer(off_axis @ u, u)
-    gap, start = largest_gap(proj, e1, e2)
-    if gap > 180.0 + tol:
-        centre = dir_in_plane(start + gap / 2.0 + 180.0, e1, e2)
-        ends = np.vstack([dir_in_plane(start - 90.0, e1, e2),
-                          dir_in_plane(start + gap + 90.0, e1, e2)])
-        return "3d-g", {"centre": centre, "ends": ends}, None
-    if gap >= 180.0 - tol:
-        return "3d-h", {"direction": dir_in_plane(start + gap / 2.0 + 180.0, e1, e2)}, None
-    return _confirm_empty(d, math.sin(math.radians(tol)))
-
-
-def _classify_two_axes(d: np.ndarray, axes: list[np.ndarray], sin_tol: float):
-    """Two or more antipodal axes: C lies on the line normal to their plane.
-
-    The plane is fitted to every axis (least squares: each pair's axis is off
-    by up to the tolerance, so the plane of any two can be tilted by as much);
-    an axis farther than the tolerance from it pins the last direction."""
-    a = np.array(axes)
-    w = np.linalg.eigh(a.T @ a)[1][:, 0]
-    if np.abs(a @ w).max() > sin_tol:
-        return "3d-i", {}, None  # three independent axes pin every direction
-    s = d @ w
-    if s.min() >= -sin_tol:
-        return "3d-h", {"direction": w}, None
-    if s.max() <= sin_tol:
-        return "3d-h", {"direction": -w}, None
-    return _confirm_empty(d, sin_tol)  # axes close to each other fix their plane poorly
+        return classify_about_axis(d, axes[0], tol)
+    return classify_two_axes(d, axes, sin_tol)
 
 
 def _classify_no_axis(d: np.ndarray, tol: float, sin_tol: float, p: np.ndarray):
@@ -433,7 +416,7 @@ def _classify_no_axis(d: np.ndarray, tol: float, sin_tol: float, p: np.ndarray):
     norm_p = _length(p)
     if norm_p > ZERO_LENGTH:
         return "3d-h", {"direction": p / norm_p}, None
-    return _confirm_empty(d, sin_tol)
+    return confirm_empty(d, sin_tol)
 
 
 # Directions a classification reports that lie in the admissible region; the
@@ -441,21 +424,27 @@ def _classify_no_axis(d: np.ndarray, tol: float, sin_tol: float, p: np.ndarray):
 _IN_REGION = {"normal", "centre", "corners", "ends", "direction", "axis", "edge_axis"}
 
 
-def _verify(result: Classification, d: np.ndarray) -> None:
-    """Check that every in-region representative direction satisfies every contact."""
+def _verify(result: Classification, d) -> None:
+    """Check that every in-region representative direction satisfies every
+    contact (group directions ``d``: an array, or few rows as tuples)."""
     if len(d) == 0:
         return
-    parts = []
+    vecs: list = []
     for key, v in result.directions.items():
         if key not in _IN_REGION:
             continue
-        vs = np.atleast_2d(v)
-        parts.append(vs)
+        rows = np.asarray(v).tolist()
+        rows = rows if rows and isinstance(rows[0], list) else [rows] if rows else []
+        vecs.extend(rows)
         if key in ("axis", "edge_axis"):  # both senses are in the region
-            parts.append(-vs)
-    if not parts:
+            vecs.extend([-x for x in r] for r in rows)
+    if not vecs:
         return
-    worst = (np.vstack(parts) @ d.T).min()
+    if len(d) * len(vecs) <= PLAIN_LIMIT * 8:
+        rows = d if isinstance(d, list) else d.tolist()
+        worst = min([a * x + b * y + c * z for x, y, z in rows for a, b, c in vecs])
+    else:
+        worst = float((np.array(vecs) @ d.T).min())
     slack = math.sin(math.radians(2.0 * result.tolerance_deg))
     if worst < -slack:
         raise ApoInternalError(

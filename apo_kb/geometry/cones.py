@@ -11,7 +11,7 @@ import numpy as np
 from ..tolerances import BARYCENTRIC_EPS, ZERO_LENGTH
 from .vectors import cross3, cross_rows, dot3, row_norms, sub3
 
-__all__ = ["min_norm_point", "deepest_facet_direction", "polygon_corners", "polygon_corners_hull",
+__all__ = ["min_norm_point", "min_norm_simplex", "deepest_facet_direction", "polygon_corners", "polygon_corners_hull",
            "antipodal_pairs", "pairs"]
 
 #: Squared size below which a simplex of unit-scale points is degenerate
@@ -82,10 +82,13 @@ def feasible_rays(d: np.ndarray, slack: float) -> np.ndarray:
     return c[feas]
 
 
-def polygon_corners(d: np.ndarray, tol: float) -> np.ndarray:
-    """Corner directions of a full-dimensional region (its cone's extreme rays),
-    rays closer than the tolerance merged."""
-    rays = feasible_rays(d, BARYCENTRIC_EPS)
+def polygon_corners(d, tol: float) -> np.ndarray:
+    """Corner directions (k, 3) of a full-dimensional region (its cone's extreme
+    rays), rays closer than the tolerance merged; ``d`` an (n, 3) array or rows
+    as tuples."""
+    if len(d) <= 6:  # 15 pairs: plain floats are quicker than a dozen numpy calls
+        return np.array(_corners_plain(d.tolist() if isinstance(d, np.ndarray) else d, tol)).reshape(-1, 3)
+    rays = feasible_rays(np.asarray(d), BARYCENTRIC_EPS)
     if len(rays) == 0:
         return np.zeros((0, 3))
     near = rays @ rays.T >= math.cos(math.radians(tol))
@@ -94,6 +97,29 @@ def polygon_corners(d: np.ndarray, tol: float) -> np.ndarray:
         if not any(near[k, m] for m in keep):
             keep.append(k)
     return rays[keep]
+
+
+def _corners_plain(rows: list, tol: float) -> list[tuple]:
+    """:func:`polygon_corners` of few directions, in the same order."""
+    eps = BARYCENTRIC_EPS
+    plus, minus = [], []
+    for i, (a, b, c) in enumerate(rows):
+        for x, y, z in rows[i + 1:]:
+            n = (b * z - c * y, c * x - a * z, a * y - b * x)
+            length = math.sqrt(dot3(n, n))
+            if length > eps:
+                p, q, r = n[0] / length, n[1] / length, n[2] / length
+                s = [p * x + q * y + r * z for x, y, z in rows]
+                if min(s) >= -eps:
+                    plus.append((p, q, r))
+                if max(s) <= eps:
+                    minus.append((-p, -q, -r))
+    cos_tol = math.cos(math.radians(tol))
+    keep: list[tuple] = []
+    for ray in plus + minus:
+        if all(dot3(ray, k) < cos_tol for k in keep):
+            keep.append(ray)
+    return keep
 
 
 def polygon_corners_hull(d: np.ndarray, centre: np.ndarray, tol: float) -> np.ndarray:
@@ -160,14 +186,26 @@ def min_norm_point(p: np.ndarray, max_iter: int = 100) -> np.ndarray:
     Parameters
     ----------
     p : (n, 3) float
+        Or a list of (3,) tuples.
 
     Returns
     -------
     x : (3,) float
         Zero when the origin is in the hull.
     """
+    return np.array(min_norm_simplex(p, max_iter)[0])
+
+
+def min_norm_simplex(p, max_iter: int = 100) -> tuple[tuple, list[int]]:
+    """:func:`min_norm_point` as a tuple, with the indices of the points of the
+    last active simplex: the origin lies inside it when the point is zero and
+    four are active, on it when fewer are."""
     many = len(p) > _PLAIN_LIMIT  # then the passes over every point are numpy's
-    pts = _PointRows(p) if many else [tuple(r) for r in p.tolist()]
+    if isinstance(p, list):
+        p = np.array(p) if many else p
+        pts = p if not many else _PointRows(p)
+    else:
+        pts = _PointRows(p) if many else [tuple(r) for r in p.tolist()]
     eps = ZERO_LENGTH
     if many:
         first = int(np.argmin(np.einsum("ij,ij->i", p, p)))
@@ -180,7 +218,7 @@ def min_norm_point(p: np.ndarray, max_iter: int = 100) -> np.ndarray:
         x = _combine(pts, active, w)
         xx = x[0] * x[0] + x[1] * x[1] + x[2] * x[2]
         if xx <= eps:
-            return np.zeros(3)
+            return (0.0, 0.0, 0.0), active
         if many:
             dots = p @ np.array(x)
             j = int(np.argmin(dots))
@@ -188,7 +226,7 @@ def min_norm_point(p: np.ndarray, max_iter: int = 100) -> np.ndarray:
             dots = [a * x[0] + b * x[1] + c * x[2] for a, b, c in pts]
             j = min(range(len(pts)), key=dots.__getitem__)
         if xx - dots[j] <= ZERO_LENGTH * max(1.0, xx) or j in active:
-            return np.array(x)
+            return x, active
         active.append(j)
         w.append(0.0)
         while True:
@@ -196,7 +234,7 @@ def min_norm_point(p: np.ndarray, max_iter: int = 100) -> np.ndarray:
             if v is not None and min(v) > eps:
                 w = v
                 if len(active) == 4:
-                    return np.zeros(3)
+                    return (0.0, 0.0, 0.0), active
                 break
             if v is None:  # degenerate simplex: drop the newest point's partner
                 v = [0.0] * (len(active) - 1) + [1.0]
@@ -206,7 +244,7 @@ def min_norm_point(p: np.ndarray, max_iter: int = 100) -> np.ndarray:
             active = [active[i] for i in keep]
             total = sum(w[i] for i in keep)
             w = [w[i] / total for i in keep]
-    return np.array(_combine(pts, active, w))
+    return _combine(pts, active, w), active
 
 
 #: Up to this many points, Wolfe's passes run on plain floats.

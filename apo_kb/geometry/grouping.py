@@ -9,9 +9,9 @@ from functools import cached_property
 import numpy as np
 
 from ..tolerances import DEFAULT_ANGLE_DEG
-from .vectors import json_rounded
+from .vectors import PLAIN_LIMIT, json_rounded
 
-__all__ = ["DirectionalGroup", "Grouping", "group_directions", "grouping_of"]
+__all__ = ["DirectionalGroup", "Grouping", "group_directions", "grouping_of", "plain_groups"]
 
 
 @dataclass(frozen=True)
@@ -107,6 +107,11 @@ def grouping_of(unit: np.ndarray, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> G
     if n == 0:
         return Grouping(np.zeros(0, dtype=np.intp), np.zeros((0, 3)), np.zeros(0, dtype=np.intp))
     cos_tol = math.cos(math.radians(tolerance_deg))
+    if n <= PLAIN_LIMIT:
+        plain = plain_groups(unit, unit.tolist(), cos_tol, math.cos(math.radians(2.0 * tolerance_deg)))
+        if plain is not None:
+            return Grouping(np.array(plain[0], dtype=np.intp), np.array(plain[1]),
+                            np.array(plain[2], dtype=np.intp))
     mean = unit.sum(axis=0)
     norm = math.sqrt(float(mean @ mean))
     if norm > 0 and float((unit @ mean).min()) >= cos_tol * norm:  # one group: repeats of one normal
@@ -147,6 +152,74 @@ def grouping_of(unit: np.ndarray, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> G
                 labels[idx] = np.where(local == 0, k, count + local - 1)
                 count += int(local.max())
     return _ordered(unit, labels, count)
+
+
+def plain_groups(unit: np.ndarray, rows: list, cos_tol: float, cos_link: float
+                 ) -> tuple[list, list, list] | None:
+    """The groups of few unit directions (``rows``: ``unit`` as lists) in plain
+    floats: labels, directions (tuples) and counts, as :class:`Grouping` holds
+    them; ``None`` when a component is wider than the tolerance (the general
+    path splits it). ``cos_link`` is the cosine of twice the tolerance."""
+    # Repeats (the points of one face, the same normal scaled) are linked once:
+    # rows equal in single precision are within 1e-7 of each other.
+    slot: dict[tuple, int] = {}
+    of = [slot.setdefault(k, len(slot)) for k in map(tuple, unit.astype(np.float32).tolist())]
+    firsts = [0] * len(slot)
+    for i in range(len(of) - 1, -1, -1):
+        firsts[of[i]] = i
+    links = _linked_pairs([rows[i] for i in firsts], cos_link)
+    if links:
+        root = list(range(len(firsts)))  # each distinct direction's smallest linked one
+        for a, b in links:
+            u, v = _root(root, a), _root(root, b)
+            root[max(u, v)] = min(u, v)
+        roots = {}
+        of = [roots.setdefault(_root(root, k), len(roots)) for k in of]  # renumbered in first-member order
+    counts = [0] * (max(of) + 1)
+    for c in of:
+        counts[c] += 1
+    order = sorted(range(len(counts)), key=lambda c: -counts[c])  # stable: ties by first member
+    rank = [0] * len(order)
+    for g, c in enumerate(order):
+        rank[c] = g
+    labels = [rank[c] for c in of]
+    sums = [[0.0, 0.0, 0.0] for _ in order]
+    for g, (x, y, z) in zip(labels, rows):
+        t = sums[g]
+        t[0] += x
+        t[1] += y
+        t[2] += z
+    means = []
+    for x, y, z in sums:
+        k = 1.0 / math.sqrt(x * x + y * y + z * z)
+        means.append((x * k, y * k, z * k))
+    if links:
+        for g, (x, y, z) in zip(labels, rows):
+            m = means[g]
+            if x * m[0] + y * m[1] + z * m[2] < cos_tol:
+                return None
+    return labels, means, [counts[c] for c in order]
+
+
+def _linked_pairs(rows: list, cos_link: float) -> list[tuple[int, int]]:
+    """Pairs ``a < b`` of rows with ``rows[a] . rows[b] >= cos_link``: in plain
+    floats for up to 20 rows (190 pairs), else from one product matrix."""
+    if len(rows) > 20:
+        d = np.array(rows)
+        a, b = np.nonzero(d @ d.T >= cos_link)
+        return [(i, j) for i, j in zip(a.tolist(), b.tolist()) if i < j]
+    out = []
+    for a, (x, y, z) in enumerate(rows):
+        for b, (p, q, r) in enumerate(rows[a + 1:], a + 1):
+            if x * p + y * q + z * r >= cos_link:
+                out.append((a, b))
+    return out
+
+
+def _root(root: list, k: int) -> int:
+    while root[k] != k:
+        k = root[k]
+    return k
 
 
 def _ordered(unit: np.ndarray, labels: np.ndarray, count: int) -> Grouping:

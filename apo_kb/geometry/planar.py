@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from .vectors import canonical_sign, cross3, plane_basis_from_normal
+from .vectors import PLAIN_LIMIT, canonical_sign_plain, cross3, dot3, plane_basis_plain
 
 __all__ = ["largest_gap", "dir_in_plane", "classify_planar", "planar_from_members", "cross3_np"]
 
@@ -17,8 +17,11 @@ def cross3_np(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.array(cross3(a.tolist(), b.tolist()))
 
 
-def largest_gap(d: np.ndarray, e1: np.ndarray, e2: np.ndarray):
+def largest_gap(d, e1, e2):
     """Largest circular gap between the directions' angles in the plane (e1, e2).
+
+    ``d`` is an (n, 3) array, or up to :data:`PLAIN_LIMIT` rows as sequences;
+    ``e1`` and ``e2`` arrays or tuples.
 
     Returns
     -------
@@ -30,32 +33,49 @@ def largest_gap(d: np.ndarray, e1: np.ndarray, e2: np.ndarray):
         ``start + gap + 90``, of width ``gap - 180``, centred on
         ``start + gap / 2 + 180``.
     """
-    ang = np.sort(np.degrees(np.arctan2(d @ e2, d @ e1)))
+    if len(d) <= PLAIN_LIMIT:  # numpy's per-call cost is more than the arithmetic
+        (a, b, c), (p, q, r) = _plain(e1), _plain(e2)
+        rows = d.tolist() if isinstance(d, np.ndarray) else d
+        ang = sorted([math.degrees(math.atan2(p * x + q * y + r * z, a * x + b * y + c * z)) for x, y, z in rows])
+        ang.append(ang[0] + 360.0)
+        gaps = [b - a for a, b in zip(ang, ang[1:])]
+        k = gaps.index(max(gaps))
+        return gaps[k], ang[k]
+    ang = np.sort(np.degrees(np.arctan2(d @ np.asarray(e2), d @ np.asarray(e1))))
     gaps = np.diff(np.append(ang, ang[0] + 360.0))
     k = int(np.argmax(gaps))
     return float(gaps[k]), float(ang[k])
 
 
-def dir_in_plane(deg: float, e1, e2) -> np.ndarray:
+def dir_in_plane(deg: float, e1, e2) -> tuple:
+    """The unit direction at ``deg`` degrees from ``e1`` towards ``e2`` (tuples)."""
     r = math.radians(deg)
-    v = math.cos(r) * e1 + math.sin(r) * e2
-    return v / math.sqrt(float(v @ v))
+    c, s = math.cos(r), math.sin(r)
+    v = (c * e1[0] + s * e2[0], c * e1[1] + s * e2[1], c * e1[2] + s * e2[2])
+    k = 1.0 / math.sqrt(dot3(v, v))
+    return (v[0] * k, v[1] * k, v[2] * k)
 
 
-def classify_planar(d: np.ndarray, n: np.ndarray, tol: float):
-    """Rank 2: all directions within the tolerance of the plane normal to ``n``."""
-    e1, e2 = plane_basis_from_normal(n)
+def classify_planar(d, n, tol: float):
+    """Rank 2: all directions ``d`` (an array, or few rows as sequences) within
+    the tolerance of the plane normal to unit ``n``."""
+    n = _plain(n)
+    e1, e2 = plane_basis_plain(n)
     gap, start = largest_gap(d, e1, e2)
-    axis = canonical_sign(n)
+    axis = canonical_sign_plain(n)
     if gap > 180.0 + tol:
         centre = dir_in_plane(start + gap / 2.0 + 180.0, e1, e2)
-        return "3d-c", {"centre": centre, "edge_axis": axis}, (gap - 180.0) / 2.0
+        return "3d-c", {"centre": np.array(centre), "edge_axis": np.array(axis)}, (gap - 180.0) / 2.0
     if gap < 180.0 - tol:
-        return "3d-e", {"axis": axis}, None
+        return "3d-e", {"axis": np.array(axis)}, None
     centre = dir_in_plane(start + gap / 2.0 + 180.0, e1, e2)
-    plane_normal = canonical_sign(cross3_np(centre, axis))
-    return "3d-d", {"centre": centre, "plane_normal": plane_normal,
-                    "ends": np.vstack([axis, -axis])}, None
+    plane_normal = canonical_sign_plain(cross3(centre, axis))
+    return "3d-d", {"centre": np.array(centre), "plane_normal": np.array(plane_normal),
+                    "ends": np.array([axis, (-axis[0], -axis[1], -axis[2])])}, None
+
+
+def _plain(v) -> tuple:
+    return tuple(v.tolist()) if isinstance(v, np.ndarray) else tuple(v)
 
 
 def planar_from_members(name: str, directions: dict, margin, unit: np.ndarray, tol: float):

@@ -14,11 +14,17 @@ import numpy as np
 from ..tolerances import ZERO_LENGTH
 
 __all__ = ["norm_vector", "plane_basis_from_normal", "perpendicular_to_vector", "cross_rows",
-           "row_norms", "canonical_sign", "dot3", "cross3", "sub3", "json_rounded", "JSON_DIGITS"]
+           "row_norms", "canonical_sign", "canonical_sign_plain", "plane_basis_plain", "dot3", "cross3", "sub3", "json_rounded", "JSON_DIGITS",
+           "PLAIN_LIMIT"]
 
 #: Decimal places of every vector and number written to JSON output: well below
 #: any tolerance (micrometres in millimetre scenes), and no float noise.
 JSON_DIGITS = 6
+
+#: Up to this many vectors, a loop over them runs on plain floats: numpy's cost
+#: per call (a microsecond or two) is more than the arithmetic. The sets a
+#: recognised step hands the classifier are this small.
+PLAIN_LIMIT = 32
 
 
 def norm_vector(v) -> np.ndarray:
@@ -37,12 +43,17 @@ def perpendicular_to_vector(v) -> np.ndarray:
 def plane_basis_from_normal(n) -> tuple[np.ndarray, np.ndarray]:
     """Two unit vectors ``(e1, e2)`` spanning the plane normal to unit ``n``,
     right-handed with it (``e1 x e2 = n``)."""
-    x, y, z = (float(c) for c in np.asarray(n, dtype=float))
-    a = (1.0, 0.0, 0.0) if abs(x) < 0.9 else (0.0, 1.0, 0.0)
-    e1 = cross3((x, y, z), a)
+    e1, e2 = plane_basis_plain(np.asarray(n, dtype=float).tolist())
+    return np.array(e1), np.array(e2)
+
+
+def plane_basis_plain(n) -> tuple[tuple, tuple]:
+    """:func:`plane_basis_from_normal` on a sequence of three floats, as tuples."""
+    x, y, z = n
+    e1 = cross3((x, y, z), (1.0, 0.0, 0.0) if abs(x) < 0.9 else (0.0, 1.0, 0.0))
     k = 1.0 / math.sqrt(dot3(e1, e1))
     e1 = (e1[0] * k, e1[1] * k, e1[2] * k)
-    return np.array(e1), np.array(cross3((x, y, z), e1))
+    return e1, cross3((x, y, z), e1)
 
 
 def cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -60,11 +71,15 @@ def row_norms(a: np.ndarray) -> np.ndarray:
 def canonical_sign(v) -> np.ndarray:
     """``v`` or ``-v``, unit, whichever has its largest-magnitude component positive:
     the one representative of an axis."""
-    c = np.asarray(v, dtype=float).tolist()
+    return np.array(canonical_sign_plain(np.asarray(v, dtype=float).tolist()))
+
+
+def canonical_sign_plain(c) -> tuple:
+    """:func:`canonical_sign` on a sequence of three floats, as a tuple."""
     k = 1.0 / math.sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2])
     if max(c, key=abs) < 0:
         k = -k
-    return np.array([c[0] * k, c[1] * k, c[2] * k])
+    return (c[0] * k, c[1] * k, c[2] * k)
 
 
 def dot3(a, b) -> float:
