@@ -14,7 +14,7 @@ Two tables:
    ten relations: the canonical configurations rotated, scaled, duplicated and
    permuted, without noise, so that the exact LP and the classifier at 0.001
    degrees must agree on every set (checked). Per set the median of the
-   repeats, per relation the median over its sets.
+   repeats (the sides' calls interleaved), per relation the median over its sets.
 2. Sizes from 4 to 65,536 normals, every relation but 3d-s, as curved and
    tessellated contacts give them (arcs, rings, caps, spheres; noise 0.5
    degrees, `tests/normal_sets.py:dense_set`): CPU-time median and peak traced
@@ -160,7 +160,14 @@ def table_small(rng, per_relation: int, repeat: int, refs: dict) -> int:
     wrong = [(k, exact(v).name, refs["scipy LP"](v)) for k, v in sets]
     wrong = [w for w in wrong if not (w[0] == w[1] == w[2])]
     fns = {"classify": classify, "classify exact": exact, **refs}
-    per_set = {name: [cpu_median(fn, v, repeat) for _, v in sets] for name, fn in fns.items()}
+    per_set = {name: [] for name in fns}
+    for _, v in sets:  # interleaved, call by call: a machine's speed drifts alike for both sides
+        times = {name: [] for name in fns}
+        for _ in range(repeat):
+            for name, fn in fns.items():
+                times[name].append(cpu_median(fn, v, 1))
+        for name in fns:
+            per_set[name].append(statistics.median(times[name]))
     cols = list(fns)
     print(f"\nSmall sets (at most 32 normals, no noise), {per_relation} sets a relation, {repeat} repeats a set;"
           " CPU-time medians in microseconds")

@@ -9,9 +9,9 @@ import math
 
 import numpy as np
 
-from .cones import antipodal_pairs, deepest_facet_direction, pairs
+from .cones import antipodal_pairs, deepest_facet_direction, min_norm_simplex, pairs, tetrahedron_depth
 from .planar import dir_in_plane, largest_gap
-from .vectors import PLAIN_LIMIT, dot3, plane_basis_plain, row_norms
+from .vectors import PLAIN_LIMIT, cross3, dot3, plane_basis_plain, row_norms
 
 __all__ = ["antipodal_axes", "antipodal_axes_plain", "classify_about_axis", "classify_two_axes", "confirm_empty", "FEW"]
 
@@ -20,16 +20,24 @@ __all__ = ["antipodal_axes", "antipodal_axes_plain", "classify_about_axis", "cla
 FEW = 64
 
 
-def confirm_empty(d: np.ndarray, sin_tol: float):
+def confirm_empty(d, sin_tol: float, simplex: tuple | None = None):
     """3d-i only when no direction clears every normal within the tolerance:
     the best direction is the inner normal of the normals' hull's facet nearest
     the origin (the gap about one antipodal axis, itself off by up to the
-    tolerance, and the plane of close axes can miss the one direction of a 3d-h)."""
-    best, value = deepest_facet_direction(d)
+    tolerance, and the plane of close axes can miss the one direction of a 3d-h).
+
+    For few directions (an array or rows as tuples) a tetrahedron of them
+    around the origin deeper than the tolerance proves 3d-i first (the hull is
+    at least as deep): Wolfe's last simplex (``simplex``, found when not given)."""
+    if len(d) <= PLAIN_LIMIT:
+        rows = d.tolist() if isinstance(d, np.ndarray) else d
+        point, active = simplex or min_norm_simplex(rows)
+        if len(active) == 4 and not any(point) and tetrahedron_depth([rows[i] for i in active]) > sin_tol:
+            return "3d-i", {}, None
+    best, value = deepest_facet_direction(np.asarray(d))
     if best is not None and value >= -sin_tol:
         return "3d-h", {"direction": best}, None
     return "3d-i", {}, None
-
 
 
 def antipodal_axes(d: np.ndarray, tol: float) -> list[np.ndarray]:
@@ -111,19 +119,27 @@ def classify_about_axis(d, u, tol: float):
     return confirm_empty(np.asarray(d), math.sin(math.radians(tol)))
 
 
-def classify_two_axes(d: np.ndarray, axes: list[np.ndarray], sin_tol: float):
+def classify_two_axes(d, axes: list, sin_tol: float):
     """Two or more antipodal axes: C lies on the line normal to their plane.
 
     The plane is fitted to every axis (least squares: each pair's axis is off
     by up to the tolerance, so the plane of any two can be tilted by as much);
-    an axis farther than the tolerance from it pins the last direction."""
-    a = np.array(axes)
-    w = np.linalg.eigh(a.T @ a)[1][:, 0]
-    if np.abs(a @ w).max() > sin_tol:
-        return "3d-i", {}, None  # three independent axes pin every direction
-    s = d @ w
-    if s.min() >= -sin_tol:
+    an axis farther than the tolerance from it pins the last direction. ``d``
+    is an (n, 3) array or few rows as tuples, ``axes`` arrays or tuples."""
+    if len(axes) == 2 and len(d) <= PLAIN_LIMIT:  # the plane of two holds both: no fit
+        w = cross3(tuple(axes[0]), tuple(axes[1]))
+        k = 1.0 / math.sqrt(dot3(w, w))
+        a, b, c = w = (w[0] * k, w[1] * k, w[2] * k)
+        s = [a * x + b * y + c * z for x, y, z in (d.tolist() if isinstance(d, np.ndarray) else d)]
+        w = np.array(w)
+    else:
+        a = np.array(axes)
+        w = np.linalg.eigh(a.T @ a)[1][:, 0]
+        if np.abs(a @ w).max() > sin_tol:
+            return "3d-i", {}, None  # three independent axes pin every direction
+        s = (np.asarray(d) @ w).tolist()
+    if min(s) >= -sin_tol:
         return "3d-h", {"direction": w}, None
-    if s.max() <= sin_tol:
+    if max(s) <= sin_tol:
         return "3d-h", {"direction": -w}, None
     return confirm_empty(d, sin_tol)  # axes close to each other fix their plane poorly

@@ -433,7 +433,7 @@ def _verify(result: Classification, d) -> None:
     for key, v in result.directions.items():
         if key not in _IN_REGION:
             continue
-        rows = np.asarray(v).tolist()
+        rows = v.tolist()
         rows = rows if rows and isinstance(rows[0], list) else [rows] if rows else []
         vecs.extend(rows)
         if key in ("axis", "edge_axis"):  # both senses are in the region

@@ -12,7 +12,7 @@ from ..tolerances import BARYCENTRIC_EPS, ZERO_LENGTH
 from .vectors import cross3, cross_rows, dot3, row_norms, sub3
 
 __all__ = ["min_norm_point", "min_norm_simplex", "deepest_facet_direction", "polygon_corners", "polygon_corners_hull",
-           "antipodal_pairs", "pairs"]
+           "antipodal_pairs", "pairs", "tetrahedron_depth"]
 
 #: Squared size below which a simplex of unit-scale points is degenerate
 #: (affinely dependent): ZERO_LENGTH squared.
@@ -143,35 +143,51 @@ def polygon_corners_hull(d: np.ndarray, centre: np.ndarray, tol: float) -> np.nd
         hull = ConvexHull(dual)
     except Exception:  # qhull's errors for flat or tiny input: the exact small method decides
         return polygon_corners(d, tol)
-    v = hull.vertices  # counter-clockwise
-    rays = []
-    for i, j in zip(v, np.roll(v, -1)):
-        m = np.array([[a[i], b[i]], [a[j], b[j]]])
-        uv = np.linalg.solve(m, [-c[i], -c[j]])
-        r = centre + uv[0] * e1 + uv[1] * e2
-        rays.append(r / math.sqrt(float(r @ r)))
-    rays = np.array(rays)
+    i = hull.vertices  # counter-clockwise
+    j = np.roll(i, -1)
+    det = a[i] * b[j] - a[j] * b[i]  # consecutive edges of the polygon: never parallel
+    u = (b[i] * c[j] - c[i] * b[j]) / det
+    v = (a[j] * c[i] - a[i] * c[j]) / det
+    rays = centre[None, :] + u[:, None] * e1[None, :] + v[:, None] * e2[None, :]
+    rays /= row_norms(rays)[:, None]
     cos_tol = math.cos(math.radians(tol))
     keep: list[int] = []
-    for k in range(len(rays)):
-        if not keep or float(rays[k] @ rays[keep[-1]]) < cos_tol:
+    for k, r in enumerate(rays.tolist()):
+        if not keep or dot3(r, last) < cos_tol:
             keep.append(k)
-    if len(keep) > 1 and float(rays[keep[-1]] @ rays[keep[0]]) >= cos_tol:
+            last = r
+    if len(keep) > 1 and dot3(last, rays[keep[0]].tolist()) >= cos_tol:
         keep.pop()
     return rays[keep]
 
 
 def antipodal_pairs(d: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
-    """Index pairs ``i < j`` (sorted) of directions within ``tol`` of opposite,
-    found with KD-trees: ``d_i`` is near ``-d_j``."""
+    """Index pairs ``i < j`` (sorted) of directions within ``tol`` of opposite
+    (``d_i`` near ``-d_j``), found with a KD-tree: each direction's nearest
+    few antipodes, and all of them for the few that have more."""
     from scipy.spatial import cKDTree  # heavy: only many directions need it
 
+    n = len(d)
     r = 2.0 * math.sin(math.radians(tol) / 2.0) * (1 + 1e-12)
-    near = cKDTree(d).sparse_distance_matrix(cKDTree(-d), r, output_type="ndarray")
-    i, j = near["i"].astype(np.intp), near["j"].astype(np.intp)
-    keep = i < j
-    order = np.lexsort((j[keep], i[keep]))
-    return i[keep][order], j[keep][order]
+    tree = cKDTree(d, balanced_tree=False)
+    k = min(_NEAREST_ANTIPODES, n)
+    dist, idx = tree.query(-d, k=k, distance_upper_bound=r)
+    dist, idx = dist.reshape(n, k), idx.reshape(n, k)
+    rows, cols = np.nonzero(np.isfinite(dist))
+    i, j = rows, idx[rows, cols]
+    crowded = np.flatnonzero(np.isfinite(dist[:, -1])) if k < n else np.zeros(0, dtype=np.intp)
+    if len(crowded):  # k antipodes within reach: maybe more
+        more = tree.query_ball_point(-d[crowded], r)
+        i = np.concatenate([i, np.repeat(crowded, [len(m) for m in more])])
+        j = np.concatenate([j, np.concatenate([np.asarray(m, dtype=np.intp) for m in more])])
+    keep = i < j  # each pair is found from both ends
+    key = np.unique(i[keep].astype(np.int64) * n + j[keep])
+    return (key // n).astype(np.intp), (key % n).astype(np.intp)
+
+
+#: Antipodes a direction's first query asks for (group directions are about a
+#: tolerance apart, so rarely more lie within it).
+_NEAREST_ANTIPODES = 8
 
 
 def min_norm_point(p: np.ndarray, max_iter: int = 100) -> np.ndarray:
@@ -245,6 +261,20 @@ def min_norm_simplex(p, max_iter: int = 100) -> tuple[tuple, list[int]]:
             total = sum(w[i] for i in keep)
             w = [w[i] / total for i in keep]
     return _combine(pts, active, w), active
+
+
+def tetrahedron_depth(tetra: list) -> float:
+    """The least distance of the origin from the planes of a tetrahedron's
+    faces (four (3,) sequences); 0 for a flat one."""
+    depth = math.inf
+    for k in range(4):
+        a, b, c = (tetra[(k + m) % 4] for m in (1, 2, 3))
+        n = cross3(sub3(b, a), sub3(c, a))
+        length = math.sqrt(dot3(n, n))
+        if length <= ZERO_LENGTH:
+            return 0.0
+        depth = min(depth, abs(dot3(a, n)) / length)
+    return depth
 
 
 #: Up to this many points, Wolfe's passes run on plain floats.

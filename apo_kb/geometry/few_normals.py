@@ -13,6 +13,7 @@ path decides. ``tests/geometry/test_few_normals.py`` holds the two paths equal.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -32,13 +33,12 @@ def classify_few(unit: np.ndarray, tol: float):
     normals (n, 3), as the general classifier finds them (the group directions
     as tuples), or ``None`` where it must decide."""
     rows = unit.tolist()
-    cos_tol = math.cos(math.radians(tol))
-    sin_tol = math.sin(math.radians(tol))
-    groups = plain_groups(unit, rows, cos_tol, math.cos(math.radians(2.0 * tol)))
+    cos_tol, sin_tol, cos_link = _trig(tol)
+    groups = plain_groups(unit, rows, cos_tol, cos_link)
     if groups is None:
         return None
     labels, d, counts = groups
-    decided = _decide(d, tol, cos_tol, sin_tol)
+    decided = _decide(d, tol, cos_tol, sin_tol, cos_link)
     if decided is None:
         return None
     name, directions, margin = decided
@@ -56,6 +56,13 @@ def classify_few(unit: np.ndarray, tol: float):
     return grouping, name, directions, margin, d
 
 
+@functools.lru_cache(maxsize=16)
+def _trig(tol: float) -> tuple[float, float, float]:
+    """cos and sin of the tolerance, cos of twice it (the link angle)."""
+    r = math.radians(tol)
+    return math.cos(r), math.sin(r), math.cos(2.0 * r)
+
+
 def _least_dot(rows: list, d: list, labels: list) -> float:
     """The least dot product of a row with its group's direction."""
     least = 1.0
@@ -65,7 +72,7 @@ def _least_dot(rows: list, d: list, labels: list) -> float:
     return least
 
 
-def _decide(d: list, tol: float, cos_tol: float, sin_tol: float):
+def _decide(d: list, tol: float, cos_tol: float, sin_tol: float, cos_link: float):
     """``_classify_directions`` of the general path on group directions as tuples."""
     x0 = d[0]
     a, b, c = x0
@@ -73,7 +80,7 @@ def _decide(d: list, tol: float, cos_tol: float, sin_tol: float):
     first = [abs(t) for t in signs]
     lo = min(first)
     if lo < cos_tol:
-        if lo >= math.cos(math.radians(2.0 * tol)):
+        if lo >= cos_link:
             return None  # a line fit decides
     else:
         if min(signs) > 0:
@@ -96,7 +103,7 @@ def _spatial(d: list, tol: float, cos_tol: float, sin_tol: float):
     """``_classify_spatial`` on tuples: rank 3."""
     axes = antipodal_axes_plain(d, cos_tol)
     if not axes:
-        p, active = min_norm_simplex(d)
+        p, active = simplex = min_norm_simplex(d)
         margin = math.sqrt(dot3(p, p))
         if margin > sin_tol:
             corners = polygon_corners(d, tol)
@@ -104,23 +111,20 @@ def _spatial(d: list, tol: float, cos_tol: float, sin_tol: float):
                 math.degrees(math.asin(min(margin, 1.0)))
         if margin > ZERO_LENGTH:
             return "3d-h", {"direction": _scaled(p, 1.0 / margin)}, None
-        return _confirm_empty_around(d, active, sin_tol)
+        return _confirm_empty_around(d, simplex, sin_tol)
     if len(axes) > 1:
-        return classify_two_axes(np.array(d), [np.array(u) for u in axes], sin_tol)
+        return classify_two_axes(d, axes, sin_tol)
     return classify_about_axis(d, axes[0], tol)
 
 
-def _confirm_empty_around(d: list, active: list[int], sin_tol: float):
+def _confirm_empty_around(d: list, simplex: tuple, sin_tol: float):
     """``confirm_empty`` for directions whose hull holds the origin, without the
-    facet search where Wolfe's last simplex decides. A triangle through the
-    origin with every direction on one side is the hull's facet nearest the
-    origin (no antipodal pair: no hull edge passes near the origin), so its
-    inner normal is the 3d-h direction; a tetrahedron around the origin
-    deeper than the tolerance leaves no direction (the hull is at least as
-    deep): 3d-i."""
-    corners = [d[i] for i in active]
-    if len(corners) == 3:
-        a, b, c = corners
+    facet search where Wolfe's last simplex (``(point, active)``) is a triangle
+    through the origin with every direction on one side: that is the hull's
+    facet nearest the origin (with no antipodal pair no hull edge passes near
+    it), and its inner normal the 3d-h direction."""
+    if len(simplex[1]) == 3:
+        a, b, c = (d[i] for i in simplex[1])
         n = cross3(sub3(b, a), sub3(c, a))
         length = math.sqrt(dot3(n, n))
         if length > ZERO_LENGTH:
@@ -131,22 +135,7 @@ def _confirm_empty_around(d: list, active: list[int], sin_tol: float):
                 if min(side) < -BARYCENTRIC_EPS:
                     n, off = _scaled(n, -1.0), -off
                 return ("3d-h", {"direction": n}, None) if off >= -sin_tol else ("3d-i", {}, None)
-    elif len(corners) == 4 and _depth(corners) > sin_tol:
-        return "3d-i", {}, None
-    return confirm_empty(np.array(d), sin_tol)
-
-
-def _depth(tetra: list) -> float:
-    """The least distance of the origin from the planes of a tetrahedron's faces."""
-    depth = math.inf
-    for k in range(4):
-        a, b, c = (tetra[(k + m) % 4] for m in (1, 2, 3))
-        n = cross3(sub3(b, a), sub3(c, a))
-        length = math.sqrt(dot3(n, n))
-        if length <= ZERO_LENGTH:
-            return 0.0
-        depth = min(depth, abs(dot3(a, n)) / length)
-    return depth
+    return confirm_empty(d, sin_tol, simplex)
 
 
 def _scaled(v: tuple, k: float) -> tuple:

@@ -354,19 +354,19 @@ class _Neighbours:
             self.table[cell_keys] = np.arange(m, dtype=np.int32)
 
     def pairs(self, offsets) -> tuple[np.ndarray, np.ndarray]:
+        """Index pairs (a, b) of occupied cells, ``b`` at one of ``offsets`` from
+        ``a``, offset by offset (all offsets in one step)."""
         keys, w = self.keys, self.width
-        a_parts, b_parts = [], []
-        for dx, dy, dz in offsets:
-            want = keys + ((dx * w + dy) * w + dz)
-            if self.table is not None:
-                pos = self.table[want]
-                hit = np.flatnonzero(pos >= 0)
-            else:
-                pos = np.minimum(np.searchsorted(keys, want), len(keys) - 1)
-                hit = np.flatnonzero(keys[pos] == want)
-            a_parts.append(hit)
-            b_parts.append(pos[hit])
-        return np.concatenate(a_parts), np.concatenate(b_parts)
+        shift = np.array([(dx * w + dy) * w + dz for dx, dy, dz in offsets], dtype=keys.dtype)
+        want = shift[:, None] + keys[None, :]  # (offsets, cells)
+        if self.table is not None:
+            pos = self.table[want]
+            found = pos >= 0
+        else:
+            pos = np.minimum(np.searchsorted(keys, want), len(keys) - 1)
+            found = keys[pos] == want
+        _, a = np.nonzero(found)
+        return a, pos[found]
 
 
 def _pair_components(unit: np.ndarray, chord: float) -> np.ndarray:
@@ -376,7 +376,7 @@ def _pair_components(unit: np.ndarray, chord: float) -> np.ndarray:
     from scipy.spatial import cKDTree
 
     n = len(unit)
-    linked = cKDTree(unit).query_pairs(chord, output_type="ndarray")
+    linked = cKDTree(unit, balanced_tree=False).query_pairs(chord, output_type="ndarray")
     graph = coo_matrix((np.ones(len(linked), dtype=np.int8), (linked[:, 0], linked[:, 1])), shape=(n, n))
     comp = connected_components(graph, directed=False)[1]
     smallest = np.full(comp.max() + 1, n, dtype=np.intp)
@@ -395,8 +395,8 @@ _SPARSE_OCCUPANCY = 4
 #: Grids of up to this many cells (a tolerance of a degree or more) find
 #: neighbouring cells in a table (8 MB) instead of by binary search.
 _TABLE_CELLS = 2_000_000
-#: ... when there are more cells than this (for fewer, filling the table costs more).
-_TABLE_FROM = 2048
+#: ... when there are more cells than this (for fewer, a search is as quick as filling it).
+_TABLE_FROM = 256
 
 
 def _cells_linked(by_cell, starts, counts, pa, pb, chord) -> np.ndarray:

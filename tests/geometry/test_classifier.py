@@ -213,6 +213,10 @@ def test_single_vector_and_lists_are_accepted():
     ([[0, 0, 1], [0, 0, 0]], r"contact normal 1 has zero length"),
     ([[0, 1]], r"shape \(n, 3\); found shape \(1, 2\)"),
     ([["a", "b", "c"]], r"contact normals must be numbers"),
+    # relative to the longest, as for any size; the squares under- and overflow
+    ([[1e-200, 0, 0], [1e200, 0, 0]], r"contact normal 0 has zero length: \[1e-200, 0.0, 0.0\]"),
+    ([[0, 0, 1]] * 40 + [[float("nan"), 0, 0]], r"contact normal 40 is not finite"),
+    ([[0, 0, 1]] * 3 + [[0, float("-inf"), 1]], r"contact normal 3 is not finite"),
 ])
 def test_bad_normals_are_named(bad, match):
     with pytest.raises(InputError, match=match):
@@ -237,6 +241,14 @@ def test_to_dict_is_json_ready():
     d = classify(CANONICAL["3d-f"]).to_dict()
     assert json.loads(json.dumps(d))["relation"] == "3d-f"
     assert d["dim"] == 3 and d["lin"] == 0
+
+
+@pytest.mark.parametrize("scale", [1e-200, 1e-150, 1e150, 1e300])
+def test_extreme_lengths_classify(scale):
+    """Normals whose squares would under- or overflow are scaled first."""
+    for name in ("3d-c", "3d-f", "3d-i"):
+        assert classify(np.asarray(CANONICAL[name], float) * scale).name == name
+    assert classify(np.full((40, 3), scale)).name == "3d-a"
 
 
 def test_check_normals_normalises():

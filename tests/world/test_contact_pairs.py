@@ -68,6 +68,7 @@ def test_a_rigid_motion_of_the_whole_scene_keeps_relation_and_pairs(path, rpy, s
 @pytest.mark.parametrize("name, kind, pair, equal", [("bar_in_wider_cradle.yaml", "line", "PC-NC", False),
                                                      ("crossed_bars.yaml", "point", "PC-PC", False),
                                                      ("ball_in_wider_socket.yaml", "point", "PE-NE", False),
+                                                     ("ball_on_bar.yaml", "point", "PE-PC", False),
                                                      ("cone_on_table.yaml", "line", "PC-PL", None),
                                                      ("ring_on_table.yaml", "line", "PE-PL", None)])
 def test_curved_surfaces_of_unequal_curvature_touch_along_a_line_or_at_a_point(name, kind, pair, equal):
@@ -80,7 +81,7 @@ def test_curved_surfaces_of_unequal_curvature_touch_along_a_line_or_at_a_point(n
 
 @settings(max_examples=15)
 @given(name=st.sampled_from(["bar_in_wider_cradle.yaml", "crossed_bars.yaml", "ball_in_wider_socket.yaml",
-                             "cone_on_table.yaml", "ring_on_table.yaml"]),
+                             "ball_on_bar.yaml", "cone_on_table.yaml", "ring_on_table.yaml"]),
        rpy=st.tuples(*[st.floats(-180, 180)] * 3), shift=st.tuples(*[st.floats(-300, 300)] * 3))
 def test_unequal_curvature_contacts_move_with_the_scene(name, rpy, shift):
     world = load_scene(SCENES / "curved" / name, KB)
