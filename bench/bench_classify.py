@@ -6,7 +6,8 @@ made strict, found by one LP (maximise sum t subject to N x >= t, 0 <= t <= 1, x
 free, the constraint matrix sparse); dim(C) = 3 - rank(N_I). The LP is solved by
 HiGHS twice: through scipy's ``linprog`` wrapper and, when the bench extra
 ``highspy`` is installed, directly. Both sides get the same sets, the same
-repeats and the same clock (CPU time of the process; medians).
+repeats and the same clock (CPU time of the process; medians of timings of as
+many calls as take a millisecond).
 
 Two tables:
 
@@ -14,7 +15,8 @@ Two tables:
    ten relations: the canonical configurations rotated, scaled, duplicated and
    permuted, without noise, so that the exact LP and the classifier at 0.001
    degrees must agree on every set (checked). Per set the median of the
-   repeats (the sides' calls interleaved), per relation the median over its sets.
+   repeats (set by set, each side's repeats in turn), per relation the median
+   over its sets.
 2. Sizes from 4 to 65,536 normals, every relation but 3d-s, as curved and
    tessellated contacts give them (arcs, rings, caps, spheres; noise 0.5
    degrees, `tests/normal_sets.py:dense_set`): CPU-time median and peak traced
@@ -124,12 +126,20 @@ def _have_highspy() -> bool:
 
 
 def cpu_median(fn, v, repeat: int) -> float:
-    """Median CPU seconds of ``repeat`` calls."""
+    """Median CPU seconds a call over ``repeat`` timings, each of as many calls
+    as take a millisecond (one for slow calls): a single call of some
+    microseconds is near the clock's resolution and, right after another
+    side's calls, pays for the caches that side emptied."""
+    t0 = time.process_time()
+    fn(v)
+    first = time.process_time() - t0
+    number = max(1, min(1000, int(1e-3 / max(first, 1e-7))))
     times = []
     for _ in range(repeat):
         t0 = time.process_time()
-        fn(v)
-        times.append(time.process_time() - t0)
+        for _ in range(number):
+            fn(v)
+        times.append((time.process_time() - t0) / number)
     return statistics.median(times)
 
 
@@ -161,13 +171,9 @@ def table_small(rng, per_relation: int, repeat: int, refs: dict) -> int:
     wrong = [w for w in wrong if not (w[0] == w[1] == w[2])]
     fns = {"classify": classify, "classify exact": exact, **refs}
     per_set = {name: [] for name in fns}
-    for _, v in sets:  # interleaved, call by call: a machine's speed drifts alike for both sides
-        times = {name: [] for name in fns}
-        for _ in range(repeat):
-            for name, fn in fns.items():
-                times[name].append(cpu_median(fn, v, 1))
-        for name in fns:
-            per_set[name].append(statistics.median(times[name]))
+    for _, v in sets:  # set by set, every side in turn: a machine's speed drifts alike for all
+        for name, fn in fns.items():
+            per_set[name].append(cpu_median(fn, v, repeat))
     cols = list(fns)
     print(f"\nSmall sets (at most 32 normals, no noise), {per_relation} sets a relation, {repeat} repeats a set;"
           " CPU-time medians in microseconds")

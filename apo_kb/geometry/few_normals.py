@@ -52,7 +52,7 @@ def classify_few(unit: np.ndarray, tol: float):
             length = math.sqrt(float(p @ p))
             if length > ZERO_LENGTH:
                 directions = dict(directions, centre=p / length)
-    grouping = Grouping(np.array(labels, dtype=np.intp), np.array(d), np.array(counts, dtype=np.intp))
+    grouping = Grouping(labels, d, counts)
     return grouping, name, directions, margin, d
 
 

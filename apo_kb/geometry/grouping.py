@@ -41,10 +41,11 @@ class DirectionalGroup:
         return f"DirectionalGroup(direction=({d}), count={self.count})"
 
 
-@dataclass(frozen=True)
 class Grouping:
     """Directional groups as arrays: what the classifier needs, without one
     object a group (a finely tessellated ball in a socket makes thousands).
+    Immutable; the few-normals path builds it from lists, made arrays when
+    first read (most callers read only the relation).
 
     Attributes
     ----------
@@ -57,9 +58,32 @@ class Grouping:
         their first member.
     """
 
-    labels: np.ndarray
-    directions: np.ndarray
-    counts: np.ndarray
+    def __init__(self, labels, directions, counts):
+        object.__setattr__(self, "_raw", [labels, directions, counts])
+
+    def __setattr__(self, name, value):
+        raise AttributeError(f"Grouping is immutable: cannot set {name!r}")
+
+    def _array(self, k: int, dtype, shape) -> np.ndarray:
+        a = self._raw[k]
+        if not isinstance(a, np.ndarray):
+            a = self._raw[k] = np.array(a, dtype=dtype).reshape(shape)
+        return a
+
+    @property
+    def labels(self) -> np.ndarray:
+        return self._array(0, np.intp, (-1,))
+
+    @property
+    def directions(self) -> np.ndarray:
+        return self._array(1, float, (-1, 3))
+
+    @property
+    def counts(self) -> np.ndarray:
+        return self._array(2, np.intp, (-1,))
+
+    def __repr__(self) -> str:
+        return f"Grouping({len(self._raw[2])} groups of {len(self._raw[0])} directions)"
 
     @cached_property
     def groups(self) -> tuple[DirectionalGroup, ...]:
@@ -110,8 +134,7 @@ def grouping_of(unit: np.ndarray, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> G
     if n <= PLAIN_LIMIT:
         plain = plain_groups(unit, unit.tolist(), cos_tol, math.cos(math.radians(2.0 * tolerance_deg)))
         if plain is not None:
-            return Grouping(np.array(plain[0], dtype=np.intp), np.array(plain[1]),
-                            np.array(plain[2], dtype=np.intp))
+            return Grouping(*plain)
     mean = unit.sum(axis=0)
     norm = math.sqrt(float(mean @ mean))
     if norm > 0 and float((unit @ mean).min()) >= cos_tol * norm:  # one group: repeats of one normal
@@ -175,22 +198,19 @@ def plain_groups(unit: np.ndarray, rows: list, cos_tol: float, cos_link: float
             root[max(u, v)] = min(u, v)
         roots = {}
         of = [roots.setdefault(_root(root, k), len(roots)) for k in of]  # renumbered in first-member order
-    counts = [0] * (max(of) + 1)
-    for c in of:
-        counts[c] += 1
-    order = sorted(range(len(counts)), key=lambda c: -counts[c])  # stable: ties by first member
+    counts = [of.count(c) for c in range(max(of) + 1)]
+    order = sorted(range(len(counts)), key=counts.__getitem__, reverse=True)  # stable: ties by first member
     rank = [0] * len(order)
     for g, c in enumerate(order):
         rank[c] = g
     labels = [rank[c] for c in of]
-    sums = [[0.0, 0.0, 0.0] for _ in order]
+    sx, sy, sz = [0.0] * len(order), [0.0] * len(order), [0.0] * len(order)
     for g, (x, y, z) in zip(labels, rows):
-        t = sums[g]
-        t[0] += x
-        t[1] += y
-        t[2] += z
+        sx[g] += x
+        sy[g] += y
+        sz[g] += z
     means = []
-    for x, y, z in sums:
+    for x, y, z in zip(sx, sy, sz):
         k = 1.0 / math.sqrt(x * x + y * y + z * z)
         means.append((x * k, y * k, z * k))
     if links:

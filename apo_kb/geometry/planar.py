@@ -13,6 +13,10 @@ from .vectors import PLAIN_LIMIT, canonical_sign_plain, cross3, dot3, plane_basi
 __all__ = ["largest_gap", "dir_in_plane", "classify_planar", "planar_from_members", "cross3_np"]
 
 
+#: Degrees in a radian, as math.degrees and np.degrees multiply by it.
+_DEG = 180.0 / math.pi
+
+
 def cross3_np(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.array(cross3(a.tolist(), b.tolist()))
 
@@ -36,7 +40,8 @@ def largest_gap(d, e1, e2):
     if len(d) <= PLAIN_LIMIT:  # numpy's per-call cost is more than the arithmetic
         (a, b, c), (p, q, r) = _plain(e1), _plain(e2)
         rows = d.tolist() if isinstance(d, np.ndarray) else d
-        ang = sorted([math.degrees(math.atan2(p * x + q * y + r * z, a * x + b * y + c * z)) for x, y, z in rows])
+        atan2, deg = math.atan2, _DEG
+        ang = sorted([atan2(p * x + q * y + r * z, a * x + b * y + c * z) * deg for x, y, z in rows])
         ang.append(ang[0] + 360.0)
         gaps = [b - a for a, b in zip(ang, ang[1:])]
         k = gaps.index(max(gaps))

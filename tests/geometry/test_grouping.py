@@ -58,3 +58,14 @@ def test_large_sets_classify_right_and_groups_stay_narrow(name, seed, n):
     assert (np.einsum("ij,ij->i", unit, g.directions[g.labels]) >= np.cos(np.radians(1.5)) - 1e-12).all()
     rot = random_rotation(rng)
     assert classify((v @ rot.T)[rng.permutation(len(v))]).name == name
+
+
+def test_a_grouping_reads_as_arrays_and_is_immutable():
+    from apo_kb import classify
+
+    g = classify([[0, 0, 1], [0, 0, 2], [1, 0, 0]]).grouping  # built from lists by the few-normals path
+    assert g.labels.dtype == np.intp and g.labels.tolist() == [0, 0, 1]
+    assert g.directions.shape == (2, 3) and g.counts.tolist() == [2, 1]
+    assert g.labels is g.labels  # made an array once
+    with pytest.raises(AttributeError, match="Grouping is immutable: cannot set 'labels'"):
+        g.labels = np.zeros(3)
