@@ -37,7 +37,7 @@ from .few_normals import classify_few
 from .grouping import DirectionalGroup, Grouping, grouping_of
 from .planar import classify_planar, cross3_np, planar_from_members
 from .relations import RELATIONS
-from .vectors import PLAIN_LIMIT, canonical_sign, cross_rows, dot3, json_rounded, row_norms
+from .vectors import PLAIN_LIMIT, canonical_sign, cross_rows, dot3, json_rounded, plane_basis_from_normal, row_norms
 
 __all__ = ["Classification", "classify", "check_normals"]
 
@@ -368,9 +368,14 @@ def _plane_fit(d: np.ndarray, lsq_normal: np.ndarray, sin_tol: float) -> np.ndar
     Tries the least-squares plane, then the planes through pairs of
     well-separated directions: the minimax plane passes within the tolerance of
     any two of its directions, so the best pair plane is within the noise of it.
+    Of many directions (every pair would be O(g^3) time and memory) the
+    minimax plane itself, near the least-squares one, from a linear programme.
     """
     if np.abs(d @ lsq_normal).max() <= sin_tol:
         return lsq_normal
+    if len(d) > FEW:
+        w = _minimax_plane(d, lsq_normal)
+        return w if np.abs(d @ w).max() <= sin_tol else None
     i, j = pairs(len(d))
     c = cross_rows(d[i], d[j])
     lens = row_norms(c)
@@ -382,6 +387,24 @@ def _plane_fit(d: np.ndarray, lsq_normal: np.ndarray, sin_tol: float) -> np.ndar
         if worst[k] <= sin_tol:
             return c[k]
     return None
+
+
+def _minimax_plane(d: np.ndarray, near: np.ndarray) -> np.ndarray:
+    """The unit normal ``w = near + p e1 + q e2`` (normalised) that minimises
+    ``max |d_i . w|``: an LP in (p, q, t) with two constraints a direction
+    (``|d_i . w| <= t``; the length of ``w`` only makes the sines smaller)."""
+    from scipy.optimize import linprog  # heavy: only a band case of many directions needs it
+
+    e1, e2 = plane_basis_from_normal(near)
+    a0, a1, a2 = d @ near, d @ e1, d @ e2
+    ones = np.ones(len(d))
+    lhs = np.vstack([np.stack([a1, a2, -ones], axis=1), np.stack([-a1, -a2, -ones], axis=1)])
+    res = linprog([0.0, 0.0, 1.0], A_ub=lhs, b_ub=np.concatenate([-a0, a0]),
+                  bounds=[(None, None), (None, None), (0.0, None)], method="highs")
+    if res.status != 0:
+        return near
+    w = near + res.x[0] * e1 + res.x[1] * e2
+    return w / _length(w)
 
 
 def _classify_spatial(d: np.ndarray, tol: float, sin_tol: float):

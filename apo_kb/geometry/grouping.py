@@ -499,7 +499,7 @@ def _nearest_seed(pts: np.ndarray, cos_tol: float, at_least: int) -> np.ndarray:
 #: When wide components have more members than this together, they are split
 #: on a grid (linear) rather than around farthest seeds (a pass over the
 #: members for each seed).
-_GRID_LIMIT = 1024
+_GRID_LIMIT = 128
 #: Grid step over the tolerance: a cell's corners lie within 0.85 of the
 #: tolerance of its centre, so its members' mean is within the tolerance of
 #: nearly all of them; the few cells where it is not are split around seeds.

@@ -69,3 +69,21 @@ def test_a_grouping_reads_as_arrays_and_is_immutable():
     assert g.labels is g.labels  # made an array once
     with pytest.raises(AttributeError, match="Grouping is immutable: cannot set 'labels'"):
         g.labels = np.zeros(3)
+
+
+@pytest.mark.parametrize("seed", [5, 6, 7])
+def test_dense_sets_at_three_tolerances_classify_right(seed):
+    """At a tolerance as small as the noise (0.5 degrees) hundreds of groups
+    fall in the band between a plane and space, where the plane is searched:
+    every pair of groups cost O(g^3) time and memory (seconds and gigabytes at
+    3,000 normals); a sample's pairs read 3d-d as 3d-g and 3d-e as 3d-h."""
+    rng = np.random.default_rng(seed)
+    for name in list(GENERATORS)[1:]:
+        for n in (40, 100, 300, 700, 1500, 3000, 8000):
+            for tol in (0.5, 1.5, 3.0):
+                v = disguise(rng, dense_set(rng, name, n), duplicate=bool(rng.integers(2)))
+                r = classify(v, tol)
+                assert r.name == name, (name, n, tol)
+                unit = v / np.linalg.norm(v, axis=1, keepdims=True)
+                g = r.grouping
+                assert (np.einsum("ij,ij->i", unit, g.directions[g.labels]) >= np.cos(np.radians(tol)) - 1e-12).all()
