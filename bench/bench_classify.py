@@ -129,10 +129,13 @@ def cpu_median(fn, v, repeat: int) -> float:
     """Median CPU seconds a call over ``repeat`` timings, each of as many calls
     as take a millisecond (one for slow calls): a single call of some
     microseconds is near the clock's resolution and, right after another
-    side's calls, pays for the caches that side emptied."""
+    side's calls, pays for the caches that side emptied. A call of more than a
+    second is timed once."""
     t0 = time.process_time()
     fn(v)
     first = time.process_time() - t0
+    if first > 1.0:  # seconds a call (the LP at tens of thousands): that one timing
+        return first
     number = max(1, min(1000, int(1e-3 / max(first, 1e-7))))
     times = []
     for _ in range(repeat):

@@ -316,7 +316,8 @@ def _components(unit: np.ndarray, tolerance_deg: float) -> np.ndarray:
     m = len(cell_keys)
     if m == 1:
         return np.zeros(n, dtype=np.intp)
-    if n < _SPARSE_OCCUPANCY * m:  # few members a cell: the linked pairs themselves are few
+    occupancy = np.bincount(cell_of.reshape(-1), minlength=m)
+    if int(occupancy @ occupancy) < _SPARSE_OCCUPANCY * n:  # few neighbours a member: its links are few
         return _pair_components(unit, chord)
     order = np.argsort(cell_of, kind="stable")
     starts = np.searchsorted(cell_of[order], np.arange(m))
@@ -396,7 +397,7 @@ def _pair_components(unit: np.ndarray, chord: float) -> np.ndarray:
     from scipy.spatial import cKDTree
 
     n = len(unit)
-    linked = cKDTree(unit, balanced_tree=False).query_pairs(chord, output_type="ndarray")
+    linked = cKDTree(unit).query_pairs(chord, output_type="ndarray")
     graph = coo_matrix((np.ones(len(linked), dtype=np.int8), (linked[:, 0], linked[:, 1])), shape=(n, n))
     comp = connected_components(graph, directed=False)[1]
     smallest = np.full(comp.max() + 1, n, dtype=np.intp)
@@ -408,8 +409,9 @@ def _pair_components(unit: np.ndarray, chord: float) -> np.ndarray:
 _ADJACENT = [(dx, dy, dz) for dx in range(-1, 2) for dy in range(-1, 2) for dz in range(-1, 2)
              if (dx, dy, dz) > (0, 0, 0)]
 
-#: Below this many members a cell on average, the links are looked for
-#: between members directly (a KD-tree's pairs: about ten a member).
+#: Below this many members on average in a member's cell (the sum of the
+#: squared occupancies over the members; a KD-tree's pairs are about twice as
+#: many a member), the links are looked for between members directly.
 _SPARSE_OCCUPANCY = 4
 
 #: Grids of up to this many cells (a tolerance of a degree or more) find
