@@ -20,7 +20,7 @@ from ..geometry.classifier import classify
 from ..geometry.vectors import json_rounded
 from ..tolerances import ZERO_LENGTH
 from .contact_pairs import FLAT_KINDS, surface_contact
-from .corner_contacts import corners_on_faces
+from .corner_contacts import corners_on_faces, edges_across_edges
 
 __all__ = ["Contact", "ContactReport", "find_contacts", "manipulated_id"]
 
@@ -224,7 +224,8 @@ def _pair_contacts(world, m, env, kb) -> list[Contact]:
 def _corner_contacts(world, m, env, kb, found) -> list[Contact]:
     """Edges and corners of one object's flat faces on a flat face of the other
     that no surface contact covers (world/corner_contacts.py): the normal is
-    the face's, the environment's, or the manipulated object's reversed."""
+    the face's, the environment's, or the manipulated object's reversed; then
+    creases crossing creases, among the faces in no contact so far."""
     tol = world.tolerances
     out = []
     for obj, other, sign in ((env, m, 1.0), (m, env, -1.0)):
@@ -237,6 +238,11 @@ def _corner_contacts(world, m, env, kb, found) -> list[Contact]:
         for face, mine, kind in corners_on_faces(faces, edges, tol.distance, tol.angle_deg):
             ms, es = (mine, face) if sign > 0 else (face, mine)
             out.append(_describe(env.id, ms, es, kind, sign * face.params["normal"][None, :], 0.0, kb))
+    busy = {id(x) for c in found + out for x in (c.manipulated_surface, c.environment_surface)}
+    free = [[(s, o.surface_triangles(s.index)) for s in o.world_surfaces
+             if s.kind in FLAT_KINDS and id(s) not in busy] for o in (m, env)]
+    for ms, es, normal in edges_across_edges(free[0], free[1], tol.distance, tol.angle_deg):
+        out.append(_describe(env.id, ms, es, "point", normal[None, :], 0.0, kb))
     return out
 
 

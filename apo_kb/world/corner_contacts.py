@@ -117,3 +117,85 @@ def touch_kind(touching, dt) -> str:
 
 #: The most points looked at along one edge.
 _EDGE_SAMPLES = 512
+
+
+def edges_across_edges(mine, theirs, dt: float, angle_deg: float) -> list[tuple]:
+    """Where a crease of one polyhedron crosses a crease of the other (edge to
+    edge contacts, a bar laid across a ridge at an angle): ``(my face, their
+    face, normal)`` for each crossing, the normal ``their edge x my edge``
+    turned out of the other object's faces.
+
+    Parameters
+    ----------
+    mine, theirs : list of (GlobalSurface, (k, 3, 3) float)
+        The two objects' flat surfaces with their world triangles, those in no
+        other contact.
+
+    A crease is an edge two faces share at an angle (more than the tolerance).
+    Two touch where the segments pass within ``dt`` of each other at points
+    inside both (ends are corners: :func:`corners_on_faces`), not parallel
+    within the tolerance, and the normal leaves both objects' faces at the
+    crease (one points out of one object and into the other).
+    """
+    a_edges, b_edges = _creases(mine, angle_deg), _creases(theirs, angle_deg)
+    if not a_edges or not b_edges:
+        return []
+    out = []
+    sin_tol = math.sin(math.radians(angle_deg))
+    for p0, p1, a_faces, a_out in a_edges:
+        for q0, q1, b_faces, b_out in b_edges:
+            u, v = p1 - p0, q1 - q0
+            n = np.cross(v, u)
+            length = float(np.linalg.norm(n))
+            if length <= sin_tol * float(np.linalg.norm(u) * np.linalg.norm(v)):
+                continue  # parallel creases touch along a line or not at all: faces decide
+            n /= length
+            s, t = _closest(p0, u, q0, v)
+            ends_a, ends_b = dt / float(np.linalg.norm(u)), dt / float(np.linalg.norm(v))
+            if not (ends_a < s < 1.0 - ends_a and ends_b < t < 1.0 - ends_b):
+                continue
+            gap = (p0 + s * u) - (q0 + t * v)
+            if float(np.linalg.norm(gap)) > dt:
+                continue
+            if float(n @ b_out) < 0:
+                n = -n
+            if float(n @ a_out) >= 0:  # my faces at the crease must face theirs
+                continue
+            out.append((a_faces[0], b_faces[0], n))
+    return out
+
+
+def _creases(surfaces, angle_deg: float) -> list[tuple]:
+    """The edges two flat faces share at more than the angle: ``(start, end,
+    the two faces, the sum of their outward normals)``."""
+    cos_tol = math.cos(math.radians(angle_deg))
+    by_key: dict[tuple, list] = {}
+    for s, tri in surfaces:
+        t = np.asarray(tri, float)
+        ends = np.stack([t, np.roll(t, -1, axis=1)], axis=2).reshape(-1, 2, 3)
+        keys = [tuple(sorted((tuple(np.round(a, 6)), tuple(np.round(b, 6))))) for a, b in ends]
+        seen: dict[tuple, int] = {}
+        for k in keys:
+            seen[k] = seen.get(k, 0) + 1
+        for k, (a, b) in zip(keys, ends):
+            if seen[k] == 1:  # on the face's outline, not a diagonal of its triangles
+                by_key.setdefault(k, []).append((s, a, b))
+    out = []
+    for entries in by_key.values():
+        if len(entries) != 2:
+            continue
+        (s1, a, b), (s2, _, _) = entries
+        n1, n2 = np.asarray(s1.params["normal"], float), np.asarray(s2.params["normal"], float)
+        if float(n1 @ n2) < cos_tol:
+            out.append((a, b, (s1, s2), n1 + n2))
+    return out
+
+
+def _closest(p0, u, q0, v) -> tuple[float, float]:
+    """Parameters ``(s, t)`` of the closest points of the lines ``p0 + s u`` and
+    ``q0 + t v`` (not parallel)."""
+    w = p0 - q0
+    a, b, c = float(u @ u), float(u @ v), float(v @ v)
+    d, e = float(u @ w), float(v @ w)
+    den = a * c - b * b
+    return (b * e - c * d) / den, (a * e - b * d) / den

@@ -17,6 +17,7 @@ CASES = {
     "tilted_block_against_wall.yaml": ("3d-c", [("table", "line", [0, 0, 1]), ("wall", "line", [1, 0, 0])]),
     "block_across_ridge.yaml": ("3d-a", [("ridge", "line", [0, 0, 1])]),
     "cube_on_its_corner.yaml": ("3d-a", [("table", "point", [0, 0, 1])]),
+    "crossed_ridges.yaml": ("3d-a", [("ridge", "point", [0, 0, 1])]),
     "wedge_in_groove.yaml": ("3d-c", [("groove", "line", [-0.707107, 0, 0.707107]),
                                       ("groove", "line", [0.707107, 0, 0.707107])]),
 }
@@ -74,7 +75,8 @@ def _turn(axis, deg):
     return np.eye(3) + np.sin(r) * k + (1 - np.cos(r)) * k @ k
 
 
-@pytest.mark.parametrize("name, lift", [("cube_on_its_corner.yaml", 2.5), ("tilted_block_against_wall.yaml", 2.5)])
+@pytest.mark.parametrize("name, lift", [("cube_on_its_corner.yaml", 2.5), ("tilted_block_against_wall.yaml", 2.5),
+                                        ("crossed_ridges.yaml", 2.5)])
 def test_an_edge_or_corner_lifted_beyond_the_tolerance_touches_nothing(name, lift):
     world = load_scene(SCENES / "polyhedra" / name, KB)
     m = world.objects[world.manipulated]
@@ -83,3 +85,25 @@ def test_an_edge_or_corner_lifted_beyond_the_tolerance_touches_nothing(name, lif
     m.object2world = pose
     assert contacts(world, kb=KB).relation.name == "3d-s"
 
+
+
+@pytest.mark.parametrize("turn, crossing", [(30.0, True), (-60.0, True), (75.0, True), (89.0, False), (90.0, False)])
+def test_ridges_crossing_at_an_angle_touch_at_a_point(turn, crossing):
+    """The bar turned about the vertical: crossing creases touch at one point
+    with the normal across both (up); creases parallel within the tolerance
+    are no crossing: the bar's faces lie in the ridge's, which decide (a V on a
+    V: it slides along the ridge and lifts off, 3d-c)."""
+    world = load_scene(SCENES / "polyhedra" / "crossed_ridges.yaml", KB)
+    m = world.objects[world.manipulated]
+    spin = np.eye(4)
+    spin[:3, :3] = matrix_from_rpy_deg([0, 0, turn])
+    m.object2world = spin @ m.object2world
+    report = contacts(world, kb=KB)
+    if crossing:
+        assert report.relation.name == "3d-a"
+        (c,) = report.contacts
+        assert (c.environment, c.kind, c.pair) == ("ridge", "point", "PL-PL")
+        np.testing.assert_allclose(c.mean_normal, [0, 0, 1], atol=1e-9)
+    else:
+        assert report.relation.name == "3d-c"
+        assert all(abs(float(c.mean_normal[2]) - np.sqrt(0.5)) < 1e-6 for c in report.contacts)
