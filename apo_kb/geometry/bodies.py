@@ -151,6 +151,41 @@ class Body:
         n = np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0])
         return n / np.linalg.norm(n, axis=1, keepdims=True)
 
+    def creases(self, kinds: tuple, angle_deg: float) -> tuple:
+        """The edges two of its surfaces of ``kinds`` share at more than the
+        angle, body frame: ``(start (e, 3), vector (e, 3), faces (e, 2) int,
+        out (e, 3))``, ``out`` the sum of the two faces' outward normals.
+        Found once for each ``(kinds, angle_deg)``: an edge of a surface's
+        outline lies in one of its triangles (a diagonal in two), and the
+        mesh's faces share their vertices."""
+        cache = self.__dict__.setdefault("_creases", {})
+        if (kinds, angle_deg) not in cache:
+            cache[kinds, angle_deg] = self._find_creases(kinds, angle_deg)
+        return cache[kinds, angle_deg]
+
+    def _find_creases(self, kinds: tuple, angle_deg: float) -> tuple:
+        flat = np.array([s.kind in kinds for s in self.surfaces], dtype=bool)
+        pick = np.flatnonzero(flat[self.tri_surface]) if len(self.surfaces) else np.zeros(0, dtype=np.intp)
+        tri, face = self.triangles[pick], self.tri_surface[pick]
+        a, b = tri.reshape(-1), np.roll(tri, -1, axis=1).reshape(-1)
+        face = np.repeat(face, 3)
+        n = len(self.vertices)
+        edge = np.minimum(a, b).astype(np.int64) * n + np.maximum(a, b)
+        _, inverse, count = np.unique(edge * len(self.surfaces) + face, return_inverse=True, return_counts=True)
+        outline = count[inverse.reshape(-1)] == 1
+        e, f, start, end = edge[outline], face[outline], a[outline], b[outline]
+        order = np.argsort(e, kind="stable")
+        e, f, start, end = e[order], f[order], start[order], end[order]
+        _, first, count = np.unique(e, return_index=True, return_counts=True)
+        i = first[count == 2]  # the outline of exactly two faces (and i + 1 the other)
+        normals = np.array([np.asarray(s.params.get("normal", (0.0, 0.0, 0.0)), float)
+                            for s in self.surfaces]).reshape(-1, 3)
+        n1, n2 = normals[f[i]], normals[f[i + 1]]
+        keep = np.einsum("ij,ij->i", n1, n2) < math.cos(math.radians(angle_deg))
+        i = i[keep]
+        p0, p1 = self.vertices[start[i]], self.vertices[end[i]]
+        return p0, p1 - p0, np.stack([f[i], f[i + 1]], axis=1), n1[keep] + n2[keep]
+
     def surface(self, name: str) -> GlobalSurface:
         for s in self.surfaces:
             if s.name == name:

@@ -91,10 +91,10 @@ def polygon_corners(d, tol: float) -> np.ndarray:
     rays = feasible_rays(np.asarray(d), BARYCENTRIC_EPS)
     if len(rays) == 0:
         return np.zeros((0, 3))
-    near = rays @ rays.T >= math.cos(math.radians(tol))
+    near = (rays @ rays.T >= math.cos(math.radians(tol))).tolist()
     keep: list[int] = []
-    for k in range(len(rays)):
-        if not any(near[k, m] for m in keep):
+    for k, row in enumerate(near):
+        if not any(row[m] for m in keep):
             keep.append(k)
     return rays[keep]
 

@@ -20,7 +20,7 @@ from ..geometry.classifier import classify
 from ..geometry.vectors import json_rounded
 from ..tolerances import ZERO_LENGTH
 from .contact_pairs import FLAT_KINDS, surface_contact
-from .corner_contacts import corners_on_faces, edges_across_edges
+from .corner_contacts import corners_on_faces, creases, edges_across_edges
 
 __all__ = ["Contact", "ContactReport", "find_contacts", "manipulated_id"]
 
@@ -158,9 +158,10 @@ def find_contacts(world, kb, manipulated: str | None = None) -> ContactReport:
     m = world.object(mid)
     near = _broad_phase(world, m, world.tolerances.distance)
     found: list[Contact] = []
+    cache: dict = {}  # the manipulated object's creases, found once
     for env in near:
         _check_penetration(world, m, env)
-        found.extend(_pair_contacts(world, m, env, kb))
+        found.extend(_pair_contacts(world, m, env, kb, cache))
     normals = np.vstack([c.normals for c in found]) if found else np.zeros((0, 3))
     rel = classify(normals, tolerance_deg=world.tolerances.angle_deg)
     log.info("%s: %d contacts with %s -> %s", mid, len(found),
@@ -209,7 +210,8 @@ def _check_penetration(world, m, env):
             f"observation error in a pose")
 
 
-def _pair_contacts(world, m, env, kb) -> list[Contact]:
+def _pair_contacts(world, m, env, kb, cache: dict | None = None) -> list[Contact]:
+    cache = {} if cache is None else cache
     out = []
     for ms in m.world_surfaces:
         mtri = m.surface_triangles(ms.index)
@@ -218,10 +220,10 @@ def _pair_contacts(world, m, env, kb) -> list[Contact]:
             if c is not None:
                 kind, normals, area = c
                 out.append(_describe(env.id, ms, es, kind, normals, area, kb))
-    return out + _corner_contacts(world, m, env, kb, out)
+    return out + _corner_contacts(world, m, env, kb, out, cache)
 
 
-def _corner_contacts(world, m, env, kb, found) -> list[Contact]:
+def _corner_contacts(world, m, env, kb, found, cache: dict) -> list[Contact]:
     """Edges and corners of one object's flat faces on a flat face of the other
     that no surface contact covers (world/corner_contacts.py): the normal is
     the face's, the environment's, or the manipulated object's reversed; then
@@ -239,11 +241,17 @@ def _corner_contacts(world, m, env, kb, found) -> list[Contact]:
             ms, es = (mine, face) if sign > 0 else (face, mine)
             out.append(_describe(env.id, ms, es, kind, sign * face.params["normal"][None, :], 0.0, kb))
     busy = {id(x) for c in found + out for x in (c.manipulated_surface, c.environment_surface)}
-    free = [[(s, o.surface_triangles(s.index)) for s in o.world_surfaces
-             if s.kind in FLAT_KINDS and id(s) not in busy] for o in (m, env)]
-    for ms, es, normal in edges_across_edges(free[0], free[1], tol.distance, tol.angle_deg):
+    mine, theirs = (_creases_of(o, tol.angle_deg, cache).without(busy) for o in (m, env))
+    for ms, es, normal in edges_across_edges(mine, theirs, tol.distance, tol.angle_deg):
         out.append(_describe(env.id, ms, es, "point", normal[None, :], 0.0, kb))
     return out
+
+
+def _creases_of(obj, angle_deg: float, cache: dict):
+    """An object's creases in the world, moved once a call of :func:`find_contacts`."""
+    if obj.id not in cache:
+        cache[obj.id] = creases(obj, FLAT_KINDS, angle_deg)
+    return cache[obj.id]
 
 
 def _describe(env_id, ms, es, kind, normals, area, kb) -> Contact:

@@ -5,13 +5,14 @@ edge or a corner, not a face."""
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..geometry.vectors import plane_basis_from_normal
 from .contact_pairs import in_triangles
 
-__all__ = ["corners_on_faces", "corner_on_face", "touch_kind"]
+__all__ = ["corners_on_faces", "corner_on_face", "touch_kind", "edges_across_edges", "creases", "Creases"]
 
 
 def corners_on_faces(faces, edges, dt: float, angle_deg: float) -> list[tuple]:
@@ -127,75 +128,72 @@ def edges_across_edges(mine, theirs, dt: float, angle_deg: float) -> list[tuple]
 
     Parameters
     ----------
-    mine, theirs : list of (GlobalSurface, (k, 3, 3) float)
-        The two objects' flat surfaces with their world triangles, those in no
-        other contact.
+    mine, theirs : Creases
+        The two objects' creases (:func:`creases`), those in no other contact.
 
-    A crease is an edge two faces share at an angle (more than the tolerance).
-    Two touch where the segments pass within ``dt`` of each other at points
-    inside both (ends are corners: :func:`corners_on_faces`), not parallel
-    within the tolerance, and the normal leaves both objects' faces at the
-    crease (one points out of one object and into the other).
+    Two creases touch where the segments pass within ``dt`` of each other at
+    points inside both (ends are corners: :func:`corners_on_faces`), not
+    parallel within the tolerance, and the normal leaves both objects' faces
+    at the crease (one points out of one object and into the other). All
+    pairs at once.
     """
-    a_edges, b_edges = _creases(mine, angle_deg), _creases(theirs, angle_deg)
-    if not a_edges or not b_edges:
+    if not len(mine.start) or not len(theirs.start):
         return []
-    out = []
-    sin_tol = math.sin(math.radians(angle_deg))
-    for p0, p1, a_faces, a_out in a_edges:
-        for q0, q1, b_faces, b_out in b_edges:
-            u, v = p1 - p0, q1 - q0
-            n = np.cross(v, u)
-            length = float(np.linalg.norm(n))
-            if length <= sin_tol * float(np.linalg.norm(u) * np.linalg.norm(v)):
-                continue  # parallel creases touch along a line or not at all: faces decide
-            n /= length
-            s, t = _closest(p0, u, q0, v)
-            ends_a, ends_b = dt / float(np.linalg.norm(u)), dt / float(np.linalg.norm(v))
-            if not (ends_a < s < 1.0 - ends_a and ends_b < t < 1.0 - ends_b):
-                continue
-            gap = (p0 + s * u) - (q0 + t * v)
-            if float(np.linalg.norm(gap)) > dt:
-                continue
-            if float(n @ b_out) < 0:
-                n = -n
-            if float(n @ a_out) >= 0:  # my faces at the crease must face theirs
-                continue
-            out.append((a_faces[0], b_faces[0], n))
-    return out
-
-
-def _creases(surfaces, angle_deg: float) -> list[tuple]:
-    """The edges two flat faces share at more than the angle: ``(start, end,
-    the two faces, the sum of their outward normals)``."""
-    cos_tol = math.cos(math.radians(angle_deg))
-    by_key: dict[tuple, list] = {}
-    for s, tri in surfaces:
-        t = np.asarray(tri, float)
-        ends = np.stack([t, np.roll(t, -1, axis=1)], axis=2).reshape(-1, 2, 3)
-        keys = [tuple(sorted((tuple(np.round(a, 6)), tuple(np.round(b, 6))))) for a, b in ends]
-        seen: dict[tuple, int] = {}
-        for k in keys:
-            seen[k] = seen.get(k, 0) + 1
-        for k, (a, b) in zip(keys, ends):
-            if seen[k] == 1:  # on the face's outline, not a diagonal of its triangles
-                by_key.setdefault(k, []).append((s, a, b))
-    out = []
-    for entries in by_key.values():
-        if len(entries) != 2:
-            continue
-        (s1, a, b), (s2, _, _) = entries
-        n1, n2 = np.asarray(s1.params["normal"], float), np.asarray(s2.params["normal"], float)
-        if float(n1 @ n2) < cos_tol:
-            out.append((a, b, (s1, s2), n1 + n2))
-    return out
-
-
-def _closest(p0, u, q0, v) -> tuple[float, float]:
-    """Parameters ``(s, t)`` of the closest points of the lines ``p0 + s u`` and
-    ``q0 + t v`` (not parallel)."""
+    p0, u, q0, v = mine.start[:, None], mine.vector[:, None], theirs.start[None], theirs.vector[None]
+    n = np.stack([v[..., 1] * u[..., 2] - v[..., 2] * u[..., 1], v[..., 2] * u[..., 0] - v[..., 0] * u[..., 2],
+                  v[..., 0] * u[..., 1] - v[..., 1] * u[..., 0]], axis=-1)  # (mine, theirs, 3)
+    length = np.sqrt(np.einsum("ijk,ijk->ij", n, n))
+    lu, lv = np.sqrt(np.einsum("ijk,ijk->ij", u, u)), np.sqrt(np.einsum("ijk,ijk->ij", v, v))
+    crossing = length > math.sin(math.radians(angle_deg)) * lu * lv  # parallel ones: faces decide
     w = p0 - q0
-    a, b, c = float(u @ u), float(u @ v), float(v @ v)
-    d, e = float(u @ w), float(v @ w)
-    den = a * c - b * b
-    return (b * e - c * d) / den, (a * e - b * d) / den
+    a, b, c = lu * lu, np.einsum("ijk,ijk->ij", u, v), lv * lv
+    d, e = np.einsum("ijk,ijk->ij", u, w), np.einsum("ijk,ijk->ij", v, w)
+    den = np.where(crossing, a * c - b * b, 1.0)
+    s, t = (b * e - c * d) / den, (a * e - b * d) / den
+    inside = (s > dt / lu) & (s < 1.0 - dt / lu) & (t > dt / lv) & (t < 1.0 - dt / lv)
+    gap = (p0 + s[..., None] * u) - (q0 + t[..., None] * v)
+    near = np.einsum("ijk,ijk->ij", gap, gap) <= dt * dt
+    out = []
+    for i, j in zip(*np.nonzero(crossing & inside & near)):
+        normal = n[i, j] / length[i, j]
+        if float(normal @ theirs.out[j]) < 0:
+            normal = -normal
+        if float(normal @ mine.out[i]) < 0:  # my faces at the crease face theirs
+            out.append((mine.faces[i][0], theirs.faces[j][0], normal))
+    return out
+
+
+@dataclass(frozen=True)
+class Creases:
+    """Edges two flat faces of an object share at an angle, world frame.
+
+    Attributes
+    ----------
+    start, vector : (e, 3) float
+        Each crease as ``start + s vector``, ``0 <= s <= 1``.
+    faces : tuple of (GlobalSurface, GlobalSurface)
+        The two faces at each.
+    out : (e, 3) float
+        The sum of their outward normals.
+    """
+
+    start: np.ndarray
+    vector: np.ndarray
+    faces: tuple
+    out: np.ndarray
+
+    def without(self, busy: set) -> "Creases":
+        """The creases neither of whose faces' ids is in ``busy``."""
+        keep = [k for k, (f, g) in enumerate(self.faces) if id(f) not in busy and id(g) not in busy]
+        return Creases(self.start[keep], self.vector[keep], tuple(self.faces[k] for k in keep), self.out[keep])
+
+
+def creases(obj, kinds: tuple, angle_deg: float) -> Creases:
+    """An object's creases in the world: its body's (found once a body,
+    ``Body.creases``) moved by its pose."""
+    start, vector, faces, out = obj.body.creases(kinds, angle_deg)
+    t = obj.object2world
+    r = t[:3, :3]
+    surfaces = obj.world_surfaces
+    return Creases(start @ r.T + t[:3, 3], vector @ r.T,
+                   tuple((surfaces[i], surfaces[j]) for i, j in faces.tolist()), out @ r.T)
