@@ -9,6 +9,7 @@ from functools import cached_property
 import numpy as np
 
 from ..tolerances import DEFAULT_ANGLE_DEG
+from .direction_links import linked_components
 from .vectors import PLAIN_LIMIT, json_rounded
 
 __all__ = ["DirectionalGroup", "Grouping", "group_directions", "grouping_of", "plain_groups"]
@@ -151,7 +152,7 @@ def grouping_of(unit: np.ndarray, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> G
         if (np.einsum("ij,ij->i", unit, means[labels]) >= cos_tol).all():  # no wide group: the common case
             return Grouping(labels, means, counts[order])
     else:
-        labels = _components(unit, tolerance_deg)
+        labels = linked_components(unit, tolerance_deg)
     _, labels = np.unique(labels, return_inverse=True)
     labels = labels.reshape(-1)
     count = int(labels.max()) + 1
@@ -291,173 +292,6 @@ def _dense_components(unit: np.ndarray, tolerance_deg: float) -> np.ndarray:
                 break
             labels = new
     return labels
-
-
-def _components(unit: np.ndarray, tolerance_deg: float) -> np.ndarray:
-    """The same labels (each component's smallest index) in O(n log n) time and
-    O(n) memory: unit vectors within an angle a of each other are within the
-    chord 2 sin(a / 2). Directions are binned in cells of a side so small that a
-    cell's members are all linked (a cluster of repeats costs nothing). Two
-    cells up to two apart are surely linked when their first members are
-    within the chord, surely not when their bounding boxes are farther; only
-    the pairs between, and only those not yet joined, are decided member by
-    member. A sparse set (few members a cell) takes a KD-tree's pairs instead."""
-    from scipy.sparse import coo_matrix  # heavy: only sets of many directions need it
-    from scipy.sparse.csgraph import connected_components
-
-    n = len(unit)
-    chord = 2.0 * math.sin(math.radians(tolerance_deg)) * (1 + 1e-12)  # the chord of twice the tolerance
-    side = chord / math.sqrt(3.0)
-    base = int(math.ceil(1.0 / side)) + 3
-    width = 2 * base + 1
-    k = np.floor(unit / side).astype(np.int64) + base
-    packed = (k[:, 0] * width + k[:, 1]) * width + k[:, 2]
-    cell_keys, first, cell_of = np.unique(packed, return_index=True, return_inverse=True)
-    m = len(cell_keys)
-    if m == 1:
-        return np.zeros(n, dtype=np.intp)
-    occupancy = np.bincount(cell_of.reshape(-1), minlength=m)
-    if int(occupancy @ occupancy) < _SPARSE_OCCUPANCY * n:  # few neighbours a member: its links are few
-        return _pair_components(unit, chord)
-    order = np.argsort(cell_of, kind="stable")
-    starts = np.searchsorted(cell_of[order], np.arange(m))
-    by_cell = unit[order]
-    counts = np.diff(np.append(starts, n))
-    reps = by_cell[starts]
-    neighbours = _Neighbours(cell_keys, width)
-
-    def close(a, b):
-        d = reps[a] - reps[b]
-        return np.einsum("ij,ij->i", d, d) <= chord * chord
-
-    def components(pa, pb):
-        graph = coo_matrix((np.ones(len(pa), dtype=np.int8), (pa, pb)), shape=(m, m))
-        return connected_components(graph, directed=False)[1]
-
-    # Adjacent cells first: in a dense set they join nearly everything, and the
-    # farther pairs are then looked at only between different components.
-    a, b = neighbours.pairs(_ADJACENT)
-    sure = close(a, b)
-    la, lb = a[sure], b[sure]
-    comp = components(la, lb)
-    a, b = neighbours.pairs(_HALF_NEIGHBOURS)
-    apart = comp[a] != comp[b]
-    a, b = a[apart], b[apart]
-    if len(a):
-        lo = np.minimum.reduceat(by_cell, starts, axis=0)
-        hi = np.maximum.reduceat(by_cell, starts, axis=0)
-        sure = close(a, b)
-        gap = np.maximum(0.0, np.maximum(lo[b] - hi[a], lo[a] - hi[b]))
-        maybe = ~sure & (np.einsum("ij,ij->i", gap, gap) <= chord * chord)
-        la, lb = np.concatenate([la, a[sure]]), np.concatenate([lb, b[sure]])
-        comp = components(la, lb)
-        maybe &= comp[a] != comp[b]
-        if maybe.any():
-            pa, pb = a[maybe], b[maybe]
-            linked = _cells_linked(by_cell, starts, counts, pa, pb, chord)
-            if linked.any():
-                comp = components(np.concatenate([la, pa[linked]]), np.concatenate([lb, pb[linked]]))
-    smallest = np.full(comp.max() + 1, n, dtype=np.intp)
-    np.minimum.at(smallest, comp, first)
-    return smallest[comp][cell_of]
-
-
-class _Neighbours:
-    """Pairs of occupied cells at given offsets; cells packed as sorted keys of
-    a grid ``width`` cells wide."""
-
-    def __init__(self, cell_keys: np.ndarray, width: int):
-        self.keys, self.width = cell_keys, width
-        m = len(cell_keys)
-        self.table = None
-        if m > _TABLE_FROM and width ** 3 <= _TABLE_CELLS:  # a cell's neighbours by index, not by search
-            self.table = np.full(width ** 3, -1, dtype=np.int32)
-            self.table[cell_keys] = np.arange(m, dtype=np.int32)
-
-    def pairs(self, offsets) -> tuple[np.ndarray, np.ndarray]:
-        """Index pairs (a, b) of occupied cells, ``b`` at one of ``offsets`` from
-        ``a``, offset by offset (all offsets in one step)."""
-        keys, w = self.keys, self.width
-        shift = np.array([(dx * w + dy) * w + dz for dx, dy, dz in offsets], dtype=keys.dtype)
-        want = shift[:, None] + keys[None, :]  # (offsets, cells)
-        if self.table is not None:
-            pos = self.table[want]
-            found = pos >= 0
-        else:
-            pos = np.minimum(np.searchsorted(keys, want), len(keys) - 1)
-            found = keys[pos] == want
-        _, a = np.nonzero(found)
-        return a, pos[found]
-
-
-def _pair_components(unit: np.ndarray, chord: float) -> np.ndarray:
-    """Component labels (smallest index) from a KD-tree's pairs within the chord."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-    from scipy.spatial import cKDTree
-
-    n = len(unit)
-    linked = cKDTree(unit).query_pairs(chord, output_type="ndarray")
-    graph = coo_matrix((np.ones(len(linked), dtype=np.int8), (linked[:, 0], linked[:, 1])), shape=(n, n))
-    comp = connected_components(graph, directed=False)[1]
-    smallest = np.full(comp.max() + 1, n, dtype=np.intp)
-    np.minimum.at(smallest, comp, np.arange(n))
-    return smallest[comp]
-
-
-#: The half of the cells next to a cell (sharing a face, an edge or a corner).
-_ADJACENT = [(dx, dy, dz) for dx in range(-1, 2) for dy in range(-1, 2) for dz in range(-1, 2)
-             if (dx, dy, dz) > (0, 0, 0)]
-
-#: Below this many members on average in a member's cell (the sum of the
-#: squared occupancies over the members; a KD-tree's pairs are about twice as
-#: many a member), the links are looked for between members directly.
-_SPARSE_OCCUPANCY = 4
-
-#: Grids of up to this many cells (a tolerance of a degree or more) find
-#: neighbouring cells in a table (8 MB) instead of by binary search.
-_TABLE_CELLS = 2_000_000
-#: ... when there are more cells than this (for fewer, a search is as quick as filling it).
-_TABLE_FROM = 256
-
-
-def _cells_linked(by_cell, starts, counts, pa, pb, chord) -> np.ndarray:
-    """For pairs of cells (pa, pb): whether some members are within the chord.
-    Pairs of few members are compared all against all in one step; pairs of
-    many through a KD-tree."""
-    work = counts[pa] * counts[pb]
-    small = work <= 256
-    linked = np.zeros(len(pa), dtype=bool)
-    if small.any():
-        sa, sb, w = pa[small], pb[small], work[small]
-        pair = np.repeat(np.arange(len(sa)), w)
-        offset = np.arange(int(w.sum())) - np.repeat(np.cumsum(w) - w, w)
-        cb = counts[sb][pair]
-        ma = by_cell[starts[sa][pair] + offset // cb]
-        mb = by_cell[starts[sb][pair] + offset % cb]
-        diff = ma - mb
-        close = np.einsum("ij,ij->i", diff, diff) <= chord * chord
-        hit = np.zeros(len(sa), dtype=bool)
-        hit[pair[close]] = True
-        linked[np.flatnonzero(small)] = hit
-    if not small.all():
-        from scipy.spatial import cKDTree  # heavy: only large cells need it
-
-        for k in np.flatnonzero(~small).tolist():
-            i, j = int(pa[k]), int(pb[k])
-            pi, pj = by_cell[starts[i]:starts[i] + counts[i]], by_cell[starts[j]:starts[j] + counts[j]]
-            if len(pi) < len(pj):
-                pi, pj = pj, pi
-            d, _ = cKDTree(pi).query(pj, k=1, distance_upper_bound=chord)
-            linked[k] = bool(np.isfinite(d).any())
-    return linked
-
-
-#: Half of the cells that can hold a member within the chord (a cell's side is
-#: the chord over the square root of 3, so up to two cells away along an axis):
-#: each pair of cells is looked at once.
-_HALF_NEIGHBOURS = [(dx, dy, dz) for dx in range(-2, 3) for dy in range(-2, 3) for dz in range(-2, 3)
-                    if (dx, dy, dz) > (0, 0, 0)]
 
 
 def _split_farthest(pts: np.ndarray, cos_tol: float) -> np.ndarray:

@@ -7,6 +7,7 @@ from hypothesis import strategies as st
 
 from apo_kb import classify
 from apo_kb.geometry import grouping
+from apo_kb.geometry.direction_links import linked_components
 from normal_sets import GENERATORS, dense_set, disguise, random_rotation
 
 
@@ -26,7 +27,7 @@ def test_kd_tree_components_equal_the_dense_ones(seed, n, kind, tol):
         ph = rng.uniform(0, 2 * np.pi, n)
         v = np.stack([np.sin(th) * np.cos(ph), np.sin(th) * np.sin(ph), np.cos(th)], 1)
     v /= np.linalg.norm(v, axis=1, keepdims=True)
-    np.testing.assert_array_equal(grouping._components(v, tol), grouping._dense_components(v, tol))
+    np.testing.assert_array_equal(linked_components(v, tol), grouping._dense_components(v, tol))
 
 
 def test_many_repeats_of_one_normal_are_one_group():
