@@ -25,6 +25,10 @@ Two tables:
    its time (it calls a ring of noisy normals 3d-f or 3d-i where they are
    within the tolerance of a plane).
 
+3. Dense sets at 0.5 degrees, a tolerance as small as their noise (the band
+   between a plane and space holds hundreds of groups), beside the same sets at
+   the default tolerance.
+
 Run: .venv/bin/pip install -e '.[bench]' && .venv/bin/python bench/bench_classify.py
      [--sets N] [--repeat R] [--max-size S]
 """
@@ -222,6 +226,29 @@ def table_sizes(rng, max_size: int, repeat: int, refs: dict) -> int:
     return wrong
 
 
+def table_tolerances(rng, repeat: int) -> int:
+    """Dense sets at a tolerance as small as their noise (0.5 degrees), where
+    hundreds of groups fall in the band between a plane and space; the same
+    sets at the default tolerance are the reference."""
+    print(f"\nTolerance 0.5 degrees on dense sets with 0.5 degree noise ({repeat} repeats); CPU-time medians in ms, "
+          "peak traced memory in MB; the same sets at 1.5 degrees beside")
+    print("| relation | normals | groups at 0.5 | ms at 0.5 | MB at 0.5 | relation at 0.5 | ms at 1.5 | MB at 1.5 |")
+    print("| --- " * 8 + "|")
+    wrong = 0
+    for name in GENERATORS:
+        if name == "3d-s":
+            continue
+        for n in (700, 3000):
+            v = disguise(rng, dense_set(rng, name, n), duplicate=False)
+            fine, r = (lambda x: classify(x, 0.5)), classify(v, 0.5)
+            wrong += r.name != name
+            print(f"| {name} | {n} | {len(r.grouping.counts)} | {cpu_median(fine, v, repeat) * 1e3:.2f} | "
+                  f"{peak_mb(fine, v):.1f} | {r.name} | {cpu_median(classify, v, repeat) * 1e3:.2f} | "
+                  f"{peak_mb(classify, v):.1f} |", flush=True)
+    print(f"at 0.5 degrees the relation differs from the set's on {wrong} sets (noise as large as the tolerance)")
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sets", type=int, default=40, help="small sets a relation (default 40)")
@@ -238,6 +265,7 @@ def main(argv=None) -> int:
     rng = np.random.default_rng(20261214)
     bad = table_small(rng, args.sets, args.repeat, refs)
     bad += table_sizes(rng, args.max_size, args.repeat, refs)
+    bad += table_tolerances(rng, args.repeat)
     return 1 if bad else 0
 
 
