@@ -273,12 +273,14 @@ def table_shipped(kb):
     print("| --- | --- |")
     for t, what in worst[:5]:
         print(f"| {what} | {t * 1e3:.0f} |")
-    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    t0 = time.perf_counter()
-    subprocess.run([str(Path(sys.executable).parent / "apo-kb"), "demo"], check=True, capture_output=True)
-    wall = time.perf_counter() - t0
-    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    print(f"`apo-kb demo`: {wall:.1f} s wall, peak resident {max(peak, before) / 1024:.0f} MB")
+    # A fresh process whose one child is the demo: this process's children's
+    # peak would be the largest of every child so far (the sockets' runs).
+    probe = ("import resource, subprocess, sys, time; t = time.perf_counter(); "
+             "subprocess.run(sys.argv[1:], check=True, capture_output=True); "
+             "print(time.perf_counter() - t, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)")
+    out = subprocess.run([sys.executable, "-c", probe, str(Path(sys.executable).parent / "apo-kb"), "demo"],
+                         check=True, capture_output=True, text=True).stdout.split()
+    print(f"`apo-kb demo`: {float(out[0]):.1f} s wall, peak resident {int(out[1]) / 1024:.0f} MB")
     return worst[0][0]
 
 
