@@ -9,7 +9,7 @@ HiGHS twice: through scipy's ``linprog`` wrapper and, when the bench extra
 repeats and the same clock (CPU time of the process; medians of timings of as
 many calls as take a millisecond).
 
-Two tables:
+Three tables:
 
 1. Small sets (at most 32 normals, what face contacts give), every one of the
    ten relations: the canonical configurations rotated, scaled, duplicated and
@@ -24,7 +24,6 @@ Two tables:
    relation must be the set's; the LP, which has no tolerance, is shown for
    its time (it calls a ring of noisy normals 3d-f or 3d-i where they are
    within the tolerance of a plane).
-
 3. Dense sets at 0.5 degrees, a tolerance as small as their noise (the band
    between a plane and space holds hundreds of groups), beside the same sets at
    the default tolerance.

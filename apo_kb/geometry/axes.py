@@ -116,7 +116,7 @@ def classify_about_axis(d, u, tol: float):
         return "3d-g", {"centre": np.array(centre), "ends": np.array(ends)}, None
     if gap >= 180.0 - tol:
         return "3d-h", {"direction": np.array(dir_in_plane(start + gap / 2.0 + 180.0, e1, e2))}, None
-    return confirm_empty(np.asarray(d), math.sin(math.radians(tol)))
+    return confirm_empty(d, math.sin(math.radians(tol)))
 
 
 def classify_two_axes(d, axes: list, sin_tol: float):

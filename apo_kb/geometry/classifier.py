@@ -37,7 +37,7 @@ from .few_normals import classify_few
 from .grouping import DirectionalGroup, Grouping, grouping_of
 from .planar import classify_planar, cross3_np, planar_from_members
 from .relations import RELATIONS
-from .vectors import PLAIN_LIMIT, canonical_sign, cross_rows, dot3, json_rounded, plane_basis_from_normal, row_norms
+from .vectors import PLAIN_LIMIT, canonical_sign, cross_rows, json_rounded, plane_basis_from_normal, row_norms
 
 __all__ = ["Classification", "classify", "check_normals"]
 
@@ -155,10 +155,9 @@ def check_normals(normals) -> np.ndarray:
     if a.ndim != 2 or a.shape[1] != 3:
         raise InputError(f"contact normals must have shape (n, 3); found shape {a.shape}")
     sq = np.einsum("ij,ij->i", a, a)
-    s = sq.tolist() if len(sq) <= PLAIN_LIMIT else None  # few: plain floats, no numpy calls
-    lo, hi = (min(s), max(s)) if s is not None else (float(sq.min()), float(sq.max()))
-    if not _TINY_SQ < lo <= hi < _HUGE_SQ or (s is not None and math.isnan(sum(s))):
-        return _unit_carefully(a)  # every length outside the safe range of squares, a NaN or an infinity
+    lo, hi = float(sq.min()), float(sq.max())  # a NaN carries through both: the range test fails
+    if not _TINY_SQ < lo <= hi < _HUGE_SQ:
+        return _unit_carefully(a)  # a length outside the safe range of squares, a NaN or an infinity
     if lo <= ZERO_LENGTH * ZERO_LENGTH * hi:
         i = int(np.argmin(sq))
         raise InputError(f"contact normal {i} has zero length: {a[i].tolist()}")
@@ -257,7 +256,8 @@ def _classify_general(unit: np.ndarray, tol: float):
     dirs = grouping.directions
     name, directions, margin = _classify_directions(dirs, tol)
     # Groups of repeats are their normals; groups of different normals are not.
-    merged = len(unit) > len(dirs) and _least_member_dot(unit, grouping) < 1.0 - ZERO_LENGTH
+    merged = len(unit) > len(dirs) and \
+        float(np.einsum("ij,ij->i", unit, dirs[grouping.labels]).min()) < 1.0 - ZERO_LENGTH
     if name in ("3d-c", "3d-d", "3d-e") and merged:
         name, directions, margin = planar_from_members(name, directions, margin, unit, tol)
     elif name == "3d-f" and merged:  # the normals' own largest margin (ties split the groups)
@@ -265,14 +265,6 @@ def _classify_general(unit: np.ndarray, tol: float):
         if _length(p) > ZERO_LENGTH:
             directions = dict(directions, centre=p / _length(p))
     return grouping, name, directions, margin, dirs
-
-
-def _least_member_dot(unit: np.ndarray, grouping: Grouping) -> float:
-    """The least dot product of a normal with its group's direction."""
-    if len(unit) <= PLAIN_LIMIT:
-        dirs = grouping.directions.tolist()
-        return min(dot3(r, dirs[g]) for r, g in zip(unit.tolist(), grouping.labels.tolist()))
-    return float(np.einsum("ij,ij->i", unit, grouping.directions[grouping.labels]).min())
 
 
 def _classify_directions(d: np.ndarray, tol: float):
@@ -284,8 +276,9 @@ def _classify_directions(d: np.ndarray, tol: float):
     cos_tol = math.cos(math.radians(tol))
     # Rank 1: one axis within the tolerance of every direction. The first
     # direction is within 2 tol of that axis' other members, so it decides fast.
-    rows = d.tolist() if g <= PLAIN_LIMIT else None  # few: plain floats, no numpy calls
-    lo, k = _least_abs_dot(d, rows, d[0])
+    first = np.abs(d @ d[0])
+    k = int(np.argmin(first))
+    lo = float(first[k])
     if lo >= cos_tol:
         axis = d[0]
     elif lo >= math.cos(math.radians(2.0 * tol)):
@@ -294,9 +287,9 @@ def _classify_directions(d: np.ndarray, tol: float):
     else:
         axis = None
     if axis is not None:
-        side = _common_side(d, rows, axis)
-        if side:
-            return "3d-a", {"normal": axis if side > 0 else -axis}, 90.0
+        signs = d @ axis
+        if (signs > 0).all() or (signs < 0).all():
+            return "3d-a", {"normal": axis if signs[0] > 0 else -axis}, 90.0
         return "3d-b", {"pole": canonical_sign(axis)}, None
     # Rank 2 or 3. Try the plane through d[0] and the direction least parallel
     # to it. If every direction lies within eps = sin(tol) of some plane, any
@@ -304,7 +297,7 @@ def _classify_directions(d: np.ndarray, tol: float):
     # band between needs the minimax plane search.
     normal = cross3_np(d[0], d[k])
     length = _length(normal)
-    worst = _largest_abs_dot(d, rows, normal) / length
+    worst = float(np.abs(d @ normal).max()) / length
     if worst <= sin_tol:
         return classify_planar(d, normal / length, tol)
     if worst * length > 3.0 * sin_tol * (1.0 + sin_tol):
@@ -318,35 +311,6 @@ def _classify_directions(d: np.ndarray, tol: float):
     if plane_n is not None:
         return classify_planar(d, plane_n, tol)
     return _classify_spatial(d, tol, sin_tol)
-
-
-def _least_abs_dot(d: np.ndarray, rows: list | None, v: np.ndarray) -> tuple[float, int]:
-    """The least ``|d_i . v|`` and the first row that has it (``rows``: ``d`` as lists, for few)."""
-    if rows is None:
-        a = np.abs(d @ v)
-        k = int(np.argmin(a))
-        return float(a[k]), k
-    w = v.tolist()
-    a = [abs(dot3(r, w)) for r in rows]
-    lo = min(a)
-    return lo, a.index(lo)
-
-
-def _common_side(d: np.ndarray, rows: list | None, v: np.ndarray) -> int:
-    """1 when every ``d_i . v`` is positive, -1 when every one is negative, else 0."""
-    if rows is None:
-        signs = d @ v
-        return 1 if (signs > 0).all() else -1 if (signs < 0).all() else 0
-    w = v.tolist()
-    signs = [dot3(r, w) for r in rows]
-    return 1 if min(signs) > 0 else -1 if max(signs) < 0 else 0
-
-
-def _largest_abs_dot(d: np.ndarray, rows: list | None, v: np.ndarray) -> float:
-    if rows is None:
-        return float(np.abs(d @ v).max())
-    w = v.tolist()
-    return max(abs(dot3(r, w)) for r in rows)
 
 
 def _line_fit(d: np.ndarray, principal: np.ndarray, cos_tol: float) -> np.ndarray | None:

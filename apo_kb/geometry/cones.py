@@ -217,11 +217,11 @@ def min_norm_simplex(p, max_iter: int = 100) -> tuple[tuple, list[int]]:
     last active simplex: the origin lies inside it when the point is zero and
     four are active, on it when fewer are."""
     many = len(p) > _PLAIN_LIMIT  # then the passes over every point are numpy's
-    if isinstance(p, list):
-        p = np.array(p) if many else p
-        pts = p if not many else _PointRows(p)
+    if many:
+        p = np.asarray(p)
+        pts = _PointRows(p)
     else:
-        pts = _PointRows(p) if many else [tuple(r) for r in p.tolist()]
+        pts = p if isinstance(p, list) else [tuple(r) for r in p.tolist()]
     eps = ZERO_LENGTH
     if many:
         first = int(np.argmin(np.einsum("ij,ij->i", p, p)))

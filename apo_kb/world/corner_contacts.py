@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..geometry.vectors import plane_basis_from_normal
+from ..geometry.vectors import cross_rows, plane_basis_from_normal
 from .contact_pairs import in_triangles
 
 __all__ = ["corners_on_faces", "corner_on_face", "touch_kind", "edges_across_edges", "creases", "Creases"]
@@ -140,8 +140,8 @@ def edges_across_edges(mine, theirs, dt: float, angle_deg: float) -> list[tuple]
     if not len(mine.start) or not len(theirs.start):
         return []
     p0, u, q0, v = mine.start[:, None], mine.vector[:, None], theirs.start[None], theirs.vector[None]
-    n = np.stack([v[..., 1] * u[..., 2] - v[..., 2] * u[..., 1], v[..., 2] * u[..., 0] - v[..., 0] * u[..., 2],
-                  v[..., 0] * u[..., 1] - v[..., 1] * u[..., 0]], axis=-1)  # (mine, theirs, 3)
+    ub, vb = np.broadcast_arrays(u, v)  # (mine, theirs, 3)
+    n = cross_rows(vb.reshape(-1, 3), ub.reshape(-1, 3)).reshape(ub.shape)
     length = np.sqrt(np.einsum("ijk,ijk->ij", n, n))
     lu, lv = np.sqrt(np.einsum("ijk,ijk->ij", u, u)), np.sqrt(np.einsum("ijk,ijk->ij", v, v))
     crossing = length > math.sin(math.radians(angle_deg)) * lu * lv  # parallel ones: faces decide
