@@ -156,3 +156,31 @@ def test_a_lifted_or_thinner_bar_has_no_groove_contact(radius, lift, tmp_path):
     (tmp_path / "s.yaml").write_text(text)
     report = contacts(load_scene(tmp_path / "s.yaml", KB), kb=KB)
     assert not [c for c in report.contacts if c.kind == "curved"]
+
+
+CURVED_HELD = ["bar_in_wider_cradle.yaml", "crossed_bars.yaml", "ball_in_wider_socket.yaml", "ball_on_bar.yaml",
+               "cone_on_table.yaml", "ring_on_table.yaml", "plug_in_countersink.yaml", "bar_in_pulley_groove.yaml"]
+CURVED_BASE = {n: contacts(load_scene(SCENES / "curved" / n, KB), kb=KB) for n in CURVED_HELD}
+
+
+@settings(max_examples=24, derandomize=True, deadline=None)
+@given(name=st.sampled_from(CURVED_HELD), seed=st.integers(0, 2**16))
+def test_curved_pairs_keep_relation_and_mating_pair_under_pose_noise(name, seed):
+    """The manipulated object's pose disturbed by up to 0.5 mm and 0.5 degrees
+    about its centre: the same relation and the same curvature pairs."""
+    world = load_scene(SCENES / "curved" / name, KB)
+    rng = np.random.default_rng(seed)
+    m = world.objects[world.manipulated]
+    axis = rng.normal(size=3)
+    axis /= np.linalg.norm(axis)
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    r = np.radians(rng.uniform(0, 0.5))
+    noise = np.eye(4)
+    noise[:3, :3] = np.eye(3) + np.sin(r) * k + (1 - np.cos(r)) * k @ k
+    noise[:3, 3] = rng.uniform(-0.5, 0.5, 3) / np.sqrt(3)
+    about = np.eye(4)
+    about[:3, 3] = m.object2world[:3, 3]
+    m.object2world = about @ noise @ np.linalg.inv(about) @ m.object2world
+    moved, base = contacts(world, kb=KB), CURVED_BASE[name]
+    assert moved.relation.name == base.relation.name
+    assert sorted(c.pair for c in moved.contacts) == sorted(c.pair for c in base.contacts)
