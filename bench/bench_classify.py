@@ -16,7 +16,7 @@ Three tables:
    permuted, without noise, so that the exact LP and the classifier at 0.001
    degrees must agree on every set (checked). Per set the median of the
    repeats (set by set, each side's repeats in turn), per relation the median
-   over its sets.
+   over its sets; the largest peak traced memory of one call.
 2. Sizes from 4 to 65,536 normals, every relation but 3d-s, as curved and
    tessellated contacts give them (arcs, rings, caps, spheres; noise 0.5
    degrees, `tests/normal_sets.py:dense_set`): CPU-time median and peak traced
@@ -180,18 +180,20 @@ def table_small(rng, per_relation: int, repeat: int, refs: dict) -> int:
     for _, v in sets:  # set by set, every side in turn: a machine's speed drifts alike for all
         for name, fn in fns.items():
             per_set[name].append(cpu_median(fn, v, repeat))
+    peaks = {name: [peak_mb(fns[name], v) * 1e3 for _, v in sets] for name in ("classify", *refs)}
     cols = list(fns)
     print(f"\nSmall sets (at most 32 normals, no noise), {per_relation} sets a relation, {repeat} repeats a set;"
-          " CPU-time medians in microseconds")
+          " CPU-time medians in microseconds, the largest peak traced memory of a call in kB")
     print("| relation | sets | normals | " + " | ".join(cols) + " | " +
-          " | ".join(f"{r} / classify" for r in refs) + " |")
-    print("| --- " * (3 + len(cols) + len(refs)) + "|")
+          " | ".join(f"{r} / classify" for r in refs) + " | " + " | ".join(f"{c} kB" for c in peaks) + " |")
+    print("| --- " * (3 + len(cols) + len(refs) + len(peaks)) + "|")
     for rel in list(GENERATORS) + ["all"]:
         idx = [i for i, (k, _) in enumerate(sets) if rel in (k, "all")]
         med = {c: statistics.median(per_set[c][i] for i in idx) * 1e6 for c in cols}
         normals = statistics.median(len(sets[i][1]) for i in idx)
         print(f"| {rel} | {len(idx)} | {normals:g} | " + " | ".join(f"{med[c]:.1f}" for c in cols) + " | " +
-              " | ".join(f"{med[r] / med['classify']:.1f}x" for r in refs) + " |")
+              " | ".join(f"{med[r] / med['classify']:.1f}x" for r in refs) + " | " +
+              " | ".join(f"{max(peaks[c][i] for i in idx):.1f}" for c in peaks) + " |")
     print(f"relation of classify at 0.001 deg, the scipy LP and the generator differ on {len(wrong)} of "
           f"{len(sets)} sets")
     for w in wrong[:5]:

@@ -113,9 +113,9 @@ def classify_about_axis(d, u, tol: float):
     if gap > 180.0 + tol:
         centre = dir_in_plane(start + gap / 2.0 + 180.0, e1, e2)
         ends = [dir_in_plane(start - 90.0, e1, e2), dir_in_plane(start + gap + 90.0, e1, e2)]
-        return "3d-g", {"centre": np.array(centre), "ends": np.array(ends)}, None
+        return "3d-g", {"centre": centre, "ends": np.array(ends)}, None
     if gap >= 180.0 - tol:
-        return "3d-h", {"direction": np.array(dir_in_plane(start + gap / 2.0 + 180.0, e1, e2))}, None
+        return "3d-h", {"direction": dir_in_plane(start + gap / 2.0 + 180.0, e1, e2)}, None
     return confirm_empty(d, math.sin(math.radians(tol)))
 
 

@@ -32,7 +32,7 @@ import numpy as np
 from ..errors import ApoInternalError, InputError
 from ..tolerances import DEFAULT_ANGLE_DEG, MAX_ANGLE_DEG, ZERO_LENGTH
 from .axes import FEW, antipodal_axes, classify_about_axis, classify_two_axes, confirm_empty
-from .cones import min_norm_point, pairs, polygon_corners, polygon_corners_hull
+from .cones import min_norm_point, pairs, polygon_corners, polygon_corners_hull, surrounds_origin
 from .few_normals import classify_few
 from .grouping import DirectionalGroup, Grouping, grouping_of
 from .planar import classify_planar, cross3_np, planar_from_members
@@ -155,8 +155,13 @@ def check_normals(normals) -> np.ndarray:
     if a.ndim != 2 or a.shape[1] != 3:
         raise InputError(f"contact normals must have shape (n, 3); found shape {a.shape}")
     sq = np.einsum("ij,ij->i", a, a)
-    lo, hi = float(sq.min()), float(sq.max())  # a NaN carries through both: the range test fails
-    if not _TINY_SQ < lo <= hi < _HUGE_SQ:
+    if len(sq) <= PLAIN_LIMIT:  # two numpy reductions cost more than the list's
+        listed = sq.tolist()
+        lo, hi, total = min(listed), max(listed), sum(listed)  # a NaN or an infinity makes the sum one
+    else:
+        lo, hi = float(sq.min()), float(sq.max())
+        total = lo + hi  # numpy's min and max carry a NaN
+    if not (_TINY_SQ < lo <= hi < _HUGE_SQ and math.isfinite(total)):
         return _unit_carefully(a)  # a length outside the safe range of squares, a NaN or an infinity
     if lo <= ZERO_LENGTH * ZERO_LENGTH * hi:
         i = int(np.argmin(sq))
@@ -241,11 +246,12 @@ def classify(normals, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> Classificatio
     unit = check_normals(normals)
     few = classify_few(unit, tol) if 0 < len(unit) <= PLAIN_LIMIT else None
     grouping, name, directions, margin, dirs = few or _classify_general(unit, tol)
+    _verify(name, directions, dirs, tol)
     info = RELATIONS[name]
     result = Classification(name=name, dim=info.dim, lin=info.lin, region=info.region,
-                            directions=directions, grouping=grouping, margin_deg=margin,
-                            tolerance_deg=tol)
-    _verify(result, dirs)
+                            directions={k: v if isinstance(v, np.ndarray) else np.array(v)
+                                        for k, v in directions.items()},
+                            grouping=grouping, margin_deg=margin, tolerance_deg=tol)
     log.debug("classified %d normals in %d groups as %s", len(unit), len(dirs), name)
     return result
 
@@ -373,6 +379,10 @@ def _minimax_plane(d: np.ndarray, near: np.ndarray) -> np.ndarray:
 
 def _classify_spatial(d: np.ndarray, tol: float, sin_tol: float):
     """Rank 3: the directions span space; lin(C) = 0."""
+    # Directions all round (a ball's facets) are 3d-i at any tolerance below
+    # the depth of the origin in their hull: four of them prove it.
+    if len(d) > FEW and surrounds_origin(d, sin_tol):
+        return "3d-i", {}, None
     # Two directions within tol of opposite leave no direction a margin above
     # sin(tol / 2), so an antipodal pair rules out 3d-f without the margin.
     axes = antipodal_axes(d, tol)
@@ -411,17 +421,18 @@ def _classify_no_axis(d: np.ndarray, tol: float, sin_tol: float, p: np.ndarray):
 _IN_REGION = {"normal", "centre", "corners", "ends", "direction", "axis", "edge_axis"}
 
 
-def _verify(result: Classification, d) -> None:
-    """Check that every in-region representative direction satisfies every
-    contact (group directions ``d``: an array, or few rows as tuples)."""
+def _verify(name: str, directions: dict, d, tol: float) -> None:
+    """Check that every in-region representative direction (arrays, or single
+    directions as tuples) satisfies every contact (group directions ``d``: an
+    array, or few rows as tuples)."""
     if len(d) == 0:
         return
     vecs: list = []
-    for key, v in result.directions.items():
+    for key, v in directions.items():
         if key not in _IN_REGION:
             continue
-        rows = v.tolist()
-        rows = rows if rows and isinstance(rows[0], list) else [rows] if rows else []
+        rows = v.tolist() if isinstance(v, np.ndarray) else v
+        rows = rows if rows and isinstance(rows[0], (list, tuple)) else [rows] if len(rows) else []
         vecs.extend(rows)
         if key in ("axis", "edge_axis"):  # both senses are in the region
             vecs.extend([-x for x in r] for r in rows)
@@ -432,8 +443,8 @@ def _verify(result: Classification, d) -> None:
         worst = min([a * x + b * y + c * z for x, y, z in rows for a, b, c in vecs])
     else:
         worst = float((np.array(vecs) @ d.T).min())
-    slack = math.sin(math.radians(2.0 * result.tolerance_deg))
+    slack = math.sin(math.radians(2.0 * tol))
     if worst < -slack:
         raise ApoInternalError(
-            f"a {result.name} representative direction violates a contact "
+            f"a {name} representative direction violates a contact "
             f"by {math.degrees(math.asin(min(1.0, -float(worst)))):.3f} degrees")

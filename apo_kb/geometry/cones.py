@@ -12,7 +12,7 @@ from ..tolerances import BARYCENTRIC_EPS, ZERO_LENGTH
 from .vectors import cross3, cross_rows, dot3, row_norms, sub3
 
 __all__ = ["min_norm_point", "min_norm_simplex", "deepest_facet_direction", "polygon_corners", "polygon_corners_hull",
-           "antipodal_pairs", "pairs", "tetrahedron_depth"]
+           "antipodal_pairs", "pairs", "tetrahedron_depth", "surrounds_origin"]
 
 #: Squared size below which a simplex of unit-scale points is degenerate
 #: (affinely dependent): ZERO_LENGTH squared.
@@ -265,16 +265,36 @@ def min_norm_simplex(p, max_iter: int = 100) -> tuple[tuple, list[int]]:
 
 def tetrahedron_depth(tetra: list) -> float:
     """The least distance of the origin from the planes of a tetrahedron's
-    faces (four (3,) sequences); 0 for a flat one."""
+    faces (four (3,) sequences) when the origin lies inside it; 0 for a flat
+    one or an origin outside."""
     depth = math.inf
     for k in range(4):
-        a, b, c = (tetra[(k + m) % 4] for m in (1, 2, 3))
+        p, a, b, c = (tetra[(k + m) % 4] for m in range(4))
         n = cross3(sub3(b, a), sub3(c, a))
         length = math.sqrt(dot3(n, n))
-        if length <= ZERO_LENGTH:
+        origin, vertex = -dot3(a, n), dot3(sub3(p, a), n)  # the two sides of the face p is opposite
+        if length <= ZERO_LENGTH or origin * vertex <= 0.0:
             return 0.0
-        depth = min(depth, abs(dot3(a, n)) / length)
+        depth = min(depth, abs(origin) / length)
     return depth
+
+
+#: A regular tetrahedron's vertex directions and their opposites: the
+#: directions nearest them span a tetrahedron around the origin when the
+#: directions cover the sphere.
+_TETRAHEDRA = np.array([[1, 1, 1], [1, -1, -1], [-1, 1, -1], [-1, -1, 1],
+                        [-1, -1, -1], [-1, 1, 1], [1, -1, 1], [1, 1, -1]], dtype=float).T / math.sqrt(3.0)
+
+
+def surrounds_origin(d: np.ndarray, depth: float) -> bool:
+    """Whether four of the unit directions (n, 3) span a tetrahedron around
+    the origin deeper than ``depth``: a proof that the directions' hull holds
+    the origin that deep (a ball of directions, 3d-i), found in O(n) from the
+    directions nearest a regular tetrahedron's vertices. ``False`` proves
+    nothing."""
+    nearest = np.argmax(d @ _TETRAHEDRA, axis=0).tolist()
+    rows = d[nearest].tolist()
+    return tetrahedron_depth(rows[:4]) > depth or tetrahedron_depth(rows[4:]) > depth
 
 
 #: Up to this many points, Wolfe's passes run on plain floats.

@@ -21,8 +21,7 @@ def linked_components(unit: np.ndarray, tolerance_deg: float) -> np.ndarray:
     within the chord, surely not when their bounding boxes are farther; only
     the pairs between, and only those not yet joined, are decided member by
     member. A sparse set (few members a cell) takes a KD-tree's pairs instead."""
-    from scipy.sparse import coo_matrix  # heavy: only sets of many directions need it
-    from scipy.sparse.csgraph import connected_components
+    from scipy.sparse.csgraph import connected_components  # heavy: only sets of many directions need it
 
     n = len(unit)
     chord = 2.0 * math.sin(math.radians(tolerance_deg)) * (1 + 1e-12)  # the chord of twice the tolerance
@@ -50,8 +49,7 @@ def linked_components(unit: np.ndarray, tolerance_deg: float) -> np.ndarray:
         return np.einsum("ij,ij->i", d, d) <= chord * chord
 
     def components(pa, pb):
-        graph = coo_matrix((np.ones(len(pa), dtype=np.int8), (pa, pb)), shape=(m, m))
-        return connected_components(graph, directed=False)[1]
+        return connected_components(_graph(pa, pb, m), directed=False)[1]
 
     # Adjacent cells first: in a dense set they join nearly everything, and the
     # farther pairs are then looked at only between different components.
@@ -59,6 +57,8 @@ def linked_components(unit: np.ndarray, tolerance_deg: float) -> np.ndarray:
     sure = close(a, b)
     la, lb = a[sure], b[sure]
     comp = components(la, lb)
+    if comp.max() == 0:  # one component already (a dense ring, cap or sphere)
+        return np.zeros(n, dtype=np.intp)
     a, b = neighbours.pairs(_HALF_NEIGHBOURS)
     apart = comp[a] != comp[b]
     a, b = a[apart], b[apart]
@@ -111,17 +111,23 @@ class _Neighbours:
 
 def _pair_components(unit: np.ndarray, chord: float) -> np.ndarray:
     """Component labels (smallest index) from a KD-tree's pairs within the chord."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
+    from scipy.sparse.csgraph import connected_components  # heavy: only sets of many directions need them
     from scipy.spatial import cKDTree
 
     n = len(unit)
     linked = cKDTree(unit).query_pairs(chord, output_type="ndarray")
-    graph = coo_matrix((np.ones(len(linked), dtype=np.int8), (linked[:, 0], linked[:, 1])), shape=(n, n))
-    comp = connected_components(graph, directed=False)[1]
+    comp = connected_components(_graph(linked[:, 0], linked[:, 1], n), directed=False)[1]
     smallest = np.full(comp.max() + 1, n, dtype=np.intp)
     np.minimum.at(smallest, comp, np.arange(n))
     return smallest[comp]
+
+
+def _graph(a: np.ndarray, b: np.ndarray, m: int):
+    """The sparse graph of ``m`` nodes and edges (a, b), as scipy's components
+    read it (float weights: an integer matrix is converted on every call)."""
+    from scipy.sparse import csr_matrix  # heavy: as above
+
+    return csr_matrix((np.ones(len(a)), (a, b)), shape=(m, m))
 
 
 #: The half of the cells next to a cell (sharing a face, an edge or a corner).
@@ -130,8 +136,10 @@ _ADJACENT = [(dx, dy, dz) for dx in range(-1, 2) for dy in range(-1, 2) for dz i
 
 #: Below this many members on average in a member's cell (the sum of the
 #: squared occupancies over the members; a KD-tree's pairs are about twice as
-#: many a member), the links are looked for between members directly.
-_SPARSE_OCCUPANCY = 4
+#: many a member), the links are looked for between members directly. Measured
+#: on dense caps, hemispheres and balls of 1,024 to 16,384 normals: the tree is
+#: quicker below 2.3, the cells from 3 (a cap of 4,096 at 3: 1.8 ms against 4.7).
+_SPARSE_OCCUPANCY = 2.5
 
 #: Grids of up to this many cells (a tolerance of a degree or more) find
 #: neighbouring cells in a table (8 MB) instead of by binary search.

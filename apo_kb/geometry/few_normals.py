@@ -37,14 +37,13 @@ def classify_few(unit: np.ndarray, tol: float):
     groups = plain_groups(unit, rows, cos_tol, cos_link)
     if groups is None:
         return None
-    labels, d, counts = groups
+    labels, d, counts, linked = groups
     decided = _decide(d, tol, cos_tol, sin_tol, cos_link)
     if decided is None:
         return None
     name, directions, margin = decided
-    directions = {k: v if isinstance(v, np.ndarray) else np.array(v) for k, v in directions.items()}
     # Groups of repeats are their normals; groups of different normals are not.
-    if len(rows) > len(d) and _least_dot(rows, d, labels) < 1.0 - ZERO_LENGTH:
+    if linked and _least_dot(rows, d, labels) < 1.0 - ZERO_LENGTH:
         if name in ("3d-c", "3d-d", "3d-e"):
             name, directions, margin = planar_from_members(name, directions, margin, unit, tol)
         elif name == "3d-f":  # the normals' own largest margin (ties split the groups)

@@ -135,7 +135,7 @@ def grouping_of(unit: np.ndarray, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> G
     if n <= PLAIN_LIMIT:
         plain = plain_groups(unit, unit.tolist(), cos_tol, math.cos(math.radians(2.0 * tolerance_deg)))
         if plain is not None:
-            return Grouping(*plain)
+            return Grouping(*plain[:3])
     mean = unit.sum(axis=0)
     norm = math.sqrt(float(mean @ mean))
     if norm > 0 and float((unit @ mean).min()) >= cos_tol * norm:  # one group: repeats of one normal
@@ -179,55 +179,81 @@ def grouping_of(unit: np.ndarray, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> G
 
 
 def plain_groups(unit: np.ndarray, rows: list, cos_tol: float, cos_link: float
-                 ) -> tuple[list, list, list] | None:
+                 ) -> tuple[list, list, list, bool] | None:
     """The groups of few unit directions (``rows``: ``unit`` as lists) in plain
     floats: labels, directions (tuples) and counts, as :class:`Grouping` holds
-    them; ``None`` when a component is wider than the tolerance (the general
-    path splits it). ``cos_link`` is the cosine of twice the tolerance."""
+    them, and whether any group holds directions that are not repeats of one
+    (equal in single precision); ``None`` when a component is wider than the
+    tolerance (the general path splits it). ``cos_link`` is the cosine of
+    twice the tolerance."""
     # Repeats (the points of one face, the same normal scaled) are linked once:
     # rows equal in single precision are within 1e-7 of each other.
     slot: dict[tuple, int] = {}
     of = [slot.setdefault(k, len(slot)) for k in map(tuple, unit.astype(np.float32).tolist())]
-    firsts = [0] * len(slot)
-    for i in range(len(of) - 1, -1, -1):
-        firsts[of[i]] = i
-    links = _linked_pairs([rows[i] for i in firsts], cos_link)
-    if links:
-        root = list(range(len(firsts)))  # each distinct direction's smallest linked one
-        for a, b in links:
-            u, v = _root(root, a), _root(root, b)
-            root[max(u, v)] = min(u, v)
-        roots = {}
-        of = [roots.setdefault(_root(root, k), len(roots)) for k in of]  # renumbered in first-member order
-    counts = [of.count(c) for c in range(max(of) + 1)]
-    order = sorted(range(len(counts)), key=counts.__getitem__, reverse=True)  # stable: ties by first member
-    rank = [0] * len(order)
-    for g, c in enumerate(order):
-        rank[c] = g
-    labels = [rank[c] for c in of]
-    sx, sy, sz = [0.0] * len(order), [0.0] * len(order), [0.0] * len(order)
+    n, k = len(of), len(slot)
+    if k == n:
+        links = _linked_pairs(rows, cos_link, unit)
+    else:
+        firsts = [0] * k
+        for i in range(n - 1, -1, -1):
+            firsts[of[i]] = i
+        links = _linked_pairs([rows[i] for i in firsts], cos_link)
+    if not links:  # every group a direction and its repeats: no group is wider than 1e-7
+        if k == n:
+            return list(range(n)), [tuple(r) for r in rows], [1] * n, False
+        return (*_groups_of(of, k, rows), False)
+    root = list(range(k))  # each distinct direction's smallest linked one
+    for a, b in links:
+        u, v = _root(root, a), _root(root, b)
+        root[max(u, v)] = min(u, v)
+    roots: dict[int, int] = {}
+    of = [roots.setdefault(_root(root, c), len(roots)) for c in of]  # renumbered in first-member order
+    labels, means, counts = _groups_of(of, len(roots), rows)
+    for g, (x, y, z) in zip(labels, rows):
+        m = means[g]
+        if x * m[0] + y * m[1] + z * m[2] < cos_tol:
+            return None
+    return labels, means, counts, True
+
+
+def _groups_of(of: list, k: int, rows: list) -> tuple[list, list, list]:
+    """Labels, unit mean directions and counts of ``k`` components (``of``:
+    each row's, numbered in first-member order), largest first, ties by first
+    member."""
+    counts = [0] * k
+    for c in of:
+        counts[c] += 1
+    if counts == sorted(counts, reverse=True):  # already in order (ties by first member)
+        labels = of
+    else:
+        order = sorted(range(k), key=counts.__getitem__, reverse=True)  # stable: ties by first member
+        rank = [0] * k
+        for g, c in enumerate(order):
+            rank[c] = g
+        labels = [rank[c] for c in of]
+        counts = [counts[c] for c in order]
+    sx, sy, sz = [0.0] * k, [0.0] * k, [0.0] * k
     for g, (x, y, z) in zip(labels, rows):
         sx[g] += x
         sy[g] += y
         sz[g] += z
     means = []
     for x, y, z in zip(sx, sy, sz):
-        k = 1.0 / math.sqrt(x * x + y * y + z * z)
-        means.append((x * k, y * k, z * k))
-    if links:
-        for g, (x, y, z) in zip(labels, rows):
-            m = means[g]
-            if x * m[0] + y * m[1] + z * m[2] < cos_tol:
-                return None
-    return labels, means, [counts[c] for c in order]
+        s = 1.0 / math.sqrt(x * x + y * y + z * z)
+        means.append((x * s, y * s, z * s))
+    return labels, means, counts
 
 
-def _linked_pairs(rows: list, cos_link: float) -> list[tuple[int, int]]:
+def _linked_pairs(rows: list, cos_link: float, d: np.ndarray | None = None) -> list[tuple[int, int]]:
     """Pairs ``a < b`` of rows with ``rows[a] . rows[b] >= cos_link``: in plain
-    floats for up to 20 rows (190 pairs), else from one product matrix."""
-    if len(rows) > 20:
-        d = np.array(rows)
-        a, b = np.nonzero(d @ d.T >= cos_link)
+    floats for up to six rows (15 pairs), else from one product matrix (of
+    ``d``, the rows as an array, where the caller has it)."""
+    if len(rows) > 6:
+        d = np.array(rows) if d is None else d
+        close = d @ d.T >= cos_link
+        if np.count_nonzero(close) == len(d):  # the diagonal alone: the common case
+            return []
+        a, b = np.nonzero(close)
         return [(i, j) for i, j in zip(a.tolist(), b.tolist()) if i < j]
     out = []
     for a, (x, y, z) in enumerate(rows):

@@ -63,19 +63,20 @@ def dir_in_plane(deg: float, e1, e2) -> tuple:
 
 def classify_planar(d, n, tol: float):
     """Rank 2: all directions ``d`` (an array, or few rows as sequences) within
-    the tolerance of the plane normal to unit ``n``."""
+    the tolerance of the plane normal to unit ``n``. Single directions come
+    as tuples (the classifier makes them arrays once verified)."""
     n = _plain(n)
     e1, e2 = plane_basis_plain(n)
     gap, start = largest_gap(d, e1, e2)
     axis = canonical_sign_plain(n)
     if gap > 180.0 + tol:
         centre = dir_in_plane(start + gap / 2.0 + 180.0, e1, e2)
-        return "3d-c", {"centre": np.array(centre), "edge_axis": np.array(axis)}, (gap - 180.0) / 2.0
+        return "3d-c", {"centre": centre, "edge_axis": axis}, (gap - 180.0) / 2.0
     if gap < 180.0 - tol:
-        return "3d-e", {"axis": np.array(axis)}, None
+        return "3d-e", {"axis": axis}, None
     centre = dir_in_plane(start + gap / 2.0 + 180.0, e1, e2)
     plane_normal = canonical_sign_plain(cross3(centre, axis))
-    return "3d-d", {"centre": np.array(centre), "plane_normal": np.array(plane_normal),
+    return "3d-d", {"centre": centre, "plane_normal": plane_normal,
                     "ends": np.array([axis, (-axis[0], -axis[1], -axis[2])])}, None
 
 

@@ -8,6 +8,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from apo_kb import classify
+from apo_kb.geometry.cones import deepest_facet_direction, surrounds_origin
 from apo_kb.geometry.relations import RELATION_NAMES
 from normal_sets import GENERATORS, perturb
 
@@ -55,3 +56,33 @@ def test_noise_within_the_tolerance_changes_nothing(name, seed, noise):
     base = case(name, seed)
     noisy = perturb(np.random.default_rng(seed + 1), base, max_deg=noise) if len(base) else base
     assert classify(noisy).name == name
+
+
+def fibonacci_sphere(n):
+    k = np.arange(n) + 0.5
+    z = 1 - 2 * k / n
+    phi = k * np.pi * (3 - np.sqrt(5))
+    r = np.sqrt(1 - z * z)
+    return np.stack([r * np.cos(phi), r * np.sin(phi), z], axis=1)
+
+
+@given(seed=st.integers(0, 2**16), n=st.integers(4, 400), spread=st.floats(0.05, 3.0), lift=st.floats(-1.0, 1.0))
+def test_the_tetrahedron_certificate_never_claims_a_region_empty_that_is_not(seed, n, spread, lift):
+    # Clustered, lifted and sparse sets: when four directions are said to hold
+    # the origin deeper than a depth, no direction clears every one by less.
+    rng = np.random.default_rng(seed)
+    d = rng.normal(size=(n, 3)) * [spread, spread, 1.0] + [0.0, 0.0, lift]
+    d /= np.linalg.norm(d, axis=1)[:, None]
+    for depth in (0.0, 0.05, 0.3):
+        if surrounds_origin(d, depth):
+            best, value = deepest_facet_direction(d)
+            assert value < -depth
+
+
+@given(q=quaternions, n=st.integers(100, 5000))
+def test_a_ball_of_directions_in_any_frame_is_proved_empty(q, n):
+    ball = fibonacci_sphere(n) @ rotation(q).T
+    assert surrounds_origin(ball, np.sin(np.radians(2.0)))
+    assert classify(ball).name == "3d-i"
+    half = ball[ball @ rotation(q)[:, 2] >= 0]  # a closed hemisphere's region is its pole: not empty
+    assert not surrounds_origin(half, 0.0)
