@@ -189,59 +189,66 @@ def plain_groups(unit: np.ndarray, rows: list, cos_tol: float, cos_link: float
     # Repeats (the points of one face, the same normal scaled) are linked once:
     # rows equal in single precision are within 1e-7 of each other.
     slot: dict[tuple, int] = {}
-    of = [slot.setdefault(k, len(slot)) for k in map(tuple, unit.astype(np.float32).tolist())]
-    n, k = len(of), len(slot)
-    if k == n:
-        links = _linked_pairs(rows, cos_link, unit)
-    else:
-        firsts = [0] * k
-        for i in range(n - 1, -1, -1):
-            firsts[of[i]] = i
-        links = _linked_pairs([rows[i] for i in firsts], cos_link)
+    of, distinct, counts, repeats = [], [], [], []
+    for key, row in zip(map(tuple, unit.astype(np.float32).tolist()), rows):
+        c = slot.get(key)
+        if c is None:
+            c = slot[key] = len(distinct)
+            distinct.append(row)
+            counts.append(1)
+        else:
+            counts[c] += 1
+            repeats.append((c, row))
+        of.append(c)
+    sums = [list(r) for r in distinct] if repeats else distinct
+    for c, (x, y, z) in repeats:
+        s = sums[c]
+        s[0] += x
+        s[1] += y
+        s[2] += z
+    k = len(distinct)
+    links = _linked_pairs(distinct, cos_link, unit if k == len(rows) else None)
     if not links:  # every group a direction and its repeats: no group is wider than 1e-7
-        if k == n:
-            return list(range(n)), [tuple(r) for r in rows], [1] * n, False
-        return (*_groups_of(of, k, rows), False)
+        if not repeats:
+            return list(range(k)), [tuple(r) for r in rows], counts, False
+        return (*_ordered_plain(of, sums, counts), False)
     root = list(range(k))  # each distinct direction's smallest linked one
     for a, b in links:
         u, v = _root(root, a), _root(root, b)
         root[max(u, v)] = min(u, v)
-    roots: dict[int, int] = {}
-    of = [roots.setdefault(_root(root, c), len(roots)) for c in of]  # renumbered in first-member order
-    labels, means, counts = _groups_of(of, len(roots), rows)
+    comp: dict[int, int] = {}
+    merged = [comp.setdefault(_root(root, c), len(comp)) for c in range(k)]  # in first-member order
+    total = [[0.0, 0.0, 0.0] for _ in comp]
+    size = [0] * len(comp)
+    for c, (x, y, z), m in zip(merged, sums, counts):
+        t = total[c]
+        t[0] += x
+        t[1] += y
+        t[2] += z
+        size[c] += m
+    labels, means, size = _ordered_plain([merged[c] for c in of], total, size)
     for g, (x, y, z) in zip(labels, rows):
         m = means[g]
         if x * m[0] + y * m[1] + z * m[2] < cos_tol:
             return None
-    return labels, means, counts, True
+    return labels, means, size, True
 
 
-def _groups_of(of: list, k: int, rows: list) -> tuple[list, list, list]:
-    """Labels, unit mean directions and counts of ``k`` components (``of``:
-    each row's, numbered in first-member order), largest first, ties by first
-    member."""
-    counts = [0] * k
-    for c in of:
-        counts[c] += 1
-    if counts == sorted(counts, reverse=True):  # already in order (ties by first member)
-        labels = of
-    else:
-        order = sorted(range(k), key=counts.__getitem__, reverse=True)  # stable: ties by first member
-        rank = [0] * k
-        for g, c in enumerate(order):
-            rank[c] = g
-        labels = [rank[c] for c in of]
-        counts = [counts[c] for c in order]
-    sx, sy, sz = [0.0] * k, [0.0] * k, [0.0] * k
-    for g, (x, y, z) in zip(labels, rows):
-        sx[g] += x
-        sy[g] += y
-        sz[g] += z
+def _ordered_plain(of: list, sums: list, counts: list) -> tuple[list, list, list]:
+    """Labels, unit mean directions and counts of components (``of``: each
+    row's, numbered in first-member order; ``sums`` and ``counts`` by
+    component), largest first, ties by first member."""
     means = []
-    for x, y, z in zip(sx, sy, sz):
+    for x, y, z in sums:
         s = 1.0 / math.sqrt(x * x + y * y + z * z)
         means.append((x * s, y * s, z * s))
-    return labels, means, counts
+    if counts == sorted(counts, reverse=True):  # already in order (ties by first member)
+        return of, means, counts
+    order = sorted(range(len(counts)), key=counts.__getitem__, reverse=True)  # stable: ties by first member
+    rank = [0] * len(order)
+    for g, c in enumerate(order):
+        rank[c] = g
+    return [rank[c] for c in of], [means[c] for c in order], [counts[c] for c in order]
 
 
 def _linked_pairs(rows: list, cos_link: float, d: np.ndarray | None = None) -> list[tuple[int, int]]:
