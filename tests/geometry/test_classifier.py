@@ -217,6 +217,9 @@ def test_single_vector_and_lists_are_accepted():
     ([[1e-200, 0, 0], [1e200, 0, 0]], r"contact normal 0 has zero length: \[1e-200, 0.0, 0.0\]"),
     ([[0, 0, 1]] * 40 + [[float("nan"), 0, 0]], r"contact normal 40 is not finite"),
     ([[0, 0, 1]] * 3 + [[0, float("-inf"), 1]], r"contact normal 3 is not finite"),
+    # a NaN between finite lengths: Python's min and max of few step over it
+    ([[0, 0, 2], [float("nan"), 0, 0], [0, 1, 0]], r"contact normal 1 is not finite"),
+    ([[0, 0, 1], [0, 0, 3], [0, float("nan"), 1], [1, 0, 0]], r"contact normal 2 is not finite"),
 ])
 def test_bad_normals_are_named(bad, match):
     with pytest.raises(InputError, match=match):
