@@ -419,6 +419,7 @@ def _classify_no_axis(d: np.ndarray, tol: float, sin_tol: float, p: np.ndarray):
 # Directions a classification reports that lie in the admissible region; the
 # others (``pole``, ``plane_normal``, ``edge_axis`` of a lune is inside) describe it.
 _IN_REGION = {"normal", "centre", "corners", "ends", "direction", "axis", "edge_axis"}
+_BOTH_SENSES = {"axis", "edge_axis"}
 
 
 def _verify(name: str, directions: dict, d, tol: float) -> None:
@@ -431,10 +432,15 @@ def _verify(name: str, directions: dict, d, tol: float) -> None:
     for key, v in directions.items():
         if key not in _IN_REGION:
             continue
-        rows = v.tolist() if isinstance(v, np.ndarray) else v
-        rows = rows if rows and isinstance(rows[0], (list, tuple)) else [rows] if len(rows) else []
+        if isinstance(v, tuple):
+            vecs.append(v)
+            if key in _BOTH_SENSES:
+                vecs.append((-v[0], -v[1], -v[2]))
+            continue
+        rows = v.tolist()
+        rows = rows if not rows or isinstance(rows[0], list) else [rows]
         vecs.extend(rows)
-        if key in ("axis", "edge_axis"):  # both senses are in the region
+        if key in _BOTH_SENSES:
             vecs.extend([-x for x in r] for r in rows)
     if not vecs:
         return

@@ -28,7 +28,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..tolerances import BARYCENTRIC_EPS, INTERVAL_EPS_DEG, RADIUS_RTOL
-from ..geometry.vectors import plane_basis_from_normal
+from ..geometry.vectors import cross_rows, plane_basis_from_normal
 
 __all__ = ["surface_contact", "in_triangles", "FLAT_KINDS"]
 
@@ -80,24 +80,29 @@ def surface_contact(ms, es, mtri, etri, tol):
 _ROUND = ("cylinder", "sphere")
 
 def _bar_in_groove(bar, groove, gtri, dt, at, flip):
-    """A convex cylinder in a torus's inner side of its tube's radius (a bar in
-    a pulley's groove): the bar's axis tangent to the tube's centre circle,
-    radii equal. The straight bar meets the curving groove in one
-    cross-section, along the arc of it that the groove's facets cover (a half
-    circle in a full groove); the normals are the groove's analytic ones there,
-    at most a degree apart, from the groove into the bar (reversed when the
-    pulley is the manipulated object)."""
+    """A convex cylinder in a torus's inner side (a bar in a pulley's groove),
+    the bar's axis tangent to a circle about the pulley's axis in the tube's
+    mid-plane. Of the tube's radius: the straight bar meets the curving groove
+    in one cross-section, along the arc of it that the groove's facets cover
+    (a half circle in a full groove); the normals are the groove's analytic
+    ones there, at most a degree apart, from the groove into the bar (reversed
+    when the pulley is the manipulated object). Thinner, resting at the
+    groove's bottom: a point contact there (the groove is wider across and
+    falls away along the bar). A thicker bar rests on the groove's rims, which
+    are not looked for here."""
     c, a = groove.params["centre"], groove.params["axis"]
     big, small = groove.params["major"], groove.params["minor"]
-    p, t = bar.params["point"], bar.params["axis"]
-    if abs(bar.params["radius"] - small) > RADIUS_RTOL * small:
+    p, t, radius = bar.params["point"], bar.params["axis"], bar.params["radius"]
+    if radius > small * (1.0 + RADIUS_RTOL):
         return None
+    thinner = radius < small * (1.0 - RADIUS_RTOL)
     if abs(float(t @ a)) > math.sin(math.radians(at)) or abs(float((p - c) @ a)) > dt:
         return None
     along = float((c - p) @ t)
     q = p + along * t                            # the bar's axis point nearest the pulley's axis
     d = float(np.linalg.norm(q - c))
-    if abs(d - big) > dt or abs(along) > bar.params.get("height", np.inf) / 2 + dt:
+    seat = big - small + radius if thinner else big  # the bar's axis from the pulley's, seated
+    if abs(d - seat) > dt or abs(along) > bar.params.get("height", np.inf) / 2 + dt:
         return None
     u = (q - c) / d
     q0 = c + big * u                              # the tube's centre in that cross-section
@@ -107,8 +112,10 @@ def _bar_in_groove(bar, groove, gtri, dt, at, flip):
     near = (np.abs(r @ t) <= slab) & (np.abs(np.linalg.norm(r - np.outer(r @ t, t), axis=1) - small) <= dt)
     if not near.any():
         return None
-    phi = np.degrees(np.arctan2(r[near] @ a, -(r[near] @ u)))
+    phi = np.degrees(np.arctan2(r[near] @ a, -(r[near] @ u)))  # 0 at the groove's bottom
     lo, hi = max(float(phi.min()), -90.0), min(float(phi.max()), 90.0)
+    if thinner:
+        return ("point", (-u if flip else u)[None, :], 0.0) if lo <= 0.0 <= hi else None
     if hi - lo < INTERVAL_EPS_DEG:
         return None
     ang = np.radians(np.linspace(lo, hi, int(np.ceil(hi - lo)) + 1))
@@ -167,13 +174,7 @@ def _touching_rounds(ms, es, mtri, etri, dt, at):
         x, normal = ce + re * u, -u
     else:                                      # wrapped around a thinner convex surface
         x, normal = ce - re * u, -u
-    reach = max(np.linalg.norm(mtri[:, 1] - mtri[:, 0], axis=1).max(),
-                np.linalg.norm(etri[:, 1] - etri[:, 0], axis=1).max()) + dt
-    if min(np.linalg.norm(mtri.mean(axis=1) - x, axis=1).min(),
-           np.linalg.norm(etri.mean(axis=1) - x, axis=1).min()) > reach:
-        return None
-    if max(np.linalg.norm(mtri.mean(axis=1) - x, axis=1).min(),
-           np.linalg.norm(etri.mean(axis=1) - x, axis=1).min()) > reach:
+    if not (on_facets(mtri, x, dt) and on_facets(etri, x, dt)):  # a surface cut away there
         return None
     line = am is not None and ae is not None and abs(float(am @ ae)) >= math.cos(math.radians(at))
     return ("line" if line else "point"), normal[None, :].copy(), 0.0
@@ -271,6 +272,30 @@ def _cone_generator_on_plane(cone, n, at) -> bool:
     plane, so the plane's must too, within the angle tolerance ``at`` (deg)."""
     tilt = math.asin(float(np.clip(-n @ cone.params["axis"], -1.0, 1.0)))
     return abs(tilt - _cone_slant(cone)) <= math.radians(at)
+
+
+def on_facets(tri: np.ndarray, x: np.ndarray, dt: float) -> bool:
+    """Whether point ``x`` (3,) lies within ``dt`` of some triangle of ``tri``
+    (k, 3, 3): off its plane by at most ``dt`` and, in the plane, outside it by
+    at most ``dt`` (measured across the nearest edge's side)."""
+    reach = np.linalg.norm(tri - tri.mean(axis=1, keepdims=True), axis=2).max(axis=1) + dt
+    near = tri[np.linalg.norm(tri.mean(axis=1) - x, axis=1) <= reach]
+    if not len(near):
+        return False
+    a, b, c = near[:, 0], near[:, 1], near[:, 2]
+    n = cross_rows(b - a, c - a)
+    area2 = np.sqrt(np.einsum("ij,ij->i", n, n))                   # twice the area
+    ok = area2 > BARYCENTRIC_EPS
+    n = n[ok] / area2[ok, None]
+    a, b, c, area2 = a[ok], b[ok], c[ok], area2[ok]
+    off = np.abs(np.einsum("ij,ij->i", x - a, n))
+    # barycentric coordinates of x's projection: signed areas over the whole
+    bary = np.stack([np.einsum("ij,ij->i", cross_rows(q - x, r - x), n) for q, r in ((b, c), (c, a), (a, b))],
+                    axis=1) / area2[:, None]
+    edge = np.stack([np.linalg.norm(c - b, axis=1), np.linalg.norm(a - c, axis=1), np.linalg.norm(b - a, axis=1)],
+                    axis=1)
+    outside = np.max(-bary * area2[:, None] / edge, axis=1)        # distance beyond the farthest-out edge
+    return bool(((off <= dt) & (outside <= dt)).any())
 
 
 def in_triangles(tri2d: np.ndarray, q: np.ndarray) -> np.ndarray:

@@ -69,6 +69,7 @@ def test_a_rigid_motion_of_the_whole_scene_keeps_relation_and_pairs(path, rpy, s
                                                      ("crossed_bars.yaml", "point", "PC-PC", False),
                                                      ("ball_in_wider_socket.yaml", "point", "PE-NE", False),
                                                      ("ball_on_bar.yaml", "point", "PE-PC", False),
+                                                     ("thin_bar_in_pulley_groove.yaml", "point", "PC-HY", False),
                                                      ("cone_on_table.yaml", "line", "PC-PL", None),
                                                      ("ring_on_table.yaml", "line", "PE-PL", None)])
 def test_curved_surfaces_of_unequal_curvature_touch_along_a_line_or_at_a_point(name, kind, pair, equal):
@@ -81,7 +82,8 @@ def test_curved_surfaces_of_unequal_curvature_touch_along_a_line_or_at_a_point(n
 
 @settings(max_examples=15)
 @given(name=st.sampled_from(["bar_in_wider_cradle.yaml", "crossed_bars.yaml", "ball_in_wider_socket.yaml",
-                             "ball_on_bar.yaml", "cone_on_table.yaml", "ring_on_table.yaml"]),
+                             "ball_on_bar.yaml", "cone_on_table.yaml", "ring_on_table.yaml",
+                             "thin_bar_in_pulley_groove.yaml"]),
        rpy=st.tuples(*[st.floats(-180, 180)] * 3), shift=st.tuples(*[st.floats(-300, 300)] * 3))
 def test_unequal_curvature_contacts_move_with_the_scene(name, rpy, shift):
     world = load_scene(SCENES / "curved" / name, KB)
@@ -146,8 +148,14 @@ def test_a_bar_in_a_pulley_groove_touches_along_a_half_circle_either_way_round()
     np.testing.assert_allclose(report.relation.centre, [0, 0, -1], atol=1e-9)
 
 
-@pytest.mark.parametrize("radius, lift", [(6, 2.5), (5, 0.0)])
-def test_a_lifted_or_thinner_bar_has_no_groove_contact(radius, lift, tmp_path):
+@pytest.mark.parametrize("radius, lift, kinds", [
+    (6, 2.5, []),          # lifted beyond the distance tolerance (2 mm)
+    (5, 3.5, []),          # thinner, 2.5 mm above its seat at the bottom
+    (5, 0.0, ["point"]),   # thinner, 1 mm above its seat: within the tolerance, a point at the bottom
+    (5, -1.0, ["point"]),  # thinner, seated
+    (4, -2.0, ["point"]),
+])
+def test_a_lifted_or_thinner_bar_in_the_groove(radius, lift, kinds, tmp_path):
     text = (SCENES / "curved" / "bar_in_pulley_groove.yaml").read_text()
     text = text.replace("{cylinder: {radius: 6, height: 120}, name: bar}",
                         f"{{cylinder: {{radius: {radius}, height: 120}}, name: bar}}")
@@ -155,11 +163,24 @@ def test_a_lifted_or_thinner_bar_has_no_groove_contact(radius, lift, tmp_path):
                         "rpy: [0, 90, 0]}")
     (tmp_path / "s.yaml").write_text(text)
     report = contacts(load_scene(tmp_path / "s.yaml", KB), kb=KB)
-    assert not [c for c in report.contacts if c.kind == "curved"]
+    assert [c.kind for c in report.contacts if c.environment == "pulley"] == kinds
+    if kinds:
+        assert report.relation.name == "3d-a" and report.contacts[0].pair == "PC-HY"
+        np.testing.assert_allclose(report.contacts[0].mean_normal, [0, 0, 1], atol=1e-9)
+
+
+def test_a_pulley_on_a_thinner_fixed_bar_touches_it_at_one_point_the_other_way_round():
+    world = load_scene(SCENES / "curved" / "thin_bar_in_pulley_groove.yaml", KB)
+    world.objects["bar"].fixed, world.objects["pulley"].fixed = True, False
+    report = contacts(world, "pulley", kb=KB)
+    (c,) = [x for x in report.contacts if x.environment == "bar"]
+    assert (c.kind, c.pair) == ("point", "HY-PC")
+    np.testing.assert_allclose(c.mean_normal, [0, 0, -1], atol=1e-9)
 
 
 CURVED_HELD = ["bar_in_wider_cradle.yaml", "crossed_bars.yaml", "ball_in_wider_socket.yaml", "ball_on_bar.yaml",
-               "cone_on_table.yaml", "ring_on_table.yaml", "plug_in_countersink.yaml", "bar_in_pulley_groove.yaml"]
+               "cone_on_table.yaml", "ring_on_table.yaml", "plug_in_countersink.yaml", "bar_in_pulley_groove.yaml",
+               "thin_bar_in_pulley_groove.yaml"]
 CURVED_BASE = {n: contacts(load_scene(SCENES / "curved" / n, KB), kb=KB) for n in CURVED_HELD}
 
 
