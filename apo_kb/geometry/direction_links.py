@@ -115,7 +115,8 @@ def _pair_components(unit: np.ndarray, chord: float) -> np.ndarray:
     from scipy.spatial import cKDTree
 
     n = len(unit)
-    linked = cKDTree(unit).query_pairs(chord, output_type="ndarray")
+    # an unbalanced tree builds in half the time and answers as quickly on directions
+    linked = cKDTree(unit, balanced_tree=False, compact_nodes=False).query_pairs(chord, output_type="ndarray")
     comp = connected_components(_graph(linked[:, 0], linked[:, 1], n), directed=False)[1]
     smallest = np.full(comp.max() + 1, n, dtype=np.intp)
     np.minimum.at(smallest, comp, np.arange(n))

@@ -193,21 +193,41 @@ def _broad_phase(world, m, tol):
 
 
 def _check_penetration(world, m, env):
-    inter = m.solid ^ env.solid
-    if inter.is_empty():
-        return
-    # Depth: the volume over the largest face of the overlap's bounding box,
-    # exact for a slab; touching solids give a sliver of no volume, depth 0.
-    volume = float(inter.volume())
-    lo, hi = np.asarray(inter.bounding_box()).reshape(2, 3)
-    ext = np.maximum(hi - lo, ZERO_LENGTH)
-    depth = volume / max(ext[0] * ext[1], ext[1] * ext[2], ext[0] * ext[2])
     tol = world.tolerances
+    depth, volume = _overlap_depth(m.solid, env.solid, tol.penetration)
     if depth > tol.penetration:
         raise InterpenetrationError(
             f"{m.id} and {env.id} interpenetrate by {depth:.3g} {world.unit} (volume {volume:.3g} "
             f"{world.unit}^3), more than the penetration tolerance {tol.penetration:g}: usually an "
             f"observation error in a pose")
+
+
+def _overlap_depth(a, b, limit: float) -> tuple[float, float]:
+    """(depth, volume) of the overlap of two manifold solids; the depth is the
+    volume over the largest face of the overlap's bounding box, exact for a
+    slab; touching solids give a sliver of no volume, depth 0. Of many
+    triangles, copies simplified to within a twentieth of ``limit`` decide
+    first (coincident curved surfaces make the boolean slow: a ball seated in
+    its socket, 25,000 triangles, took 0.7 s); only an overlap of the copies
+    deeper than half the limit is measured again on the solids themselves."""
+    if a.num_tri() + b.num_tri() > _SIMPLIFY_FROM and limit > 0:
+        depth, volume = _depth(a.simplify(limit / 20) ^ b.simplify(limit / 20))
+        if depth <= limit / 2:
+            return depth, volume
+    return _depth(a ^ b)
+
+
+def _depth(inter) -> tuple[float, float]:
+    if inter.is_empty():
+        return 0.0, 0.0
+    volume = float(inter.volume())
+    lo, hi = np.asarray(inter.bounding_box()).reshape(2, 3)
+    ext = np.maximum(hi - lo, ZERO_LENGTH)
+    return volume / max(ext[0] * ext[1], ext[1] * ext[2], ext[0] * ext[2]), volume
+
+
+#: Two solids of more triangles than this are compared simplified first.
+_SIMPLIFY_FROM = 4096
 
 
 def _pair_contacts(world, m, env, kb, cache: dict | None = None) -> list[Contact]:

@@ -178,3 +178,43 @@ def test_cli_contacts_json_and_scene():
 
 
 
+
+
+def _socket(tmp_path, sink: float, segments: int = 224):
+    """A ball seated in a hemispherical socket of its radius, about 25,000
+    triangles in the ball, sunk by ``sink`` mm."""
+    path = tmp_path / "socket.yaml"
+    path.write_text(f"""kind: scene
+units: {{length: mm}}
+manipulated: ball
+objects:
+  - {{id: table, fixed: true, role: table, shape: {{box: {{size: [400, 400, 20]}}}}, pose: {{position: [0, 0, -10]}}}}
+  - id: socket
+    fixed: true
+    shape:
+      difference:
+        - {{box: {{size: [60, 60, 30]}}}}
+        - {{sphere: {{radius: 12, segments: {segments}}}, name: socket, pose: {{position: [0, 0, 15]}}}}
+    pose: {{position: [0, 0, 15]}}
+  - {{id: ball, shape: {{sphere: {{radius: 12, segments: {segments}}}, name: ball}}, pose: {{position: [0, 0, {30 - sink}]}}}}
+""")
+    return load_scene(path)
+
+
+@pytest.mark.parametrize("sink", [0.0, 1.0])
+def test_a_finely_tessellated_ball_seated_or_a_little_sunk_in_its_socket_passes(sink, tmp_path):
+    world = _socket(tmp_path, sink)
+    assert len(world.objects["ball"].body.triangles) > 20000
+    assert contacts(world).relation.name == "3d-h"
+
+
+def test_a_finely_tessellated_ball_sunk_deep_into_its_socket_is_refused_with_the_exact_depth(tmp_path):
+    from apo_kb import InterpenetrationError
+    from apo_kb.world.contact_report import _depth
+
+    world = _socket(tmp_path, 9.0)
+    ball, socket = world.objects["ball"], world.objects["socket"]
+    exact, _ = _depth(ball.solid ^ socket.solid)  # the solids themselves, not simplified copies
+    assert exact > world.tolerances.penetration
+    with pytest.raises(InterpenetrationError, match=rf"ball and socket interpenetrate by {exact:.3g} mm"):
+        contacts(world)
