@@ -46,6 +46,10 @@ def antipodal_axes(d: np.ndarray, tol: float) -> list[np.ndarray]:
     cos_tol = math.cos(math.radians(tol))
     if len(d) <= _PAIRS_PLAIN:
         return [np.array(u) for u in antipodal_axes_plain(d.tolist(), cos_tol)]
+    mean = d.sum(axis=0)
+    # All within 90 - tol / 2 degrees of one direction (a cap): no two are within tol of opposite.
+    if float((d @ mean).min()) > math.sin(math.radians(tol / 2.0)) * math.sqrt(float(mean @ mean)):
+        return []
     if len(d) <= FEW:
         i, j = pairs(len(d))
     else:
