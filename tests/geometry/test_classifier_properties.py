@@ -8,6 +8,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from apo_kb import classify
+from apo_kb.geometry.axes import antipodal_axes
 from apo_kb.geometry.cones import deepest_facet_direction, surrounds_origin
 from apo_kb.geometry.relations import RELATION_NAMES
 from normal_sets import GENERATORS, perturb
@@ -86,3 +87,18 @@ def test_a_ball_of_directions_in_any_frame_is_proved_empty(q, n):
     assert classify(ball).name == "3d-i"
     half = ball[ball @ rotation(q)[:, 2] >= 0]  # a closed hemisphere's region is its pole: not empty
     assert not surrounds_origin(half, 0.0)
+
+
+@given(seed=st.integers(0, 2**16), half=st.floats(45.0, 95.0), tol=st.floats(0.01, 5.0), n=st.integers(20, 300))
+def test_antipodal_axes_are_found_exactly_when_some_pair_is_within_the_tolerance_of_opposite(seed, half, tol, n):
+    # Caps up to and beyond a hemisphere: the shortcut for a cap must not drop a pair.
+    rng = np.random.default_rng(seed)
+    axis = rng.normal(size=3)
+    axis /= np.linalg.norm(axis)
+    d = rng.normal(size=(n, 3))
+    d /= np.linalg.norm(d, axis=1)[:, None]
+    d = d[d @ axis >= np.cos(np.radians(half))]
+    if len(d) < 2:
+        return
+    brute = bool((d @ d.T <= -np.cos(np.radians(tol))).any())
+    assert bool(antipodal_axes(d, tol)) == brute
