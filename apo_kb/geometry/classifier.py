@@ -39,7 +39,7 @@ from .planar import classify_planar, cross3_np, planar_from_members
 from .relations import RELATIONS
 from .vectors import PLAIN_LIMIT, canonical_sign, cross_rows, json_rounded, plane_basis_from_normal, row_norms
 
-__all__ = ["Classification", "classify", "check_normals"]
+__all__ = ["Classification", "classify", "check_normals", "unit_rows_plain"]
 
 log = logging.getLogger("apo_kb.classifier")
 
@@ -155,18 +155,33 @@ def check_normals(normals) -> np.ndarray:
     if a.ndim != 2 or a.shape[1] != 3:
         raise InputError(f"contact normals must have shape (n, 3); found shape {a.shape}")
     sq = np.einsum("ij,ij->i", a, a)
-    if len(sq) <= PLAIN_LIMIT:  # two numpy reductions cost more than the list's
-        listed = sq.tolist()
-        lo, hi, total = min(listed), max(listed), sum(listed)  # a NaN or an infinity makes the sum one
-    else:
-        lo, hi = float(sq.min()), float(sq.max())
-        total = lo + hi  # numpy's min and max carry a NaN
-    if not (_TINY_SQ < lo <= hi < _HUGE_SQ and math.isfinite(total)):
+    lo, hi = float(sq.min()), float(sq.max())  # a NaN carries through both: the range test fails
+    if not _TINY_SQ < lo <= hi < _HUGE_SQ:
         return _unit_carefully(a)  # a length outside the safe range of squares, a NaN or an infinity
     if lo <= ZERO_LENGTH * ZERO_LENGTH * hi:
         i = int(np.argmin(sq))
         raise InputError(f"contact normal {i} has zero length: {a[i].tolist()}")
     return a / np.sqrt(sq)[:, None]
+
+
+def unit_rows_plain(normals) -> list | None:
+    """:func:`check_normals` in plain floats for 1 to :data:`PLAIN_LIMIT`
+    normals: unit rows as lists of three floats; ``None`` for any other count
+    and for anything check_normals must scale or refuse (a non-finite value,
+    a length whose square over- or underflows, a zero normal), which it then
+    does. Up to that many, numpy's cost per call is more than the arithmetic."""
+    try:
+        a = np.asarray(normals, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        return None
+    if a.shape[-1:] != (3,) or a.ndim > 2 or not 0 < a.size <= 3 * PLAIN_LIMIT:
+        return None
+    raw = a.tolist() if a.ndim == 2 else [a.tolist()]
+    sq = [x * x + y * y + z * z for x, y, z in raw]
+    lo, hi = min(sq), max(sq)
+    if not (_TINY_SQ < lo <= hi < _HUGE_SQ and math.isfinite(sum(sq))) or lo <= ZERO_LENGTH * ZERO_LENGTH * hi:
+        return None
+    return [[x / r, y / r, z / r] for (x, y, z), r in zip(raw, map(math.sqrt, sq))]
 
 
 #: Squared lengths between these are computed without overflow or lost digits.
@@ -243,8 +258,13 @@ def classify(normals, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> Classificatio
     '3d-e'
     """
     tol = _check_tolerance(tolerance_deg)
-    unit = check_normals(normals)
-    few = classify_few(unit, tol) if 0 < len(unit) <= PLAIN_LIMIT else None
+    rows = unit_rows_plain(normals)
+    few = None if rows is None else classify_few(rows, tol)
+    if few is None:
+        unit = check_normals(normals)
+        n = len(unit)
+    else:
+        n = len(rows)
     grouping, name, directions, margin, dirs = few or _classify_general(unit, tol)
     _verify(name, directions, dirs, tol)
     info = RELATIONS[name]
@@ -252,7 +272,7 @@ def classify(normals, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> Classificatio
                             directions={k: v if isinstance(v, np.ndarray) else np.array(v)
                                         for k, v in directions.items()},
                             grouping=grouping, margin_deg=margin, tolerance_deg=tol)
-    log.debug("classified %d normals in %d groups as %s", len(unit), len(dirs), name)
+    log.debug("classified %d normals in %d groups as %s", n, len(dirs), name)
     return result
 
 

@@ -28,13 +28,12 @@ from .vectors import canonical_sign, cross3, dot3, sub3
 __all__ = ["classify_few"]
 
 
-def classify_few(unit: np.ndarray, tol: float):
+def classify_few(rows: list, tol: float):
     """``(grouping, name, directions, margin_deg, group directions)`` of unit
-    normals (n, 3), as the general classifier finds them (the group directions
-    as tuples), or ``None`` where it must decide."""
-    rows = unit.tolist()
+    normals (``rows``: lists of three floats), as the general classifier finds
+    them (the group directions as tuples), or ``None`` where it must decide."""
     cos_tol, sin_tol, cos_link = _trig(tol)
-    groups = plain_groups(unit, rows, cos_tol, cos_link)
+    groups = plain_groups(rows, cos_tol, cos_link)
     if groups is None:
         return None
     labels, d, counts, linked = groups
@@ -45,7 +44,7 @@ def classify_few(unit: np.ndarray, tol: float):
     # Groups of repeats are their normals; groups of different normals are not.
     if linked and _least_dot(rows, d, labels) < 1.0 - ZERO_LENGTH:
         if name in ("3d-c", "3d-d", "3d-e"):
-            name, directions, margin = planar_from_members(name, directions, margin, unit, tol)
+            name, directions, margin = planar_from_members(name, directions, margin, np.array(rows), tol)
         elif name == "3d-f":  # the normals' own largest margin (ties split the groups)
             p = min_norm_point(rows)
             length = math.sqrt(float(p @ p))

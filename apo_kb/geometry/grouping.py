@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from array import array
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -133,7 +134,7 @@ def grouping_of(unit: np.ndarray, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> G
         return Grouping(np.zeros(0, dtype=np.intp), np.zeros((0, 3)), np.zeros(0, dtype=np.intp))
     cos_tol = math.cos(math.radians(tolerance_deg))
     if n <= PLAIN_LIMIT:
-        plain = plain_groups(unit, unit.tolist(), cos_tol, math.cos(math.radians(2.0 * tolerance_deg)))
+        plain = plain_groups(unit.tolist(), cos_tol, math.cos(math.radians(2.0 * tolerance_deg)), unit)
         if plain is not None:
             return Grouping(*plain[:3])
     mean = unit.sum(axis=0)
@@ -178,19 +179,22 @@ def grouping_of(unit: np.ndarray, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> G
     return _ordered(unit, labels, count)
 
 
-def plain_groups(unit: np.ndarray, rows: list, cos_tol: float, cos_link: float
+def plain_groups(rows: list, cos_tol: float, cos_link: float, unit: np.ndarray | None = None
                  ) -> tuple[list, list, list, bool] | None:
-    """The groups of few unit directions (``rows``: ``unit`` as lists) in plain
-    floats: labels, directions (tuples) and counts, as :class:`Grouping` holds
-    them, and whether any group holds directions that are not repeats of one
-    (equal in single precision); ``None`` when a component is wider than the
+    """The groups of few unit directions (``rows``: lists of three floats;
+    ``unit``, the same as an array, where the caller has it) in plain floats:
+    labels, directions (tuples) and counts, as :class:`Grouping` holds them,
+    and whether any group holds directions that are not repeats of one (equal
+    in single precision); ``None`` when a component is wider than the
     tolerance (the general path splits it). ``cos_link`` is the cosine of
     twice the tolerance."""
     # Repeats (the points of one face, the same normal scaled) are linked once:
-    # rows equal in single precision are within 1e-7 of each other.
+    # rows equal in single precision are within 1e-7 of each other (the array
+    # module rounds as numpy's float32 does, without a ufunc's cost per call).
+    single = iter(array("f", [x for row in rows for x in row]).tolist())
     slot: dict[tuple, int] = {}
     of, distinct, counts, repeats = [], [], [], []
-    for key, row in zip(map(tuple, unit.astype(np.float32).tolist()), rows):
+    for key, row in zip(zip(single, single, single), rows):
         c = slot.get(key)
         if c is None:
             c = slot[key] = len(distinct)

@@ -8,7 +8,7 @@ from hypothesis import given, settings, strategies as st
 
 from apo_kb import classify
 from apo_kb.geometry import classifier
-from apo_kb.geometry.classifier import check_normals
+from apo_kb.geometry.classifier import check_normals, unit_rows_plain
 from apo_kb.geometry.few_normals import classify_few
 from apo_kb.geometry.relations import RELATION_NAMES
 from apo_kb.geometry.vectors import PLAIN_LIMIT
@@ -20,8 +20,7 @@ def general(normals, tol):
 
 
 def assert_same(normals, tol=1.5):
-    unit = check_normals(normals)
-    few = classify_few(unit, tol)
+    few = classify_few(unit_rows_plain(normals), tol)
     grouping, name, directions, margin, _ = general(normals, tol)
     if few is None:  # the general path decides: classify must give its answer
         assert classify(normals, tol).name == name
@@ -80,6 +79,19 @@ def test_a_wide_cluster_goes_to_the_general_path():
     """A chain of normals 1 degree apart spans 6 degrees: the general path splits it."""
     a = np.radians(np.arange(7.0))
     v = np.stack([np.cos(a), np.sin(a), np.zeros_like(a)], axis=1)
-    assert classify_few(v, 1.5) is None
+    assert classify_few(unit_rows_plain(v), 1.5) is None
     r = classify(v)
     assert r.name == "3d-c" and len(r.groups) > 1  # an arc of 6 degrees
+
+
+@pytest.mark.parametrize("normals", [
+    [[0, 0, 3], [1, 1, 0], [-2, 0.5, 0.25]], [0, 0, 7.0], [[1e-120, 0, 1e-120]] * 3, [[1e140, 2e140, 0]] * 32])
+def test_the_plain_unit_rows_are_check_normals_own(normals):
+    np.testing.assert_allclose(unit_rows_plain(normals), check_normals(normals), rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("normals", [
+    [], [[0, 0, 1]] * 33, [[0, 0, 1], [0, 0, float("nan")]], [[0, 0, 1], [0, 0, 0]], [[1e-200, 0, 0], [1, 0, 0]],
+    [[1e200, 0, 0]], [[0, 1]], [["a", "b", "c"]], [[[0, 0, 1]]]])
+def test_what_the_plain_rows_cannot_take_is_left_to_check_normals(normals):
+    assert unit_rows_plain(normals) is None
