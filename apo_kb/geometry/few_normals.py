@@ -75,7 +75,7 @@ def _decide(d: list, tol: float, cos_tol: float, sin_tol: float, cos_link: float
     x0 = d[0]
     a, b, c = x0
     signs = [a * x + b * y + c * z for x, y, z in d]
-    first = [abs(t) for t in signs]
+    first = list(map(abs, signs))
     lo = min(first)
     if lo < cos_tol:
         if lo >= cos_link:
@@ -89,7 +89,7 @@ def _decide(d: list, tol: float, cos_tol: float, sin_tol: float, cos_link: float
     n = cross3(x0, d[first.index(lo)])
     length = math.sqrt(dot3(n, n))
     a, b, c = n
-    worst = max(abs(a * x + b * y + c * z) for x, y, z in d) / length
+    worst = max([abs(a * x + b * y + c * z) for x, y, z in d]) / length  # a list: quicker than a generator
     if worst <= sin_tol:
         return classify_planar(d, _scaled(n, 1.0 / length), tol)
     if worst * length > 3.0 * sin_tol * (1.0 + sin_tol):

@@ -6,6 +6,7 @@ import math
 from array import array
 from dataclasses import dataclass
 from functools import cached_property
+from itertools import chain
 
 import numpy as np
 
@@ -191,7 +192,7 @@ def plain_groups(rows: list, cos_tol: float, cos_link: float, unit: np.ndarray |
     # Repeats (the points of one face, the same normal scaled) are linked once:
     # rows equal in single precision are within 1e-7 of each other (the array
     # module rounds as numpy's float32 does, without a ufunc's cost per call).
-    single = iter(array("f", [x for row in rows for x in row]).tolist())
+    single = iter(array("f", chain.from_iterable(rows)).tolist())
     slot: dict[tuple, int] = {}
     of, distinct, counts, repeats = [], [], [], []
     for key, row in zip(zip(single, single, single), rows):
