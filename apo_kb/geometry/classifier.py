@@ -439,6 +439,7 @@ def _classify_no_axis(d: np.ndarray, tol: float, sin_tol: float, p: np.ndarray):
 # Directions a classification reports that lie in the admissible region; the
 # others (``pole``, ``plane_normal``, ``edge_axis`` of a lune is inside) describe it.
 _IN_REGION = {"normal", "centre", "corners", "ends", "direction", "axis", "edge_axis"}
+# Of an axis both senses are in the region.
 _BOTH_SENSES = {"axis", "edge_axis"}
 
 
