@@ -40,7 +40,6 @@ def linked_components(unit: np.ndarray, tolerance_deg: float) -> np.ndarray:
     order = np.argsort(cell_of, kind="stable")
     starts = np.searchsorted(cell_of[order], np.arange(m))
     by_cell = unit[order]
-    counts = np.diff(np.append(starts, n))
     reps = by_cell[starts]
     neighbours = _Neighbours(cell_keys, width)
 
@@ -73,7 +72,7 @@ def linked_components(unit: np.ndarray, tolerance_deg: float) -> np.ndarray:
         maybe &= comp[a] != comp[b]
         if maybe.any():
             pa, pb = a[maybe], b[maybe]
-            linked = _cells_linked(by_cell, starts, counts, pa, pb, chord)
+            linked = _cells_linked(by_cell, starts, occupancy, pa, pb, chord)
             if linked.any():
                 comp = components(np.concatenate([la, pa[linked]]), np.concatenate([lb, pb[linked]]))
     smallest = np.full(comp.max() + 1, n, dtype=np.intp)

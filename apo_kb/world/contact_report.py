@@ -230,8 +230,7 @@ def _depth(inter) -> tuple[float, float]:
 _SIMPLIFY_FROM = 4096
 
 
-def _pair_contacts(world, m, env, kb, cache: dict | None = None) -> list[Contact]:
-    cache = {} if cache is None else cache
+def _pair_contacts(world, m, env, kb, cache: dict) -> list[Contact]:
     out = []
     for ms in m.world_surfaces:
         mtri = m.surface_triangles(ms.index)
