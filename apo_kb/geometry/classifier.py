@@ -32,7 +32,8 @@ import numpy as np
 from ..errors import ApoInternalError, InputError
 from ..tolerances import DEFAULT_ANGLE_DEG, MAX_ANGLE_DEG, ZERO_LENGTH
 from .axes import FEW, antipodal_axes, classify_about_axis, classify_two_axes, confirm_empty
-from .cones import min_norm_point, pairs, polygon_corners, polygon_corners_hull, surrounds_origin
+from .cones import min_norm_point, pairs, surrounds_origin
+from .corners import polygon_corners
 from .few_normals import classify_few
 from .grouping import DirectionalGroup, Grouping, grouping_of
 from .planar import classify_planar, cross3_np, planar_from_members
@@ -411,7 +412,7 @@ def _classify_spatial(d: np.ndarray, tol: float, sin_tol: float):
         margin = float(_length(p))
         if margin > sin_tol:
             centre = p / margin
-            corners = polygon_corners(d, tol) if len(d) <= FEW else polygon_corners_hull(d, centre, tol)
+            corners = polygon_corners(d, centre, tol)
             return "3d-f", {"centre": centre, "corners": corners}, math.degrees(math.asin(min(margin, 1.0)))
         return _classify_no_axis(d, tol, sin_tol, p)
     if len(axes) == 1:

@@ -1,5 +1,5 @@
 """Polyhedral cones of contact normals: the minimum-norm point of their hull,
-the deepest hull facet, and the extreme rays of the admissible cone."""
+the deepest hull facet, antipodal pairs, and a proof that directions surround the origin."""
 
 from __future__ import annotations
 
@@ -11,8 +11,7 @@ import numpy as np
 from ..tolerances import BARYCENTRIC_EPS, ZERO_LENGTH
 from .vectors import cross3, cross_rows, dot3, row_norms, sub3
 
-__all__ = ["min_norm_point", "min_norm_simplex", "deepest_facet_direction", "polygon_corners", "polygon_corners_hull",
-           "antipodal_pairs", "pairs", "tetrahedron_depth", "surrounds_origin"]
+__all__ = ["min_norm_point", "min_norm_simplex", "deepest_facet_direction", "antipodal_pairs", "pairs", "tetrahedron_depth", "surrounds_origin"]
 
 #: Squared size below which a simplex of unit-scale points is degenerate
 #: (affinely dependent): ZERO_LENGTH squared.
@@ -68,97 +67,6 @@ def _deepest_facet_exact(d: np.ndarray):
     delta = np.einsum("ij,ij->i", a, nrm)[facet]  # distance of the plane from the origin
     best = int(np.argmin(delta))
     return -nrm[facet][best], -float(delta[best])
-
-
-def feasible_rays(d: np.ndarray, slack: float) -> np.ndarray:
-    """Candidate edge rays ``+-(d_i x d_j)`` that satisfy every constraint within ``slack``."""
-    i, j = pairs(len(d))
-    c = cross_rows(d[i], d[j])
-    lens = row_norms(c)
-    ok = lens > BARYCENTRIC_EPS
-    c = c[ok] / lens[ok, None]
-    c = np.vstack([c, -c])
-    feas = (c @ d.T).min(axis=1) >= -slack
-    return c[feas]
-
-
-def polygon_corners(d, tol: float) -> np.ndarray:
-    """Corner directions (k, 3) of a full-dimensional region (its cone's extreme
-    rays), rays closer than the tolerance merged; ``d`` an (n, 3) array or rows
-    as tuples."""
-    if len(d) <= 6:  # 15 pairs: plain floats are quicker than a dozen numpy calls
-        return np.array(_corners_plain(d.tolist() if isinstance(d, np.ndarray) else d, tol)).reshape(-1, 3)
-    rays = feasible_rays(np.asarray(d), BARYCENTRIC_EPS)
-    if len(rays) == 0:
-        return np.zeros((0, 3))
-    near = (rays @ rays.T >= math.cos(math.radians(tol))).tolist()
-    keep: list[int] = []
-    for k, row in enumerate(near):
-        if not any(row[m] for m in keep):
-            keep.append(k)
-    return rays[keep]
-
-
-def _corners_plain(rows: list, tol: float) -> list[tuple]:
-    """:func:`polygon_corners` of few directions, in the same order."""
-    eps = BARYCENTRIC_EPS
-    plus, minus = [], []
-    for i, (a, b, c) in enumerate(rows):
-        for x, y, z in rows[i + 1:]:
-            n = (b * z - c * y, c * x - a * z, a * y - b * x)
-            length = math.sqrt(dot3(n, n))
-            if length > eps:
-                p, q, r = n[0] / length, n[1] / length, n[2] / length
-                s = [p * x + q * y + r * z for x, y, z in rows]
-                if min(s) >= -eps:
-                    plus.append((p, q, r))
-                if max(s) <= eps:
-                    minus.append((-p, -q, -r))
-    cos_tol = math.cos(math.radians(tol))
-    keep: list[tuple] = []
-    for ray in plus + minus:
-        if all(dot3(ray, k) < cos_tol for k in keep):
-            keep.append(ray)
-    return keep
-
-
-def polygon_corners_hull(d: np.ndarray, centre: np.ndarray, tol: float) -> np.ndarray:
-    """The corners of :func:`polygon_corners` in O(g log g), for many directions.
-
-    Cut the cone ``{x : d_i . x >= 0}`` with the plane ``centre . x = 1``
-    (``centre`` strictly inside): each constraint becomes a half-plane
-    ``a_i u + b_i v + c_i >= 0`` with ``c_i > 0`` that holds the origin, and the
-    polygon's edges are the vertices of the convex hull of the dual points
-    ``-(a_i, b_i) / c_i``; its corners, lifted back to the sphere, are the
-    cone's extreme rays. Rays closer than the tolerance are merged.
-    """
-    from scipy.spatial import ConvexHull  # heavy: only many directions need it
-
-    from .vectors import plane_basis_from_normal
-
-    e1, e2 = plane_basis_from_normal(centre)
-    a, b, c = d @ e1, d @ e2, d @ centre
-    dual = np.stack([-a / c, -b / c], axis=1)
-    try:
-        hull = ConvexHull(dual)
-    except Exception:  # qhull's errors for flat or tiny input: the exact small method decides
-        return polygon_corners(d, tol)
-    i = hull.vertices  # counter-clockwise
-    j = np.roll(i, -1)
-    det = a[i] * b[j] - a[j] * b[i]  # consecutive edges of the polygon: never parallel
-    u = (b[i] * c[j] - c[i] * b[j]) / det
-    v = (a[j] * c[i] - a[i] * c[j]) / det
-    rays = centre[None, :] + u[:, None] * e1[None, :] + v[:, None] * e2[None, :]
-    rays /= row_norms(rays)[:, None]
-    cos_tol = math.cos(math.radians(tol))
-    keep: list[int] = []
-    for k, r in enumerate(rays.tolist()):
-        if not keep or dot3(r, last) < cos_tol:
-            keep.append(k)
-            last = r
-    if len(keep) > 1 and dot3(last, rays[keep[0]].tolist()) >= cos_tol:
-        keep.pop()
-    return rays[keep]
 
 
 def antipodal_pairs(d: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:

@@ -20,7 +20,8 @@ import numpy as np
 
 from ..tolerances import BARYCENTRIC_EPS, ZERO_LENGTH
 from .axes import antipodal_axes_plain, classify_about_axis, classify_two_axes, confirm_empty
-from .cones import min_norm_point, min_norm_simplex, polygon_corners
+from .cones import min_norm_point, min_norm_simplex
+from .corners import polygon_corners
 from .grouping import Grouping, plain_groups
 from .planar import classify_planar, planar_from_members
 from .vectors import canonical_sign, cross3, dot3, sub3
@@ -104,8 +105,8 @@ def _spatial(d: list, tol: float, cos_tol: float, sin_tol: float):
         p, active = simplex = min_norm_simplex(d)
         margin = math.sqrt(dot3(p, p))
         if margin > sin_tol:
-            corners = polygon_corners(d, tol)
-            return "3d-f", {"centre": _scaled(p, 1.0 / margin), "corners": corners}, \
+            centre = _scaled(p, 1.0 / margin)
+            return "3d-f", {"centre": centre, "corners": polygon_corners(d, centre, tol)}, \
                 math.degrees(math.asin(min(margin, 1.0)))
         if margin > ZERO_LENGTH:
             return "3d-h", {"direction": _scaled(p, 1.0 / margin)}, None
