@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 import math
-from array import array
 from dataclasses import dataclass
 from functools import cached_property
-from itertools import chain
 
 import numpy as np
 
@@ -180,43 +178,45 @@ def grouping_of(unit: np.ndarray, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> G
     return _ordered(unit, labels, count)
 
 
+#: Added to a coordinate of at most 1 in size, rounds it to a multiple of 2^-23.
+_GRID = 2.0 ** 29
+
+
 def plain_groups(rows: list, cos_tol: float, cos_link: float, unit: np.ndarray | None = None
                  ) -> tuple[list, list, list, bool] | None:
     """The groups of few unit directions (``rows``: lists of three floats;
     ``unit``, the same as an array, where the caller has it) in plain floats:
     labels, directions (tuples) and counts, as :class:`Grouping` holds them,
     and whether any group holds directions that are not repeats of one (equal
-    in single precision); ``None`` when a component is wider than the
+    to about 1e-7); ``None`` when a component is wider than the
     tolerance (the general path splits it). ``cos_link`` is the cosine of
     twice the tolerance."""
     # Repeats (the points of one face, the same normal scaled) are linked once:
-    # rows equal in single precision are within 1e-7 of each other (the array
-    # module rounds as numpy's float32 does, without a ufunc's cost per call).
-    single = iter(array("f", chain.from_iterable(rows)).tolist())
+    # rows whose coordinates round to one multiple of 2^-23 (about 1e-7) are
+    # one slot. Adding 2^29 rounds so, in one addition a coordinate; rows that
+    # straddle a rounding boundary are linked below instead.
     slot: dict[tuple, int] = {}
-    of, distinct, counts, repeats = [], [], [], []
-    for key, row in zip(zip(single, single, single), rows):
-        c = slot.get(key)
-        if c is None:
-            c = slot[key] = len(distinct)
-            distinct.append(row)
-            counts.append(1)
-        else:
+    of = [slot.setdefault((x + _GRID, y + _GRID, z + _GRID), len(slot)) for x, y, z in rows]
+    k = len(slot)
+    if k == len(rows):
+        links = _linked_pairs(rows, cos_link, unit)
+        if not links:  # every group a single direction
+            return list(range(k)), [tuple(r) for r in rows], [1] * k, False
+        sums, counts = rows, [1] * k
+    else:
+        distinct, sums, counts = [None] * k, [None] * k, [0] * k
+        for c, row in zip(of, rows):
+            t = sums[c]
+            if t is None:
+                distinct[c], sums[c] = row, list(row)
+            else:
+                t[0] += row[0]
+                t[1] += row[1]
+                t[2] += row[2]
             counts[c] += 1
-            repeats.append((c, row))
-        of.append(c)
-    sums = [list(r) for r in distinct] if repeats else distinct
-    for c, (x, y, z) in repeats:
-        s = sums[c]
-        s[0] += x
-        s[1] += y
-        s[2] += z
-    k = len(distinct)
-    links = _linked_pairs(distinct, cos_link, unit if k == len(rows) else None)
-    if not links:  # every group a direction and its repeats: no group is wider than 1e-7
-        if not repeats:
-            return list(range(k)), [tuple(r) for r in rows], counts, False
-        return (*_ordered_plain(of, sums, counts), False)
+        links = _linked_pairs(distinct, cos_link)
+        if not links:  # every group a direction and its repeats: no group is wider than 1e-7
+            return (*_ordered_plain(of, sums, counts), False)
     root = list(range(k))  # each distinct direction's smallest linked one
     for a, b in links:
         u, v = _root(root, a), _root(root, b)
