@@ -137,6 +137,8 @@ def classify_two_axes(d, axes: list, sin_tol: float):
         s = [a * x + b * y + c * z for x, y, z in (d.tolist() if isinstance(d, np.ndarray) else d)]
         w = np.array(w)
     else:
+        if _pinned_by_three(axes, sin_tol):
+            return "3d-i", {}, None
         a = np.array(axes)
         w = np.linalg.eigh(a.T @ a)[1][:, 0]
         if np.abs(a @ w).max() > sin_tol:
@@ -147,3 +149,14 @@ def classify_two_axes(d, axes: list, sin_tol: float):
     if max(s) <= sin_tol:
         return "3d-h", {"direction": -w}, None
     return confirm_empty(d, sin_tol)  # axes close to each other fix their plane poorly
+
+
+def _pinned_by_three(axes: list, sin_tol: float) -> bool:
+    """Whether the first two axes and another are too far from coplanar for
+    any plane to pass within the tolerance of all three: axes all within
+    ``sin_tol`` of a plane have triple products of at most
+    ``3 sin_tol (1 + sin_tol)``, so a larger one proves that the fitted plane
+    misses one (3d-i) without the fit. ``axes``: (3,) arrays or tuples."""
+    n = cross3(tuple(axes[0]), tuple(axes[1]))
+    bound = 3.0 * sin_tol * (1.0 + sin_tol)
+    return any(abs(dot3(n, tuple(u))) > bound for u in axes[2:])
