@@ -269,10 +269,13 @@ def classify(normals, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> Classificatio
     grouping, name, directions, margin, dirs = few or _classify_general(unit, tol)
     _verify(name, directions, dirs, tol)
     info = RELATIONS[name]
-    result = Classification(name=name, dim=info.dim, lin=info.lin, region=info.region,
-                            directions={k: v if isinstance(v, np.ndarray) else np.array(v)
-                                        for k, v in directions.items()},
-                            grouping=grouping, margin_deg=margin, tolerance_deg=tol)
+    # Every field set directly: a frozen dataclass's __init__ sets each through
+    # object.__setattr__, a twentieth of a small set's call.
+    result = object.__new__(Classification)
+    result.__dict__.update(name=name, dim=info.dim, lin=info.lin, region=info.region,
+                           directions={k: v if isinstance(v, np.ndarray) else np.array(v)
+                                       for k, v in directions.items()},
+                           grouping=grouping, margin_deg=margin, tolerance_deg=tol)
     log.debug("classified %d normals in %d groups as %s", n, len(dirs), name)
     return result
 

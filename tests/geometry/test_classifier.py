@@ -257,3 +257,16 @@ def test_extreme_lengths_classify(scale):
 def test_check_normals_normalises():
     u = check_normals([[0, 0, 3], [4, 0, 0]])
     np.testing.assert_allclose(np.linalg.norm(u, axis=1), 1.0)
+
+
+def test_a_classification_is_a_whole_frozen_dataclass():
+    """classify sets the fields directly (quicker than __init__): every field,
+    and nothing else, and the result stays immutable."""
+    import dataclasses
+
+    for normals in ([], [[0, 0, 1]], [[1, 0, 0], [0, 1, 0], [0, 0, 1]]):
+        r = classify(normals)
+        assert set(vars(r)) == {f.name for f in dataclasses.fields(r)}
+        assert r == dataclasses.replace(r)
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            r.name = "3d-s"
