@@ -9,7 +9,7 @@ import math
 import numpy as np
 
 from ..tolerances import BARYCENTRIC_EPS, ZERO_LENGTH
-from .vectors import cross3, cross_rows, dot3, row_norms, sub3
+from .vectors import cross_rows, dot3, row_norms
 
 __all__ = ["min_norm_point", "min_norm_simplex", "deepest_facet_direction", "antipodal_pairs", "pairs", "tetrahedron_depth", "surrounds_origin"]
 
@@ -124,18 +124,21 @@ def min_norm_simplex(p, max_iter: int = 100) -> tuple[tuple, list[int]]:
     """:func:`min_norm_point` as a tuple, with the indices of the points of the
     last active simplex: the origin lies inside it when the point is zero and
     four are active, on it when fewer are."""
-    many = len(p) > _PLAIN_LIMIT  # then the passes over every point are numpy's
-    if many:
+    if len(p) > _PLAIN_LIMIT:  # the passes over every point are numpy's
         p = np.asarray(p)
         pts = _PointRows(p)
+        first = int(np.argmin(np.einsum("ij,ij->i", p, p)))
+        farthest = lambda x: int(np.argmin(p @ np.array(x)))  # noqa: E731
     else:
         pts = p if isinstance(p, list) else [tuple(r) for r in p.tolist()]
-    eps = ZERO_LENGTH
-    if many:
-        first = int(np.argmin(np.einsum("ij,ij->i", p, p)))
-    else:
         sq = [a * a + b * b + c * c for a, b, c in pts]
-        first = min(range(len(pts)), key=sq.__getitem__)
+        first = sq.index(min(sq))
+
+        def farthest(x):
+            u, v, w = x
+            dots = [a * u + b * v + c * w for a, b, c in pts]
+            return dots.index(min(dots))
+    eps = ZERO_LENGTH
     active = [first]
     w = [1.0]
     for _ in range(max_iter):
@@ -143,13 +146,8 @@ def min_norm_simplex(p, max_iter: int = 100) -> tuple[tuple, list[int]]:
         xx = x[0] * x[0] + x[1] * x[1] + x[2] * x[2]
         if xx <= eps:
             return (0.0, 0.0, 0.0), active
-        if many:
-            dots = p @ np.array(x)
-            j = int(np.argmin(dots))
-        else:
-            dots = [a * x[0] + b * x[1] + c * x[2] for a, b, c in pts]
-            j = min(range(len(pts)), key=dots.__getitem__)
-        if xx - dots[j] <= ZERO_LENGTH * max(1.0, xx) or j in active:
+        j = farthest(x)
+        if xx - dot3(pts[j], x) <= ZERO_LENGTH * max(1.0, xx) or j in active:
             return x, active
         active.append(j)
         w.append(0.0)
@@ -177,10 +175,12 @@ def tetrahedron_depth(tetra: list) -> float:
     one or an origin outside."""
     depth = math.inf
     for k in range(4):
-        p, a, b, c = (tetra[(k + m) % 4] for m in range(4))
-        n = cross3(sub3(b, a), sub3(c, a))
-        length = math.sqrt(dot3(n, n))
-        origin, vertex = -dot3(a, n), dot3(sub3(p, a), n)  # the two sides of the face p is opposite
+        (px, py, pz), (ax, ay, az), (bx, by, bz), (cx, cy, cz) = (tetra[(k + m) % 4] for m in range(4))
+        ux, uy, uz, vx, vy, vz = bx - ax, by - ay, bz - az, cx - ax, cy - ay, cz - az
+        nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
+        length = math.sqrt(nx * nx + ny * ny + nz * nz)
+        origin = -(ax * nx + ay * ny + az * nz)  # the two sides of the face p is opposite
+        vertex = (px - ax) * nx + (py - ay) * ny + (pz - az) * nz
         if length <= ZERO_LENGTH or origin * vertex <= 0.0:
             return 0.0
         depth = min(depth, abs(origin) / length)
@@ -241,34 +241,42 @@ def _affine_min_norm_weights(q):
     k = len(q)
     if k == 1:
         return [1.0]
+    (ax, ay, az), (bx, by, bz) = q[0], q[1]
+    ux, uy, uz = bx - ax, by - ay, bz - az
     if k == 2:
-        d = sub3(q[1], q[0])
-        dd = dot3(d, d)
+        dd = ux * ux + uy * uy + uz * uz
         if dd <= DEGENERATE_SQ:
             return None
-        t = -dot3(q[0], d) / dd
+        t = -(ax * ux + ay * uy + az * uz) / dd
         return [1.0 - t, t]
+    cx, cy, cz = q[2]
+    vx, vy, vz = cx - ax, cy - ay, cz - az
     if k == 3:
-        e1, e2 = sub3(q[1], q[0]), sub3(q[2], q[0])
-        n = cross3(e1, e2)
-        nn = dot3(n, n)
+        nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
+        nn = nx * nx + ny * ny + nz * nz
         if nn <= DEGENERATE_SQ:
             return None
-        # Projection of the origin on the plane, then barycentric coordinates.
-        s = dot3(n, q[0]) / nn
-        x = (n[0] * s, n[1] * s, n[2] * s)
-        w1 = dot3(cross3(sub3(q[2], x), sub3(q[0], x)), n) / nn
-        w2 = dot3(cross3(sub3(q[0], x), sub3(q[1], x)), n) / nn
+        # The origin's projection x on the plane, then its barycentric coordinates.
+        s = (nx * ax + ny * ay + nz * az) / nn
+        x, y, z = nx * s, ny * s, nz * s
+        w1 = _triple(cx - x, cy - y, cz - z, ax - x, ay - y, az - z, nx, ny, nz) / nn
+        w2 = _triple(ax - x, ay - y, az - z, bx - x, by - y, bz - z, nx, ny, nz) / nn
         return [1.0 - w1 - w2, w1, w2]
-    a, b, c, d = q
-    vol = dot3(sub3(b, a), cross3(sub3(c, a), sub3(d, a)))
+    dx, dy, dz = q[3]
+    ex, ey, ez = dx - ax, dy - ay, dz - az
+    vol = _triple(vx, vy, vz, ex, ey, ez, ux, uy, uz)
     if abs(vol) <= DEGENERATE_VOLUME:
         return None
     # Barycentric coordinates of the origin in the tetrahedron.
-    wb = dot3(sub3((0.0, 0.0, 0.0), a), cross3(sub3(c, a), sub3(d, a))) / vol
-    wc = dot3(sub3(b, a), cross3(sub3((0.0, 0.0, 0.0), a), sub3(d, a))) / vol
-    wd = dot3(sub3(b, a), cross3(sub3(c, a), sub3((0.0, 0.0, 0.0), a))) / vol
+    wb = _triple(vx, vy, vz, ex, ey, ez, -ax, -ay, -az) / vol
+    wc = _triple(-ax, -ay, -az, ex, ey, ez, ux, uy, uz) / vol
+    wd = _triple(vx, vy, vz, -ax, -ay, -az, ux, uy, uz) / vol
     return [1.0 - wb - wc - wd, wb, wc, wd]
+
+
+def _triple(ax, ay, az, bx, by, bz, cx, cy, cz) -> float:
+    """``(a x b) . c``."""
+    return (ay * bz - az * by) * cx + (az * bx - ax * bz) * cy + (ax * by - ay * bx) * cz
 
 
 @functools.lru_cache(maxsize=64)
