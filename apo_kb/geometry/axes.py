@@ -46,14 +46,7 @@ def antipodal_axes(d: np.ndarray, tol: float) -> list[np.ndarray]:
     cos_tol = math.cos(math.radians(tol))
     if len(d) <= _PAIRS_PLAIN:
         return [np.array(u) for u in antipodal_axes_plain(d.tolist(), cos_tol)]
-    mean = d.sum(axis=0)
-    # All within 90 - tol / 2 degrees of one direction (a cap): no two are within tol of opposite.
-    if float((d @ mean).min()) > math.sin(math.radians(tol / 2.0)) * math.sqrt(float(mean @ mean)):
-        return []
-    if len(d) <= FEW:
-        i, j = pairs(len(d))
-    else:
-        i, j = antipodal_pairs(d, tol)
+    i, j = _candidate_pairs(d, tol)
     if not len(i):
         return []
     hits = np.flatnonzero(np.einsum("ij,ij->i", d[i], d[j]) <= -cos_tol)
@@ -70,6 +63,27 @@ def antipodal_axes(d: np.ndarray, tol: float) -> list[np.ndarray]:
         if all(abs(float(u @ w)) < cos_tol for w in axes):
             axes.append(u)
     return axes
+
+
+def _candidate_pairs(d: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """Index pairs ``i < j`` (sorted) that hold every pair of directions within
+    ``tol`` of opposite. Such a pair has ``|d_i + d_j| <= r = 2 sin(tol / 2)``,
+    so along any unit ``m`` both lie where ``d . m <= r - min(d . m)``: along
+    the directions' mean, nowhere for a cap, a band along a hemisphere's rim;
+    only that band is searched."""
+    mean = d.sum(axis=0)
+    norm = math.sqrt(float(mean @ mean))
+    band = np.arange(len(d))
+    if norm > 0.0:
+        s = d @ (mean / norm)
+        band = np.flatnonzero(s <= 2.0 * math.sin(math.radians(tol / 2.0)) - float(s.min()))
+    if len(band) < 2:
+        return band[:0], band[:0]
+    if len(band) <= FEW:
+        i, j = pairs(len(band))
+    else:
+        i, j = antipodal_pairs(d[band] if len(band) < len(d) else d, tol)
+    return band[i], band[j]
 
 
 #: Up to this many directions the pairs are looped over in plain floats (120

@@ -153,9 +153,10 @@ def grouping_of(unit: np.ndarray, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> G
             return Grouping(labels, means, counts[order])
     else:
         labels = linked_components(unit, tolerance_deg)
-    _, labels = np.unique(labels, return_inverse=True)
-    labels = labels.reshape(-1)
-    count = int(labels.max()) + 1
+    used = np.zeros(n, dtype=np.intp)  # labels (smallest members) numbered in order, without a sort
+    used[labels] = 1
+    number = np.cumsum(used) - 1
+    labels, count = number[labels], int(number[-1]) + 1
     means = _unit_rows(_sums(labels, unit, count))
     wide = np.zeros(count, dtype=bool)
     wide[labels[np.einsum("ij,ij->i", unit, means[labels]) < cos_tol]] = True

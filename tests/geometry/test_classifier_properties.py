@@ -3,6 +3,7 @@ not depend on the frame, the order, repeats, lengths, or noise within the tolera
 and its region's directions move with the frame."""
 
 import numpy as np
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
@@ -89,16 +90,48 @@ def test_a_ball_of_directions_in_any_frame_is_proved_empty(q, n):
     assert not surrounds_origin(half, 0.0)
 
 
-@given(seed=st.integers(0, 2**16), half=st.floats(45.0, 95.0), tol=st.floats(0.01, 5.0), n=st.integers(20, 300))
-def test_antipodal_axes_are_found_exactly_when_some_pair_is_within_the_tolerance_of_opposite(seed, half, tol, n):
-    # Caps up to and beyond a hemisphere: the shortcut for a cap must not drop a pair.
+@given(seed=st.integers(0, 2**16), half=st.floats(45.0, 95.0), tol=st.floats(0.01, 5.0), n=st.integers(20, 600),
+       rim=st.booleans())
+def test_antipodal_axes_are_found_exactly_when_some_pair_is_within_the_tolerance_of_opposite(seed, half, tol, n, rim):
+    # Caps up to and beyond a hemisphere, with and without a crowded rim: the
+    # search only along the band where pairs can lie must not drop one.
     rng = np.random.default_rng(seed)
     axis = rng.normal(size=3)
     axis /= np.linalg.norm(axis)
     d = rng.normal(size=(n, 3))
+    if rim:
+        d -= 0.98 * np.outer(d @ axis, axis)
     d /= np.linalg.norm(d, axis=1)[:, None]
     d = d[d @ axis >= np.cos(np.radians(half))]
     if len(d) < 2:
         return
-    brute = bool((d @ d.T <= -np.cos(np.radians(tol))).any())
-    assert bool(antipodal_axes(d, tol)) == brute
+    cos_tol = np.cos(np.radians(tol))
+    i, j = np.nonzero(np.triu(d @ d.T <= -cos_tol, 1))
+    found = np.array(antipodal_axes(d, tol)).reshape(-1, 3)
+    assert bool(len(found)) == bool(len(i))
+    if len(i):  # every pair's axis within the tolerance of an axis found, and each found one a pair's
+        brute = d[i] - d[j]
+        brute /= np.linalg.norm(brute, axis=1)[:, None]
+        assert (np.abs(brute @ found.T).max(axis=1) >= cos_tol - 1e-12).all()
+        assert (np.abs(found @ brute.T).max(axis=1) >= 1 - 1e-12).all()
+
+
+@pytest.mark.parametrize("rim_count", [10, 400])
+def test_a_pair_tilted_towards_the_mean_by_half_the_tolerance_is_antipodal(rim_count):
+    """Two normals 0.99 tol/2 above a cap's rim, on opposite sides, are within
+    tol of opposite; the cap's lowest normal is 0.5 degrees up: the band that
+    holds every pair reaches from there to r - 0.5 degrees, not half as far."""
+    rng = np.random.default_rng(rim_count)
+    tol = 2.0
+
+    def at(elevation_deg, azimuth_deg):
+        e, a = np.radians(elevation_deg), np.radians(azimuth_deg)
+        return np.stack([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e) * np.ones_like(a)], axis=-1)
+
+    others = at(rng.uniform(0.5, 80.0, rim_count), rng.uniform(30.0, 150.0, rim_count))
+    others[0] = at(0.5, 90.0)
+    pair = at(np.array([0.99 * tol / 2] * 2), np.array([0.0, 180.0]))
+    for q in [np.eye(3), rotation(rng.normal(size=4))]:
+        d = np.vstack([others, pair]) @ q.T
+        axes = antipodal_axes(d, tol)
+        assert len(axes) == 1 and abs(float(axes[0] @ q[:, 0])) > np.cos(np.radians(tol))
