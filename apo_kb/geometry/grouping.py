@@ -285,19 +285,15 @@ def _root(root: list, k: int) -> int:
 def _ordered(unit: np.ndarray, labels: np.ndarray, count: int) -> Grouping:
     """Groups renumbered by decreasing count, then first member (labels
     without members dropped)."""
+    n = len(labels)
     counts = np.bincount(labels, minlength=count)
-    if not counts.all():
-        _, labels = np.unique(labels, return_inverse=True)
-        labels = labels.reshape(-1)
-        count = int(labels.max()) + 1
-        counts = np.bincount(labels, minlength=count)
-    first = np.full(count, len(labels), dtype=np.intp)
-    np.minimum.at(first, labels, np.arange(len(labels)))
-    order = np.lexsort((first, -counts))
+    first = np.full(count, n, dtype=np.int64)
+    np.minimum.at(first, labels, np.arange(n))
+    used = np.flatnonzero(counts)
+    order = used[np.argsort(first[used] - counts[used].astype(np.int64) * (n + 1))]  # first is below n + 1
     rank = np.empty(count, dtype=np.intp)
-    rank[order] = np.arange(count)
-    labels = rank[labels]
-    return Grouping(labels, _unit_rows(_sums(labels, unit, count)), counts[order])
+    rank[order] = np.arange(len(order))
+    return Grouping(rank[labels], _unit_rows(_sums(labels, unit, count)[order]), counts[order])
 
 
 def _unit_rows(a: np.ndarray) -> np.ndarray:
