@@ -157,10 +157,11 @@ def classify_two_axes(d, axes: list, sin_tol: float):
         w = np.linalg.eigh(a.T @ a)[1][:, 0]
         if np.abs(a @ w).max() > sin_tol:
             return "3d-i", {}, None  # three independent axes pin every direction
-        s = (np.asarray(d) @ w).tolist()
-    if min(s) >= -sin_tol:
+        s = np.asarray(d) @ w
+    lo, hi = (float(s.min()), float(s.max())) if isinstance(s, np.ndarray) else (min(s), max(s))
+    if lo >= -sin_tol:
         return "3d-h", {"direction": w}, None
-    if max(s) <= sin_tol:
+    if hi <= sin_tol:
         return "3d-h", {"direction": -w}, None
     return confirm_empty(d, sin_tol)  # axes close to each other fix their plane poorly
 
@@ -173,4 +174,6 @@ def _pinned_by_three(axes: list, sin_tol: float) -> bool:
     misses one (3d-i) without the fit. ``axes``: (3,) arrays or tuples."""
     n = cross3(tuple(axes[0]), tuple(axes[1]))
     bound = 3.0 * sin_tol * (1.0 + sin_tol)
+    if len(axes) > _PAIRS_PLAIN:
+        return float(np.abs(np.array(axes[2:]) @ np.array(n)).max()) > bound
     return any(abs(dot3(n, tuple(u))) > bound for u in axes[2:])
