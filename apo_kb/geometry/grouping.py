@@ -259,9 +259,9 @@ def _ordered_plain(of: list, sums: list, counts: list) -> tuple[list, list, list
 
 def _linked_pairs(rows: list, cos_link: float, d: np.ndarray | None = None) -> list[tuple[int, int]]:
     """Pairs ``a < b`` of rows with ``rows[a] . rows[b] >= cos_link``: in plain
-    floats for up to six rows (15 pairs), else from one product matrix (of
+    floats for up to eight rows (28 pairs), else from one product matrix (of
     ``d``, the rows as an array, where the caller has it)."""
-    if len(rows) > 6:
+    if len(rows) > 8:
         d = np.array(rows) if d is None else d
         close = d @ d.T >= cos_link
         if np.count_nonzero(close) == len(d):  # the diagonal alone: the common case
