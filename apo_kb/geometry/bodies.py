@@ -186,6 +186,39 @@ class Body:
         p0, p1 = self.vertices[start[i]], self.vertices[end[i]]
         return p0, p1 - p0, np.stack([f[i], f[i + 1]], axis=1), n1[keep] + n2[keep]
 
+    def convex_creases(self, angle_deg: float) -> tuple:
+        """The convex edges where two different surfaces of any kind meet at
+        more than the angle (a hole's rim, a groove's edges, a box's edges),
+        body frame: ``(ends (e, 2) int, faces (e, 2) int, normals (e, 2, 3))``,
+        the two vertices, the two surfaces, and the outward normals of the two
+        triangles at each edge. Found once for each angle: each edge is the
+        side of exactly two triangles of a closed mesh."""
+        cache = self.__dict__.setdefault("_convex_creases", {})
+        if angle_deg not in cache:
+            cache[angle_deg] = self._find_convex_creases(angle_deg)
+        return cache[angle_deg]
+
+    def _find_convex_creases(self, angle_deg: float) -> tuple:
+        tri, n = self.triangles, len(self.vertices)
+        a, b = tri.reshape(-1), np.roll(tri, -1, axis=1).reshape(-1)
+        opposite = np.roll(tri, -2, axis=1).reshape(-1)  # each side's third vertex
+        owner = np.repeat(np.arange(len(tri)), 3)
+        key = np.minimum(a, b).astype(np.int64) * n + np.maximum(a, b)
+        order = np.argsort(key, kind="stable")
+        key = key[order]
+        pair = np.flatnonzero(key[1:] == key[:-1])  # the two sides of one edge are adjacent once sorted
+        i, j = order[pair], order[pair + 1]
+        fi, fj = self.tri_surface[owner[i]], self.tri_surface[owner[j]]
+        normals = self.triangle_normals()
+        ni, nj = normals[owner[i]], normals[owner[j]]
+        v = self.vertices
+        sharp = np.einsum("ij,ij->i", ni, nj) < math.cos(math.radians(angle_deg))
+        convex = np.einsum("ij,ij->i", ni, v[opposite[j]] - v[a[i]]) < 0.0  # the other triangle falls away
+        keep = (fi != fj) & sharp & convex
+        i, j = i[keep], j[keep]
+        return (np.stack([a[i], b[i]], axis=1), np.stack([fi[keep], fj[keep]], axis=1),
+                np.stack([ni[keep], nj[keep]], axis=1))
+
     def surface(self, name: str) -> GlobalSurface:
         for s in self.surfaces:
             if s.name == name:

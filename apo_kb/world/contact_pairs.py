@@ -186,6 +186,8 @@ def _polygon(tri2d):
     for t in tri2d:
         area = (t[1, 0] - t[0, 0]) * (t[2, 1] - t[0, 1]) - (t[2, 0] - t[0, 0]) * (t[1, 1] - t[0, 1])
         polys.append(t.tolist() if area > 0 else t[::-1].tolist())
+    if hasattr(mf.CrossSection, "non_zero"):  # manifold3d 4: the fill rule is a constructor
+        return mf.CrossSection.non_zero(polys)
     return mf.CrossSection(polys, mf.FillRule.NonZero)
 
 

@@ -21,6 +21,7 @@ from ..geometry.vectors import json_rounded
 from ..tolerances import ZERO_LENGTH
 from .contact_pairs import FLAT_KINDS, surface_contact
 from .corner_contacts import corners_on_faces, creases, edges_across_edges
+from .rim_contacts import ROUND_KINDS, creases_on_rounds
 
 __all__ = ["Contact", "ContactReport", "find_contacts", "manipulated_id"]
 
@@ -239,7 +240,8 @@ def _pair_contacts(world, m, env, kb, cache: dict) -> list[Contact]:
             if c is not None:
                 kind, normals, area = c
                 out.append(_describe(env.id, ms, es, kind, normals, area, kb))
-    return out + _corner_contacts(world, m, env, kb, out, cache)
+    out += _corner_contacts(world, m, env, kb, out, cache)
+    return out + _rim_contacts(world, m, env, kb, out)
 
 
 def _corner_contacts(world, m, env, kb, found, cache: dict) -> list[Contact]:
@@ -263,6 +265,23 @@ def _corner_contacts(world, m, env, kb, found, cache: dict) -> list[Contact]:
     mine, theirs = (_creases_of(o, tol.angle_deg, cache).without(busy) for o in (m, env))
     for ms, es, normal in edges_across_edges(mine, theirs, tol.distance, tol.angle_deg):
         out.append(_describe(env.id, ms, es, "point", normal[None, :], 0.0, kb))
+    return out
+
+
+def _rim_contacts(world, m, env, kb, found) -> list[Contact]:
+    """Creases of either object on a convex sphere or cylinder of the other
+    (world/rim_contacts.py: a ball on a hole's rim), where the round surface
+    touches neither of the crease's faces already."""
+    tol = world.tolerances
+    busy = {pair for c in found for pair in ((id(c.manipulated_surface), id(c.environment_surface)),
+                                              (id(c.environment_surface), id(c.manipulated_surface)))}
+    out = []
+    for crease_obj, round_obj, into_round in ((env, m, True), (m, env, False)):
+        rounds = [s for s in round_obj.world_surfaces if s.kind in ROUND_KINDS and s.convex]
+        for r, face, kind, normals in creases_on_rounds(crease_obj, round_obj, rounds, busy, tol.distance,
+                                                        tol.angle_deg, into_round):
+            ms, es = (r, face) if into_round else (face, r)
+            out.append(_describe(env.id, ms, es, kind, normals, 0.0, kb))
     return out
 
 

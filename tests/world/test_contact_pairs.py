@@ -149,8 +149,11 @@ def test_a_bar_in_a_pulley_groove_touches_along_a_half_circle_either_way_round()
 
 
 @pytest.mark.parametrize("radius, lift, kinds", [
-    (6, 2.5, []),          # lifted beyond the distance tolerance (2 mm)
-    (5, 3.5, []),          # thinner, 2.5 mm above its seat at the bottom
+    # lifted beyond the distance tolerance (2 mm) from the groove, but within
+    # it of the groove's two rims (0.52 mm off): the rims' points
+    (6, 2.5, ["rim", "rim"]),
+    (6, 5.5, []),          # 2.1 mm above the rims
+    (5, 3.5, ["rim", "rim"]),  # thinner, 2.5 mm above its seat at the bottom, 1.95 mm from the rims
     (5, 0.0, ["point"]),   # thinner, 1 mm above its seat: within the tolerance, a point at the bottom
     (5, -1.0, ["point"]),  # thinner, seated
     (4, -2.0, ["point"]),
@@ -163,8 +166,11 @@ def test_a_lifted_or_thinner_bar_in_the_groove(radius, lift, kinds, tmp_path):
                         "rpy: [0, 90, 0]}")
     (tmp_path / "s.yaml").write_text(text)
     report = contacts(load_scene(tmp_path / "s.yaml", KB), kb=KB)
-    assert [c.kind for c in report.contacts if c.environment == "pulley"] == kinds
-    if kinds:
+    found = [c for c in report.contacts if c.environment == "pulley"]
+    assert [c.kind if abs(c.normals[0][2]) > 0.999 else "rim" for c in found] == kinds
+    if kinds == ["rim", "rim"]:  # either side of the groove, a point each
+        assert [c.kind for c in found] == ["point"] * 2 and report.relation.name == "3d-c"
+    elif kinds:
         assert report.relation.name == "3d-a" and report.contacts[0].pair == "PC-HY"
         np.testing.assert_allclose(report.contacts[0].mean_normal, [0, 0, 1], atol=1e-9)
 

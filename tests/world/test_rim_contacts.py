@@ -1,0 +1,106 @@
+"""Creases on round surfaces: a ball on a hole's rim, a bar on a groove's rims,
+a ball against a step's edge, a block's edge along a bar."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from apo_kb import contacts, load_kb, load_scene
+from apo_kb.geometry.poses import matrix_from_rpy_deg
+from helpers import SCENES
+
+KB = load_kb()
+CURVED = SCENES / "curved"
+
+
+def moved(path, rpy=(0, 0, 0), shift=(0, 0, 0), lift=None):
+    """The scene moved rigidly as a whole; ``lift`` raises the manipulated object first."""
+    world = load_scene(path, KB)
+    if lift is not None:
+        o = world.object(world.manipulated)
+        t = o.object2world.copy()
+        t[2, 3] += lift
+        o.object2world = t
+    t = np.eye(4)
+    t[:3, :3], t[:3, 3] = matrix_from_rpy_deg(rpy), shift
+    for o in world.objects.values():
+        o.object2world = t @ o.object2world
+    return world, t[:3, :3]
+
+
+frames = st.tuples(st.tuples(*[st.floats(-180, 180)] * 3), st.tuples(*[st.floats(-300, 300)] * 3))
+
+
+@settings(max_examples=10, deadline=None, derandomize=True)
+@given(frame=frames)
+def test_a_ball_on_a_holes_rim_touches_it_all_round(frame):
+    """Radius 15 on a rim of radius 10: every normal 41.8 degrees from the
+    hole's axis, a whole circle of them, so the ball can lift within 48.2."""
+    world, rot = moved(CURVED / "ball_on_hole_rim.yaml", *frame)
+    report = contacts(world, kb=KB)
+    (c,) = report.contacts
+    assert (c.environment, c.kind, c.pair) == ("plate", "line", "PE-PL")
+    up = rot @ [0, 0, 1.0]
+    np.testing.assert_allclose(c.normals @ up, math.sqrt(15**2 - 10**2) / 15, atol=1e-3)
+    around = np.degrees(np.arctan2(c.normals @ (rot @ [0, 1.0, 0]), c.normals @ (rot @ [1.0, 0, 0])))
+    assert len(c.normals) >= 300 and np.ptp(around) > 355
+    assert report.relation.name == "3d-f"
+    np.testing.assert_allclose(report.relation.centre, up, atol=1e-3)
+    assert report.relation.margin_deg == pytest.approx(90 - math.degrees(math.acos(11.1803 / 15)), abs=0.1)
+
+
+def test_a_ball_lifted_off_the_rim_touches_nothing_and_one_off_centre_touches_one_side():
+    world, _ = moved(CURVED / "ball_on_hole_rim.yaml", lift=3.0)
+    assert contacts(world, kb=KB).contacts == ()
+    world = load_scene(CURVED / "ball_on_hole_rim.yaml", KB)
+    ball = world.object("ball")
+    t = ball.object2world.copy()
+    t[:3, 3] += [4.0, 0.0, 3.0]  # against the rim on +x only: the rim's nearest point
+    ball.object2world = t
+    (c,) = contacts(world, kb=KB).contacts
+    assert c.kind == "point" and len(c.normals) == 1
+    toward = t[:3, 3] - [10.0, 0.0, 70.0]  # from the rim's nearest point, at +x, to the ball's centre
+    np.testing.assert_allclose(c.normals[0], toward / np.linalg.norm(toward), atol=0.02)
+
+
+@settings(max_examples=10, deadline=None, derandomize=True)
+@given(frame=frames)
+def test_a_bar_thicker_than_a_groove_rests_on_its_two_rims(frame):
+    """Radius 8 on rims 12 apart: two points, normals 48.6 degrees either side
+    of up across the groove; the disc's outer edges, 1.6 mm off, are not
+    contacts (the face between them and the bar comes nearer)."""
+    world, rot = moved(CURVED / "thick_bar_on_groove_rims.yaml", *frame)
+    report = contacts(world, kb=KB)
+    assert sorted((c.environment, c.kind, c.pair) for c in report.contacts) == [("pulley", "point", "PC-HY")] * 2
+    got = sorted((rot.T @ c.normals[0]).round(4).tolist() for c in report.contacts)
+    np.testing.assert_allclose(got, [[0, -0.75, 0.6614], [0, 0.75, 0.6614]], atol=2e-3)
+    assert report.relation.name == "3d-c"
+    np.testing.assert_allclose(np.abs(report.relation.directions["edge_axis"]), np.abs(rot @ [1.0, 0, 0]), atol=1e-6)
+
+
+def test_a_ball_against_a_step_touches_its_edge():
+    report = contacts(load_scene(CURVED / "ball_against_step.yaml", KB), kb=KB)
+    by = {c.environment: c for c in report.contacts}
+    assert sorted(by) == ["step", "table"]
+    assert (by["step"].kind, by["step"].pair) == ("point", "PE-PL")
+    np.testing.assert_allclose(by["step"].normals[0], [-0.8, 0.0, 0.6], atol=1e-6)
+    assert report.relation.name == "3d-c"
+
+
+def test_a_block_balanced_on_a_bar_touches_it_along_its_edge():
+    report = contacts(load_scene(CURVED / "block_edge_on_bar.yaml", KB), kb=KB)
+    (c,) = report.contacts
+    assert (c.kind, c.pair) == ("line", "PL-PC")
+    np.testing.assert_allclose(c.normals[0], [0, 0, 1.0], atol=1e-6)  # out of the bar, into the block
+    assert report.relation.name == "3d-a"
+
+
+@pytest.mark.parametrize("name", ["bar_across_cradles.yaml", "bar_in_pulley_groove.yaml", "round_peg_through_hole.yaml",
+                                  "ball_in_socket.yaml"])
+def test_a_rim_of_a_surface_in_contact_adds_nothing(name):
+    """A bar in its cradle, a peg in its hole: the rims of the surfaces they
+    touch, and the corners where those rims end, are covered by those contacts."""
+    report = contacts(load_scene(CURVED / name, KB), kb=KB)
+    assert all(c.kind in ("curved", "face") for c in report.contacts), [(c.kind, c.pair) for c in report.contacts]
