@@ -14,14 +14,13 @@ from normal_sets import GENERATORS, disguise, random_rotation
 def extreme_rays(d, slack=1e-9):
     """Every ray d_i x d_j (either sense) that satisfies every constraint: the
     definition, in O(g^3)."""
-    out = []
-    for i in range(len(d)):
-        for j in range(i + 1, len(d)):
-            c = np.cross(d[i], d[j])
-            if np.linalg.norm(c) > 1e-12:
-                c = c / np.linalg.norm(c)
-                out += [s for s in (c, -c) if (d @ s).min() >= -slack]
-    return np.array(out).reshape(-1, 3)
+    i, j = np.triu_indices(len(d), 1)
+    c = np.cross(d[i], d[j])
+    length = np.linalg.norm(c, axis=1)
+    c = c[length > 1e-12] / length[length > 1e-12, None]
+    c = np.vstack([c, -c])
+    keep = np.concatenate([(part @ d.T).min(axis=1) >= -slack for part in np.array_split(c, 1 + len(c) // 4096)])
+    return c[keep]
 
 
 def assert_same_rays(found, expected, tol_deg):
