@@ -63,9 +63,10 @@ def test_a_rigid_motion_and_pose_noise_keep_the_relation(name, rpy, shift, seed)
     assert report.relation.name == rel
     got = [(c.environment, c.kind) for c in report.contacts]
     assert sorted(got) == sorted((e, k) for e, k, _ in want)
-    for c in report.contacts:
-        n = dict(((e, k), n) for e, k, n in want)[(c.environment, c.kind)]
-        assert float(c.mean_normal @ (t[:3, :3] @ np.array(n, float))) > np.cos(np.radians(0.5 + 1e-6))
+    for c in report.contacts:  # each within the noise of a normal wanted for its kind (a wedge has two)
+        near = max(float(c.mean_normal @ (t[:3, :3] @ np.array(n, float)))
+                   for e, k, n in want if (e, k) == (c.environment, c.kind))
+        assert near > np.cos(np.radians(0.5 + 1e-6))
 
 
 def _turn(axis, deg):
