@@ -55,7 +55,7 @@ def brute_force(world, kb):
     found = []
     for env in world.objects.values():
         if env.id != "block":
-            found.extend(_pair_contacts(world, m, env, kb))
+            found.extend(_pair_contacts(world, m, env, kb, {}))
     return found
 
 

@@ -103,7 +103,7 @@ class Clutter:
 
 def brute_force(world, kb):
     m = world.objects["block"]
-    return [c for env in world.objects.values() if env.id != "block" for c in _pair_contacts(world, m, env, kb)]
+    return [c for env in world.objects.values() if env.id != "block" for c in _pair_contacts(world, m, env, kb, {})]
 
 
 def table_clutter(kb, sizes, repeat):
