@@ -10,7 +10,7 @@ import numpy as np
 
 from ..tolerances import DEFAULT_ANGLE_DEG
 from .direction_links import linked_components
-from .vectors import PLAIN_LIMIT, json_rounded
+from .vectors import PLAIN_LIMIT, json_rounded, unit_rows
 
 __all__ = ["DirectionalGroup", "Grouping", "group_directions", "grouping_of", "plain_groups"]
 
@@ -148,7 +148,7 @@ def grouping_of(unit: np.ndarray, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> G
         rank = np.empty(n, dtype=np.intp)
         rank[first[order]] = np.arange(len(first))
         labels = rank[labels]
-        means = _unit_rows((labels[None, :] == np.arange(len(first))[:, None]) @ unit)
+        means = unit_rows((labels[None, :] == np.arange(len(first))[:, None]) @ unit)
         if (np.einsum("ij,ij->i", unit, means[labels]) >= cos_tol).all():  # no wide group: the common case
             return Grouping(labels, means, counts[order])
     else:
@@ -157,7 +157,7 @@ def grouping_of(unit: np.ndarray, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> G
     used[labels] = 1
     number = np.cumsum(used) - 1
     labels, count = number[labels], int(number[-1]) + 1
-    means = _unit_rows(_sums(labels, unit, count))
+    means = unit_rows(_sums(labels, unit, count))
     wide = np.zeros(count, dtype=bool)
     wide[labels[np.einsum("ij,ij->i", unit, means[labels]) < cos_tol]] = True
     if wide.any():
@@ -293,11 +293,7 @@ def _ordered(unit: np.ndarray, labels: np.ndarray, count: int) -> Grouping:
     order = used[np.argsort(first[used] - counts[used].astype(np.int64) * (n + 1))]  # first is below n + 1
     rank = np.empty(count, dtype=np.intp)
     rank[order] = np.arange(len(order))
-    return Grouping(rank[labels], _unit_rows(_sums(labels, unit, count)[order]), counts[order])
-
-
-def _unit_rows(a: np.ndarray) -> np.ndarray:
-    return a / np.sqrt(np.einsum("ij,ij->i", a, a))[:, None]
+    return Grouping(rank[labels], unit_rows(_sums(labels, unit, count)[order]), counts[order])
 
 
 def _sums(inverse: np.ndarray, unit: np.ndarray, count: int) -> np.ndarray:
@@ -338,7 +334,7 @@ def _split_farthest(pts: np.ndarray, cos_tol: float) -> np.ndarray:
     labels = _nearest_seed(pts, cos_tol, 1)
     while True:
         count = int(labels.max()) + 1
-        means = _unit_rows(_sums(labels, pts, count))
+        means = unit_rows(_sums(labels, pts, count))
         bad = np.unique(labels[np.einsum("ij,ij->i", pts, means[labels]) < cos_tol])
         if not len(bad):
             return labels
@@ -398,7 +394,7 @@ def _split_grid(pts: np.ndarray, tolerance_deg: float, part: np.ndarray) -> np.n
     _, cell = np.unique(key, return_inverse=True)
     cell = cell.reshape(-1)
     count = int(cell.max()) + 1
-    means = _unit_rows(_sums(cell, pts, count))
+    means = unit_rows(_sums(cell, pts, count))
     bad = np.unique(cell[np.einsum("ij,ij->i", pts, means[cell]) < cos_tol])
     for k in bad.tolist():
         idx = np.flatnonzero(cell == k)

@@ -68,6 +68,11 @@ def row_norms(a: np.ndarray) -> np.ndarray:
     return np.sqrt(np.einsum("ij,ij->i", a, a))
 
 
+def unit_rows(a: np.ndarray) -> np.ndarray:
+    """The rows of an (n, 3) array scaled to unit length (none may be zero)."""
+    return a / row_norms(a)[:, None]
+
+
 def canonical_sign(v) -> np.ndarray:
     """``v`` or ``-v``, unit, whichever has its largest-magnitude component positive:
     the one representative of an axis."""

@@ -23,7 +23,7 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 
-from ..geometry.vectors import row_norms
+from ..geometry.vectors import norm_vector, row_norms, unit_rows
 from .contact_pairs import on_facets
 
 __all__ = ["creases_on_rounds", "ROUND_KINDS"]
@@ -80,11 +80,12 @@ def creases_on_rounds(crease_obj, round_obj, rounds: list, busy: set, dt: float,
         touching &= (at_end < 0) | (shared[corner] > 1)
         if not touching.any():
             continue
-        for run in _runs(ends[idx[touching]], len(v)):
-            k = idx[touching][run]
-            best = int(np.argmin(np.abs(gap[touching][run])))
+        idx, q, foot, gap = idx[touching], q[touching], foot[touching], gap[touching]
+        for run in _runs(ends[idx], len(v)):
+            k = idx[run]
+            best = int(np.argmin(np.abs(gap[run])))
             side = normals[k[best]] @ rot.T  # the crease's two faces' normals there, world frame
-            hit = _run_contact(r, v, ends[k], q[touching][run], foot[touching][run], best, round_obj, dt, angle_deg)
+            hit = _run_contact(r, v, ends[k], q[run], foot[run], best, round_obj, dt, angle_deg)
             if hit is None or not _faces_the_round(side, v[ends[k[best], 1]] - v[ends[k[best], 0]],
                                                    -hit[1].mean(axis=0), angle_deg):
                 continue
@@ -139,7 +140,7 @@ def _faces_the_round(side: np.ndarray, edge: np.ndarray, toward: np.ndarray, ang
     of the crease's two faces, within the angle: only then is the crease the
     part of its object nearest the round surface (at a box's edge beside a
     groove's rim the face between comes nearer)."""
-    e = edge / math.sqrt(float(edge @ edge))
+    e = norm_vector(edge)
     w = toward - (toward @ e) * e
     n1, n2 = side
     c = float(n1 @ n2)
@@ -158,7 +159,7 @@ def _run_contact(r, v, ends, q, foot, best, round_obj, dt, angle_deg):
     p0, p1 = v[ends[:, 0]], v[ends[:, 1]]
     lying = (np.abs(_gap(p0, r)) <= dt) & (np.abs(_gap(p1, r)) <= dt)
     pts = np.unique(np.vstack([p0[lying], p1[lying], q]), axis=0)
-    x = foot[best] + r.params["radius"] * _unit(q[best] - foot[best])
+    x = foot[best] + r.params["radius"] * norm_vector(q[best] - foot[best])
     if not on_facets(round_obj.surface_triangles(r.index), x, dt):
         return None
     if r.kind == "sphere":
@@ -166,8 +167,8 @@ def _run_contact(r, v, ends, q, foot, best, round_obj, dt, angle_deg):
         if ring is not None:
             return "line", ring
     elif _along_axis(pts, r.params["axis"], dt, angle_deg):
-        return "line", _unit(q[best] - foot[best])[None, :]
-    return "point", _unit(q[best] - foot[best])[None, :]
+        return "line", norm_vector(q[best] - foot[best])[None, :]
+    return "point", norm_vector(q[best] - foot[best])[None, :]
 
 
 def _ring_on_sphere(pts: np.ndarray, c: np.ndarray, radius: float, dt: float) -> np.ndarray | None:
@@ -186,14 +187,14 @@ def _ring_on_sphere(pts: np.ndarray, c: np.ndarray, radius: float, dt: float) ->
     off = (c - centroid) - ((c - centroid) @ axis) * axis  # the ball's centre off the circle's axis
     if math.sqrt(float(off @ off)) > dt:
         return None
-    e1 = _unit(pts[0] - centroid - ((pts[0] - centroid) @ axis) * axis)
+    e1 = norm_vector(pts[0] - centroid - ((pts[0] - centroid) @ axis) * axis)
     e2 = np.cross(axis, e1)
     ang = np.degrees(np.arctan2((pts - centroid) @ e2, (pts - centroid) @ e1))
     lo, hi = _covered(ang)
     theta = np.radians(np.linspace(lo, hi, max(2, int(math.ceil(hi - lo)) + 1)))
     rho = float(np.mean(row_norms((pts - centroid) - np.outer((pts - centroid) @ axis, axis))))
     ring = centroid + rho * (np.cos(theta)[:, None] * e1 + np.sin(theta)[:, None] * e2)
-    return _unit_rows(ring - c)
+    return unit_rows(ring - c)
 
 
 def _covered(ang: np.ndarray) -> tuple[float, float]:
@@ -225,10 +226,3 @@ def _along_axis(pts: np.ndarray, axis: np.ndarray, dt: float, angle_deg: float) 
 #: (a box's edge exactly; an arc of 0.1 degree would not).
 _STRAIGHT = 1e-4
 
-
-def _unit(v: np.ndarray) -> np.ndarray:
-    return v / math.sqrt(float(v @ v))
-
-
-def _unit_rows(a: np.ndarray) -> np.ndarray:
-    return a / row_norms(a)[:, None]
