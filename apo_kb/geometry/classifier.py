@@ -267,7 +267,8 @@ def classify(normals, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> Classificatio
     else:
         n = len(rows)
     grouping, name, directions, margin, dirs = few or _classify_general(unit, tol)
-    _verify(name, directions, dirs, tol)
+    if dirs is not None:
+        _verify(name, directions, dirs, tol)
     info = RELATIONS[name]
     # Every field set directly: a frozen dataclass's __init__ sets each through
     # object.__setattr__, a twentieth of a small set's call.
@@ -276,12 +277,21 @@ def classify(normals, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> Classificatio
                            directions={k: v if isinstance(v, np.ndarray) else np.array(v)
                                        for k, v in directions.items()},
                            grouping=grouping, margin_deg=margin, tolerance_deg=tol)
-    log.debug("classified %d normals in %d groups as %s", n, len(dirs), name)
+    log.debug("classified %d normals in %s groups as %s", n, "unneeded" if dirs is None else len(dirs), name)
     return result
 
 
 def _classify_general(unit: np.ndarray, tol: float):
-    """``(grouping, name, directions, margin_deg, group directions)`` of unit normals, any count."""
+    """``(grouping, name, directions, margin_deg, group directions)`` of unit
+    normals, any count (no group directions when the groups were not needed)."""
+    # A ball of normals (a ball held all round) is 3d-i without its groups:
+    # every normal lies within tol of its group's direction, so a tetrahedron
+    # of normals around the origin deeper than sin(tol) + 2 sin(tol / 2) makes
+    # the groups' hull hold a ball deeper than sin(tol), which no line or plane
+    # within tol of every group allows: the groups' path ends at 3d-i too.
+    rad = math.radians(tol)
+    if len(unit) > FEW and surrounds_origin(unit, math.sin(rad) + 2.0 * math.sin(rad / 2.0)):
+        return Grouping.deferred(lambda: grouping_of(unit, tol)), "3d-i", {}, None, None
     grouping = grouping_of(unit, tol)
     dirs = grouping.directions
     name, directions, margin = _classify_directions(dirs, tol)

@@ -46,7 +46,8 @@ class Grouping:
     """Directional groups as arrays: what the classifier needs, without one
     object a group (a finely tessellated ball in a socket makes thousands).
     Immutable; the few-normals path builds it from lists, made arrays when
-    first read (most callers read only the relation).
+    first read (most callers read only the relation), and a classification
+    that needs no groups (:meth:`deferred`) builds it only when read.
 
     Attributes
     ----------
@@ -61,11 +62,24 @@ class Grouping:
 
     def __init__(self, labels, directions, counts):
         object.__setattr__(self, "_raw", [labels, directions, counts])
+        object.__setattr__(self, "_make", None)
+
+    @classmethod
+    def deferred(cls, make) -> "Grouping":
+        """The grouping that ``make()`` (a function returning a :class:`Grouping`)
+        returns, made when first read."""
+        self = cls(None, None, None)
+        object.__setattr__(self, "_make", make)
+        return self
 
     def __setattr__(self, name, value):
         raise AttributeError(f"Grouping is immutable: cannot set {name!r}")
 
     def _array(self, k: int, dtype, shape) -> np.ndarray:
+        if self._make is not None:
+            made = self._make()
+            self._raw[:] = [made.labels, made.directions, made.counts]
+            object.__setattr__(self, "_make", None)
         a = self._raw[k]
         if not isinstance(a, np.ndarray):
             a = self._raw[k] = np.array(a, dtype=dtype).reshape(shape)
@@ -84,7 +98,7 @@ class Grouping:
         return self._array(2, np.intp, (-1,))
 
     def __repr__(self) -> str:
-        return f"Grouping({len(self._raw[2])} groups of {len(self._raw[0])} directions)"
+        return f"Grouping({len(self.counts)} groups of {len(self.labels)} directions)"
 
     @cached_property
     def groups(self) -> tuple[DirectionalGroup, ...]:

@@ -4,7 +4,7 @@ and its region's directions move with the frame."""
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
@@ -135,3 +135,29 @@ def test_a_pair_tilted_towards_the_mean_by_half_the_tolerance_is_antipodal(rim_c
         d = np.vstack([others, pair]) @ q.T
         axes = antipodal_axes(d, tol)
         assert len(axes) == 1 and abs(float(axes[0] @ q[:, 0])) > np.cos(np.radians(tol))
+
+
+@settings(max_examples=60, derandomize=True, deadline=None)
+@given(seed=st.integers(0, 2**16), n=st.integers(65, 3000), beyond=st.floats(-3.0, 12.0),
+       tol=st.floats(0.05, 5.0), repeat=st.integers(1, 3))
+def test_a_ball_of_normals_classified_without_its_groups_is_what_the_groups_say(seed, n, beyond, tol, repeat):
+    """Caps reaching from a hemisphere to a little beyond it (the origin just
+    inside their hull, near the depth that skips the groups), with repeats:
+    where the classifier answers 3d-i without grouping, the groups' own path
+    says 3d-i too, and the grouping read afterwards is the one it would build."""
+    from apo_kb.geometry.classifier import _classify_directions, check_normals
+    from apo_kb.geometry.grouping import grouping_of
+
+    rng = np.random.default_rng(seed)
+    d = rng.normal(size=(n, 3))
+    d /= np.linalg.norm(d, axis=1)[:, None]
+    d = np.repeat(d[d[:, 2] >= -np.sin(np.radians(beyond))], repeat, axis=0)
+    if len(d) <= 64:
+        return
+    result = classify(d, tolerance_deg=tol)
+    groups = grouping_of(check_normals(d), tol)
+    if result.name == "3d-i":
+        assert _classify_directions(groups.directions, tol)[0] == "3d-i"
+    assert np.array_equal(result.grouping.labels, groups.labels)
+    np.testing.assert_array_equal(result.grouping.directions, groups.directions)
+    assert result.grouping.counts.tolist() == groups.counts.tolist()

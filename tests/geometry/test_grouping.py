@@ -7,6 +7,7 @@ from hypothesis import strategies as st
 
 from apo_kb import classify
 from apo_kb.geometry import grouping
+from apo_kb.geometry.grouping import Grouping, grouping_of
 from apo_kb.geometry.direction_links import linked_components
 from normal_sets import GENERATORS, dense_set, disguise, random_rotation
 
@@ -88,3 +89,18 @@ def test_dense_sets_at_three_tolerances_classify_right(seed):
                 unit = v / np.linalg.norm(v, axis=1, keepdims=True)
                 g = r.grouping
                 assert (np.einsum("ij,ij->i", unit, g.directions[g.labels]) >= np.cos(np.radians(tol)) - 1e-12).all()
+
+
+def test_a_deferred_grouping_is_made_once_when_first_read():
+    made = []
+
+    def make():
+        made.append(1)
+        return grouping_of(np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]))
+
+    g = Grouping.deferred(make)
+    assert not made
+    assert g.counts.tolist() == [2, 1] and g.labels.tolist() == [0, 1, 0]
+    assert repr(g) == "Grouping(2 groups of 3 directions)" and len(g.groups) == 2 and made == [1]
+    with pytest.raises(AttributeError, match="Grouping is immutable"):
+        g.counts = None
