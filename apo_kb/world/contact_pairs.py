@@ -78,6 +78,9 @@ def surface_contact(ms, es, mtri, etri, tol):
 
 
 _ROUND = ("cylinder", "sphere")
+#: Centre lines closer than this fraction of the larger radius coincide: no
+#: nearest point between the surfaces.
+_CONCENTRIC = 1e-9
 
 def _bar_in_groove(bar, groove, gtri, dt, at, flip):
     """A convex cylinder in a torus's inner side (a bar in a pulley's groove),
@@ -165,7 +168,10 @@ def _touching_rounds(ms, es, mtri, etri, dt, at):
     rm, re = ms.params["radius"], es.params["radius"]
     both = ms.convex and es.convex
     expected = rm + re if both else abs(re - rm) if (es.convex != ms.convex) else None
-    if expected is None or dist <= dt or abs(dist - expected) > dt:
+    # A clearance below the distance tolerance (a ball of 7 in a socket of 8
+    # resting on its bottom) still has one nearest point; only centres that
+    # coincide leave it undefined.
+    if expected is None or dist <= _CONCENTRIC * max(rm, re) or abs(dist - expected) > dt:
         return None
     u = (cm - ce) / dist                       # from the environment's centre line to the manipulated's
     if both:

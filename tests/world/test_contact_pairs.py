@@ -80,6 +80,37 @@ def test_curved_surfaces_of_unequal_curvature_touch_along_a_line_or_at_a_point(n
     np.testing.assert_allclose(c.mean_normal, [0, 0, 1], atol=1e-9)
 
 
+@pytest.mark.parametrize("name, inner, kind, pair", [("bar_in_wider_cradle.yaml", "bar", "line", "PC-NC"),
+                                                     ("ball_in_wider_socket.yaml", "ball", "point", "PE-NE")])
+@pytest.mark.parametrize("clearance", [0.3, 1.0, 1.9, 2.5])
+def test_a_clearance_below_the_distance_tolerance_still_touches_at_the_nearest_line_or_point(
+        tmp_path, name, inner, kind, pair, clearance):
+    """A bar or a ball a little thinner than its cradle or socket (more than the
+    2 percent of equal curvature), resting on the bottom: the centres are
+    closer than the 2 mm distance tolerance, and the contact is still the
+    nearest line or point, in any frame."""
+    scene = yaml.safe_load((SCENES / "curved" / name).read_text())
+    objects = {o["id"]: o for o in scene["objects"]}
+    outer = objects["cradle" if inner == "bar" else "block"]["shape"]["difference"][1]
+    key = "cylinder" if inner == "bar" else "sphere"
+    radius = outer[key]["radius"] - clearance
+    objects[inner]["shape"][key]["radius"] = radius
+    objects[inner]["pose"]["position"][2] = 40 - outer[key]["radius"] + radius if inner == "bar" \
+        else 30 - outer[key]["radius"] + radius
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(scene))
+    for rpy in [(0, 0, 0), (31, -62, 117)]:
+        world = load_scene(path, KB)
+        t = np.eye(4)
+        t[:3, :3] = matrix_from_rpy_deg(rpy)
+        for o in world.objects.values():
+            o.object2world = t @ o.object2world
+        report = contacts(world, kb=KB)
+        (c,) = report.contacts
+        assert (report.relation.name, c.kind, c.pair) == ("3d-a", kind, pair)
+        np.testing.assert_allclose(c.mean_normal, t[:3, :3] @ [0, 0, 1], atol=1e-9)
+
+
 @settings(max_examples=15)
 @given(name=st.sampled_from(["bar_in_wider_cradle.yaml", "crossed_bars.yaml", "ball_in_wider_socket.yaml",
                              "ball_on_bar.yaml", "cone_on_table.yaml", "ring_on_table.yaml",
