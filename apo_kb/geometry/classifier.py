@@ -483,7 +483,7 @@ def _verify(name: str, directions: dict, d, tol: float) -> None:
         rows = d if isinstance(d, list) else d.tolist()
         worst = min([a * x + b * y + c * z for x, y, z in rows for a, b, c in vecs])
     else:
-        worst = float((np.array(vecs) @ d.T).min())
+        worst = float((np.array(vecs) @ np.asarray(d).T).min())
     slack = math.sin(math.radians(2.0 * tol))
     if worst < -slack:
         raise ApoInternalError(

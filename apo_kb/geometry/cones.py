@@ -172,7 +172,9 @@ def min_norm_simplex(p, max_iter: int = 100) -> tuple[tuple, list[int]]:
 def tetrahedron_depth(tetra: list) -> float:
     """The least distance of the origin from the planes of a tetrahedron's
     faces (four (3,) sequences) when the origin lies inside it; 0 for a flat
-    one or an origin outside."""
+    one or an origin outside. Inside, each vertex is farther from the plane
+    of the face opposite it than the origin is: a flat tetrahedron, whose
+    vertices' sides of the faces are rounding noise, never passes."""
     depth = math.inf
     for k in range(4):
         (px, py, pz), (ax, ay, az), (bx, by, bz), (cx, cy, cz) = (tetra[(k + m) % 4] for m in range(4))
@@ -181,7 +183,7 @@ def tetrahedron_depth(tetra: list) -> float:
         length = math.sqrt(nx * nx + ny * ny + nz * nz)
         origin = -(ax * nx + ay * ny + az * nz)  # the two sides of the face p is opposite
         vertex = (px - ax) * nx + (py - ay) * ny + (pz - az) * nz
-        if length <= ZERO_LENGTH or origin * vertex <= 0.0:
+        if length <= ZERO_LENGTH or origin * vertex <= 0.0 or abs(vertex) <= abs(origin):
             return 0.0
         depth = min(depth, abs(origin) / length)
     return depth

@@ -12,7 +12,7 @@ from apo_kb import classify
 from apo_kb.geometry.axes import antipodal_axes
 from apo_kb.geometry.cones import deepest_facet_direction, surrounds_origin
 from apo_kb.geometry.relations import RELATION_NAMES
-from normal_sets import GENERATORS, perturb
+from normal_sets import GENERATORS, perturb, random_rotation
 
 quaternions = arrays(np.float64, 4, elements=st.floats(-1, 1)).filter(lambda q: np.linalg.norm(q) > 0.1)
 
@@ -161,3 +161,18 @@ def test_a_ball_of_normals_classified_without_its_groups_is_what_the_groups_say(
     assert np.array_equal(result.grouping.labels, groups.labels)
     np.testing.assert_array_equal(result.grouping.directions, groups.directions)
     assert result.grouping.counts.tolist() == groups.counts.tolist()
+
+
+@settings(max_examples=200, derandomize=True)
+@given(seed=st.integers(0, 2**16), elevation=st.floats(2.0, 80.0), n=st.integers(4, 720))
+def test_normals_on_one_circle_never_surround_the_origin(seed, elevation, n):
+    """A plug in a countersink: every normal on one circle, elevation above
+    its plane. Four of them span a flat tetrahedron, whose sides are rounding
+    noise; the certificate must not read them as a ball round the origin."""
+    e = np.radians(elevation)
+    phi = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+    ring = np.stack([np.cos(e) * np.cos(phi), np.cos(e) * np.sin(phi), np.full(n, np.sin(e))], axis=1)
+    ring = ring @ random_rotation(np.random.default_rng(seed)).T
+    assert not surrounds_origin(ring, 0.0)
+    result = classify(ring)
+    assert result.name == "3d-f" and abs(result.margin_deg - elevation) < 0.05

@@ -95,3 +95,16 @@ def test_the_plain_unit_rows_are_check_normals_own(normals):
     [[1e200, 0, 0]], [[0, 1]], [["a", "b", "c"]], [[[0, 0, 1]]]])
 def test_what_the_plain_rows_cannot_take_is_left_to_check_normals(normals):
     assert unit_rows_plain(normals) is None
+
+
+@pytest.mark.parametrize("n", [12, 16, 24, 32])
+def test_many_corners_of_few_normals_are_checked_against_every_normal(n):
+    """A countersink sampled at few normals: a 3d-f region with a corner a
+    normal; the check of the corners against the normals took the few
+    path's tuples for an array once there were more than 256 products."""
+    e = np.radians(20.0)
+    phi = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+    ring = np.stack([np.cos(e) * np.cos(phi), np.cos(e) * np.sin(phi), np.full(n, np.sin(e))], axis=1)
+    result = classify(ring)
+    assert result.name == "3d-f" and len(result.directions["corners"]) == n
+    assert (result.directions["corners"] @ ring.T).min() > -1e-9
