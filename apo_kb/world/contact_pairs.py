@@ -78,9 +78,7 @@ def surface_contact(ms, es, mtri, etri, tol):
 
 
 _ROUND = ("cylinder", "sphere")
-#: Centre lines closer than this fraction of the larger radius coincide: no
-#: nearest point between the surfaces.
-_CONCENTRIC = 1e-9
+
 
 def _bar_in_groove(bar, groove, gtri, dt, at, flip):
     """A convex cylinder in a torus's inner side (a bar in a pulley's groove),
@@ -168,10 +166,8 @@ def _touching_rounds(ms, es, mtri, etri, dt, at):
     rm, re = ms.params["radius"], es.params["radius"]
     both = ms.convex and es.convex
     expected = rm + re if both else abs(re - rm) if (es.convex != ms.convex) else None
-    # A clearance below the distance tolerance (a ball of 7 in a socket of 8
-    # resting on its bottom) still has one nearest point; only centres that
-    # coincide leave it undefined.
-    if expected is None or dist <= _CONCENTRIC * max(rm, re) or abs(dist - expected) > dt:
+    # A clearance below the tolerance still has a nearest point; coinciding centres (to 1e-9) have none.
+    if expected is None or dist <= 1e-9 * max(rm, re) or abs(dist - expected) > dt:
         return None
     u = (cm - ce) / dist                       # from the environment's centre line to the manipulated's
     if both:
@@ -369,7 +365,8 @@ def _cone_cone(ms, es, mtri, etri, dt, at):
     tm, te = _axial(mtri.reshape(-1, 3), p, ae), _axial(etri.reshape(-1, 3), p, ae)
     mid = (max(tm.min(), te.min()) + min(tm.max(), te.max())) / 2.0
     rm, re = _cone_radius(ms, mid - float(d @ ae), ae), _cone_radius(es, mid, ae)
-    if abs(rm - re) > max(RADIUS_RTOL * max(rm, re), dt * math.cos(slant)):
+    # Radii equal within 2 percent, or within the tolerance across the slant (a radial gap g is g cos(slant)).
+    if abs(rm - re) > max(RADIUS_RTOL * max(rm, re), dt / math.cos(slant)):
         return None
     return _coaxial_overlap(ms, es, mtri, etri, dt, slant=slant, radius=re)
 

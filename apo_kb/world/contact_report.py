@@ -21,7 +21,7 @@ from ..geometry.vectors import json_rounded
 from ..tolerances import ZERO_LENGTH
 from .contact_pairs import FLAT_KINDS, surface_contact
 from .corner_contacts import corners_on_faces, creases, edges_across_edges
-from .rim_contacts import ROUND_KINDS, creases_on_rounds
+from .rim_contacts import creases_on_rounds, measured_round
 
 __all__ = ["Contact", "ContactReport", "find_contacts", "manipulated_id"]
 
@@ -269,19 +269,20 @@ def _corner_contacts(world, m, env, kb, found, cache: dict) -> list[Contact]:
 
 
 def _rim_contacts(world, m, env, kb, found) -> list[Contact]:
-    """Creases of either object on a convex sphere or cylinder of the other
-    (world/rim_contacts.py: a ball on a hole's rim), where the round surface
-    touches neither of the crease's faces already."""
+    """Creases of either object on a sphere, cylinder or cone of the other
+    (world/rim_contacts.py: a ball on a hole's rim, a square key in a round
+    bore), where the round surface touches neither of the crease's faces
+    already."""
     tol = world.tolerances
     busy = {pair for c in found for pair in ((id(c.manipulated_surface), id(c.environment_surface)),
                                               (id(c.environment_surface), id(c.manipulated_surface)))}
     out = []
     for crease_obj, round_obj, into_round in ((env, m, True), (m, env, False)):
-        rounds = [s for s in round_obj.world_surfaces if s.kind in ROUND_KINDS and s.convex]
+        rounds = [s for s in round_obj.world_surfaces if measured_round(s)]
         for r, face, kind, normals in creases_on_rounds(crease_obj, round_obj, rounds, busy, tol.distance,
                                                         tol.angle_deg, into_round):
             ms, es = (r, face) if into_round else (face, r)
-            out.append(_describe(env.id, ms, es, kind, normals, 0.0, kb))
+            out.append(_describe(env.id, ms, es, kind, normals, 0.0, kb, crease=True))
     return out
 
 
@@ -292,13 +293,15 @@ def _creases_of(obj, angle_deg: float, cache: dict):
     return cache[obj.id]
 
 
-def _describe(env_id, ms, es, kind, normals, area, kb) -> Contact:
+def _describe(env_id, ms, es, kind, normals, area, kb, crease: bool = False) -> Contact:
     classes = (ms.curvature_class, es.curvature_class)
     mating = {}
     if kb.mating is not None and classes in kb.mating.entries:
         e = kb.mating.entries[classes]
         mating = {"contact": e.contact, "relations": list(e.relations),
                   "equal_curvature": e.equal_curvature}
+    if crease:  # an edge of the named surface touches, not the surface: the table's area contact does not apply
+        mating["crease"] = True
     if kind == "curved":
         mating["curvature_equal"] = True
     elif ms.kind not in ("plane", "facet") and es.kind not in ("plane", "facet"):

@@ -1,18 +1,22 @@
 """Creases touching round surfaces: where the edge at which two surfaces of one
-object meet (a hole's rim, a groove's edges, a box's edges) rests on a convex
-sphere or cylinder of the other (a ball on a hole's rim, a bar thicker than a
-pulley's groove on the groove's rims, a bar across a box's edge).
+object meet (a hole's rim, a groove's edges, a box's edges) rests on a sphere,
+cylinder or cone of the other: on a convex one (a ball on a hole's rim, a bar
+thicker than a pulley's groove on the groove's rims, a box's edge along a bar)
+or inside a concave one (a square key's edges in a round bore, a cube's corner
+in a spherical cup, a plug of a steeper slant on its rim in a countersink).
 
 Each crease is the mesh's polyline; its distance from the round surface is
-measured analytically (from the sphere's centre or the cylinder's axis), so a
-crease touches where its closest approach lies within the distance tolerance
-of the surface. Touching segments that share a vertex form one run, and a run
-is one contact: at its closest point (a point contact, the crease tangent to
-the surface there), or, where the whole run lies on the surface, along it: a
-circle of a sphere (a ball seated on a round rim: the crease is a circle round
-an axis through the ball's centre) or a straight crease along a cylinder. The
-normal is the round surface's, from the environment into the manipulated
-object; a circle gives one normal per degree of its arc.
+measured analytically (from the sphere's centre, the cylinder's or the cone's
+axis), so a crease touches where its closest approach lies within the distance
+tolerance of the surface: inside a segment over a convex surface, at an end
+inside a concave one (a segment's distance from a centre or an axis is largest
+at an end). Touching segments that share a vertex form one run, and a run is
+one contact: at its closest point (a point contact, the crease tangent to the
+surface there), or, where the whole run lies on the surface, along it: a
+circle round the surface's axis (a ball seated on a round rim: any axis
+through the ball's centre) or a straight crease along a cylinder. The normal
+is the round surface's, from the environment into the manipulated object; a
+circle gives one normal per degree of its arc.
 """
 
 from __future__ import annotations
@@ -23,18 +27,25 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 
-from ..geometry.vectors import norm_vector, row_norms, unit_rows
+from ..geometry.vectors import norm_vector, row_norms
 from .contact_pairs import on_facets
 
-__all__ = ["creases_on_rounds", "ROUND_KINDS"]
+__all__ = ["creases_on_rounds", "measured_round", "ROUND_KINDS"]
 
-#: The round surfaces a crease is measured against (convex ones).
-ROUND_KINDS = ("sphere", "cylinder")
+#: The round surfaces a crease is measured against: convex spheres and
+#: cylinders; concave spheres, cylinders and cones (on a convex cone the
+#: nearest point of a segment has no closed form, and nothing shipped needs it).
+ROUND_KINDS = ("sphere", "cylinder", "cone")
+
+
+def measured_round(s) -> bool:
+    """Whether creases are measured against surface ``s`` (a GlobalSurface)."""
+    return s.kind in ROUND_KINDS and (not s.convex or s.kind != "cone")
 
 
 def creases_on_rounds(crease_obj, round_obj, rounds: list, busy: set, dt: float, angle_deg: float,
                       round_is_manipulated: bool) -> list[tuple]:
-    """The contacts of ``crease_obj``'s convex creases with the convex round
+    """The contacts of ``crease_obj``'s convex creases with the round
     surfaces ``rounds`` of ``round_obj``: ``(round surface, crease surface,
     kind, normals)``, the normals from the environment into the manipulated
     object.
@@ -43,7 +54,7 @@ def creases_on_rounds(crease_obj, round_obj, rounds: list, busy: set, dt: float,
     ----------
     crease_obj, round_obj : SceneObject
     rounds : list of GlobalSurface
-        ``round_obj``'s world surfaces to look at (convex spheres and cylinders).
+        ``round_obj``'s world surfaces to look at (:func:`measured_round`).
     busy : set of (int, int)
         ``(id(round surface), id(crease surface))`` pairs already in contact:
         a crease of a surface that touches the round one is not looked at.
@@ -69,8 +80,7 @@ def creases_on_rounds(crease_obj, round_obj, rounds: list, busy: set, dt: float,
             continue
         idx = np.flatnonzero(free)
         p0, p1 = v[ends[idx, 0]], v[ends[idx, 1]]
-        q, foot, at_end = _closest_approach(p0, p1, r)
-        gap = row_norms(q - foot) - r.params["radius"]
+        q, gap, at_end = _closest_approach(p0, p1, r, dt)
         touching = np.abs(gap) <= dt
         # A crease touching only with its end, where no other touching crease
         # meets it, ends at a contact another surface makes (a cradle's rim):
@@ -80,26 +90,77 @@ def creases_on_rounds(crease_obj, round_obj, rounds: list, busy: set, dt: float,
         touching &= (at_end < 0) | (shared[corner] > 1)
         if not touching.any():
             continue
-        idx, q, foot, gap = idx[touching], q[touching], foot[touching], gap[touching]
-        for run in _runs(ends[idx], len(v)):
+        idx, q, gap, at_end = idx[touching], q[touching], gap[touching], at_end[touching]
+        # A segment touching at an end joins its run there only; one touching
+        # along its length joins both its vertices.
+        touch = np.where((at_end < 0)[:, None], ends[idx], np.where(at_end == 1, ends[idx, 1], ends[idx, 0])[:, None])
+        for run in _runs(touch, len(v)):
             k = idx[run]
-            best = int(np.argmin(np.abs(gap[run])))
+            # the deepest point: nearest the surface from the crease's side
+            best = int(np.argmin(gap[run]) if r.convex else np.argmax(gap[run]))
             side = normals[k[best]] @ rot.T  # the crease's two faces' normals there, world frame
-            hit = _run_contact(r, v, ends[k], q[run], foot[run], best, round_obj, dt, angle_deg)
-            if hit is None or not _faces_the_round(side, v[ends[k[best], 1]] - v[ends[k[best], 0]],
-                                                   -hit[1].mean(axis=0), angle_deg):
+            hit = _run_contact(r, v, ends[k], q[run], best, round_obj, dt, angle_deg)
+            if hit is None:
                 continue
-            kind, outward = hit
-            m = int(np.argmax(side @ -outward.mean(axis=0)))  # the face turned most toward the round surface
-            out.append((r, surfaces[faces[k[best], m]], kind, -outward if round_is_manipulated else outward))
+            kind, into, here = hit
+            end = int(at_end[run][best])
+            if end >= 0:  # at a corner: every edge there must turn away from the round surface
+                near = _corner_is_nearest(crease_obj.body.triangles, v, int(ends[k[best], end]), -here, angle_deg)
+            else:
+                near = _faces_the_round(side, v[ends[k[best], 1]] - v[ends[k[best], 0]], -here, angle_deg)
+            if not near:
+                continue
+            m = int(np.argmax(side @ -into.mean(axis=0)))  # the face turned most toward the round surface
+            out.append((r, surfaces[faces[k[best], m]], kind, -into if round_is_manipulated else into))
     return out
 
 
-def _closest_approach(p0, p1, r):
-    """For segments ``p0 -> p1`` (e, 3): each segment's point nearest the
-    round surface's centre (a sphere) or axis (a cylinder), the point of the
-    centre or axis nearest it, (e, 3) each, and which end the nearest point
-    is (e,): 0 or 1, or -1 inside the segment."""
+def _corner_is_nearest(tri: np.ndarray, v: np.ndarray, corner: int, toward: np.ndarray, angle_deg: float) -> bool:
+    """Whether a mesh corner (vertex index) is its object's nearest point in
+    the direction ``toward`` (unit): every edge from it (triangles ``tri``
+    (t, 3), vertices ``v`` (n, 3)) turns away from that direction, within the
+    angle (a key's corner in a bore; not a corner whose edge runs on, along
+    the direction, past the round surface's edge)."""
+    around = np.unique(tri[(tri == corner).any(axis=1)])
+    d = v[around[around != corner]] - v[corner]
+    return bool((d @ toward <= math.sin(math.radians(angle_deg)) * row_norms(d)).all())
+
+
+def _closest_approach(p0, p1, r, dt: float):
+    """For segments ``p0 -> p1`` (e, 3): each segment's point nearest the round
+    surface (e, 3), its signed distance from it (e,), positive on the side the
+    surface's outward normal points to, and which end that point is (e,): 0 or
+    1, or -1 inside the segment or, inside a concave surface, with both ends
+    within ``dt`` of it (the segment lies on it)."""
+    if not r.convex:
+        # Farthest from the centre or axis at an end: the end nearer the wall.
+        # A segment lies on the wall when its point nearest the centre or axis
+        # does too (a polygon's side along a circle; not a key's end edge, a
+        # chord, whose ends alone touch).
+        g0, g1 = _outward(r, p0)[1], _outward(r, p1)[1]
+        first = g0 >= g1
+        lying = _lying(r, p0, p1, dt)
+        return np.where(first[:, None], p0, p1), np.where(first, g0, g1), np.where(lying, -1, np.where(first, 0, 1))
+    q, t = _nearest_to_centre(p0, p1, r, with_t=True)
+    at_end = np.where(_lying(r, p0, p1, dt) | ((t > 0.0) & (t < 1.0)), -1, np.where(t <= 0.0, 0, 1))
+    return q, _outward(r, q)[1], at_end
+
+
+def _lying(r, p0, p1, dt: float) -> np.ndarray:
+    """Which segments (e,) lie on the round surface, within ``dt`` of it: both
+    ends and, inside a concave surface, the point nearest its centre or axis
+    (the midpoint on a cone). Over a convex surface the ends decide: between
+    them a segment comes no farther from it."""
+    on = (np.abs(_outward(r, p0)[1]) <= dt) & (np.abs(_outward(r, p1)[1]) <= dt)
+    if not r.convex:
+        inner = (p0 + p1) / 2.0 if r.kind == "cone" else _nearest_to_centre(p0, p1, r)
+        on &= np.abs(_outward(r, inner)[1]) <= dt
+    return on
+
+
+def _nearest_to_centre(p0, p1, r, with_t: bool = False):
+    """Each segment's point (e, 3) nearest a sphere's centre or a cylinder's
+    axis, and (``with_t``) its parameter along the segment before clipping."""
     u = p1 - p0
     if r.kind == "sphere":
         c = r.params["centre"]
@@ -110,20 +171,35 @@ def _closest_approach(p0, p1, r):
         wu = u - np.outer(u @ a, a)
         den = np.einsum("ij,ij->i", wu, wu)
         t = np.where(den > 1e-300, -np.einsum("ij,ij->i", w0, wu) / np.maximum(den, 1e-300), 0.5)
-    at_end = np.where(t <= 0.0, 0, np.where(t >= 1.0, 1, -1))
     q = p0 + np.clip(t, 0.0, 1.0)[:, None] * u
-    if r.kind == "sphere":
-        return q, np.broadcast_to(c, q.shape), at_end
-    return q, c + np.outer((q - c) @ a, a), at_end
+    return (q, t) if with_t else q
 
 
-def _gap(points: np.ndarray, r) -> np.ndarray:
-    """Distances (k,) of points (k, 3) from a round surface, positive outside."""
+def _outward(r, points: np.ndarray):
+    """The round surface's outward unit normals (k, 3) at the surface points
+    nearest ``points`` (k, 3), the points' signed distances (k,) from the
+    surface along them, and those surface points (k, 3). Outward is away from
+    the centre or the axis (into a hole's material for a concave surface)."""
     if r.kind == "sphere":
-        return row_norms(points - r.params["centre"]) - r.params["radius"]
-    a, c = r.params["axis"], r.params["point"]
-    w = points - c
-    return row_norms(w - np.outer(w @ a, a)) - r.params["radius"]
+        w = points - r.params["centre"]
+        d = row_norms(w)
+        u = w / np.maximum(d, 1e-300)[:, None]
+        gap = d - r.params["radius"]
+    else:
+        a, c = r.params["axis"], r.params["point"]
+        t = (points - c) @ a
+        w = (points - c) - np.outer(t, a)
+        d = row_norms(w)
+        across = w / np.maximum(d, 1e-300)[:, None]
+        if r.kind == "cylinder":
+            u, gap = across, d - r.params["radius"]
+        else:  # a cone: the radius changes along the axis, the normal leans toward the narrow end
+            p = r.params
+            slant = math.atan2(p["radius_bottom"] - p["radius_top"], p["height"])
+            radius = (p["radius_bottom"] + p["radius_top"]) / 2.0 + (p["radius_top"] - p["radius_bottom"]) / p["height"] * t
+            u = math.cos(slant) * across + math.sin(slant) * a
+            gap = (d - radius) * math.cos(slant)
+    return u, gap, points - gap[:, None] * u
 
 
 def _runs(ends: np.ndarray, n: int) -> list[np.ndarray]:
@@ -150,41 +226,48 @@ def _faces_the_round(side: np.ndarray, edge: np.ndarray, toward: np.ndarray, ang
     return a >= slack and b >= slack
 
 
-def _run_contact(r, v, ends, q, foot, best, round_obj, dt, angle_deg):
-    """``(kind, outward normals (k, 3))`` of one run of touching segments
-    (``best`` the one nearest the surface), or None where the round surface
-    is cut away there. The run's shape is that of its segments lying on the
-    surface end to end and of every segment's nearest point (a box's edges
-    meeting the one along a bar touch it only at their corners)."""
+def _run_contact(r, v, ends, q, best, round_obj, dt, angle_deg):
+    """``(kind, normals (k, 3), normal (3,))`` of one run of touching segments
+    (``best`` the one nearest the surface): the normals from the round surface
+    into the crease's object, and the one at the nearest point; or None where
+    the round surface is cut away there. The
+    run's shape is that of its segments lying on the surface end to end and of
+    every segment's nearest point (a box's edges meeting the one along a bar
+    touch it only at their corners)."""
     p0, p1 = v[ends[:, 0]], v[ends[:, 1]]
-    lying = (np.abs(_gap(p0, r)) <= dt) & (np.abs(_gap(p1, r)) <= dt)
+    lying = _lying(r, p0, p1, dt)
     pts = np.unique(np.vstack([p0[lying], p1[lying], q]), axis=0)
-    x = foot[best] + r.params["radius"] * norm_vector(q[best] - foot[best])
-    if not on_facets(round_obj.surface_triangles(r.index), x, dt):
+    u, _, x = _outward(r, q[best:best + 1])
+    if not on_facets(round_obj.surface_triangles(r.index), x[0], dt):
         return None
-    if r.kind == "sphere":
-        ring = _ring_on_sphere(pts, r.params["centre"], r.params["radius"], dt)
-        if ring is not None:
-            return "line", ring
-    elif _along_axis(pts, r.params["axis"], dt, angle_deg):
-        return "line", norm_vector(q[best] - foot[best])[None, :]
-    return "point", norm_vector(q[best] - foot[best])[None, :]
+    into = 1.0 if r.convex else -1.0  # a concave surface pushes toward its axis or centre
+    here = into * u[0]
+    ring = _ring(pts, r, dt, angle_deg)
+    if ring is not None:
+        return "line", into * _outward(r, ring)[0], here
+    if r.kind == "cylinder" and _along_axis(pts, r.params["axis"], dt, angle_deg):
+        return "line", here[None, :], here
+    return "point", here[None, :], here
 
 
-def _ring_on_sphere(pts: np.ndarray, c: np.ndarray, radius: float, dt: float) -> np.ndarray | None:
-    """The sphere's outward normals (one a degree) along a run that is an arc
-    of a circle round an axis through the sphere's centre ``c``, every point of
-    it within ``dt`` of the sphere (a ball seated on a round rim); else None."""
-    if len(pts) < 3:
-        return None
-    d = pts - c
-    if np.abs(row_norms(d) - radius).max() > dt:
+def _ring(pts: np.ndarray, r, dt: float, angle_deg: float) -> np.ndarray | None:
+    """Points (one a degree) along a run that is an arc of a circle round the
+    round surface's axis (a sphere's: any line through its centre), every
+    point of it within ``dt`` of the surface (a ball seated on a round rim, a
+    plug's rim in a countersink); else None."""
+    if len(pts) < 3 or np.abs(_outward(r, pts)[1]).max() > dt:
         return None
     centroid = pts.mean(axis=0)
     axis = np.linalg.svd(pts - centroid)[2][2]  # the circle's plane's normal
     if np.abs((pts - centroid) @ axis).max() > dt:
         return None
-    off = (c - centroid) - ((c - centroid) @ axis) * axis  # the ball's centre off the circle's axis
+    if r.kind == "sphere":
+        c = r.params["centre"]
+    else:
+        if abs(float(axis @ r.params["axis"])) < math.cos(math.radians(angle_deg)):
+            return None
+        c = r.params["point"]
+    off = (c - centroid) - ((c - centroid) @ axis) * axis  # the circle's centre off the axis
     if math.sqrt(float(off @ off)) > dt:
         return None
     e1 = norm_vector(pts[0] - centroid - ((pts[0] - centroid) @ axis) * axis)
@@ -193,8 +276,7 @@ def _ring_on_sphere(pts: np.ndarray, c: np.ndarray, radius: float, dt: float) ->
     lo, hi = _covered(ang)
     theta = np.radians(np.linspace(lo, hi, max(2, int(math.ceil(hi - lo)) + 1)))
     rho = float(np.mean(row_norms((pts - centroid) - np.outer((pts - centroid) @ axis, axis))))
-    ring = centroid + rho * (np.cos(theta)[:, None] * e1 + np.sin(theta)[:, None] * e2)
-    return unit_rows(ring - c)
+    return centroid + rho * (np.cos(theta)[:, None] * e1 + np.sin(theta)[:, None] * e2)
 
 
 def _covered(ang: np.ndarray) -> tuple[float, float]:

@@ -151,15 +151,28 @@ def test_a_plug_in_a_countersink_touches_over_the_cone_and_can_only_leave_upward
     np.testing.assert_allclose(report.relation.centre, [0, 0, 1], atol=1e-6)
 
 
-@pytest.mark.parametrize("shape, pose", [({"radius_bottom": 5, "radius_top": 12, "height": 20}, [0, 0, 0]),
-                                         ({"radius_bottom": 5, "radius_top": 15, "height": 20}, [0, 0, 4])])
-def test_a_plug_of_another_slant_or_lifted_clear_does_not_touch_the_countersink(tmp_path, shape, pose):
+@pytest.mark.parametrize("shape, pose, found", [
+    # steeper: it rests on its bottom rim, a circle of the seat's normals
+    ({"radius_bottom": 5, "radius_top": 12, "height": 20}, [0, 0, 0], [("line", "PL-NC")]),
+    # shallower and lower: on its top rim (the face turned most toward the seat is its side)
+    ({"radius_bottom": 4, "radius_top": 15, "height": 20}, [0, 0, -1], [("line", "PC-NC")]),
+    # lifted 4 mm: 4 sin(26.3 degrees) = 1.77 mm across, within the 2 mm tolerance
+    ({"radius_bottom": 5, "radius_top": 15, "height": 20}, [0, 0, 4], [("curved", "PC-NC")]),
+    # lifted 5 mm: 2.2 mm across, clear
+    ({"radius_bottom": 5, "radius_top": 15, "height": 20}, [0, 0, 5], [])])
+def test_a_plug_of_another_slant_rests_on_a_rim_and_one_lifted_clear_does_not_touch(tmp_path, shape, pose, found):
     scene = yaml.safe_load((SCENES / "curved" / "plug_in_countersink.yaml").read_text())
     scene["objects"][1]["shape"]["cone"] = shape
     scene["objects"][1]["pose"]["position"] = pose
     path = tmp_path / "plug.yaml"
     path.write_text(yaml.safe_dump(scene))
-    assert contacts(load_scene(path, KB), kb=KB).contacts == ()
+    report = contacts(load_scene(path, KB), kb=KB)
+    assert [(c.kind, c.pair) for c in report.contacts] == found
+    if found:
+        assert report.relation.name == "3d-f"
+        slant = np.arctan2(10, 20.2)  # the seat's normals, tilted by its slant, all round
+        np.testing.assert_allclose(report.contacts[0].normals[:, 2], np.sin(slant), atol=1e-6)
+        assert len(report.contacts[0].normals) == 360
 
 
 def test_a_bar_in_a_pulley_groove_touches_along_a_half_circle_either_way_round():

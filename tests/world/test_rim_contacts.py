@@ -1,5 +1,7 @@
 """Creases on round surfaces: a ball on a hole's rim, a bar on a groove's rims,
-a ball against a step's edge, a block's edge along a bar."""
+a ball against a step's edge, a block's edge along a bar; inside concave ones,
+a square key's edges in a bore, a cube's corners in a cup, a plug's rim in a
+countersink."""
 
 import math
 
@@ -104,3 +106,75 @@ def test_a_rim_of_a_surface_in_contact_adds_nothing(name):
     touch, and the corners where those rims end, are covered by those contacts."""
     report = contacts(load_scene(CURVED / name, KB), kb=KB)
     assert all(c.kind in ("curved", "face") for c in report.contacts), [(c.kind, c.pair) for c in report.contacts]
+
+
+@settings(max_examples=8, deadline=None, derandomize=True)
+@given(frame=frames)
+def test_a_square_key_in_a_round_bore_touches_it_along_its_four_edges(frame):
+    """The key's diagonal is the bore's diameter: four lines, the wall's
+    normals toward the axis from the four edges, so it can only slide along
+    the bore (3d-e); its end edges, chords of the bore, touch only at their
+    corners, which the lines hold."""
+    world, rot = moved(CURVED / "square_key_in_bore.yaml", *frame)
+    report = contacts(world, kb=KB)
+    assert report.relation.name == "3d-e"
+    assert sorted((c.kind, c.pair) for c in report.contacts) == [("line", "PL-NC")] * 4
+    got = np.array(sorted(np.round((rot.T @ c.normals[0])[:2], 6).tolist() for c in report.contacts))
+    s = math.sqrt(0.5)
+    np.testing.assert_allclose(got, [[-s, -s], [-s, s], [s, -s], [s, s]], atol=1e-6)
+    assert all(c.mating["crease"] and c.mating["contact"] == "impossible" for c in report.contacts)
+
+
+@settings(max_examples=8, deadline=None, derandomize=True)
+@given(frame=frames)
+def test_a_cube_in_a_spherical_cup_rests_on_its_four_lower_corners(frame):
+    """Four points, the cup's normals toward its centre from each corner, 45
+    degrees up: the cube can lift within 45 degrees of straight up (3d-f); its
+    lower edges, chords of the sphere 2.7 mm inside it, touch nowhere else."""
+    world, rot = moved(CURVED / "cube_in_spherical_cup.yaml", *frame)
+    report = contacts(world, kb=KB)
+    assert sorted((c.kind, c.pair) for c in report.contacts) == [("point", "PL-NE")] * 4
+    for c in report.contacts:
+        n = rot.T @ c.normals[0]
+        np.testing.assert_allclose([abs(n[0]), abs(n[1]), n[2]], [0.5, 0.5, math.sqrt(0.5)], atol=1e-6)
+    assert report.relation.name == "3d-f" and abs(report.relation.margin_deg - 45.0) < 1e-6
+    np.testing.assert_allclose(report.relation.centre, rot @ [0, 0, 1.0], atol=1e-6)
+
+
+@settings(max_examples=8, deadline=None, derandomize=True)
+@given(frame=frames)
+def test_a_steeper_plug_rests_on_its_narrow_rim_in_a_countersink(frame):
+    """Its rim, a circle of radius 5 at the countersink's bottom: a line of
+    the seat's normals, one a degree all round, 26.3 degrees up (3d-f)."""
+    world, rot = moved(CURVED / "steep_plug_on_countersink_rim.yaml", *frame)
+    report = contacts(world, kb=KB)
+    (c,) = report.contacts
+    assert (c.kind, c.pair, len(c.normals)) == ("line", "PL-NC", 360)
+    np.testing.assert_allclose((c.normals @ rot)[:, 2], math.sin(math.atan2(10, 20.2)), atol=1e-6)
+    assert report.relation.name == "3d-f"
+    assert abs(report.relation.margin_deg - math.degrees(math.atan2(10, 20.2))) < 0.01
+
+
+@pytest.mark.parametrize("name, lift", [("square_key_in_bore.yaml", None), ("cube_in_spherical_cup.yaml", 5.0),
+                                        ("steep_plug_on_countersink_rim.yaml", 5.0)])
+def test_a_key_thinner_than_its_bore_or_a_lifted_cube_or_plug_touches_nothing(tmp_path, name, lift):
+    """Clear of the wall by more than the 2 mm tolerance: a key of 10 mm a
+    side in the bore of radius 10 (2.9 mm clear at its edges); the cube
+    lifted 5 mm (3.2 mm clear at its corners), the plug 5 mm (2.2 mm)."""
+    path = CURVED / name
+    if lift is None:
+        text = path.read_text().replace("size: [14.1421356, 14.1421356, 20]", "size: [10, 10, 20]")
+        path = tmp_path / name
+        path.write_text(text)
+    world, _ = moved(path, lift=lift)
+    assert contacts(world, kb=KB).contacts == ()
+
+
+def test_a_corner_whose_edge_runs_on_past_a_cradles_edge_is_no_contact():
+    """A head on body-2, its cradle's rim on body-2's cradle's rim: the head's
+    corner there lies on body-2's cradle, but the head's bottom edge runs on,
+    across the cradle's edge, over body-2's top: not the head's nearest point
+    to the cradle, which the face contact of the two tops already holds."""
+    report = contacts(load_scene(SCENES / "papers" / "000_bar" / "s3_head_onto_body.yaml", KB), kb=KB)
+    assert sorted((c.environment, c.kind, c.pair) for c in report.contacts) == [
+        ("bar", "curved", "NC-PC"), ("body-2", "face", "PL-PL")]
