@@ -27,8 +27,10 @@ import manifold3d as mf
 import numpy as np
 from scipy.spatial import cKDTree
 
-from ..tolerances import BARYCENTRIC_EPS, INTERVAL_EPS_DEG, RADIUS_RTOL
-from ..geometry.vectors import cross_rows, plane_basis_from_normal
+from ..tolerances import INTERVAL_EPS_DEG, RADIUS_RTOL
+from ..geometry.vectors import plane_basis_from_normal
+from .facets import in_triangles, on_facets
+from .torus_contacts import bar_in_groove, torus_on_round
 
 __all__ = ["surface_contact", "in_triangles", "FLAT_KINDS"]
 
@@ -60,9 +62,13 @@ def surface_contact(ms, es, mtri, etri, tol):
     if ms.kind in FLAT_KINDS and es.kind in ("cone", "torus") and es.curvature_class in ("PC", "PE"):
         return _plane_convex(ms, es, mtri, etri, dt, at, flip=True)
     if ms.kind == "cylinder" and ms.convex and es.kind == "torus" and es.curvature_class == "HY":
-        return _bar_in_groove(ms, es, etri, dt, at, flip=False)
+        return bar_in_groove(ms, es, etri, dt, at, flip=False) or torus_on_round(es, ms, etri, mtri, dt, at, flip=False)
     if es.kind == "cylinder" and es.convex and ms.kind == "torus" and ms.curvature_class == "HY":
-        return _bar_in_groove(es, ms, mtri, dt, at, flip=True)
+        return bar_in_groove(es, ms, mtri, dt, at, flip=True) or torus_on_round(ms, es, mtri, etri, dt, at, flip=True)
+    if es.kind == "torus" and ms.kind in _ROUND:
+        return torus_on_round(es, ms, etri, mtri, dt, at, flip=False)
+    if ms.kind == "torus" and es.kind in _ROUND:
+        return torus_on_round(ms, es, mtri, etri, dt, at, flip=True)
     found = None
     if ms.kind == "cylinder" and es.kind == "cylinder":
         found = _cyl_cyl(ms, es, mtri, etri, dt, at)
@@ -78,50 +84,6 @@ def surface_contact(ms, es, mtri, etri, tol):
 
 
 _ROUND = ("cylinder", "sphere")
-
-
-def _bar_in_groove(bar, groove, gtri, dt, at, flip):
-    """A convex cylinder in a torus's inner side (a bar in a pulley's groove),
-    the bar's axis tangent to a circle about the pulley's axis in the tube's
-    mid-plane. Of the tube's radius: the straight bar meets the curving groove
-    in one cross-section, along the arc of it that the groove's facets cover
-    (a half circle in a full groove); the normals are the groove's analytic
-    ones there, at most a degree apart, from the groove into the bar (reversed
-    when the pulley is the manipulated object). Thinner, resting at the
-    groove's bottom: a point contact there (the groove is wider across and
-    falls away along the bar). A thicker bar rests on the groove's rims, which
-    are not looked for here."""
-    c, a = groove.params["centre"], groove.params["axis"]
-    big, small = groove.params["major"], groove.params["minor"]
-    p, t, radius = bar.params["point"], bar.params["axis"], bar.params["radius"]
-    if radius > small * (1.0 + RADIUS_RTOL):
-        return None
-    thinner = radius < small * (1.0 - RADIUS_RTOL)
-    if abs(float(t @ a)) > math.sin(math.radians(at)) or abs(float((p - c) @ a)) > dt:
-        return None
-    along = float((c - p) @ t)
-    q = p + along * t                            # the bar's axis point nearest the pulley's axis
-    d = float(np.linalg.norm(q - c))
-    seat = big - small + radius if thinner else big  # the bar's axis from the pulley's, seated
-    if abs(d - seat) > dt or abs(along) > bar.params.get("height", np.inf) / 2 + dt:
-        return None
-    u = (q - c) / d
-    q0 = c + big * u                              # the tube's centre in that cross-section
-    pts = gtri.reshape(-1, 3)
-    slab = float(np.linalg.norm(gtri[:, 1] - gtri[:, 0], axis=1).max())
-    r = pts - q0
-    near = (np.abs(r @ t) <= slab) & (np.abs(np.linalg.norm(r - np.outer(r @ t, t), axis=1) - small) <= dt)
-    if not near.any():
-        return None
-    phi = np.degrees(np.arctan2(r[near] @ a, -(r[near] @ u)))  # 0 at the groove's bottom
-    lo, hi = max(float(phi.min()), -90.0), min(float(phi.max()), 90.0)
-    if thinner:
-        return ("point", (-u if flip else u)[None, :], 0.0) if lo <= 0.0 <= hi else None
-    if hi - lo < INTERVAL_EPS_DEG:
-        return None
-    ang = np.radians(np.linspace(lo, hi, int(np.ceil(hi - lo)) + 1))
-    normals = np.cos(ang)[:, None] * u - np.sin(ang)[:, None] * a
-    return "curved", (-normals if flip else normals), 0.0
 
 
 def _centre_line(s):
@@ -276,45 +238,6 @@ def _cone_generator_on_plane(cone, n, at) -> bool:
     plane, so the plane's must too, within the angle tolerance ``at`` (deg)."""
     tilt = math.asin(float(np.clip(-n @ cone.params["axis"], -1.0, 1.0)))
     return abs(tilt - _cone_slant(cone)) <= math.radians(at)
-
-
-def on_facets(tri: np.ndarray, x: np.ndarray, dt: float) -> bool:
-    """Whether point ``x`` (3,) lies within ``dt`` of some triangle of ``tri``
-    (k, 3, 3): off its plane by at most ``dt`` and, in the plane, outside it by
-    at most ``dt`` (measured across the nearest edge's side)."""
-    reach = np.linalg.norm(tri - tri.mean(axis=1, keepdims=True), axis=2).max(axis=1) + dt
-    near = tri[np.linalg.norm(tri.mean(axis=1) - x, axis=1) <= reach]
-    if not len(near):
-        return False
-    a, b, c = near[:, 0], near[:, 1], near[:, 2]
-    n = cross_rows(b - a, c - a)
-    area2 = np.sqrt(np.einsum("ij,ij->i", n, n))                   # twice the area
-    ok = area2 > BARYCENTRIC_EPS
-    n = n[ok] / area2[ok, None]
-    a, b, c, area2 = a[ok], b[ok], c[ok], area2[ok]
-    off = np.abs(np.einsum("ij,ij->i", x - a, n))
-    # barycentric coordinates of x's projection: signed areas over the whole
-    bary = np.stack([np.einsum("ij,ij->i", cross_rows(q - x, r - x), n) for q, r in ((b, c), (c, a), (a, b))],
-                    axis=1) / area2[:, None]
-    edge = np.stack([np.linalg.norm(c - b, axis=1), np.linalg.norm(a - c, axis=1), np.linalg.norm(b - a, axis=1)],
-                    axis=1)
-    outside = np.max(-bary * area2[:, None] / edge, axis=1)        # distance beyond the farthest-out edge
-    return bool(((off <= dt) & (outside <= dt)).any())
-
-
-def in_triangles(tri2d: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Which points q (p, 2) lie in some 2-D triangle of tri2d (k, 3, 2)."""
-    a, b, c = tri2d[:, 0], tri2d[:, 1], tri2d[:, 2]
-    v0, v1 = b - a, c - a
-    den = v0[:, 0] * v1[:, 1] - v0[:, 1] * v1[:, 0]                # (k,)
-    ok = np.abs(den) > BARYCENTRIC_EPS ** 2
-    d = q[:, None, :] - a[None, :, :]                               # (p, k, 2)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        u = (d[..., 0] * v1[:, 1] - d[..., 1] * v1[:, 0]) / den
-        v = (v0[:, 0] * d[..., 1] - v0[:, 1] * d[..., 0]) / den
-    eps = BARYCENTRIC_EPS
-    inside = ok & (u >= -eps) & (v >= -eps) & (u + v <= 1 + eps)
-    return inside.any(axis=1)
 
 
 def _axial(points, p0, axis):

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..geometry.vectors import cross_rows, plane_basis_from_normal
-from .contact_pairs import in_triangles
+from .facets import in_triangles
 
 __all__ = ["corners_on_faces", "corner_on_face", "touch_kind", "edges_across_edges", "creases", "Creases"]
 

@@ -28,7 +28,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 
 from ..geometry.vectors import norm_vector, row_norms
-from .contact_pairs import on_facets
+from .facets import near_facets, on_facets
 
 __all__ = ["creases_on_rounds", "measured_round", "ROUND_KINDS"]
 
@@ -78,31 +78,16 @@ def creases_on_rounds(crease_obj, round_obj, rounds: list, busy: set, dt: float,
                          for f, g in faces.tolist()], dtype=bool)
         if not free.any():
             continue
-        idx = np.flatnonzero(free)
-        p0, p1 = v[ends[idx, 0]], v[ends[idx, 1]]
-        q, gap, at_end = _closest_approach(p0, p1, r, dt)
-        touching = np.abs(gap) <= dt
-        # A crease touching only with its end, where no other touching crease
-        # meets it, ends at a contact another surface makes (a cradle's rim):
-        # a corner touches only where creases meet.
-        corner = np.where(at_end == 1, ends[idx, 1], ends[idx, 0])
-        shared = np.bincount(ends[idx[touching]].reshape(-1), minlength=len(v))
-        touching &= (at_end < 0) | (shared[corner] > 1)
-        if not touching.any():
+        idx, q, gap, at_end, touch = _touching(ends, np.flatnonzero(free), v, r, round_obj, dt)
+        if not len(idx):
             continue
-        idx, q, gap, at_end = idx[touching], q[touching], gap[touching], at_end[touching]
-        # A segment touching at an end joins its run there only; one touching
-        # along its length joins both its vertices.
-        touch = np.where((at_end < 0)[:, None], ends[idx], np.where(at_end == 1, ends[idx, 1], ends[idx, 0])[:, None])
-        for run in _runs(touch, len(v)):
+        for run in _runs(touch, int(touch.max()) + 1 if len(touch) else 0):
             k = idx[run]
-            # the deepest point: nearest the surface from the crease's side
-            best = int(np.argmin(gap[run]) if r.convex else np.argmax(gap[run]))
-            side = normals[k[best]] @ rot.T  # the crease's two faces' normals there, world frame
-            hit = _run_contact(r, v, ends[k], q[run], best, round_obj, dt, angle_deg)
-            if hit is None:
+            best = _deepest_on_facets(r, round_obj, q[run], gap[run], dt)
+            if best is None:  # the round surface is cut away there
                 continue
-            kind, into, here = hit
+            side = normals[k[best]] @ rot.T  # the crease's two faces' normals there, world frame
+            kind, into, here = _run_contact(r, v, ends[k], q[run], best, dt, angle_deg)
             end = int(at_end[run][best])
             if end >= 0:  # at a corner: every edge there must turn away from the round surface
                 near = _corner_is_nearest(crease_obj.body.triangles, v, int(ends[k[best], end]), -here, angle_deg)
@@ -113,6 +98,53 @@ def creases_on_rounds(crease_obj, round_obj, rounds: list, busy: set, dt: float,
             m = int(np.argmax(side @ -into.mean(axis=0)))  # the face turned most toward the round surface
             out.append((r, surfaces[faces[k[best], m]], kind, -into if round_is_manipulated else into))
     return out
+
+
+def _touching(ends: np.ndarray, idx: np.ndarray, v: np.ndarray, r, round_obj, dt: float):
+    """The touches of segments ``ends[idx]`` on round surface ``r``: for each,
+    the segment, its point nearest the surface, that point's gap, which end
+    it is (-1: none, the segment touches along it), and the vertices it joins
+    a run by (both for a touch along the segment, else the end twice). A
+    segment inside a concave surface whose two ends touch apart (a chord: a
+    cube's lower edge in a cup) touches at each. A segment touching only at an
+    end, where no other touching segment meets it, ends at a contact another
+    surface makes (a cradle's rim): a corner touches only where creases meet.
+    Touches off the facets of ``round_obj`` (which owns ``r``) do not count."""
+    p0, p1 = v[ends[idx, 0]], v[ends[idx, 1]]
+    if r.convex:
+        q, gap, at_end = _closest_approach(p0, p1, r, dt)
+        lying = _lying(r, p0, p1, dt)
+    else:  # farthest from the centre or axis at an end: each end near the wall touches
+        g0, g1 = _outward(r, p0)[1], _outward(r, p1)[1]
+        lying = _lying(r, p0, p1, dt)
+        deeper = g0 >= g1
+        e0, e1 = ~lying & (np.abs(g0) <= dt), ~lying & (np.abs(g1) <= dt)
+        idx = np.concatenate([idx[lying], idx[e0], idx[e1]])
+        q = np.concatenate([np.where(deeper[:, None], p0, p1)[lying], p0[e0], p1[e1]])
+        gap = np.concatenate([np.where(deeper, g0, g1)[lying], g0[e0], g1[e1]])
+        at_end = np.repeat([-1, 0, 1], [int(lying.sum()), int(e0.sum()), int(e1.sum())])
+        lying = at_end < 0
+    touching = np.abs(gap) <= dt
+    # Only where the object has the surface: a touch off its facets (a small
+    # cube's top edges beside a cup's sphere, above the cup) would join runs.
+    tri = round_obj.surface_triangles(r.index)
+    near = near_facets(tri, _outward(r, q)[2], dt)
+    along = np.flatnonzero(touching & ~near & (at_end < 0))
+    if len(along):  # a segment along the surface that reaches its facets anywhere
+        a, b = v[ends[idx[along], 0]], v[ends[idx[along], 1]]
+        for part in (a, b, (a + b) / 2.0):
+            near[along] |= near_facets(tri, _outward(r, part)[2], dt)
+    touching &= near
+    at = np.where(at_end == 1, ends[idx, 1], ends[idx, 0])  # the touching end (the first along a segment)
+    # Runs join at the vertices a touch holds: both of a lying segment, the
+    # touching end; a touch inside a segment (a ball on a square hole's edge)
+    # holds neither and is a run alone, numbered after the vertices.
+    alone = len(v) + np.arange(len(idx))
+    touch = np.where(lying[:, None], ends[idx], np.where(at_end < 0, alone, at)[:, None])
+    t = touch[touching]
+    shared = np.bincount(np.concatenate([t[:, 0], t[t[:, 1] != t[:, 0], 1]]), minlength=len(v) + len(idx))
+    touching &= (at_end < 0) | (shared[at] > 1)
+    return idx[touching], q[touching], gap[touching], at_end[touching], touch[touching]
 
 
 def _corner_is_nearest(tri: np.ndarray, v: np.ndarray, corner: int, toward: np.ndarray, angle_deg: float) -> bool:
@@ -127,20 +159,10 @@ def _corner_is_nearest(tri: np.ndarray, v: np.ndarray, corner: int, toward: np.n
 
 
 def _closest_approach(p0, p1, r, dt: float):
-    """For segments ``p0 -> p1`` (e, 3): each segment's point nearest the round
-    surface (e, 3), its signed distance from it (e,), positive on the side the
-    surface's outward normal points to, and which end that point is (e,): 0 or
-    1, or -1 inside the segment or, inside a concave surface, with both ends
-    within ``dt`` of it (the segment lies on it)."""
-    if not r.convex:
-        # Farthest from the centre or axis at an end: the end nearer the wall.
-        # A segment lies on the wall when its point nearest the centre or axis
-        # does too (a polygon's side along a circle; not a key's end edge, a
-        # chord, whose ends alone touch).
-        g0, g1 = _outward(r, p0)[1], _outward(r, p1)[1]
-        first = g0 >= g1
-        lying = _lying(r, p0, p1, dt)
-        return np.where(first[:, None], p0, p1), np.where(first, g0, g1), np.where(lying, -1, np.where(first, 0, 1))
+    """For segments ``p0 -> p1`` (e, 3) over a convex round surface: each
+    segment's point nearest the surface (e, 3), its signed distance from it
+    (e,), positive outside, and which end that point is (e,): 0 or 1, or -1
+    inside the segment or with the segment lying on the surface."""
     q, t = _nearest_to_centre(p0, p1, r, with_t=True)
     at_end = np.where(_lying(r, p0, p1, dt) | ((t > 0.0) & (t < 1.0)), -1, np.where(t <= 0.0, 0, 1))
     return q, _outward(r, q)[1], at_end
@@ -226,20 +248,30 @@ def _faces_the_round(side: np.ndarray, edge: np.ndarray, toward: np.ndarray, ang
     return a >= slack and b >= slack
 
 
-def _run_contact(r, v, ends, q, best, round_obj, dt, angle_deg):
+def _deepest_on_facets(r, round_obj, q: np.ndarray, gap: np.ndarray, dt: float) -> int | None:
+    """The index of the deepest of a run's touching points ``q`` (k, 3)
+    (nearest the surface from the crease's side, by ``gap``) whose point on
+    the surface lies on its facets, or None: the analytic surface reaches
+    where the object has none of it (a small cube's top corners beside a
+    cup's sphere, above the cup)."""
+    tri = round_obj.surface_triangles(r.index)
+    x = _outward(r, q)[2]
+    for b in np.argsort(gap if r.convex else -gap, kind="stable").tolist():
+        if on_facets(tri, x[b], dt):
+            return b
+    return None
+
+
+def _run_contact(r, v, ends, q, best, dt, angle_deg):
     """``(kind, normals (k, 3), normal (3,))`` of one run of touching segments
     (``best`` the one nearest the surface): the normals from the round surface
-    into the crease's object, and the one at the nearest point; or None where
-    the round surface is cut away there. The
-    run's shape is that of its segments lying on the surface end to end and of
+    into the crease's object, and the one at the nearest point. The run's shape is that of its segments lying on the surface end to end and of
     every segment's nearest point (a box's edges meeting the one along a bar
     touch it only at their corners)."""
     p0, p1 = v[ends[:, 0]], v[ends[:, 1]]
     lying = _lying(r, p0, p1, dt)
     pts = np.unique(np.vstack([p0[lying], p1[lying], q]), axis=0)
-    u, _, x = _outward(r, q[best:best + 1])
-    if not on_facets(round_obj.surface_triangles(r.index), x[0], dt):
-        return None
+    u = _outward(r, q[best:best + 1])[0]
     into = 1.0 if r.convex else -1.0  # a concave surface pushes toward its axis or centre
     here = into * u[0]
     ring = _ring(pts, r, dt, angle_deg)

@@ -1,6 +1,8 @@
 """Surface-pair contacts: a closed circle of contact, and invariance under a rigid
 motion of the whole scene."""
 
+import math
+
 import numpy as np
 import pytest
 import yaml
@@ -255,3 +257,39 @@ def test_curved_pairs_keep_relation_and_mating_pair_under_pose_noise(name, seed)
     moved, base = contacts(world, kb=KB), CURVED_BASE[name]
     assert moved.relation.name == base.relation.name
     assert sorted(c.pair for c in moved.contacts) == sorted(c.pair for c in base.contacts)
+
+
+@settings(max_examples=8, deadline=None, derandomize=True)
+@given(rpy=st.tuples(*[st.floats(-180, 180)] * 3), shift=st.tuples(*[st.floats(-300, 300)] * 3))
+def test_a_ring_round_a_post_in_a_bore_or_under_a_ball_touches_along_a_circle(rpy, shift):
+    """A torus round a coaxial round surface: its inner equator on a post that
+    fills its hole (HY-PC, normals out from the post), its outer equator in a
+    bore it fills (PE-NC, normals in from the bore), a ball on its inner side
+    (PE-HY, normals leaning in, 51.3 degrees up): one normal a degree, all
+    round, in any frame."""
+    t = np.eye(4)
+    t[:3, :3], t[:3, 3] = matrix_from_rpy_deg(rpy), shift
+    up = math.sqrt(24 ** 2 - 15 ** 2) / 24
+    for name, env, pair, relation, rise in [("ring_on_post.yaml", "post", "HY-PC", "3d-h", 0.0),
+                                            ("ring_in_bore.yaml", "plate", "PE-NC", "3d-e", 0.0),
+                                            ("ball_in_ring.yaml", "ring", "PE-HY", "3d-f", up)]:
+        world = load_scene(SCENES / "curved" / name, KB)
+        for o in world.objects.values():
+            o.object2world = t @ o.object2world
+        report = contacts(world, kb=KB)
+        assert report.relation.name == relation
+        (c,) = [c for c in report.contacts if c.environment == env]
+        assert (c.kind, c.pair, len(c.normals)) == ("line", pair, 360)
+        local = c.normals @ t[:3, :3]
+        np.testing.assert_allclose(local[:, 2], rise, atol=1e-9)
+        assert abs(local[:, :2].sum(axis=0)).max() < 1e-6  # all round
+
+
+@pytest.mark.parametrize("name, change", [("ring_on_post.yaml", ("radius: 15, height: 60", "radius: 12, height: 60")),
+                                          ("ring_in_bore.yaml", ("radius: 25, height: 40", "radius: 28, height: 40")),
+                                          ("ball_in_ring.yaml", ("position: [0, 0, 68.7349940]", "position: [0, 0, 72]"))])
+def test_a_thinner_post_a_wider_bore_or_a_lifted_ball_leaves_the_ring_untouched(tmp_path, name, change):
+    path = tmp_path / name
+    path.write_text((SCENES / "curved" / name).read_text().replace(*change))
+    report = contacts(load_scene(path, KB), kb=KB)
+    assert all(c.pair != p for c in report.contacts for p in ("HY-PC", "PE-NC", "PE-HY"))

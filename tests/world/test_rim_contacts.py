@@ -178,3 +178,18 @@ def test_a_corner_whose_edge_runs_on_past_a_cradles_edge_is_no_contact():
     report = contacts(load_scene(SCENES / "papers" / "000_bar" / "s3_head_onto_body.yaml", KB), kb=KB)
     assert sorted((c.environment, c.kind, c.pair) for c in report.contacts) == [
         ("bar", "curved", "NC-PC"), ("body-2", "face", "PL-PL")]
+
+
+@settings(max_examples=8, deadline=None, derandomize=True)
+@given(frame=frames)
+def test_a_ball_on_a_square_hole_touches_each_edge_at_its_middle(frame):
+    """Four points, not a circle: each edge touches inside it, not at the
+    corners it shares with the next, so the four touches are four runs; the
+    ball can lift within a pyramid of directions, 48.2 degrees across."""
+    world, rot = moved(CURVED / "ball_on_square_hole.yaml", *frame)
+    report = contacts(world, kb=KB)
+    assert sorted((c.kind, c.pair) for c in report.contacts) == [("point", "PE-PL")] * 4
+    got = sorted(np.round(rot.T @ c.normals[0], 4).tolist() for c in report.contacts)
+    s, z = 10 / 15, math.sqrt(15 ** 2 - 10 ** 2) / 15
+    assert np.allclose(got, sorted([[-s, 0, z], [0, -s, z], [0, s, z], [s, 0, z]]), atol=1e-4)
+    assert report.relation.name == "3d-f" and len(report.relation.directions["corners"]) == 4
