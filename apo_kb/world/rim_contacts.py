@@ -81,7 +81,7 @@ def creases_on_rounds(crease_obj, round_obj, rounds: list, busy: set, dt: float,
         idx, q, gap, at_end, touch = _touching(ends, np.flatnonzero(free), v, r, round_obj, dt)
         if not len(idx):
             continue
-        for run in _runs(touch, int(touch.max()) + 1 if len(touch) else 0):
+        for run in _runs(touch, int(touch.max()) + 1):
             k = idx[run]
             best = _deepest_on_facets(r, round_obj, q[run], gap[run], dt)
             if best is None:  # the round surface is cut away there
@@ -225,7 +225,8 @@ def _outward(r, points: np.ndarray):
 
 
 def _runs(ends: np.ndarray, n: int) -> list[np.ndarray]:
-    """Groups (indices into ``ends``) of segments joined through shared vertices."""
+    """Groups (indices into ``ends``) of touches joined through the nodes
+    they hold (``ends`` (k, 2), node numbers below ``n``)."""
     graph = csr_matrix((np.ones(len(ends)), (ends[:, 0], ends[:, 1])), shape=(n, n))
     _, label = connected_components(graph, directed=False)
     comp = label[ends[:, 0]]
