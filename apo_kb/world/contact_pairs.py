@@ -185,8 +185,14 @@ def _plane_round(plane, rnd, ptri, rtri, dt, at, flip):
             return None
         if abs(float((rnd.params["point"] - p0) @ n) - r) > dt:
             return None
-        # The contact line: the cylinder's vertices nearest the plane, inside the face.
+        # The contact line: the cylinder's line nearest the plane, along its
+        # vertices near the plane, inside the face (not where the cylinder only
+        # comes near the face beyond an edge: a bar resting on a cradle's rims).
         pts = rtri.reshape(-1, 3)
+        pts = pts[np.abs((pts - p0) @ n) <= dt]
+        c = rnd.params["point"]
+        across = n - float(n @ axis) * axis
+        pts = c + np.outer((pts - c) @ axis, axis) - r * across / math.sqrt(float(across @ across))
     else:
         if abs(float((rnd.params["centre"] - p0) @ n) - r) > dt:
             return None

@@ -279,10 +279,14 @@ def _rim_contacts(world, m, env, kb, found) -> list[Contact]:
     out = []
     for crease_obj, round_obj, into_round in ((env, m, True), (m, env, False)):
         rounds = [s for s in round_obj.world_surfaces if measured_round(s)]
-        for r, face, kind, normals in creases_on_rounds(crease_obj, round_obj, rounds, busy, tol.distance,
-                                                        tol.angle_deg, into_round):
-            ms, es = (r, face) if into_round else (face, r)
+        for r, faces, kind, normals in creases_on_rounds(crease_obj, round_obj, rounds, busy, tol.distance,
+                                                         tol.angle_deg, into_round):
+            ms, es = (r, faces[0]) if into_round else (faces[0], r)
             out.append(_describe(env.id, ms, es, kind, normals, 0.0, kb, crease=True))
+            # The round surface touches both faces of the crease: the other
+            # object's creases beside it are not looked at against them (a
+            # bar on a groove's rims: its own end rims pass the rims too).
+            busy.update(pair for f in faces for pair in ((id(r), id(f)), (id(f), id(r))))
     return out
 
 

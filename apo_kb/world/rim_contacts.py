@@ -46,9 +46,10 @@ def measured_round(s) -> bool:
 def creases_on_rounds(crease_obj, round_obj, rounds: list, busy: set, dt: float, angle_deg: float,
                       round_is_manipulated: bool) -> list[tuple]:
     """The contacts of ``crease_obj``'s convex creases with the round
-    surfaces ``rounds`` of ``round_obj``: ``(round surface, crease surface,
-    kind, normals)``, the normals from the environment into the manipulated
-    object.
+    surfaces ``rounds`` of ``round_obj``: ``(round surface, (crease surface,
+    its other surface), kind, normals)``, the crease surface the one turned
+    most toward the round one, the normals from the environment into the
+    manipulated object.
 
     Parameters
     ----------
@@ -96,7 +97,8 @@ def creases_on_rounds(crease_obj, round_obj, rounds: list, busy: set, dt: float,
             if not near:
                 continue
             m = int(np.argmax(side @ -into.mean(axis=0)))  # the face turned most toward the round surface
-            out.append((r, surfaces[faces[k[best], m]], kind, -into if round_is_manipulated else into))
+            pair = (surfaces[faces[k[best], m]], surfaces[faces[k[best], 1 - m]])
+            out.append((r, pair, kind, -into if round_is_manipulated else into))
     return out
 
 
@@ -111,8 +113,13 @@ def _touching(ends: np.ndarray, idx: np.ndarray, v: np.ndarray, r, round_obj, dt
     surface makes (a cradle's rim): a corner touches only where creases meet.
     Touches off the facets of ``round_obj`` (which owns ``r``) do not count."""
     p0, p1 = v[ends[idx, 0]], v[ends[idx, 1]]
+    tri = round_obj.surface_triangles(r.index)
     if r.convex:
-        q, gap, at_end = _closest_approach(p0, p1, r, dt)
+        span = None
+        if r.kind == "cylinder":
+            along = (tri.reshape(-1, 3) - r.params["point"]) @ r.params["axis"]
+            span = (float(along.min()), float(along.max()))
+        q, gap, at_end = _closest_approach(p0, p1, r, dt, span)
         lying = _lying(r, p0, p1, dt)
     else:  # farthest from the centre or axis at an end: each end near the wall touches
         g0, g1 = _outward(r, p0)[1], _outward(r, p1)[1]
@@ -127,7 +134,6 @@ def _touching(ends: np.ndarray, idx: np.ndarray, v: np.ndarray, r, round_obj, dt
     touching = np.abs(gap) <= dt
     # Only where the object has the surface: a touch off its facets (a small
     # cube's top edges beside a cup's sphere, above the cup) would join runs.
-    tri = round_obj.surface_triangles(r.index)
     near = near_facets(tri, _outward(r, q)[2], dt)
     along = np.flatnonzero(touching & ~near & (at_end < 0))
     if len(along):  # a segment along the surface that reaches its facets anywhere
@@ -158,14 +164,17 @@ def _corner_is_nearest(tri: np.ndarray, v: np.ndarray, corner: int, toward: np.n
     return bool((d @ toward <= math.sin(math.radians(angle_deg)) * row_norms(d)).all())
 
 
-def _closest_approach(p0, p1, r, dt: float):
+def _closest_approach(p0, p1, r, dt: float, span=None):
     """For segments ``p0 -> p1`` (e, 3) over a convex round surface: each
-    segment's point nearest the surface (e, 3), its signed distance from it
-    (e,), positive outside, and which end that point is (e,): 0 or 1, or -1
-    inside the segment or with the segment lying on the surface."""
-    q, t = _nearest_to_centre(p0, p1, r, with_t=True)
+    segment's point nearest the surface (e, 3), within the cylinder's axial
+    ``span`` (lo, hi) if given (a bar's length: a groove's rim running past
+    the bar's end is nearest it there, where the bar is not), its signed
+    distance from it (e,), positive outside (infinite where the segment
+    misses the span), and which end that point is (e,): 0 or 1, or -1 inside
+    the segment or with the segment lying on the surface."""
+    q, t, missed = _nearest_to_centre(p0, p1, r, with_t=True, span=span)
     at_end = np.where(_lying(r, p0, p1, dt) | ((t > 0.0) & (t < 1.0)), -1, np.where(t <= 0.0, 0, 1))
-    return q, _outward(r, q)[1], at_end
+    return q, np.where(missed, np.inf, _outward(r, q)[1]), at_end
 
 
 def _lying(r, p0, p1, dt: float) -> np.ndarray:
@@ -180,10 +189,12 @@ def _lying(r, p0, p1, dt: float) -> np.ndarray:
     return on
 
 
-def _nearest_to_centre(p0, p1, r, with_t: bool = False):
+def _nearest_to_centre(p0, p1, r, with_t: bool = False, span=None):
     """Each segment's point (e, 3) nearest a sphere's centre or a cylinder's
-    axis, and (``with_t``) its parameter along the segment before clipping."""
+    axis (within the axial ``span`` (lo, hi) if given), and (``with_t``) its
+    parameter along the segment and whether the segment misses the span."""
     u = p1 - p0
+    lo_t, hi_t = np.zeros(len(u)), np.ones(len(u))
     if r.kind == "sphere":
         c = r.params["centre"]
         t = np.einsum("ij,ij->i", c - p0, u) / np.maximum(np.einsum("ij,ij->i", u, u), 1e-300)
@@ -192,9 +203,21 @@ def _nearest_to_centre(p0, p1, r, with_t: bool = False):
         w0 = (p0 - c) - np.outer((p0 - c) @ a, a)  # the parts across the axis
         wu = u - np.outer(u @ a, a)
         den = np.einsum("ij,ij->i", wu, wu)
-        t = np.where(den > 1e-300, -np.einsum("ij,ij->i", w0, wu) / np.maximum(den, 1e-300), 0.5)
+        if span is not None:  # the part of each segment along the span
+            s0, su = (p0 - c) @ a, u @ a
+            with np.errstate(divide="ignore", invalid="ignore"):
+                ta, tb = (span[0] - s0) / su, (span[1] - s0) / su
+            across = np.abs(su) <= 1e-12 * row_norms(u)
+            inside = (s0 >= span[0]) & (s0 <= span[1])
+            lo_t = np.where(across, np.where(inside, 0.0, 1.0), np.maximum(0.0, np.minimum(ta, tb)))
+            hi_t = np.where(across, np.where(inside, 1.0, 0.0), np.minimum(1.0, np.maximum(ta, tb)))
+        # parallel to the axis (to rounding): every point as near, the middle taken
+        along = den > 1e-20 * np.einsum("ij,ij->i", u, u)
+        t = np.where(along, -np.einsum("ij,ij->i", w0, wu) / np.where(along, den, 1.0), (lo_t + hi_t) / 2.0)
+    missed = lo_t > hi_t
+    t = np.where(missed, t, np.clip(t, lo_t, hi_t))
     q = p0 + np.clip(t, 0.0, 1.0)[:, None] * u
-    return (q, t) if with_t else q
+    return (q, t, missed) if with_t else q
 
 
 def _outward(r, points: np.ndarray):
@@ -278,7 +301,7 @@ def _run_contact(r, v, ends, q, best, dt, angle_deg):
     ring = _ring(pts, r, dt, angle_deg)
     if ring is not None:
         return "line", into * _outward(r, ring)[0], here
-    if r.kind == "cylinder" and _along_axis(pts, r.params["axis"], dt, angle_deg):
+    if r.kind == "cylinder" and _along_axis(p0[lying], p1[lying], r.params["axis"], dt, angle_deg):
         return "line", here[None, :], here
     return "point", here[None, :], here
 
@@ -323,18 +346,27 @@ def _covered(ang: np.ndarray) -> tuple[float, float]:
     return float(a[(k + 1) % len(a)]), float(a[(k + 1) % len(a)] + 360.0 - gaps[k])
 
 
-def _along_axis(pts: np.ndarray, axis: np.ndarray, dt: float, angle_deg: float) -> bool:
-    """Whether a run's points lie on one straight line (a box's edge: a
-    rim's arc is not, however short) parallel to the axis within the angle,
-    longer than ``dt``."""
+def _along_axis(p0: np.ndarray, p1: np.ndarray, axis: np.ndarray, dt: float, angle_deg: float) -> bool:
+    """Whether a run's segments lying on the surface (``p0 -> p1``, (k, 3))
+    hold a straight crease along the axis (a box's edge: a rim's arc is not,
+    however short) longer than ``dt``: its segments parallel to the axis
+    within the angle, on one line. A rim's arc that meets the crease and lies
+    within the tolerance of the surface for a stretch does not count against
+    it."""
+    u = p1 - p0
+    length = row_norms(u)
+    parallel = np.abs(u @ axis) >= math.cos(math.radians(angle_deg)) * np.maximum(length, 1e-300)
+    if not parallel.any():
+        return False
+    pts = np.vstack([p0[parallel], p1[parallel]])
     centroid = pts.mean(axis=0)
     spread = pts - centroid
     direction = np.linalg.svd(spread)[2][0]
     along = spread @ direction
-    length = float(np.ptp(along))
-    if length <= dt or abs(float(direction @ axis)) < math.cos(math.radians(angle_deg)):
+    extent = float(np.ptp(along))
+    if extent <= dt:
         return False
-    return float(row_norms(spread - np.outer(along, direction)).max()) <= _STRAIGHT * length
+    return float(row_norms(spread - np.outer(along, direction)).max()) <= _STRAIGHT * extent
 
 
 #: Points off their line by at most this fraction of its length lie on it

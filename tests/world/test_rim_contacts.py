@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from apo_kb import contacts, load_kb, load_scene
-from apo_kb.geometry.poses import matrix_from_rpy_deg
+from apo_kb.geometry.poses import matrix_about_axis, matrix_from_rpy_deg
 from helpers import SCENES
 
 KB = load_kb()
@@ -193,3 +193,29 @@ def test_a_ball_on_a_square_hole_touches_each_edge_at_its_middle(frame):
     s, z = 10 / 15, math.sqrt(15 ** 2 - 10 ** 2) / 15
     assert np.allclose(got, sorted([[-s, 0, z], [0, -s, z], [0, s, z], [s, 0, z]]), atol=1e-4)
     assert report.relation.name == "3d-f" and len(report.relation.directions["corners"]) == 4
+
+
+@settings(max_examples=8, deadline=None, derandomize=True)
+@given(frame=frames, seed=st.integers(0, 2**16))
+def test_a_bar_along_a_narrower_cradle_rests_on_its_two_rims_under_pose_noise(frame, seed):
+    """Two lines along the rims, which run on past the bar's ends: their
+    points nearest the bar's axis are taken on the bar (a rim tilted 0.5
+    degrees by noise is nearest it past the bar's end), and the bar's own end
+    rims, passing the cradle's rims, add nothing once the rims touch the bar."""
+    world, rot = moved(CURVED / "bar_on_cradle_rims.yaml", *frame)
+    rng = np.random.default_rng(seed)
+    bar = world.object("bar")
+    axis = rng.normal(size=3)
+    axis /= np.linalg.norm(axis)
+    t = bar.object2world.copy()
+    t[:3, :3] = matrix_about_axis(axis, 0.5) @ t[:3, :3]
+    shift = rng.normal(size=3)
+    t[:3, 3] += shift / np.linalg.norm(shift) * rng.uniform(0.0, 0.5)  # up to 0.5 mm
+    bar.object2world = t
+    report = contacts(world, kb=KB)
+    assert report.relation.name == "3d-c"
+    assert sorted(c.kind for c in report.contacts) == ["line", "line"]
+    up = sorted(np.round((rot.T @ c.normals[0])[[0, 2]], 2).tolist() for c in report.contacts)
+    # 0.5 mm across a bar of radius 16 turns a rim's normal by up to 0.03
+    assert np.allclose(up, [[-0.5, math.sqrt(0.75)], [0.5, math.sqrt(0.75)]], atol=0.05)
+    assert {c.pair for c in report.contacts} == {"PC-PL"}  # the cradle's top, turned more toward the bar
