@@ -22,18 +22,66 @@ def _mm(x: float) -> str:
     return f"{x:.6f}"
 
 
-def bar_in_cradle(rng):
-    r = rng.uniform(3, 14); R = r + rng.uniform(0.8, 20)
-    bz = 40 - R + r
-    return HEAD % "bar" + TABLE + f"""\
+def _cradle(radius: float, width: float) -> str:
+    """A fixed block 40 high whose top (z = 40) a half-round groove along y cuts."""
+    return f"""\
   - id: cradle
     fixed: true
     shape:
       difference:
-        - {{box: {{size: [{2*R+10:.3f}, 50, 40]}}}}
-        - {{cylinder: {{radius: {_mm(R)}, height: 60}}, name: groove, pose: {{position: [0, 0, 20], rpy: [90, 0, 0]}}}}
+        - {{box: {{size: [{width:.3f}, 50, 40]}}}}
+        - {{cylinder: {{radius: {_mm(radius)}, height: 60}}, name: groove, pose: {{position: [0, 0, 20], rpy: [90, 0, 0]}}}}
     pose: {{position: [0, 0, 20]}}
-  - id: bar
+"""
+
+
+def _v_groove() -> str:
+    """A fixed block 40 high with a right-angled V-groove along y, its bottom at
+    z = 40 - 20 sqrt(2)."""
+    return """\
+  - id: groove
+    fixed: true
+    shape:
+      difference:
+        - {box: {size: [80, 100, 40]}}
+        - {box: {size: [40, 200, 40]}, pose: {position: [0, 0, 20], rpy: [0, 45, 0]}}
+    pose: {position: [0, 0, 20]}
+"""
+
+
+def _pulley(major: float, minor: float, thickness: float) -> str:
+    """A fixed disc of radius ``major`` round y, its centre at z = 50, with a
+    groove of radius ``minor`` round its rim."""
+    return f"""\
+  - id: pulley
+    fixed: true
+    shape:
+      difference:
+        - {{cylinder: {{radius: {_mm(major)}, height: {_mm(thickness)}}}}}
+        - {{torus: {{major: {_mm(major)}, minor: {_mm(minor)}}}, name: groove}}
+    pose: {{position: [0, 0, 50], rpy: [90, 0, 0]}}
+"""
+
+
+def _countersink(r0: float, r1: float, h: float, cut: float = 1.0) -> str:
+    """A fixed plate ``h`` thick, centred on the origin, with a countersink from
+    radius ``r0`` to ``r1`` through it (its cone ``cut`` times as tall)."""
+    return f"""\
+  - id: plate
+    fixed: true
+    shape:
+      difference:
+        - box: {{size: [{2*r1+20:.3f}, {2*r1+20:.3f}, {_mm(h)}]}}
+        - cone: {{radius_bottom: {_mm(r0)}, radius_top: {_mm(r1)}, height: {_mm(h * cut)}}}
+          name: countersink
+"""
+
+
+def bar_in_cradle(rng):
+    r = rng.uniform(3, 14); R = r + rng.uniform(0.8, 20)
+    bz = 40 - R + r
+    return HEAD % "bar" + TABLE + f"""\
+{_cradle(R, 2*R+10)}  - id: bar
     shape: {{cylinder: {{radius: {_mm(r)}, height: 120}}, name: bar}}
     pose: {{position: [0, 0, {_mm(bz)}], rpy: [90, 0, 0]}}
 """, ("3d-a", {"PC-NC"})
@@ -97,14 +145,7 @@ def cone_table(rng):
 def countersink(rng):
     r0 = rng.uniform(3, 8); r1 = r0 + rng.uniform(4, 15); h = rng.uniform(8, 25)
     return HEAD % "plug" + f"""\
-  - id: plate
-    fixed: true
-    shape:
-      difference:
-        - box: {{size: [{2*r1+20:.3f}, {2*r1+20:.3f}, {_mm(h)}]}}
-        - cone: {{radius_bottom: {_mm(r0)}, radius_top: {_mm(r1)}, height: {_mm(h*1.01)}}}
-          name: countersink
-  - id: plug
+{_countersink(r0, r1, h, 1.01)}  - id: plug
     shape: {{cone: {{radius_bottom: {_mm(r0)}, radius_top: {_mm(r1)}, height: {_mm(h)}}}, name: plug}}
 """, ("3d-f", {"PC-NC"})
 
@@ -231,14 +272,7 @@ def thick_bar_rims(rng):
     M = rng.uniform(25, 60); m = rng.uniform(3, 10); rb = m * rng.uniform(1.15, 2.5); t = 2 * m + rng.uniform(2, 10)
     z = 50 + M + math.sqrt(rb*rb - m*m)
     return HEAD % "bar" + TABLE + f"""\
-  - id: pulley
-    fixed: true
-    shape:
-      difference:
-        - {{cylinder: {{radius: {_mm(M)}, height: {_mm(t)}}}}}
-        - {{torus: {{major: {_mm(M)}, minor: {_mm(m)}}}, name: groove}}
-    pose: {{position: [0, 0, 50], rpy: [90, 0, 0]}}
-  - id: bar
+{_pulley(M, m, t)}  - id: bar
     shape: {{cylinder: {{radius: {_mm(rb)}, height: 120}}, name: bar}}
     pose: {{position: [0, 0, {_mm(z)}], rpy: [0, 90, 0]}}
 """, ("3d-c", None)
@@ -247,14 +281,7 @@ def thick_bar_rims(rng):
 def bar_groove(rng):
     M = rng.uniform(25, 60); m = rng.uniform(3, 10); t = 2 * m + rng.uniform(2, 10)
     return HEAD % "bar" + TABLE + f"""\
-  - id: pulley
-    fixed: true
-    shape:
-      difference:
-        - {{cylinder: {{radius: {_mm(M)}, height: {_mm(t)}}}}}
-        - {{torus: {{major: {_mm(M)}, minor: {_mm(m)}}}, name: groove}}
-    pose: {{position: [0, 0, 50], rpy: [90, 0, 0]}}
-  - id: bar
+{_pulley(M, m, t)}  - id: bar
     shape: {{cylinder: {{radius: {_mm(m)}, height: 120}}, name: bar}}
     pose: {{position: [0, 0, {_mm(50 + M)}], rpy: [0, 90, 0]}}
 """, ("3d-d", {"PC-HY"})
@@ -297,14 +324,7 @@ def steep_plug(rng):
     r0 = rng.uniform(3, 8); r1 = r0 + rng.uniform(5, 15); h = rng.uniform(10, 30)
     k = rng.uniform(0.3, 0.8)  # the plug's radius growth against the seat's
     return HEAD % "plug" + f"""\
-  - id: plate
-    fixed: true
-    shape:
-      difference:
-        - box: {{size: [{2*r1+20:.3f}, {2*r1+20:.3f}, {_mm(h)}]}}
-        - cone: {{radius_bottom: {_mm(r0)}, radius_top: {_mm(r1)}, height: {_mm(h)}}}
-          name: countersink
-  - id: plug
+{_countersink(r0, r1, h)}  - id: plug
     shape: {{cone: {{radius_bottom: {_mm(r0)}, radius_top: {_mm(r0 + k*(r1-r0))}, height: {_mm(h)}}}, name: plug}}
 """, ("3d-f", {"PL-NC"})
 
@@ -344,14 +364,7 @@ def wedge_v(rng):
     if w > 26: w = 26; t = 2 * w * math.sin(math.radians(b))
     z = 40 - 20 * math.sqrt(2) + w
     return HEAD % "wedge" + TABLE + f"""\
-  - id: groove
-    fixed: true
-    shape:
-      difference:
-        - {{box: {{size: [80, 100, 40]}}}}
-        - {{box: {{size: [40, 200, 40]}}, pose: {{position: [0, 0, 20], rpy: [0, 45, 0]}}}}
-    pose: {{position: [0, 0, 20]}}
-  - id: wedge
+{_v_groove()}  - id: wedge
     shape:
       intersection:
         - {{box: {{size: [200, 60, {_mm(t)}]}}, pose: {{rpy: [0, {b:.6f}, 0]}}}}
@@ -387,14 +400,7 @@ def ball_in_cradle(rng):
     r = rng.uniform(3, 14); R = r + rng.uniform(1, 20)
     bz = 40 - R + r
     return HEAD % "ball" + TABLE + f"""\
-  - id: cradle
-    fixed: true
-    shape:
-      difference:
-        - {{box: {{size: [{2*R+10:.3f}, 50, 40]}}}}
-        - {{cylinder: {{radius: {_mm(R)}, height: 60}}, name: groove, pose: {{position: [0, 0, 20], rpy: [90, 0, 0]}}}}
-    pose: {{position: [0, 0, 20]}}
-  - id: ball
+{_cradle(R, 2*R+10)}  - id: ball
     shape: {{sphere: {{radius: {_mm(r)}}}, name: ball}}
     pose: {{position: [0, 0, {_mm(bz)}]}}
 """, ("3d-a", {"PE-NC"})
@@ -406,14 +412,7 @@ def bar_in_v(rng):
     zb = 40 - 20 * math.sqrt(2)
     z = zb + r * math.sqrt(2)
     return HEAD % "bar" + TABLE + f"""\
-  - id: groove
-    fixed: true
-    shape:
-      difference:
-        - {{box: {{size: [80, 100, 40]}}}}
-        - {{box: {{size: [40, 200, 40]}}, pose: {{position: [0, 0, 20], rpy: [0, 45, 0]}}}}
-    pose: {{position: [0, 0, 20]}}
-  - id: bar
+{_v_groove()}  - id: bar
     shape: {{cylinder: {{radius: {_mm(r)}, height: 80}}, name: bar}}
     pose: {{position: [0, 0, {_mm(z)}], rpy: [90, 0, 0]}}
 """, ("3d-c", {"PC-PL"})
@@ -441,14 +440,7 @@ def bar_on_groove_rims(rng):
     # a bar thicker than a cradle's groove lying along it, on the groove's two rims (z = 40)
     z = 40 + math.sqrt(r * r - R * R)
     return HEAD % "bar" + TABLE + f"""\
-  - id: cradle
-    fixed: true
-    shape:
-      difference:
-        - {{box: {{size: [{2*R+30:.3f}, 50, 40]}}}}
-        - {{cylinder: {{radius: {_mm(R)}, height: 60}}, name: groove, pose: {{position: [0, 0, 20], rpy: [90, 0, 0]}}}}
-    pose: {{position: [0, 0, 20]}}
-  - id: bar
+{_cradle(R, 2*R+30)}  - id: bar
     shape: {{cylinder: {{radius: {_mm(r)}, height: 40}}, name: bar}}
     pose: {{position: [0, 0, {_mm(z)}], rpy: [90, 0, 0]}}
 """, ("3d-c", None)
@@ -477,14 +469,7 @@ def peg_in_countersink(rng):
     # the cone's radius at z (centred, height h): r0 + (r1-r0) (z + h/2)/h = rp -> z
     z0 = (rp - r0) / (r1 - r0) * h - h / 2
     return HEAD % "peg" + f"""\
-  - id: plate
-    fixed: true
-    shape:
-      difference:
-        - box: {{size: [{2*r1+20:.3f}, {2*r1+20:.3f}, {_mm(h)}]}}
-        - cone: {{radius_bottom: {_mm(r0)}, radius_top: {_mm(r1)}, height: {_mm(h)}}}
-          name: countersink
-  - id: peg
+{_countersink(r0, r1, h)}  - id: peg
     shape: {{cylinder: {{radius: {_mm(rp)}, height: 30}}, name: peg}}
     pose: {{position: [0, 0, {_mm(z0 + 15)}]}}
 """, ("3d-f", {"PL-NC"})
