@@ -32,7 +32,7 @@ from ..geometry.vectors import plane_basis_from_normal
 from .facets import in_triangles, on_facets
 from .torus_contacts import bar_in_groove, torus_on_round
 
-__all__ = ["surface_contact", "in_triangles", "FLAT_KINDS"]
+__all__ = ["surface_contact", "cone_slant", "cone_radius", "FLAT_KINDS"]
 
 #: The kinds of flat surfaces.
 FLAT_KINDS = ("plane", "facet")
@@ -243,7 +243,7 @@ def _cone_generator_on_plane(cone, n, at) -> bool:
     the side's outward normals make the slant angle with the axis's normal
     plane, so the plane's must too, within the angle tolerance ``at`` (deg)."""
     tilt = math.asin(float(np.clip(-n @ cone.params["axis"], -1.0, 1.0)))
-    return abs(tilt - _cone_slant(cone)) <= math.radians(at)
+    return abs(tilt - cone_slant(cone)) <= math.radians(at)
 
 
 def _axial(points, p0, axis):
@@ -266,14 +266,14 @@ def _cyl_cyl(ms, es, mtri, etri, dt, at):
     return _coaxial_overlap(ms, es, mtri, etri, dt)
 
 
-def _cone_slant(c) -> float:
+def cone_slant(c) -> float:
     """A cone's slant angle (rad), positive where it narrows along its axis."""
     p = c.params
     return math.atan2(p["radius_bottom"] - p["radius_top"], p["height"])
 
 
-def _cone_radius(c, t: float, axis) -> float:
-    """A cone's radius at axial coordinate ``t`` along ``axis`` from its centre."""
+def cone_radius(c, t: float, axis) -> float:
+    """A cone's radius at axial coordinate ``t`` (a float or an array) along ``axis`` from its centre."""
     p = c.params
     rb, rt = (p["radius_bottom"], p["radius_top"]) if float(axis @ p["axis"]) > 0 else (p["radius_top"], p["radius_bottom"])
     return (rb + rt) / 2.0 + (rt - rb) / p["height"] * t
@@ -287,13 +287,13 @@ def _cone_cone(ms, es, mtri, etri, dt, at):
     am, ae = ms.params["axis"], es.params["axis"]
     d = ms.params["point"] - es.params["point"]
     sign = 1.0 if float(am @ ae) > 0 else -1.0
-    slant = _cone_slant(es)
-    if abs(sign * _cone_slant(ms) - slant) > math.radians(at):
+    slant = cone_slant(es)
+    if abs(sign * cone_slant(ms) - slant) > math.radians(at):
         return None
     p = es.params["point"]
     tm, te = _axial(mtri.reshape(-1, 3), p, ae), _axial(etri.reshape(-1, 3), p, ae)
     mid = (max(tm.min(), te.min()) + min(tm.max(), te.max())) / 2.0
-    rm, re = _cone_radius(ms, mid - float(d @ ae), ae), _cone_radius(es, mid, ae)
+    rm, re = cone_radius(ms, mid - float(d @ ae), ae), cone_radius(es, mid, ae)
     # Radii equal within 2 percent, or within the tolerance across the slant (a radial gap g is g cos(slant)).
     if abs(rm - re) > max(RADIUS_RTOL * max(rm, re), dt / math.cos(slant)):
         return None

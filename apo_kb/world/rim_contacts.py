@@ -28,6 +28,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 
 from ..geometry.vectors import norm_vector, row_norms
+from .contact_pairs import cone_radius, cone_slant
 from .facets import near_facets, on_facets
 
 __all__ = ["creases_on_rounds", "measured_round", "ROUND_KINDS"]
@@ -119,8 +120,8 @@ def _touching(ends: np.ndarray, idx: np.ndarray, v: np.ndarray, r, round_obj, dt
         if r.kind == "cylinder":
             along = (tri.reshape(-1, 3) - r.params["point"]) @ r.params["axis"]
             span = (float(along.min()), float(along.max()))
-        q, gap, at_end = _closest_approach(p0, p1, r, dt, span)
         lying = _lying(r, p0, p1, dt)
+        q, gap, at_end = _closest_approach(p0, p1, r, lying, span)
     else:  # farthest from the centre or axis at an end: each end near the wall touches
         g0, g1 = _outward(r, p0)[1], _outward(r, p1)[1]
         lying = _lying(r, p0, p1, dt)
@@ -164,16 +165,17 @@ def _corner_is_nearest(tri: np.ndarray, v: np.ndarray, corner: int, toward: np.n
     return bool((d @ toward <= math.sin(math.radians(angle_deg)) * row_norms(d)).all())
 
 
-def _closest_approach(p0, p1, r, dt: float, span=None):
+def _closest_approach(p0, p1, r, lying: np.ndarray, span=None):
     """For segments ``p0 -> p1`` (e, 3) over a convex round surface: each
     segment's point nearest the surface (e, 3), within the cylinder's axial
     ``span`` (lo, hi) if given (a bar's length: a groove's rim running past
     the bar's end is nearest it there, where the bar is not), its signed
     distance from it (e,), positive outside (infinite where the segment
     misses the span), and which end that point is (e,): 0 or 1, or -1 inside
-    the segment or with the segment lying on the surface."""
+    the segment or with the segment lying on the surface (``lying`` (e,), from
+    :func:`_lying`)."""
     q, t, missed = _nearest_to_centre(p0, p1, r, with_t=True, span=span)
-    at_end = np.where(_lying(r, p0, p1, dt) | ((t > 0.0) & (t < 1.0)), -1, np.where(t <= 0.0, 0, 1))
+    at_end = np.where(lying | ((t > 0.0) & (t < 1.0)), -1, np.where(t <= 0.0, 0, 1))
     return q, np.where(missed, np.inf, _outward(r, q)[1]), at_end
 
 
@@ -239,9 +241,7 @@ def _outward(r, points: np.ndarray):
         if r.kind == "cylinder":
             u, gap = across, d - r.params["radius"]
         else:  # a cone: the radius changes along the axis, the normal leans toward the narrow end
-            p = r.params
-            slant = math.atan2(p["radius_bottom"] - p["radius_top"], p["height"])
-            radius = (p["radius_bottom"] + p["radius_top"]) / 2.0 + (p["radius_top"] - p["radius_bottom"]) / p["height"] * t
+            slant, radius = cone_slant(r), cone_radius(r, t, a)
             u = math.cos(slant) * across + math.sin(slant) * a
             gap = (d - radius) * math.cos(slant)
     return u, gap, points - gap[:, None] * u
@@ -289,9 +289,10 @@ def _deepest_on_facets(r, round_obj, q: np.ndarray, gap: np.ndarray, dt: float) 
 def _run_contact(r, v, ends, q, best, dt, angle_deg):
     """``(kind, normals (k, 3), normal (3,))`` of one run of touching segments
     (``best`` the one nearest the surface): the normals from the round surface
-    into the crease's object, and the one at the nearest point. The run's shape is that of its segments lying on the surface end to end and of
-    every segment's nearest point (a box's edges meeting the one along a bar
-    touch it only at their corners)."""
+    into the crease's object, and the one at the nearest point. The run's
+    shape is that of its segments lying on the surface end to end and of every
+    segment's nearest point (a box's edges meeting the one along a bar touch
+    it only at their corners)."""
     p0, p1 = v[ends[:, 0]], v[ends[:, 1]]
     lying = _lying(r, p0, p1, dt)
     pts = np.unique(np.vstack([p0[lying], p1[lying], q]), axis=0)
