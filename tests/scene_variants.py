@@ -3,12 +3,7 @@ draws a scene of one kind with random radii, slants and sizes (a bar in a wider
 cradle, a ball in a socket, a key in a bore, a ring round a post, ...) and gives
 the relation and the set of mating pairs (or None: any pair) its contacts must
 have. `tests/world/test_scene_variants.py` loads each, moves some rigidly as a whole and
-perturbs the manipulated object's pose by up to 0.5 mm and 0.5 degrees.
-
-A plate across a ridge is drawn square to it: at an oblique angle the plate's
-edge crossing the ridge's edge comes within the tolerance of the ridge's
-sloping faces in some frames, which the edge-face stage still reports (a known
-limit, see the issue notes)."""
+perturbs the manipulated object's pose by up to 0.5 mm and 0.5 degrees."""
 
 import math
 
@@ -374,7 +369,7 @@ def wedge_v(rng):
 
 
 def block_ridge(rng):
-    w = rng.uniform(10, 30); s_ = rng.uniform(40, 80); yaw = 0.0; th = rng.uniform(5, 15)  # an oblique yaw: see the module's note
+    w = rng.uniform(10, 30); s_ = rng.uniform(40, 80); yaw = rng.uniform(0, 90); th = rng.uniform(5, 15)
     d = w / math.sqrt(2)
     return HEAD % "plate" + TABLE + f"""\
   - id: ridge

@@ -46,7 +46,7 @@ def corners_on_faces(faces, edges, dt: float, angle_deg: float) -> list[tuple]:
         for k in np.flatnonzero(near).tolist():
             s, t = edges[k]
             if float(s.params["normal"] @ face.params["normal"]) < -facing:
-                h = corner_on_face(t, face, ftri, dt)
+                h = corner_on_face(t, face, ftri, dt, facing)
                 if h is not None:
                     hits.append((face, s, h[1], np.minimum(h[2], 0.0)))
     best: dict[bytes, float] = {}  # each point's least depth behind a face it touches
@@ -61,11 +61,12 @@ def corners_on_faces(faces, edges, dt: float, angle_deg: float) -> list[tuple]:
     return [(face, s, touch_kind(pts, dt)) for face, s, pts in per_face.values()]
 
 
-def corner_on_face(tri, face, ftri, dt):
+def corner_on_face(tri, face, ftri, dt, sine=0.0):
     """Where a polyhedron's flat faces touch a plane face with an edge or a
     corner: the corners and the points of the edges within ``dt`` of it (in
-    front or behind: observation noise) that lie inside the face, while no
-    corner over the face lies farther behind it.
+    front or behind: observation noise) that lie inside the face and from which
+    the polyhedron's face turns away from it, while no corner over the face
+    lies farther behind it.
 
     Parameters
     ----------
@@ -75,6 +76,9 @@ def corner_on_face(tri, face, ftri, dt):
         A plane surface (world frame).
     ftri : (f, 3, 3) float
         Its triangles.
+    sine : float
+        How far the polyhedron's face may turn toward the plane from a touching
+        point, the sine of the angle tolerance.
 
     Returns
     -------
@@ -97,16 +101,75 @@ def corner_on_face(tri, face, ftri, dt):
     # ridge under a plate): their points, a tolerance apart.
     ends = np.stack([tri, np.roll(tri, -1, axis=1)], axis=2).reshape(-1, 2, 3)
     eh = (ends - p0) @ n
-    flat = (np.abs(eh) <= dt).all(axis=1)
-    samples = [points[np.abs(h) <= dt]]
-    for a, b in ends[flat]:
+    flat = np.flatnonzero((np.abs(eh) <= dt).all(axis=1))
+    corners = np.flatnonzero(np.abs(h) <= dt)
+    samples, source = [points[corners]], [np.full(len(corners), -1)]
+    for j in flat.tolist():
+        a, b = ends[j]
         k = int(min(np.ceil(np.linalg.norm(b - a) / dt), _EDGE_SAMPLES)) + 1
         samples.append(a + np.linspace(0.0, 1.0, k)[:, None] * (b - a))
-    cand = np.vstack(samples)
-    touching = cand[in_triangles(ftri @ to2d, cand @ to2d)]
+        source.append(np.full(k, j))
+    cand, source = np.vstack(samples), np.concatenate(source)
+    vertex = np.concatenate([corners, np.zeros(len(source) - len(corners), dtype=int)])
+    inside = in_triangles(ftri @ to2d, cand @ to2d)
+    cand, source, vertex = cand[inside], source[inside], vertex[inside]
+    touching = cand[_turns_away(tri, cand, source, vertex, n, sine)]
     if len(touching) == 0:
         return None
     return touch_kind(touching, dt), touching, (touching - p0) @ n
+
+
+def _turns_away(tri, points, edge, vertex, n, sine):
+    """Which touching points of a face meet the plane of normal ``n`` from in
+    front only: every corner of every triangle through the point lies in front
+    of the plane through it, or behind by at most ``sine`` times its distance.
+
+    Parameters
+    ----------
+    tri : (k, 3, 3) float
+        The face's coplanar triangles.
+    points : (p, 3) float
+        Points on their edges.
+    edge : (p,) int
+        The edge (``3 triangle + side``) each point lies along, or -1 for a
+        corner, ``vertex`` (p,) int the corner's index in ``tri``'s corners.
+
+    Near the point the face is the triangles through it, so this is the face
+    lying in front of the plane there, the plane a supporting one. A plate
+    across a ridge at an angle has its bottom corner or edge on the ridge's top
+    edge, within the distance tolerance of the ridge's sloping faces; the plate
+    runs on behind them, so it touches the crest, not the slopes.
+    """
+    m = cross_rows(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    m = m[np.argmax(np.einsum("ij,ij->i", m, m))]
+    g = n - (n @ m) / (m @ m) * m       # the plane's slope along the face
+    if not len(points) or float(np.linalg.norm(g)) <= sine:  # parallel: every point is as near
+        return np.ones(len(points), dtype=bool)
+    ids = _corner_ids(tri)                                       # (k, 3)
+    side = np.sort(np.stack([ids, np.roll(ids, -1, axis=1)], axis=2).reshape(-1, 2), axis=1)
+    # the triangles through each point: those with its corner, or its edge
+    point, through = [], []
+    corner = np.where(edge < 0, ids.ravel()[vertex], -1)
+    for i in np.unique(np.where(edge < 0, -1 - corner, edge)).tolist():
+        if i < 0:
+            mine, tris = np.flatnonzero(corner == -1 - i), np.flatnonzero((ids == -1 - i).any(axis=1))
+        else:
+            mine, tris = np.flatnonzero(edge == i), np.flatnonzero((side == side[i]).all(axis=1)) // 3
+        point.append(np.repeat(mine, len(tris)))
+        through.append(np.tile(tris, len(mine)))
+    point, through = np.concatenate(point), np.concatenate(through)
+    rel = tri[through] - points[point][:, None, :]                  # (pairs, 3, 3)
+    fine = (rel @ g >= -sine * np.linalg.norm(rel, axis=2)).all(axis=1)
+    ok = np.ones(len(points), dtype=bool)
+    np.logical_and.at(ok, point, fine)
+    return ok
+
+
+def _corner_ids(tri):
+    """One id for each distinct corner position of ``tri`` (k, 3, 3): (k, 3) int."""
+    size = float(np.ptp(tri.reshape(-1, 3), axis=0).max()) or 1.0
+    key = np.round(tri.reshape(-1, 3) / (1e-9 * size)).astype(np.int64)
+    return np.unique(key, axis=0, return_inverse=True)[1].reshape(-1, 3)
 
 
 def touch_kind(touching, dt) -> str:

@@ -108,3 +108,27 @@ def test_ridges_crossing_at_an_angle_touch_at_a_point(turn, crossing):
     else:
         assert report.relation.name == "3d-c"
         assert all(abs(float(c.mean_normal[2]) - np.sqrt(0.5)) < 1e-6 for c in report.contacts)
+
+
+@pytest.mark.parametrize("yaw", [17.0, 43.7, 45.0, 46.1, 48.4, 71.0])
+@pytest.mark.parametrize("frame", [None, ([31.0, -47.0, 112.0], [40.0, -25.0, 90.0])])
+def test_a_plate_turned_across_the_ridge_touches_its_crest_only(yaw, frame):
+    """Turned about the vertical, the plate's bottom corners and edges cross the
+    ridge's top edge, within the tolerance of its sloping faces there; the plate
+    runs on behind those faces, so it touches the crest alone (one line, the
+    plate's normal), not the slopes (which made it 3d-c)."""
+    world = load_scene(SCENES / "polyhedra" / "block_across_ridge.yaml", KB)
+    m = world.objects[world.manipulated]
+    spin = np.eye(4)
+    spin[:3, :3] = matrix_from_rpy_deg([0, 0, yaw])
+    m.object2world = spin @ m.object2world
+    rot = np.eye(3)
+    if frame is not None:
+        t = np.eye(4)
+        t[:3, :3], t[:3, 3] = matrix_from_rpy_deg(frame[0]), frame[1]
+        rot = t[:3, :3]
+        for o in world.objects.values():
+            o.object2world = t @ o.object2world
+    report = contacts(world, kb=KB)
+    assert report.relation.name == "3d-a"
+    assert _summary(report, rot) == [("ridge", "line", (0.0, 0.0, 1.0))]
