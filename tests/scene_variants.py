@@ -9,6 +9,8 @@ import math
 
 import numpy as np
 
+from apo_kb.geometry.poses import matrix_from_rpy_deg
+
 HEAD = "kind: scene\nunits: {length: mm}\nmanipulated: %s\nobjects:\n"
 TABLE = "  - {id: table, fixed: true, role: table, shape: {box: {size: [400, 400, 20]}}, pose: {position: [0, 0, -10]}}\n"
 
@@ -471,6 +473,52 @@ def peg_in_countersink(rng):
 
 
 #: Each kind's generator: ``rng -> (scene text, (relation, pairs or None))``.
+def small_block_on_ridge(rng, joined: bool = False):
+    """A block 5 to 20 on a side, turned at random, lowered onto a ridge (a
+    square bar 40 wide on its edge, along y) until it touches: its corners,
+    edges and faces come within the tolerance of the crest and both slopes at
+    once. ``joined``: the ridge is one solid with a far block, so not convex."""
+    w = 40.0
+    d = w / math.sqrt(2)
+    size, rpy = rng.uniform(5, 20, 3), rng.uniform(-180, 180, 3)
+    unit = np.array([[x, y, z] for x in (-.5, .5) for y in (-.5, .5) for z in (-.5, .5)])
+    c = (unit * size) @ matrix_from_rpy_deg(rpy).T
+    # the lowest gap over the roof z = 2d - |x|: at a corner, or where an edge crosses x = 0
+    gaps = [z - (2 * d - abs(x)) for x, _, z in c if abs(x) <= d]
+    for i, j in ((i, j) for i in range(8) for j in range(i + 1, 8) if bin(i ^ j).count("1") == 1):
+        if (c[i, 0] > 0) != (c[j, 0] > 0):
+            t = c[i, 0] / (c[i, 0] - c[j, 0])
+            gaps.append(c[i, 2] + t * (c[j, 2] - c[i, 2]) - 2 * d)
+    ridge = f"{{box: {{size: [{w}, 200, {w}]}}}}"
+    if joined:
+        ridge = f"{{union: [{ridge}, {{box: {{size: [10, 10, 10]}}, pose: {{position: [0, 0, 150]}}}}]}}"
+    return HEAD % "block" + TABLE + f"""\
+  - id: ridge
+    fixed: true
+    shape: {ridge}
+    pose: {{position: [0, 0, {_mm(d)}], rpy: [0, 45, 0]}}
+  - id: block
+    shape: {{box: {{size: [{_mm(size[0])}, {_mm(size[1])}, {_mm(size[2])}]}}}}
+    pose: {{position: [0, 0, {_mm(-min(gaps))}], rpy: [{rpy[0]:.6f}, {rpy[1]:.6f}, {rpy[2]:.6f}]}}
+""", ("3d-a", {"PL-PL"})
+
+
+def disturb(world, rng):
+    """The manipulated object turned by up to 0.5 degrees about a random axis
+    and moved by up to 0.5 mm."""
+    o = world.object(world.manipulated)
+    axis = rng.normal(size=3)
+    axis /= np.linalg.norm(axis)
+    angle = math.radians(rng.uniform(0.0, 0.5))
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    turn = np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * k @ k
+    shift = rng.normal(size=3)
+    t = o.object2world.copy()
+    t[:3, :3] = turn @ t[:3, :3]
+    t[:3, 3] += shift / np.linalg.norm(shift) * rng.uniform(0.0, 0.5)
+    o.object2world = t
+
+
 VARIANTS = {
     "bar_in_cradle": bar_in_cradle,
     "crossed": crossed,
@@ -502,4 +550,5 @@ VARIANTS = {
     "bar_on_groove_rims": bar_on_groove_rims,
     "ball_on_three": ball_on_three,
     "peg_in_countersink": peg_in_countersink,
+    "small_block_on_ridge": small_block_on_ridge,
 }

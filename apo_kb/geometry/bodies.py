@@ -154,7 +154,9 @@ class Body:
     def creases(self, kinds: tuple, angle_deg: float) -> tuple:
         """The edges two of its surfaces of ``kinds`` share at more than the
         angle, body frame: ``(start (e, 3), vector (e, 3), faces (e, 2) int,
-        out (e, 3))``, ``out`` the sum of the two faces' outward normals.
+        out (e, 3), convex (e,) bool)``, ``out`` the sum of the two faces'
+        outward normals, ``convex`` where the second face falls away behind the
+        first's plane (a box's edge, not a V-groove's bottom).
         Found once for each ``(kinds, angle_deg)``: an edge of a surface's
         outline lies in one of its triangles (a diagonal in two), and the
         mesh's faces share their vertices."""
@@ -168,14 +170,15 @@ class Body:
         pick = np.flatnonzero(flat[self.tri_surface]) if len(self.surfaces) else np.zeros(0, dtype=np.intp)
         tri, face = self.triangles[pick], self.tri_surface[pick]
         a, b = tri.reshape(-1), np.roll(tri, -1, axis=1).reshape(-1)
+        third = np.roll(tri, -2, axis=1).reshape(-1)
         face = np.repeat(face, 3)
         n = len(self.vertices)
         edge = np.minimum(a, b).astype(np.int64) * n + np.maximum(a, b)
         _, inverse, count = np.unique(edge * len(self.surfaces) + face, return_inverse=True, return_counts=True)
         outline = count[inverse.reshape(-1)] == 1
-        e, f, start, end = edge[outline], face[outline], a[outline], b[outline]
+        e, f, start, end, third = edge[outline], face[outline], a[outline], b[outline], third[outline]
         order = np.argsort(e, kind="stable")
-        e, f, start, end = e[order], f[order], start[order], end[order]
+        e, f, start, end, third = e[order], f[order], start[order], end[order], third[order]
         _, first, count = np.unique(e, return_index=True, return_counts=True)
         i = first[count == 2]  # the outline of exactly two faces (and i + 1 the other)
         normals = np.array([np.asarray(s.params.get("normal", (0.0, 0.0, 0.0)), float)
@@ -184,7 +187,8 @@ class Body:
         keep = np.einsum("ij,ij->i", n1, n2) < math.cos(math.radians(angle_deg))
         i = i[keep]
         p0, p1 = self.vertices[start[i]], self.vertices[end[i]]
-        return p0, p1 - p0, np.stack([f[i], f[i + 1]], axis=1), n1[keep] + n2[keep]
+        convex = np.einsum("ij,ij->i", n1[keep], self.vertices[third[i + 1]] - p0) < 0.0
+        return p0, p1 - p0, np.stack([f[i], f[i + 1]], axis=1), n1[keep] + n2[keep], convex
 
     def convex_creases(self, angle_deg: float) -> tuple:
         """The convex edges where two different surfaces of any kind meet at
@@ -199,25 +203,49 @@ class Body:
         return cache[angle_deg]
 
     def _find_convex_creases(self, angle_deg: float) -> tuple:
-        tri, n = self.triangles, len(self.vertices)
-        a, b = tri.reshape(-1), np.roll(tri, -1, axis=1).reshape(-1)
-        opposite = np.roll(tri, -2, axis=1).reshape(-1)  # each side's third vertex
-        owner = np.repeat(np.arange(len(tri)), 3)
-        key = np.minimum(a, b).astype(np.int64) * n + np.maximum(a, b)
-        order = np.argsort(key, kind="stable")
-        key = key[order]
-        pair = np.flatnonzero(key[1:] == key[:-1])  # the two sides of one edge are adjacent once sorted
-        i, j = order[pair], order[pair + 1]
+        i, j, a, b, opposite = self._sides
+        owner = np.repeat(np.arange(len(self.triangles)), 3)
         fi, fj = self.tri_surface[owner[i]], self.tri_surface[owner[j]]
         normals = self.triangle_normals()
         ni, nj = normals[owner[i]], normals[owner[j]]
         v = self.vertices
         sharp = np.einsum("ij,ij->i", ni, nj) < math.cos(math.radians(angle_deg))
-        convex = np.einsum("ij,ij->i", ni, v[opposite[j]] - v[a[i]]) < 0.0  # the other triangle falls away
+        convex = np.einsum("ij,ij->i", ni, v[opposite] - v[a]) < 0.0  # the other triangle falls away
         keep = (fi != fj) & sharp & convex
-        i, j = i[keep], j[keep]
-        return (np.stack([a[i], b[i]], axis=1), np.stack([fi[keep], fj[keep]], axis=1),
+        return (np.stack([a[keep], b[keep]], axis=1), np.stack([fi[keep], fj[keep]], axis=1),
                 np.stack([ni[keep], nj[keep]], axis=1))
+
+    @functools.cached_property
+    def _sides(self) -> tuple:
+        """The mesh's edges as pairs of triangle sides: ``(i, j, a, b,
+        opposite)``, side ``i`` (``3 triangle + k``) from vertex ``a`` to ``b``,
+        side ``j`` the same edge in the other triangle, ``opposite`` that
+        triangle's third vertex; each (p,) int."""
+        tri, n = self.triangles, len(self.vertices)
+        a, b = tri.reshape(-1), np.roll(tri, -1, axis=1).reshape(-1)
+        opposite = np.roll(tri, -2, axis=1).reshape(-1)  # each side's third vertex
+        key = np.minimum(a, b).astype(np.int64) * n + np.maximum(a, b)
+        order = np.argsort(key, kind="stable")
+        key = key[order]
+        pair = np.flatnonzero(key[1:] == key[:-1])  # the two sides of one edge are adjacent once sorted
+        i, j = order[pair], order[pair + 1]
+        return i, j, a[i], b[i], opposite[j]
+
+    @functools.cached_property
+    def is_convex(self) -> bool:
+        """Whether the mesh bounds a convex solid: one closed surface (each
+        edge the side of two triangles, Euler characteristic 2) without a
+        reflex edge (across each edge the other triangle falls away behind
+        this one's plane, to within a millionth of the body's size). A closed
+        surface convex at every edge is the boundary of a convex solid."""
+        i, j, a, _, opposite = self._sides
+        f = len(self.triangles)
+        if f == 0 or 2 * len(i) != 3 * f or len(np.unique(self.triangles)) - len(i) + f != 2:
+            return False
+        v = self.vertices
+        size = float(np.ptp(v, axis=0).max())
+        rise = np.einsum("ij,ij->i", self.triangle_normals()[i // 3], v[opposite] - v[a])
+        return bool((rise <= 1e-6 * size).all())
 
     def surface(self, name: str) -> GlobalSurface:
         for s in self.surfaces:

@@ -241,7 +241,33 @@ def _pair_contacts(world, m, env, kb, cache: dict) -> list[Contact]:
                 kind, normals, area = c
                 out.append(_describe(env.id, ms, es, kind, normals, area, kb))
     out += _corner_contacts(world, m, env, kb, out, cache)
-    return out + _rim_contacts(world, m, env, kb, out)
+    return _one_plane_if_convex(m, env, out + _rim_contacts(world, m, env, kb, out), world.tolerances.angle_deg)
+
+
+def _one_plane_if_convex(m, env, found: list[Contact], angle_deg: float) -> list[Contact]:
+    """Two convex solids touch across one plane: of contacts whose normals
+    differ by more than the angle, those within it of the normal along which
+    the solids lie farthest apart (least deep in each other) are kept.
+
+    At parts not much larger than the distance tolerance several features
+    come within it of the other solid (a small block's two edges and a corner
+    near a ridge's crest), each with its own normal; the solids themselves
+    still touch at one place, where the separating axis is.
+    """
+    if len(found) < 2 or not (m.body.is_convex and env.body.is_convex):
+        return found
+    normals = [c.mean_normal for c in found]
+    if any(n is None for n in normals):
+        return found
+    n = np.array(normals)
+    cos = np.cos(np.radians(angle_deg))
+    if (n @ n[0] >= cos).all():
+        return found
+    apart = (m.world_vertices @ n.T).min(axis=0) - (env.world_vertices @ n.T).max(axis=0)  # (k,)
+    keep = n @ n[int(np.argmax(apart))] >= cos
+    log.debug("%s and %s are convex: %d of %d contacts off their separating plane dropped",
+              m.id, env.id, int((~keep).sum()), len(found))
+    return [c for c, k in zip(found, keep.tolist()) if k]
 
 
 def _corner_contacts(world, m, env, kb, found, cache: dict) -> list[Contact]:

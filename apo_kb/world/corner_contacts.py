@@ -213,17 +213,36 @@ def edges_across_edges(mine, theirs, dt: float, angle_deg: float) -> list[tuple]
     d, e = np.einsum("ijk,ijk->ij", u, w), np.einsum("ijk,ijk->ij", v, w)
     den = np.where(crossing, a * c - b * b, 1.0)
     s, t = (b * e - c * d) / den, (a * e - b * d) / den
-    inside = (s > dt / lu) & (s < 1.0 - dt / lu) & (t > dt / lv) & (t < 1.0 - dt / lv)
+    inside = (s > 0.0) & (s < 1.0) & (t > 0.0) & (t < 1.0)
     gap = (p0 + s[..., None] * u) - (q0 + t[..., None] * v)
     near = np.einsum("ijk,ijk->ij", gap, gap) <= dt * dt
     out = []
+    cos = math.cos(math.radians(angle_deg))
     for i, j in zip(*np.nonzero(crossing & inside & near)):
         normal = n[i, j] / length[i, j]
         if float(normal @ theirs.out[j]) < 0:
             normal = -normal
-        if float(normal @ mine.out[i]) < 0:  # my faces at the crease face theirs
-            out.append((mine.faces[i][0], theirs.faces[j][0], normal))
+        if float(normal @ mine.out[i]) >= 0:  # my faces at the crease turn away from theirs
+            continue
+        if (theirs.convex[j] and not _in_fan(normal, theirs.faces[j], cos)
+                or mine.convex[i] and not _in_fan(-normal, mine.faces[i], cos)):
+            continue
+        out.append((mine.faces[i][0], theirs.faces[j][0], normal))
     return out
+
+
+def _in_fan(n, faces, cos: float) -> bool:
+    """Whether the unit vector ``n``, across a convex crease, lies between the
+    outward normals of its two faces, or within the angle (``cos`` its cosine)
+    of one: the directions in which the crease can touch another body. A box's
+    edge passing within the tolerance of a ridge's crest, at a slant the
+    ridge's faces do not span, passes the crest by; it touches elsewhere."""
+    f1, f2 = (np.asarray(f.params["normal"], float) for f in faces)
+    p1, p2, c = float(n @ f1), float(n @ f2), float(f1 @ f2)
+    if max(p1, p2) >= cos:
+        return True
+    a, b = p1 - c * p2, p2 - c * p1  # n's coordinates along f1 and f2, times 1 - c^2 > 0
+    return a >= 0.0 and b >= 0.0
 
 
 @dataclass(frozen=True)
@@ -238,25 +257,29 @@ class Creases:
         The two faces at each.
     out : (e, 3) float
         The sum of their outward normals.
+    convex : (e,) bool
+        Where the faces meet as a box's edge does (not a V-groove's bottom).
     """
 
     start: np.ndarray
     vector: np.ndarray
     faces: tuple
     out: np.ndarray
+    convex: np.ndarray
 
     def without(self, busy: set) -> "Creases":
         """The creases neither of whose faces' ids is in ``busy``."""
         keep = [k for k, (f, g) in enumerate(self.faces) if id(f) not in busy and id(g) not in busy]
-        return Creases(self.start[keep], self.vector[keep], tuple(self.faces[k] for k in keep), self.out[keep])
+        return Creases(self.start[keep], self.vector[keep], tuple(self.faces[k] for k in keep), self.out[keep],
+                       self.convex[keep])
 
 
 def creases(obj, kinds: tuple, angle_deg: float) -> Creases:
     """An object's creases in the world: its body's (found once a body,
     ``Body.creases``) moved by its pose."""
-    start, vector, faces, out = obj.body.creases(kinds, angle_deg)
+    start, vector, faces, out, convex = obj.body.creases(kinds, angle_deg)
     t = obj.object2world
     r = t[:3, :3]
     surfaces = obj.world_surfaces
     return Creases(start @ r.T + t[:3, 3], vector @ r.T,
-                   tuple((surfaces[i], surfaces[j]) for i, j in faces.tolist()), out @ r.T)
+                   tuple((surfaces[i], surfaces[j]) for i, j in faces.tolist()), out @ r.T, convex)

@@ -71,3 +71,25 @@ def test_torus_sides_and_a_pulley_groove():
     assert pulley.surface("groove.inner").curvature_class == "HY"
     with pytest.raises(InputError, match="expected major > minor"):
         build_shape({"torus": {"major": 3, "minor": 5}})
+
+
+@pytest.mark.parametrize("spec, convex", [
+    ({"box": {"size": [10, 20, 30]}}, True),
+    ({"cylinder": {"radius": 5, "height": 40}}, True),
+    ({"sphere": {"radius": 7}}, True),
+    ({"cone": {"radius_bottom": 8, "height": 12}}, True),
+    ({"cone": {"radius_bottom": 8, "radius_top": 3, "height": 12}}, True),
+    ({"intersection": [{"box": {"size": [200, 60, 10]}, "pose": {"rpy": [0, 20, 0]}},
+                       {"box": {"size": [200, 60, 10]}, "pose": {"rpy": [0, -20, 0]}}]}, True),
+    ({"torus": {"major": 20, "minor": 4}}, False),
+    ({"difference": [{"box": {"size": [60, 40, 40]}},
+                     {"cylinder": {"radius": 10, "height": 80}, "pose": {"position": [0, 0, 20], "rpy": [90, 0, 0]}}]},
+     False),
+    ({"union": [{"box": {"size": [10, 10, 10]}}, {"box": {"size": [10, 10, 10]}, "pose": {"position": [50, 0, 0]}}]},
+     False),  # two convex pieces apart: not one convex solid
+])
+def test_a_body_knows_whether_it_is_convex(spec, convex):
+    body = build_shape(spec)
+    assert body.is_convex is convex
+    turned = build_shape({**spec, "pose": {"position": [3, -4, 5], "rpy": [31, 17, -64]}})
+    assert turned.is_convex is convex

@@ -10,6 +10,8 @@ from hypothesis import strategies as st
 from apo_kb import contacts, load_kb, load_scene
 from apo_kb.geometry.poses import matrix_from_rpy_deg
 from helpers import SCENES
+from normal_sets import random_rotation
+from scene_variants import disturb, small_block_on_ridge
 
 KB = load_kb()
 CASES = {
@@ -91,23 +93,26 @@ def test_an_edge_or_corner_lifted_beyond_the_tolerance_touches_nothing(name, lif
 @pytest.mark.parametrize("turn, crossing", [(30.0, True), (-60.0, True), (75.0, True), (89.0, False), (90.0, False)])
 def test_ridges_crossing_at_an_angle_touch_at_a_point(turn, crossing):
     """The bar turned about the vertical: crossing creases touch at one point
-    with the normal across both (up); creases parallel within the tolerance
-    are no crossing: the bar's faces lie in the ridge's, which decide (a V on a
-    V: it slides along the ridge and lifts off, 3d-c)."""
+    with the normal across both (up). Creases parallel within the tolerance
+    are no crossing: the bar's faces lie in the ridge's (a V on a V), and of
+    the two solids, both convex, one plane separates them: 3d-a, its normal
+    between the ridge's two upper faces' (every plane through the shared edge
+    there separates them)."""
     world = load_scene(SCENES / "polyhedra" / "crossed_ridges.yaml", KB)
     m = world.objects[world.manipulated]
     spin = np.eye(4)
     spin[:3, :3] = matrix_from_rpy_deg([0, 0, turn])
     m.object2world = spin @ m.object2world
     report = contacts(world, kb=KB)
+    assert report.relation.name == "3d-a"
     if crossing:
-        assert report.relation.name == "3d-a"
         (c,) = report.contacts
         assert (c.environment, c.kind, c.pair) == ("ridge", "point", "PL-PL")
         np.testing.assert_allclose(c.mean_normal, [0, 0, 1], atol=1e-9)
     else:
-        assert report.relation.name == "3d-c"
-        assert all(abs(float(c.mean_normal[2]) - np.sqrt(0.5)) < 1e-6 for c in report.contacts)
+        for c in report.contacts:
+            n = c.mean_normal
+            assert abs(n[0]) < 1e-6 and n[2] >= abs(n[1]) - 1e-6
 
 
 @pytest.mark.parametrize("yaw", [17.0, 43.7, 45.0, 46.1, 48.4, 71.0])
@@ -132,3 +137,32 @@ def test_a_plate_turned_across_the_ridge_touches_its_crest_only(yaw, frame):
     report = contacts(world, kb=KB)
     assert report.relation.name == "3d-a"
     assert _summary(report, rot) == [("ridge", "line", (0.0, 0.0, 1.0))]
+
+
+@pytest.mark.parametrize("joined", [False, True])
+def test_a_small_block_turned_at_random_on_a_ridge_touches_it_across_one_plane(tmp_path, joined):
+    """A block of 5 to 20 lowered onto a ridge in 120 orientations (every other
+    one moved rigidly and perturbed): its corners, edges and faces near the
+    crest come within the tolerance of both slopes at once, yet it rests on one
+    plane, 3d-a, whose normal lies between the slopes' (the crest's) or is one
+    of them. Convex solids keep the separating plane's contacts; the ridge made
+    one solid with a far block keeps only crossings whose normal the crest's
+    faces span (before: 3d-c, 8 of the 120)."""
+    bad = []
+    for seed in range(120):
+        rng = np.random.default_rng(seed)
+        text, _ = small_block_on_ridge(rng, joined)
+        (tmp_path / "block.yaml").write_text(text)
+        world = load_scene(tmp_path / "block.yaml", KB)
+        t = np.eye(4)
+        if seed % 2:
+            t[:3, :3], t[:3, 3] = random_rotation(rng), rng.normal(size=3) * 100
+            for o in world.objects.values():
+                o.object2world = t @ o.object2world
+            disturb(world, rng)
+        report = contacts(world, kb=KB)
+        normals = [t[:3, :3].T @ c.mean_normal for c in report.contacts]
+        in_fan = all(abs(n[1]) < 0.03 and n[2] >= abs(n[0]) - 0.03 for n in normals)  # noise turns a crossing more
+        if report.relation.name != "3d-a" or not in_fan:
+            bad.append((seed, report.relation.name, np.round(normals, 3).tolist()))
+    assert not bad

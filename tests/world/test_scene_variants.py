@@ -3,32 +3,15 @@ radii, slants and sizes drawn at random, the whole scene moved rigidly, the
 manipulated object's pose perturbed by up to 0.5 mm and 0.5 degrees; the
 relation and the mating pairs stay those of the kind."""
 
-import math
 
 import numpy as np
 import pytest
 
 from apo_kb import contacts, load_kb, load_scene
 from normal_sets import random_rotation
-from scene_variants import VARIANTS
+from scene_variants import VARIANTS, disturb
 
 KB = load_kb()
-
-
-def _noise(world, rng):
-    """The manipulated object turned by up to 0.5 degrees about a random axis
-    and moved by up to 0.5 mm."""
-    o = world.object(world.manipulated)
-    axis = rng.normal(size=3)
-    axis /= np.linalg.norm(axis)
-    angle = math.radians(rng.uniform(0.0, 0.5))
-    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    turn = np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * k @ k
-    shift = rng.normal(size=3)
-    t = o.object2world.copy()
-    t[:3, :3] = turn @ t[:3, :3]
-    t[:3, 3] += shift / np.linalg.norm(shift) * rng.uniform(0.0, 0.5)
-    o.object2world = t
 
 
 @pytest.mark.parametrize("seed", [1, 2, 3])
@@ -44,7 +27,7 @@ def test_a_variant_keeps_its_kinds_relation_and_pairs(tmp_path, kind, seed):
         t[:3, :3], t[:3, 3] = random_rotation(rng), rng.normal(size=3) * 100
         for o in world.objects.values():
             o.object2world = t @ o.object2world
-        _noise(world, rng)
+        disturb(world, rng)
     report = contacts(world, kb=KB)
     got = {f"{c.classes[0]}-{c.classes[1]}" for c in report.contacts}
     assert report.relation.name == relation, (text, got)
