@@ -5,11 +5,14 @@ the relation and the set of mating pairs (or None: any pair) its contacts must
 have. `tests/world/test_scene_variants.py` loads each, moves some rigidly as a whole and
 perturbs the manipulated object's pose by up to 0.5 mm and 0.5 degrees."""
 
+import json
 import math
 
 import numpy as np
 
+from apo_kb import build_shape
 from apo_kb.geometry.poses import matrix_from_rpy_deg
+from normal_sets import random_rotation
 
 HEAD = "kind: scene\nunits: {length: mm}\nmanipulated: %s\nobjects:\n"
 TABLE = "  - {id: table, fixed: true, role: table, shape: {box: {size: [400, 400, 20]}}, pose: {position: [0, 0, -10]}}\n"
@@ -503,6 +506,47 @@ def small_block_on_ridge(rng, joined: bool = False):
 """, ("3d-a", {"PL-PL"})
 
 
+_WALL = """\
+  - id: wall
+    fixed: true
+    shape: {box: {size: [20, 400, 150]}}
+    pose: {position: [-30, 0, 75]}
+"""
+
+
+def solid_at_random(rng, kind: str, wall: bool):
+    """A box, a cylinder, a frustum or a pointed cone of random size turned at
+    random and set down on the table (its lowest point at z = 0) and, with
+    ``wall``, against a wall at x = -20: it rests on a corner, an edge, a rim,
+    a tip or a side, and the relation is that of the table's normal (3d-a) or
+    of the table's and the wall's (3d-c)."""
+    spec = {"box": {"box": {"size": rng.uniform(5, 40, 3).round(4).tolist()}},
+            "cylinder": {"cylinder": {"radius": round(rng.uniform(3, 20), 4), "height": round(rng.uniform(5, 60), 4)}},
+            "frustum": {"cone": {"radius_bottom": round(rng.uniform(3, 20), 4),
+                                 "radius_top": round(rng.uniform(0.5, 10), 4), "height": round(rng.uniform(5, 40), 4)}},
+            "cone": {"cone": {"radius_bottom": round(rng.uniform(3, 20), 4), "radius_top": 0.0,
+                              "height": round(rng.uniform(5, 40), 4)}}}[kind]
+    rpy = rng.uniform(-180, 180, 3)
+    v = build_shape(spec).vertices @ matrix_from_rpy_deg(rpy).T
+    x = -20 - v[:, 0].min() if wall else 0.0
+    return HEAD % "part" + TABLE + (_WALL if wall else "") + f"""\
+  - id: part
+    shape: {json.dumps(spec)}
+    pose: {{position: [{_mm(x)}, 0, {_mm(-v[:, 2].min())}], rpy: [{rpy[0]:.6f}, {rpy[1]:.6f}, {rpy[2]:.6f}]}}
+""", ("3d-c" if wall else "3d-a", None)
+
+
+def moved_and_disturbed(world, rng) -> np.ndarray:
+    """The whole world moved rigidly (a random turn, a shift of about 100),
+    then its manipulated object disturbed (:func:`disturb`); the motion (4, 4)."""
+    t = np.eye(4)
+    t[:3, :3], t[:3, 3] = random_rotation(rng), rng.normal(size=3) * 100
+    for o in world.objects.values():
+        o.object2world = t @ o.object2world
+    disturb(world, rng)
+    return t
+
+
 def disturb(world, rng):
     """The manipulated object turned by up to 0.5 degrees about a random axis
     and moved by up to 0.5 mm."""
@@ -551,4 +595,10 @@ VARIANTS = {
     "ball_on_three": ball_on_three,
     "peg_in_countersink": peg_in_countersink,
     "small_block_on_ridge": small_block_on_ridge,
+    "box_at_random_on_table": lambda rng: solid_at_random(rng, "box", False),
+    "box_at_random_in_corner": lambda rng: solid_at_random(rng, "box", True),
+    "frustum_at_random_on_table": lambda rng: solid_at_random(rng, "frustum", False),
+    "frustum_at_random_in_corner": lambda rng: solid_at_random(rng, "frustum", True),
+    "cone_at_random_in_corner": lambda rng: solid_at_random(rng, "cone", True),
+    "cylinder_at_random_in_corner": lambda rng: solid_at_random(rng, "cylinder", True),
 }

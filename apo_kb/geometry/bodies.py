@@ -232,6 +232,25 @@ class Body:
         return i, j, a[i], b[i], opposite[j]
 
     @functools.cached_property
+    def vertex_triangles(self) -> tuple[np.ndarray, np.ndarray]:
+        """The triangles at each vertex: ``(start (n + 1,) int, around (3 m,)
+        int)``, those at vertex ``v`` ``around[start[v]:start[v + 1]]``."""
+        flat = self.triangles.reshape(-1)
+        order = np.argsort(flat, kind="stable")
+        start = np.searchsorted(flat[order], np.arange(len(self.vertices) + 1))
+        return start, order // 3
+
+    @functools.cached_property
+    def side_across(self) -> np.ndarray:
+        """The triangle across each side (3 m,) int: side ``3 t + k`` runs from
+        triangle ``t``'s corner ``k`` to ``k + 1``; ``t`` itself where no
+        other triangle shares it."""
+        i, j, *_ = self._sides
+        across = np.repeat(np.arange(len(self.triangles)), 3)
+        across[i], across[j] = j // 3, i // 3
+        return across
+
+    @functools.cached_property
     def is_convex(self) -> bool:
         """Whether the mesh bounds a convex solid: one closed surface (each
         edge the side of two triangles, Euler characteristic 2) without a

@@ -224,16 +224,20 @@ def _plane_convex(plane, surf, ptri, stri, dt, at, flip):
         return None
     e1, e2 = plane_basis_from_normal(n)
     to2d = np.stack([e1, e2], axis=1)
-    inside = touching[in_triangles(ptri @ to2d, touching @ to2d)]
+    # within dt of the face, not only of its plane: a cone's tip in a corner
+    inside = touching[in_triangles(ptri @ to2d, touching @ to2d, dt)]
     if len(inside) == 0:
         return None
     spread = float(np.linalg.norm(inside.max(axis=0) - inside.min(axis=0)))
     if surf.kind == "cone" and not _cone_generator_on_plane(surf, n, at):
-        # Only the rim or the apex can touch: a point, never a line (a cone
-        # standing on its base touches with its cap, not its side).
-        if spread > dt:
+        # Only the rim or the apex can touch: a point, not a line (a cone
+        # standing on its base touches with its cap, not its side), unless
+        # the points run along the axis: a short cone tilted off its side by
+        # more than the angle, less than the distance, still lies along it.
+        along = np.ptp(_axial(inside, surf.params["point"], surf.params["axis"]))
+        if spread > dt and along <= dt:
             return None
-        spread = 0.0
+        spread = spread if along > dt else 0.0
     normal = -n if flip else n  # from the environment into the manipulated object
     return ("line" if spread > dt else "point"), normal[None, :].copy(), 0.0
 

@@ -282,9 +282,8 @@ def _corner_contacts(world, m, env, kb, found, cache: dict) -> list[Contact]:
         touched = {id(c.manipulated_surface if sign > 0 else c.environment_surface) for c in found}
         faces = [(s, obj.surface_triangles(s.index)) for s in obj.world_surfaces
                  if s.kind in FLAT_KINDS and id(s) not in taken]
-        edges = [(s, other.surface_triangles(s.index)) for s in other.world_surfaces
-                 if s.kind in FLAT_KINDS and id(s) not in touched]
-        for face, mine, kind in corners_on_faces(faces, edges, tol.distance, tol.angle_deg):
+        flat = [s for s in other.world_surfaces if s.kind in FLAT_KINDS and id(s) not in touched]
+        for face, mine, kind in corners_on_faces(faces, other, flat, tol.distance, tol.angle_deg):
             ms, es = (mine, face) if sign > 0 else (face, mine)
             out.append(_describe(env.id, ms, es, kind, sign * face.params["normal"][None, :], 0.0, kb))
     busy = {id(x) for c in found + out for x in (c.manipulated_surface, c.environment_surface)}

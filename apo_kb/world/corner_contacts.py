@@ -9,34 +9,44 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..geometry.vectors import cross_rows, plane_basis_from_normal
+from ..geometry.vectors import cross_rows, plane_basis_from_normal, unit_rows
 from .facets import in_triangles
 
 __all__ = ["corners_on_faces", "corner_on_face", "touch_kind", "edges_across_edges", "creases", "Creases"]
 
 
-def corners_on_faces(faces, edges, dt: float, angle_deg: float) -> list[tuple]:
-    """Where the flat faces ``edges`` of one object touch the flat faces
-    ``faces`` of the other with an edge or a corner: ``(face, its toucher,
-    kind)`` for each face touched, ``kind`` ``line`` or ``point``.
+def corners_on_faces(faces, toucher, surfaces, dt: float, angle_deg: float) -> list[tuple]:
+    """Where the flat faces ``surfaces`` of the object ``toucher`` touch the
+    flat faces ``faces`` of the other with an edge or a corner: ``(face, its
+    toucher's surface, kind)`` for each face touched, ``kind`` ``line`` or
+    ``point``.
 
     Parameters
     ----------
-    faces, edges : list of (GlobalSurface, (k, 3, 3) float)
+    faces : list of (GlobalSurface, (k, 3, 3) float)
         Flat surfaces with their world triangles.
+    toucher : SceneObject
+        The other object: its world mesh is each point's neighbourhood.
+    surfaces : list of GlobalSurface
+        Its flat surfaces to look at.
 
-    Only a face turned toward a face touches it with its edges (a face turned
-    the same way lies behind it: a plug flush in its plate); only pairs with a
-    corner near the face's plane and boxes that meet are looked at; and a point
-    behind a face touches it only if no other face has it less far behind (a
-    corner sunk a little into a box's top, near its side).
+    Only pairs with a corner near the face's plane and boxes that meet are
+    looked at; a point touches only where the solid near it lies in front of
+    the face's plane (:func:`corner_on_face`), so a face turned the same way as
+    the face does not touch it (a plug flush in its plate), but its rim may (a
+    cone tilted on its base's rim, the base turned up); and a point behind a
+    face touches it only if no other face has it less far behind (a corner
+    sunk a little into a box's top, near its side).
     """
-    if not faces or not edges:
+    if not faces or not surfaces:
         return []
-    facing = math.sin(math.radians(angle_deg))
-    points = np.vstack([t.reshape(-1, 3) for _, t in edges])
-    owner = np.repeat(np.arange(len(edges)), [t.shape[0] * 3 for _, t in edges])
-    boxes = np.array([[t.reshape(-1, 3).min(axis=0), t.reshape(-1, 3).max(axis=0)] for _, t in edges])
+    sine = math.sin(math.radians(angle_deg))
+    mesh = _Mesh.of(toucher)
+    edges = [(s, np.flatnonzero(toucher.body.tri_surface == s.index)) for s in surfaces]
+    points = np.vstack([mesh.vertices[mesh.triangles[rows]].reshape(-1, 3) for _, rows in edges])
+    owner = np.repeat(np.arange(len(edges)), [len(rows) * 3 for _, rows in edges])
+    split = np.cumsum([len(rows) * 3 for _, rows in edges])[:-1]
+    boxes = np.array([[x.min(axis=0), x.max(axis=0)] for x in np.split(points, split)])
     hits = []  # (face, toucher, touching points, their heights)
     for face, ftri in faces:
         lo, hi = ftri.reshape(-1, 3).min(axis=0) - dt, ftri.reshape(-1, 3).max(axis=0) + dt
@@ -44,41 +54,72 @@ def corners_on_faces(faces, edges, dt: float, angle_deg: float) -> list[tuple]:
         near[owner[np.abs((points - face.params["point"]) @ face.params["normal"]) <= dt]] = True
         near &= ((boxes[:, 0] <= hi) & (boxes[:, 1] >= lo)).all(axis=1)
         for k in np.flatnonzero(near).tolist():
-            s, t = edges[k]
-            if float(s.params["normal"] @ face.params["normal"]) < -facing:
-                h = corner_on_face(t, face, ftri, dt, facing)
-                if h is not None:
-                    hits.append((face, s, h[1], np.minimum(h[2], 0.0)))
+            s, rows = edges[k]
+            h = corner_on_face(mesh, rows, face, ftri, dt, sine)
+            if h is not None:
+                hits.append((face, s, h[1], np.minimum(h[2], 0.0)))
+    return [(face, s, touch_kind(pts, dt)) for face, s, pts in _nearest_faces(hits, dict(
+        (id(f), t) for f, t in faces), dt)]
+
+
+def _nearest_faces(hits, triangles: dict, dt: float) -> list[tuple]:
+    """Each face's touching points that touch no other face less deeply, and
+    for each face its toucher with the most: ``(face, toucher, points)``.
+
+    A point on the edge between two faces that meet convexly (each behind the
+    other's plane: a ridge's crest) touches the edge, not both faces: it is
+    kept for the first only, so that a corner resting on a ridge's crest is
+    one touch, not two of the slopes' normals (at a V-groove's bottom, where
+    the faces meet concavely, it touches both).
+    """
     best: dict[bytes, float] = {}  # each point's least depth behind a face it touches
     for _, _, pts, depth in hits:
         for key, v in zip(map(bytes, np.round(pts, 6)), depth.tolist()):
             best[key] = max(best.get(key, -np.inf), v)
+    claimed: dict[bytes, object] = {}
     per_face: dict[int, tuple] = {}
     for face, s, pts, depth in hits:
-        keep = np.array([v >= best[k] for k, v in zip(map(bytes, np.round(pts, 6)), depth.tolist())])
+        keys = list(map(bytes, np.round(pts, 6)))
+        keep = np.array([v >= best[k] and (k not in claimed or claimed[k] is face
+                                           or not _convex_pair(claimed[k], face, triangles, dt))
+                         for k, v in zip(keys, depth.tolist())])
+        for k in np.array(keys, dtype=object)[keep].tolist():
+            claimed.setdefault(k, face)
         if keep.any() and (id(face) not in per_face or keep.sum() > len(per_face[id(face)][2])):
             per_face[id(face)] = (face, s, pts[keep])
-    return [(face, s, touch_kind(pts, dt)) for face, s, pts in per_face.values()]
+    return list(per_face.values())
 
 
-def corner_on_face(tri, face, ftri, dt, sine=0.0):
-    """Where a polyhedron's flat faces touch a plane face with an edge or a
-    corner: the corners and the points of the edges within ``dt`` of it (in
-    front or behind: observation noise) that lie inside the face and from which
-    the polyhedron's face turns away from it, while no corner over the face
-    lies farther behind it.
+def _convex_pair(f, g, triangles: dict, dt: float) -> bool:
+    """Whether plane faces ``f`` and ``g`` of one object each lie behind the
+    other's plane (within ``dt``): they meet convexly, as a ridge's slopes."""
+    def behind(a, b):
+        pts = triangles[id(b)].reshape(-1, 3)
+        return float(((pts - a.params["point"]) @ a.params["normal"]).max()) <= dt
+
+    return f is not g and behind(f, g) and behind(g, f)
+
+
+def corner_on_face(mesh, rows, face, ftri, dt, sine=0.0):
+    """Where a flat face of a solid touches a plane face with an edge or a
+    corner: its corners and the points of its edges within ``dt`` of the plane
+    (in front or behind: observation noise) that lie inside the face and where
+    the solid lies in front of the plane, while no corner of it over the face
+    lies farther behind.
 
     Parameters
     ----------
-    tri : (k, 3, 3) float
-        The other object's flat-face triangles, world frame.
+    mesh : _Mesh
+        The solid's world mesh.
+    rows : (k,) int
+        The triangles of its flat face.
     face : GlobalSurface
         A plane surface (world frame).
     ftri : (f, 3, 3) float
         Its triangles.
     sine : float
-        How far the polyhedron's face may turn toward the plane from a touching
-        point, the sine of the angle tolerance.
+        How far the solid may turn toward the plane from a touching point, the
+        sine of the angle tolerance.
 
     Returns
     -------
@@ -88,7 +129,8 @@ def corner_on_face(tri, face, ftri, dt, sine=0.0):
         their distance in front of the face.
     """
     n, p0 = face.params["normal"], face.params["point"]
-    points = tri.reshape(-1, 3)
+    ids = mesh.triangles[rows].reshape(-1)
+    points = mesh.vertices[ids]
     h = (points - p0) @ n
     if not (np.abs(h) <= dt).any():
         return None
@@ -99,77 +141,94 @@ def corner_on_face(tri, face, ftri, dt, sine=0.0):
         return None
     # Edges lying along the face may cross it between corners that do not (a
     # ridge under a plate): their points, a tolerance apart.
-    ends = np.stack([tri, np.roll(tri, -1, axis=1)], axis=2).reshape(-1, 2, 3)
-    eh = (ends - p0) @ n
-    flat = np.flatnonzero((np.abs(eh) <= dt).all(axis=1))
-    corners = np.flatnonzero(np.abs(h) <= dt)
-    samples, source = [points[corners]], [np.full(len(corners), -1)]
+    sides = (3 * rows[:, None] + np.arange(3)).reshape(-1)
+    a, b = mesh.vertices[ids], mesh.vertices[mesh.triangles[rows][:, [1, 2, 0]].reshape(-1)]
+    flat = np.flatnonzero((np.abs((a - p0) @ n) <= dt) & (np.abs((b - p0) @ n) <= dt))
+    corners = np.unique(ids[np.abs(h) <= dt])
+    samples, vertex, side = [mesh.vertices[corners]], [corners], [np.full(len(corners), -1)]
     for j in flat.tolist():
-        a, b = ends[j]
-        k = int(min(np.ceil(np.linalg.norm(b - a) / dt), _EDGE_SAMPLES)) + 1
-        samples.append(a + np.linspace(0.0, 1.0, k)[:, None] * (b - a))
-        source.append(np.full(k, j))
-    cand, source = np.vstack(samples), np.concatenate(source)
-    vertex = np.concatenate([corners, np.zeros(len(source) - len(corners), dtype=int)])
-    inside = in_triangles(ftri @ to2d, cand @ to2d)
-    cand, source, vertex = cand[inside], source[inside], vertex[inside]
-    touching = cand[_turns_away(tri, cand, source, vertex, n, sine)]
+        k = int(min(np.ceil(np.linalg.norm(b[j] - a[j]) / dt), _EDGE_SAMPLES)) + 1
+        samples.append(a[j] + np.linspace(0.0, 1.0, k)[1:-1, None] * (b[j] - a[j]))  # its ends are corners
+        vertex.append(np.full(k - 2, -1))
+        side.append(np.full(k - 2, sides[j]))
+    cand, vertex, side = np.vstack(samples), np.concatenate(vertex), np.concatenate(side)
+    inside = in_triangles(ftri @ to2d, cand @ to2d, _EDGE_SLACK * dt)
+    cand, vertex, side = cand[inside], vertex[inside], side[inside]
+    touching = cand[mesh.in_front(cand, vertex, side, n, sine)]
     if len(touching) == 0:
         return None
     return touch_kind(touching, dt), touching, (touching - p0) @ n
 
 
-def _turns_away(tri, points, edge, vertex, n, sine):
-    """Which touching points of a face meet the plane of normal ``n`` from in
-    front only: every corner of every triangle through the point lies in front
-    of the plane through it, or behind by at most ``sine`` times its distance.
+@dataclass(frozen=True)
+class _Mesh:
+    """A solid's world mesh and which triangles meet at each vertex and edge.
 
-    Parameters
+    Attributes
     ----------
-    tri : (k, 3, 3) float
-        The face's coplanar triangles.
-    points : (p, 3) float
-        Points on their edges.
-    edge : (p,) int
-        The edge (``3 triangle + side``) each point lies along, or -1 for a
-        corner, ``vertex`` (p,) int the corner's index in ``tri``'s corners.
-
-    Near the point the face is the triangles through it, so this is the face
-    lying in front of the plane there, the plane a supporting one. A plate
-    across a ridge at an angle has its bottom corner or edge on the ridge's top
-    edge, within the distance tolerance of the ridge's sloping faces; the plate
-    runs on behind them, so it touches the crest, not the slopes.
+    vertices : (n, 3) float
+    triangles : (m, 3) int
+    start, around : (n + 1,) int, (3 m,) int
+        The triangles at vertex ``v`` are ``around[start[v]:start[v + 1]]``.
+    across : (3 m,) int
+        The triangle across each side ``3 t + k`` (from corner ``k`` to
+        ``k + 1``) of triangle ``t``; itself where the mesh is open.
+    normals : (m, 3) float
+        The triangles' outward unit normals.
     """
-    m = cross_rows(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    m = m[np.argmax(np.einsum("ij,ij->i", m, m))]
-    g = n - (n @ m) / (m @ m) * m       # the plane's slope along the face
-    if not len(points) or float(np.linalg.norm(g)) <= sine:  # parallel: every point is as near
-        return np.ones(len(points), dtype=bool)
-    ids = _corner_ids(tri)                                       # (k, 3)
-    side = np.sort(np.stack([ids, np.roll(ids, -1, axis=1)], axis=2).reshape(-1, 2), axis=1)
-    # the triangles through each point: those with its corner, or its edge
-    point, through = [], []
-    corner = np.where(edge < 0, ids.ravel()[vertex], -1)
-    for i in np.unique(np.where(edge < 0, -1 - corner, edge)).tolist():
-        if i < 0:
-            mine, tris = np.flatnonzero(corner == -1 - i), np.flatnonzero((ids == -1 - i).any(axis=1))
-        else:
-            mine, tris = np.flatnonzero(edge == i), np.flatnonzero((side == side[i]).all(axis=1)) // 3
-        point.append(np.repeat(mine, len(tris)))
-        through.append(np.tile(tris, len(mine)))
-    point, through = np.concatenate(point), np.concatenate(through)
-    rel = tri[through] - points[point][:, None, :]                  # (pairs, 3, 3)
-    fine = (rel @ g >= -sine * np.linalg.norm(rel, axis=2)).all(axis=1)
-    ok = np.ones(len(points), dtype=bool)
-    np.logical_and.at(ok, point, fine)
-    return ok
 
+    vertices: np.ndarray
+    triangles: np.ndarray
+    start: np.ndarray
+    around: np.ndarray
+    across: np.ndarray
+    normals: np.ndarray
 
-def _corner_ids(tri):
-    """One id for each distinct corner position of ``tri`` (k, 3, 3): (k, 3) int."""
-    size = float(np.ptp(tri.reshape(-1, 3), axis=0).max()) or 1.0
-    key = np.round(tri.reshape(-1, 3) / (1e-9 * size)).astype(np.int64)
-    return np.unique(key, axis=0, return_inverse=True)[1].reshape(-1, 3)
+    @classmethod
+    def of(cls, obj) -> "_Mesh":
+        body = obj.body
+        start, around = body.vertex_triangles
+        return cls(obj.world_vertices, body.triangles, start, around, body.side_across,
+                   body.triangle_normals() @ obj.object2world[:3, :3].T)
+
+    def in_front(self, points, vertex, side, n, sine) -> np.ndarray:
+        """Which points (p, 3) the solid meets the plane of normal ``n``
+        through them from in front only: every corner of every triangle
+        through the point lies in front of that plane, or behind by at most
+        ``sine`` times its distance, and one of those triangles faces the
+        plane (its outward normal against ``n`` by more than ``sine``: a face
+        turned the same way as the plane has the solid behind it, a plug's top
+        flush with its plate). ``vertex`` (p,) int is the mesh vertex at each
+        point, or -1 for a point inside the edge ``side`` (p,) int.
+
+        Near the point the solid is the triangles through it, so this is the
+        plane supporting it there. A plate across a ridge at an angle has its
+        bottom corner on the ridge's top edge, within the distance tolerance of
+        the ridge's sloping faces; it runs on behind them, so it touches the
+        crest, not the slopes. A cone tilted on its base's rim touches the
+        table there though its base turns up: its side rises from the rim.
+        """
+        corner = vertex >= 0
+        count = np.where(corner, self.start[vertex + 1] - self.start[np.maximum(vertex, 0)], 2)
+        point = np.repeat(np.arange(len(points)), count)
+        offset = np.arange(len(point)) - np.repeat(np.cumsum(count) - count, count)
+        at_corner = self.around[np.repeat(self.start[np.maximum(vertex, 0)], count) + offset]
+        s = np.repeat(side, count)
+        at_edge = np.where(offset == 0, s // 3, self.across[np.maximum(s, 0)])
+        tris = np.where(np.repeat(corner, count), at_corner, at_edge)
+        rel = self.vertices[self.triangles[tris]] - points[point][:, None, :]   # (pairs, 3, 3)
+        # from inside an edge a triangle leaves across the edge: its slope is
+        # that of its corners' offsets across the edge (a long thin facet of
+        # a bore beside a face's edge turns steeply behind the plane)
+        first, second = (self.triangles[:, k].reshape(-1)[np.maximum(s, 0)] for k in ([0, 1, 2], [1, 2, 0]))
+        u = unit_rows(self.vertices[second] - self.vertices[first])
+        rel = np.where((s >= 0)[:, None, None], rel - np.einsum("pcj,pj->pc", rel, u)[..., None] * u[:, None, :], rel)
+        fine = (rel @ n >= -sine * np.linalg.norm(rel, axis=2)).all(axis=1)
+        ok = np.ones(len(points), dtype=bool)
+        np.logical_and.at(ok, point, fine)
+        facing = np.zeros(len(points), dtype=bool)
+        np.logical_or.at(facing, point, self.normals[tris] @ n < -sine)
+        return ok & facing
 
 
 def touch_kind(touching, dt) -> str:
@@ -181,6 +240,12 @@ def touch_kind(touching, dt) -> str:
 
 #: The most points looked at along one edge.
 _EDGE_SAMPLES = 512
+
+#: How far outside a face, in the distance tolerance, a point still lies on
+#: it: rounding only (a part's corner modelled exactly where a wall meets the
+#: table lies a millionth outside the wall's face). Wider, points beyond a
+#: ridge's crest would lie on the far slope's plane's extension.
+_EDGE_SLACK = 1e-3
 
 
 def edges_across_edges(mine, theirs, dt: float, angle_deg: float) -> list[tuple]:

@@ -36,8 +36,9 @@ def on_facets(tri: np.ndarray, x: np.ndarray, dt: float) -> bool:
     return bool(((off <= dt) & (outside <= dt)).any())
 
 
-def in_triangles(tri2d: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Which points q (p, 2) lie in some 2-D triangle of tri2d (k, 3, 2)."""
+def in_triangles(tri2d: np.ndarray, q: np.ndarray, slack: float = 0.0) -> np.ndarray:
+    """Which points q (p, 2) lie in some 2-D triangle of tri2d (k, 3, 2), or
+    within ``slack`` of one (measured to its nearest side)."""
     a, b, c = tri2d[:, 0], tri2d[:, 1], tri2d[:, 2]
     v0, v1 = b - a, c - a
     den = v0[:, 0] * v1[:, 1] - v0[:, 1] * v1[:, 0]                # (k,)
@@ -47,8 +48,33 @@ def in_triangles(tri2d: np.ndarray, q: np.ndarray) -> np.ndarray:
         u = (d[..., 0] * v1[:, 1] - d[..., 1] * v1[:, 0]) / den
         v = (v0[:, 0] * d[..., 1] - v0[:, 1] * d[..., 0]) / den
     eps = BARYCENTRIC_EPS
-    inside = ok & (u >= -eps) & (v >= -eps) & (u + v <= 1 + eps)
-    return inside.any(axis=1)
+    inside = (ok & (u >= -eps) & (v >= -eps) & (u + v <= 1 + eps)).any(axis=1)
+    if slack > 0.0 and not inside.all() and ok.any():
+        tri2d = tri2d[ok]
+        out = np.flatnonzero(~inside)
+        lo, hi = tri2d.min(axis=(0, 1)) - slack, tri2d.max(axis=(0, 1)) + slack
+        out = out[((q[out] >= lo) & (q[out] <= hi)).all(axis=1)]
+        step = max(1, _PAIRS // len(tri2d))  # points a chunk: memory bounded by the pairs
+        for i in range(0, len(out), step):
+            part = out[i:i + step]
+            inside[part] = _side_distance(tri2d, q[part]).min(axis=1) <= slack
+    return inside
+
+
+#: Point-triangle pairs measured at once.
+_PAIRS = 1 << 16
+
+
+def _side_distance(tri2d: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Distance (p, k) from each point q (p, 2) to the nearest side of each 2-D
+    triangle of tri2d (k, 3, 2)."""
+    a, b = tri2d, np.roll(tri2d, -1, axis=1)                        # (k, 3, 2) the sides
+    ab = b - a
+    w = q[:, None, None, :] - a[None]                               # (p, k, 3, 2)
+    t = np.clip(np.einsum("pksj,ksj->pks", w, ab) / np.maximum(np.einsum("ksj,ksj->ks", ab, ab), 1e-300),
+                0.0, 1.0)
+    off = w - t[..., None] * ab[None]
+    return np.sqrt(np.einsum("pksj,pksj->pks", off, off)).min(axis=2)
 
 
 def near_facets(tri: np.ndarray, pts: np.ndarray, dt: float) -> np.ndarray:

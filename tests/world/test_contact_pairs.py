@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from apo_kb import contacts, load_kb, load_scene
 from apo_kb.geometry.poses import matrix_from_rpy_deg
 from helpers import SCENES
+from scene_variants import moved_and_disturbed, solid_at_random
 
 KB = load_kb()
 CLOSED = ["round_peg_through_hole.yaml", "bolt_in_threaded_hole.yaml", "nut_on_stud.yaml"]
@@ -293,3 +294,26 @@ def test_a_thinner_post_a_wider_bore_or_a_lifted_ball_leaves_the_ring_untouched(
     path.write_text((SCENES / "curved" / name).read_text().replace(*change))
     report = contacts(load_scene(path, KB), kb=KB)
     assert all(c.pair != p for c in report.contacts for p in ("HY-PC", "PE-NC", "PE-HY"))
+
+
+@pytest.mark.parametrize("kind", ["frustum", "cone", "cylinder", "box"])
+@pytest.mark.parametrize("wall", [False, True])
+def test_a_solid_set_down_at_random_rests_on_the_table_and_the_wall(tmp_path, kind, wall):
+    """40 orientations (every other one moved rigidly and perturbed): on a
+    corner, an edge, a rim with its cap turned up (a frustum tilted past its
+    side), a tip or a side, the part touches the table (3d-a) and the wall
+    (3d-c), each once. A frustum's rim touched nothing where its cap turned
+    away from the table (3d-s in 8 of 30 before); a short cone's side off the
+    wall by more than the angle and less than the distance neither."""
+    bad = []
+    for seed in range(40):
+        rng = np.random.default_rng(seed)
+        text, (relation, _) = solid_at_random(rng, kind, wall)
+        (tmp_path / "part.yaml").write_text(text)
+        world = load_scene(tmp_path / "part.yaml", KB)
+        if seed % 2:
+            moved_and_disturbed(world, rng)
+        report = contacts(world, kb=KB)
+        if report.relation.name != relation or len({c.environment for c in report.contacts}) != 1 + wall:
+            bad.append((seed, report.relation.name, [(c.environment, c.kind, c.pair) for c in report.contacts]))
+    assert not bad

@@ -10,8 +10,7 @@ from hypothesis import strategies as st
 from apo_kb import contacts, load_kb, load_scene
 from apo_kb.geometry.poses import matrix_from_rpy_deg
 from helpers import SCENES
-from normal_sets import random_rotation
-from scene_variants import disturb, small_block_on_ridge
+from scene_variants import moved_and_disturbed, small_block_on_ridge
 
 KB = load_kb()
 CASES = {
@@ -154,12 +153,7 @@ def test_a_small_block_turned_at_random_on_a_ridge_touches_it_across_one_plane(t
         text, _ = small_block_on_ridge(rng, joined)
         (tmp_path / "block.yaml").write_text(text)
         world = load_scene(tmp_path / "block.yaml", KB)
-        t = np.eye(4)
-        if seed % 2:
-            t[:3, :3], t[:3, 3] = random_rotation(rng), rng.normal(size=3) * 100
-            for o in world.objects.values():
-                o.object2world = t @ o.object2world
-            disturb(world, rng)
+        t = moved_and_disturbed(world, rng) if seed % 2 else np.eye(4)
         report = contacts(world, kb=KB)
         normals = [t[:3, :3].T @ c.mean_normal for c in report.contacts]
         in_fan = all(abs(n[1]) < 0.03 and n[2] >= abs(n[0]) - 0.03 for n in normals)  # noise turns a crossing more

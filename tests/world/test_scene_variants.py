@@ -8,8 +8,7 @@ import numpy as np
 import pytest
 
 from apo_kb import contacts, load_kb, load_scene
-from normal_sets import random_rotation
-from scene_variants import VARIANTS, disturb
+from scene_variants import VARIANTS, moved_and_disturbed
 
 KB = load_kb()
 
@@ -23,11 +22,7 @@ def test_a_variant_keeps_its_kinds_relation_and_pairs(tmp_path, kind, seed):
     path.write_text(text)
     world = load_scene(path, KB)
     if seed != 1:  # seed 1: the kind's own frame, noise-free
-        t = np.eye(4)
-        t[:3, :3], t[:3, 3] = random_rotation(rng), rng.normal(size=3) * 100
-        for o in world.objects.values():
-            o.object2world = t @ o.object2world
-        disturb(world, rng)
+        moved_and_disturbed(world, rng)
     report = contacts(world, kb=KB)
     got = {f"{c.classes[0]}-{c.classes[1]}" for c in report.contacts}
     assert report.relation.name == relation, (text, got)
