@@ -38,6 +38,7 @@ from .few_normals import classify_few
 from .grouping import DirectionalGroup, Grouping, grouping_of
 from .planar import classify_planar, cross3_np, planar_from_members
 from .relations import RELATIONS
+from .ungrouped import proved_without_groups
 from .vectors import PLAIN_LIMIT, canonical_sign, cross_rows, json_rounded, plane_basis_from_normal, row_norms
 
 __all__ = ["Classification", "classify", "check_normals", "unit_rows_plain"]
@@ -284,14 +285,10 @@ def classify(normals, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> Classificatio
 def _classify_general(unit: np.ndarray, tol: float):
     """``(grouping, name, directions, margin_deg, group directions)`` of unit
     normals, any count (no group directions when the groups were not needed)."""
-    # A ball of normals (a ball held all round) is 3d-i without its groups:
-    # every normal lies within tol of its group's direction, so a tetrahedron
-    # of normals around the origin deeper than sin(tol) + 2 sin(tol / 2) makes
-    # the groups' hull hold a ball deeper than sin(tol), which no line or plane
-    # within tol of every group allows: the groups' path ends at 3d-i too.
-    rad = math.radians(tol)
-    if len(unit) > FEW and surrounds_origin(unit, math.sin(rad) + 2.0 * math.sin(rad / 2.0)):
-        return Grouping.deferred(lambda: grouping_of(unit, tol)), "3d-i", {}, None, None
+    if len(unit) > FEW:  # a ball or a pointed cone of normals: their groups are not needed
+        proved = proved_without_groups(unit, tol)
+        if proved is not None:
+            return (Grouping.deferred(lambda: grouping_of(unit, tol)),) + proved + (None,)
     grouping = grouping_of(unit, tol)
     dirs = grouping.directions
     name, directions, margin = _classify_directions(dirs, tol)

@@ -176,3 +176,34 @@ def test_normals_on_one_circle_never_surround_the_origin(seed, elevation, n):
     assert not surrounds_origin(ring, 0.0)
     result = classify(ring)
     assert result.name == "3d-f" and abs(result.margin_deg - elevation) < 0.05
+
+
+@settings(max_examples=80, derandomize=True, deadline=None)
+@given(seed=st.integers(0, 2**16), n=st.integers(65, 3000), radius=st.floats(0.5, 85.0),
+       tol=st.floats(0.05, 5.0), repeat=st.integers(1, 3), noise=st.floats(0.0, 1.0))
+def test_a_cone_of_normals_classified_without_its_groups_is_what_the_groups_say(seed, n, radius, tol, repeat,
+                                                                                 noise):
+    """Caps of normals (a ball in a conical seat), from a fraction of the
+    tolerance across to nearly a hemisphere, noisy and repeated: where the
+    proof of a pointed cone of normals holds, the groups' own path says 3d-f
+    too; the centre clears every normal by the margin, the corners lie in the
+    region, and the grouping read afterwards is the one it would build."""
+    from apo_kb.geometry.classifier import _classify_directions, check_normals
+    from apo_kb.geometry.ungrouped import _pointed_cone
+    from apo_kb.geometry.grouping import grouping_of
+
+    rng = np.random.default_rng(seed)
+    c = rng.uniform(np.cos(np.radians(radius)), 1.0, n)
+    phi = rng.uniform(0.0, 2.0 * np.pi, n)
+    cap = np.stack([np.sqrt(1 - c * c) * np.cos(phi), np.sqrt(1 - c * c) * np.sin(phi), c], axis=1)
+    cap = perturb(rng, cap, noise) @ random_rotation(rng).T
+    raw = np.repeat(cap, repeat, axis=0)
+    unit = check_normals(raw)
+    groups = grouping_of(unit, tol)
+    result = classify(raw, tolerance_deg=tol)
+    if _pointed_cone(unit, tol) is not None:
+        assert result.name == _classify_directions(groups.directions, tol)[0] == "3d-f"
+        assert float((unit @ result.directions["centre"]).min()) >= np.sin(np.radians(result.margin_deg)) - 1e-9
+        assert float((unit @ result.directions["corners"].T).min()) >= -1e-9
+    assert np.array_equal(result.grouping.labels, groups.labels)
+    np.testing.assert_array_equal(result.grouping.directions, groups.directions)
