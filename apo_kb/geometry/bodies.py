@@ -240,6 +240,20 @@ class Body:
         start = np.searchsorted(flat[order], np.arange(len(self.vertices) + 1))
         return start, order // 3
 
+    def bordering(self, kinds: tuple) -> np.ndarray:
+        """Which surfaces (s,) bool share a vertex with a triangle of a surface
+        whose kind is not in ``kinds`` (a cylinder's caps, for ``kinds`` the
+        flat ones). Found once for each ``kinds``."""
+        cache = self.__dict__.setdefault("_bordering", {})
+        if kinds not in cache:
+            other = np.array([x.kind not in kinds for x in self.surfaces], dtype=bool)
+            at = np.zeros(len(self.vertices), dtype=bool)
+            at[self.triangles[other[self.tri_surface]].reshape(-1)] = True
+            out = np.zeros(len(self.surfaces), dtype=bool)
+            out[self.tri_surface[at[self.triangles].any(axis=1)]] = True
+            cache[kinds] = out & ~other
+        return cache[kinds]
+
     @functools.cached_property
     def side_across(self) -> np.ndarray:
         """The triangle across each side (3 m,) int: side ``3 t + k`` runs from

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..geometry.vectors import cross_rows, plane_basis_from_normal, unit_rows
+from .contact_pairs import FLAT_KINDS
 from .facets import in_triangles
 
 __all__ = ["corners_on_faces", "corner_on_face", "touch_kind", "edges_across_edges", "creases", "Creases"]
@@ -42,6 +43,7 @@ def corners_on_faces(faces, toucher, surfaces, dt: float, angle_deg: float) -> l
         return []
     sine = math.sin(math.radians(angle_deg))
     mesh = _Mesh.of(toucher)
+    rim = toucher.body.bordering(FLAT_KINDS)
     edges = [(s, np.flatnonzero(toucher.body.tri_surface == s.index)) for s in surfaces]
     points = np.vstack([mesh.vertices[mesh.triangles[rows]].reshape(-1, 3) for _, rows in edges])
     owner = np.repeat(np.arange(len(edges)), [len(rows) * 3 for _, rows in edges])
@@ -55,6 +57,11 @@ def corners_on_faces(faces, toucher, surfaces, dt: float, angle_deg: float) -> l
         near &= ((boxes[:, 0] <= hi) & (boxes[:, 1] >= lo)).all(axis=1)
         for k in np.flatnonzero(near).tolist():
             s, rows = edges[k]
+            # A face turned away touches only at a corner whose other faces
+            # turn toward: a flat one of those is looked at itself, a round one
+            # (a cone's side at its base's rim) only through this face.
+            if float(s.params["normal"] @ face.params["normal"]) >= -sine and not rim[s.index]:
+                continue
             h = corner_on_face(mesh, rows, face, ftri, dt, sine)
             if h is not None:
                 hits.append((face, s, h[1], np.minimum(h[2], 0.0)))
