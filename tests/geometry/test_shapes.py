@@ -93,3 +93,17 @@ def test_a_body_knows_whether_it_is_convex(spec, convex):
     assert body.is_convex is convex
     turned = build_shape({**spec, "pose": {"position": [3, -4, 5], "rpy": [31, 17, -64]}})
     assert turned.is_convex is convex
+
+
+def test_a_body_knows_which_flat_faces_border_a_round_surface():
+    """A cylinder's caps meet its side; a box's faces meet only flat ones; a
+    box with a bore has the faces the bore opens in, not the others."""
+    flat = ("plane", "facet")
+    cyl = build_shape({"cylinder": {"radius": 5, "height": 20}})
+    assert [s.kind for s, b in zip(cyl.surfaces, cyl.bordering(flat)) if b] == ["plane", "plane"]
+    box = build_shape({"box": {"size": [10, 20, 30]}})
+    assert not box.bordering(flat).any()
+    bored = build_shape({"difference": [{"box": {"size": [40, 40, 10]}},
+                                        {"cylinder": {"radius": 5, "height": 20}, "name": "bore"}]})
+    touching = sorted(np.round(s.params["normal"], 6).tolist() for s, b in zip(bored.surfaces, bored.bordering(flat)) if b)
+    assert touching == [[0.0, 0.0, -1.0], [0.0, 0.0, 1.0]]
