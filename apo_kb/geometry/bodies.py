@@ -146,7 +146,12 @@ class Body:
                 f"{len(self.surfaces)} global surfaces)")
 
     def triangle_normals(self) -> np.ndarray:
-        """Outward unit normals (m, 3) of the triangles, body frame."""
+        """Outward unit normals (m, 3) of the triangles, body frame (found once;
+        not to be written to)."""
+        return self._triangle_normals
+
+    @functools.cached_property
+    def _triangle_normals(self) -> np.ndarray:
         v = self.vertices[self.triangles]
         n = np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0])
         return n / np.linalg.norm(n, axis=1, keepdims=True)

@@ -27,6 +27,14 @@ JSON_DIGITS = 6
 PLAIN_LIMIT = 32
 
 
+def fan_coordinates(w, n1, n2) -> tuple[float, float]:
+    """Coordinates ``(a, b)`` of vector ``w`` (3,) projected into the plane of
+    unit vectors ``n1``, ``n2`` (3,), not parallel: its part there is
+    ``a n1 + b n2``, so it lies between them where both are at least 0."""
+    c, p1, p2 = float(n1 @ n2), float(w @ n1), float(w @ n2)
+    return (p1 - c * p2) / (1.0 - c * c), (p2 - c * p1) / (1.0 - c * c)
+
+
 def norm_vector(v) -> np.ndarray:
     """``v`` scaled to unit length (3,); a zero vector is returned unchanged."""
     a = np.asarray(v, dtype=float)

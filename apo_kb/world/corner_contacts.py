@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..geometry.vectors import cross_rows, plane_basis_from_normal, unit_rows
+from ..geometry.vectors import cross_rows, fan_coordinates, plane_basis_from_normal, unit_rows
 from .contact_pairs import FLAT_KINDS
 from .facets import in_triangles
 
@@ -84,11 +84,14 @@ def _nearest_faces(hits, triangles: dict, dt: float) -> list[tuple]:
         for key, v in zip(map(bytes, np.round(pts, 6)), depth.tolist()):
             best[key] = max(best.get(key, -np.inf), v)
     claimed: dict[bytes, object] = {}
+    convex: dict[tuple, bool] = {}  # face pairs, looked at once
     per_face: dict[int, tuple] = {}
     for face, s, pts, depth in hits:
         keys = list(map(bytes, np.round(pts, 6)))
+        for f in {id(claimed[k]): claimed[k] for k in keys if k in claimed and claimed[k] is not face}.values():
+            convex.setdefault((id(f), id(face)), _convex_pair(f, face, triangles, dt))
         keep = np.array([v >= best[k] and (k not in claimed or claimed[k] is face
-                                           or not _convex_pair(claimed[k], face, triangles, dt))
+                                           or not convex[id(claimed[k]), id(face)])
                          for k, v in zip(keys, depth.tolist())])
         for k in np.array(keys, dtype=object)[keep].tolist():
             claimed.setdefault(k, face)
@@ -104,7 +107,7 @@ def _convex_pair(f, g, triangles: dict, dt: float) -> bool:
         pts = triangles[id(b)].reshape(-1, 3)
         return float(((pts - a.params["point"]) @ a.params["normal"]).max()) <= dt
 
-    return f is not g and behind(f, g) and behind(g, f)
+    return behind(f, g) and behind(g, f)
 
 
 def corner_on_face(mesh, rows, face, ftri, dt, sine=0.0):
@@ -149,7 +152,7 @@ def corner_on_face(mesh, rows, face, ftri, dt, sine=0.0):
     # Edges lying along the face may cross it between corners that do not (a
     # ridge under a plate): their points, a tolerance apart.
     sides = (3 * rows[:, None] + np.arange(3)).reshape(-1)
-    a, b = mesh.vertices[ids], mesh.vertices[mesh.triangles[rows][:, [1, 2, 0]].reshape(-1)]
+    a, b = points, mesh.vertices[mesh.triangles[rows][:, [1, 2, 0]].reshape(-1)]
     flat = np.flatnonzero((np.abs((a - p0) @ n) <= dt) & (np.abs((b - p0) @ n) <= dt))
     corners = np.unique(ids[np.abs(h) <= dt])
     samples, vertex, side = [mesh.vertices[corners]], [corners], [np.full(len(corners), -1)]
@@ -310,10 +313,9 @@ def _in_fan(n, faces, cos: float) -> bool:
     edge passing within the tolerance of a ridge's crest, at a slant the
     ridge's faces do not span, passes the crest by; it touches elsewhere."""
     f1, f2 = (np.asarray(f.params["normal"], float) for f in faces)
-    p1, p2, c = float(n @ f1), float(n @ f2), float(f1 @ f2)
-    if max(p1, p2) >= cos:
+    if max(float(n @ f1), float(n @ f2)) >= cos:
         return True
-    a, b = p1 - c * p2, p2 - c * p1  # n's coordinates along f1 and f2, times 1 - c^2 > 0
+    a, b = fan_coordinates(n, f1, f2)
     return a >= 0.0 and b >= 0.0
 
 

@@ -27,7 +27,7 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 
-from ..geometry.vectors import norm_vector, row_norms
+from ..geometry.vectors import fan_coordinates, norm_vector, row_norms
 from .contact_pairs import cone_radius, cone_slant
 from .facets import near_facets, on_facets
 
@@ -264,10 +264,7 @@ def _faces_the_round(side: np.ndarray, edge: np.ndarray, toward: np.ndarray, ang
     groove's rim the face between comes nearer)."""
     e = norm_vector(edge)
     w = toward - (toward @ e) * e
-    n1, n2 = side
-    c = float(n1 @ n2)
-    a = (float(w @ n1) - c * float(w @ n2)) / (1.0 - c * c)
-    b = (float(w @ n2) - c * float(w @ n1)) / (1.0 - c * c)
+    a, b = fan_coordinates(w, *side)
     slack = -math.sin(math.radians(angle_deg)) * math.sqrt(float(w @ w))
     return a >= slack and b >= slack
 
