@@ -234,12 +234,21 @@ def simulate(states, kb=None, cell=None, gripper=None, on_frame=None, on_step=No
     if cell is None or isinstance(cell, (str, os.PathLike)):
         cell = load_cell(cell)
     steps, program = _program_of(worlds, kb, grip)
-
-    def again(before, after, manipulated):
-        return recognize(before, after, kb, manipulated=manipulated, gripper=grip)
-
-    return simulate_steps(worlds, steps, program, kb, cell, grip, again, on_frame=on_frame,
+    return simulate_steps(worlds, steps, program, kb, cell, grip, _recognise_executed(kb), on_frame=on_frame,
                           on_step=on_step, gui=gui)
+
+
+def _recognise_executed(kb):
+    """Recognition of an executed step's result, with the grasp it was executed
+    with: whether that grasp would still be chosen where the part now rests (a
+    finger a tenth of a millimetre nearer the plate) says nothing of what the
+    step achieved."""
+    from .reasoning.recognition import recognize_step
+
+    def again(before, after, manipulated, grasp):
+        return recognize_step(before, after, kb, lambda *_: grasp, manipulated)
+
+    return again
 
 
 def _program_of(worlds, kb, grip) -> dict:

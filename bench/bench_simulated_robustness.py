@@ -37,6 +37,7 @@ sys.path.insert(0, str(ROOT / "bench"))
 from bench_robustness import noisy  # noqa: E402
 
 from apo_kb import ApoError, load_cell, load_demonstration, load_kb, recognize, step_program  # noqa: E402
+from apo_kb.reasoning.recognition import recognize_step  # noqa: E402
 from apo_kb.robot.renderers import pose_json, program_json  # noqa: E402
 from apo_kb.simulation.loop import simulate_steps  # noqa: E402
 
@@ -55,8 +56,8 @@ def run(kb, cell, before, truth, step):
     doc = json.loads(json.dumps(program_json([step], [step_program(step, kb)], grip, truth.unit)))
     doc["steps"][0]["object_after"] = pose_json(truth.objects[step.manipulated].object2world)
 
-    def again(b, a, m):
-        return recognize(b, a, kb, manipulated=m)
+    def again(b, a, m, grasp):
+        return recognize_step(b, a, kb, lambda *_: grasp, m)
 
     (r,) = simulate_steps([before, truth], [step], doc, kb, cell, grip, again)
     return r

@@ -62,3 +62,59 @@ models:
     description: seat a ball in a socket of its radius
     conditions: *curved_conditions
     slots: *curved_slots
+
+  # Rims, edges and round surfaces touching at once (a ball dropped into a
+  # ring, a bar laid on two rims, a cube lowered into a spherical cup): the
+  # planar route's first steps would end in the air, so one move-to-contact
+  # along the region's centre, as the part came in. Fewer conditions than the
+  # equal-curvature models above, which win where both hold.
+  - id: s-to-c-at-once
+    from: 3d-s
+    to: 3d-c
+    family: curved
+    macro: move-to-contact
+    priority: 5
+    description: lay a part on two rims or edges at once, along the centre of the admissible directions
+    conditions: &at_once_conditions
+      - {test: made-at-once}
+    slots: *curved_slots
+
+  - id: s-to-d-at-once
+    from: 3d-s
+    to: 3d-d
+    family: curved
+    macro: move-to-contact
+    priority: 5
+    description: lay a part into rims or edges that hold it on three sides at once
+    conditions: *at_once_conditions
+    slots: *curved_slots
+
+  - id: s-to-f-at-once
+    from: 3d-s
+    to: 3d-f
+    family: curved
+    macro: move-to-contact
+    priority: 5
+    description: seat a part on a ring, a hole's rim or in a cup, every contact made at once
+    conditions: *at_once_conditions
+    slots: *curved_slots
+
+  - id: s-to-g-at-once
+    from: 3d-s
+    to: 3d-g
+    family: curved
+    macro: move-to-contact
+    priority: 5
+    description: lay a part into rims or edges that leave it one way out, every contact made at once
+    conditions: *at_once_conditions
+    slots: *curved_slots
+
+  - id: s-to-h-at-once
+    from: 3d-s
+    to: 3d-h
+    family: curved
+    macro: move-to-contact
+    priority: 5
+    description: seat a part on rims or edges that leave it one way out, every contact made at once
+    conditions: *at_once_conditions
+    slots: *curved_slots

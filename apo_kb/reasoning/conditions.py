@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .facts import ContactFact, CurvatureEqual, MateFact, Mating
+from .facts import ContactFact, CurvatureEqual, MateFact, Mating, Withdrawn
 
 __all__ = ["ConditionTest", "CONDITIONS", "condition"]
 
@@ -79,6 +79,23 @@ def mating_pair(cond, model, engine):
             return True, f"{m}-{e} can form {model.to}"
         seen.append(f"{m}-{e} forms {', '.join(f.relations)}")
     return False, ("; ".join(dict.fromkeys(seen)) + f", not {model.to}") if seen else "no curved contact pair"
+
+
+@condition("made-at-once")
+def made_at_once(cond, model, engine):
+    """Drawn out along the centre of its admissible directions, the part leaves
+    every contact at once, and some contact is a line or a point (a rim, an
+    edge, a round surface on another): it came in along that direction in one
+    move, all its contacts made together. Faces on faces are made one at a time
+    (the planar route: on the table first, then against the wall)."""
+    for f in engine.query(Withdrawn):
+        if not f.at_once:
+            return False, "drawn out along the region's centre, the contacts break one after another"
+        small = [k for k in f.kinds if k in ("line", "point")]
+        if not small:
+            return False, f"every contact is a {' or '.join(sorted(set(f.kinds)))} contact, made one at a time"
+        return True, f"every contact breaks at once ({len(small)} line or point contact(s) of {len(f.kinds)})"
+    return False, "the relation has no centre to draw the part out along"
 
 
 @condition("surface-pair", parameters=("manipulated", "environment"))

@@ -23,6 +23,7 @@ import numpy as np
 
 from ..errors import RecognitionError
 from ..geometry.classifier import classify
+from ..geometry.vectors import perpendicular_to_vector
 
 __all__ = ["Withdrawal", "withdraw"]
 
@@ -56,7 +57,7 @@ def _contact_vertices(report, contact):
     return mv.reshape(-1, 3), ev.reshape(-1, 3)
 
 
-def withdraw(report, direction=None, tolerance: float | None = None) -> Withdrawal:
+def withdraw(report, direction=None, tolerance: float | None = None, up=(0.0, 0.0, 1.0)) -> Withdrawal:
     """Apply the disassembly motion to the end state of a step.
 
     Parameters
@@ -64,13 +65,18 @@ def withdraw(report, direction=None, tolerance: float | None = None) -> Withdraw
     report : ContactReport
         The contacts of the step's end state.
     direction : (3,) float, optional
-        Withdrawal direction (default: the relation's centre direction).
+        Withdrawal direction (default: the relation's centre direction; between
+        two parallel faces, 3d-b, the direction of their plane nearest ``up``).
     tolerance : float, optional
         Extents closer than this end together (default: the scene's distance
         tolerance).
+    up : (3,) float, optional
+        The world's up direction.
     """
     if direction is None:
         direction = report.relation.centre
+    if direction is None and "pole" in report.relation.directions:
+        direction = _in_plane_nearest(report.relation.directions["pole"], up)
     if direction is None:
         raise RecognitionError(f"a {report.relation.name} relation has no withdrawal direction")
     u = np.asarray(direction, float)
@@ -99,3 +105,11 @@ def withdraw(report, direction=None, tolerance: float | None = None) -> Withdraw
         relations.append("3d-s")
     relations.reverse()
     return Withdrawal(u, extents, relations, direct=len(relations) == 2)
+
+
+def _in_plane_nearest(pole, up) -> np.ndarray:
+    """The unit direction normal to ``pole`` nearest ``up`` (any one when they are parallel)."""
+    pole, up = np.asarray(pole, float), np.asarray(up, float)
+    d = up - (up @ pole) * pole
+    length = float(np.linalg.norm(d))
+    return d / length if length > 1e-9 else perpendicular_to_vector(pole)

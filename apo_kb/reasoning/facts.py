@@ -3,7 +3,9 @@
 An observed step asserts a :class:`Transition` (the relation transition to
 achieve), a :class:`ContactFact` per contact pair, a :class:`CurvatureEqual` for
 curved contacts of equal curvature and a :class:`SurfaceProperties` per contact
-whose surfaces carry mechanical properties. Rules derive :class:`Mating` (what
+whose surfaces carry mechanical properties, and a :class:`Withdrawn` saying
+how the contacts break when the part is drawn out (the disassembly test).
+Rules derive :class:`Mating` (what
 the contact's class pair can form) and :class:`MateFact` (whether the
 properties mate). A rule is indexed on a fact's predicate and its leading
 fields (``key``), so a fact meets only the rules that can use it.
@@ -14,8 +16,10 @@ from __future__ import annotations
 from types import MappingProxyType
 from typing import NamedTuple
 
-__all__ = ["Transition", "ContactFact", "CurvatureEqual", "SurfaceProperties", "Mating", "MateFact",
-           "facts_from_report"]
+from .disassembly import withdraw
+
+__all__ = ["Transition", "ContactFact", "CurvatureEqual", "SurfaceProperties", "Withdrawn", "Mating",
+           "MateFact", "facts_from_report"]
 
 
 class Transition(NamedTuple):
@@ -51,6 +55,16 @@ class SurfaceProperties(NamedTuple):
     predicate = "properties"
 
 
+class Withdrawn(NamedTuple):
+    """Drawn out along its admissible region's centre, the part leaves every
+    contact at once (``at_once``); ``kinds`` are the contacts' kinds (face,
+    curved, line, point) in report order."""
+
+    at_once: bool
+    kinds: tuple
+    predicate = "withdrawn"
+
+
 class Mating(NamedTuple):
     """The mating-table entry of a contact: its kind and the relations it can form."""
 
@@ -81,4 +95,6 @@ def facts_from_report(report) -> list:
         if c.properties["manipulated"] or c.properties["environment"]:
             out.append(SurfaceProperties(i, MappingProxyType(dict(c.properties["manipulated"])),
                                          MappingProxyType(dict(c.properties["environment"]))))
+    if report.contacts and report.relation.centre is not None:
+        out.append(Withdrawn(withdraw(report).direct, tuple(c.kind for c in report.contacts)))
     return out

@@ -7,6 +7,7 @@ import numpy as np
 
 from ..errors import FormulaError, RecognitionError
 from ..geometry.classifier import classify
+from ..geometry.relations import RELATIONS
 from ..knowledge.formulas import parse_formula
 from .observables import GRASP_OBSERVABLES, OBSERVABLES, SlotContext, observe
 
@@ -98,13 +99,37 @@ def evaluate_ready(formulas: dict, values: dict, model=None) -> None:
                 progress = True
 
 
+def _sliding(step, arc, direction: np.ndarray) -> np.ndarray:
+    """``direction`` within the motions that keep the contacts the step's earlier
+    arcs made, as the planar models say (slide on the a face, along the c
+    faces' edge): its projection on the lineality space of their relation.
+    Unchanged where it lies there already (a wall square to the table) or
+    nothing of it is left; a new contact not square to the kept ones (a step's
+    rounded edge, a groove's sloping face) would otherwise lift the part off
+    them, and the earlier arc's guarded move would end in the air."""
+    k = next(i for i, a in enumerate(step.arcs) if a is arc)
+    kept = [c for a in step.arcs[:k] for c in a.new_contacts]
+    lin = RELATIONS[arc.model.from_].lin
+    if not kept or lin in (0, 3):
+        return direction
+    normals = np.vstack([c.normals for c in kept])
+    if float(np.abs(normals @ direction).max()) <= 1e-9:
+        return direction
+    basis = np.linalg.svd(normals)[2][3 - lin:]
+    p = basis.T @ (basis @ direction)
+    length = float(np.linalg.norm(p))
+    if length <= np.sin(np.radians(step.end.world.tolerances.angle_deg)):
+        return direction
+    return p / length
+
+
 def approach_direction(step, arc) -> np.ndarray:
     """The direction the arc's final motion comes from (AN).
 
     For 3d-h the single admissible direction; for 3d-e the axis in the sense
     with free space (upward when the axis is not horizontal, else toward where
     the object came from); otherwise the centre of the admissible region of the
-    contacts this arc makes."""
+    contacts this arc makes, slid along those made before it."""
     end = step.end
     up = step.settings.up
     if arc.model.to == "3d-h" and "direction" in end.relation.directions:
@@ -118,6 +143,6 @@ def approach_direction(step, arc) -> np.ndarray:
     if new:
         r = classify(np.vstack([c.normals for c in new]), tolerance_deg=end.world.tolerances.angle_deg)
         if r.centre is not None:
-            return np.asarray(r.centre, float)
+            return _sliding(step, arc, np.asarray(r.centre, float))
     c = end.relation.centre
     return np.asarray(c if c is not None else up, float)

@@ -95,7 +95,7 @@ def _tree_path(end, rel, kb, np_end, distance_tol):
     if not candidates:
         raise NoTaskModelError(f"no task model covers the step of {end.manipulated} from 3d-s to {rel}: "
                                f"the procedure tree has no path there")
-    w = withdraw(end)
+    w = withdraw(end, up=Settings.for_world(end.world).up)
     path = _pick_path(candidates, w.relations)
     # Contacts were made in the order they break last first when withdrawn,
     # then supports first (mean normals facing up; a contact all around an

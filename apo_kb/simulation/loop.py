@@ -126,7 +126,7 @@ def simulate_steps(states, steps, program: dict, kb, cell, gripper, recognize, o
                    on_step=None, gui: bool = False) -> list[SimulatedStep]:
     """Execute ``program`` (its JSON form) step by step from the first of
     ``states`` and recognise each result with ``recognize(before, after,
-    manipulated)``; ``on_frame(p, client)`` is called ten times a simulated
+    manipulated, grasp)`` (``grasp``: the one the step was executed with); ``on_frame(p, client)`` is called ten times a simulated
     second, ``on_step(k, n)`` after each step."""
     from ..tolerances import mm_per_unit
     p, data = pybullet_module()
@@ -182,7 +182,7 @@ def _run(p, client, robot, bodies, states, steps, program, cell, gripper, recogn
         failures = list(run.failures)
         relation, models = None, []
         try:
-            again = recognize(current, after, mid)
+            again = recognize(current, after, mid, step.grasp)
             relation, models = again.end.relation.name, [a.model.id for a in again.arcs]
         except RecognitionError as exc:
             failures.append(f"step {k + 1}: the simulated result is not recognised: {exc}")

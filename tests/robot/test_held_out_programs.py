@@ -1,0 +1,172 @@
+"""Programs of steps the built-in demonstrations do not have: a part taken from
+the table into each example scene of rims, edges, round surfaces and sloping
+faces, executed by the contract executor (tests/contract_executor.py), which
+knows only the contract's documented meaning. Every guarded move has to end in
+contact, the part where it was observed, nothing cut into."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+from apo_kb import load_kb, load_scene, recognize_sequence, step_program
+from apo_kb.errors import NoFreeGraspError
+from apo_kb.facade import _recognise_executed
+from apo_kb.files.scene_files import example_scenes_dir
+from apo_kb.robot.collisions import gripper_parts
+from apo_kb.robot.renderers import program_json
+from contract_executor import ContractExecutor
+
+KB = load_kb()
+SCENES = example_scenes_dir()
+
+
+def demonstration_of(scene, out):
+    """A demonstration into ``scene`` (a file of one state): before it, the
+    manipulated part stands on the table where nothing is near, as it is
+    turned in the scene; grasps from above (fingers along x and along y, 8 mm
+    below its top) when the scene gives none."""
+    world = load_scene(scene, KB)
+    mid = world.manipulated
+    lo, hi = (np.asarray(v, float) for v in world.objects[mid].aabb)
+    spot = _free_spot(world, mid, hi - lo)
+    after = yaml.safe_load(scene.read_text())
+    before = yaml.safe_load(scene.read_text())
+    del before["manipulated"]
+    part = next(o for o in after["objects"] if o["id"] == mid)
+    t = _pose(part.get("pose"))
+    inv = np.linalg.inv(t)
+    if not part.get("grasps"):
+        top = np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, hi[2] - min(8.0, (hi - lo)[2] / 3)])
+        at = (inv @ np.r_[top, 1.0])[:3]
+        part["grasps"] = [{"name": f"top-{axis}", "position": at.tolist(),
+                           "approach": (inv[:3, :3] @ [0, 0, 1.0]).tolist(),
+                           "closing": (inv[:3, :3] @ np.eye(3)[k]).tolist(),
+                           "opening": float(min(80.0, (hi - lo)[k] + 12))} for k, axis in enumerate("xy")]
+    moved = t.copy()
+    moved[:3, 3] += [spot[0] - (lo[0] + hi[0]) / 2, spot[1] - (lo[1] + hi[1]) / 2, spot[2] - lo[2]]
+    for o in before["objects"]:
+        if o["id"] == mid:
+            o["grasps"] = part["grasps"]
+            o["pose"] = {"matrix": moved.tolist()}
+    out.mkdir()
+    (out / "s0.yaml").write_text(yaml.safe_dump(before, sort_keys=False))
+    (out / "s1.yaml").write_text(yaml.safe_dump(after, sort_keys=False))
+    demo = {"kind": "demonstration", "description": f"into {scene.name}",
+            "states": [{"scene": "s0.yaml"}, {"scene": "s1.yaml", "manipulated": mid}]}
+    (out / "demonstration.yaml").write_text(yaml.safe_dump(demo, sort_keys=False))
+    return out / "demonstration.yaml"
+
+
+def _pose(p) -> np.ndarray:
+    t = np.eye(4)
+    if p is None:
+        return t
+    from scipy.spatial.transform import Rotation
+
+    t[:3, 3] = p.get("position", [0, 0, 0])
+    if "rpy" in p:
+        t[:3, :3] = Rotation.from_euler("xyz", p["rpy"], degrees=True).as_matrix()
+    return t
+
+
+def _free_spot(world, mid, size):
+    """A point on the table's top, nearest a corner toward the robot, 60 mm clear of everything."""
+    table = next(o for o in world.objects.values() if o.role == "table")
+    lo, hi = (np.asarray(v, float) for v in table.aabb)
+    others = [tuple(np.asarray(v, float) for v in o.aabb) for o in world.objects.values() if o.id not in (mid, table.id)]
+    goal = (lo[:2] + hi[:2]) / 2 + 80.0
+    grid = [(x, y) for x in np.linspace(lo[0] + size[0], hi[0] - size[0], 25)
+            for y in np.linspace(lo[1] + size[1], hi[1] - size[1], 25)]
+    for x, y in sorted(grid, key=lambda c: float(np.hypot(c[0] - goal[0], c[1] - goal[1]))):
+        a = np.array([x - size[0] / 2 - 60, y - size[1] / 2 - 60, hi[2]])
+        b = np.array([x + size[0] / 2 + 60, y + size[1] / 2 + 60, hi[2] + size[2] + 100])
+        if all((b < olo).any() or (a > ohi).any() for olo, ohi in others):
+            return np.array([x, y, hi[2]])
+    raise AssertionError("no free spot on the table")
+
+
+def executed(demo):
+    steps = recognize_sequence(demo, kb=KB)
+    doc = json.loads(json.dumps(program_json(steps, [step_program(s, KB) for s in steps], KB.gripper(),
+                                             steps[0].after.unit)))
+    (s, st), = zip(steps, doc["steps"])
+    env = [(o.id, o.world_vertices, o.body.triangles) for o in s.after.objects.values() if o.id != s.manipulated]
+    opening = next(c["opening"] for c in st["commands"] if c["command"] == "release")
+    parts = [c * np.array([1.0, -1.0, -1.0]) for c in gripper_parts(KB.gripper(), opening)]
+    m = s.after.objects[s.manipulated]
+    return s, ContractExecutor((m.body.vertices, m.body.triangles), env, parts).run(st)
+
+
+# (scene, the models recognised): rims, edges and round surfaces touching at
+# once go in one move; faces, and a contact that comes after the others, by
+# the planar route, each later move sliding on what the earlier ones made.
+CASES = [
+    ("curved/ball_in_ring.yaml", ["s-to-f-at-once"]),
+    ("curved/ball_on_hole_rim.yaml", ["s-to-f-at-once"]),
+    ("curved/ball_on_square_hole.yaml", ["s-to-f-at-once"]),
+    ("curved/bar_on_cradle_rims.yaml", ["s-to-c-at-once"]),
+    ("curved/ball_against_step.yaml", ["s-to-c-at-once"]),
+    ("polyhedra/tilted_block_against_wall.yaml", ["s-to-c-at-once"]),
+    ("polyhedra/wedge_in_wide_v.yaml", ["s-to-a", "a-to-c"]),
+    ("relations/3d-d_u_channel.yaml", ["s-to-b", "b-to-d"]),
+    ("relations/3d-g_u_channel_end_stop.yaml", ["s-to-b", "b-to-d", "d-to-g"]),
+    ("relations/3d-h_peg_in_blind_hole.yaml", ["s-to-e", "e-to-h"]),
+]
+
+
+@pytest.mark.parametrize("scene, models", CASES, ids=[c[0] for c in CASES])
+def test_a_part_taken_into_the_scene_executes_as_observed(scene, models, tmp_path):
+    step, r = executed(demonstration_of(SCENES / scene, tmp_path / "demo"))
+    assert step.models == models
+    assert r.guarded_without_contact == [], r.guarded_without_contact
+    assert r.inconsistent == []
+    assert r.position_error <= 1.0 and r.angle_error_deg <= 1.0, r
+    assert r.worst_penetration <= 0.5, (r.worst_penetration, r.worst_at)
+
+
+def test_a_later_move_slides_on_the_faces_the_earlier_one_made(tmp_path):
+    # The V's faces slope 30 degrees: along the second face's normal the part
+    # would leave the first; the planar model slides on it instead.
+    step = recognize_sequence(demonstration_of(SCENES / "polyhedra/wedge_in_wide_v.yaml", tmp_path / "d"),
+                              kb=KB)[0]
+    first, second = step.arcs
+    kept = np.vstack([c.normals for c in first.new_contacts])
+    an = np.asarray(second.slots["AN"], float)
+    assert np.abs(kept @ an).max() < 1e-9
+    assert float(np.vstack([c.normals for c in second.new_contacts]) @ an @ np.ones(1)) > 0.5
+
+
+def test_a_plate_between_two_walls_is_drawn_out_upward(tmp_path):
+    # 3d-b has no centre: the disassembly test draws the plate out along the
+    # walls' plane, upward, and the step is the direct insert between them.
+    text = (SCENES / "relations/3d-b_plate_in_slot.yaml").read_text().replace("position: [0, 0, 60]",
+                                                                               "position: [0, 0, 80]")
+    (tmp_path / "plate_in_slot.yaml").write_text(text)
+    step = recognize_sequence(demonstration_of(tmp_path / "plate_in_slot.yaml", tmp_path / "d"), kb=KB)[0]
+    assert step.models == ["s-to-b"]
+    assert np.allclose(step.decision.withdrawal, [0, 0, 1])
+
+
+def test_an_executed_step_is_recognised_with_the_grasp_it_was_executed_with(tmp_path):
+    demo = demonstration_of(SCENES / "curved/ball_on_bar.yaml", tmp_path / "d")
+    step = recognize_sequence(demo, kb=KB)[0]
+    # The ball pressed 0.1 mm lower into the table than observed: its grasp
+    # would be blocked there, which says nothing of what the step did.
+    text = (tmp_path / "d" / "s1.yaml").read_text()
+    data = yaml.safe_load(text)
+    blocked = {"name": "blocked", "position": [0, 0, -100.0], "approach": [0, 0, 1.0], "closing": [1.0, 0, 0],
+               "opening": 30.0}
+    for o in data["objects"]:
+        if o["id"] == step.manipulated:
+            o["grasps"] = [blocked]
+    (tmp_path / "d" / "s1.yaml").write_text(yaml.safe_dump(data, sort_keys=False))
+    after = load_scene(tmp_path / "d" / "s1.yaml", KB)
+    with pytest.raises(NoFreeGraspError, match="grasp blocked is blocked by"):
+        recognize_sequence([step.before, after], kb=KB)
+    again = _recognise_executed(KB)(step.before, after, step.manipulated, step.grasp)
+    assert again.grasp is step.grasp
+    assert again.models == step.models and again.end.relation.name == step.end.relation.name
