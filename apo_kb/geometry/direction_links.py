@@ -5,6 +5,7 @@ directions: cells of a grid and KD-trees, O(n log n) time and O(n) memory
 from __future__ import annotations
 
 import math
+import threading
 
 import numpy as np
 
@@ -30,15 +31,23 @@ def linked_components(unit: np.ndarray, tolerance_deg: float) -> np.ndarray:
     width = 2 * base + 1
     k = np.floor(unit / side).astype(np.int64) + base
     packed = (k[:, 0] * width + k[:, 1]) * width + k[:, 2]
-    cell_keys, first, cell_of = np.unique(packed, return_index=True, return_inverse=True)
-    m = len(cell_keys)
+    # One stable sort gives the cells, their members in order and each cell's
+    # smallest member (np.unique and a second argsort did it twice).
+    order = np.argsort(packed, kind="stable")
+    in_order = packed[order]
+    opens = np.empty(n, dtype=bool)
+    opens[0] = True
+    np.not_equal(in_order[1:], in_order[:-1], out=opens[1:])
+    starts = np.flatnonzero(opens)
+    m = len(starts)
     if m == 1:
         return np.zeros(n, dtype=np.intp)
-    occupancy = np.bincount(cell_of.reshape(-1), minlength=m)
+    cell_keys, first = in_order[starts], order[starts]
+    occupancy = np.diff(np.append(starts, n))
     if int(occupancy @ occupancy) < _SPARSE_OCCUPANCY * n:  # few neighbours a member: its links are few
         return _pair_components(unit, chord)
-    order = np.argsort(cell_of, kind="stable")
-    starts = np.searchsorted(cell_of[order], np.arange(m))
+    cell_of = np.empty(n, dtype=np.intp)
+    cell_of[order] = np.cumsum(opens) - 1
     by_cell = unit[order]
     reps = by_cell[starts]
     neighbours = _Neighbours(cell_keys, width)
@@ -89,7 +98,7 @@ class _Neighbours:
         m = len(cell_keys)
         self.table = None
         if m > _TABLE_FROM and width ** 3 <= _TABLE_CELLS:  # a cell's neighbours by index, not by search
-            self.table = np.full(width ** 3, -1, dtype=np.int32)
+            self.table = _scratch_table(width ** 3)
             self.table[cell_keys] = np.arange(m, dtype=np.int32)
 
     def pairs(self, offsets) -> tuple[np.ndarray, np.ndarray]:
@@ -99,13 +108,27 @@ class _Neighbours:
         shift = np.array([(dx * w + dy) * w + dz for dx, dy, dz in offsets], dtype=keys.dtype)
         want = shift[:, None] + keys[None, :]  # (offsets, cells)
         if self.table is not None:
-            pos = self.table[want]
-            found = pos >= 0
+            # The table is not cleared between calls: an entry is only a guess,
+            # kept where the key at that position is the wanted one.
+            pos = np.clip(self.table[want], 0, len(keys) - 1)
+            found = keys[pos] == want
         else:
             pos = np.minimum(np.searchsorted(keys, want), len(keys) - 1)
             found = keys[pos] == want
         _, a = np.nonzero(found)
         return a, pos[found]
+
+
+_SCRATCH = threading.local()
+
+
+def _scratch_table(size: int) -> np.ndarray:
+    """This thread's uninitialised int32 table of ``size`` entries, kept between
+    calls (filling 8 MB with -1 cost a dense set's call a tenth of its time)."""
+    table = getattr(_SCRATCH, "table", None)
+    if table is None or len(table) < size:
+        table = _SCRATCH.table = np.empty(size, dtype=np.int32)
+    return table
 
 
 def _pair_components(unit: np.ndarray, chord: float) -> np.ndarray:

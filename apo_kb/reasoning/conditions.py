@@ -93,7 +93,7 @@ def made_at_once(cond, model, engine):
             return False, "drawn out along the region's centre, the contacts break one after another"
         small = [k for k in f.kinds if k in ("line", "point")]
         if not small:
-            return False, f"every contact is a {' or '.join(sorted(set(f.kinds)))} contact, made one at a time"
+            return False, f"no line or point contact, {' and '.join(sorted(set(f.kinds)))} contacts only"
         return True, f"every contact breaks at once ({len(small)} line or point contact(s) of {len(f.kinds)})"
     return False, "the relation has no centre to draw the part out along"
 

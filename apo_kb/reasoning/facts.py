@@ -16,8 +16,6 @@ from __future__ import annotations
 from types import MappingProxyType
 from typing import NamedTuple
 
-from .disassembly import withdraw
-
 __all__ = ["Transition", "ContactFact", "CurvatureEqual", "SurfaceProperties", "Withdrawn", "Mating",
            "MateFact", "facts_from_report"]
 
@@ -96,5 +94,7 @@ def facts_from_report(report) -> list:
             out.append(SurfaceProperties(i, MappingProxyType(dict(c.properties["manipulated"])),
                                          MappingProxyType(dict(c.properties["environment"]))))
     if report.contacts and report.relation.centre is not None:
+        from .disassembly import withdraw  # heavy (numpy): a knowledge query loads the facts, not the geometry
+
         out.append(Withdrawn(withdraw(report).direct, tuple(c.kind for c in report.contacts)))
     return out
