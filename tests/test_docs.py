@@ -10,6 +10,7 @@ import pytest
 
 from apo_kb import load_kb, validate
 from apo_kb.cli import main
+from documented_commands import chain_of, documented_commands, run_documented
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 MY_KB = DOCS / "tutorial" / "my_kb"
@@ -107,37 +108,16 @@ def test_documented_output_is_what_the_command_prints(page, command, shown, caps
     assert out[:len(shown)] == shown
 
 
-def _documented_commands():
-    """Every ``apo-kb`` command of the README's and the docs' shell blocks, in
-    order, as written (continuations joined, ``&&`` chains split, comments, pipes
-    into other programs and redirections left out)."""
-    pages = [DOCS.parent / "README.md"] + sorted(DOCS.glob("*.md"))
-    for page in pages:
-        for block in re.findall(r"```sh\n(.*?)```", page.read_text(), flags=re.S):
-            for line in block.replace("\\\n", " ").splitlines():
-                line, _, comment = line.partition(" #")
-                # a command documented to fail says so: "# exits 4 ..."
-                status = re.search(r"exits (\d)", comment)
-                for part in line.strip().split("&&"):
-                    part = part.split("|")[0].split(">")[0].strip()
-                    if part.startswith("apo-kb "):
-                        yield page.name, part, int(status.group(1)) if status else 0
-
-
 def test_every_documented_command_runs_as_written(tmp_path, monkeypatch, capsys):
-    import shlex
+    # The recordings' and the simulations' commands run in their own files
+    # (tests/test_docs_observation.py, tests/test_docs_simulation.py), so that
+    # two workers share the pages' five minutes.
+    assert run_documented("other", tmp_path, monkeypatch, capsys) >= 30
 
-    for name in ("scenes", "docs"):
-        (tmp_path / name).symlink_to(DOCS.parent / name)
-    shutil.copytree(MY_KB, tmp_path / "my_kb")  # the tutorial's folder, as its steps leave it
-    monkeypatch.chdir(tmp_path)
-    ran, done = 0, set()
-    for page, command, expected in _documented_commands():
-        if command in done:   # documented on several pages; one run writes the same files
-            continue
-        done.add(command)
-        status = main(shlex.split(command)[1:])
-        err = capsys.readouterr().err
-        assert status == expected, f"{page}: {command}: {err}"
-        ran += 1
-    assert ran >= 30
+
+def test_every_documented_command_is_run_by_one_of_the_docs_tests():
+    chains = {}
+    for page, command, _ in documented_commands():
+        chains.setdefault(chain_of(command), []).append(command)
+    assert set(chains) == {"other", "observation", "simulation"}
+    assert sum(len(set(c)) for c in chains.values()) >= 35

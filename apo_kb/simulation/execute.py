@@ -47,8 +47,16 @@ SAFE_CLEARANCE_MM = 50.0
 TRANSIT_LIFTS_MM = (0.0, 50.0, 100.0, 200.0, 300.0, 400.0)
 #: Share of the joint speed for the last 2 mm of a guarded move.
 GUARD_SLOW = 0.1
-#: The most a guarded stop backs off to ease its force, mm.
-EASE_MAX_MM = 1.0
+#: The most a guarded stop backs off to ease its force, mm (backing off moves
+#: half a guard step a physics step: 1 mm at 0.1 mm steps ran out at 0.5 mm
+#: while a part held across the push still pressed a wall with 20 N).
+EASE_MAX_MM = 2.0
+#: What is left of the stop force after easing: a part pressed on the table
+#: with half the threshold (5 N) and then slid along it by fingers closing
+#: across the slide turned in them under the table's friction, dug its leading
+#: edge in and stopped 2 mm short of the wall (a block to a wall, or into a
+#: corner, grasped from above with the fingers along the wall).
+EASE_LEFT = 0.1
 #: How far the fingers open beyond the part when they let go (without an
 #: ``opening`` in the command, and at least), mm.
 RELEASE_GAP_MM = 10.0
@@ -466,14 +474,14 @@ class Executor:
         self._ease(direction, stop_force, target)
 
     def _ease(self, direction, stop_force, target):
-        """After a guarded stop, back off until the contact force is half the
-        threshold: a position-controlled arm that stops on a force keeps pressing
-        with what it overshot (tens of newtons), and the next move would drag the
-        part along the surface it pressed on."""
+        """After a guarded stop, back off until the contact force is a tenth of
+        the threshold (``EASE_LEFT``): a position-controlled arm that stops on a
+        force keeps pressing with what it overshot (tens of newtons), and the
+        next move would drag the part along the surface it pressed on."""
         here = self.robot.tcp2world()
         here[:3, :3] = target[:3, :3]
         for _ in range(int(EASE_MAX_MM / GUARD_STEP_MM)):
-            if self.part_force(direction) <= 0.5 * stop_force:
+            if self.part_force(direction) <= EASE_LEFT * stop_force:
                 break
             here = here.copy()
             here[:3, 3] -= direction * GUARD_STEP_MM * self.mm / 2.0
