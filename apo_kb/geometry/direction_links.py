@@ -31,18 +31,11 @@ def linked_components(unit: np.ndarray, tolerance_deg: float) -> np.ndarray:
     width = 2 * base + 1
     k = np.floor(unit / side).astype(np.int64) + base
     packed = (k[:, 0] * width + k[:, 1]) * width + k[:, 2]
-    # One stable sort gives the cells, their members in order and each cell's
-    # smallest member (np.unique and a second argsort did it twice).
-    order = np.argsort(packed, kind="stable")
-    in_order = packed[order]
-    opens = np.empty(n, dtype=bool)
-    opens[0] = True
-    np.not_equal(in_order[1:], in_order[:-1], out=opens[1:])
-    starts = np.flatnonzero(opens)
+    order, starts, opens = _cells(packed)
     m = len(starts)
     if m == 1:
         return np.zeros(n, dtype=np.intp)
-    cell_keys, first = in_order[starts], order[starts]
+    cell_keys, first = packed[order[starts]], order[starts]
     occupancy = np.diff(np.append(starts, n))
     if int(occupancy @ occupancy) < _SPARSE_OCCUPANCY * n:  # few neighbours a member: its links are few
         return _pair_components(unit, chord)
@@ -87,6 +80,19 @@ def linked_components(unit: np.ndarray, tolerance_deg: float) -> np.ndarray:
     smallest = np.full(comp.max() + 1, n, dtype=np.intp)
     np.minimum.at(smallest, comp, first)
     return smallest[comp][cell_of]
+
+
+def _cells(packed: np.ndarray):
+    """``(order, starts, opens)`` of cell keys (n,): the members sorted by cell,
+    stably (so each cell's first is its smallest index), where each cell starts
+    in that order, and whether a position starts a cell. One sort (np.unique
+    and a second argsort did it twice)."""
+    order = np.argsort(packed, kind="stable")
+    in_order = packed[order]
+    opens = np.empty(len(packed), dtype=bool)
+    opens[0] = True
+    np.not_equal(in_order[1:], in_order[:-1], out=opens[1:])
+    return order, np.flatnonzero(opens), opens
 
 
 class _Neighbours:

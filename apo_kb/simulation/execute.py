@@ -47,15 +47,12 @@ SAFE_CLEARANCE_MM = 50.0
 TRANSIT_LIFTS_MM = (0.0, 50.0, 100.0, 200.0, 300.0, 400.0)
 #: Share of the joint speed for the last 2 mm of a guarded move.
 GUARD_SLOW = 0.1
-#: The most a guarded stop backs off to ease its force, mm (backing off moves
-#: half a guard step a physics step: 1 mm at 0.1 mm steps ran out at 0.5 mm
-#: while a part held across the push still pressed a wall with 20 N).
+#: A guarded stop backs off half a guard step at a time, up to half this (mm).
 EASE_MAX_MM = 2.0
-#: What is left of the stop force after easing: a part pressed on the table
-#: with half the threshold (5 N) and then slid along it by fingers closing
-#: across the slide turned in them under the table's friction, dug its leading
-#: edge in and stopped 2 mm short of the wall (a block to a wall, or into a
-#: corner, grasped from above with the fingers along the wall).
+#: What is left of the stop force after easing: a part left pressing the table
+#: with half the threshold, then slid along it by fingers closing across the
+#: slide, turned in them under the table's friction, dug its leading edge in
+#: and stopped 2 mm short of the wall (a block to a wall, into a corner).
 EASE_LEFT = 0.1
 #: How far the fingers open beyond the part when they let go (without an
 #: ``opening`` in the command, and at least), mm.
@@ -147,7 +144,8 @@ class Executor:
     # -- commands -----------------------------------------------------------
     def run_step(self, step: dict, label: str = "", fit_axis=None) -> StepRun:
         """Execute one step of the program; ``fit_axis`` (3,) when the step ends
-        in a fit along that axis (3d-e): see :meth:`_hold_by_fit`."""
+        in a fit free along that axis (3d-e, or 3d-b in the faces' plane): see
+        :meth:`_hold_by_fit`."""
         self.part = step["manipulated"]
         self.fit_axis = None if fit_axis is None else np.asarray(fit_axis, float)
         releases = [k for k, c in enumerate(step["commands"]) if c["command"] == "release"]

@@ -143,6 +143,19 @@ def simulate_steps(states, steps, program: dict, kb, cell, gripper, recognize, o
     return out
 
 
+def _fit_axis(step):
+    """A direction the part is free along in an observed zero-clearance fit,
+    which holds it by friction: a 3d-e's axis; between two parallel faces
+    (3d-b, a plate clamped in a slot off the floor) the direction it was drawn
+    out along, in their plane. None for any other relation."""
+    rel = step.end.relation
+    if rel.name == "3d-e":
+        return rel.centre
+    if rel.name == "3d-b":
+        return step.decision.withdrawal
+    return None
+
+
 def _hold(p, client, bodies, oid, still: bool) -> None:
     """Make an object static (``still``) or give it back its mass; a static
     body keeps the velocity it had, so that is zeroed first."""
@@ -171,9 +184,7 @@ def _run(p, client, robot, bodies, states, steps, program, cell, gripper, recogn
         mid = step.manipulated
         for oid in bodies.ids:   # only the part moves during its step
             _hold(p, client, bodies, oid, still=oid != mid)
-        # an observed fit (3d-e) holds its part by friction at zero clearance
-        fit = step.end.relation.centre if step.end.relation.name == "3d-e" else None
-        run = ex.run_step(prog, f"step {k + 1}: ", fit_axis=fit)
+        run = ex.run_step(prog, f"step {k + 1}: ", fit_axis=_fit_axis(step))
         _hold(p, client, bodies, mid, still=True)
         poses = {oid: bodies.object2world(p, client, oid) for oid in bodies.ids}
         after = _with_poses(step.after, poses)

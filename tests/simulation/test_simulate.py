@@ -87,6 +87,20 @@ def test_simulate_reports_a_part_that_slides_out_of_its_fit(tmp_path):
     assert json.loads(p.stdout)["success"] is False
 
 
+def test_a_plate_let_go_clamped_between_two_walls_stays_there(tmp_path):
+    # 3d-b off the floor: the observed plate is held by the walls' friction at
+    # zero clearance, as a fit holds a stick (the simulated plate is the
+    # clearance thinner and fell 50 mm to the floor, 3d-d).
+    from held_out import demonstration_of
+
+    text = (ROOT / "scenes/relations/3d-b_plate_in_slot.yaml").read_text()
+    (tmp_path / "plate.yaml").write_text(text.replace("position: [0, 0, 60]", "position: [0, 0, 80]"))
+    (plate,) = apo_kb.simulate(demonstration_of(tmp_path / "plate.yaml", tmp_path / "d"))
+    assert plate.success, plate.failures
+    assert (plate.relation, plate.models) == ("3d-b", ["s-to-b"])
+    assert plate.position_error_mm <= 1.0
+
+
 def test_a_part_standing_on_the_table_comes_up_square_and_goes_over_its_studs():
     # 000's head-2 stands on the part table; its holes take body-2's studs with
     # 0.1 mm to spare, which tolerates about a third of a degree. Closed at full
