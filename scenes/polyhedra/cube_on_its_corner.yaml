@@ -10,4 +10,5 @@ objects:
     pose: {position: [0, 0, -10]}
   - id: cube
     shape: {box: {size: [40, 40, 40]}}
-    pose: {position: [0, 0, 34.641016], rpy: [35.26439, 45, 0]}
+    # rpy (35.26, 45, 0) puts a corner lowest, 33.854 mm below the centre
+    pose: {position: [0, 0, 33.854107], rpy: [35.26439, 45, 0]}

@@ -48,6 +48,7 @@ CASES = [
     ("curved/ball_against_step.yaml", ["s-to-c-at-once"]),
     ("polyhedra/tilted_block_against_wall.yaml", ["s-to-c-at-once"]),
     ("polyhedra/wedge_in_wide_v.yaml", ["s-to-a", "a-to-c"]),
+    ("polyhedra/cube_on_its_corner.yaml", ["s-to-a"]),
     ("relations/3d-d_u_channel.yaml", ["s-to-b", "b-to-d"]),
     ("relations/3d-g_u_channel_end_stop.yaml", ["s-to-b", "b-to-d", "d-to-g"]),
     ("relations/3d-h_peg_in_blind_hole.yaml", ["s-to-e", "e-to-h"]),
