@@ -1,0 +1,106 @@
+"""The robot's way through the cell: the move across to a step's first pose
+passes above everything, and the shipped cell reaches every pose of the
+built-in programs (their own file: together two and a half minutes, which the
+other simulation tests' worker need not carry)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import apo_kb
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_the_way_to_a_steps_first_pose_passes_above_everything():
+    # 000's nut-1 step ends with the hand above a stud of body-1; the next step
+    # starts at the part table. A joint move across at the safe height swept the
+    # hand down to 6 mm, through the bar and a head; the executor crosses as much
+    # higher as keeps the hand above everything, and touches nothing on the way.
+    import tempfile
+
+    from apo_kb.simulation.bodies import add_world
+    from apo_kb.simulation.bullet import pybullet_module, session
+    from apo_kb.simulation.execute import Executor
+    from apo_kb.simulation.hand_urdf import robot_urdf
+    from apo_kb.simulation.robot import Robot
+    demo = ROOT / "scenes/papers/000_assembly"
+    kb, cell = apo_kb.load_kb(), apo_kb.load_cell()
+    grip = kb.gripper()
+    (step,) = apo_kb.recognize_sequence([demo / "s4_nut-1.yaml", demo / "s5_nut-2.yaml"], kb=kb)
+    doc = json.loads(json.dumps(apo_kb.program_json([step], [apo_kb.step_program(step, kb)], grip, "mm")))
+    prog = doc["steps"][0]
+    assert [c["command"] for c in prog["commands"][:3]] == ["release", "move", "approach"]
+    prog["commands"] = prog["commands"][:3]          # up, across, down to the nut, no more
+    p, data = pybullet_module()
+    with session(time_step=cell.time_step) as client, tempfile.TemporaryDirectory() as work:
+        bodies = add_world(p, client, step.before, cell, work)
+        for oid, body in bodies.ids.items():   # as in a simulated step, only its part moves
+            if oid != step.manipulated:
+                p.changeDynamics(body, -1, mass=0.0, physicsClientId=client)
+        robot = Robot(p, client, cell, bodies.scale, robot_urdf(cell, grip, data.getDataPath(), work))
+        try:
+            # the joints where the executed nut-1 step left the arm (its screw
+            # cycles turned it far from where inverse kinematics would start)
+            q = np.array([0.8761, 1.3755, -1.4224, -2.3412, 1.5314, 1.8123, 2.3067])
+            for j, v in zip(robot.arm, q):
+                p.resetJointState(robot.id, j, v, physicsClientId=client)
+            robot.q = q.copy()
+            robot.drive(q)
+            here = robot.tcp2world()[:3, 3]
+            assert min(np.linalg.norm(here[:2] - (-60.0, y)) for y in (-18.0, 18.0)) < 1.0   # over a stud
+            touched = set()
+
+            def frame():
+                names = {v: k for k, v in bodies.ids.items()}
+                touched.update(names.get(x[2], x[2]) for x in p.getContactPoints(bodyA=robot.id, physicsClientId=client)
+                               if x[2] != robot.id)
+            ex = Executor(p, client, robot, bodies, cell, grip, on_frame=frame)
+            ex.frame_every = 1                            # every physics step
+            run = ex.run_step(prog)
+            low = robot.tcp2world()[2, 3]
+        finally:
+            robot.close()
+    assert run.failures == []
+    assert touched == set(), touched
+    assert low == pytest.approx(prog["commands"][2]["tcp"]["position"][2], abs=0.5)
+
+
+def test_the_shipped_cell_reaches_every_pose_of_the_built_in_programs():
+    # The default cell must reach every shipped scene: each step's poses follow
+    # one another within the Panda's joint limits from one joint branch (the
+    # executor's plan). The screws' cycles are left to the bolt's test: their
+    # thousands of waypoints take minutes.
+    import tempfile
+
+    from apo_kb.cli.step_commands import DEMONSTRATIONS
+    from apo_kb.files.scene_files import example_scenes_dir
+    from apo_kb.simulation.bodies import add_world
+    from apo_kb.simulation.bullet import pybullet_module, session
+    from apo_kb.simulation.execute import Executor
+    from apo_kb.simulation.hand_urdf import robot_urdf
+    from apo_kb.simulation.robot import Robot
+    kb, cell = apo_kb.load_kb(), apo_kb.load_cell()
+    grip = kb.gripper()
+    p, data = pybullet_module()
+    planned = []
+    for demo in DEMONSTRATIONS:
+        steps = apo_kb.recognize_sequence(example_scenes_dir() / demo, kb=kb)
+        doc = json.loads(json.dumps(apo_kb.program_json(steps, [apo_kb.step_program(s, kb) for s in steps],
+                                                        grip, steps[0].after.unit)))
+        with session(time_step=cell.time_step) as client, tempfile.TemporaryDirectory() as work:
+            bodies = add_world(p, client, steps[0].before, cell, work)
+            robot = Robot(p, client, cell, bodies.scale, robot_urdf(cell, grip, data.getDataPath(), work))
+            try:
+                ex = Executor(p, client, robot, bodies, cell, grip)
+                for st in doc["steps"]:
+                    if not any(c["command"] == "screw" for c in st["commands"]):
+                        assert ex._plan(st), (demo, st["manipulated"])   # raises PlanningError if not
+                        planned.append(st["manipulated"])
+            finally:
+                robot.close()
+    assert len(planned) == 10          # 15 steps, 5 of them screws
