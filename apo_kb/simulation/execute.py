@@ -49,11 +49,11 @@ TRANSIT_LIFTS_MM = (0.0, 50.0, 100.0, 200.0, 300.0, 400.0)
 GUARD_SLOW = 0.1
 #: A guarded stop backs off half a guard step at a time, up to half this (mm).
 EASE_MAX_MM = 2.0
-#: What is left of the stop force after easing: a part left pressing the table
-#: with half the threshold, then slid along it by fingers closing across the
-#: slide, turned in them under the table's friction, dug its leading edge in
-#: and stopped 2 mm short of the wall (a block to a wall, into a corner).
-EASE_LEFT = 0.1
+#: What is left of the stop force after easing, as a share of it: half where
+#: the part is let go next; a tenth where another guarded move slides it on
+#: (with half, a block pushed to a wall by fingers closing across the push
+#: turned in them under the table's friction and stopped 2 mm short).
+EASE_LEFT, EASE_LEFT_SLIDING = 0.5, 0.1
 #: How far the fingers open beyond the part when they let go (without an
 #: ``opening`` in the command, and at least), mm.
 RELEASE_GAP_MM = 10.0
@@ -167,6 +167,7 @@ class Executor:
         for k, c in enumerate(commands):
             where = f"{label}command {k + 1} ({c['command']} in {c['section']})"
             self.thread_next = any(d["command"] == "screw" for d in commands[k + 1:k + 2])
+            self.slide_next = any(d["command"] == "move-to-contact" for d in commands[k + 1:k + 2])
             try:
                 if k in self.plan and not self.fresh:
                     self._regrip_branch(*self.plan[k])
@@ -472,14 +473,14 @@ class Executor:
         self._ease(direction, stop_force, target)
 
     def _ease(self, direction, stop_force, target):
-        """After a guarded stop, back off until the contact force is a tenth of
+        """After a guarded stop, back off until the contact force is a share of
         the threshold (``EASE_LEFT``): a position-controlled arm that stops on a
         force keeps pressing with what it overshot (tens of newtons), and the
         next move would drag the part along the surface it pressed on."""
         here = self.robot.tcp2world()
         here[:3, :3] = target[:3, :3]
         for _ in range(int(EASE_MAX_MM / GUARD_STEP_MM)):
-            if self.part_force(direction) <= EASE_LEFT * stop_force:
+            if self.part_force(direction) <= (EASE_LEFT_SLIDING if self.slide_next else EASE_LEFT) * stop_force:
                 break
             here = here.copy()
             here[:3, 3] -= direction * GUARD_STEP_MM * self.mm / 2.0
