@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import numpy as np
 import yaml
-from scipy.spatial.transform import Rotation
 
 from apo_kb import load_kb, load_scene
 
@@ -26,7 +25,7 @@ def demonstration_of(scene, out):
     before = yaml.safe_load(scene.read_text())
     del before["manipulated"]
     part = next(o for o in after["objects"] if o["id"] == mid)
-    t = _pose(part.get("pose"))
+    t = np.array(world.objects[mid].object2world, float)  # the scene's pose, as the library reads it
     inv = np.linalg.inv(t)
     if not part.get("grasps"):
         top = np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, hi[2] - min(8.0, (hi - lo)[2] / 3)])
@@ -48,16 +47,6 @@ def demonstration_of(scene, out):
             "states": [{"scene": "s0.yaml"}, {"scene": "s1.yaml", "manipulated": mid}]}
     (out / "demonstration.yaml").write_text(yaml.safe_dump(demo, sort_keys=False))
     return out / "demonstration.yaml"
-
-
-def _pose(p) -> np.ndarray:
-    t = np.eye(4)
-    if p is None:
-        return t
-    t[:3, 3] = p.get("position", [0, 0, 0])
-    if "rpy" in p:
-        t[:3, :3] = Rotation.from_euler("xyz", p["rpy"], degrees=True).as_matrix()
-    return t
 
 
 def _free_spot(world, mid, size):
