@@ -123,9 +123,10 @@ def cmd_recognize(args) -> int:
         print(f"  contact {item.contact} ({item.kind}): off by {_num(item.offset, '.3g')} {step.after.unit}{extra}")
     grasp = step.grasp
     print(f"grasp: {grasp.name or 'unnamed'} at ({_vec3(grasp.position)}) in the body frame; "
-          + "; ".join(f"{n} " + ("blocked by " + ", ".join(b) if b else
-                                 "free, within 1 mm of " + ", ".join(near) if near else "free")
-                      for n, b, near in step.grasp_report))
+          + "; ".join(f"{v.name} " + ("misses the part (" + " and ".join(v.missed) + " finger)" if v.missed else
+                                      "blocked by " + ", ".join(v.blocked) if v.blocked else
+                                      "free, within 1 mm of " + ", ".join(v.near) if v.near else "free")
+                      for v in step.grasp_report))
     if args.explain:
         print("why:")
         for line in step.explain():

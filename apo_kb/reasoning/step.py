@@ -139,7 +139,8 @@ class Step:
     cleanup : Cleanup
     settings : Settings
     grasp : Grasp
-    grasp_report : list of (grasp name, blocking object ids, object ids within 1 mm)
+    grasp_report : list of GraspVerdict
+        What grasp choice found for each grasp (:class:`apo_kb.robot.grasp.GraspVerdict`).
     """
 
     manipulated: str

@@ -17,6 +17,7 @@ every grasp and what blocks it.
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import NamedTuple
 
 import manifold3d as mf
 import numpy as np
@@ -27,7 +28,26 @@ from ..knowledge.model import Gripper
 from ..tolerances import mm_per_unit
 from .collisions import blocking, gripper_parts
 
-__all__ = ["choose_grasp", "grasp_frame", "grasp_chooser", "tcp_in_object", "hand_distance"]
+__all__ = ["choose_grasp", "grasp_frame", "grasp_chooser", "tcp_in_object", "hand_distance", "missed_sides",
+           "GraspVerdict"]
+
+
+class GraspVerdict(NamedTuple):
+    """What grasp choice found for one grasp: the objects its gripper's sweep
+    cuts into, those it passes within ``GRASP_ROOM_MM`` of, and the fingers
+    (``"+x"``, ``"-x"``) that close on nothing of the part."""
+
+    name: str
+    blocked: list
+    near: list
+    missed: tuple = ()
+
+    def reason(self) -> str:
+        """Why the grasp was not taken (empty for a free one)."""
+        if self.missed:
+            fingers = " and ".join(self.missed) + (" fingers miss" if len(self.missed) > 1 else " finger misses")
+            return f"grasp {self.name} closes on nothing: its {fingers} the part"
+        return f"grasp {self.name} is blocked by {', '.join(self.blocked)}" if self.blocked else ""
 
 
 def hand_distance(grasp, object2world, hand) -> float:
@@ -78,6 +98,24 @@ def _sweep(gripper, grasp, object2world, shift, scale):
     return out
 
 
+def missed_sides(gripper, grasp, obj, scale) -> list[str]:
+    """The fingers of ``grasp`` that close on nothing of ``obj`` (at its pose in
+    its world): ``"+x"`` or ``"-x"`` (the closing direction's sense) for each
+    finger whose stroke, from the grasp's opening to the grasp point, meets none
+    of the part. A grasp point beside the part, or above a part lying low, is
+    one the fingers close past: the step would lift nothing."""
+    rot, origin = grasp_frame(grasp, obj.object2world)
+    opening = grasp.opening if grasp.opening is not None else gripper.default_opening * scale
+    eps = (1e-2 * scale) ** 3  # (0.01 mm)^3: a finger that only grazes the part misses it
+    out = []
+    for side, open_, shut in zip(("+x", "-x"), gripper_parts(gripper, opening, scale)[:2],
+                                 gripper_parts(gripper, 0.0, scale)[:2]):
+        stroke = mf.Manifold.hull_points((np.vstack([open_, shut]) @ rot.T + origin).tolist())
+        if (stroke ^ obj.solid).volume() <= eps:
+            out.append(side)
+    return out
+
+
 #: A grasp has room when its gripper, this much larger all round, is still free (mm).
 GRASP_ROOM_MM = 1.0
 
@@ -91,9 +129,9 @@ def _inflated(gripper, margin: float):
 
 def choose_grasp(world, manipulated: str, final_position, approach_position, hand=None,
                  gripper=None, scale: float = 1.0, start=None):
-    """The first grasp (nearest the hand, else highest) whose sweeps are free,
-    preferring one with room: free also for a gripper ``GRASP_ROOM_MM`` larger
-    all round.
+    """The first grasp (nearest the hand, else highest) whose fingers close on
+    the part (:func:`missed_sides`) and whose sweeps are free, preferring one
+    with room: free also for a gripper ``GRASP_ROOM_MM`` larger all round.
 
     Parameters
     ----------
@@ -111,12 +149,13 @@ def choose_grasp(world, manipulated: str, final_position, approach_position, han
     Returns
     -------
     grasp : Grasp
-    report : list of (grasp name, blocking object ids, object ids within GRASP_ROOM_MM)
+    report : list of GraspVerdict
 
     Raises
     ------
     NoFreeGraspError
-        For an object without grasps, or when every grasp is blocked.
+        For an object without grasps, or when every grasp is blocked or
+        closes on nothing.
     """
     gripper = gripper or Gripper()
     obj = world.objects[manipulated]
@@ -133,6 +172,10 @@ def choose_grasp(world, manipulated: str, final_position, approach_position, han
     report, fallback = [], None
     roomy = _inflated(gripper, GRASP_ROOM_MM)
     for g in order:
+        missed = missed_sides(gripper, g, obj, scale)
+        if missed:
+            report.append(GraspVerdict(g.name or f"#{obj.grasps.index(g)}", [], [], tuple(missed)))
+            continue
         blocked = blocking(world, _sweep(gripper, g, t, shift, scale), exclude=(manipulated,))
         if start is not None:
             before, pre = start
@@ -143,7 +186,7 @@ def choose_grasp(world, manipulated: str, final_position, approach_position, han
         # A free grasp whose fingers only graze something (a finger sliding over the
         # castle's top while the block is pushed against its side) is kept for last.
         near = [] if blocked else blocking(world, _sweep(roomy, g, t, shift, scale), exclude=(manipulated,))
-        report.append((g.name or f"#{obj.grasps.index(g)}", blocked, near))
+        report.append(GraspVerdict(g.name or f"#{obj.grasps.index(g)}", blocked, near))
         if blocked:
             continue
         if not near:
@@ -151,8 +194,7 @@ def choose_grasp(world, manipulated: str, final_position, approach_position, han
         fallback = fallback or g
     if fallback is not None:
         return fallback, report
-    raise NoFreeGraspError(f"no free grasp for {manipulated}: " + "; ".join(
-        f"grasp {name} is blocked by {', '.join(b)}" for name, b, _ in report))
+    raise NoFreeGraspError(f"no free grasp for {manipulated}: " + "; ".join(v.reason() for v in report))
 
 
 def grasp_chooser(gripper=None):

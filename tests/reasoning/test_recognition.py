@@ -181,11 +181,39 @@ def test_grasp_sweep_skips_blocked_grasps(tmp_path, kb):
     final, ap = [0, 0, 20], [0, 0, 60]
     w = scene(f"[{x}, {y}]", hand=[0, 0, 20])  # the hand is nearest side-x
     g, report = choose_grasp(w, "block", final, ap, hand=w.hand)
-    assert g.name == "top-y" and report == [("side-x", ["wall"], []), ("top-y", [], [])]
+    assert g.name == "top-y" and report == [("side-x", ["wall"], [], ()), ("top-y", [], [], ())]
     with pytest.raises(NoFreeGraspError, match=r"no free grasp for block: grasp side-x is blocked by wall"):
         choose_grasp(scene(f"[{x}]"), "block", final, ap)
     with pytest.raises(NoFreeGraspError, match="block has no grasp points"):
         choose_grasp(scene("[]"), "block", final, ap)
+
+
+@pytest.mark.parametrize("grasp, missed", [
+    # the grasp point 5 mm beside the block's +x face: the +x finger closes on air
+    ("{name: beside, position: [25, 0, 10], approach: [0, 0, 1], closing: [1, 0, 0], opening: 30}", r"\+x finger misses"),
+    # 30 mm above a block 40 high lying low: both fingers close over it
+    ("{name: above, position: [0, 0, 50], approach: [0, 0, 1], closing: [0, 1, 0], opening: 60}",
+     r"\+x and -x fingers miss"),
+])
+def test_a_grasp_whose_fingers_close_on_nothing_is_not_taken(tmp_path, kb, grasp, missed):
+    # the sweep is free (nothing near), so only the fingers' strokes tell it
+    from apo_kb import NoFreeGraspError, load_scene
+    from apo_kb.robot.grasp import choose_grasp
+
+    good = "{name: top-y, position: [0, 0, 10], approach: [0, 0, 1], closing: [0, 1, 0], opening: 50}"
+
+    def scene(grasps):
+        (tmp_path / "s.yaml").write_text(
+            "kind: scene\nmanipulated: block\nobjects:\n"
+            "  - {id: table, fixed: true, shape: {box: {size: [400, 400, 20]}}, pose: {position: [0, 0, -10]}}\n"
+            "  - id: block\n    shape: {box: {size: [40, 40, 40]}}\n    pose: {position: [0, 0, 20], rpy: [0, 0, 30]}\n"
+            f"    grasps: {grasps}\n")
+        return load_scene(tmp_path / "s.yaml", kb=kb)
+
+    with pytest.raises(NoFreeGraspError, match=rf"no free grasp for block: grasp \w+ closes on nothing: its {missed} the part"):
+        choose_grasp(scene(f"[{grasp}]"), "block", [0, 0, 20], [0, 0, 60])
+    g, report = choose_grasp(scene(f"[{grasp}, {good}]"), "block", [0, 0, 20], [0, 0, 60])
+    assert g.name == "top-y" and report[0].missed and not report[1].missed
 
 
 def test_grasp_choice_prefers_a_grasp_with_room(tmp_path, kb):
@@ -209,7 +237,7 @@ def test_grasp_choice_prefers_a_grasp_with_room(tmp_path, kb):
     w = scene(f"[{x}, {y}]")
     g, report = choose_grasp(w, "block", [0, 0, 20], [0, 0, 60], hand=w.hand)
     assert g.name == "top-y"
-    assert report == [("side-x", [], ["wall"]), ("top-y", [], [])]
+    assert report == [("side-x", [], ["wall"], ()), ("top-y", [], [], ())]
     w = scene(f"[{x}]")
     assert choose_grasp(w, "block", [0, 0, 20], [0, 0, 60], hand=w.hand)[0].name == "side-x"
 

@@ -95,7 +95,8 @@ def test_an_executed_step_is_recognised_with_the_grasp_it_was_executed_with(tmp_
     # would be blocked there, which says nothing of what the step did.
     text = (tmp_path / "d" / "s1.yaml").read_text()
     data = yaml.safe_load(text)
-    blocked = {"name": "blocked", "position": [0, 0, -100.0], "approach": [0, 0, 1.0], "closing": [1.0, 0, 0],
+    # (at the ball's centre, from below: the palm comes up through the bar)
+    blocked = {"name": "blocked", "position": [0, 0, 0.0], "approach": [0, 0, -1.0], "closing": [1.0, 0, 0],
                "opening": 30.0}
     for o in data["objects"]:
         if o["id"] == step.manipulated:
