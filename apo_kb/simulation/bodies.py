@@ -27,6 +27,11 @@ __all__ = ["convex_pieces", "shrunk_hull", "BodyMap", "add_world"]
 
 log = logging.getLogger("apo_kb.simulation")
 
+#: A torus's sector counts as a convex piece when its hull adds no more than this
+#: on average over its surface, mm (64 sectors of the shipped ring: 62 pieces, their
+#: hulls 0.03% more than the ring, in seconds; cut until exactly convex it was
+#: 512 pieces, the cap, after four minutes).
+TORUS_HULL_GAP_MM = 0.01
 #: The collision margin of a movable part's convex pieces, mm (pybullet pads by it).
 PART_MARGIN_MM = 0.5
 #: A piece counts as convex when its hull is at most this much larger in volume.
@@ -116,6 +121,9 @@ def feature_planes(surfaces, rim: float = 0.0, body=None) -> np.ndarray:
     from ..geometry.vectors import plane_basis_from_normal
     out = []
     for srf in surfaces:
+        if srf.kind == "torus" and body is not None:
+            out.extend(_meridian_planes(srf, body))
+            continue
         if srf.kind not in ("cylinder", "cone") or srf.convex:
             continue
         prm = srf.params
@@ -135,6 +143,18 @@ def feature_planes(surfaces, rim: float = 0.0, body=None) -> np.ndarray:
     return np.array(out).reshape(-1, 4)
 
 
+def _meridian_planes(srf, body) -> list[np.ndarray]:
+    """The planes through a torus's axis and the edges between its facets
+    (k, 4 each): cut along them the ring falls into sectors, each nearly convex."""
+    from ..geometry.vectors import plane_basis_from_normal
+    axis = np.asarray(srf.params["axis"], float)
+    centre = np.asarray(srf.params["centre"], float)
+    e1, e2 = plane_basis_from_normal(axis)
+    w = body.vertices[body.surface_triangles(srf.index)].reshape(-1, 3) - centre
+    angles = np.unique(np.round(np.mod(np.arctan2(w @ e2, w @ e1), math.pi), 9))  # a plane holds a and a + pi
+    return [np.append(n, float(n @ centre)) for n in (-np.sin(a) * e1 + np.cos(a) * e2 for a in angles)]
+
+
 def _cuts_a_wall(v, tri, walls, eps) -> bool:
     """Whether any triangle (k, 3) of ``v`` lies in one of the planes ``walls``."""
     if not len(walls):
@@ -143,7 +163,7 @@ def _cuts_a_wall(v, tri, walls, eps) -> bool:
     return bool((np.abs(d).max(axis=1) <= eps).any())
 
 
-def convex_pieces(vertices, triangles, max_pieces: int = 512, extra_planes=()) -> list[np.ndarray]:
+def convex_pieces(vertices, triangles, max_pieces: int = 512, extra_planes=(), gap: float = 0.0) -> list[np.ndarray]:
     """Convex pieces of a closed mesh, as vertex arrays.
 
     Parameters
@@ -156,6 +176,11 @@ def convex_pieces(vertices, triangles, max_pieces: int = 512, extra_planes=()) -
     extra_planes : (k, 4) float
         Planes (unit normal, offset) to try before the face planes, such as
         :func:`feature_planes`.
+    gap : float
+        A piece whose hull adds no more than this on average over the hull's
+        surface (its excess volume over its area) counts as convex: a sector of
+        a torus, whose saddle side its hull bridges by hundredths of a
+        millimetre. 0 (the default) takes only pieces convex to rounding.
 
     Returns
     -------
@@ -179,7 +204,8 @@ def convex_pieces(vertices, triangles, max_pieces: int = 512, extra_planes=()) -
         if piece.is_empty() or piece.volume() <= _SLIVER * total:
             continue
         hull = piece.hull()
-        convex = hull.volume() - piece.volume() <= _CONVEX_SLACK * hull.volume()
+        excess = hull.volume() - piece.volume()
+        convex = excess <= _CONVEX_SLACK * hull.volume() or excess <= gap * hull.surface_area()
         plane = None
         if not convex and len(done) + len(todo) + 1 < max_pieces:
             # a plane that sets features apart without cutting any first, then the faces'
@@ -351,8 +377,10 @@ def add_world(p, client, world, cell, workdir) -> BodyMap:
             # each piece is pulled in by the clearance and by the margin pybullet pads it with
             clearance = (cell.clearance_mm + PART_MARGIN_MM) / 1000.0 / scale
             surface = surface_planes(obj.body.vertices - centre, obj.body.triangles)
+            # a torus is cut into sectors whose hulls bridge its saddle side by hundredths of a millimetre
+            gap = TORUS_HULL_GAP_MM / 1000.0 / scale if any(srf.kind == "torus" for srf in obj.body.surfaces) else 0.0
             pieces = [shrunk_hull(q - centre, clearance, surface) * scale
-                      for q in convex_pieces(obj.body.vertices, obj.body.triangles,
+                      for q in convex_pieces(obj.body.vertices, obj.body.triangles, gap=gap,
                                              extra_planes=feature_planes(obj.body.surfaces, 2.0 * clearance, obj.body))]
             col = p.createCollisionShape(p.GEOM_MESH, fileName=_pieces_obj(pieces, workdir, obj.id),
                                          physicsClientId=client)

@@ -182,6 +182,27 @@ def _check_pieces(angle, axis):
     assert volume == pytest.approx(40 ** 3 - 14 * 14 * 40, rel=1e-6)
 
 
+def test_a_ring_is_cut_into_sectors_whose_hulls_are_the_ring():
+    # cut until exactly convex, the torus's saddle side made the decomposition
+    # stop at its cap of 512 pieces after minutes and bridge the rest with hulls
+    import manifold3d as mf
+
+    from apo_kb.simulation.bodies import TORUS_HULL_GAP_MM, _solid, convex_pieces, feature_planes
+    world = apo_kb.load_scene(ROOT / "scenes/curved/ring_on_post.yaml")
+    body = world.objects["ring"].body
+    pieces = convex_pieces(body.vertices, body.triangles, gap=TORUS_HULL_GAP_MM,
+                           extra_planes=feature_planes(body.surfaces, 0.0, body))
+    assert 32 <= len(pieces) <= 64        # a sector or two of its 64 facets around, each
+    hulls = [mf.Manifold.hull_points(q.tolist()) for q in pieces]
+    ring = _solid(body.vertices, body.triangles)
+    assert sum(h.volume() for h in hulls) == pytest.approx(ring.volume(), rel=1e-3)
+    union = hulls[0]
+    for h in hulls[1:]:
+        union = union + h
+    assert (union - ring).volume() <= 1e-3 * ring.volume()   # nothing of the hole is filled
+    assert (ring - union).volume() <= 1e-6 * ring.volume()
+
+
 def test_shrunk_hull_moves_every_face_in_by_the_clearance():
     from scipy.spatial import ConvexHull
 
