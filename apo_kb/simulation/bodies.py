@@ -402,7 +402,10 @@ def add_world(p, client, world, cell, workdir) -> BodyMap:
         # pybullet adds each body's rolling friction times the other's friction: on
         # the fixed objects only, it acts between them and the parts, not in the
         # fingers, where it made a held block creep about the fingers' axis.
-        p.changeDynamics(body, -1, lateralFriction=cell.friction, spinningFriction=0.001,
+        # pybullet multiplies the two bodies' friction coefficients: a part slides on a
+        # fixed object with cell.friction * cell.fixed_friction (see the cell file)
+        p.changeDynamics(body, -1, lateralFriction=cell.fixed_friction if obj.fixed else cell.friction,
+                         spinningFriction=0.001,
                          rollingFriction=cell.rolling_friction_mm / 1000.0 if obj.fixed else 0.0,
                          collisionMargin=0.0 if obj.fixed else PART_MARGIN_MM / 1000.0,
                          physicsClientId=client)

@@ -101,6 +101,22 @@ def test_a_plate_let_go_clamped_between_two_walls_stays_there(tmp_path):
     assert plate.position_error_mm <= 1.0
 
 
+def test_a_block_dragged_along_a_zero_clearance_channel_reaches_its_end_stop(tmp_path):
+    # 3d-g: laid between the channel's walls, then dragged by its top along the
+    # floor to the stop, on the Panda's line of reach. With the floor's friction
+    # at 1.0 it turned about the fingers' axis, dug its leading edge in and
+    # jammed 13.5 mm short (self-locking above length / (2 x grasp height) = 0.91).
+    from held_out import demonstration_of
+
+    cell = apo_kb.load_cell()
+    assert cell.friction * cell.fixed_friction < 40 / (2 * 22)
+    (block,) = apo_kb.simulate(demonstration_of(ROOT / "scenes/relations/3d-g_u_channel_end_stop.yaml",
+                                                tmp_path / "d"))
+    assert block.success, block.failures
+    assert (block.relation, block.models) == ("3d-g", ["s-to-b", "b-to-d", "d-to-g"])
+    assert block.position_error_mm <= 1.0
+
+
 def test_a_part_standing_on_the_table_comes_up_square_and_goes_over_its_studs():
     # 000's head-2 stands on the part table; its holes take body-2's studs with
     # 0.1 mm to spare, which tolerates about a third of a degree. Closed at full
