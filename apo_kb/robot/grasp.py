@@ -1,9 +1,12 @@
-"""Grasp choice: the first grasp whose gripper sweep to the approach point is free.
+"""Grasp choice: the first grasp whose fingers close on the part and whose
+gripper sweep to the approach point is free.
 
 The object's grasps are sorted by the distance of the observed hand position
 from each grasp's approach ray (000 section 4.5: the hand sits behind the grasp
 point, on the side the gripper comes from), or, without one, from the highest
-down. For each, the gripper
+down. A grasp whose fingers would close past the part (a grasp point beside it)
+is refused first: each finger's stroke, the hull of the finger at the grasp's
+opening and at the grasp point, must meet the part. For each other, the gripper
 (a two-finger model with real dimensions, :class:`Gripper`) is placed at the grasp
 with the object at its final pose and swept to the approach position. The sweep
 is a pure translation, and the sweep of a convex body under a translation is
@@ -11,7 +14,7 @@ exactly the convex hull of its two placements, so each of the gripper's convex
 parts (two fingers, the palm) becomes one hull; their union is intersected with
 every environmental object near the path (manifold3d). The first grasp with no
 intersection deeper than touching is used; if none is free, the error names
-every grasp and what blocks it.
+every grasp and what blocks it (or which finger misses).
 """
 
 from __future__ import annotations
