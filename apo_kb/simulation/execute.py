@@ -49,6 +49,7 @@ TRANSIT_LIFTS_MM = (0.0, 50.0, 100.0, 200.0, 300.0, 400.0)
 GUARD_SLOW = 0.1
 #: A guarded stop backs off half a guard step at a time, up to half this (mm).
 EASE_MAX_MM = 2.0
+FINGER_TOUCH_MM = 0.5  # a closed finger this near the part holds it (one that closes past it ends mm off)
 #: What is left of the stop force after easing, as a share of it: half where
 #: the part is let go next; a tenth where another guarded move slides it on
 #: (with half, a block pushed to a wall by fingers closing across the push
@@ -418,7 +419,7 @@ class Executor:
             self.robot.set_fingers(None, self.cell.first_grip_n / 2.0, self._tick)
         self.robot.set_fingers(None, force / 2.0, self._tick)
         body = self.bodies.ids[self.part]
-        touching = [j for j in self.robot.touching(body) if j in self.robot.fingers]
+        touching = self.robot.fingers_at(body, FINGER_TOUCH_MM / 1000.0)
         if len(touching) < len(self.robot.fingers):
             raise _Failure(f"the fingers close on {len(touching)} of {len(self.robot.fingers)} sides of "
                            f"{self.part}: the grasp misses it")

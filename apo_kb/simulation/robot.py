@@ -268,7 +268,10 @@ class Robot:
         s = self.p.getJointStates(self.id, self.fingers, physicsClientId=self.client)
         return sum(x[0] for x in s) / self.scale
 
-    def touching(self, body) -> list[int]:
-        """The robot's links in contact with ``body``."""
-        pts = self.p.getContactPoints(self.id, body, physicsClientId=self.client)
-        return sorted({x[3] for x in pts})
+    def fingers_at(self, body, within_m: float) -> list[int]:
+        """The finger joints whose links lie within ``within_m`` metres of
+        ``body``: a closed finger that holds a part. Distances, not this step's
+        contact points: pybullet's manifold drops a finger's points now and
+        then while it presses (0.16 mm from a bolt's head between two steps)."""
+        return [j for j in self.fingers
+                if self.p.getClosestPoints(self.id, body, within_m, linkIndexA=j, physicsClientId=self.client)]

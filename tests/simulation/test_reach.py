@@ -104,3 +104,32 @@ def test_the_shipped_cell_reaches_every_pose_of_the_built_in_programs():
             finally:
                 robot.close()
     assert len(planned) == 10          # 15 steps, 5 of them screws
+
+
+@pytest.mark.parametrize("offset_mm, holding", [(0.0, 2), (12.0, 1), (70.0, 0)])
+def test_a_finger_holds_a_part_when_it_ends_against_it(offset_mm, holding):
+    # the grasp check reads distances: a finger pressing on a part had no
+    # contact point in pybullet's manifold now and then (0.16 mm from a bolt's
+    # head), and the step failed as 'the fingers close on 1 of 2 sides'
+    import tempfile
+
+    from apo_kb.simulation.bullet import pybullet_module, session
+    from apo_kb.simulation.execute import FINGER_TOUCH_MM
+    from apo_kb.simulation.hand_urdf import robot_urdf
+    from apo_kb.simulation.robot import Robot
+    kb, cell = apo_kb.load_kb(), apo_kb.load_cell()
+    p, data = pybullet_module()
+    with session(time_step=cell.time_step) as client, tempfile.TemporaryDirectory() as work:
+        robot = Robot(p, client, cell, 0.001, robot_urdf(cell, kb.gripper(), data.getDataPath(), work))
+        try:
+            tcp = robot.tcp2world()
+            # a 14 mm cube along the closing direction: at 12 mm wholly on the +x side, at 70 beyond the open fingers
+            at = tcp[:3, 3] / 1000.0 + tcp[:3, 0] * offset_mm / 1000.0
+            box = p.createCollisionShape(p.GEOM_BOX, halfExtents=[0.007, 0.007, 0.007], physicsClientId=client)
+            part = p.createMultiBody(0.0, box, basePosition=at.tolist(),
+                                     baseOrientation=p.getLinkState(robot.id, cell.tcp_link, physicsClientId=client)[1],
+                                     physicsClientId=client)
+            robot.set_fingers(None, 35.0)
+            assert len(robot.fingers_at(part, FINGER_TOUCH_MM / 1000.0)) == holding
+        finally:
+            robot.close()
