@@ -30,10 +30,11 @@ physics:
   min_mass_kg: 0.05                    # lighter parts jitter in the fingers (pybullet's solver)
   friction: 1.0                        # parts and fingers (Coulomb)
   # The fixed objects'; pybullet multiplies the two bodies' coefficients, so a part
-  # slides on the table at 1.0 * 0.5. At 1.0 a block dragged along a floor by its
+  # slides on the table at 1.0 * 0.7. At 1.0 a block dragged along a floor by its
   # top self-locks (friction above length / (2 x grasp height): the U channel's
-  # block, 40 long held 22 up, above 0.91) and jammed short of its end stop.
-  fixed_friction: 0.5
+  # block, 40 long held 22 up, above 0.91) and jammed short of its end stop; at
+  # 0.5 a peg picked up from the table came up 0.4 degrees askew and jammed in its hole.
+  fixed_friction: 0.7
   rolling_friction_mm: 0.1             # rolling resistance of the fixed objects (lever): a bar on a table rolled away by itself without it
   clearance_mm: 0.1                    # a moved part's collision shape is this much smaller
   fit_hold_n: 5                        # a zero-clearance fit's friction: holds a part let go in it (3d-e)

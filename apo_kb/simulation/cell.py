@@ -49,7 +49,7 @@ class Cell:
     density: float = 1200.0
     min_mass_kg: float = 0.05
     friction: float = 1.0
-    fixed_friction: float = 0.5
+    fixed_friction: float = 0.7
     rolling_friction_mm: float = 0.1
     clearance_mm: float = 0.1
     fit_hold_n: float = 5.0
@@ -104,7 +104,7 @@ def cell_from_data(data: dict, where: str = "") -> Cell:
         ik_tolerance_mm=r.get("ik_tolerance_mm", 0.05),
         time_step=ph.get("time_step_s", 1.0 / 240.0), density=ph.get("density_kg_m3", 1200.0),
         min_mass_kg=ph.get("min_mass_kg", 0.05),
-        friction=ph.get("friction", 1.0), fixed_friction=ph.get("fixed_friction", 0.5),
+        friction=ph.get("friction", 1.0), fixed_friction=ph.get("fixed_friction", 0.7),
         rolling_friction_mm=ph.get("rolling_friction_mm", 0.1),
         clearance_mm=ph.get("clearance_mm", 0.1), fit_hold_n=ph.get("fit_hold_n", 5.0),
         first_grip_n=ph.get("first_grip_n", 2.0),
