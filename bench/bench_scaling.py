@@ -184,8 +184,9 @@ def _fixed_set_demo(tmp: Path, steps: int) -> Path:
                  "pose": {"position": [1500, 0, -10]}}]
         for k in range(10):
             p = [100 * k - 450, 0, 15] if at_table.get(k) else [1500 + 60 * (k % 5) - 120, 60 * (k // 5) - 30, 15]
+            # grasped 10 mm below the top: the fingers close on its sides (at the top face they close on nothing)
             objs.append({"id": f"part-{k}", "shape": {"box": {"size": [30, 30, 30]}}, "pose": {"position": p},
-                         "grasps": [{"name": "top", "position": [0, 0, 15], "approach": [0, 0, 1], "closing": [1, 0, 0]}]})
+                         "grasps": [{"name": "top", "position": [0, 0, 5], "approach": [0, 0, 1], "closing": [1, 0, 0]}]})
         f = tmp / f"s{i:03d}.yaml"
         f.write_text(yaml.safe_dump({"kind": "scene", "units": {"length": "mm"}, "objects": objs}, sort_keys=False))
         return f.name
@@ -204,7 +205,7 @@ def _growing_demo(tmp: Path, steps: int) -> Path:
     """A part appears on the part table each step, and the one before goes to the table."""
     part = lambda k: {"id": f"part-{k}", "shape": {"box": {"size": [30, 30, 30]}},  # noqa: E731
                       "pose": {"position": [1500, 0, 15]},
-                      "grasps": [{"name": "top", "position": [0, 0, 15], "approach": [0, 0, 1], "closing": [1, 0, 0]}]}
+                      "grasps": [{"name": "top", "position": [0, 0, 5], "approach": [0, 0, 1], "closing": [1, 0, 0]}]}
     first = {"kind": "scene", "units": {"length": "mm"}, "objects": [
         {"id": "table", "fixed": True, "role": "table", "shape": {"box": {"size": [4000, 4000, 20]}},
          "pose": {"position": [0, 0, -10]}},
