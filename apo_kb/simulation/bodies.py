@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
+from ..geometry.vectors import plane_basis_from_normal
 
 __all__ = ["convex_pieces", "shrunk_hull", "BodyMap", "add_world"]
 
@@ -118,7 +119,6 @@ def feature_planes(surfaces, rim: float = 0.0, body=None) -> np.ndarray:
         passes within a hundredth of a millimetre of the circle near its
         neighbours).
     """
-    from ..geometry.vectors import plane_basis_from_normal
     out = []
     for srf in surfaces:
         if srf.kind == "torus" and body is not None:
@@ -146,7 +146,6 @@ def feature_planes(surfaces, rim: float = 0.0, body=None) -> np.ndarray:
 def _meridian_planes(srf, body) -> list[np.ndarray]:
     """The planes through a torus's axis and the edges between its facets
     (k, 4 each): cut along them the ring falls into sectors, each nearly convex."""
-    from ..geometry.vectors import plane_basis_from_normal
     axis = np.asarray(srf.params["axis"], float)
     centre = np.asarray(srf.params["centre"], float)
     e1, e2 = plane_basis_from_normal(axis)
