@@ -123,7 +123,8 @@ def cmd_recognize(args) -> int:
         print(f"  contact {item.contact} ({item.kind}): off by {_num(item.offset, '.3g')} {step.after.unit}{extra}")
     grasp = step.grasp
     print(f"grasp: {grasp.name or 'unnamed'} at ({_vec3(grasp.position)}) in the body frame; "
-          + "; ".join(f"{v.name} " + ("misses the part (" + " and ".join(v.missed) + " finger)" if v.missed else
+          + "; ".join(f"{v.name} " + ("cuts into the part" if v.cuts_part else
+                                      "misses the part (" + " and ".join(v.missed) + " finger)" if v.missed else
                                       "blocked by " + ", ".join(v.blocked) if v.blocked else
                                       "free, within 1 mm of " + ", ".join(v.near) if v.near else "free")
                       for v in step.grasp_report))

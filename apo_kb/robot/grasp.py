@@ -6,7 +6,10 @@ from each grasp's approach ray (000 section 4.5: the hand sits behind the grasp
 point, on the side the gripper comes from), or, without one, from the highest
 down. A grasp whose fingers would close past the part (a grasp point beside it)
 is refused first: each finger's stroke, the hull of the finger at the grasp's
-opening and at the grasp point, must meet the part. For each other, the gripper
+opening and at the grasp point, must meet the part; so is one whose open
+gripper, coming down to the grasp point, cuts into the part itself (an
+opening narrower than the part where the fingers come down, a palm below its
+top). For each other, the gripper
 (a two-finger model with real dimensions, :class:`Gripper`) is placed at the grasp
 with the object at its final pose and swept to the approach position. The sweep
 is a pure translation, and the sweep of a convex body under a translation is
@@ -32,21 +35,26 @@ from ..tolerances import mm_per_unit
 from .collisions import blocking, gripper_parts
 
 __all__ = ["choose_grasp", "grasp_frame", "grasp_chooser", "tcp_in_object", "hand_distance", "missed_sides",
-           "GraspVerdict"]
+           "cuts_part", "GraspVerdict"]
 
 
 class GraspVerdict(NamedTuple):
     """What grasp choice found for one grasp: the objects its gripper's sweep
-    cuts into, those it passes within ``GRASP_ROOM_MM`` of, and the fingers
-    (``"+x"``, ``"-x"``) that close on nothing of the part."""
+    cuts into, those it passes within ``GRASP_ROOM_MM`` of, the fingers
+    (``"+x"``, ``"-x"``) that close on nothing of the part, and whether the
+    open gripper's way to the grasp point cuts into the part itself."""
 
     name: str
     blocked: list
     near: list
     missed: tuple = ()
+    cuts_part: bool = False
 
     def reason(self) -> str:
         """Why the grasp was not taken (empty for a free one)."""
+        if self.cuts_part:
+            return (f"grasp {self.name} cuts into the part: the open gripper comes down through it "
+                    f"(an opening narrower than the part where the fingers pass, or the palm below its top)")
         if self.missed:
             fingers = " and ".join(self.missed) + (" fingers miss" if len(self.missed) > 1 else " finger misses")
             return f"grasp {self.name} closes on nothing: its {fingers} the part"
@@ -119,6 +127,16 @@ def missed_sides(gripper, grasp, obj, scale) -> list[str]:
     return out
 
 
+def cuts_part(gripper, grasp, obj, pre: float, scale) -> bool:
+    """Whether the gripper, open at the grasp's opening, cuts into ``obj`` on its
+    way from ``pre`` (scene units) out along the grasp's approach to the grasp
+    point. A grasp only the part's own solid blocks is not one a robot can take:
+    the fingers would come down into the part (or the palm onto it)."""
+    rot, _ = grasp_frame(grasp, obj.object2world)
+    sweep = _sweep(gripper, grasp, obj.object2world, rot[:, 2] * pre, scale)
+    return (sweep ^ obj.solid).volume() > (1e-2 * scale) ** 3
+
+
 #: A grasp has room when its gripper, this much larger all round, is still free (mm).
 GRASP_ROOM_MM = 1.0
 
@@ -133,7 +151,8 @@ def _inflated(gripper, margin: float):
 def choose_grasp(world, manipulated: str, final_position, approach_position, hand=None,
                  gripper=None, scale: float = 1.0, start=None):
     """The first grasp (nearest the hand, else highest) whose fingers close on
-    the part (:func:`missed_sides`) and whose sweeps are free, preferring one
+    the part (:func:`missed_sides`), whose open gripper comes down to it
+    without cutting into the part (:func:`cuts_part`) and whose sweeps are free, preferring one
     with room: free also for a gripper ``GRASP_ROOM_MM`` larger all round.
 
     Parameters
@@ -157,8 +176,8 @@ def choose_grasp(world, manipulated: str, final_position, approach_position, han
     Raises
     ------
     NoFreeGraspError
-        For an object without grasps, or when every grasp is blocked or
-        closes on nothing.
+        For an object without grasps, or when every grasp is blocked, cuts
+        into the part or closes on nothing.
     """
     gripper = gripper or Gripper()
     obj = world.objects[manipulated]
@@ -174,10 +193,11 @@ def choose_grasp(world, manipulated: str, final_position, approach_position, han
     shift = np.asarray(approach_position, float) - np.asarray(final_position, float)
     report, fallback = [], None
     roomy = _inflated(gripper, GRASP_ROOM_MM)
+    pre = start[1] if start is not None else 0.0
     for g in order:
         missed = missed_sides(gripper, g, obj, scale)
-        if missed:
-            report.append(GraspVerdict(g.name or f"#{obj.grasps.index(g)}", [], [], tuple(missed)))
+        if missed or cuts_part(gripper, g, obj, pre, scale):
+            report.append(GraspVerdict(g.name or f"#{obj.grasps.index(g)}", [], [], tuple(missed), not missed))
             continue
         blocked = blocking(world, _sweep(gripper, g, t, shift, scale), exclude=(manipulated,))
         if start is not None:

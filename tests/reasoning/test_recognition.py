@@ -181,11 +181,24 @@ def test_grasp_sweep_skips_blocked_grasps(tmp_path, kb):
     final, ap = [0, 0, 20], [0, 0, 60]
     w = scene(f"[{x}, {y}]", hand=[0, 0, 20])  # the hand is nearest side-x
     g, report = choose_grasp(w, "block", final, ap, hand=w.hand)
-    assert g.name == "top-y" and report == [("side-x", ["wall"], [], ()), ("top-y", [], [], ())]
+    assert g.name == "top-y" and report == [("side-x", ["wall"], [], (), False), ("top-y", [], [], (), False)]
     with pytest.raises(NoFreeGraspError, match=r"no free grasp for block: grasp side-x is blocked by wall"):
         choose_grasp(scene(f"[{x}]"), "block", final, ap)
     with pytest.raises(NoFreeGraspError, match="block has no grasp points"):
         choose_grasp(scene("[]"), "block", final, ap)
+
+
+def _turned_block(tmp_path, kb, grasps):
+    """A 40 mm block on the table, turned 30 degrees about z, with ``grasps``
+    (YAML flow text), nothing else near."""
+    from apo_kb import load_scene
+
+    (tmp_path / "s.yaml").write_text(
+        "kind: scene\nmanipulated: block\nobjects:\n"
+        "  - {id: table, fixed: true, shape: {box: {size: [400, 400, 20]}}, pose: {position: [0, 0, -10]}}\n"
+        "  - id: block\n    shape: {box: {size: [40, 40, 40]}}\n    pose: {position: [0, 0, 20], rpy: [0, 0, 30]}\n"
+        f"    grasps: {grasps}\n")
+    return load_scene(tmp_path / "s.yaml", kb=kb)
 
 
 @pytest.mark.parametrize("grasp, missed", [
@@ -197,23 +210,39 @@ def test_grasp_sweep_skips_blocked_grasps(tmp_path, kb):
 ])
 def test_a_grasp_whose_fingers_close_on_nothing_is_not_taken(tmp_path, kb, grasp, missed):
     # the sweep is free (nothing near), so only the fingers' strokes tell it
-    from apo_kb import NoFreeGraspError, load_scene
+    from apo_kb import NoFreeGraspError
     from apo_kb.robot.grasp import choose_grasp
 
     good = "{name: top-y, position: [0, 0, 10], approach: [0, 0, 1], closing: [0, 1, 0], opening: 50}"
 
     def scene(grasps):
-        (tmp_path / "s.yaml").write_text(
-            "kind: scene\nmanipulated: block\nobjects:\n"
-            "  - {id: table, fixed: true, shape: {box: {size: [400, 400, 20]}}, pose: {position: [0, 0, -10]}}\n"
-            "  - id: block\n    shape: {box: {size: [40, 40, 40]}}\n    pose: {position: [0, 0, 20], rpy: [0, 0, 30]}\n"
-            f"    grasps: {grasps}\n")
-        return load_scene(tmp_path / "s.yaml", kb=kb)
+        return _turned_block(tmp_path, kb, grasps)
 
     with pytest.raises(NoFreeGraspError, match=rf"no free grasp for block: grasp \w+ closes on nothing: its {missed} the part"):
         choose_grasp(scene(f"[{grasp}]"), "block", [0, 0, 20], [0, 0, 60])
     g, report = choose_grasp(scene(f"[{grasp}, {good}]"), "block", [0, 0, 20], [0, 0, 60])
     assert g.name == "top-y" and report[0].missed and not report[1].missed
+
+
+@pytest.mark.parametrize("opening, refused", [(30, True), (39.5, True), (40.5, False), (60, False)])
+def test_a_grasp_opening_narrower_than_the_part_is_not_taken(tmp_path, kb, opening, refused):
+    # fingers along the block's x, which is 40 mm across: opened to less, they
+    # come down into the block itself (nothing else is near to block them)
+    from apo_kb import NoFreeGraspError
+    from apo_kb.robot.grasp import choose_grasp
+
+    narrow = f"{{name: narrow, position: [0, 0, 10], approach: [0, 0, 1], closing: [1, 0, 0], opening: {opening}}}"
+    good = "{name: top-y, position: [0, 0, 10], approach: [0, 0, 1], closing: [0, 1, 0], opening: 50}"
+
+    def scene(grasps):
+        return _turned_block(tmp_path, kb, grasps)
+
+    g, report = choose_grasp(scene(f"[{narrow}, {good}]"), "block", [0, 0, 20], [0, 0, 60])
+    assert g.name == ("top-y" if refused else "narrow") and report[0].cuts_part is refused
+    if refused:
+        with pytest.raises(NoFreeGraspError, match=r"no free grasp for block: grasp narrow cuts into the part: "
+                                                    r"the open gripper comes down through it"):
+            choose_grasp(scene(f"[{narrow}]"), "block", [0, 0, 20], [0, 0, 60])
 
 
 def test_grasp_choice_prefers_a_grasp_with_room(tmp_path, kb):
@@ -237,7 +266,7 @@ def test_grasp_choice_prefers_a_grasp_with_room(tmp_path, kb):
     w = scene(f"[{x}, {y}]")
     g, report = choose_grasp(w, "block", [0, 0, 20], [0, 0, 60], hand=w.hand)
     assert g.name == "top-y"
-    assert report == [("side-x", [], ["wall"], ()), ("top-y", [], [], ())]
+    assert report == [("side-x", [], ["wall"], (), False), ("top-y", [], [], (), False)]
     w = scene(f"[{x}]")
     assert choose_grasp(w, "block", [0, 0, 20], [0, 0, 60], hand=w.hand)[0].name == "side-x"
 

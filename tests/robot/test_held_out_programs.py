@@ -45,6 +45,8 @@ CASES = [
     ("curved/ball_on_hole_rim.yaml", ["s-to-f-at-once"]),
     ("curved/ball_on_square_hole.yaml", ["s-to-f-at-once"]),
     ("curved/bar_on_cradle_rims.yaml", ["s-to-c-at-once"]),
+    # the bar is 120 mm long: the grasp closing along it opens only 80, so the one across it is taken
+    ("curved/bar_in_pulley_groove.yaml", ["s-to-d-curved"]),
     ("curved/ball_against_step.yaml", ["s-to-c-at-once"]),
     ("polyhedra/tilted_block_against_wall.yaml", ["s-to-c-at-once"]),
     ("polyhedra/wedge_in_wide_v.yaml", ["s-to-a", "a-to-c"]),
