@@ -183,3 +183,36 @@ def rotation_angle_deg(r: np.ndarray) -> float:
     """The angle of a rotation matrix, in degrees."""
     c = (float(np.trace(r)) - 1.0) / 2.0
     return math.degrees(math.acos(max(-1.0, min(1.0, c))))
+
+
+def rotation_onto(src, dst, weights=None) -> np.ndarray:
+    """The rotation (3, 3) that best turns each unit direction of ``src`` onto
+    the one of ``dst`` beside it, and turns no more than they ask.
+
+    Parameters
+    ----------
+    src, dst : (n, 3) float
+        Unit directions, paired by row.
+    weights : (n,) float, optional
+
+    Notes
+    -----
+    Directions that all lie on one line (within a degree; a face down and a
+    shaft up name one line) fix only two of the three angles: the least turn
+    that makes their weighted mean parallel is returned, not Kabsch's
+    arbitrary choice about the line. Otherwise Kabsch's solution.
+    """
+    a, b = np.asarray(src, float).reshape(-1, 3), np.asarray(dst, float).reshape(-1, 3)
+    w = np.ones(len(a)) if weights is None else np.asarray(weights, float)
+    spread = max(math.degrees(math.acos(min(1.0, abs(float(x @ b[0]))))) for x in b)
+    if spread < 1.0:
+        sign = np.where(b @ b[0] < 0, -1.0, 1.0)
+        mean = (w[:, None] * sign[:, None] * a).sum(axis=0)
+        mean = mean / np.linalg.norm(mean)
+        axis = np.cross(mean, b[0])
+        s = float(np.linalg.norm(axis))
+        return np.eye(3) if s < 1e-12 else matrix_about_axis(axis / s, math.degrees(math.atan2(s, float(mean @ b[0]))))
+    h = (w[:, None, None] * a[:, :, None] * b[:, None, :]).sum(axis=0)
+    u, _, vt = np.linalg.svd(h)
+    d = np.sign(np.linalg.det(vt.T @ u.T))
+    return vt.T @ np.diag([1.0, 1.0, d]) @ u.T

@@ -17,8 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..geometry.poses import matrix_about_axis, rotation_angle_deg
-from ..geometry.vectors import norm_vector
+from ..geometry.poses import rotation_angle_deg, rotation_onto
 
 __all__ = ["Alignment", "align_orientation"]
 
@@ -97,21 +96,7 @@ def align_orientation(world, manipulated: str, max_deg: float = 4.0, gap: float 
     pairs = _pairs(world, manipulated, max_deg, gap)
     if not pairs:
         return Alignment(t, 0.0, ())
-    a = np.array([p[0] for p in pairs])
-    b = np.array([p[1] for p in pairs])
-    w = np.array([p[2] for p in pairs])
-    spread = max(math.degrees(math.acos(min(1.0, abs(float(x @ b[0]))))) for x in b)
-    if spread < 1.0:   # one direction only: the least turn that makes it parallel
-        sign = np.where(b @ b[0] < 0, -1.0, 1.0)   # a face down and a shaft up name one line
-        src = norm_vector((w[:, None] * sign[:, None] * a).sum(axis=0))
-        axis = np.cross(src, b[0])
-        s = float(np.linalg.norm(axis))
-        r = np.eye(3) if s < 1e-12 else matrix_about_axis(axis / s, math.degrees(math.atan2(s, float(src @ b[0]))))
-    else:              # Kabsch: the rotation that best turns every a onto its b
-        h = (w[:, None, None] * a[:, :, None] * b[:, None, :]).sum(axis=0)
-        u, _, vt = np.linalg.svd(h)
-        d = np.sign(np.linalg.det(vt.T @ u.T))
-        r = vt.T @ np.diag([1.0, 1.0, d]) @ u.T
+    r = rotation_onto([p[0] for p in pairs], [p[1] for p in pairs], [p[2] for p in pairs])
     angle = rotation_angle_deg(r)
     if angle > max_deg:
         return Alignment(t, 0.0, ())

@@ -457,8 +457,7 @@ def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
     cleaned, grasp, problem = observed, None, None
     try:
         step = recognize(cur, after, m)
-        cleaned = observed.copy()
-        cleaned[:3, 3] = observed[:3, 3] + step.cleanup.translation
+        cleaned = step.cleanup.cleaned_from_observed(observed)
         grasp = getattr(step.grasp, "name", None)
         after = cur.with_poses({m: cleaned}, manipulated=m, hand=hand, path=after.path)
     except RecognitionError as exc:

@@ -71,7 +71,15 @@ def recognize_step(before, after, kb, choose_grasp, manipulated: str | None = No
     direct = [kb.model(p[0].model) for p in kb.tree.paths("3d-s", rel) if len(p) == 1]
     chosen, verdicts = choose(direct, end, kb)
     fix = cleanup(end) if clean_up else Cleanup(np.zeros(3), 0.0, ())
-    np_end = after.objects[mid].object2world[:3, 3] + fix.translation
+    cleaned = fix.cleaned_from_observed(after.objects[mid].object2world)
+    if fix.angle_deg > 0.0:
+        # the turn goes into the state (every orientation read from it is the
+        # cleaned one); the translation stays the arcs' final position
+        observed = after.objects[mid].object2world.copy()
+        observed[:3, :3] = cleaned[:3, :3]
+        observed[:3, 3] = cleaned[:3, 3] - fix.translation
+        after = after.with_poses({mid: observed}, manipulated=after.manipulated, path=after.path)
+    np_end = cleaned[:3, 3]
     all_paths = len(kb.tree.paths("3d-s", rel))
     if chosen is not None and chosen.conditions:
         arcs = [ArcStep(chosen, np_end, new_contacts=list(end.contacts))]

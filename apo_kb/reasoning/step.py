@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..geometry.poses import rotation_angle_deg
 from ..geometry.vectors import json_rounded
 from ..tolerances import mm_per_unit
 
@@ -88,15 +89,43 @@ class Correction:
 
 @dataclass(frozen=True)
 class Cleanup:
-    """The clean-up of the observed pose (000 section 4.6): one translation."""
+    """The clean-up of the observed pose (000 section 4.6): a turn about
+    ``centre`` that makes the contacts' faces and axes parallel, then one
+    translation that puts them onto each other.
+
+    Attributes
+    ----------
+    translation : (3,) float
+        Applied after the turn, scene units; ``size`` its length.
+    items : tuple of Correction
+    rotation : (3, 3) float
+        The turn, in the world frame.
+    centre : (3,) float
+        The point it turns about (the part's centre, world).
+    """
 
     translation: np.ndarray
     size: float
     items: tuple = ()
+    rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
+    centre: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+    @property
+    def angle_deg(self) -> float:
+        """The turn's angle in degrees."""
+        return rotation_angle_deg(self.rotation)
+
+    def cleaned_from_observed(self, object2world) -> np.ndarray:
+        """The cleaned pose (4, 4) of the part observed at ``object2world``."""
+        t = np.array(object2world, float)
+        out = t.copy()
+        out[:3, :3] = self.rotation @ t[:3, :3]
+        out[:3, 3] = self.rotation @ (t[:3, 3] - self.centre) + self.centre + self.translation
+        return out
 
     def to_dict(self) -> dict:
         return {"translation": json_rounded(self.translation), "size": json_rounded(self.size),
-                "items": [c.to_dict() for c in self.items]}
+                "angle_deg": json_rounded(self.angle_deg), "items": [c.to_dict() for c in self.items]}
 
 
 #: Motion settings in millimetres (scaled to the scene's unit): how far to lift

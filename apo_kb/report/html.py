@@ -86,7 +86,8 @@ def _step_section(k, step, program_text, program_json, kb) -> str:
     items = "".join(f"<tr><td>{i.contact}</td><td>{e(i.kind)}</td><td>{_fmt(i.offset, unit)}</td>"
                     f"<td>{'-' if i.axis_angle_deg is None else _fmt(i.axis_angle_deg, 'deg')}</td></tr>"
                     for i in step.cleanup.items)
-    out.append(f"<h3>Clean-up</h3><p>The observed pose moved by {_fmt(step.cleanup.translation, unit)}, "
+    out.append(f"<h3>Clean-up</h3><p>The observed pose turned by {_fmt(step.cleanup.angle_deg, 'deg')} "
+               f"(its contacts' faces and axes made parallel), then moved by {_fmt(step.cleanup.translation, unit)}, "
                f"{_fmt(step.cleanup.size, unit)} in all.</p>")
     if items:
         out.append("<table><tr><th>contact</th><th>kind</th><th>off by</th><th>axes apart</th></tr>"
