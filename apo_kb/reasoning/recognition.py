@@ -75,10 +75,9 @@ def recognize_step(before, after, kb, choose_grasp, manipulated: str | None = No
     if fix.angle_deg > 0.0:
         # the turn goes into the state (every orientation read from it is the
         # cleaned one); the translation stays the arcs' final position
-        observed = after.objects[mid].object2world.copy()
-        observed[:3, :3] = cleaned[:3, :3]
-        observed[:3, 3] = cleaned[:3, 3] - fix.translation
-        after = after.with_poses({mid: observed}, manipulated=after.manipulated, path=after.path)
+        turned = cleaned.copy()
+        turned[:3, 3] -= fix.translation
+        after = after.with_poses({mid: turned}, manipulated=after.manipulated, path=after.path)
     np_end = cleaned[:3, 3]
     all_paths = len(kb.tree.paths("3d-s", rel))
     if chosen is not None and chosen.conditions:
