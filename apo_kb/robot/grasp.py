@@ -109,6 +109,12 @@ def _sweep(gripper, grasp, object2world, shift, scale):
     return out
 
 
+#: An overlap of the part's solid below this cube (mm) is a graze, not a meeting:
+#: a finger that only grazes the part misses it, an open finger that grazes it
+#: does not cut into it.
+GRAZE_MM = 1e-2
+
+
 def missed_sides(gripper, grasp, obj, scale) -> list[str]:
     """The fingers of ``grasp`` that close on nothing of ``obj`` (at its pose in
     its world): ``"+x"`` or ``"-x"`` (the closing direction's sense) for each
@@ -117,7 +123,7 @@ def missed_sides(gripper, grasp, obj, scale) -> list[str]:
     one the fingers close past: the step would lift nothing."""
     rot, origin = grasp_frame(grasp, obj.object2world)
     opening = grasp.opening if grasp.opening is not None else gripper.default_opening * scale
-    eps = (1e-2 * scale) ** 3  # (0.01 mm)^3: a finger that only grazes the part misses it
+    eps = (GRAZE_MM * scale) ** 3
     out = []
     for side, open_, shut in zip(("+x", "-x"), gripper_parts(gripper, opening, scale)[:2],
                                  gripper_parts(gripper, 0.0, scale)[:2]):
@@ -134,7 +140,7 @@ def cuts_part(gripper, grasp, obj, pre: float, scale) -> bool:
     the fingers would come down into the part (or the palm onto it)."""
     rot, _ = grasp_frame(grasp, obj.object2world)
     sweep = _sweep(gripper, grasp, obj.object2world, rot[:, 2] * pre, scale)
-    return (sweep ^ obj.solid).volume() > (1e-2 * scale) ** 3
+    return (sweep ^ obj.solid).volume() > (GRAZE_MM * scale) ** 3
 
 
 #: A grasp has room when its gripper, this much larger all round, is still free (mm).
