@@ -1,37 +1,63 @@
-"""Global surfaces recovered from a mesh without analytic data (STL, OBJ).
+"""Global surfaces recovered from a mesh without analytic data (STL, OBJ, PLY, GLB).
 
-Triangles are joined into smooth regions and each region is fitted with a plane,
-a sphere or a cylinder; what fits nothing stays a set of planar facets. See
-``docs/world-model.md`` for what that means for curved contacts.
+Triangles are joined into smooth regions (neighbours meeting at less than
+30 degrees: a tessellated cylinder's strips meet at a few degrees, a box's faces
+at 90, a 45 degree chamfer at 45). A region is fitted whole with a plane, a
+cylinder, a cone or a sphere (:mod:`apo_kb.geometry.surface_fits`). A region
+that fits none, as where a fillet blends into a shaft and a shoulder, is cut
+along its surface of revolution: the axis from its normal lines, then bands of
+one profile slope (a cylinder, a cone, a plane across the axis, or one ring of
+a fillet), and runs of bands whose profile is one circle become a torus or a
+sphere. Regions swept by a helical motion, joined, are one thread: its axis,
+pitch, handedness and diameters measured from the helix. What fits nothing
+stays a set of planar facets. See ``docs/cad.md`` for how far each fit goes.
 """
 
 from __future__ import annotations
 
+import logging
 import math
 from dataclasses import replace
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 
 from .bodies import GlobalSurface
-from .vectors import plane_basis_from_normal
+from .surface_fits import (FitTolerance, Patch, fit_plane, fit_round, fit_screw_motion,
+                           surface_of_profile)
+from .threads import measure_thread
 
-__all__ = ["recover_surfaces"]
+__all__ = ["recover_surfaces", "SMOOTH_DEG", "BAND_DEG"]
 
-#: A region is a cylinder when its facet normals' smallest second moment, per
-#: facet, is below this: the normals lie in one plane (normal to the axis).
-CYLINDER_MOMENT = 1e-6
+log = logging.getLogger(__name__)
+
+#: Neighbours meeting at less than this are one smooth region.
+SMOOTH_DEG = 30.0
+#: Neighbours whose normals' slopes to the axis differ by less than this are
+#: one band of a surface of revolution.
+BAND_DEG = 0.25
+#: RMS angle (radians) of normal lines to a screw motion's velocity within
+#: which a region is swept by it (a tessellation's chords tilt its normals).
+SWEPT_RMS = 0.02
+#: A motion of a pitch above this fraction of the part's size is helical,
+#: not a rotation (an M1 thread's 0.25 mm on a 5 mm part is 0.05).
+HELICAL_PITCH = 2e-3
+#: Fewest triangles a thread has: a helix of a few turns.
+MIN_THREAD_TRIANGLES = 60
 
 
 def recover_surfaces(tm, name=None, rtol: float = 0.01):
     """Global surfaces of a mesh without analytic data.
 
-    Triangles are joined into smooth regions (neighbours meeting at less than
-    30 degrees; a tessellated cylinder's strips meet at a few degrees, a box's
-    faces at 90). A region whose normals all agree is a plane; otherwise it is
-    fitted with a sphere, else a cylinder (axis: the direction normal to all its
-    facet normals, then a circle across it), kept when every vertex lies within
-    ``rtol`` of the radius. Regions that fit neither fall back to trimesh's
-    coplanar facets and single planar facets.
+    Parameters
+    ----------
+    tm : trimesh.Trimesh
+        A closed mesh.
+    name : str, optional
+        The shape's name: its curved surfaces take it, a thread ``NAME.thread``.
+    rtol : float
+        Vertex residual allowed, relative to a fitted radius.
 
     Returns
     -------
@@ -40,26 +66,46 @@ def recover_surfaces(tm, name=None, rtol: float = 0.01):
     """
     import trimesh  # heavy; only mesh files need it
 
+    size = float(np.linalg.norm(np.ptp(tm.vertices, axis=0)))
+    tol = FitTolerance(rtol=rtol, atol=max(2e-5 * size, 1e-9))
     n_faces = len(tm.faces)
     surf_of_tri = -np.ones(n_faces, dtype=int)
     surfaces: list[GlobalSurface] = []
+
+    def add(surface, faces):
+        surf_of_tri[faces] = len(surfaces)
+        if name is not None and surface.kind != "plane":
+            surface = replace(surface, name=name)
+        surfaces.append(surface)
+
     adj = tm.face_adjacency
-    smooth = adj[tm.face_adjacency_angles < np.radians(30)]
-    cos_flat = math.cos(math.radians(1.0))
+    smooth = adj[tm.face_adjacency_angles < math.radians(SMOOTH_DEG)]
+    swept, leftover = [], []
     for g in trimesh.graph.connected_components(smooth, nodes=np.arange(n_faces), min_len=1):
         g = np.asarray(g)
-        normals = tm.face_normals[g]
-        mean = normals.mean(axis=0)
-        mean /= np.linalg.norm(mean)
-        if (normals @ mean).min() >= cos_flat:
-            surf_of_tri[g] = len(surfaces)
-            surfaces.append(GlobalSurface(0, "plane", {"normal": mean,
-                                                       "point": tm.vertices[tm.faces[g[0]][0]].astype(float)}))
-            continue
-        fit = _fit_round(tm, g, rtol)
+        patch = Patch.of(tm, g)
+        fit = fit_plane(patch, tol) or (fit_round(patch, tol) if len(g) >= 4 else None)
         if fit is not None:
-            surf_of_tri[g] = len(surfaces)
-            surfaces.append(fit if name is None else replace(fit, name=name))
+            add(fit, g)
+            continue
+        motion = fit_screw_motion(patch.centres, patch.normals, patch.areas) if len(g) >= 4 else None
+        if motion is None or motion.residual > SWEPT_RMS:
+            leftover.append(g)
+            continue
+        if abs(motion.pitch) > HELICAL_PITCH * size and motion.unique:
+            swept.append(g)
+            continue
+        pieces = _split_revolution(tm, g, motion, smooth, tol)
+        for faces, fit in pieces:
+            add(fit, faces)
+        if pieces:
+            rest = np.setdiff1d(g, np.concatenate([f for f, _ in pieces]))
+            if len(rest):
+                leftover.append(rest)
+    for faces, fit in _threads(tm, swept, leftover, surf_of_tri, surfaces, tol, size):
+        fit = replace(fit, name=f"{name}.thread" if name else "thread")
+        surf_of_tri[faces] = len(surfaces)
+        surfaces.append(fit)
     for f, n in zip(tm.facets, tm.facets_normal):
         f = f[surf_of_tri[f] < 0]
         if len(f):
@@ -70,51 +116,192 @@ def recover_surfaces(tm, name=None, rtol: float = 0.01):
         surf_of_tri[k] = len(surfaces)
         surfaces.append(GlobalSurface(0, "facet", {"normal": tm.face_normals[k].astype(float),
                                                    "point": tm.vertices[tm.faces[k][0]].astype(float)}))
+    # Surfaces a thread took whole have no triangles left.
+    used = np.unique(surf_of_tri)
+    remap = -np.ones(len(surfaces), dtype=int)
+    remap[used] = np.arange(len(used))
+    surfaces, surf_of_tri = [surfaces[k] for k in used], remap[surf_of_tri]
+    log.info("mesh %s: %d triangles -> %d surfaces (%s)", name or "", n_faces, len(surfaces),
+             ", ".join(f"{k} {sum(s.kind == k for s in surfaces)}"
+                       for k in ("plane", "cylinder", "cone", "sphere", "torus", "facet")
+                       if any(s.kind == k for s in surfaces)))
     return surfaces, surf_of_tri
 
 
-def _fit_round(tm, faces, rtol):
-    if len(faces) < 4:
+def _components(faces, pairs, n_faces):
+    """Connected components (lists of face indices) of ``faces`` joined by ``pairs`` (k, 2)."""
+    local = -np.ones(n_faces, dtype=np.int64)
+    local[faces] = np.arange(len(faces))
+    pairs = pairs[(local[pairs] >= 0).all(axis=1)]
+    m = len(faces)
+    graph = coo_matrix((np.ones(len(pairs)), (local[pairs[:, 0]], local[pairs[:, 1]])), shape=(m, m))
+    count, label = connected_components(graph, directed=False)
+    order = np.argsort(label, kind="stable")
+    bounds = np.searchsorted(label[order], np.arange(count + 1))
+    return [faces[order[bounds[k]:bounds[k + 1]]] for k in range(count)], local, label
+
+
+def _split_revolution(tm, g, motion, smooth, tol):
+    """The surfaces of a smooth region swept by a rotation: bands of one slope
+    of the normal to the axis, each a plane, cylinder or cone, and runs of
+    bands whose profile is one circle as a torus or sphere."""
+    axis, point = motion.axis, motion.point
+    slope = np.degrees(np.arcsin(np.clip(tm.face_normals[g] @ axis, -1.0, 1.0)))
+    by_face = np.full(len(tm.faces), np.nan)
+    by_face[g] = slope
+    pairs = smooth[np.abs(by_face[smooth[:, 0]] - by_face[smooth[:, 1]]) < BAND_DEG]
+    bands, local, label = _components(g, pairs, len(tm.faces))
+    order = _band_chain(g, smooth, local, label, len(bands))
+    if order is None:
+        order = list(range(len(bands)))
+        chained = False
+    else:
+        chained = True
+    single = [_fit_band(tm, faces, tol) for faces in bands]
+    axis, point = _refined_axis(tm, bands, single, axis, point)
+    out, i = [], 0
+    while i < len(order):
+        best = None
+        if chained:
+            for j in range(i + 1, len(order)):
+                # A plane across the axis is tangent to a fillet at its rim,
+                # where all its vertices may lie: it is never part of the arc.
+                if any(single[k] is not None and single[k].kind == "plane" for k in order[i:j + 1]):
+                    break
+                faces = np.concatenate([bands[k] for k in order[i:j + 1]])
+                fit = surface_of_profile(Patch.of(tm, faces), axis, point, tol)
+                if fit is None:
+                    break
+                best = (j, faces, fit)
+        if best is not None:
+            out.append((best[1], best[2]))
+            i = best[0] + 1
+            continue
+        if single[order[i]] is not None:
+            out.append((bands[order[i]], single[order[i]]))
+        i += 1
+    return out
+
+
+def _fit_band(tm, faces, tol):
+    patch = Patch.of(tm, faces)
+    return fit_plane(patch, tol) or (fit_round(patch, tol) if len(faces) >= 3 else None)
+
+
+def _refined_axis(tm, bands, fits, axis, point):
+    """The axis of the band of largest area that fitted a cylinder or a cone on
+    its own (its vertices decide it, where the screw motion's came from the
+    facets' normals), else the one given."""
+    best, area = None, 0.0
+    for faces, fit in zip(bands, fits):
+        if fit is not None and fit.kind in ("cylinder", "cone"):
+            a = float(tm.area_faces[faces].sum())
+            if a > area:
+                best, area = fit, a
+    if best is None:
+        return axis, point
+    a = best.params["axis"]
+    return (a if float(a @ axis) >= 0 else -a), best.params["point"]
+
+
+def _band_chain(g, smooth, local, label, count):
+    """The bands in order along the profile when each meets at most two
+    others and they form one path; else None."""
+    inside = (local[smooth] >= 0).all(axis=1)
+    a, b = label[local[smooth[inside, 0]]], label[local[smooth[inside, 1]]]
+    links = {tuple(sorted(p)) for p in zip(a.tolist(), b.tolist()) if p[0] != p[1]}
+    if count == 1:
+        return [0]
+    nbrs = {k: set() for k in range(count)}
+    for x, y in links:
+        nbrs[x].add(y)
+        nbrs[y].add(x)
+    ends = [k for k, s in nbrs.items() if len(s) == 1]
+    if any(len(s) > 2 or not s for s in nbrs.values()) or len(ends) != 2:
         return None
-    verts = tm.vertices[np.unique(tm.faces[faces])]
-    normals = tm.face_normals[faces]
-    centres = tm.triangles_center[faces]
-    # Sphere: |x|^2 = 2 c.x + (r^2 - |c|^2), linear least squares in c and k.
-    a = np.hstack([2 * verts, np.ones((len(verts), 1))])
-    sol, *_ = np.linalg.lstsq(a, (verts ** 2).sum(axis=1), rcond=None)
-    c, k = sol[:3], sol[3]
-    r2 = k + c @ c
-    if r2 > 0:
-        r = math.sqrt(r2)
-        radial = centres - c
-        radial /= np.linalg.norm(radial, axis=1, keepdims=True)
-        # Vertices on two circles also lie on a sphere: the facet normals must
-        # point along the radius too (within the facets' own tilt).
-        along = np.abs((radial * normals).sum(axis=1))
-        if (np.abs(np.linalg.norm(verts - c, axis=1) - r).max() <= rtol * r
-                and along.min() >= math.cos(math.radians(15))):
-            out = (radial * normals).sum(axis=1)
-            return GlobalSurface(0, "sphere", {"centre": c, "radius": r}, convex=bool(np.median(out) > 0))
-    # Cylinder: facet normals are normal to the axis.
-    w, vecs = np.linalg.eigh(normals.T @ normals)
-    axis = vecs[:, 0]
-    if w[0] > CYLINDER_MOMENT * len(normals):
-        return None
-    e1, e2 = plane_basis_from_normal(axis)
-    p2 = np.stack([verts @ e1, verts @ e2], axis=1)
-    a = np.hstack([2 * p2, np.ones((len(p2), 1))])
-    sol, *_ = np.linalg.lstsq(a, (p2 ** 2).sum(axis=1), rcond=None)
-    c2, k = sol[:2], sol[2]
-    r2 = k + c2 @ c2
-    if r2 <= 0:
-        return None
-    r = math.sqrt(r2)
-    if np.abs(np.linalg.norm(p2 - c2, axis=1) - r).max() > rtol * r:
-        return None
-    point = c2[0] * e1 + c2[1] * e2 + (verts @ axis).mean() * axis
-    d = centres - point
-    radial = d - np.outer(d @ axis, axis)
-    out = (radial * normals).sum(axis=1)
-    height = float(np.ptp(verts @ axis))
-    return GlobalSurface(0, "cylinder", {"point": point, "axis": axis, "radius": r, "height": height},
-                         convex=bool(np.median(out) > 0))
+    chain, prev = [ends[0]], None
+    while len(chain) < count:
+        nxt = [k for k in nbrs[chain[-1]] if k != prev]
+        if not nxt:
+            return None
+        prev = chain[-1]
+        chain.append(nxt[0])
+    return chain
+
+
+def _threads(tm, swept, leftover, surf_of_tri, surfaces, tol, size):
+    """Helical regions joined through what fits nothing between them (a
+    thread's flanks, its crest and root strips), each group fitted with one
+    screw motion on its helical regions: a thread, kept as a cylinder of its
+    nominal radius carrying its measurement in ``params['thread']``
+    (:func:`~apo_kb.geometry.threads.measure_thread`). The unfitted strips and
+    the crest and root cylinders about its axis within its radii are taken
+    into it."""
+    if not swept:
+        return []
+    helical = np.concatenate(swept)
+    loose = np.concatenate(leftover) if leftover else np.zeros(0, dtype=int)
+    is_helical = np.zeros(len(tm.faces), dtype=bool)
+    is_helical[helical] = True
+    out = []
+    for comp in _components(np.concatenate([helical, loose]), tm.face_adjacency, len(tm.faces))[0]:
+        flanks = comp[is_helical[comp]]
+        if len(flanks) < MIN_THREAD_TRIANGLES:
+            continue
+        patch = Patch.of(tm, flanks)
+        motion = fit_screw_motion(patch.centres, patch.normals, patch.areas)
+        if motion is None or motion.residual > SWEPT_RMS or abs(motion.pitch) <= HELICAL_PITCH * size:
+            continue
+        thread = measure_thread(tm, [f for f in swept if is_helical[f].all() and np.isin(f, flanks).all()],
+                                motion)
+        faces = _within_band(tm, comp, motion, thread, tol)
+        faces = _with_bordering_cylinders(tm, faces, motion, thread, surf_of_tri, surfaces, tol)
+        log.info("thread: pitch %.4g, diameter %.4g (%.4g to %.4g), %s-handed, %s", thread["pitch"],
+                 thread["diameter"], thread["minor_diameter"], thread["major_diameter"], thread["hand"],
+                 "external" if thread["external"] else "internal")
+        axis = thread["axis"]
+        out.append((faces, GlobalSurface(0, "cylinder", {"point": thread["point"], "axis": axis,
+                                                         "radius": thread["diameter"] / 2.0,
+                                                         "height": thread["length"],
+                                                         "thread": {k: v for k, v in thread.items()
+                                                                    if k not in ("axis", "point")}},
+                                         convex=thread["external"])))
+    return out
+
+
+def _within_band(tm, faces, motion, thread, tol):
+    """The faces whose vertices lie within the thread's radii about its axis."""
+    d = tm.vertices[tm.faces[faces]] - thread["point"]
+    axis = thread["axis"]
+    t = d @ axis
+    rho = np.linalg.norm(d - t[..., None] * axis, axis=2)
+    slack = tol.limit(thread["major_diameter"] / 2.0)
+    ok = ((rho >= thread["minor_diameter"] / 2.0 - slack) & (rho <= thread["major_diameter"] / 2.0 + slack)
+          & (np.abs(t) <= thread["length"] / 2.0 + slack)).all(axis=1)
+    return faces[ok]
+
+
+def _with_bordering_cylinders(tm, comp, motion, thread, surf_of_tri, surfaces, tol):
+    """``comp`` with the triangles of the cylinders about the motion's axis
+    that share an edge with it (a thread's truncated crest and root)."""
+    adj = tm.face_adjacency
+    inside = np.zeros(len(tm.faces), dtype=bool)
+    inside[comp] = True
+    touching = np.unique(np.concatenate([adj[inside[adj[:, 0]], 1], adj[inside[adj[:, 1]], 0]]))
+    taken = []
+    for k in np.unique(surf_of_tri[touching]):
+        if k < 0 or surfaces[k].kind != "cylinder":
+            continue
+        s = surfaces[k]
+        axis = thread["axis"]
+        d = s.params["point"] - thread["point"]
+        off = np.linalg.norm(d - (d @ axis) * axis)
+        slack = tol.limit(s.params["radius"])
+        inside = thread["minor_diameter"] / 2.0 - slack <= s.params["radius"] <= thread["major_diameter"] / 2.0 + slack
+        if abs(float(s.params["axis"] @ axis)) > math.cos(math.radians(1.0)) and off <= slack and inside:
+            taken.append(np.flatnonzero(surf_of_tri == k))
+    if not taken:
+        return comp
+    for faces in taken:
+        surf_of_tri[faces] = -2  # absorbed: not left for the facets
+    return np.concatenate([comp, *taken])

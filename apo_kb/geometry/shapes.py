@@ -9,8 +9,9 @@ the papers' approximate level (the facets) and global level (the equations).
 A surface of a subtracted solid faces the other way in the result: a cylinder
 cut out of a block is the concave wall of a hole (NC), not a bar (PC).
 
-Mesh files (STL, OBJ, via trimesh) have no analytic data; their surfaces are
-recovered by :mod:`apo_kb.geometry.mesh_surfaces`. This module reads no file: a
+Mesh files (STL, OBJ, PLY, GLB, via trimesh) have no analytic data: they are
+closed by :mod:`apo_kb.geometry.mesh_repair` and their surfaces are recovered
+by :mod:`apo_kb.geometry.mesh_surfaces`. This module reads no file: a
 mesh node is handed to the caller's ``mesh_loader``.
 
 Every surface's curvature class comes from the knowledge base's curvature rules
@@ -19,6 +20,7 @@ Every surface's curvature class comes from the knowledge base's curvature rules
 
 from __future__ import annotations
 
+import logging
 import math
 from dataclasses import replace
 
@@ -27,11 +29,14 @@ import numpy as np
 
 from ..errors import InputError
 from .bodies import Body, GlobalSurface
+from .mesh_repair import check_closed, repair_mesh
 from .mesh_surfaces import recover_surfaces
 from ..tolerances import MAX_COORDINATE as MAX_EXTENT
 from .poses import transform_from_pose
 
 __all__ = ["build_shape", "DEFAULT_SEGMENTS"]
+
+log = logging.getLogger(__name__)
 
 #: Facets around a full circle for cylinders, cones and spheres.
 DEFAULT_SEGMENTS = 64
@@ -213,12 +218,15 @@ class _Builder:
         if self.mesh_loader is None:
             raise InputError(f"{where}.mesh.file: this shape names a mesh file ({file}) but no mesh "
                              f"loader was given; load the scene through apo_kb.load_scene")
+        import trimesh  # heavy; only mesh files need it
+
         tm = self.mesh_loader(file, f"{where}.mesh.file")
         scale = _positive(spec.get("scale", 1.0), f"{where}.mesh.scale")
-        tm.apply_scale(scale)
-        if not tm.is_watertight:
-            raise InputError(f"{where}.mesh.file: expected a watertight (closed) mesh; {file} "
-                             f"has {len(tm.faces)} faces and holes or open edges")
+        v, f, repair = repair_mesh(np.asarray(tm.vertices, dtype=float) * scale, tm.faces)
+        check_closed(v, f, f"{where}.mesh.file", file)
+        if repair.changed:
+            log.warning("%s: %s repaired: %s", where, file, repair.describe())
+        tm = trimesh.Trimesh(v, f, process=False)
         surfaces, surf_of_tri = recover_surfaces(tm, name)
         first = self.add_surfaces(surfaces)
         v = np.ascontiguousarray(tm.vertices, dtype=np.float64)

@@ -66,13 +66,25 @@ def test_malformed_scenes_give_one_located_error(tmp_path, block, match):
     assert len(out.stderr.strip().splitlines()) == 1
 
 
-def test_open_mesh_is_refused(tmp_path):
+def test_mesh_missing_a_triangle_is_closed(tmp_path, caplog):
     import trimesh
     m = trimesh.creation.box(extents=[40, 40, 40])
     m.update_faces(np.arange(len(m.faces)) != 0)
     m.export(tmp_path / "open.stl")
     path = write(tmp_path, HEAD + "  - {id: block, shape: {mesh: {file: open.stl}}, pose: {position: [0, 0, 20]}}\n")
-    with pytest.raises(InputError, match=r"expected a watertight \(closed\) mesh; open.stl"):
+    world = load_scene(path)
+    assert "open.stl repaired: 1 small holes closed" in caplog.text
+    assert world.object("block").body.is_convex
+
+
+def test_mesh_with_a_large_hole_is_refused_with_where(tmp_path):
+    import trimesh
+    m = trimesh.creation.icosphere(subdivisions=3, radius=20)
+    m.update_faces(m.triangles_center[:, 2] < 15)   # the cap above z = 15 cut away
+    m.export(tmp_path / "open.stl")
+    path = write(tmp_path, HEAD + "  - {id: ball, shape: {mesh: {file: open.stl}}, pose: {position: [0, 0, 20]}}\n")
+    with pytest.raises(InputError, match=r"expected a closed mesh \(every edge shared by two triangles\); "
+                                         r"open.stl has \d+ open edges after repair, at \("):
         load_scene(path)
 
 

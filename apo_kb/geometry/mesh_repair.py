@@ -1,0 +1,345 @@
+"""Meshes as CAD programs export them, made into closed solids.
+
+A published STL, OBJ, PLY or GLB of a part is rarely one closed sheet: its
+vertices are split where texture or normal seams run, subdivided faces meet in
+T-junctions, slivers of no area and copied triangles are left in, a thread
+fused to its core leaves edges that four triangles share, and a few tiny holes
+stay open. :func:`repair_mesh` mends each of these the way it is known to arise
+and says what it did in a :class:`MeshRepair`; what still does not close is
+refused by :func:`check_closed` with where the open edges are.
+
+Every step works on plain arrays: ``vertices : (n, 3) float``,
+``faces : (m, 3) int``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+from ..errors import InputError
+
+__all__ = ["MeshRepair", "repair_mesh", "open_edges", "check_closed", "WELD_RTOL"]
+
+#: Vertices closer than this fraction of the mesh's bounding-box diagonal are
+#: one vertex: far below any feature of a part (1e-6 of a 100 mm part is
+#: 0.1 micrometre), far above the float32 rounding of an STL (1e-7 relative).
+WELD_RTOL = 1e-6
+#: A vertex within this fraction of the diagonal of an open edge's line, and
+#: strictly between its ends, is a T-junction on that edge.
+T_JUNCTION_RTOL = 1e-5
+#: Most triangles a hole may have around it to be closed by a fan of new ones.
+MAX_HOLE_EDGES = 8
+#: How many open edges an error message lists by place.
+SHOWN_OPEN_EDGES = 5
+
+
+@dataclass(frozen=True)
+class MeshRepair:
+    """What :func:`repair_mesh` changed, by kind (counts).
+
+    Attributes
+    ----------
+    welded : int
+        Vertices merged into another at the same place (seams).
+    t_junctions : int
+        Edges split at a vertex lying on them.
+    degenerate : int
+        Triangles of no area dropped.
+    duplicate : int
+        Copies of another triangle dropped.
+    non_manifold : int
+        Edges shared by four or more triangles, separated into sheets.
+    holes : int
+        Small holes closed by a fan of triangles.
+    flipped : bool
+        Whether the whole mesh was turned inside out (its volume was negative).
+    """
+
+    welded: int = 0
+    t_junctions: int = 0
+    degenerate: int = 0
+    duplicate: int = 0
+    non_manifold: int = 0
+    holes: int = 0
+    flipped: bool = False
+    notes: tuple = field(default=())
+
+    @property
+    def changed(self) -> bool:
+        return bool(self.welded or self.t_junctions or self.degenerate or self.duplicate
+                    or self.non_manifold or self.holes or self.flipped)
+
+    def describe(self) -> str:
+        """One line: what was repaired, or ``nothing to repair``."""
+        parts = [f"{n} {what}" for n, what in (
+            (self.welded, "seam vertices merged"), (self.t_junctions, "T-junctions split"),
+            (self.degenerate, "degenerate triangles dropped"), (self.duplicate, "duplicate triangles dropped"),
+            (self.non_manifold, "edges shared by four triangles separated"),
+            (self.holes, "small holes closed")) if n]
+        if self.flipped:
+            parts.append("turned outside out")
+        return ", ".join(parts) if parts else "nothing to repair"
+
+    def to_dict(self) -> dict:
+        return {"welded": self.welded, "t_junctions": self.t_junctions, "degenerate": self.degenerate,
+                "duplicate": self.duplicate, "non_manifold": self.non_manifold, "holes": self.holes,
+                "flipped": self.flipped}
+
+
+def repair_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray, MeshRepair]:
+    """Close a mesh as CAD exports leave it.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float
+    faces : (m, 3) int
+
+    Returns
+    -------
+    vertices : (n', 3) float
+    faces : (m', 3) int
+        Consistently wound, outward, each edge shared by two triangles where
+        the repair could close it (see :func:`check_closed`).
+    repair : MeshRepair
+    """
+    v = np.asarray(vertices, dtype=float)
+    f = np.asarray(faces, dtype=np.int64)
+    scale = float(np.linalg.norm(np.ptp(v, axis=0))) if len(v) else 1.0
+    v, f, welded = _weld(v, f, WELD_RTOL * scale)
+    f, degenerate = _drop_degenerate(v, f, 1e-12 * scale * scale)
+    f, duplicate = _drop_duplicates(f)
+    v, f, t_junctions = _split_t_junctions(v, f, T_JUNCTION_RTOL * scale)
+    f, more = _drop_duplicates(f)
+    duplicate += more
+    v, f, non_manifold = _separate_sheets(v, f)
+    f, holes = _close_small_holes(v, f)
+    f, flipped = _orient(v, f)
+    return v, f, MeshRepair(welded, t_junctions, degenerate, duplicate, non_manifold, holes, flipped)
+
+
+def open_edges(faces) -> np.ndarray:
+    """The edges (k, 2) that not exactly two triangles share (vertex indices)."""
+    e = np.sort(np.asarray(faces)[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    u, c = np.unique(e, axis=0, return_counts=True)
+    return u[c != 2]
+
+
+def check_closed(vertices, faces, where: str, name: str) -> None:
+    """Raise :class:`InputError` naming where the mesh is open, if it is."""
+    bad = open_edges(faces)
+    if not len(bad):
+        return
+    mid = (vertices[bad[:, 0]] + vertices[bad[:, 1]]) / 2.0
+    shown = "; ".join("(" + ", ".join(f"{x:.4g}" for x in p) + ")" for p in mid[:SHOWN_OPEN_EDGES])
+    more = f" and {len(bad) - SHOWN_OPEN_EDGES} more" if len(bad) > SHOWN_OPEN_EDGES else ""
+    raise InputError(f"{where}: expected a closed mesh (every edge shared by two triangles); {name} has "
+                     f"{len(bad)} open edges after repair, at {shown}{more} (file units)")
+
+
+def _weld(v, f, tol):
+    """Merge vertices closer than ``tol`` (split seams); unused ones are dropped."""
+    if len(v) == 0:
+        return v, f, 0
+    pairs = cKDTree(v).query_pairs(max(tol, 0.0), output_type="ndarray") if tol > 0 else np.zeros((0, 2), int)
+    # Exact copies too (tol 0 finds none through query_pairs).
+    _, first, inverse = np.unique(v, axis=0, return_index=True, return_inverse=True)
+    n = len(v)
+    rows = np.concatenate([pairs[:, 0], np.arange(n)])
+    cols = np.concatenate([pairs[:, 1], first[inverse.ravel()]])
+    graph = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
+    count, label = connected_components(graph, directed=False)
+    used = np.unique(label[f.ravel()]) if len(f) else np.zeros(0, int)
+    remap = -np.ones(count, dtype=np.int64)
+    remap[used] = np.arange(len(used))
+    # The first vertex of each group stands for it.
+    rep = np.zeros(count, dtype=np.int64)
+    rep[label[::-1]] = np.arange(n)[::-1]
+    # Seams only: vertices at exactly one place are one already (an STL has no shared vertices).
+    welded = int(len(np.unique(first[inverse.ravel()][f.ravel()])) - len(used)) if len(f) else 0
+    return v[rep[used]], remap[label[f]], max(welded, 0)
+
+
+def _drop_degenerate(v, f, min_area2):
+    bad = (f[:, 0] == f[:, 1]) | (f[:, 1] == f[:, 2]) | (f[:, 0] == f[:, 2])
+    tri = v[f]
+    cross = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    bad |= (cross * cross).sum(axis=1) <= min_area2
+    return f[~bad], int(bad.sum())
+
+
+def _drop_duplicates(f):
+    """Triangles on the same three vertices: copies wound the same way are kept
+    once; a pair wound opposite ways is an inner wall of no thickness (two
+    solids fused face to face) and both go."""
+    key = np.sort(f, axis=1)
+    # The winding: whether the permutation that sorts the corners is even.
+    code = np.argsort(f, axis=1) @ np.array([9, 3, 1])
+    even = np.isin(code, [0 * 9 + 1 * 3 + 2, 1 * 9 + 2 * 3 + 0, 2 * 9 + 0 * 3 + 1])
+    _, group, count = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    group = group.ravel()
+    keep = np.ones(len(f), dtype=bool)
+    for g in np.flatnonzero(count > 1):
+        members = np.flatnonzero(group == g)
+        ups, downs = members[even[members]], members[~even[members]]
+        pairs = min(len(ups), len(downs))
+        keep[ups[:pairs]] = keep[downs[:pairs]] = False     # inner walls
+        rest = np.concatenate([ups[pairs:], downs[pairs:]])
+        keep[rest[1:]] = False                                # copies
+    return f[keep], int((~keep).sum())
+
+
+def _split_t_junctions(v, f, tol):
+    """Split every open edge that has a vertex of another open edge lying on it,
+    until none has: the triangle of the edge becomes two."""
+    total = 0
+    for _ in range(64):  # each pass splits every edge at its nearest vertex
+        e = f[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+        key = np.sort(e, axis=1)
+        u, inv, c = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+        inv = inv.ravel()
+        single = np.flatnonzero(c[inv] == 1)        # half-edges of open edges
+        if not len(single):
+            break
+        ends = np.unique(e[single].ravel())
+        tree = cKDTree(v[ends])
+        a, b = v[e[single, 0]], v[e[single, 1]]
+        mid, half = (a + b) / 2.0, np.linalg.norm(b - a, axis=1) / 2.0
+        splits = {}
+        for k, near in enumerate(tree.query_ball_point(mid, half + tol)):
+            he = single[k]
+            best, best_t = None, None
+            d = b[k] - a[k]
+            length2 = float(d @ d)
+            for j in near:
+                p = v[ends[j]]
+                t = float((p - a[k]) @ d) / length2
+                if not (1e-6 < t < 1 - 1e-6):
+                    continue
+                if np.linalg.norm(a[k] + t * d - p) > tol:
+                    continue
+                if best_t is None or abs(t - 0.5) < abs(best_t - 0.5):
+                    best, best_t = ends[j], t
+            if best is not None:
+                splits[he // 3] = (he % 3, best)
+        if not splits:
+            break
+        new = []
+        keep = np.ones(len(f), dtype=bool)
+        for tri, (side, p) in splits.items():
+            i, j, k = f[tri, side], f[tri, (side + 1) % 3], f[tri, (side + 2) % 3]
+            new += [(i, p, k), (p, j, k)]
+            keep[tri] = False
+        f = np.vstack([f[keep], np.asarray(new, dtype=np.int64)])
+        total += len(splits)
+    return v, f, total
+
+
+def _separate_sheets(v, f):
+    """Edges shared by four or more triangles (two sheets touching along a
+    line, as a thread fused to its core) are cut so each triangle keeps the
+    neighbour that turns the least from it with the edge the other way round;
+    then every vertex whose triangles fall into several fans is copied once per
+    fan."""
+    e = f[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+    key = np.sort(e, axis=1)
+    u, inv, c = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    inv = inv.ravel()
+    many = np.flatnonzero(c > 2)
+    if not len(many):
+        return v, f, 0
+    normals = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
+    centres = v[f].mean(axis=1)
+    order = np.argsort(inv, kind="stable")
+    starts = np.searchsorted(inv[order], np.arange(len(u)))
+    # Which half-edge pairs stay joined: for ordinary edges the two; for the
+    # shared ones, around the edge in angular order, each forward half-edge
+    # with the next backward one.
+    partner = -np.ones(len(e), dtype=np.int64)
+    for k in range(len(u)):
+        hs = order[starts[k]:starts[k] + c[k]]
+        if c[k] == 2:
+            partner[hs[0]], partner[hs[1]] = hs[1], hs[0]
+            continue
+        if c[k] < 2:
+            continue
+        a, b = v[u[k, 0]], v[u[k, 1]]
+        axis = (b - a) / np.linalg.norm(b - a)
+        ref = centres[hs[0] // 3] - a
+        ref -= (ref @ axis) * axis
+        ref /= np.linalg.norm(ref)
+        other = np.cross(axis, ref)
+        d = centres[hs // 3] - a
+        ang = np.arctan2(d @ other, d @ ref)
+        hs = hs[np.argsort(ang)]
+        forward = e[hs, 0] == u[k, 0]
+        for i in range(len(hs)):
+            nxt = hs[(i + 1) % len(hs)]
+            if partner[hs[i]] < 0 and partner[nxt] < 0 and forward[i] != forward[(i + 1) % len(hs)]:
+                partner[hs[i]], partner[nxt] = nxt, hs[i]
+    # Fans: nodes are the triangles' corners (slots); two slots are one vertex
+    # copy when their triangles are joined through an edge holding it.
+    he = np.flatnonzero(partner >= 0)
+    other = partner[he]
+    t1, s1 = np.divmod(he, 3)
+    t2, s2 = np.divmod(other, 3)
+    opposite = e[he, 0] == e[other, 1]
+    rows = np.concatenate([t1 * 3 + s1, t1 * 3 + (s1 + 1) % 3])
+    cols = np.concatenate([t2 * 3 + np.where(opposite, (s2 + 1) % 3, s2),
+                           t2 * 3 + np.where(opposite, s2, (s2 + 1) % 3)])
+    n = len(f) * 3
+    graph = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
+    _, label = connected_components(graph, directed=False)
+    # One vertex per component, in the order of its first slot.
+    first_slot = np.full(label.max() + 1, n, dtype=np.int64)
+    np.minimum.at(first_slot, label, np.arange(n))
+    rank = np.argsort(np.argsort(first_slot))
+    source = f.ravel()[np.sort(first_slot)]
+    return v[source], rank[label].reshape(-1, 3), int(len(many))
+
+
+def _close_small_holes(v, f):
+    """Close each boundary loop of at most MAX_HOLE_EDGES edges by a fan from its first vertex."""
+    e = f[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+    key = np.sort(e, axis=1)
+    _, inv, c = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    single = e[c[inv.ravel()] == 1]
+    if not len(single):
+        return f, 0
+    # A hole's boundary runs the other way round from its neighbours' edges.
+    nxt = {}
+    for a, b in single.tolist():
+        nxt.setdefault(b, []).append(a)
+    seen, new, holes = set(), [], 0
+    for start in list(nxt):
+        if start in seen or len(nxt[start]) != 1:
+            continue
+        loop, cur = [start], nxt[start][0]
+        while cur != start and cur in nxt and len(nxt[cur]) == 1 and len(loop) <= MAX_HOLE_EDGES:
+            loop.append(cur)
+            cur = nxt[cur][0]
+        seen.update(loop)
+        if cur != start or len(loop) < 3 or len(loop) > MAX_HOLE_EDGES:
+            continue
+        new += [(loop[0], loop[i], loop[i + 1]) for i in range(1, len(loop) - 1)]
+        holes += 1
+    if not new:
+        return f, 0
+    return np.vstack([f, np.asarray(new, dtype=np.int64)]), holes
+
+
+def _orient(v, f):
+    """Turn the mesh outside out when its signed volume is negative (a
+    consistently wound mesh whose triangles face inward)."""
+    if not len(f):
+        return f, False
+    tri = v[f]
+    volume = float(np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum()) / 6.0
+    if volume < 0:
+        return f[:, ::-1].copy(), True
+    return f, False
