@@ -8,6 +8,12 @@ properties:
   - id: bolt
     description: an external thread on a bolt's shank or a stud
     surface_classes: [PC]
+    # A thread recovered from a mesh's helical flanks (docs/cad.md) is a bolt
+    # without a word in the scene; a feature that states the bolt wins.
+    measured:
+      from: thread
+      when: {external: true}
+      parameters: {pitch: pitch, diameter: diameter, depth: length, hand: hand}
     parameters:
       - {name: pitch, type: length, required: true, description: axial distance between threads}
       - {name: diameter, type: length, required: true, description: nominal (major) diameter}
@@ -16,6 +22,10 @@ properties:
   - id: nut
     description: an internal thread, in a nut or a threaded hole
     surface_classes: [NC]
+    measured:
+      from: thread
+      when: {external: false}
+      parameters: {pitch: pitch, diameter: diameter, depth: length, hand: hand}
     parameters:
       - {name: pitch, type: length, required: true, description: axial distance between threads}
       - {name: diameter, type: length, required: true, description: nominal (major) diameter}

@@ -26,6 +26,7 @@ from scipy.sparse.csgraph import connected_components
 from .bodies import GlobalSurface
 from .surface_fits import (FitTolerance, Patch, fit_plane, fit_round, fit_screw_motion,
                            surface_of_profile)
+from .profiles import cut_profile
 from .threads import measure_thread
 
 __all__ = ["recover_surfaces", "SMOOTH_DEG", "BAND_DEG"]
@@ -39,7 +40,10 @@ SMOOTH_DEG = 30.0
 BAND_DEG = 0.25
 #: RMS angle (radians) of normal lines to a screw motion's velocity within
 #: which a region is swept by it (a tessellation's chords tilt its normals).
-SWEPT_RMS = 0.02
+SWEPT_RMS = 0.05
+#: The same for a rotation, looser: the profile's vertices decide after
+#: (chords between rings of unequal counts tilt the normals by degrees).
+TURNED_RMS = 0.08
 #: A motion of a pitch above this fraction of the part's size is helical,
 #: not a rotation (an M1 thread's 0.25 mm on a 5 mm part is 0.05).
 HELICAL_PITCH = 2e-3
@@ -47,7 +51,7 @@ HELICAL_PITCH = 2e-3
 MIN_THREAD_TRIANGLES = 60
 
 
-def recover_surfaces(tm, name=None, rtol: float = 0.01):
+def recover_surfaces(tm, name=None, rtol: float = 0.002):
     """Global surfaces of a mesh without analytic data.
 
     Parameters
@@ -89,11 +93,11 @@ def recover_surfaces(tm, name=None, rtol: float = 0.01):
             add(fit, g)
             continue
         motion = fit_screw_motion(patch.centres, patch.normals, patch.areas) if len(g) >= 4 else None
-        if motion is None or motion.residual > SWEPT_RMS:
+        if motion is None or motion.residual > TURNED_RMS:
             leftover.append(g)
             continue
         if abs(motion.pitch) > HELICAL_PITCH * size and motion.unique:
-            swept.append(g)
+            (swept if motion.residual <= SWEPT_RMS else leftover).append(g)
             continue
         pieces = _split_revolution(tm, g, motion, smooth, tol)
         for faces, fit in pieces:
@@ -142,91 +146,11 @@ def _components(faces, pairs, n_faces):
 
 
 def _split_revolution(tm, g, motion, smooth, tol):
-    """The surfaces of a smooth region swept by a rotation: bands of one slope
-    of the normal to the axis, each a plane, cylinder or cone, and runs of
-    bands whose profile is one circle as a torus or sphere."""
-    axis, point = motion.axis, motion.point
-    slope = np.degrees(np.arcsin(np.clip(tm.face_normals[g] @ axis, -1.0, 1.0)))
-    by_face = np.full(len(tm.faces), np.nan)
-    by_face[g] = slope
-    pairs = smooth[np.abs(by_face[smooth[:, 0]] - by_face[smooth[:, 1]]) < BAND_DEG]
-    bands, local, label = _components(g, pairs, len(tm.faces))
-    order = _band_chain(g, smooth, local, label, len(bands))
-    if order is None:
-        order = list(range(len(bands)))
-        chained = False
-    else:
-        chained = True
-    single = [_fit_band(tm, faces, tol) for faces in bands]
-    axis, point = _refined_axis(tm, bands, single, axis, point)
-    out, i = [], 0
-    while i < len(order):
-        best = None
-        if chained:
-            for j in range(i + 1, len(order)):
-                # A plane across the axis is tangent to a fillet at its rim,
-                # where all its vertices may lie: it is never part of the arc.
-                if any(single[k] is not None and single[k].kind == "plane" for k in order[i:j + 1]):
-                    break
-                faces = np.concatenate([bands[k] for k in order[i:j + 1]])
-                fit = surface_of_profile(Patch.of(tm, faces), axis, point, tol)
-                if fit is None:
-                    break
-                best = (j, faces, fit)
-        if best is not None:
-            out.append((best[1], best[2]))
-            i = best[0] + 1
-            continue
-        if single[order[i]] is not None:
-            out.append((bands[order[i]], single[order[i]]))
-        i += 1
-    return out
-
-
-def _fit_band(tm, faces, tol):
-    patch = Patch.of(tm, faces)
-    return fit_plane(patch, tol) or (fit_round(patch, tol) if len(faces) >= 3 else None)
-
-
-def _refined_axis(tm, bands, fits, axis, point):
-    """The axis of the band of largest area that fitted a cylinder or a cone on
-    its own (its vertices decide it, where the screw motion's came from the
-    facets' normals), else the one given."""
-    best, area = None, 0.0
-    for faces, fit in zip(bands, fits):
-        if fit is not None and fit.kind in ("cylinder", "cone"):
-            a = float(tm.area_faces[faces].sum())
-            if a > area:
-                best, area = fit, a
-    if best is None:
-        return axis, point
-    a = best.params["axis"]
-    return (a if float(a @ axis) >= 0 else -a), best.params["point"]
-
-
-def _band_chain(g, smooth, local, label, count):
-    """The bands in order along the profile when each meets at most two
-    others and they form one path; else None."""
-    inside = (local[smooth] >= 0).all(axis=1)
-    a, b = label[local[smooth[inside, 0]]], label[local[smooth[inside, 1]]]
-    links = {tuple(sorted(p)) for p in zip(a.tolist(), b.tolist()) if p[0] != p[1]}
-    if count == 1:
-        return [0]
-    nbrs = {k: set() for k in range(count)}
-    for x, y in links:
-        nbrs[x].add(y)
-        nbrs[y].add(x)
-    ends = [k for k, s in nbrs.items() if len(s) == 1]
-    if any(len(s) > 2 or not s for s in nbrs.values()) or len(ends) != 2:
-        return None
-    chain, prev = [ends[0]], None
-    while len(chain) < count:
-        nxt = [k for k in nbrs[chain[-1]] if k != prev]
-        if not nxt:
-            return None
-        prev = chain[-1]
-        chain.append(nxt[0])
-    return chain
+    """The faces of a smooth region swept by a rotation, cut along its profile
+    (:func:`~apo_kb.geometry.profiles.cut_profile`): (faces, surface) pairs."""
+    del smooth
+    pieces = cut_profile(tm.vertices, tm.faces[g], tm.face_normals[g], motion.axis, motion.point, tol)
+    return [(g[p.faces], p.surface) for p in pieces]
 
 
 def _threads(tm, swept, leftover, surf_of_tri, surfaces, tol, size):
@@ -254,6 +178,8 @@ def _threads(tm, swept, leftover, surf_of_tri, surfaces, tol, size):
             continue
         thread = measure_thread(tm, [f for f in swept if is_helical[f].all() and np.isin(f, flanks).all()],
                                 motion)
+        if thread is None:
+            continue
         faces = _within_band(tm, comp, motion, thread, tol)
         faces = _with_bordering_cylinders(tm, faces, motion, thread, surf_of_tri, surfaces, tol)
         log.info("thread: pitch %.4g, diameter %.4g (%.4g to %.4g), %s-handed, %s", thread["pitch"],

@@ -39,6 +39,14 @@ __all__ = ["FitTolerance", "Patch", "ScrewMotion", "fit_plane", "fit_round", "fi
            "fit_profile_circle", "surface_of_profile"]
 
 
+#: Normals this close to the plane across the axis on average make a
+#: cylinder worth trying before a cone (degrees).
+CYLINDER_SLOPE_DEG = 3.0
+#: A curved fit whose radius exceeds this many times the patch's extent is
+#: not determined by it (a nearly flat face fits a cylinder of any large radius).
+MAX_RADIUS_PER_EXTENT = 20.0
+
+
 @dataclass(frozen=True)
 class FitTolerance:
     """How close a tessellation must lie to a fitted surface.
@@ -46,7 +54,8 @@ class FitTolerance:
     Attributes
     ----------
     rtol : float
-        Vertex residual allowed, relative to the fitted radius (1 percent).
+        Vertex residual allowed, relative to the fitted radius (0.2 percent;
+        a CAD tessellation's vertices lie on its faces).
     atol : float
         Vertex residual always allowed, in the mesh's unit (the float rounding
         of an STL and a chordal error of a few micrometres).
@@ -58,10 +67,10 @@ class FitTolerance:
         between two rings of unequal counts tilt their normals by degrees).
     """
 
-    rtol: float = 0.01
+    rtol: float = 0.002
     atol: float = 1e-3
     flat_deg: float = 1.0
-    circle_deg: float = 3.0
+    circle_deg: float = 10.0
 
     def limit(self, radius: float, extent: float = math.inf) -> float:
         """The residual allowed on a surface of ``radius`` over a patch of
@@ -138,7 +147,7 @@ def fit_round(patch: Patch, tol: FitTolerance) -> GlobalSurface | None:
         return None
     axis, c = _normal_circle(patch, tol)
     if axis is not None:
-        fit = _cylinder(patch, axis, tol) if abs(c) <= math.sin(math.radians(tol.circle_deg)) else None
+        fit = _cylinder(patch, axis, tol) if abs(c) <= math.sin(math.radians(CYLINDER_SLOPE_DEG)) else None
         fit = fit or _cone(patch, axis, tol)
         if fit is not None:
             return fit
@@ -178,6 +187,8 @@ def _cylinder(patch: Patch, axis, tol: FitTolerance) -> GlobalSurface | None:
     if circle is None:
         return None
     c2, r = circle
+    if r > MAX_RADIUS_PER_EXTENT * _size(patch):  # nearly flat: a plane or nothing
+        return None
     if np.abs(np.linalg.norm(p2 - c2, axis=1) - r).max() > tol.limit(r, _size(patch)):
         return None
     t = verts @ axis
@@ -221,6 +232,8 @@ def _cone(patch: Patch, axis, tol: FitTolerance) -> GlobalSurface | None:
         return None
     k = float(rho @ np.abs(t) / (t @ t))                   # rho = k |t|
     r_mid = k * float(np.abs(t).mean())
+    if r_mid > MAX_RADIUS_PER_EXTENT * _size(patch):
+        return None
     if np.abs((rho - k * np.abs(t)) * math.cos(math.atan(k))).max() > tol.limit(r_mid, _size(patch)):
         return None
     lo, hi = float(t.min()), float(t.max())
@@ -243,6 +256,8 @@ def _sphere(patch: Patch, tol: FitTolerance) -> GlobalSurface | None:
     if r2 <= 0:
         return None
     r = math.sqrt(r2)
+    if r > MAX_RADIUS_PER_EXTENT * _size(patch):
+        return None
     radial = patch.centres - c
     radial /= np.linalg.norm(radial, axis=1, keepdims=True)
     along = (radial * patch.normals).sum(axis=1)

@@ -26,6 +26,9 @@ __all__ = ["measure_thread", "ISO_H_PER_PITCH"]
 #: The fundamental triangle's height per pitch of ISO metric and unified
 #: threads (60 degrees included): H = P / (2 tan 30).
 ISO_H_PER_PITCH = 1.0 / (2.0 * math.tan(math.radians(30.0)))
+#: The unwound flanks' vertices lie this close to their lines (the median
+#: distance along the axis, per pitch), or the region is no thread.
+FLANK_RMS = 0.05
 #: Rounds of unwinding and refitting the pitch.
 ROUNDS = 4
 
@@ -36,8 +39,9 @@ def measure_thread(tm, flanks, motion) -> dict:
 
     Returns
     -------
-    dict
-        ``axis`` (3,), ``point`` (3,) on the axis at the middle of the thread,
+    dict or None
+        None when the flanks' vertices do not unwind onto straight lines
+        (no thread); else ``axis`` (3,), ``point`` (3,) on the axis at the middle of the thread,
         ``pitch``, ``hand`` (right, left), ``external`` (a bolt's, not a
         nut's), ``major_diameter`` and ``minor_diameter`` (the tessellation's
         extremes), ``diameter`` (nominal), ``pitch_diameter``,
@@ -50,12 +54,14 @@ def measure_thread(tm, flanks, motion) -> dict:
                                      motion.point)
     e1, e2 = plane_basis_from_normal(axis)
     local = [v - point for v in verts]
-    pitch, lines = motion.pitch, None
+    pitch, lines, rms = motion.pitch, None, math.inf
     for _ in range(ROUNDS):
         fitted = _fit_lines(local, axis, e1, e2, pitch)
         if fitted is None:
             break
-        pitch, lines = fitted
+        pitch, lines, rms = fitted
+    if not rms <= FLANK_RMS * abs(pitch):
+        return None
     allv = np.vstack(local)
     t = allv @ axis
     rho = np.linalg.norm(allv - np.outer(t, axis), axis=1)
@@ -68,7 +74,7 @@ def measure_thread(tm, flanks, motion) -> dict:
     p = abs(pitch)
     ridge = _bolt_ridge(lines, facing, pitch, external, (major + minor) / 2.0) if lines else None
     pitch_diameter, angle = None, None
-    if ridge is not None:
+    if ridge is not None and 10.0 <= ridge[1] <= 45.0:   # flanks of a real thread form
         (w0, slope), angle = ridge
         pitch_diameter = 2.0 * (p / 2.0 - w0) / slope   # the bolt's ridge half a pitch wide
     # A thread's crest is its toleranced diameter, the root is cut as the tool
@@ -128,6 +134,11 @@ def _fit_lines(verts, axis, e1, e2, pitch):
         if np.ptp(rho) <= 0:
             return None
         b, c = np.polyfit(rho, w, 1)
+        for _ in range(2):
+            res = np.abs(w - (c + b * rho))
+            near = res <= max(3.0 * float(np.median(res)), 1e-9)
+            if near.sum() >= 3 and np.ptp(rho[near]) > 0:
+                b, c = np.polyfit(rho[near], w[near], 1)
         turns = np.round((u - (ref + c + b * rho)) / pitch)
         phi = theta + 2 * math.pi * turns
         block = np.zeros((len(v), cols))
@@ -136,8 +147,16 @@ def _fit_lines(verts, axis, e1, e2, pitch):
         block[:, 2 + 2 * i] = rho
         rows.append(block)
         rhs.append(t)
-    sol, *_ = np.linalg.lstsq(np.vstack(rows), np.concatenate(rhs), rcond=None)
-    return float(sol[0]), [(float(sol[1 + 2 * i]), float(sol[2 + 2 * i])) for i in range(len(verts))]
+    a, b = np.vstack(rows), np.concatenate(rhs)
+    keep = np.ones(len(b), dtype=bool)
+    for _ in range(3):
+        # A thread's run-out at either end leaves the helix: those vertices
+        # are left out of the next solution, and the median judges the fit.
+        sol, *_ = np.linalg.lstsq(a[keep], b[keep], rcond=None)
+        res = np.abs(a @ sol - b)
+        keep = res <= max(3.0 * float(np.median(res)), 1e-9 * abs(pitch))
+    rms = float(np.median(res))
+    return float(sol[0]), [(float(sol[1 + 2 * i]), float(sol[2 + 2 * i])) for i in range(len(verts))], rms
 
 
 def _circular_mean(u, period):

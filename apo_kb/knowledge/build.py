@@ -167,7 +167,7 @@ def _build_mechanical(kb, doc):
         path = ("properties", i)
         prop = MechanicalProperty(p["id"], tuple(p["surface_classes"]),
                                   {q["name"]: dict(q) for q in p["parameters"]},
-                                  p.get("description", ""), _where(doc, path))
+                                  p.get("description", ""), _where(doc, path), p.get("measured"))
         problems += _add(kb, kb.properties, prop.id, prop, doc, path + ("id",), "mechanical property")
     for i, m in enumerate(doc.data.get("mates", [])):
         path = ("mates", i)

@@ -287,11 +287,27 @@ class MatingTable:
 
 @dataclass
 class MechanicalProperty:
+    """A mechanical property a surface can carry (``surface_rules/mechanical_properties.yaml``).
+
+    ``measured`` says how a surface's measured geometry gives it (``from``,
+    ``when``, ``parameters``), or is None.
+    """
+
     id: str
     surface_classes: tuple[str, ...]
     parameters: dict[str, dict]
     description: str = ""
     where: Where | None = None
+    measured: dict | None = None
+
+    def from_measurement(self, kind: str, values: dict) -> dict | None:
+        """The parameters that the measurement ``kind`` with ``values`` gives
+        (for a thread: pitch, diameter, ...), or None when this property is
+        not measured so or its ``when`` does not hold."""
+        m = self.measured
+        if not m or m["from"] != kind or any(values.get(k) != v for k, v in m.get("when", {}).items()):
+            return None
+        return {name: values[src] for name, src in m["parameters"].items() if values.get(src) is not None}
 
 
 @dataclass(frozen=True)

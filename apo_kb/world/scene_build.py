@@ -86,6 +86,7 @@ def object_from_entry(doc, p: tuple, o: dict, kb, mesh_loader=None, bodies: dict
             body = build_shape(o["shape"], kb.curvature, mesh_loader=mesh_loader, where=f"shape of {o['id']!r}")
         except InputError as exc:
             raise doc.error(exc.message, p + ("shape",), cls=InputError) from None
+        _attach_measured(body, kb)
         _attach_features(doc, p, o, body, kb)
         if key is not None:
             bodies[key] = body
@@ -215,6 +216,21 @@ def _grasp(doc, path, g) -> Grasp:
                  _unit(doc, path + ("approach",), g["approach"]),
                  None if "closing" not in g else _unit(doc, path + ("closing",), g["closing"]),
                  None if opening is None else float(opening), g.get("name"))
+
+
+def _attach_measured(body: Body, kb) -> None:
+    """The properties that surfaces' measured geometry gives them (a thread
+    recovered from a mesh is a bolt or a nut: ``measured`` in the mechanical
+    properties); a feature of the scene, attached after, overrides them."""
+    for surf in body.surfaces:
+        thread = surf.params.get("thread")
+        if thread is None:
+            continue
+        for pid, prop in kb.properties.items():
+            values = prop.from_measurement("thread", thread)
+            if values is not None and surf.curvature_class in prop.surface_classes:
+                surf.properties[pid] = {**{n: q["default"] for n, q in prop.parameters.items()
+                                           if "default" in q}, **values}
 
 
 def _attach_features(doc, p, o, body: Body, kb) -> None:

@@ -106,7 +106,7 @@ def test_snapshot_is_up_to_date():
 
     stored = json.loads(loader.SNAPSHOT.read_text())
     assert stored == json.loads(json.dumps(build_snapshot(), sort_keys=True)), \
-        "the shipped knowledge changed: run python -m apo_kb.kb.snapshot"
+        "the shipped knowledge changed: run python -m apo_kb.files.snapshot"
 
 
 def test_disk_cache_is_used_and_keyed_by_content(kb_copy, tmp_path, monkeypatch):

@@ -1,0 +1,125 @@
+"""Build the CAD development set of scenes/cad/ from a parametric CAD library.
+
+    pip install -e '.[cad]'           # build123d and bd_warehouse (OpenCASCADE)
+    python scenes/cad/make_parts.py   # rewrites scenes/cad/parts/*.stl and *.step
+
+Each part is written as STEP (the B-rep), as a fine and a coarse STL (chordal
+error 0.01 mm and 0.1 mm) and as a published-style OBJ: vertices split at every
+face's seam (one normal each, as exporters that write normals per corner do)
+and T-junctions left where a triangle was split on one side only. The scenes
+of this folder name the coarse STLs or the OBJs; the tests read them as
+committed, so neither build123d nor this script is needed to use them.
+
+The nut is turned on its bolt so that the threads are in phase: the angle
+whose overlap of the two solids is least, found here once and written into
+the scenes.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+PARTS = HERE / "parts"
+
+
+def parts():
+    """name -> build123d solid, in the part's own frame (mm)."""
+    from bd_warehouse.fastener import HexHeadScrew, HexNut
+    from build123d import Axis, Box, Cylinder, GeomType, Pos, chamfer, fillet
+
+    out = {}
+    out["bolt_m12"] = HexHeadScrew("M12-1.75", length=30, fastener_type="iso4017", simple=False)
+    out["nut_m12"] = HexNut("M12-1.75", fastener_type="iso4032", simple=False)
+    out["bolt_m8"] = HexHeadScrew("M8-1.25", length=25, fastener_type="iso4017", simple=False)
+    out["nut_m8"] = HexNut("M8-1.25", fastener_type="iso4032", simple=False)
+    # A 9 mm plate with a bore of 16.52 mm, chamfered 1 mm at its top, and a
+    # 16 mm peg with a filleted top and a chamfered tip: a sliding fit with
+    # 0.26 mm radial clearance (H11/c11 territory).
+    plate = Pos(0, 0, 4.5) * (Box(60, 60, 9) - Cylinder(8.26, 9))
+    top_rim = plate.edges().filter_by(GeomType.CIRCLE).group_by(Axis.Z)[-1]
+    out["plate_bore"] = chamfer(top_rim, 1.0)
+    peg = Pos(0, 0, 15) * Cylinder(8.0, 30)
+    peg = fillet(peg.edges().group_by(Axis.Z)[-1], 1.0)
+    out["peg_16"] = chamfer(peg.edges().group_by(Axis.Z)[0], 0.8)
+    # A dowel pin and a plate with a blind hole of its diameter (a locating fit).
+    block = Pos(0, 0, 10) * (Box(40, 40, 20) - Pos(0, 0, 5) * Cylinder(5.0, 10))
+    out["block_blind_hole"] = chamfer(block.edges().filter_by(GeomType.CIRCLE).group_by(Axis.Z)[-1], 0.5)
+    pin = Pos(0, 0, 12) * Cylinder(4.99, 24)
+    out["dowel_10"] = chamfer(pin.edges(), 0.5)
+    return out
+
+
+def write(name, solid, tolerances=(("coarse", 0.1), ("fine", 0.01))):
+    from build123d import export_step, export_stl
+
+    PARTS.mkdir(exist_ok=True)
+    export_step(solid, str(PARTS / f"{name}.step"))
+    # OpenCASCADE keeps a finer triangulation once made: the coarse one first.
+    for tag, tol in tolerances:
+        export_stl(solid, str(PARTS / f"{name}_{tag}.stl"), tolerance=tol, angular_tolerance=1.0)
+
+
+def published_obj(stl: Path, out: Path, seed: int = 0) -> None:
+    """The STL written as an exporter that splits vertices per face and leaves
+    T-junctions would: every triangle its own three vertices, and one in
+    twenty triangles split at the middle of an edge (the neighbour across it
+    is not)."""
+    import trimesh
+
+    tm = trimesh.load(stl, force="mesh")
+    rng = np.random.default_rng(seed)
+    v = tm.vertices[tm.faces].reshape(-1, 3)
+    faces = np.arange(len(v)).reshape(-1, 3).tolist()
+    extra = []
+    for k in rng.choice(len(faces), size=len(faces) // 20, replace=False):
+        a, b, c = faces[k]
+        mid = (v[a] + v[b]) / 2.0
+        extra.append(mid)
+        m = len(v) + len(extra) - 1
+        faces[k] = [a, m, c]
+        faces.append([m, b, c])
+    v = np.vstack([v, np.asarray(extra).reshape(-1, 3)])
+    with open(out, "w") as fh:
+        fh.write(f"# {stl.name} as published: split seams, T-junctions\n")
+        fh.writelines(f"v {x:.6f} {y:.6f} {z:.6f}\n" for x, y, z in v)
+        fh.writelines(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in faces)
+
+
+def thread_phase(bolt, nut, bolt2world, nut_height) -> float:
+    """The turn of the nut about the bolt's axis (degrees) at which the two
+    overlap least, at ``nut_height`` above the bolt's head."""
+    import manifold3d as mf
+    import trimesh
+
+    def solid(tm, t):
+        v = tm.vertices @ t[:3, :3].T + t[:3, 3]
+        return mf.Manifold(mf.Mesh64(np.ascontiguousarray(v), np.ascontiguousarray(tm.faces, dtype=np.uint64)))
+
+    b = solid(bolt, bolt2world)
+
+    def overlap(deg):
+        t = trimesh.transformations.rotation_matrix(math.radians(deg), [0, 0, 1])
+        t[2, 3] = nut_height
+        return (b ^ solid(nut, t)).volume()
+
+    coarse = min(range(0, 360, 5), key=overlap)
+    fine = min(np.arange(coarse - 5, coarse + 5, 0.25), key=overlap)
+    return float(fine % 360), overlap(fine)
+
+
+def main() -> int:
+    for name, solid in parts().items():
+        write(name, solid)
+        print(f"wrote {name}")
+    for name in ("nut_m12", "bolt_m12", "peg_16", "plate_bore"):
+        published_obj(PARTS / f"{name}_coarse.stl", PARTS / f"{name}_published.obj")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
