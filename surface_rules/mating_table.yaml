@@ -26,6 +26,17 @@
 #   text marks without it (PE-HY, HY-PE, HY-HY): two different curvatures meet
 #   along a line or at a point, never over an area.
 kind: mating_table
+# Two curved surfaces have equal curvature (a shaft in its bore, a ball in its
+# socket) when the concave one's radius exceeds the convex one's by at most
+# radial_clearance (mm), or the two differ by at most relative_tolerance of
+# the larger either way (modelling and tessellation). 0.3 mm radial covers the
+# ISO 286 hole-basis clearance fits listed up to 18 mm (H11/a11 allows at most
+# 0.255 mm radial at 16 mm); a shaft leaning on one side of such a bore is
+# still coaxial within the distance tolerance, so it is still the mate.
+fit:
+  radial_clearance: 0.3
+  relative_tolerance: 0.02
+  fits: [H7/g6 sliding, H8/f7 running, H9/d9 loose running, H11/c11 loose running, H11/a11 very loose]
 entries:
   # manipulated PL
   - {manipulated: PL, environment: PL, contact: plain}

@@ -23,7 +23,7 @@ from scipy.spatial import cKDTree
 
 from ..errors import InputError
 
-__all__ = ["MeshRepair", "repair_mesh", "open_edges", "check_closed", "WELD_RTOL"]
+__all__ = ["MeshRepair", "repair_mesh", "open_edges", "check_closed", "winding_numbers", "WELD_RTOL"]
 
 #: Vertices closer than this fraction of the mesh's bounding-box diagonal are
 #: one vertex: far below any feature of a part (1e-6 of a 100 mm part is
@@ -51,7 +51,8 @@ class MeshRepair:
     degenerate : int
         Triangles of no area dropped.
     duplicate : int
-        Copies of another triangle dropped.
+        Copies of another triangle dropped, and inner walls (triangles with
+        solid on both sides).
     non_manifold : int
         Edges shared by four or more triangles, separated into sheets.
     holes : int
@@ -116,10 +117,11 @@ def repair_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray, MeshRepair]:
     v, f, t_junctions = _split_t_junctions(v, f, T_JUNCTION_RTOL * scale)
     f, more = _drop_duplicates(f)
     duplicate += more
+    f, walls = _drop_inner_walls(v, f, 1e-4 * scale)
     v, f, non_manifold = _separate_sheets(v, f)
     f, holes = _close_small_holes(v, f)
     f, flipped = _orient(v, f)
-    return v, f, MeshRepair(welded, t_junctions, degenerate, duplicate, non_manifold, holes, flipped)
+    return v, f, MeshRepair(welded, t_junctions, degenerate, duplicate + walls, non_manifold, holes, flipped)
 
 
 def open_edges(faces) -> np.ndarray:
@@ -194,27 +196,38 @@ def _drop_duplicates(f):
 
 
 def _split_t_junctions(v, f, tol):
-    """Split every open edge that has a vertex of another open edge lying on it,
-    until none has: the triangle of the edge becomes two."""
+    """Split every edge that has an end of an unmatched edge (one that an odd
+    number of triangles share) lying on it, until none has: the triangle of
+    the edge becomes two."""
     total = 0
     for _ in range(64):  # each pass splits every edge at its nearest vertex
         e = f[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
         key = np.sort(e, axis=1)
         u, inv, c = np.unique(key, axis=0, return_inverse=True, return_counts=True)
         inv = inv.ravel()
-        single = np.flatnonzero(c[inv] == 1)        # half-edges of open edges
+        odd = np.flatnonzero(c[inv] % 2 == 1)       # half-edges of edges one side lacks
+        if not len(odd):
+            break
+        # A T-junction's vertex ends edges that one side lacks; the edge it
+        # lies on may be shared (by a wall's twin and a neighbour) or not.
+        ends = np.unique(e[odd].ravel())
+        tree = cKDTree(v[ends])
+        a_all, b_all = v[e[:, 0]], v[e[:, 1]]
+        mid_all = (a_all + b_all) / 2.0
+        half_all = np.linalg.norm(b_all - a_all, axis=1) / 2.0
+        hit = tree.query_ball_point(mid_all, half_all + tol)
+        single = np.array([h for h in range(len(e)) if hit[h]], dtype=np.int64)
         if not len(single):
             break
-        ends = np.unique(e[single].ravel())
-        tree = cKDTree(v[ends])
-        a, b = v[e[single, 0]], v[e[single, 1]]
-        mid, half = (a + b) / 2.0, np.linalg.norm(b - a, axis=1) / 2.0
+        a, b = a_all[single], b_all[single]
         splits = {}
-        for k, near in enumerate(tree.query_ball_point(mid, half + tol)):
+        for k, near in enumerate(hit[h] for h in single):
             he = single[k]
             best, best_t = None, None
             d = b[k] - a[k]
             length2 = float(d @ d)
+            if length2 <= 0.0:
+                continue
             for j in near:
                 p = v[ends[j]]
                 t = float((p - a[k]) @ d) / length2
@@ -237,6 +250,81 @@ def _split_t_junctions(v, f, tol):
         f = np.vstack([f[keep], np.asarray(new, dtype=np.int64)])
         total += len(splits)
     return v, f, total
+
+
+def _drop_inner_walls(v, f, offset):
+    """Triangles at edges not shared by exactly two, with solid on both of
+    their sides: an inner wall left where two solids were fused (a thread's
+    segments end to end), whose two sides may be triangulated differently,
+    so no copy finds the other. Solid is where the generalized winding number
+    a little in front and behind is a quarter or more: one side of a lone
+    wall inside a solid reads a half, the outside of a real face nought.
+    Repeated while walls go: the second side of a wall is found once the
+    first has gone."""
+    dropped = 0
+    near = None                                   # triangles beside a wall gone, in its plane
+    for _ in range(16):
+        e = f[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+        key = np.sort(e, axis=1)
+        _, inv, c = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+        inv = inv.ravel()
+        tri = v[f]
+        n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+        n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+        centre = tri.mean(axis=1)
+        cand = (c[inv].reshape(-1, 3) > 2).any(axis=1)
+        if near is not None:
+            cand |= near
+        at = np.flatnonzero(cand)
+        if not len(at):
+            break
+        front = winding_numbers(tri, centre[at] + offset * n[at])
+        back = winding_numbers(tri, centre[at] - offset * n[at])
+        inner = at[(front >= INSIDE) & (back >= INSIDE)]
+        if not len(inner):
+            break
+        # The wall goes on past its edges in its own plane: the triangles
+        # sharing an edge with one gone, parallel to it and in its plane.
+        gone = np.zeros(len(f), dtype=bool)
+        gone[inner] = True
+        order = np.argsort(inv, kind="stable")
+        first = np.searchsorted(inv[order], np.arange(len(c)))
+        nxt = np.zeros(len(f), dtype=bool)
+        for t in inner:
+            for he in range(3 * t, 3 * t + 3):
+                k = inv[he]
+                for other in order[first[k]:first[k] + c[k]] // 3:
+                    if not gone[other] and abs(float(n[other] @ n[t])) > 1 - 1e-6 \
+                            and abs(float((centre[other] - centre[t]) @ n[t])) <= offset:
+                        nxt[other] = True
+        keep = ~gone
+        f, near = f[keep], nxt[keep]
+        dropped += len(inner)
+    return f, dropped
+
+
+#: A point is inside the solid where the winding number is at least this.
+INSIDE = 0.25
+
+
+def winding_numbers(triangles, points, chunk: int = 2_000_000) -> np.ndarray:
+    """The generalized winding number (Jacobson et al. 2013) of triangles
+    (n, 3, 3) at points (k, 3): about 1 inside a closed outward mesh, 0
+    outside, and well defined for open and non-manifold meshes; the sum of
+    the triangles' solid angles (Van Oosterom and Strackee) over 4 pi."""
+    out = np.zeros(len(points))
+    step = max(1, chunk // max(len(triangles), 1))
+    for s in range(0, len(points), step):
+        p = points[s:s + step]
+        a = triangles[None, :, 0] - p[:, None]
+        b = triangles[None, :, 1] - p[:, None]
+        c = triangles[None, :, 2] - p[:, None]
+        la, lb, lc = (np.linalg.norm(x, axis=2) for x in (a, b, c))
+        det = np.einsum("kij,kij->ki", a, np.cross(b, c))
+        den = (la * lb * lc + np.einsum("kij,kij->ki", a, b) * lc + np.einsum("kij,kij->ki", b, c) * la
+               + np.einsum("kij,kij->ki", c, a) * lb)
+        out[s:s + step] = 2.0 * np.arctan2(det, den).sum(axis=1) / (4.0 * np.pi)
+    return out
 
 
 def _separate_sheets(v, f):

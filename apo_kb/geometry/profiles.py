@@ -39,6 +39,9 @@ PROFILE_RTOL_REFINED = 2e-4
 #: A slice across the axis is a whole turn when no gap between its
 #: vertices' angles around the axis is wider than this (degrees).
 RING_GAP_DEG = 60.0
+#: A ring is flat when its vertices' least spread across is below this
+#: share of their largest (one circle, not a band of two).
+RING_FLATNESS = 0.02
 #: Triangles whose corners all lie on one ring and whose normals are within
 #: this of the axis are a plane across it (degrees).
 RING_PLANE_DEG = 5.0
@@ -109,53 +112,47 @@ def cut_profile(vertices, faces, normals, axis, point, tol, refine: bool = True)
 
 
 def _axis_from_rings(verts, axis, point, merge):
-    """The axis through the tessellation's rings: the vertices fall into
+    """The axis through the tessellation's rings. The vertices fall into
     slices across the axis (runs along it with no gap wider than ``merge``),
-    each slice a whole turn of the part, so symmetric about the axis: its
-    principal direction nearest the axis is the axis' direction and its
-    centroid a point of it. Weighted by the slice's size and spread; the
-    estimate unchanged when no slice has five vertices."""
-    z = (verts - point) @ axis
+    and a slice into rings (runs out from the axis likewise); a ring of five
+    vertices or more around a whole turn lies on one circle: its plane's
+    normal is the axis' direction and its centre a point of it, whatever
+    the spacing of its vertices. Weighted by vertices and radius; the
+    estimate unchanged when there is no such ring."""
+    d = verts - point
+    z = d @ axis
+    rho = np.linalg.norm(d - np.outer(z, axis), axis=1)
     e1, e2 = plane_basis_from_normal(axis)
     order = np.argsort(z, kind="stable")
-    cut = np.flatnonzero(np.diff(z[order]) > merge) + 1
     normals, centres, weights = [], [], []
-    for idx in np.split(order, cut):
-        if len(idx) < 5:
-            continue
-        ring = verts[idx]
-        around = np.sort(np.arctan2((ring - point) @ e2, (ring - point) @ e1))
-        gaps = np.diff(np.concatenate([around, [around[0] + 2 * math.pi]]))
-        if gaps.max() > math.radians(RING_GAP_DEG):  # not a whole turn: its centroid is off the axis
-            continue
-        c = ring.mean(axis=0)
-        _, sv, vt = np.linalg.svd(ring - c, full_matrices=False)
-        k = int(np.argmax(np.abs(vt @ axis)))
-        others = np.delete(sv, k)
-        if others.min() <= 1e-9 * max(others.max(), 1e-300):   # collinear or one point: no turn
-            continue
-        nrm = vt[k] if float(vt[k] @ axis) >= 0 else -vt[k]
-        normals.append(nrm)
-        weights.append(len(idx) * float(others.min()) ** 2)
-        # The centre from circles, ring by ring (radii apart by more than
-        # ``merge``): a centroid is off the axis wherever the vertices crowd.
-        rho = np.linalg.norm((ring - c) - np.outer((ring - c) @ nrm, nrm), axis=1)
-        by_rho = np.argsort(rho, kind="stable")
+    for idx in np.split(order, np.flatnonzero(np.diff(z[order]) > merge) + 1):
+        by_rho = idx[np.argsort(rho[idx], kind="stable")]
         for sub in np.split(by_rho, np.flatnonzero(np.diff(rho[by_rho]) > merge) + 1):
             if len(sub) < 5:
                 continue
-            fit = _circle_2d(np.stack([(ring[sub] - c) @ e1, (ring[sub] - c) @ e2], axis=1))
-            if fit is not None and fit[1] > merge:
-                centres.append((c + fit[0][0] * e1 + fit[0][1] * e2, len(sub) * fit[1]))
+            ring = verts[sub]
+            around = np.sort(np.arctan2(d[sub] @ e2, d[sub] @ e1))
+            gaps = np.diff(np.concatenate([around, [around[0] + 2 * math.pi]]))
+            if gaps.max() > math.radians(RING_GAP_DEG):  # not a whole turn
+                continue
+            c = ring.mean(axis=0)
+            _, sv, vt = np.linalg.svd(ring - c, full_matrices=False)
+            if sv[2] > RING_FLATNESS * sv[0] or sv[1] <= RING_FLATNESS * sv[0]:  # no one circle
+                continue
+            nrm = vt[2] if float(vt[2] @ axis) >= 0 else -vt[2]
+            f1, f2 = vt[0], vt[1]
+            fit = _circle_2d(np.stack([(ring - c) @ f1, (ring - c) @ f2], axis=1))
+            if fit is None:
+                continue
+            normals.append(nrm)
+            centres.append(c + fit[0][0] * f1 + fit[0][1] * f2)
+            weights.append(len(sub) * fit[1])
     if not normals:
         return axis, point
     w = np.asarray(weights)
     a = (np.asarray(normals) * w[:, None]).sum(axis=0)
     a /= np.linalg.norm(a)
-    if not centres:
-        return a, point
-    cw = np.array([x[1] for x in centres])
-    mean = (np.array([x[0] for x in centres]) * cw[:, None]).sum(axis=0) / cw.sum()
+    mean = (np.asarray(centres) * w[:, None]).sum(axis=0) / w.sum()
     return a, mean
 
 

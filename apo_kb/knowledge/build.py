@@ -11,7 +11,7 @@ from __future__ import annotations
 import logging
 
 from ..errors import KnowledgeError
-from .model import (CurvatureClass, CurvatureRules, Gripper, KnowledgeBase, Macro, Mate, MatingEntry,
+from .model import (CurvatureClass, CurvatureRules, Fit, Gripper, KnowledgeBase, Macro, Mate, MatingEntry,
                     MatingTable, MechanicalProperty, Primitive, SkeletonSection, Slot, StepSkeleton,
                     TaskModel, Where)
 
@@ -157,7 +157,10 @@ def _build_mating(kb, doc):
                                    e.get("otherwise", "plain"), e.get("note", ""), w)
     if doc.shipped:
         kb.shipped_files.add(doc.path)
-    kb.mating = MatingTable(entries, _where(doc))
+    f = doc.data.get("fit", {})
+    fit = Fit(float(f.get("radial_clearance", 0.0)), float(f.get("relative_tolerance", 0.02)),
+              tuple(f.get("fits", ())))
+    kb.mating = MatingTable(entries, _where(doc), fit)
     return problems
 
 

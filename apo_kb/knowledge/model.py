@@ -16,7 +16,7 @@ from .tree import ProcedureTree
 
 __all__ = [
     "Where", "Slot", "TaskModel", "Primitive", "Macro", "CurvatureClass",
-    "CurvatureRules", "MatingEntry", "MatingTable", "MechanicalProperty", "Mate",
+    "CurvatureRules", "Fit", "MatingEntry", "MatingTable", "MechanicalProperty", "Mate",
     "MateResult", "SkeletonSection", "TEXT_FIELDS", "Gripper", "StepSkeleton", "Vocabulary", "KnowledgeBase",
 ]
 
@@ -275,14 +275,39 @@ class MatingEntry:
 
 @dataclass
 class MatingTable:
+    """The mating table (``surface_rules/mating_table.yaml``): its entries by
+    (manipulated, environment) class, and the fit by which two curved
+    surfaces count as of equal curvature."""
+
     entries: dict[tuple[str, str], MatingEntry]
     where: Where | None = None
+    fit: "Fit | None" = None
 
     def entry(self, manipulated: str, environment: str) -> MatingEntry:
         try:
             return self.entries[(manipulated, environment)]
         except KeyError:
             raise UnknownNameError(f"no mating-table entry for {manipulated}-{environment}") from None
+
+
+@dataclass(frozen=True)
+class Fit:
+    """When a convex and a concave surface are of one radius: the concave
+    one's radius exceeds the convex one's by at most ``radial_clearance`` (mm:
+    a shaft in a clearance bore), and they differ by at most
+    ``relative_tolerance`` of the larger either way."""
+
+    radial_clearance: float = 0.0
+    relative_tolerance: float = 0.02
+    fits: tuple[str, ...] = ()
+
+    def mates(self, convex_radius: float, concave_radius: float, mm_per_unit: float = 1.0) -> bool:
+        """Whether a convex surface of ``convex_radius`` mates a concave one of
+        ``concave_radius`` (both in the scene's unit)."""
+        gap = concave_radius - convex_radius
+        if abs(gap) <= self.relative_tolerance * max(convex_radius, concave_radius):
+            return True
+        return 0.0 <= gap <= self.radial_clearance / mm_per_unit
 
 
 @dataclass

@@ -27,7 +27,8 @@ import manifold3d as mf
 import numpy as np
 from scipy.spatial import cKDTree
 
-from ..tolerances import INTERVAL_EPS_DEG, RADIUS_RTOL
+from ..knowledge.model import Fit
+from ..tolerances import INTERVAL_EPS_DEG, RADIUS_RTOL, mm_per_unit
 from ..geometry.vectors import plane_basis_from_normal
 from .facets import in_triangles, on_facets
 from .torus_contacts import bar_in_groove, torus_on_round
@@ -38,9 +39,11 @@ __all__ = ["surface_contact", "cone_slant", "cone_radius", "FLAT_KINDS"]
 FLAT_KINDS = ("plane", "facet")
 
 
-def surface_contact(ms, es, mtri, etri, tol):
+def surface_contact(ms, es, mtri, etri, tol, fit=None):
     """The contact between manipulated surface ``ms`` and environment surface
-    ``es`` with triangles ``mtri``, ``etri`` (k, 3, 3), or None.
+    ``es`` with triangles ``mtri``, ``etri`` (k, 3, 3), or None. ``fit`` (a
+    :class:`~apo_kb.knowledge.model.Fit`, from the mating table) says when two
+    radii are one; by default within 2 percent.
 
     Returns
     -------
@@ -51,6 +54,7 @@ def surface_contact(ms, es, mtri, etri, tol):
     area : float
     """
     dt, at = tol.distance, tol.angle_deg
+    same = _same_radius(fit or DEFAULT_FIT, mm_per_unit(tol.unit))
     if ms.kind in FLAT_KINDS and es.kind in FLAT_KINDS:
         return _plane_plane(ms, es, mtri, etri, dt, at)
     if es.kind in FLAT_KINDS and ms.kind in ("cylinder", "sphere") and ms.convex:
@@ -71,13 +75,13 @@ def surface_contact(ms, es, mtri, etri, tol):
         return torus_on_round(ms, es, mtri, etri, dt, at, flip=True)
     found = None
     if ms.kind == "cylinder" and es.kind == "cylinder":
-        found = _cyl_cyl(ms, es, mtri, etri, dt, at)
+        found = _cyl_cyl(ms, es, mtri, etri, dt, at, same)
     elif ms.kind == "cone" and es.kind == "cone":
-        found = _cone_cone(ms, es, mtri, etri, dt, at)
+        found = _cone_cone(ms, es, mtri, etri, dt, at, same)
     elif ms.kind == "sphere" and es.kind == "sphere":
-        found = _sph_sph(ms, es, mtri, etri, dt)
+        found = _sph_sph(ms, es, mtri, etri, dt, same)
     elif ms.kind == "sphere" and es.kind == "cylinder" and ms.convex and not es.convex:
-        found = _ball_in_pipe(ms, es, etri, dt)
+        found = _ball_in_pipe(ms, es, etri, dt, same)
     if found is None and ms.kind in _ROUND and es.kind in _ROUND and (ms.convex or es.convex):
         found = _touching_rounds(ms, es, mtri, etri, dt, at)
     return found
@@ -264,8 +268,8 @@ def _coaxial(ms, es, dt, at) -> bool:
     return float(np.linalg.norm(d - (d @ am) * am)) <= dt
 
 
-def _cyl_cyl(ms, es, mtri, etri, dt, at):
-    if not _coaxial(ms, es, dt, at) or ms.convex == es.convex or not _equal_radius(ms, es):
+def _cyl_cyl(ms, es, mtri, etri, dt, at, same):
+    if not _coaxial(ms, es, dt, at) or ms.convex == es.convex or not same(ms, es):
         return None
     return _coaxial_overlap(ms, es, mtri, etri, dt)
 
@@ -283,7 +287,7 @@ def cone_radius(c, t: float, axis) -> float:
     return (rb + rt) / 2.0 + (rt - rb) / p["height"] * t
 
 
-def _cone_cone(ms, es, mtri, etri, dt, at):
+def _cone_cone(ms, es, mtri, etri, dt, at, same):
     """A cone in a conical seat: coaxial, one convex and one concave, the same
     slant and the same radius where their axial ranges overlap (the same apex)."""
     if not _coaxial(ms, es, dt, at) or ms.convex == es.convex:
@@ -298,8 +302,8 @@ def _cone_cone(ms, es, mtri, etri, dt, at):
     tm, te = _axial(mtri.reshape(-1, 3), p, ae), _axial(etri.reshape(-1, 3), p, ae)
     mid = (max(tm.min(), te.min()) + min(tm.max(), te.max())) / 2.0
     rm, re = cone_radius(ms, mid - float(d @ ae), ae), cone_radius(es, mid, ae)
-    # Radii equal within 2 percent, or within the tolerance across the slant (a radial gap g is g cos(slant)).
-    if abs(rm - re) > max(RADIUS_RTOL * max(rm, re), dt / math.cos(slant)):
+    # Radii of one fit, or within the tolerance across the slant (a radial gap g is g cos(slant)).
+    if not same.radii(rm, re, ms.convex) and abs(rm - re) > dt / math.cos(slant):
         return None
     return _coaxial_overlap(ms, es, mtri, etri, dt, slant=slant, radius=re)
 
@@ -386,9 +390,24 @@ def _intersect(xs, ys) -> list[tuple[float, float]]:
     return out
 
 
-def _equal_radius(a, b) -> bool:
-    ra, rb = a.params["radius"], b.params["radius"]
-    return abs(ra - rb) <= RADIUS_RTOL * max(ra, rb)
+#: The fit without a mating table: radii within 2 percent.
+DEFAULT_FIT = Fit(0.0, RADIUS_RTOL)
+
+
+class _same_radius:
+    """``same(a, b)``: whether surfaces ``a`` and ``b`` (one convex, one
+    concave) are of one radius by the fit; ``same.radii(ra, rb, a_convex)``
+    for radii measured elsewhere."""
+
+    def __init__(self, fit, mm: float):
+        self.fit, self.mm = fit, mm
+
+    def radii(self, ra: float, rb: float, a_convex: bool) -> bool:
+        convex, concave = (ra, rb) if a_convex else (rb, ra)
+        return self.fit.mates(convex, concave, self.mm)
+
+    def __call__(self, a, b) -> bool:
+        return self.radii(a.params["radius"], b.params["radius"], a.convex)
 
 
 def _cyl_normal(es, v):
@@ -399,10 +418,10 @@ def _cyl_normal(es, v):
     return radial if es.convex else -radial  # outward of the environment's solid
 
 
-def _sph_sph(ms, es, mtri, etri, dt):
+def _sph_sph(ms, es, mtri, etri, dt, same):
     if np.linalg.norm(ms.params["centre"] - es.params["centre"]) > dt:
         return None
-    if ms.convex == es.convex or not _equal_radius(ms, es):
+    if ms.convex == es.convex or not same(ms, es):
         return None
 
     def normal(v):
@@ -413,11 +432,11 @@ def _sph_sph(ms, es, mtri, etri, dt):
     return _curved_overlap(es, etri, mtri, dt, normal)
 
 
-def _ball_in_pipe(ms, es, etri, dt):
+def _ball_in_pipe(ms, es, etri, dt, same):
     axis, p = es.params["axis"], es.params["point"]
     c = ms.params["centre"]
     d = c - p
-    if np.linalg.norm(d - (d @ axis) * axis) > dt or not _equal_radius(ms, es):
+    if np.linalg.norm(d - (d @ axis) * axis) > dt or not same(ms, es):
         return None
     t = float(d @ axis)
     # Environment facets spanning the ball's cross-section touch it along a circle.

@@ -233,10 +233,11 @@ _SIMPLIFY_FROM = 4096
 
 def _pair_contacts(world, m, env, kb, cache: dict) -> list[Contact]:
     out = []
+    fit = None if kb.mating is None else kb.mating.fit
     for ms in m.world_surfaces:
         mtri = m.surface_triangles(ms.index)
         for es in env.world_surfaces:
-            c = surface_contact(ms, es, mtri, env.surface_triangles(es.index), world.tolerances)
+            c = surface_contact(ms, es, mtri, env.surface_triangles(es.index), world.tolerances, fit)
             if c is not None:
                 kind, normals, area = c
                 out.append(_describe(env.id, ms, es, kind, normals, area, kb))

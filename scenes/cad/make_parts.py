@@ -66,22 +66,39 @@ def write(name, solid, tolerances=(("coarse", 0.1), ("fine", 0.01))):
 
 def published_obj(stl: Path, out: Path, seed: int = 0) -> None:
     """The STL written as an exporter that splits vertices per face and leaves
-    T-junctions would: every triangle its own three vertices, and one in
-    twenty triangles split at the middle of an edge (the neighbour across it
-    is not)."""
+    T-junctions would: every triangle its own three vertices, and one in five
+    of the edges inside flat faces split at its middle on one side only (the
+    triangle across it is not), as where a face's boundary was subdivided and
+    its neighbour's was not. Only flat edges: a curved face's chord has its
+    middle off the surface, where no exporter puts a vertex."""
     import trimesh
 
     tm = trimesh.load(stl, force="mesh")
     rng = np.random.default_rng(seed)
+    # Edges inside planar faces of four triangles or more (a strip of a
+    # cylinder is a planar quad of two: the middle of its diagonal is off the
+    # cylinder).
+    in_face = np.zeros(len(tm.faces), dtype=bool)
+    for facet in tm.facets:
+        if len(facet) >= 4:
+            in_face[facet] = True
+    inner = (tm.face_adjacency_angles < np.radians(0.01)) & in_face[tm.face_adjacency].all(axis=1)
+    flat, edges = tm.face_adjacency[inner], tm.face_adjacency_edges[inner]
     v = tm.vertices[tm.faces].reshape(-1, 3)
     faces = np.arange(len(v)).reshape(-1, 3).tolist()
-    extra = []
-    for k in rng.choice(len(faces), size=len(faces) // 20, replace=False):
-        a, b, c = faces[k]
-        mid = (v[a] + v[b]) / 2.0
-        extra.append(mid)
+    extra, taken = [], set()
+    for k in rng.choice(len(flat), size=max(len(flat) // 5, 1), replace=False):
+        t = int(flat[k, 0])
+        if t in taken:
+            continue
+        taken.add(t)
+        ends = {int(x) for x in edges[k]}
+        corners = [int(x) for x in tm.faces[t]]
+        side = next(i for i in range(3) if {corners[i], corners[(i + 1) % 3]} == ends)
+        a, b, c = faces[t][side], faces[t][(side + 1) % 3], faces[t][(side + 2) % 3]
+        extra.append((v[a] + v[b]) / 2.0)
         m = len(v) + len(extra) - 1
-        faces[k] = [a, m, c]
+        faces[t] = [a, m, c]
         faces.append([m, b, c])
     v = np.vstack([v, np.asarray(extra).reshape(-1, 3)])
     with open(out, "w") as fh:
@@ -116,7 +133,7 @@ def main() -> int:
     for name, solid in parts().items():
         write(name, solid)
         print(f"wrote {name}")
-    for name in ("nut_m12", "bolt_m12", "peg_16", "plate_bore"):
+    for name in ("bolt_m8", "nut_m8", "peg_16", "plate_bore"):
         published_obj(PARTS / f"{name}_coarse.stl", PARTS / f"{name}_published.obj")
     return 0
 
