@@ -253,14 +253,13 @@ def _split_t_junctions(v, f, tol):
 
 
 def _drop_inner_walls(v, f, offset):
-    """Triangles at edges not shared by exactly two, with solid on both of
-    their sides: an inner wall left where two solids were fused (a thread's
-    segments end to end), whose two sides may be triangulated differently,
-    so no copy finds the other. Solid is where the generalized winding number
-    a little in front and behind is a quarter or more: one side of a lone
-    wall inside a solid reads a half, the outside of a real face nought.
-    Repeated while walls go: the second side of a wall is found once the
-    first has gone."""
+    """Triangles at edges shared by more than two with solid on both of
+    their sides and no step of the winding number across them: an inner wall
+    left where two solids were fused face to face (a thread's segments end to
+    end), whose two sides may be triangulated differently, so that no copy
+    finds the other. Solid is where the generalized winding number a little
+    in front and behind is a half or more; a real face steps it by one.
+    Repeated, with the triangles beside a wall gone and in its plane."""
     dropped = 0
     near = None                                   # triangles beside a wall gone, in its plane
     for _ in range(16):
@@ -280,7 +279,9 @@ def _drop_inner_walls(v, f, offset):
             break
         front = winding_numbers(tri, centre[at] + offset * n[at])
         back = winding_numbers(tri, centre[at] - offset * n[at])
-        inner = at[(front >= INSIDE) & (back >= INSIDE)]
+        # A face of a shell steps the winding number by one across it; two
+        # coincident faces of opposite sides (an inner wall) step it by nought.
+        inner = at[(front >= INSIDE) & (back >= INSIDE) & (np.abs(front - back) < 0.5)]
         if not len(inner):
             break
         # The wall goes on past its edges in its own plane: the triangles
@@ -304,7 +305,7 @@ def _drop_inner_walls(v, f, offset):
 
 
 #: A point is inside the solid where the winding number is at least this.
-INSIDE = 0.25
+INSIDE = 0.5
 
 
 def winding_numbers(triangles, points, chunk: int = 2_000_000) -> np.ndarray:

@@ -269,7 +269,7 @@ def _refined_axis(vertices, member, pieces, axis, point):
     """The axis (direction, point) that makes the pieces' vertices fit their
     lines and circles best (least squares over its tilt and offset; each
     piece's line or circle refitted at every step)."""
-    from scipy.optimize import least_squares  # only turned regions need it
+    from scipy.optimize import least_squares  # heavy to import (0.2 s); only turned regions need it
 
     e1, e2 = plane_basis_from_normal(axis)
     groups = [(vertices[(member >= a) & (member <= b)], kind) for a, b, kind in pieces]

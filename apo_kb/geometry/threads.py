@@ -91,7 +91,7 @@ def _axis_from_helices(verts, axis, point):
     """The axis refined on the thread's outermost and innermost vertices (the
     crest and root helices of a tessellated thread): least squares of their
     distances to the axis against one radius each."""
-    from scipy.optimize import least_squares  # only threads need it
+    from scipy.optimize import least_squares  # heavy to import (0.2 s); only threads need it
 
     e1, e2 = plane_basis_from_normal(axis)
     d = verts - point
