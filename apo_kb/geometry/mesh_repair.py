@@ -127,7 +127,7 @@ def repair_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray, MeshRepair]:
 def open_edges(faces) -> np.ndarray:
     """The edges (k, 2) that not exactly two triangles share (vertex indices)."""
     e = np.sort(np.asarray(faces)[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
-    u, c = np.unique(e, axis=0, return_counts=True)
+    u, c = unique_rows(e, return_counts=True)
     return u[c != 2]
 
 
@@ -141,6 +141,26 @@ def check_closed(vertices, faces, where: str, name: str) -> None:
     more = f" and {len(bad) - SHOWN_OPEN_EDGES} more" if len(bad) > SHOWN_OPEN_EDGES else ""
     raise InputError(f"{where}: expected a closed mesh (every edge shared by two triangles); {name} has "
                      f"{len(bad)} open edges after repair, at {shown}{more} (file units)")
+
+
+def unique_rows(a, **flags):
+    """``np.unique(a, axis=0, **flags)`` for rows of non-negative integers
+    (edges, triangles), each row packed into one integer first: sorting one
+    column of int64 is many times quicker than sorting rows."""
+    a = np.asarray(a, dtype=np.int64)
+    if a.ndim != 2 or not len(a):
+        return np.unique(a, axis=0, **flags)
+    base = int(a.max()) + 1
+    if base ** a.shape[1] >= 2 ** 62:
+        return np.unique(a, axis=0, **flags)
+    key = np.zeros(len(a), dtype=np.int64)
+    for k in range(a.shape[1]):
+        key = key * base + a[:, k]
+    out = np.unique(key, return_index=True, **{k: v for k, v in flags.items() if k != "return_index"})
+    first, rest = out[1], out[2:]
+    rows = a[first]
+    extra = ((first,) if flags.get("return_index") else ()) + tuple(rest)
+    return (rows, *extra) if extra else rows
 
 
 def _weld(v, f, tol):
@@ -182,7 +202,7 @@ def _drop_duplicates(f):
     # The winding: whether the permutation that sorts the corners is even.
     code = np.argsort(f, axis=1) @ np.array([9, 3, 1])
     even = np.isin(code, [0 * 9 + 1 * 3 + 2, 1 * 9 + 2 * 3 + 0, 2 * 9 + 0 * 3 + 1])
-    _, group, count = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    _, group, count = unique_rows(key, return_inverse=True, return_counts=True)
     group = group.ravel()
     keep = np.ones(len(f), dtype=bool)
     for g in np.flatnonzero(count > 1):
@@ -203,7 +223,7 @@ def _split_t_junctions(v, f, tol):
     for _ in range(64):  # each pass splits every edge at its nearest vertex
         e = f[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
         key = np.sort(e, axis=1)
-        u, inv, c = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+        u, inv, c = unique_rows(key, return_inverse=True, return_counts=True)
         inv = inv.ravel()
         odd = np.flatnonzero(c[inv] % 2 == 1)       # half-edges of edges one side lacks
         if not len(odd):
@@ -265,7 +285,7 @@ def _drop_inner_walls(v, f, offset):
     for _ in range(16):
         e = f[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
         key = np.sort(e, axis=1)
-        _, inv, c = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+        _, inv, c = unique_rows(key, return_inverse=True, return_counts=True)
         inv = inv.ravel()
         tri = v[f]
         n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
@@ -336,7 +356,7 @@ def _separate_sheets(v, f):
     fan."""
     e = f[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
     key = np.sort(e, axis=1)
-    u, inv, c = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    u, inv, c = unique_rows(key, return_inverse=True, return_counts=True)
     inv = inv.ravel()
     many = np.flatnonzero(c > 2)
     if not len(many):
@@ -396,7 +416,7 @@ def _close_small_holes(v, f):
     """Close each boundary loop of at most MAX_HOLE_EDGES edges by a fan from its first vertex."""
     e = f[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
     key = np.sort(e, axis=1)
-    _, inv, c = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    _, inv, c = unique_rows(key, return_inverse=True, return_counts=True)
     single = e[c[inv.ravel()] == 1]
     if not len(single):
         return f, 0

@@ -68,12 +68,9 @@ def recover_surfaces(tm, name=None, rtol: float = 0.002):
     surfaces : list of GlobalSurface
     surf_of_tri : (m,) int
     """
-    import trimesh  # heavy; only mesh files need it
-
     size = float(np.linalg.norm(np.ptp(tm.vertices, axis=0)))
     tol = FitTolerance(rtol=rtol, atol=max(2e-5 * size, 1e-9))
-    n_faces = len(tm.faces)
-    surf_of_tri = -np.ones(n_faces, dtype=int)
+    surf_of_tri = -np.ones(len(tm.faces), dtype=int)
     surfaces: list[GlobalSurface] = []
 
     def add(surface, faces):
@@ -82,30 +79,7 @@ def recover_surfaces(tm, name=None, rtol: float = 0.002):
             surface = replace(surface, name=name)
         surfaces.append(surface)
 
-    adj = tm.face_adjacency
-    smooth = adj[tm.face_adjacency_angles < math.radians(SMOOTH_DEG)]
-    swept, leftover = [], []
-    for g in trimesh.graph.connected_components(smooth, nodes=np.arange(n_faces), min_len=1):
-        g = np.asarray(g)
-        patch = Patch.of(tm, g)
-        fit = fit_plane(patch, tol) or (fit_round(patch, tol) if len(g) >= 4 else None)
-        if fit is not None:
-            add(fit, g)
-            continue
-        motion = fit_screw_motion(patch.centres, patch.normals, patch.areas) if len(g) >= 4 else None
-        if motion is None or motion.residual > TURNED_RMS:
-            leftover.append(g)
-            continue
-        if abs(motion.pitch) > HELICAL_PITCH * size and motion.unique:
-            (swept if motion.residual <= SWEPT_RMS else leftover).append(g)
-            continue
-        pieces = _split_revolution(tm, g, motion, smooth, tol)
-        for faces, fit in pieces:
-            add(fit, faces)
-        if pieces:
-            rest = np.setdiff1d(g, np.concatenate([f for f, _ in pieces]))
-            if len(rest):
-                leftover.append(rest)
+    swept, leftover = _fit_regions(tm, tol, size, add)
     for faces, fit in _threads(tm, swept, leftover, surf_of_tri, surfaces, tol, size):
         fit = replace(fit, name=f"{name}.thread" if name else "thread")
         surf_of_tri[faces] = len(surfaces)
@@ -125,11 +99,43 @@ def recover_surfaces(tm, name=None, rtol: float = 0.002):
     remap = -np.ones(len(surfaces), dtype=int)
     remap[used] = np.arange(len(used))
     surfaces, surf_of_tri = [surfaces[k] for k in used], remap[surf_of_tri]
-    log.info("mesh %s: %d triangles -> %d surfaces (%s)", name or "", n_faces, len(surfaces),
+    log.info("mesh %s: %d triangles -> %d surfaces (%s)", name or "", len(tm.faces), len(surfaces),
              ", ".join(f"{k} {sum(s.kind == k for s in surfaces)}"
                        for k in ("plane", "cylinder", "cone", "sphere", "torus", "facet")
                        if any(s.kind == k for s in surfaces)))
     return surfaces, surf_of_tri
+
+
+def _fit_regions(tm, tol, size, add):
+    """Each smooth region fitted whole, or cut along its profile when a
+    rotation sweeps it; ``add(surface, faces)`` takes each surface found.
+    Returns the helical regions and those that fit nothing (lists of faces),
+    for the threads."""
+    import trimesh  # heavy; only mesh files need it
+
+    smooth = tm.face_adjacency[tm.face_adjacency_angles < math.radians(SMOOTH_DEG)]
+    swept, leftover = [], []
+    for g in trimesh.graph.connected_components(smooth, nodes=np.arange(len(tm.faces)), min_len=1):
+        g = np.asarray(g)
+        patch = Patch.of(tm, g)
+        fit = fit_plane(patch, tol) or (fit_round(patch, tol) if len(g) >= 4 else None)
+        if fit is not None:
+            add(fit, g)
+            continue
+        motion = fit_screw_motion(patch.centres, patch.normals, patch.areas) if len(g) >= 4 else None
+        if motion is None or motion.residual > TURNED_RMS:
+            leftover.append(g)
+            continue
+        if abs(motion.pitch) > HELICAL_PITCH * size and motion.unique:
+            (swept if motion.residual <= SWEPT_RMS else leftover).append(g)
+            continue
+        pieces = _split_revolution(tm, g, motion, tol)
+        for faces, fit in pieces:
+            add(fit, faces)
+        rest = np.setdiff1d(g, np.concatenate([f for f, _ in pieces])) if pieces else g
+        if len(rest):
+            leftover.append(rest)
+    return swept, leftover
 
 
 def _components(faces, pairs, n_faces):
@@ -145,10 +151,9 @@ def _components(faces, pairs, n_faces):
     return [faces[order[bounds[k]:bounds[k + 1]]] for k in range(count)], local, label
 
 
-def _split_revolution(tm, g, motion, smooth, tol):
+def _split_revolution(tm, g, motion, tol):
     """The faces of a smooth region swept by a rotation, cut along its profile
     (:func:`~apo_kb.geometry.profiles.cut_profile`): (faces, surface) pairs."""
-    del smooth
     pieces = cut_profile(tm.vertices, tm.faces[g], tm.face_normals[g], motion.axis, motion.point, tol)
     return [(g[p.faces], p.surface) for p in pieces]
 

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..geometry.bvh import collision_object_of
+
 __all__ = ["gripper_parts", "gripper_parts_tcp", "blocking"]
 
 
@@ -36,15 +38,29 @@ def gripper_parts_tcp(gripper, opening: float, scale: float = 1.0) -> list[np.nd
 
 
 def blocking(world, sweep, exclude=()) -> list[str]:
-    """The objects of ``world`` (but ``exclude``) that ``sweep`` cuts into."""
+    """The objects of ``world`` (but ``exclude``) that ``sweep`` cuts into:
+    their overlap's volume is more than the cube of the distance tolerance.
+    Bounding boxes, then the two surfaces' bounding-volume trees, rule out
+    most first; a sweep whose surface meets none of an object's triangles
+    cuts into it only when it lies inside it whole (or it inside the sweep),
+    which the boolean below still decides."""
+    import fcl  # about 5 MB of C++, heavy: ``import apo_kb`` must not pay for it
+
     lo, hi = np.asarray(sweep.bounding_box()).reshape(2, 3)
     eps = world.tolerances.distance ** 3
-    out = []
+    out, mine = [], None
     for other in world.objects.values():
         if other.id in exclude:
             continue
         box = other.aabb
         if (box[0] > hi).any() or (box[1] < lo).any():
+            continue
+        if mine is None:
+            mesh = sweep.to_mesh64()
+            mine = collision_object_of(np.asarray(mesh.vert_properties)[:, :3], np.asarray(mesh.tri_verts))
+        inside = ((box[0] <= lo).all() and (box[1] >= hi).all()) or ((lo <= box[0]).all() and (hi >= box[1]).all())
+        if not inside and not fcl.collide(mine, other.collision_model, fcl.CollisionRequest(),
+                                          fcl.CollisionResult()):
             continue
         if (sweep ^ other.solid).volume() > eps:
             out.append(other.id)

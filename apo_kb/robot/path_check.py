@@ -34,6 +34,7 @@ import numpy as np
 
 from ..errors import PlanningError
 from ..tolerances import mm_per_unit
+from ..geometry.bvh import bvh_model
 from .collisions import gripper_parts_tcp
 from .waypoints import helix
 
@@ -175,10 +176,10 @@ class PathScene:
         self.ends_on = {c.environment for c in step.end.contacts}
         self.place_sections = {a.model.id for a in step.arcs}
         self.objects = {o.id: o for o in step.after.objects.values()}
-        self.placed = {oid: fcl.CollisionObject(_bvh(fcl, o.world_vertices, o.body.triangles), fcl.Transform())
+        self.placed = {oid: fcl.CollisionObject(bvh_model(o.world_vertices, o.body.triangles), fcl.Transform())
                        for oid, o in self.objects.items() if oid != step.manipulated}
         part = step.after.objects[step.manipulated]
-        self.part = fcl.CollisionObject(_bvh(fcl, part.body.vertices, part.body.triangles), fcl.Transform())
+        self.part = fcl.CollisionObject(bvh_model(part.body.vertices, part.body.triangles), fcl.Transform())
         self.part_world = step.before.objects[step.manipulated]
         self.part_corners = part.body.corners
         self.ids = sorted(self.placed)
@@ -236,6 +237,24 @@ class PathScene:
                         return out
         return out
 
+    def gripper_touches(self, tcp) -> bool:
+        """Whether the gripper's boxes at TCP pose ``tcp`` (4, 4) may meet a
+        placed object: a box's surface meets one's triangles, or a box lies
+        within one's bounding box (inside a solid no surface meets). False
+        means nothing is cut into, without a boolean."""
+        fcl = self.fcl
+        world = self.box_corners @ tcp[:3, :3].T + tcp[:3, 3]               # (boxes, 8, 3)
+        lo, hi = world.min(axis=1), world.max(axis=1)
+        near = _overlaps(lo[None], hi[None], self.lows, self.highs, 0.0)[0]  # (boxes, objects)
+        for b, j in zip(*np.nonzero(near)):
+            if (lo[b] >= self.lows[j]).all() and (hi[b] <= self.highs[j]).all():
+                return True
+            _, centre, box = self.boxes[b]
+            box.setTransform(fcl.Transform(tcp[:3, :3], tcp[:3, :3] @ centre + tcp[:3, 3]))
+            if fcl.collide(box, self.placed[self.ids[j]], self.request, fcl.CollisionResult()):
+                return True
+        return False
+
     def _part_collisions(self, poses, allowed) -> list:
         """``(sample, part id, obstacle, depth)`` of the carried part at
         ``poses`` (n, 4, 4) against the placed objects but ``allowed``."""
@@ -273,14 +292,6 @@ def _overlaps(lo, hi, lows, highs, margin) -> np.ndarray:
     boxes ``lows``-``highs`` (m, 3): (n, b, m) bool."""
     apart = (lows[None, None] > hi[:, :, None] + margin) | (highs[None, None] < lo[:, :, None] - margin)
     return ~apart.any(axis=3)
-
-
-def _bvh(fcl, vertices, triangles):
-    m = fcl.BVHModel()
-    m.beginModel(len(vertices), len(triangles))
-    m.addSubModel(np.ascontiguousarray(vertices, dtype=np.float64), np.ascontiguousarray(triangles, dtype=np.int32))
-    m.endModel()
-    return m
 
 
 def _depth(a, b) -> float:

@@ -320,6 +320,8 @@ class _Helix:
         return t
 
     def _free(self, tcp) -> bool:
+        if not self.paths.gripper_touches(tcp):  # no box meets anything: nothing to cut into
+            return True
         g = self._solid(self.gripper, self.opening, tcp, self.scale)
         return not self._blocking(self.step.after, g, exclude=(self.step.manipulated,))
 

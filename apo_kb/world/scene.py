@@ -18,6 +18,7 @@ import numpy as np
 from ..errors import InputError, RecognitionError
 from ..geometry.poses import rotation_angle_deg
 from ..geometry.bodies import Body, GlobalSurface
+from ..geometry.bvh import collision_object_of
 from ..tolerances import Tolerances
 
 __all__ = ["Grasp", "SceneObject", "World", "manipulated_between"]
@@ -51,7 +52,7 @@ class Grasp:
         return f"Grasp({self.name or 'unnamed'} at ({p}))"
 
 
-_POSE_CACHES = ("aabb", "world_vertices", "world_surfaces", "solid")
+_POSE_CACHES = ("aabb", "world_vertices", "world_surfaces", "solid", "collision_model")
 
 
 class SceneObject:
@@ -144,6 +145,14 @@ class SceneObject:
             return origin.aabb
         w = self.body.corners @ self._object2world[:3, :3].T + self._object2world[:3, 3]
         return np.array([w.min(axis=0), w.max(axis=0)])
+
+    @functools.cached_property
+    def collision_model(self):
+        """The object as a python-fcl collision object in the world frame (a
+        bounding-volume tree of its triangles), for quick rejections."""
+        if (origin := self._same_pose_origin()) is not None:
+            return origin.collision_model
+        return collision_object_of(self.world_vertices, self.body.triangles)
 
     @functools.cached_property
     def solid(self):
