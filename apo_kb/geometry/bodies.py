@@ -137,9 +137,20 @@ class Body:
         lo, hi = self.vertices.min(axis=0), self.vertices.max(axis=0)
         return np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
 
+    @functools.cached_property
+    def triangles_by_surface(self) -> tuple[np.ndarray, np.ndarray]:
+        """(order (m,), starts (s + 1,)): the triangles of surface ``k`` are
+        ``triangles[order[starts[k]:starts[k + 1]]]``, in their own order
+        (found once: a part of thousands of surfaces is not scanned again for
+        each)."""
+        order = np.argsort(self.tri_surface, kind="stable")
+        starts = np.searchsorted(self.tri_surface[order], np.arange(len(self.surfaces) + 1))
+        return order, starts
+
     def surface_triangles(self, index: int) -> np.ndarray:
         """Vertex indices (k, 3) of the triangles of global surface ``index``."""
-        return self.triangles[self.tri_surface == index]
+        order, starts = self.triangles_by_surface
+        return self.triangles[order[starts[index]:starts[index + 1]]]
 
     def __repr__(self) -> str:
         return (f"Body({len(self.vertices)} vertices, {len(self.triangles)} triangles, "

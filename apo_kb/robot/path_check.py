@@ -176,8 +176,7 @@ class PathScene:
         self.ends_on = {c.environment for c in step.end.contacts}
         self.place_sections = {a.model.id for a in step.arcs}
         self.objects = {o.id: o for o in step.after.objects.values()}
-        self.placed = {oid: fcl.CollisionObject(bvh_model(o.world_vertices, o.body.triangles), fcl.Transform())
-                       for oid, o in self.objects.items() if oid != step.manipulated}
+        self.placed = {oid: o.collision_model for oid, o in self.objects.items() if oid != step.manipulated}
         part = step.after.objects[step.manipulated]
         self.part = fcl.CollisionObject(bvh_model(part.body.vertices, part.body.triangles), fcl.Transform())
         self.part_world = step.before.objects[step.manipulated]

@@ -234,9 +234,18 @@ _SIMPLIFY_FROM = 4096
 def _pair_contacts(world, m, env, kb, cache: dict) -> list[Contact]:
     out = []
     fit = None if kb.mating is None else kb.mating.fit
+    # Only surfaces whose boxes come within the distance tolerance can touch:
+    # one vectorised test a manipulated surface, not a test a pair.
+    dt = world.tolerances.distance
+    mbox, ebox = m.surface_boxes, env.surface_boxes
     for ms in m.world_surfaces:
+        lo, hi = mbox[ms.index]
+        near = np.flatnonzero(((ebox[:, 0] <= hi + dt) & (ebox[:, 1] >= lo - dt)).all(axis=1))
+        if not len(near):
+            continue
         mtri = m.surface_triangles(ms.index)
-        for es in env.world_surfaces:
+        for k in near:
+            es = env.world_surfaces[k]
             c = surface_contact(ms, es, mtri, env.surface_triangles(es.index), world.tolerances, fit)
             if c is not None:
                 kind, normals, area = c

@@ -52,7 +52,7 @@ class Grasp:
         return f"Grasp({self.name or 'unnamed'} at ({p}))"
 
 
-_POSE_CACHES = ("aabb", "world_vertices", "world_surfaces", "solid", "collision_model")
+_POSE_CACHES = ("aabb", "world_vertices", "world_surfaces", "solid", "collision_model", "surface_boxes")
 
 
 class SceneObject:
@@ -145,6 +145,22 @@ class SceneObject:
             return origin.aabb
         w = self.body.corners @ self._object2world[:3, :3].T + self._object2world[:3, 3]
         return np.array([w.min(axis=0), w.max(axis=0)])
+
+    @functools.cached_property
+    def surface_boxes(self) -> np.ndarray:
+        """World-frame bounding box (s, 2, 3) of each global surface's
+        triangles (a surface of none: an empty box, from +inf to -inf)."""
+        if (origin := self._same_pose_origin()) is not None:
+            return origin.surface_boxes
+        order, starts = self.body.triangles_by_surface
+        tri = self.world_vertices[self.body.triangles[order]]            # (m, 3, 3)
+        out = np.empty((len(self.body.surfaces), 2, 3))
+        out[:, 0], out[:, 1] = np.inf, -np.inf
+        full = np.flatnonzero(starts[1:] > starts[:-1])
+        if len(full):
+            out[full, 0] = np.minimum.reduceat(tri.min(axis=1), starts[full], axis=0)
+            out[full, 1] = np.maximum.reduceat(tri.max(axis=1), starts[full], axis=0)
+        return out
 
     @functools.cached_property
     def collision_model(self):
