@@ -12,7 +12,9 @@ to 0.0005 mm (1.4k to 42k triangles the nut, 3.2k to 107k the bolt). For each:
 * run: ``apo-kb run`` of the two-state demonstration in a child process: its
   CPU time (user + system) and peak resident memory.
 
-Medians of ``--repeat`` runs (load, contacts). Needs build123d and bd_warehouse
+And scenes/cad/gear_on_shaft, whose involute teeth stay facets (1,500 to 2,200
+surfaces): contacts pruned against every pair. Medians of ``--repeat`` runs
+(load, contacts). Needs build123d and bd_warehouse
 to export the parts: ``.venv/bin/pip install -e '.[cad]'``.
 
 Run: OPENBLAS_NUM_THREADS=1 .venv/bin/python bench/bench_cad.py [--repeat 3] [--finest 0.0005]
@@ -106,6 +108,29 @@ def child_run(demo: Path, out: Path) -> tuple[float, float]:
     return float(cpu_s), float(mb)
 
 
+def gear_on_shaft(kb, repeat):
+    """scenes/cad/gear_on_shaft at both shipped tessellations: its involute
+    teeth stay facets (1,500 to 2,200 surfaces), where comparing surfaces only
+    near each other matters."""
+    from apo_kb import contacts, load_scene
+
+    out = []
+    for tag in ("coarse", "fine"):
+        text = (CAD / "gear_on_shaft.yaml").read_text().replace("gear_m2z24_coarse", f"gear_m2z24_{tag}")
+        scene = CAD / f".bench_gear_{tag}.yaml"
+        scene.write_text(text)
+        try:
+            world = load_scene(scene, kb)
+            p, report = cpu(contacts, repeat, lambda: load_scene(scene, kb))
+            r, ref = cpu(contacts, repeat, lambda: every_pair(load_scene(scene, kb)))
+        finally:
+            scene.unlink()
+        gear = world.objects["gear"].body
+        out.append((tag, len(gear.triangles), len(gear.surfaces), p, r,
+                    [c.pair for c in report.contacts] == [c.pair for c in ref.contacts]))
+    return out
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3)
@@ -137,11 +162,16 @@ def main() -> int:
     for tol, nt, bt, ns, bs, load_s, p, r, same, rel, run_s, peak in rows:
         print(f"| {tol:g} | {nt:,} | {bt:,} | {ns} + {bs} | {load_s:.2f} | {p:.3f} | "
               f"{r:.3f} | {'yes' if same else 'NO'} | {rel} | {run_s:.2f} | {peak:.0f} |")
+    gear_rows = gear_on_shaft(kb, args.repeat)
+    print("\n| gear on shaft | gear tris | surfaces | contacts s | all pairs s | ratio | same |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: | --- |")
+    for tag, tris, surfaces, p, r, same in gear_rows:
+        print(f"| {tag} | {tris:,} | {surfaces} | {p:.3f} | {r:.3f} | {r / p:.1f} | {'yes' if same else 'NO'} |")
     first, last = rows[0], rows[-1]
     grow = (last[1] + last[2]) / (first[1] + first[2])
     print(f"\ntriangles x{grow:.1f} from the coarsest to the finest: load x{last[5] / first[5]:.1f}, "
           f"contacts x{last[6] / first[6]:.1f}, run x{last[10] / first[10]:.1f}")
-    return 0 if all(r[8] for r in rows) else 1
+    return 0 if all(r[8] for r in rows) and all(g[5] for g in gear_rows) else 1
 
 
 if __name__ == "__main__":

@@ -24,7 +24,7 @@ import numpy as np
 from ..errors import InputError
 from ..geometry.vectors import plane_basis_from_normal
 
-__all__ = ["convex_pieces", "shrunk_hull", "BodyMap", "add_world"]
+__all__ = ["convex_pieces", "shrunk_hull", "BodyMap", "add_world", "simulated_mesh"]
 
 log = logging.getLogger("apo_kb.simulation")
 
@@ -37,6 +37,8 @@ TORUS_HULL_GAP_MM = 0.01
 PART_MARGIN_MM = 0.5
 #: A piece counts as convex when its hull is at most this much larger in volume.
 _CONVEX_SLACK = 1e-6
+#: How far past a modelled thread's extremes its band is cut or filled (mm).
+THREAD_SLACK_MM = 0.05
 #: A face plane cuts a piece when vertices lie this far (times the mesh's size) on both sides.
 _CUT_TOLERANCE = 1e-5
 #: Pieces smaller than this share of the solid's volume are numerical slivers of a cut.
@@ -326,9 +328,56 @@ class BodyMap:
         return t
 
 
+def simulated_mesh(body) -> tuple[np.ndarray, np.ndarray]:
+    """The body's vertices (n, 3) and triangles (m, 3) as the simulation takes
+    them: a modelled thread (a surface with ``params['thread']``) is simulated
+    as what it is, a plain cylinder of its nominal radius that the screw's
+    regrasps drive along the helix, as for a stated thread. A bolt's thread
+    is cut back and filled to that cylinder; a nut's is filled and bored to
+    it. Bodies without a thread come back as they are."""
+    threads = [s for s in body.surfaces if "thread" in s.params]
+    if not threads:
+        return body.vertices, body.triangles
+    import manifold3d as mf
+
+    solid = _solid(body.vertices, body.triangles)
+    for srf in threads:
+        t = srf.params["thread"]
+        place = np.eye(4)
+        place[:3, :3] = _frame_of(srf.params["axis"])
+        place[:3, 3] = srf.params["point"]
+        inner = max(t["minor_diameter"] / 2.0 - THREAD_SLACK_MM, 1e-3)
+        outer = t["major_diameter"] / 2.0 + THREAD_SLACK_MM
+        r, h = srf.params["radius"], t["length"]
+
+        def cylinder(radius, height):
+            return mf.Manifold.cylinder(height, radius, radius, 128, True).transform(place[:3, :])
+
+        band = cylinder(outer, h) - cylinder(inner, 2 * h)
+        if srf.convex:                     # a bolt: the thread's band becomes the cylinder
+            solid = (solid - band) + (cylinder(r, h) - cylinder(inner, 2 * h))
+        else:                              # a nut: the band filled, the cylinder bored
+            solid = (solid + band) - cylinder(r, h + 2 * THREAD_SLACK_MM)
+    mesh = solid.to_mesh()
+    return np.asarray(mesh.vert_properties, dtype=float)[:, :3], np.asarray(mesh.tri_verts, dtype=np.int64)
+
+
+def _frame_of(axis) -> np.ndarray:
+    """A rotation (3, 3) taking +z to ``axis``."""
+    from ..geometry.vectors import plane_basis_from_normal
+    e1, e2 = plane_basis_from_normal(axis)
+    return np.stack([e1, e2, np.asarray(axis, float)], axis=1)
+
+
+def _placed(solid, t):
+    """A manifold3d solid moved by the 4x4 transform ``t``."""
+    return solid.transform(t[:3, :].tolist())
+
+
 def _static(p, client, obj, scale, colour):
-    v = (obj.body.vertices * scale).tolist()
-    idx = obj.body.triangles.reshape(-1).tolist()
+    vertices, triangles = simulated_mesh(obj.body)
+    v = (vertices * scale).tolist()
+    idx = triangles.reshape(-1).tolist()
     col = p.createCollisionShape(p.GEOM_MESH, vertices=v, indices=idx,
                                  flags=p.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=client)
     vis = p.createVisualShape(p.GEOM_MESH, vertices=v, indices=idx, rgbaColor=colour, physicsClientId=client)
@@ -367,7 +416,8 @@ def add_world(p, client, world, cell, workdir) -> BodyMap:
             col, vis = _static(p, client, obj, scale, colour)
             centre, m = np.zeros(3), 0.0
         else:
-            solid = _solid(obj.body.vertices, obj.body.triangles)
+            verts, tris = simulated_mesh(obj.body)
+            solid = _solid(verts, tris)
             volume = solid.volume()
             if volume <= 0:
                 raise InputError(f"{obj.where}: expected a closed solid for {obj.id} to simulate; found no volume")
@@ -375,16 +425,16 @@ def add_world(p, client, world, cell, workdir) -> BodyMap:
             centre = _centroid(np.asarray(props.vert_properties)[:, :3], np.asarray(props.tri_verts))
             # each piece is pulled in by the clearance and by the margin pybullet pads it with
             clearance = (cell.clearance_mm + PART_MARGIN_MM) / 1000.0 / scale
-            surface = surface_planes(obj.body.vertices - centre, obj.body.triangles)
+            surface = surface_planes(verts - centre, tris)
             # a torus is cut into sectors whose hulls bridge its saddle side by hundredths of a millimetre
             gap = TORUS_HULL_GAP_MM / 1000.0 / scale if any(srf.kind == "torus" for srf in obj.body.surfaces) else 0.0
             pieces = [shrunk_hull(q - centre, clearance, surface) * scale
-                      for q in convex_pieces(obj.body.vertices, obj.body.triangles, gap=gap,
+                      for q in convex_pieces(verts, tris, gap=gap,
                                              extra_planes=feature_planes(obj.body.surfaces, 2.0 * clearance, obj.body))]
             col = p.createCollisionShape(p.GEOM_MESH, fileName=_pieces_obj(pieces, workdir, obj.id),
                                          physicsClientId=client)
-            v = ((obj.body.vertices - centre) * scale).tolist()
-            vis = p.createVisualShape(p.GEOM_MESH, vertices=v, indices=obj.body.triangles.reshape(-1).tolist(),
+            v = ((verts - centre) * scale).tolist()
+            vis = p.createVisualShape(p.GEOM_MESH, vertices=v, indices=tris.reshape(-1).tolist(),
                                       rgbaColor=colour, physicsClientId=client)
             # pybullet's solver loses a few grams squeezed by 70 N: a floor on the mass
             m = max(cell.density * volume * scale ** 3, cell.min_mass_kg)

@@ -51,6 +51,16 @@ def parts():
     out["block_blind_hole"] = chamfer(block.edges().filter_by(GeomType.CIRCLE).group_by(Axis.Z)[-1], 0.5)
     pin = Pos(0, 0, 12) * Cylinder(4.99, 24)
     out["dowel_10"] = chamfer(pin.edges(), 0.5)
+    # A spur gear (module 2, 24 teeth, 10 mm wide) with a 12.1 mm bore, and a
+    # 12 mm shaft standing in a base plate: the bore slides 10 mm down the shaft.
+    from bd_warehouse.gear import SpurGear
+
+    gear = SpurGear(module=2, tooth_count=24, pressure_angle=20, thickness=10, root_fillet=0.5)
+    gear = Pos(0, 0, 5) * gear - Pos(0, 0, 5) * Cylinder(6.05, 12)
+    out["gear_m2z24"] = chamfer(gear.edges().filter_by(GeomType.CIRCLE).group_by(Axis.Z)[-1]
+                                .filter_by(lambda e: e.radius < 7), 0.5)
+    base = Pos(0, 0, 5) * Box(50, 50, 10) + Pos(0, 0, 30) * Cylinder(6.0, 40)
+    out["shaft_12"] = chamfer(base.edges().filter_by(GeomType.CIRCLE).group_by(Axis.Z)[-1], 0.5)
     return out
 
 

@@ -3,6 +3,7 @@
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from apo_kb import contacts, load_kb, load_scene, recognize_sequence
@@ -19,6 +20,7 @@ EXPECTED = {
     "peg_through_plate": ("peg", "3d-h", ["s-to-e", "e-to-h"]),
     "peg_through_plate_published": ("peg", "3d-h", ["s-to-e", "e-to-h"]),
     "dowel_in_blind_hole": ("dowel", "3d-h", ["s-to-e", "e-to-h"]),
+    "gear_on_shaft": ("gear", "3d-h", ["s-to-e", "e-to-h"]),
 }
 
 
@@ -98,3 +100,30 @@ def test_the_fit_of_the_mating_table(convex, concave, mates):
     fit = load_kb().mating.fit
     assert fit == Fit(0.3, 0.02, fit.fits) and "H7/g6 sliding" in fit.fits
     assert fit.mates(convex, concave) is mates
+
+
+def test_a_modelled_thread_is_simulated_as_its_cylinder():
+    """The nut's thread filled and bored to its nominal radius, the bolt's cut
+    and filled to it: convex pieces slide along them as along a stated thread."""
+    import trimesh
+    from apo_kb.simulation.bodies import simulated_mesh
+
+    world = load_scene(CAD / "nut_m8_on_bolt.yaml")
+    for oid in ("nut", "bolt"):
+        body = world.objects[oid].body
+        (thread,) = [s for s in body.surfaces if "thread" in s.params]
+        v, f = simulated_mesh(body)
+        assert trimesh.Trimesh(v, f).volume > 0
+        axis, point, r = thread.params["axis"], thread.params["point"], thread.params["radius"]
+        t = thread.params["thread"]
+        d = v - point
+        along = d @ axis
+        rho = np.linalg.norm(d - np.outer(along, axis), axis=1)
+        inside = np.abs(along) < t["length"] / 2 - 0.1
+        assert (np.abs(rho - r) < 1e-3).sum() >= 128             # the cylinder's rings
+        # no crest or root of the thread is left between the cylinder and them
+        if thread.convex:
+            left = inside & (rho > r + 0.01) & (rho < t["major_diameter"] / 2 + 0.01)
+        else:
+            left = inside & (rho > t["minor_diameter"] / 2 - 0.01) & (rho < r - 0.01)
+        assert not left.any()
