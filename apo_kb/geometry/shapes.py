@@ -29,6 +29,7 @@ import numpy as np
 
 from ..errors import InputError
 from .bodies import Body, GlobalSurface
+from .brep import surfaces_of_brep
 from .mesh_repair import check_closed, repair_mesh
 from .mesh_surfaces import recover_surfaces
 from ..tolerances import MAX_COORDINATE as MAX_EXTENT
@@ -95,10 +96,10 @@ class _Builder:
         local = transform_from_pose(node.get("pose"))
         name = node.get("name")
         ops = [k for k in ("union", "difference", "intersection") if k in node]
-        prims = [k for k in ("box", "cylinder", "sphere", "cone", "torus", "mesh") if k in node]
+        prims = [k for k in ("box", "cylinder", "sphere", "cone", "torus", "mesh", "step") if k in node]
         if len(ops) + len(prims) != 1:
             found = ", ".join(ops + prims) or "none"
-            raise InputError(f"{where}: expected exactly one of box, cylinder, sphere, cone, torus, mesh, "
+            raise InputError(f"{where}: expected exactly one of box, cylinder, sphere, cone, torus, mesh, step, "
                              f"union, difference, intersection; found {found}")
         if ops:
             op = ops[0]
@@ -235,9 +236,40 @@ class _Builder:
         # Already tagged: the triangles are the file's own, in its order.
         return mf.Manifold(mf.Mesh64(v, t, face_id=face_id)), None
 
+    def _step(self, spec, where, name):
+        """A STEP file's part: its analytic faces exact, its B-spline faces the mesh way."""
+        file = str(_get(spec, "file", where + ".step"))
+        if self.mesh_loader is None:
+            raise InputError(f"{where}.step.file: this shape names a STEP file ({file}) but no file "
+                             f"loader was given; load the scene through apo_kb.load_scene")
+        brep = self.mesh_loader(file, f"{where}.step.file", step=True)
+        scale = _positive(spec.get("scale", 1.0), f"{where}.step.scale")
+        if scale != 1.0:
+            brep = replace(brep, vertices=brep.vertices * scale,
+                           faces=tuple(_scaled_equation(f, scale) for f in brep.faces))
+        v, t, surfaces, surf_of_tri, repair = surfaces_of_brep(brep, name)
+        check_closed(v, t, f"{where}.step.file", file)
+        if repair.changed:
+            log.info("%s: %s tessellation closed: %s", where, file, repair.describe())
+        first = self.add_surfaces(surfaces)
+        face_id = (surf_of_tri + first).astype(np.uint64)
+        return mf.Manifold(mf.Mesh64(np.ascontiguousarray(v, dtype=np.float64), np.ascontiguousarray(t, dtype=np.uint64),
+                                     face_id=face_id)), None
 
 
 
+
+
+
+def _scaled_equation(face, k):
+    out = dict(face)
+    for key in ("point", "centre"):
+        if key in out:
+            out[key] = np.asarray(out[key]) * k
+    for key in ("radius", "ref_radius", "major", "minor"):
+        if key in out:
+            out[key] = out[key] * k
+    return out
 
 
 def _round_surfaces(kind, side_params, h, name):
