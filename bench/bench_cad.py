@@ -7,8 +7,9 @@ to 0.0005 mm (1.4k to 42k triangles the nut, 3.2k to 107k the bolt). For each:
 * load: both parts read, repaired and their surfaces recovered (CPU seconds);
 * contacts: ``apo_kb.contacts`` on the nut on its bolt, surfaces compared only
   where their bounding boxes come within the distance tolerance, against the
-  reference in the same run: every surface pair compared (the boxes made
-  infinite), which must find the same contacts;
+  reference in the same run: every surface pair compared and each surface's
+  triangles found by scanning the body's (as before), which must find the
+  same contacts;
 * run: ``apo-kb run`` of the two-state demonstration in a child process: its
   CPU time (user + system) and peak resident memory.
 
@@ -75,13 +76,29 @@ def cpu(fn, repeat, setup=lambda: None):
     return statistics.median(times), result
 
 
+class Rescanning:
+    """A body's triangles found by scanning all of them for each surface, as
+    before the index (Body.triangles_by_surface): the reference's."""
+
+    def __init__(self, body):
+        self.body = body
+
+    def __getattr__(self, name):
+        return getattr(self.body, name)
+
+    def surface_triangles(self, index):
+        return self.body.triangles[self.body.tri_surface == index]
+
+
 def every_pair(world):
-    """The world with every surface pair to be compared: each surface's box
-    made infinite (the reference)."""
+    """The world as contacts were found before: every surface pair compared
+    (each surface's box made infinite) and each surface's triangles found by
+    scanning the body's (the reference)."""
     for o in world.objects.values():
         boxes = np.empty((len(o.body.surfaces), 2, 3))
         boxes[:, 0], boxes[:, 1] = -np.inf, np.inf
         o.__dict__["surface_boxes"] = boxes
+        o.body = Rescanning(o.body)
     return world
 
 

@@ -60,7 +60,7 @@ def read_step(path, where: str, linear: float = LINEAR_DEFLECTION_MM,
         For a file OpenCASCADE cannot read, one with no face, or when
         OpenCASCADE is not installed.
     """
-    try:
+    try:  # OpenCASCADE is heavy (380 MB): only STEP shapes need it
         from OCP.BRep import BRep_Tool
         from OCP.BRepAdaptor import BRepAdaptor_Surface
         from OCP.BRepMesh import BRepMesh_IncrementalMesh
