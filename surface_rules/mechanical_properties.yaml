@@ -4,6 +4,59 @@
 # manipulated object) and the parameters that must agree. Adding a property is
 # an edit here; a task model then asks for a mate by id (`mechanical-mate`).
 kind: mechanical_properties
+# ISO 261 metric threads, [nominal diameter, pitch] mm: the coarse series and
+# the common fine pitches. A thread measured from a part's mesh takes the
+# nominal diameter of the one of its pitch nearest what it measures (within
+# 6 percent): models of a loose fit cut a bolt's crest back and a nut's root
+# deeper, so both measure off the nominal by the clearance.
+standard_threads:
+  - [1, 0.25]
+  - [1.2, 0.25]
+  - [1.4, 0.3]
+  - [1.6, 0.35]
+  - [2, 0.4]
+  - [2.5, 0.45]
+  - [3, 0.5]
+  - [3.5, 0.6]
+  - [4, 0.7]
+  - [5, 0.8]
+  - [6, 1.0]
+  - [7, 1.0]
+  - [8, 1.25]
+  - [8, 1.0]
+  - [10, 1.5]
+  - [10, 1.25]
+  - [10, 1.0]
+  - [12, 1.75]
+  - [12, 1.5]
+  - [12, 1.25]
+  - [14, 2.0]
+  - [14, 1.5]
+  - [16, 2.0]
+  - [16, 1.5]
+  - [18, 2.5]
+  - [18, 1.5]
+  - [20, 2.5]
+  - [20, 1.5]
+  - [22, 2.5]
+  - [22, 1.5]
+  - [24, 3.0]
+  - [24, 2.0]
+  - [27, 3.0]
+  - [27, 2.0]
+  - [30, 3.5]
+  - [30, 2.0]
+  - [33, 3.5]
+  - [36, 4.0]
+  - [36, 3.0]
+  - [39, 4.0]
+  - [42, 4.5]
+  - [45, 4.5]
+  - [48, 5.0]
+  - [52, 5.0]
+  - [56, 5.5]
+  - [60, 5.5]
+  - [64, 6.0]
 properties:
   - id: bolt
     description: an external thread on a bolt's shank or a stud

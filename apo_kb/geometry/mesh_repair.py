@@ -32,8 +32,14 @@ WELD_RTOL = 1e-6
 #: A vertex within this fraction of the diagonal of an open edge's line, and
 #: strictly between its ends, is a T-junction on that edge.
 T_JUNCTION_RTOL = 1e-5
-#: Most triangles a hole may have around it to be closed by a fan of new ones.
+#: A hole is flat when its vertices lie within this fraction of the diagonal
+#: of one plane (an OBJ written in metres to six decimals rounds to a micrometre).
+FLAT_HOLE_RTOL = 1e-4
+#: Most edges a hole may have around it to be closed by a fan of new triangles.
 MAX_HOLE_EDGES = 8
+#: Most edges of a flat hole (its vertices in one plane: a face left out),
+#: triangulated in its plane.
+MAX_FLAT_HOLE_EDGES = 512
 #: How many open edges an error message lists by place.
 SHOWN_OPEN_EDGES = 5
 
@@ -119,7 +125,8 @@ def repair_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray, MeshRepair]:
     duplicate += more
     f, walls = _drop_inner_walls(v, f, 1e-4 * scale)
     v, f, non_manifold = _separate_sheets(v, f)
-    f, holes = _close_small_holes(v, f)
+    f, holes = _close_small_holes(v, f, FLAT_HOLE_RTOL * scale)
+    f = _rejoin_open_copies(v, f)
     f, flipped = _orient(v, f)
     return v, f, MeshRepair(welded, t_junctions, degenerate, duplicate + walls, non_manifold, holes, flipped)
 
@@ -412,8 +419,13 @@ def _separate_sheets(v, f):
     return v[source], rank[label].reshape(-1, 3), int(len(many))
 
 
-def _close_small_holes(v, f):
-    """Close each boundary loop of at most MAX_HOLE_EDGES edges by a fan from its first vertex."""
+def _close_small_holes(v, f, flat_tol: float = 0.0):
+    """Close each boundary loop of at most MAX_HOLE_EDGES edges by a fan from
+    its first vertex, and each loop of up to MAX_FLAT_HOLE_EDGES whose vertices
+    lie within ``flat_tol`` of one plane (a face left out) by triangulating
+    it in that plane (manifold3d's polygon triangulation)."""
+    import manifold3d as mf
+
     e = f[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
     key = np.sort(e, axis=1)
     _, inv, c = unique_rows(key, return_inverse=True, return_counts=True)
@@ -429,17 +441,57 @@ def _close_small_holes(v, f):
         if start in seen or len(nxt[start]) != 1:
             continue
         loop, cur = [start], nxt[start][0]
-        while cur != start and cur in nxt and len(nxt[cur]) == 1 and len(loop) <= MAX_HOLE_EDGES:
+        while cur != start and cur in nxt and len(nxt[cur]) == 1 and len(loop) <= MAX_FLAT_HOLE_EDGES:
             loop.append(cur)
             cur = nxt[cur][0]
         seen.update(loop)
-        if cur != start or len(loop) < 3 or len(loop) > MAX_HOLE_EDGES:
+        if cur != start or len(loop) < 3:
             continue
-        new += [(loop[0], loop[i], loop[i + 1]) for i in range(1, len(loop) - 1)]
+        if len(loop) <= MAX_HOLE_EDGES:
+            new += [(loop[0], loop[i], loop[i + 1]) for i in range(1, len(loop) - 1)]
+            holes += 1
+            continue
+        p = v[loop]
+        centre = p.mean(axis=0)
+        _, sv, vt = np.linalg.svd(p - centre, full_matrices=False)
+        if np.abs((p - centre) @ vt[2]).max() > flat_tol:
+            continue
+        # The loop runs against its neighbours: triangulated in its own
+        # orientation, its triangles face out of the solid.
+        uv = np.stack([(p - centre) @ vt[0], (p - centre) @ vt[1]], axis=1)
+        area = 0.5 * float(np.sum(uv[:, 0] * np.roll(uv[:, 1], -1) - np.roll(uv[:, 0], -1) * uv[:, 1]))
+        order = np.arange(len(loop)) if area > 0 else np.arange(len(loop))[::-1]
+        tri = np.asarray(mf.triangulate([uv[order]]), dtype=np.int64)
+        if len(tri) != len(loop) - 2:
+            continue
+        lp = np.asarray(loop)[order]
+        t = lp[tri]
+        if area <= 0:
+            t = t[:, ::-1]
+        new += [tuple(x) for x in t.tolist()]
         holes += 1
     if not new:
         return f, 0
     return np.vstack([f, np.asarray(new, dtype=np.int64)]), holes
+
+
+def _rejoin_open_copies(v, f):
+    """Where an open edge joins a vertex to a copy of it at the same place
+    (a fan the sheets' separation cut off), the two are one again and the
+    triangles that become degenerate go."""
+    bad = open_edges(f)
+    if not len(bad):
+        return f
+    same = np.all(v[bad[:, 0]] == v[bad[:, 1]], axis=1)
+    if not same.any():
+        return f
+    remap = np.arange(len(v))
+    for a, b in bad[same]:
+        remap[max(a, b)] = remap[min(a, b)]
+    g = remap[f]
+    keep = (g[:, 0] != g[:, 1]) & (g[:, 1] != g[:, 2]) & (g[:, 0] != g[:, 2])
+    g = g[keep]
+    return g if len(open_edges(g)) < len(bad) else f
 
 
 def _orient(v, f):

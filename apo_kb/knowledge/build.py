@@ -166,6 +166,9 @@ def _build_mating(kb, doc):
 
 def _build_mechanical(kb, doc):
     problems = []
+    if doc.data.get("standard_threads"):
+        kb.standard_threads = tuple(sorted(set(kb.standard_threads) | {(float(d), float(p))
+                                                                    for d, p in doc.data["standard_threads"]}))
     for i, p in enumerate(doc.data.get("properties", [])):
         path = ("properties", i)
         prop = MechanicalProperty(p["id"], tuple(p["surface_classes"]),

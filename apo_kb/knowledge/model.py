@@ -16,7 +16,7 @@ from .tree import ProcedureTree
 
 __all__ = [
     "Where", "Slot", "TaskModel", "Primitive", "Macro", "CurvatureClass",
-    "CurvatureRules", "Fit", "MatingEntry", "MatingTable", "MechanicalProperty", "Mate",
+    "CurvatureRules", "Fit", "nominal_thread", "MatingEntry", "MatingTable", "MechanicalProperty", "Mate",
     "MateResult", "SkeletonSection", "TEXT_FIELDS", "Gripper", "StepSkeleton", "Vocabulary", "KnowledgeBase",
 ]
 
@@ -310,6 +310,20 @@ class Fit:
         return 0.0 <= gap <= self.radial_clearance / mm_per_unit
 
 
+def nominal_thread(measured_diameter: float, pitch: float, standard, mm: float = 1.0) -> float:
+    """The nominal diameter of the standard thread (``standard``: (diameter,
+    pitch) pairs in mm) of ``pitch`` (within 1 percent) nearest
+    ``measured_diameter`` when within 6 percent of it, else the measured
+    diameter; lengths in the scene's unit, ``mm`` millimetres to one."""
+    best = None
+    for d, p in standard:
+        d, p = d / mm, p / mm
+        if abs(p - pitch) <= 0.01 * p and abs(d - measured_diameter) <= 0.06 * d:
+            if best is None or abs(d - measured_diameter) < abs(best - measured_diameter):
+                best = d
+    return measured_diameter if best is None else best
+
+
 @dataclass
 class MechanicalProperty:
     """A mechanical property a surface can carry (``surface_rules/mechanical_properties.yaml``).
@@ -415,6 +429,9 @@ class KnowledgeBase:
     mating : MatingTable
     properties, mates : dict
         Mechanical properties and mating rules by id.
+    standard_threads : tuple of (float, float)
+        (nominal diameter, pitch) in mm of the standard threads
+        (``standard_threads`` of the mechanical properties).
     sources : list of str
         The files it was loaded from.
     """
@@ -426,6 +443,8 @@ class KnowledgeBase:
     mating: MatingTable | None = None
     properties: dict[str, MechanicalProperty] = field(default_factory=dict)
     mates: dict[str, Mate] = field(default_factory=dict)
+    #: Standard threads, (nominal diameter, pitch) mm, that measured threads are named by.
+    standard_threads: tuple = ()
     skeleton: StepSkeleton | None = None
     grippers: dict[str, Gripper] = field(default_factory=dict)
     sources: list[str] = field(default_factory=list)

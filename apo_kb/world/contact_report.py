@@ -251,7 +251,45 @@ def _pair_contacts(world, m, env, kb, cache: dict) -> list[Contact]:
                 kind, normals, area = c
                 out.append(_describe(env.id, ms, es, kind, normals, area, kb))
     out += _corner_contacts(world, m, env, kb, out, cache)
-    return _one_plane_if_convex(m, env, out + _rim_contacts(world, m, env, kb, out), world.tolerances.angle_deg)
+    out = _within_mated_threads(m, env, out + _rim_contacts(world, m, env, kb, out))
+    return _one_plane_if_convex(m, env, out, world.tolerances.angle_deg)
+
+
+def _within_mated_threads(m, env, found: list[Contact]) -> list[Contact]:
+    """Where two measured threads mate (a curved contact of two surfaces with
+    ``params['thread']``), the other contacts of the two objects made by a
+    surface lying wholly in the threads' band (within a pitch of their crest
+    and root, along their length: a facet the recovery left of a thread, a
+    chamfer at its mouth) are the threads' own, and go."""
+    mated = [c for c in found if c.kind == "curved" and "thread" in c.manipulated_surface.params
+             and "thread" in c.environment_surface.params]
+    if not mated:
+        return found
+    bands = []
+    for c in mated:
+        for srf in (c.manipulated_surface, c.environment_surface):
+            t = srf.params["thread"]
+            slack = t["pitch"]
+            bands.append((srf.params["axis"], srf.params["point"], t["minor_diameter"] / 2.0 - slack,
+                          max(t["major_diameter"], t["diameter"]) / 2.0 + slack, t["length"] / 2.0 + slack))
+
+    def inside(obj, srf) -> bool:
+        pts = obj.surface_triangles(srf.index).reshape(-1, 3)
+        for axis, point, lo, hi, half in bands:
+            d = pts - point
+            along = d @ axis
+            rho = np.linalg.norm(d - np.outer(along, axis), axis=1)
+            if ((rho >= lo) & (rho <= hi) & (np.abs(along) <= half)).all():
+                return True
+        return False
+
+    keep = [c for c in found if c in mated or not (
+        ("thread" not in c.manipulated_surface.params and inside(m, c.manipulated_surface))
+        or ("thread" not in c.environment_surface.params and inside(env, c.environment_surface))
+        or ("thread" in c.manipulated_surface.params and "thread" in c.environment_surface.params))]
+    if len(keep) < len(found):
+        log.debug("%s and %s: %d contacts within their mated threads dropped", m.id, env.id, len(found) - len(keep))
+    return keep
 
 
 def _one_plane_if_convex(m, env, found: list[Contact], angle_deg: float) -> list[Contact]:

@@ -17,7 +17,8 @@ from ..errors import InputError
 from ..geometry.poses import transform_from_pose
 from ..geometry.bodies import Body
 from ..geometry.shapes import build_shape, estimate_triangles
-from ..tolerances import DEFAULT_MAX_TRIANGLES, ZERO_LENGTH, Tolerances
+from ..knowledge.model import nominal_thread
+from ..tolerances import DEFAULT_MAX_TRIANGLES, ZERO_LENGTH, Tolerances, mm_per_unit
 from .scene import Grasp, SceneObject, World
 
 __all__ = ["world_from_document", "world_from_change", "object_from_entry"]
@@ -86,7 +87,7 @@ def object_from_entry(doc, p: tuple, o: dict, kb, mesh_loader=None, bodies: dict
             body = build_shape(o["shape"], kb.curvature, mesh_loader=mesh_loader, where=f"shape of {o['id']!r}")
         except InputError as exc:
             raise doc.error(exc.message, p + ("shape",), cls=InputError) from None
-        _attach_measured(body, kb)
+        _attach_measured(body, kb, mm_per_unit(doc.data.get("units", {}).get("length", "mm")))
         _attach_features(doc, p, o, body, kb)
         if key is not None:
             bodies[key] = body
@@ -218,7 +219,7 @@ def _grasp(doc, path, g) -> Grasp:
                  None if opening is None else float(opening), g.get("name"))
 
 
-def _attach_measured(body: Body, kb) -> None:
+def _attach_measured(body: Body, kb, mm: float = 1.0) -> None:
     """The properties that surfaces' measured geometry gives them (a thread
     recovered from a mesh is a bolt or a nut: ``measured`` in the mechanical
     properties); a feature of the scene, attached after, overrides them."""
@@ -226,6 +227,12 @@ def _attach_measured(body: Body, kb) -> None:
         thread = surf.params.get("thread")
         if thread is None:
             continue
+        # Named by its standard size: a bolt and a nut modelled with clearance
+        # measure a little under and over it; the surface takes its radius.
+        nominal = nominal_thread(thread["diameter"], thread["pitch"], kb.standard_threads, mm)
+        if nominal != thread["diameter"]:
+            thread = surf.params["thread"] = {**thread, "measured_diameter": thread["diameter"], "diameter": nominal}
+            surf.params["radius"] = nominal / 2.0
         for pid, prop in kb.properties.items():
             values = prop.from_measurement("thread", thread)
             if values is not None and surf.curvature_class in prop.surface_classes:

@@ -133,3 +133,40 @@ def test_a_modelled_thread_is_simulated_as_its_cylinder():
         else:
             left = inside & (rho > t["minor_diameter"] / 2 - 0.01) & (rho < r - 0.01)
         assert not left.any()
+
+
+@pytest.mark.parametrize("measured, pitch, nominal", [
+    (11.70, 1.75, 12.0),    # a loose fit's bolt: its crest cut back
+    (12.33, 1.75, 12.0),    # its nut: minor diameter plus 5/4 H, over the nominal
+    (15.68, 2.0, 16.0),
+    (12.0, 1.5, 12.0),      # a fine pitch
+    (11.0, 1.75, 11.0),     # too far from any M12 x 1.75: as measured
+    (12.0, 1.6, 12.0),      # no standard thread of that pitch: as measured
+])
+def test_a_measured_thread_takes_its_standard_size(measured, pitch, nominal):
+    from apo_kb.knowledge.model import nominal_thread
+
+    assert nominal_thread(measured, pitch, load_kb().standard_threads) == pytest.approx(nominal)
+
+
+def test_a_loose_bolt_and_nut_mate_by_their_standard_size(tmp_path):
+    """A bolt modelled 3 percent thin and a nut 3 percent wide (a loose fit, as
+    published simulation assets are) still mate: both are M8 x 1.25."""
+    import shutil
+
+    import trimesh
+
+    (tmp_path / "parts").mkdir()
+    for name, k in (("bolt_m8", 0.97), ("nut_m8", 1.03)):
+        tm = trimesh.load(CAD / "parts" / f"{name}_coarse.stl", force="mesh")
+        tm.vertices[:, :2] *= k                               # across the axis only: the pitch stays
+        tm.export(tmp_path / "parts" / f"{name}_coarse.stl")
+    shutil.copy(CAD / "nut_m8_on_bolt.yaml", tmp_path / "s.yaml")
+    report = contacts(load_scene(tmp_path / "s.yaml"))
+    (mate,) = [c for c in report.contacts if c.manipulated_surface.name == "nut.thread"
+               and c.environment_surface.name == "bolt.thread"]
+    assert mate.kind == "curved" and [(m.mate, m.holds) for m in mate.mates] == [("bolt-nut", True)]
+    assert mate.environment_surface.params["thread"]["measured_diameter"] == pytest.approx(8.0 * 0.97, abs=0.05)
+    assert mate.properties["manipulated"]["nut"]["diameter"] == 8.0
+    # what the threads explain is theirs alone: the face under the nut and the mate
+    assert report.relation.name == "3d-h"
