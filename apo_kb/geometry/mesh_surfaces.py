@@ -24,8 +24,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
 from .bodies import GlobalSurface
-from .surface_fits import (FitTolerance, Patch, fit_plane, fit_round, fit_screw_motion,
-                           surface_of_profile)
+from .surface_fits import FitTolerance, Patch, fit_plane, fit_round, fit_screw_motion
 from .profiles import cut_profile
 from .threads import measure_thread
 

@@ -23,7 +23,8 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from .bodies import GlobalSurface
-from .vectors import plane_basis_from_normal
+from .surface_fits import circle_2d
+from .vectors import moved_axis, plane_basis_from_normal
 
 __all__ = ["ProfilePiece", "cut_profile"]
 
@@ -141,7 +142,7 @@ def _axis_from_rings(verts, axis, point, merge):
                 continue
             nrm = vt[2] if float(vt[2] @ axis) >= 0 else -vt[2]
             f1, f2 = vt[0], vt[1]
-            fit = _circle_2d(np.stack([(ring - c) @ f1, (ring - c) @ f2], axis=1))
+            fit = circle_2d(np.stack([(ring - c) @ f1, (ring - c) @ f2], axis=1))
             if fit is None:
                 continue
             normals.append(nrm)
@@ -219,7 +220,7 @@ def _settle_junctions(stations, pieces, bound):
     it still fits (a shaft's line must not run into its fillet)."""
     pieces = list(pieces)
     for n in range(len(pieces) - 1):
-        (a0, b0, k0), (a1, b1, k1) = pieces[n], pieces[n + 1]
+        (a0, b0, k0), (_, b1, k1) = pieces[n], pieces[n + 1]
         if (k0, k1) == ("line", "arc"):
             while b0 - a0 > 1 and _arc_fits(stations[b0 - 1:b1 + 1], bound):
                 b0 -= 1
@@ -233,15 +234,8 @@ def _line_fits(p, bound) -> bool:
     return bool(np.abs((p - c) @ vt[1]).max() <= bound)
 
 
-def _circle_2d(p):
-    a = np.hstack([2 * p, np.ones((len(p), 1))])
-    sol, *_ = np.linalg.lstsq(a, (p ** 2).sum(axis=1), rcond=None)
-    r2 = sol[2] + sol[:2] @ sol[:2]
-    return (sol[:2], math.sqrt(r2)) if r2 > 0 else None
-
-
 def _arc_fits(p, bound) -> bool:
-    fit = _circle_2d(p)
+    fit = circle_2d(p)
     if fit is None:
         return False
     c, r = fit
@@ -257,7 +251,7 @@ def _arc_fits(p, bound) -> bool:
 def _bends(p, bound) -> bool:
     """Whether an arc through stations ``p`` bends from its chord by more
     than ARC_SAGITTA times the bound: flatter, it is a line."""
-    fit = _circle_2d(p)
+    fit = circle_2d(p)
     if fit is None:
         return False
     r = fit[1]
@@ -271,18 +265,13 @@ def _refined_axis(vertices, member, pieces, axis, point):
     piece's line or circle refitted at every step)."""
     from scipy.optimize import least_squares  # heavy to import (0.2 s); only turned regions need it
 
-    e1, e2 = plane_basis_from_normal(axis)
     groups = [(vertices[(member >= a) & (member <= b)], kind) for a, b, kind in pieces]
     groups = [(v, kind) for v, kind in groups if len(v) >= 3]
     if not groups:
         return axis, point
 
-    def frame(x):
-        a = axis + x[0] * e1 + x[1] * e2
-        return a / np.linalg.norm(a), point + x[2] * e1 + x[3] * e2
-
     def residuals(x):
-        a, p = frame(x)
+        a, p = moved_axis(axis, point, x)
         out = []
         for v, kind in groups:
             prof = profile_of(v, a, p)
@@ -291,12 +280,12 @@ def _refined_axis(vertices, member, pieces, axis, point):
                 vt = np.linalg.svd(prof - c)[2]
                 out.append((prof - c) @ vt[1])
             else:
-                fit = _circle_2d(prof)
+                fit = circle_2d(prof)
                 out.append(np.zeros(len(prof)) if fit is None else np.linalg.norm(prof - fit[0], axis=1) - fit[1])
         return np.concatenate(out)
 
     sol = least_squares(residuals, np.zeros(4), method="lm", max_nfev=200)
-    return frame(sol.x)
+    return moved_axis(axis, point, sol.x)
 
 
 def _surfaces(vertices, faces, normals, axis, point, stations, member, pieces, bound):
@@ -367,7 +356,7 @@ def _line_surface(prof, axis, point, bound):
 
 
 def _arc_surface(prof, axis, point):
-    fit = _circle_2d(prof)
+    fit = circle_2d(prof)
     if fit is None:
         return None
     (big, z0), r = fit

@@ -16,8 +16,9 @@ when every vertex lies on the fitted surface within a tolerance.
   ``h = 0`` a revolution) meets the motion's velocity at right angles, which
   is linear in the motion's six Plücker coordinates (Pottmann and Randrup,
   "Rotational and helical surface approximation for reverse engineering",
-  Computing 60, 1998); a torus is then a circle in the (radius, height)
-  profile, and a thread a helical motion of pitch ``2 pi h``.
+  Computing 60, 1998): a rotation's regions are cut along their profile
+  (:mod:`apo_kb.geometry.profiles`), a helical motion of pitch ``2 pi h``
+  sweeps a thread (:mod:`apo_kb.geometry.threads`).
 
 Arrays: ``vertices : (n, 3) float`` (a patch's distinct vertices), ``normals :
 (m, 3) float`` unit facet normals, ``centres : (m, 3) float`` facet centroids,
@@ -35,8 +36,7 @@ import numpy as np
 from .bodies import GlobalSurface
 from .vectors import plane_basis_from_normal
 
-__all__ = ["FitTolerance", "Patch", "ScrewMotion", "fit_plane", "fit_round", "fit_screw_motion",
-           "fit_profile_circle", "surface_of_profile"]
+__all__ = ["FitTolerance", "Patch", "ScrewMotion", "fit_plane", "fit_round", "fit_screw_motion", "circle_2d"]
 
 
 #: Normals this close to the plane across the axis on average make a
@@ -183,7 +183,7 @@ def _cylinder(patch: Patch, axis, tol: FitTolerance) -> GlobalSurface | None:
     verts = patch.vertices
     e1, e2 = plane_basis_from_normal(axis)
     p2 = np.stack([verts @ e1, verts @ e2], axis=1)
-    circle = _circle(p2)
+    circle = circle_2d(p2)
     if circle is None:
         return None
     c2, r = circle
@@ -209,7 +209,7 @@ def _cone(patch: Patch, axis, tol: FitTolerance) -> GlobalSurface | None:
     verts = patch.vertices
     for _ in range(3):
         e1, e2 = plane_basis_from_normal(axis)
-        circle = _circle(np.stack([verts @ e1, verts @ e2], axis=1))
+        circle = circle_2d(np.stack([verts @ e1, verts @ e2], axis=1))
         if circle is None:
             return None
         base = circle[0][0] * e1 + circle[0][1] * e2
@@ -267,7 +267,7 @@ def _sphere(patch: Patch, tol: FitTolerance) -> GlobalSurface | None:
     return GlobalSurface(0, "sphere", {"centre": c, "radius": r}, convex=bool(np.median(along) > 0))
 
 
-def _circle(p2):
+def circle_2d(p2):
     """(centre (2,), radius) of the algebraic least-squares circle through 2-D points, or None."""
     a = np.hstack([2 * p2, np.ones((len(p2), 1))])
     sol, *_ = np.linalg.lstsq(a, (p2 ** 2).sum(axis=1), rcond=None)
@@ -304,46 +304,3 @@ def fit_screw_motion(points, normals, weights=None) -> ScrewMotion | None:
     residual = math.sqrt(max(vals[0], 0.0))
     unique = bool(vals[1] > 4.0 * max(vals[0], 0.0) + 1e-10)
     return ScrewMotion(a, centre + p * scale, 2 * math.pi * h * scale, residual, unique)
-
-
-def fit_profile_circle(vertices, axis, point):
-    """A circle through the vertices' (radius, height) profile about an axis:
-    ((R, z0), r, residuals (n,)) or None."""
-    d = np.asarray(vertices, float) - point
-    z = d @ axis
-    rho = np.linalg.norm(d - np.outer(z, axis), axis=1)
-    fit = _circle(np.stack([rho, z], axis=1))
-    if fit is None:
-        return None
-    (big, z0), r = fit
-    return (float(big), float(z0)), r, np.hypot(rho - big, z - z0) - r
-
-
-def surface_of_profile(patch: Patch, axis, point, tol: FitTolerance) -> GlobalSurface | None:
-    """A sphere or a torus whose profile about the given axis is one circle
-    through the patch's vertices; None when the profile is no circle."""
-    fit = fit_profile_circle(patch.vertices, axis, point)
-    if fit is None:
-        return None
-    (big, z0), r, res = fit
-    if r <= 0 or np.abs(res).max() > tol.limit(r, _size(patch)):
-        return None
-    centre = point + z0 * axis
-    d = patch.centres - centre
-    zc = d @ axis
-    radial = d - np.outer(zc, axis)
-    rho = np.linalg.norm(radial, axis=1)
-    u = radial / np.maximum(rho, 1e-300)[:, None]
-    if abs(big) <= tol.limit(r):                     # the profile's centre on the axis: a sphere
-        out = ((d / np.linalg.norm(d, axis=1, keepdims=True)) * patch.normals).sum(axis=1)
-        return GlobalSurface(0, "sphere", {"centre": centre, "radius": r}, convex=bool(patch.areas @ out > 0))
-    if big <= r:                                     # a spindle torus: not one of the shapes
-        return None
-    # The tube's centre nearest each facet, and the normal's direction from it.
-    tube = centre + big * u
-    away = patch.centres - tube
-    away /= np.linalg.norm(away, axis=1, keepdims=True)
-    out = (away * patch.normals).sum(axis=1)
-    side = "outer" if float(patch.areas @ (rho - big)) > 0 else "inner"
-    return GlobalSurface(0, "torus", {"centre": centre, "axis": axis, "major": big, "minor": r, "side": side},
-                         convex=bool(patch.areas @ out > 0))

@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from .vectors import plane_basis_from_normal
+from .vectors import moved_axis, plane_basis_from_normal
 
 __all__ = ["measure_thread", "ISO_H_PER_PITCH"]
 
@@ -93,19 +93,14 @@ def _axis_from_helices(verts, axis, point):
     distances to the axis against one radius each."""
     from scipy.optimize import least_squares  # heavy to import (0.2 s); only threads need it
 
-    e1, e2 = plane_basis_from_normal(axis)
     d = verts - point
     rho = np.linalg.norm(d - np.outer(d @ axis, axis), axis=1)
     span = float(np.ptp(rho))
     outer = verts[rho >= rho.max() - 0.05 * span]
     inner = verts[rho <= rho.min() + 0.05 * span]
 
-    def frame(x):
-        a = axis + x[0] * e1 + x[1] * e2
-        return a / np.linalg.norm(a), point + x[2] * e1 + x[3] * e2
-
     def residuals(x):
-        a, p = frame(x)
+        a, p = moved_axis(axis, point, x)
         out = []
         for pts, r in ((outer, x[4]), (inner, x[5])):
             q = pts - p
@@ -113,8 +108,7 @@ def _axis_from_helices(verts, axis, point):
         return np.concatenate(out)
 
     sol = least_squares(residuals, [0.0, 0.0, 0.0, 0.0, rho.max(), rho.min()], method="lm", max_nfev=400)
-    a, p = frame(sol.x)
-    return a, p
+    return moved_axis(axis, point, sol.x)
 
 
 def _fit_lines(verts, axis, e1, e2, pitch):

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..tolerances import ZERO_LENGTH
 
-__all__ = ["norm_vector", "plane_basis_from_normal", "perpendicular_to_vector", "cross_rows",
+__all__ = ["norm_vector", "plane_basis_from_normal", "moved_axis", "perpendicular_to_vector", "cross_rows",
            "row_norms", "canonical_sign", "canonical_sign_plain", "plane_basis_plain", "dot3", "cross3", "sub3", "json_rounded", "JSON_DIGITS",
            "PLAIN_LIMIT"]
 
@@ -53,6 +53,15 @@ def plane_basis_from_normal(n) -> tuple[np.ndarray, np.ndarray]:
     right-handed with it (``e1 x e2 = n``)."""
     e1, e2 = plane_basis_plain(np.asarray(n, dtype=float).tolist())
     return np.array(e1), np.array(e2)
+
+
+def moved_axis(axis, point, x) -> tuple[np.ndarray, np.ndarray]:
+    """An axis (unit ``axis`` (3,) through ``point`` (3,)) tilted by ``x[0]``,
+    ``x[1]`` and shifted by ``x[2]``, ``x[3]`` along the basis of its normal
+    plane: the four parameters of a least-squares fit of an axis."""
+    e1, e2 = plane_basis_from_normal(axis)
+    a = axis + x[0] * e1 + x[1] * e2
+    return a / np.linalg.norm(a), point + x[2] * e1 + x[3] * e2
 
 
 def plane_basis_plain(n) -> tuple[tuple, tuple]:

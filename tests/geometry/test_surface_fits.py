@@ -1,6 +1,5 @@
 """Surfaces recovered from tessellated parts: short bores, cones, fillets, threads, at their CAD sizes."""
 
-import math
 from pathlib import Path
 
 import manifold3d as mf
