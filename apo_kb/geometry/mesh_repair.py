@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import manifold3d as mf
 import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
@@ -424,8 +425,6 @@ def _close_small_holes(v, f, flat_tol: float = 0.0):
     its first vertex, and each loop of up to MAX_FLAT_HOLE_EDGES whose vertices
     lie within ``flat_tol`` of one plane (a face left out) by triangulating
     it in that plane (manifold3d's polygon triangulation)."""
-    import manifold3d as mf
-
     e = f[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
     key = np.sort(e, axis=1)
     _, inv, c = unique_rows(key, return_inverse=True, return_counts=True)
