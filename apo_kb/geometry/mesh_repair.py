@@ -421,57 +421,60 @@ def _separate_sheets(v, f):
 
 
 def _close_small_holes(v, f, flat_tol: float = 0.0):
-    """Close each boundary loop of at most MAX_HOLE_EDGES edges by a fan from
-    its first vertex, and each loop of up to MAX_FLAT_HOLE_EDGES whose vertices
-    lie within ``flat_tol`` of one plane (a face left out) by triangulating
-    it in that plane (manifold3d's polygon triangulation)."""
+    """Close each boundary cycle of at most MAX_HOLE_EDGES edges by a fan from
+    its first vertex, and each of up to MAX_FLAT_HOLE_EDGES whose vertices lie
+    within ``flat_tol`` of one plane (a face left out) by triangulating it in
+    that plane (manifold3d's polygon triangulation)."""
     e = f[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
     key = np.sort(e, axis=1)
     _, inv, c = unique_rows(key, return_inverse=True, return_counts=True)
     single = e[c[inv.ravel()] == 1]
     if not len(single):
         return f, 0
-    # A hole's boundary runs the other way round from its neighbours' edges.
-    nxt = {}
-    for a, b in single.tolist():
-        nxt.setdefault(b, []).append(a)
-    seen, new, holes = set(), [], 0
-    for start in list(nxt):
-        if start in seen or len(nxt[start]) != 1:
-            continue
-        loop, cur = [start], nxt[start][0]
-        while cur != start and cur in nxt and len(nxt[cur]) == 1 and len(loop) <= MAX_FLAT_HOLE_EDGES:
-            loop.append(cur)
-            cur = nxt[cur][0]
-        seen.update(loop)
-        if cur != start or len(loop) < 3:
-            continue
+    new, holes = [], 0
+    for loop in _boundary_cycles(single):
         if len(loop) <= MAX_HOLE_EDGES:
             new += [(loop[0], loop[i], loop[i + 1]) for i in range(1, len(loop) - 1)]
             holes += 1
             continue
         p = v[loop]
         centre = p.mean(axis=0)
-        _, sv, vt = np.linalg.svd(p - centre, full_matrices=False)
+        vt = np.linalg.svd(p - centre, full_matrices=False)[2]
         if np.abs((p - centre) @ vt[2]).max() > flat_tol:
             continue
-        # The loop runs against its neighbours: triangulated in its own
-        # orientation, its triangles face out of the solid.
         uv = np.stack([(p - centre) @ vt[0], (p - centre) @ vt[1]], axis=1)
         area = 0.5 * float(np.sum(uv[:, 0] * np.roll(uv[:, 1], -1) - np.roll(uv[:, 0], -1) * uv[:, 1]))
         order = np.arange(len(loop)) if area > 0 else np.arange(len(loop))[::-1]
         tri = np.asarray(mf.triangulate([uv[order]]), dtype=np.int64)
         if len(tri) != len(loop) - 2:
             continue
-        lp = np.asarray(loop)[order]
-        t = lp[tri]
-        if area <= 0:
-            t = t[:, ::-1]
-        new += [tuple(x) for x in t.tolist()]
+        # Triangulated counter-clockwise in the plane, then turned back to the
+        # loop's own sense: the new triangles face as their neighbours do.
+        t = np.asarray(loop)[order][tri]
+        new += [tuple(x) for x in (t if area > 0 else t[:, ::-1]).tolist()]
         holes += 1
     if not new:
         return f, 0
     return np.vstack([f, np.asarray(new, dtype=np.int64)]), holes
+
+
+def _boundary_cycles(single):
+    """The open half-edges (k, 2) as cycles of vertices, each edge used once;
+    a hole runs against its neighbours' edges, and a vertex where two holes
+    touch is passed through as often as it is entered."""
+    out: dict[int, list[int]] = {}
+    for a, b in single.tolist():
+        out.setdefault(b, []).append(a)
+    cycles = []
+    for start in list(out):
+        while out.get(start):
+            cycle, cur = [start], out[start].pop()
+            while cur != start and out.get(cur) and len(cycle) <= MAX_FLAT_HOLE_EDGES:
+                cycle.append(cur)
+                cur = out[cur].pop()
+            if cur == start and len(cycle) >= 3:
+                cycles.append(cycle)
+    return cycles
 
 
 def _rejoin_open_copies(v, f):
