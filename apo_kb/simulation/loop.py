@@ -105,7 +105,7 @@ def pose_error(obj, sim2world, observed2world, mm_per_unit: float) -> tuple[floa
     """Position error (mm) of the part's centre, and its angle error (degrees),
     0 when the shape at the simulated pose, moved onto the observed centre,
     fills the same space (within 0.05 mm of mean deviation)."""
-    from .bodies import _solid
+    from .convex import _solid
     c = obj.body.vertices.mean(axis=0)
     pos = float(np.linalg.norm((sim2world[:3, :3] @ c + sim2world[:3, 3])
                                - (observed2world[:3, :3] @ c + observed2world[:3, 3]))) * mm_per_unit

@@ -190,7 +190,7 @@ def test_convex_pieces_are_convex_and_fill_the_solid_in_any_pose(angle, axis):
 def _check_pieces(angle, axis):
     from scipy.spatial import ConvexHull
 
-    from apo_kb.simulation.bodies import convex_pieces
+    from apo_kb.simulation.convex import convex_pieces
     v, t = _block_with_hole(angle, axis)
     pieces = convex_pieces(v, t)
     assert len(pieces) == 4               # a block with a square hole: four slabs, in any pose
@@ -203,7 +203,7 @@ def test_a_ring_is_cut_into_sectors_whose_hulls_are_the_ring():
     # stop at its cap of 512 pieces after minutes and bridge the rest with hulls
     import manifold3d as mf
 
-    from apo_kb.simulation.bodies import TORUS_HULL_GAP_MM, _solid, convex_pieces, feature_planes
+    from apo_kb.simulation.convex import TORUS_HULL_GAP_MM, _solid, convex_pieces, feature_planes
     world = apo_kb.load_scene(ROOT / "scenes/curved/ring_on_post.yaml")
     body = world.objects["ring"].body
     pieces = convex_pieces(body.vertices, body.triangles, gap=TORUS_HULL_GAP_MM,
@@ -222,7 +222,7 @@ def test_a_ring_is_cut_into_sectors_whose_hulls_are_the_ring():
 def test_shrunk_hull_moves_every_face_in_by_the_clearance():
     from scipy.spatial import ConvexHull
 
-    from apo_kb.simulation.bodies import shrunk_hull
+    from apo_kb.simulation.convex import shrunk_hull
     cube = np.array([[x, y, z] for x in (0, 10) for y in (0, 10) for z in (0, 10)], float)
     small = shrunk_hull(cube, 0.5)
     assert ConvexHull(small).volume == pytest.approx(9.0 ** 3)
@@ -233,7 +233,7 @@ def test_a_parts_holes_stay_open_by_the_clearance_in_its_shrunk_pieces(part):
     """Every surface of a part with holes moves in by the clearance, the holes'
     walls too: no piece along a hole is too thin to shrink (they were, and the
     margin closed 000's head onto its studs)."""
-    from apo_kb.simulation.bodies import convex_pieces, feature_planes, shrunk_hull, surface_planes
+    from apo_kb.simulation.convex import convex_pieces, feature_planes, shrunk_hull, surface_planes
 
     world = apo_kb.load_scene(ROOT / "scenes/papers/000_assembly/s7_nut-4.yaml")
     body = world.objects[part].body
