@@ -14,6 +14,7 @@ import os
 import sys
 
 from ..errors import ApoError, ApoInternalError, RecognitionError, ValidationFailed
+from .import_command import cmd_import
 from .knowledge_commands import cmd_classify, cmd_init, cmd_models, cmd_transitions, cmd_validate
 from .picture_commands import cmd_plot, cmd_report
 from .output import one_line
@@ -28,7 +29,7 @@ __all__ = ["main"]
 #: The function of each command.
 HANDLERS = {
     "transitions": cmd_transitions, "models": cmd_models, "classify": cmd_classify,
-    "validate": cmd_validate, "init": cmd_init, "contacts": cmd_contacts, "scene": cmd_scene,
+    "validate": cmd_validate, "init": cmd_init, "import": cmd_import, "contacts": cmd_contacts, "scene": cmd_scene,
     "recognize": cmd_recognize, "run": cmd_run, "simulate": cmd_simulate, "record": cmd_record,
     "observe": cmd_observe, "demo": cmd_demo, "plot": cmd_plot, "report": cmd_report,
     "completion": lambda args: (sys.stdout.write(completion_script(args.shell)), EXIT_OK)[1],

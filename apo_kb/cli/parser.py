@@ -99,6 +99,21 @@ COMMANDS = {
         ["apo-kb scene scenes/curved/bolt_in_threaded_hole.yaml",
          "apo-kb scene scenes/relations/3d-a_block_on_table.yaml --json"],
         [(("scene",), dict(metavar="SCENE", help="a scene file"))]),
+    "import": (
+        "make a scene of an assembly STEP file: one object a part, at its placement",
+        "Read an assembly STEP file (through OpenCASCADE: pip install 'apo-kb[step]')\n"
+        "and write a scene file with one object for each of its parts: its shape the\n"
+        "part from the file (exact planes, cylinders, cones, spheres, tori; faces the\n"
+        "file names become surface names), its pose the part's placement. The first\n"
+        "part is fixed unless --fixed names others. The STEP file must lie in the\n"
+        "scene's folder or below it. Add grasps, and move the parts to where they wait.",
+        ["apo-kb import scenes/cad/parts/peg_plate_assembly.step --out scenes/cad/peg_plate.yaml",
+         "apo-kb import gearbox.step --out gearbox.yaml --fixed housing --fixed shaft"],
+        [(("step",), dict(metavar="ASSEMBLY.step", help="the STEP file (AP203, AP214 or AP242)")),
+         (("--out",), dict(metavar="SCENE.yaml", required=True, help="the scene file to write")),
+         (("--fixed",), dict(action="append", metavar="PART", help="a part that is fixed (repeatable; "
+                                                                 "default: the file's first part)")),
+         (("--force",), dict(action="store_true", help="replace an existing scene file"))]),
     "recognize": (
         "recognise one step from two world states: task models, slots, program",
         "Compare the world before and after a step: the object that moved, its\n"

@@ -57,14 +57,14 @@ def mesh_roots(base: Path) -> list[Path]:
 
 
 def mesh_loader_for(base: Path, limit: int | None = None):
-    """A ``mesh_loader(file, where, step=False)`` that reads mesh files (or,
-    with ``step``, STEP files) below ``base`` (or a folder of ``APO_KB_ROOTS``)
+    """A ``mesh_loader(file, where, step=False, part=None)`` that reads mesh files
+    (or, with ``step``, STEP files, the whole or one ``part``) below ``base`` (or a folder of ``APO_KB_ROOTS``)
     only, of at most ``limit`` triangles."""
     roots = mesh_roots(base)
     root = roots[0]
     limit = max_triangles() if limit is None else limit
 
-    def load(file: str, where: str, step: bool = False):
+    def load(file: str, where: str, step: bool = False, part: str | None = None):
         import numpy as np
         import trimesh  # heavy; only scenes with mesh files need it
 
@@ -79,7 +79,7 @@ def mesh_loader_for(base: Path, limit: int | None = None):
                              f"at {file!r}") from None
         if step:
             from .step_files import read_step  # OpenCASCADE is heavy: only STEP shapes need it
-            brep = read_step(path, where)
+            brep = read_step(path, where, part=part)
             if len(brep.triangles) > limit:
                 raise InputError(f"{where}: expected at most {limit} triangles (the geometry budget, "
                                  f"APO_KB_MAX_TRIANGLES); {path.name} tessellates to {len(brep.triangles)}")

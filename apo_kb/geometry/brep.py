@@ -4,8 +4,10 @@ A STEP file's planes, cylinders, cones, spheres and tori become global surfaces
 with their axes, radii and angles as the file gives them; faces of the same
 surface (a bore split at its seam) become one. B-spline faces go the mesh way
 (:func:`apo_kb.geometry.mesh_surfaces.recover_surfaces`): a thread's flanks are
-B-splines, and their helix is measured as for a mesh. The triangles for
-contacts, pictures and simulation are the same B-rep's tessellation.
+B-splines, and their helix is measured as for a mesh. A face the file names
+(``ADVANCED_FACE('bore', ...)``) names its surface, so a feature can refer to
+it. The triangles for contacts, pictures and simulation are the same B-rep's
+tessellation.
 """
 
 from __future__ import annotations
@@ -47,7 +49,7 @@ def surfaces_of_brep(brep, name=None):
     _, nearest = cKDTree(brep.vertices[brep.triangles].mean(axis=1)).query(tm.triangles_center)
     face = brep.face_of_triangle[nearest]
     recovered, rec_of_tri = recover_surfaces(tm, name)
-    surfaces, surf_of_tri, keyed = [], -np.ones(len(f), dtype=int), {}
+    surfaces, surf_of_tri, keyed, named = [], -np.ones(len(f), dtype=int), {}, {}
     for k, spec in enumerate(brep.faces):
         mine = np.flatnonzero(face == k)
         if spec["kind"] == "other" or not len(mine):
@@ -59,12 +61,20 @@ def surfaces_of_brep(brep, name=None):
         if key not in keyed:
             keyed[key] = len(surfaces)
             surfaces.append(srf if name is None or srf.kind == "plane" else replace(srf, name=name))
+        if spec.get("name") and not named.get(keyed[key]):     # the file's name for the face, the first given
+            named[keyed[key]] = spec["name"]
+            surfaces[keyed[key]] = replace(surfaces[keyed[key]], name=spec["name"])
         surf_of_tri[mine] = keyed[key]
-    # The rest (B-spline faces, and any face whose equation is not used) as the mesh way found them.
+    # The rest (B-spline faces, and any face whose equation is not used) as the mesh way found them;
+    # a surface whose triangles all come from faces of one name takes it (a thread's named flanks).
     rest = np.flatnonzero(surf_of_tri < 0)
+    face_names = np.array([spec.get("name", "") for spec in brep.faces] + [""], dtype=object)
     for k in np.unique(rec_of_tri[rest]):
-        surf_of_tri[rest[rec_of_tri[rest] == k]] = len(surfaces)
-        surfaces.append(recovered[k])
+        mine = rest[rec_of_tri[rest] == k]
+        surf_of_tri[mine] = len(surfaces)
+        given = set(face_names[face[mine]])
+        one = given.pop() if len(given) == 1 else ""
+        surfaces.append(replace(recovered[k], name=one) if one else recovered[k])
     return v, f, surfaces, surf_of_tri, repair
 
 

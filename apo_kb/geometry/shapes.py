@@ -242,7 +242,10 @@ class _Builder:
         if self.mesh_loader is None:
             raise InputError(f"{where}.step.file: this shape names a STEP file ({file}) but no file "
                              f"loader was given; load the scene through apo_kb.load_scene")
-        brep = self.mesh_loader(file, f"{where}.step.file", step=True)
+        part = spec.get("part")
+        if part is not None and (not isinstance(part, str) or not part.strip()):
+            raise InputError(f"{where}.step.part: expected the name of a part of {file}; found {part!r}")
+        brep = self.mesh_loader(file, f"{where}.step.file", step=True, part=part)
         scale = _positive(spec.get("scale", 1.0), f"{where}.step.scale")
         if scale != 1.0:
             brep = replace(brep, vertices=brep.vertices * scale,

@@ -300,10 +300,26 @@ def bore_sectors(surfaces, vertices, least: int = 64, most: int = 256):
             near = on if np.count_nonzero(on) > np.count_nonzero(near) else near
     if np.count_nonzero(near) < 3:
         near = (r <= radius * (1 + 1e-6) + 1e-6 * size) & (r > 1e-6 * size)
+    angles = _edge_angles(w[near], axis, e1, e2, most) if np.count_nonzero(near) >= 3 else ()
+    if len(angles) < 3:
+        return None
+    if len(angles) > most:
+        angles = angles[np.linspace(0, len(angles), most, endpoint=False).astype(int)]
+    # split evenly where the bore has few facets: a sector within one facet still
+    # has its bore face in the facet's plane, and narrower sectors bridge less
+    gaps = np.diff(np.append(angles, angles[0] + 2 * math.pi))
+    parts = np.maximum(np.ceil(gaps / (2 * math.pi / least)), 1).astype(int)
+    angles = np.concatenate([a + g * np.arange(k) / k for a, g, k in zip(angles, gaps, parts)])
+    return Sectors(point, axis, np.sort(np.mod(angles, 2 * math.pi)), radius * (1 + 1e-6) + 1e-6 * size)
+
+
+def _edge_angles(w, axis, e1, e2, most) -> np.ndarray:
+    """The sorted angles (k,) about ``axis`` of the bore's edges through the
+    points ``w`` (n, 3), relative to a point on the axis."""
     # an edge's vertices, top and bottom, differ by rounding and a fitted axis's tilt
-    raw = np.mod(np.arctan2(w[near] @ e2, w[near] @ e1), 2 * math.pi)
+    raw = np.mod(np.arctan2(w @ e2, w @ e1), 2 * math.pi)
     order = np.argsort(raw)
-    raw, height = raw[order], (w[near] @ axis)[order]
+    raw, height = raw[order], (w @ axis)[order]
     group = np.concatenate([[0], np.cumsum(np.diff(raw) > 1e-4)])
     starts = np.flatnonzero(np.r_[True, np.diff(group) > 0])
     angles = np.bincount(group, weights=raw) / np.bincount(group)
@@ -317,16 +333,7 @@ def bore_sectors(surfaces, vertices, least: int = 64, most: int = 256):
         if not len(kept) or np.minimum(d, 2 * math.pi - d).min() >= math.pi / (2 * most):
             kept.append(float(angles[k]))
     angles = np.sort(np.asarray(kept))
-    if len(angles) < 3:
-        return None
-    if len(angles) > most:
-        angles = angles[np.linspace(0, len(angles), most, endpoint=False).astype(int)]
-    # split evenly where the bore has few facets: a sector within one facet still
-    # has its bore face in the facet's plane, and narrower sectors bridge less
-    gaps = np.diff(np.append(angles, angles[0] + 2 * math.pi))
-    parts = np.maximum(np.ceil(gaps / (2 * math.pi / least)), 1).astype(int)
-    angles = np.concatenate([a + g * np.arange(k) / k for a, g, k in zip(angles, gaps, parts)])
-    return Sectors(point, axis, np.sort(np.mod(angles, 2 * math.pi)), radius * (1 + 1e-6) + 1e-6 * size)
+    return angles
 
 
 def _planes_off_the_bore(v, t, eps, sectors) -> np.ndarray:

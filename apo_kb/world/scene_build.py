@@ -15,6 +15,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..geometry.poses import transform_from_pose
+from ..geometry.surface_select import radii_of, surfaces_matching
 from ..geometry.bodies import Body
 from ..geometry.shapes import build_shape, estimate_triangles
 from ..knowledge.model import nominal_thread
@@ -245,10 +246,8 @@ def _attach_features(doc, p, o, body: Body, kb) -> None:
         return
     for k, feat in enumerate(o["features"]):
         fp = p + ("features", k)
-        try:
-            surf = body.surface(feat["surface"])
-        except InputError as exc:
-            raise doc.error(f"feature of {o['id']!r}: {exc.message}", fp + ("surface",), cls=InputError) from None
+        surf = _feature_surface(doc, fp, o, body, feat)
+        label = feat.get("surface", surf.name or f"#{surf.index}")
         for pid, params in feat["properties"].items():
             prop = kb.properties.get(pid)
             if prop is None:
@@ -257,7 +256,7 @@ def _attach_features(doc, p, o, body: Body, kb) -> None:
                                 cls=InputError)
             cls = surf.curvature_class
             if cls not in prop.surface_classes:
-                raise doc.error(f"surface {feat['surface']!r} of {o['id']!r} is {cls}; a {pid} property "
+                raise doc.error(f"surface {label!r} of {o['id']!r} is {cls}; a {pid} property "
                                 f"needs one of {', '.join(prop.surface_classes)}", fp + ("properties", pid),
                                 key=True, cls=InputError)
             values = {}
@@ -275,6 +274,42 @@ def _attach_features(doc, p, o, body: Body, kb) -> None:
                                     f"{', '.join(prop.parameters)}", fp + ("properties", pid, name), key=True,
                                     cls=InputError)
             surf.properties[pid] = values
+
+
+def _feature_surface(doc, fp, o, body: Body, feat):
+    """The surface a feature names, or the one its ``select`` chooses by geometry."""
+    if ("surface" in feat) == ("select" in feat):
+        raise doc.error(f"feature of {o['id']!r}: expected either surface (a name) or select (by geometry); "
+                        f"found {'both' if 'surface' in feat else 'neither'}", fp, cls=InputError)
+    if "surface" in feat:
+        try:
+            return body.surface(feat["surface"])
+        except InputError as exc:
+            raise doc.error(f"feature of {o['id']!r}: {exc.message}", fp + ("surface",), cls=InputError) from None
+    sel = feat["select"]
+    if "along" in sel and "axis" not in sel:
+        raise doc.error(f"feature of {o['id']!r}: select.along needs select.axis, the direction it is measured "
+                        f"along", fp + ("select", "along"), key=True, cls=InputError)
+    for key in ("radius", "along"):
+        if key in sel and not sel[key][0] <= sel[key][1]:
+            raise doc.error(f"feature of {o['id']!r}: expected select.{key} as [least, most]; found {sel[key]}",
+                            fp + ("select", key), cls=InputError)
+    if "axis" in sel and not np.linalg.norm(sel["axis"]) > 0:
+        raise doc.error(f"feature of {o['id']!r}: expected select.axis to be a direction; found {sel['axis']}",
+                        fp + ("select", "axis"), cls=InputError)
+    found = surfaces_matching(body, kind=sel.get("kind"), radius=sel.get("radius"), axis=sel.get("axis"),
+                              along=sel.get("along"))
+    if len(found) == 1:
+        return found[0]
+
+    def describe(srf):
+        r = "/".join(f"{x:g}" for x in radii_of(srf))
+        return f"{srf.name or '#' + str(srf.index)} ({srf.kind}{' r ' + r if r else ''})"
+    shown = found if found else [srf for srf in body.surfaces if radii_of(srf)]
+    listed = ", ".join(describe(srf) for srf in shown[:12]) + (" ..." if len(shown) > 12 else "")
+    raise doc.error(f"feature of {o['id']!r}: expected select to choose one surface; it chooses "
+                    f"{len(found)}{': ' + listed if found else '; the curved surfaces are: ' + (listed or 'none')}",
+                    fp + ("select",), cls=InputError)
 
 
 def _check_param(doc, path, pid, name, q, value):

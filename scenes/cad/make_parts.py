@@ -139,10 +139,50 @@ def thread_phase(bolt, nut, bolt2world, nut_height) -> float:
     return float(fine % 360), overlap(fine)
 
 
+def name_faces(step: Path, names: dict) -> None:
+    """Give the faces of a STEP file names, as CAD programs that name faces write
+    them (``ADVANCED_FACE('hole', ...)``): ``names`` maps (product, surface type,
+    k) to a name, k counting that product's faces of that type in file order."""
+    import re
+
+    text = step.read_text()
+    surface_of = dict(re.findall(r"#(\d+) = (\w+_SURFACE)\(", text))
+    # each product's faces follow its PRODUCT entity in the files build123d writes
+    starts = [(m.start(), m.group(1)) for m in re.finditer(r"PRODUCT\('([^']*)'", text)]
+    seen: dict = {}
+
+    def rename(m):
+        product = [p for at, p in starts if at < m.start()][-1]
+        kind = surface_of.get(m.group(1), "").replace("_SURFACE", "").lower()
+        k = seen.setdefault((product, kind), 0)
+        seen[(product, kind)] = k + 1
+        name = names.get((product, kind, k))
+        return m.group(0) if name is None else m.group(0).replace("ADVANCED_FACE('',", f"ADVANCED_FACE('{name}',")
+
+    text = re.sub(r"#\d+ = ADVANCED_FACE\('',\([^;]*?\),#(\d+),\.[TF]\.\);",
+                  rename, text, flags=re.S)
+    step.write_text(text)
+
+
+def assembly(solids) -> None:
+    """The dowel in its blind hole as an assembly STEP file: the block and the
+    pin as two products, the pin placed in the hole, the hole's faces named."""
+    from build123d import Compound, Pos, export_step
+
+    block, pin = solids["block_blind_hole"].moved(Pos(0, 0, 0)), Pos(0, 0, 10) * solids["dowel_10"]
+    block.label, pin.label = "block", "dowel"
+    path = PARTS / "dowel_block_assembly.step"
+    export_step(Compound(children=[block, pin], label="dowel_block"), str(path))
+    name_faces(path, {("block", "cylindrical", 0): "hole", ("dowel", "cylindrical", 0): "pin"})
+
+
 def main() -> int:
-    for name, solid in parts().items():
+    solids = parts()
+    for name, solid in solids.items():
         write(name, solid)
         print(f"wrote {name}")
+    assembly(solids)
+    print("wrote dowel_block_assembly")
     for name in ("bolt_m8", "nut_m8", "peg_16", "plate_bore"):
         published_obj(PARTS / f"{name}_coarse.stl", PARTS / f"{name}_published.obj")
     return 0
