@@ -105,8 +105,9 @@ COMMANDS = {
         "and write a scene file with one object for each of its parts: its shape the\n"
         "part from the file (exact planes, cylinders, cones, spheres, tori; faces the\n"
         "file names become surface names), its pose the part's placement. The first\n"
-        "part is fixed unless --fixed names others. The STEP file must lie in the\n"
-        "scene's folder or below it. Add grasps, and move the parts to where they wait.",
+        "part is fixed unless --fixed names others. A STEP file outside the scene's\n"
+        "folder is copied into parts/ beside the scene (a scene reads its parts from\n"
+        "below its folder only). Add grasps, and move the parts to where they wait.",
         ["apo-kb import scenes/cad/parts/peg_plate_assembly.step --out scenes/cad/peg_plate.yaml",
          "apo-kb import gearbox.step --out gearbox.yaml --fixed housing --fixed shaft"],
         [(("step",), dict(metavar="ASSEMBLY.step", help="the STEP file (AP203, AP214 or AP242)")),

@@ -19,7 +19,7 @@ import numpy as np
 from ..errors import InputError
 from .step_files import step_parts
 
-__all__ = ["scene_from_step", "object_id"]
+__all__ = ["scene_from_step", "step_in_scene", "object_id"]
 
 #: Digits kept of a placement's entries (a micrometre at metre sizes).
 POSE_DIGITS = 9
@@ -39,6 +39,16 @@ def object_id(name: str, taken: set) -> str:
     return found
 
 
+def step_in_scene(step: Path, scene: Path) -> Path:
+    """Where the scene at ``scene`` reads the STEP file ``step`` from: where it
+    is, when that lies in the scene's folder or below (a scene reads its parts
+    from there only), else ``parts/`` beside the scene, where
+    ``apo-kb import`` copies it."""
+    folder = scene.resolve().parent
+    target = step.resolve()
+    return target if target.is_relative_to(folder) else folder / "parts" / step.name
+
+
 def scene_from_step(step: Path, scene: Path, fixed=None) -> dict:
     """The scene document of the assembly ``step`` for a scene file at ``scene``.
 
@@ -47,8 +57,8 @@ def scene_from_step(step: Path, scene: Path, fixed=None) -> dict:
     step : Path
         The STEP file (a checked local path).
     scene : Path
-        Where the scene will be written: the STEP file must lie in its folder
-        or below, since a scene reads its parts from there only.
+        Where the scene will be written; its objects read the STEP file from
+        :func:`step_in_scene`.
     fixed : iterable of str, optional
         Names of the parts that are fixed (the base the others are assembled
         on); by default the first part of the file.
@@ -56,14 +66,9 @@ def scene_from_step(step: Path, scene: Path, fixed=None) -> dict:
     Raises
     ------
     InputError
-        For a file that is no readable STEP assembly, a ``fixed`` name that is
-        no part, or a STEP file outside the scene's folder.
+        For a file that is no readable STEP assembly, or a ``fixed`` name that
+        is no part.
     """
-    folder = scene.resolve().parent
-    target = step.resolve()
-    if not target.is_relative_to(folder):
-        raise InputError(f"{scene}: expected the scene in the STEP file's folder or above it (a scene "
-                         f"reads its parts from below its own folder); {step} is outside {folder}")
     parts = step_parts(step, str(step))
     names = [p.name for p in parts]
     fixed = [names[0]] if fixed is None else list(fixed)
@@ -71,16 +76,15 @@ def scene_from_step(step: Path, scene: Path, fixed=None) -> dict:
     if unknown:
         raise InputError(f"--fixed: expected a part of {step.name}; found {unknown[0]!r} "
                          f"(its parts: {', '.join(names[:20])})")
+    file = Path(os.path.relpath(step_in_scene(step, scene), scene.resolve().parent)).as_posix()
     taken: set = set()
     objects = []
     for part in parts:
         oid = object_id(part.name, taken)
         m = np.round(part.part2file, POSE_DIGITS) + 0.0
-        obj = {"id": oid, "fixed": part.name in fixed,
-               "shape": {"step": {"file": Path(os.path.relpath(target, folder)).as_posix(), "part": part.name},
-                         "name": oid},
-               "pose": {"position": m[:3, 3].tolist(), "matrix": m[:3, :3].tolist()}}
-        objects.append(obj)
+        objects.append({"id": oid, "fixed": part.name in fixed,
+                        "shape": {"step": {"file": file, "part": part.name}, "name": oid},
+                        "pose": {"position": m[:3, 3].tolist(), "matrix": m[:3, :3].tolist()}})
     return {"kind": "scene",
             "description": f"{step.name}: {len(parts)} parts at their placements in the file",
             "units": {"length": "mm"}, "objects": objects}

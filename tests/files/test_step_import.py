@@ -64,7 +64,6 @@ def test_fixed_parts_are_chosen_by_name(folder):
 @pytest.mark.parametrize("args, message", [
     (["--fixed", "housing"], r"--fixed: expected a part of dowel_block_assembly.step; found 'housing' "
                              r"\(its parts: block, dowel\)"),
-    (["--out", "other/a.yaml"], r"expected the scene in the STEP file's folder or above it"),
     (["--out", "a.txt"], r"--out: expected a scene file ending in .yaml or .yml"),
 ])
 def test_import_refuses_with_one_message_and_writes_nothing(folder, args, message):
@@ -77,6 +76,21 @@ def test_import_refuses_with_one_message_and_writes_nothing(folder, args, messag
     with pytest.raises(InputError, match=message):
         raise InputError(p.stderr.strip().removeprefix("apo-kb: "))
     assert sorted(p.name for p in folder.rglob("*") if p.is_file()) == [ASSEMBLY.name]
+
+
+def test_a_step_file_outside_the_scenes_folder_is_copied_beside_it(folder):
+    p = _cli("import", "parts/dowel_block_assembly.step", "--out", "other/a.yaml", cwd=folder)
+    assert p.returncode == 0, p.stderr
+    assert (folder / "other/parts/dowel_block_assembly.step").read_bytes() == ASSEMBLY.read_bytes()
+    world = load_scene(folder / "other/a.yaml")
+    assert world.objects["block"].body.surface("hole").params["radius"] == 5.0
+    # another file where the copy would go is kept
+    (folder / "elsewhere/parts").mkdir(parents=True)
+    (folder / "elsewhere/parts/dowel_block_assembly.step").write_text("mine\n")
+    p = _cli("import", "parts/dowel_block_assembly.step", "--out", "elsewhere/a.yaml", cwd=folder)
+    assert p.returncode == 2 and "exists and is another file; add --force" in p.stderr
+    assert (folder / "elsewhere/parts/dowel_block_assembly.step").read_text() == "mine\n"
+    assert not (folder / "elsewhere/a.yaml").exists()
 
 
 def test_import_keeps_an_existing_scene_without_force(folder):
