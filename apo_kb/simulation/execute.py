@@ -156,6 +156,7 @@ class Executor:
         self.tcp = self.robot.tcp2world()
         self.fresh = True
         self.threaded = False
+        self.unthread = None
         self.still = None
         failures = []
         try:
@@ -190,6 +191,9 @@ class Executor:
         if self.still is not None:   # the loop makes the part static for the steps after
             self._hold_still(False)
         obj = self.bodies.object2world(self.p, self.client, self.part)
+        if self.unthread is not None:
+            set_collisions(self.p, self.client, *self.unthread, True)
+            self.unthread = None
         run = StepRun(obj, self.peak, failures, len(step["commands"]),
                       (self.robot.steps - start_steps) * self.cell.time_step)
         self.part = None
@@ -512,7 +516,10 @@ class Executor:
         self.threaded = True
         if guide:
             self._release_constraint()
-        set_collisions(self.p, self.client, part, others, True)
+        # In its thread the part meets nothing but the fingers until the step ends,
+        # between the turns too: held there, it had nothing to meet, and a CAD nut's
+        # 138 pieces against its bolt's mesh made every physics step 8 times slower.
+        self.unthread = (part, others)
         onto_thread(self.p, self.client, self.bodies, self.part, start, c)
 
 
