@@ -29,6 +29,7 @@ from .. import __version__
 from ..errors import KnowledgeError, ValidationFailed
 from ..knowledge.build import build_kb
 from ..knowledge.model import KnowledgeBase
+from .cache import cache_dir, cache_enabled
 from .reading import read_bytes
 
 __all__ = ["knowledge_files", "builtin_dirs", "load_kb", "validate", "read_documents", "clear_cache"]
@@ -275,19 +276,8 @@ def _snapshot() -> dict:
     return blob.get("documents", {})
 
 
-def _cache_enabled() -> bool:
-    return os.environ.get("APO_KB_NO_CACHE", "") in ("", "0")
-
-
-def _cache_dir() -> Path:
-    if os.environ.get("APO_KB_CACHE_DIR"):
-        return Path(os.environ["APO_KB_CACHE_DIR"])
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "apo_kb"
-
-
 def _cache_file(digest: str) -> Path:
-    return _cache_dir() / f"doc-{__version__}-{_CACHE_FORMAT}-{digest[:40]}.json"
+    return cache_dir() / f"doc-{__version__}-{_CACHE_FORMAT}-{digest[:40]}.json"
 
 
 def _cached_document(digest: str, path: str):
@@ -296,7 +286,7 @@ def _cached_document(digest: str, path: str):
     blob = _snapshot().get(digest)
     if blob is not None:
         return Document.from_json(blob, path=path)
-    if not _cache_enabled() or not _cache_file(digest).exists():
+    if not cache_enabled() or not _cache_file(digest).exists():
         return None
     # An entry on disk is checked like the file it stands for: anyone who can
     # write the cache folder could have put it there.
@@ -317,7 +307,7 @@ def _cached_document(digest: str, path: str):
 
 
 def _store_document(digest: str, doc) -> None:
-    if not _cache_enabled() or digest in _snapshot():
+    if not cache_enabled() or digest in _snapshot():
         return
     target = _cache_file(digest)
     try:

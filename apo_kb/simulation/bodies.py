@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
+from .piece_cache import cached_pieces, pieces_key
 from .convex import TORUS_HULL_GAP_MM, _solid, bore_sectors, convex_pieces, feature_planes, shrunk_hull, surface_planes
 
 __all__ = ["BodyMap", "add_world", "simulated_mesh"]
@@ -164,34 +165,7 @@ def add_world(p, client, world, cell, workdir) -> BodyMap:
             col, vis = _static(p, client, obj, scale, colour)
             centre, m = np.zeros(3), 0.0
         else:
-            verts, tris = simulated_mesh(obj.body)
-            solid = _solid(verts, tris)
-            volume = solid.volume()
-            if volume <= 0:
-                raise InputError(f"{obj.where}: expected a closed solid for {obj.id} to simulate; found no volume")
-            props = solid.to_mesh()
-            centre = _centroid(np.asarray(props.vert_properties)[:, :3], np.asarray(props.tri_verts))
-            # each piece is pulled in by the clearance and by the margin pybullet pads it with
-            clearance = (cell.clearance_mm + PART_MARGIN_MM) / 1000.0 / scale
-            surface = surface_planes(verts - centre, tris)
-            # a tessellated part's thousands of facet planes would cut it to the cap and
-            # bridge its bore; cut about the bore first (a CAD M12 nut: 155 sectors, 0.5 s)
-            sectors = bore_sectors(obj.body.surfaces, verts) if len(surface) > TESSELLATED_PLANES else None
-            extra = feature_planes(obj.body.surfaces, 2.0 * clearance, obj.body) if sectors is None else ()
-            # a torus's sectors bridge its saddle side by hundredths of a millimetre, and
-            # a tessellated part's its facets' small bends: a gap that small is convex
-            curved = sectors is not None or any(srf.kind == "torus" for srf in obj.body.surfaces)
-            gap = TORUS_HULL_GAP_MM / 1000.0 / scale if curved else 0.0
-            pieces = [shrunk_hull(q - centre, clearance, surface) * scale
-                      for q in convex_pieces(verts, tris, gap=gap, sectors=sectors, extra_planes=extra)]
-            col = p.createCollisionShape(p.GEOM_MESH, fileName=_pieces_obj(pieces, workdir, obj.id),
-                                         physicsClientId=client)
-            v = ((verts - centre) * scale).tolist()
-            vis = p.createVisualShape(p.GEOM_MESH, vertices=v, indices=tris.reshape(-1).tolist(),
-                                      rgbaColor=colour, physicsClientId=client)
-            # pybullet's solver loses a few grams squeezed by 70 N: a floor on the mass
-            m = max(cell.density * volume * scale ** 3, cell.min_mass_kg)
-            log.debug("%s: %d convex pieces, %.3f kg", obj.id, len(pieces), m)
+            col, vis, centre, m = _movable(p, client, obj, cell, scale, colour, workdir)
         bodies.com[obj.id], bodies.mass[obj.id] = centre, m
         pos, quat = bodies.body2world(obj.id, obj.object2world)
         body = p.createMultiBody(baseMass=m, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
@@ -215,6 +189,46 @@ def add_world(p, client, world, cell, workdir) -> BodyMap:
             p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING, physicsClientId=client)
         bodies.ids[obj.id] = body
     return bodies
+
+
+def _movable(p, client, obj, cell, scale, colour, workdir):
+    """A movable object's collision and visual shapes, centre of mass (body
+    frame) and mass: its convex pieces, shrunk, from the cache when made before."""
+    verts, tris = simulated_mesh(obj.body)
+    solid = _solid(verts, tris)
+    volume = solid.volume()
+    if volume <= 0:
+        raise InputError(f"{obj.where}: expected a closed solid for {obj.id} to simulate; found no volume")
+    props = solid.to_mesh()
+    centre = _centroid(np.asarray(props.vert_properties)[:, :3], np.asarray(props.tri_verts))
+    # each piece is pulled in by the clearance and by the margin pybullet pads it with
+    clearance = (cell.clearance_mm + PART_MARGIN_MM) / 1000.0 / scale
+    surface = surface_planes(verts - centre, tris)
+    # a tessellated part's thousands of facet planes would cut it to the cap and
+    # bridge its bore; cut about the bore first (a CAD M12 nut: 138 pieces, 0.5 s)
+    sectors = bore_sectors(obj.body.surfaces, verts) if len(surface) > TESSELLATED_PLANES else None
+    extra = feature_planes(obj.body.surfaces, 2.0 * clearance, obj.body) if sectors is None else ()
+    # a torus's sectors bridge its saddle side by hundredths of a millimetre, and
+    # a tessellated part's its facets' small bends: a gap that small is convex
+    curved = sectors is not None or any(srf.kind == "torus" for srf in obj.body.surfaces)
+    gap = TORUS_HULL_GAP_MM / 1000.0 / scale if curved else 0.0
+
+    def shrunk_pieces():
+        return [shrunk_hull(q - centre, clearance, surface) * scale
+                for q in convex_pieces(verts, tris, gap=gap, sectors=sectors, extra_planes=extra)]
+
+    key = pieces_key(verts, tris, extra, None if sectors is None else sectors.angles, [gap, clearance, scale])
+    box = np.array([verts.min(axis=0) - centre, verts.max(axis=0) - centre]) * scale + [[-1e-9], [1e-9]]
+    pieces = cached_pieces(key, box, shrunk_pieces)
+    col = p.createCollisionShape(p.GEOM_MESH, fileName=_pieces_obj(pieces, workdir, obj.id),
+                                 physicsClientId=client)
+    v = ((verts - centre) * scale).tolist()
+    vis = p.createVisualShape(p.GEOM_MESH, vertices=v, indices=tris.reshape(-1).tolist(),
+                              rgbaColor=colour, physicsClientId=client)
+    # pybullet's solver loses a few grams squeezed by 70 N: a floor on the mass
+    m = max(cell.density * volume * scale ** 3, cell.min_mass_kg)
+    log.debug("%s: %d convex pieces, %.3f kg", obj.id, len(pieces), m)
+    return col, vis, centre, m
 
 
 def _centroid(v, t) -> np.ndarray:

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .holds import THREAD_HOLD_N, hold_in_place, in_fit, onto_thread, set_collisions
+from .holds import THREAD_HOLD_N, hold_in_place, in_fit, onto_thread, release_grip, set_collisions
 from ..errors import PlanningError
 from ..robot.waypoints import arc, helix, line, open_turn, pieces, pose_from_json
 
@@ -380,18 +380,8 @@ class Executor:
 
     def _release_constraint(self):
         if self.constraint is not None:
-            p, c = self.p, self.client
-            p.removeConstraint(self.constraint, physicsClientId=c)
+            release_grip(self.p, self.client, self.constraint, self.bodies.ids[self.part])
             self.constraint = None
-            # A constraint turns off collisions between the hand and the part, and the
-            # broadphase forgets their overlapping pairs; removing it brings them back
-            # only once the boxes part and meet again, so closing fingers passed
-            # through the part. Putting the part where it is re-registers it.
-            body = self.bodies.ids[self.part]
-            pos, quat = p.getBasePositionAndOrientation(body, physicsClientId=c)
-            lin, ang = p.getBaseVelocity(body, physicsClientId=c)
-            p.resetBasePositionAndOrientation(body, pos, quat, physicsClientId=c)
-            p.resetBaseVelocity(body, lin, ang, physicsClientId=c)
 
     def _hold_still(self, hold: bool, max_force: float = THREAD_HOLD_N):
         """Hold the part where it is, yielding above ``max_force`` (a part let go

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..robot.waypoints import pose_from_json
 
-__all__ = ["hold_in_place", "in_fit", "onto_thread", "set_collisions", "THREAD_HOLD_N"]
+__all__ = ["hold_in_place", "in_fit", "onto_thread", "release_grip", "set_collisions", "THREAD_HOLD_N"]
 
 #: The force that keeps a part let go in its thread where it is, N.
 THREAD_HOLD_N = 1000.0
@@ -74,3 +74,16 @@ def set_collisions(p, client, body: int, others, enabled: bool) -> None:
     or on again (a part turning in its thread, whose contact is the thread)."""
     for other in others:
         p.setCollisionFilterPair(body, other, -1, -1, int(enabled), physicsClientId=client)
+
+
+def release_grip(p, client, constraint: int, body: int) -> None:
+    """Remove the constraint that fixed ``body`` to the hand."""
+    p.removeConstraint(constraint, physicsClientId=client)
+    # A constraint turns off collisions between the hand and the part, and the
+    # broadphase forgets their overlapping pairs; removing it brings them back
+    # only once the boxes part and meet again, so closing fingers passed
+    # through the part. Putting the part where it is re-registers it.
+    pos, quat = p.getBasePositionAndOrientation(body, physicsClientId=client)
+    lin, ang = p.getBaseVelocity(body, physicsClientId=client)
+    p.resetBasePositionAndOrientation(body, pos, quat, physicsClientId=client)
+    p.resetBaseVelocity(body, lin, ang, physicsClientId=client)
