@@ -8,10 +8,13 @@ the input it stands for, and computes afresh what does not pass.
 
 from __future__ import annotations
 
+import functools
+import hashlib
+import importlib.util
 import os
 from pathlib import Path
 
-__all__ = ["cache_enabled", "cache_dir"]
+__all__ = ["cache_enabled", "cache_dir", "code_digest"]
 
 
 def cache_enabled() -> bool:
@@ -25,3 +28,19 @@ def cache_dir() -> Path:
         return Path(os.environ["APO_KB_CACHE_DIR"])
     base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
     return Path(base) / "apo_kb"
+
+
+@functools.lru_cache(maxsize=None)
+def code_digest(*modules: str) -> str:
+    """The SHA-256 of the named modules' source files: part of an entry's key, so
+    that an entry made by other code (an edited checkout, another version) is
+    never taken for this code's."""
+    h = hashlib.sha256()
+    for name in modules:
+        spec = importlib.util.find_spec(name)
+        origin = None if spec is None else spec.origin
+        h.update(name.encode())
+        if origin and os.path.isfile(origin):
+            with open(origin, "rb") as f:
+                h.update(f.read())
+    return h.hexdigest()

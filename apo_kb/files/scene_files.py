@@ -100,6 +100,8 @@ def mesh_loader_for(base: Path, limit: int | None = None):
                              f"{MAX_COORDINATE:g} in {path.name}")
         return tm
 
+    from .mesh_cache import cached_prepared_mesh
+    load.prepared = cached_prepared_mesh      # closed and recovered once: apo_kb.files.mesh_cache
     return load
 
 

@@ -219,19 +219,17 @@ class _Builder:
         if self.mesh_loader is None:
             raise InputError(f"{where}.mesh.file: this shape names a mesh file ({file}) but no mesh "
                              f"loader was given; load the scene through apo_kb.load_scene")
-        import trimesh  # heavy; only mesh files need it
-
         tm = self.mesh_loader(file, f"{where}.mesh.file")
         scale = _positive(spec.get("scale", 1.0), f"{where}.mesh.scale")
-        v, f, repair = repair_mesh(np.asarray(tm.vertices, dtype=float) * scale, tm.faces)
-        check_closed(v, f, f"{where}.mesh.file", file)
-        if repair.changed:
-            log.warning("%s: %s repaired: %s", where, file, repair.describe())
-        tm = trimesh.Trimesh(v, f, process=False)
-        surfaces, surf_of_tri = recover_surfaces(tm, name)
+        # a loader may keep what this makes (the scene files' keeps it on disk)
+        prepare = getattr(self.mesh_loader, "prepared", None) or prepared_mesh
+        v, f, surfaces, surf_of_tri, repair = prepare(np.asarray(tm.vertices, dtype=float) * scale,
+                                                      np.asarray(tm.faces), name, f"{where}.mesh.file", file)
+        if repair:
+            log.warning("%s: %s repaired: %s", where, file, repair)
         first = self.add_surfaces(surfaces)
-        v = np.ascontiguousarray(tm.vertices, dtype=np.float64)
-        t = np.ascontiguousarray(tm.faces, dtype=np.uint64)
+        v = np.ascontiguousarray(v, dtype=np.float64)
+        t = np.ascontiguousarray(f, dtype=np.uint64)
         face_id = (surf_of_tri + first).astype(np.uint64)
         # Already tagged: the triangles are the file's own, in its order.
         return mf.Manifold(mf.Mesh64(v, t, face_id=face_id)), None
@@ -262,6 +260,38 @@ class _Builder:
 
 
 
+
+
+def prepared_mesh(vertices, faces, name, where: str, file: str):
+    """A mesh file's triangles closed and their surfaces recovered.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float
+        In the scene's unit.
+    faces : (m, 3) int
+    name : str or None
+        The shape's name, for its curved surfaces.
+    where, file : str
+        For the message when the mesh cannot be closed.
+
+    Returns
+    -------
+    vertices : (n', 3) float
+    triangles : (m', 3) int
+    surfaces : list of GlobalSurface
+    surf_of_tri : (m',) int
+    repair : str
+        What was repaired, or ''.
+    """
+    import trimesh  # heavy; only mesh files need it
+
+    v, f, repair = repair_mesh(vertices, faces)
+    check_closed(v, f, where, file)
+    tm = trimesh.Trimesh(v, f, process=False)
+    surfaces, surf_of_tri = recover_surfaces(tm, name)
+    return np.asarray(tm.vertices, float), np.asarray(tm.faces), surfaces, surf_of_tri, \
+        repair.describe() if repair.changed else ""
 
 
 def _scaled_equation(face, k):

@@ -3,7 +3,7 @@
 Cutting a CAD gear into its 340 shrunk pieces takes about 20 s of CPU; the same
 part in the same cell gives the same pieces. They are kept in the cache folder
 (:mod:`apo_kb.files.cache`) under the SHA-256 of the simulated mesh, the cut's
-settings and the clearance. An entry is checked before it is used (finite
+settings, the clearance and the code that cuts it. An entry is checked before it is used (finite
 points, within the part's box, the count it says) and computed afresh when it
 does not pass: anyone who can write the folder could have put it there.
 """
@@ -13,11 +13,12 @@ from __future__ import annotations
 import hashlib
 import logging
 import os
+import zipfile
 
 import numpy as np
 
 from .. import __version__
-from ..files.cache import cache_dir, cache_enabled
+from ..files.cache import cache_dir, cache_enabled, code_digest
 
 __all__ = ["pieces_key", "cached_pieces"]
 
@@ -27,9 +28,14 @@ log = logging.getLogger("apo_kb.simulation")
 _FORMAT = "pieces-1"
 
 
+#: The modules whose code makes an entry.
+_CODE = ("apo_kb.simulation.convex", "apo_kb.simulation.bodies", "apo_kb.simulation.piece_cache")
+
+
 def pieces_key(*parts) -> str:
-    """The digest of the arrays and numbers that make a part's pieces."""
-    h = hashlib.sha256(f"{_FORMAT} {__version__}".encode())
+    """The digest of the arrays and numbers that make a part's pieces, and of
+    the code that cuts it."""
+    h = hashlib.sha256(f"{_FORMAT} {__version__} {code_digest(*_CODE)}".encode())
     for part in parts:
         a = np.ascontiguousarray(np.asarray(part if part is not None else [], dtype=np.float64))
         h.update(str(a.shape).encode())
@@ -74,7 +80,7 @@ def _read(key, box):
             if str(z["key"]) != key:
                 raise ValueError("it was made for other content")
             points, counts = np.asarray(z["points"], float), np.asarray(z["counts"], np.int64)
-    except (OSError, ValueError, KeyError, EOFError) as exc:
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
         log.debug("ignoring the cache entry %s: %s", path.name, exc)
         return None
     ok = (points.ndim == 2 and points.shape[1] == 3 and counts.ndim == 1 and (counts >= 4).all()

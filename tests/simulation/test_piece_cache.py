@@ -45,13 +45,15 @@ def test_other_settings_are_another_entry():
     assert cached_pieces(pieces_key(np.eye(3), [0.6]), BOX, lambda: _cube(0.5))[0].min() == 0.5
 
 
-@pytest.mark.parametrize("tamper", ["outside", "nan", "key", "garbage"])
+@pytest.mark.parametrize("tamper", ["outside", "nan", "key", "garbage", "zip"])
 def test_an_entry_that_is_not_this_parts_is_made_afresh(cache, tamper):
     key = pieces_key(np.eye(3), [0.5])
     cached_pieces(key, BOX, _cube)
     (entry,) = cache.iterdir()
     if tamper == "garbage":
         entry.write_bytes(b"not a numpy file")
+    elif tamper == "zip":
+        entry.write_bytes(b"PK\x03\x04 not a zip")
     else:
         points = np.vstack(_cube())
         points[0] = {"outside": [50.0, 0, 0], "nan": [np.nan, 0, 0]}.get(tamper, points[0])

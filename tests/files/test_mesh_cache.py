@@ -1,0 +1,85 @@
+"""Mesh files closed and recovered once: the second load reads the cache and
+gives the same body; an entry that is not this mesh's is made afresh."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from apo_kb import load_scene
+from apo_kb.files import mesh_cache
+from helpers import SCENES
+
+NUT = SCENES / "cad" / "nut_m8_waiting.yaml"
+
+
+@pytest.fixture(autouse=True)
+def cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("APO_KB_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.delenv("APO_KB_NO_CACHE", raising=False)
+    return tmp_path / "cache"
+
+
+def _bodies():
+    world = load_scene(NUT)
+    return {k: o.body for k, o in world.objects.items()}
+
+
+def _same(a, b):
+    assert np.array_equal(a.vertices, b.vertices) and np.array_equal(a.triangles, b.triangles)
+    assert np.array_equal(a.tri_surface, b.tri_surface)
+    assert [(s.kind, s.name, s.convex, s.curvature_class) for s in a.surfaces] == \
+        [(s.kind, s.name, s.convex, s.curvature_class) for s in b.surfaces]
+    for s, t in zip(a.surfaces, b.surfaces):
+        assert s.params.keys() == t.params.keys()
+        for k in s.params:
+            if isinstance(s.params[k], dict):
+                assert s.params[k] == t.params[k]
+            else:
+                assert np.array_equal(np.asarray(s.params[k]), np.asarray(t.params[k]))
+
+
+def test_a_mesh_is_recovered_once_and_read_back_the_same(cache, monkeypatch):
+    first = _bodies()
+    assert len(list(cache.glob("mesh-*.npz"))) == 2          # the bolt and the nut; the rest are boxes
+    monkeypatch.setattr(mesh_cache, "prepared_mesh", lambda *a: pytest.fail("recovered again"))
+    again = _bodies()
+    for k in first:
+        _same(first[k], again[k])
+    thread = next(s for s in again["nut"].surfaces if "thread" in s.params)
+    assert thread.params["thread"]["pitch"] == pytest.approx(1.25, abs=1e-3)
+    assert again["nut"].surface("nut.thread").properties["nut"]["pitch"] == pytest.approx(1.25, abs=1e-3)
+
+
+@pytest.mark.parametrize("tamper", ["garbage", "key", "index", "nan"])
+def test_an_entry_that_is_not_this_meshs_is_made_afresh(cache, tamper):
+    first = _bodies()
+    for entry in cache.glob("mesh-*.npz"):
+        _tamper(entry, tamper)
+    again = _bodies()
+    _same(first["nut"], again["nut"])
+    _same(first["bolt"], again["bolt"])
+
+
+def _tamper(entry, how):
+    with np.load(entry, allow_pickle=False) as z:
+        data = {k: z[k] for k in z.files}
+    if how == "garbage":
+        entry.write_bytes(b"PK\x03\x04 not a zip")
+        return
+    if how == "key":
+        data["key"] = np.array("0" * 64)
+    elif how == "index":
+        data["faces"] = data["faces"].copy()
+        data["faces"][0, 0] = len(data["vertices"]) + 5
+    else:
+        data["vertices"] = data["vertices"].copy()
+        data["vertices"][0, 0] = np.nan
+    with entry.open("wb") as f:
+        np.savez(f, **data)
+
+
+def test_no_cache_keeps_nothing(cache, monkeypatch):
+    monkeypatch.setenv("APO_KB_NO_CACHE", "1")
+    _bodies()
+    assert not cache.exists()
