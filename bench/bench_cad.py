@@ -4,14 +4,17 @@ The ISO 4032 M12 nut screwed onto its ISO 4017 bolt (scenes/cad/nut_m12_on_bolt)
 both with modelled threads, exported by build123d at chordal errors from 0.1 mm
 to 0.0005 mm (1.4k to 42k triangles the nut, 3.2k to 107k the bolt). For each:
 
-* load: both parts read, repaired and their surfaces recovered (CPU seconds);
+* load: both parts read, repaired and their surfaces recovered (CPU seconds),
+  with the disk cache off; "cached": the same load from this run's own cache,
+  primed once (apo_kb.files.mesh_cache);
 * contacts: ``apo_kb.contacts`` on the nut on its bolt, surfaces compared only
   where their bounding boxes come within the distance tolerance, against the
   reference in the same run: every surface pair compared and each surface's
   triangles found by scanning the body's (as before), which must find the
   same contacts;
 * run: ``apo-kb run`` of the two-state demonstration in a child process: its
-  CPU time (user + system) and peak resident memory.
+  CPU time (user + system) and peak resident memory, with the cache off and
+  then from the primed cache.
 
 And scenes/cad/gear_on_shaft, whose involute teeth stay facets (1,500 to 2,200
 surfaces): contacts pruned against every pair. Medians of ``--repeat`` runs
@@ -25,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import statistics
+import os
 import subprocess
 import sys
 import tempfile
@@ -115,10 +119,12 @@ sys.exit(code)
 """
 
 
-def child_run(demo: Path, out: Path) -> tuple[float, float]:
-    """(CPU seconds, peak MB) of ``apo-kb run`` in a child process."""
+def child_run(demo: Path, out: Path, cached: bool) -> tuple[float, float]:
+    """(CPU seconds, peak MB) of ``apo-kb run`` in a child process, with the
+    mesh cache (primed) or without it."""
+    env = dict(os.environ, APO_KB_NO_CACHE="0" if cached else "1")
     done = subprocess.run([sys.executable, "-c", CHILD, "run", str(demo), "--out", str(out)],
-                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env)
     if done.returncode != 0:
         sys.exit(f"apo-kb run {demo} failed: {done.stderr.strip().splitlines()[-1]}")
     _, cpu_s, mb = next(line for line in done.stderr.splitlines() if line.startswith("BENCH ")).split()
@@ -162,23 +168,29 @@ def main() -> int:
     kb = load_kb()
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
+        os.environ["APO_KB_CACHE_DIR"] = str(Path(tmp) / "cache")    # this run's own cache, empty
         for tol, sub in export(Path(tmp), args.finest):
             scene = sub / "nut_m12_on_bolt.yaml"
+            os.environ["APO_KB_NO_CACHE"] = "1"
             load_s, world = cpu(lambda _: load_scene(scene, kb), args.repeat)
+            os.environ["APO_KB_NO_CACHE"] = "0"
+            load_scene(scene, kb)                                         # primes the cache
+            cached_s, _ = cpu(lambda _: load_scene(scene, kb), args.repeat)
             nut, bolt = world.objects["nut"].body, world.objects["bolt"].body
             pruned_s, report = cpu(contacts, args.repeat, lambda: load_scene(scene, kb))
             ref_s, ref = cpu(contacts, args.repeat, lambda: every_pair(load_scene(scene, kb)))
             same = [c.pair for c in report.contacts] == [c.pair for c in ref.contacts]
-            run_s, peak = child_run(sub / "nut_m12_on_bolt.demonstration.yaml", sub / "out")
+            run_s, peak = child_run(sub / "nut_m12_on_bolt.demonstration.yaml", sub / "out", cached=False)
+            warm_s, _ = child_run(sub / "nut_m12_on_bolt.demonstration.yaml", sub / "out", cached=True)
             rows.append((tol, len(nut.triangles), len(bolt.triangles), len(nut.surfaces), len(bolt.surfaces),
-                         load_s, pruned_s, ref_s, same, report.relation.name, run_s, peak))
+                         load_s, pruned_s, ref_s, same, report.relation.name, run_s, peak, cached_s, warm_s))
             print(f"  {tol:g} mm: {rows[-1][1]} + {rows[-1][2]} triangles done", file=sys.stderr)
-    print("| chordal mm | nut tris | bolt tris | surfaces | load s | contacts s | all pairs s | "
-          "same | relation | run s | run MB |")
-    print("| ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | --- | ---: | ---: |")
-    for tol, nt, bt, ns, bs, load_s, p, r, same, rel, run_s, peak in rows:
-        print(f"| {tol:g} | {nt:,} | {bt:,} | {ns} + {bs} | {load_s:.2f} | {p:.3f} | "
-              f"{r:.3f} | {'yes' if same else 'NO'} | {rel} | {run_s:.2f} | {peak:.0f} |")
+    print("| chordal mm | nut tris | bolt tris | surfaces | load s | cached s | contacts s | all pairs s | "
+          "same | relation | run s | cached run s | run MB |")
+    print("| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | --- | ---: | ---: | ---: |")
+    for tol, nt, bt, ns, bs, load_s, p, r, same, rel, run_s, peak, cached_s, warm_s in rows:
+        print(f"| {tol:g} | {nt:,} | {bt:,} | {ns} + {bs} | {load_s:.2f} | {cached_s:.2f} | {p:.3f} | "
+              f"{r:.3f} | {'yes' if same else 'NO'} | {rel} | {run_s:.2f} | {warm_s:.2f} | {peak:.0f} |")
     gear_rows = gear_on_shaft(kb, args.repeat)
     print("\n| gear on shaft | gear tris | surfaces | contacts s | all pairs s | ratio | same |")
     print("| --- | ---: | ---: | ---: | ---: | ---: | --- |")
