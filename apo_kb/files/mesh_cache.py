@@ -25,7 +25,7 @@ from ..geometry.bodies import GlobalSurface
 from ..geometry.shapes import prepared_mesh
 from .cache import cache_dir, cache_enabled, code_digest
 
-__all__ = ["cached_prepared_mesh"]
+__all__ = ["cached_prepared_mesh", "cached_prepared_step"]
 
 log = logging.getLogger("apo_kb.files")
 
@@ -41,6 +41,9 @@ _CODE = ("apo_kb.geometry.mesh_repair", "apo_kb.geometry.mesh_surfaces", "apo_kb
          "apo_kb.geometry.bodies", "apo_kb.files.mesh_cache")
 
 
+_STEP_CODE = ("apo_kb.geometry.brep", "apo_kb.files.step_files")
+
+
 def _key(vertices, faces, name) -> str:
     h = hashlib.sha256(f"{_FORMAT} {__version__} {code_digest(*_CODE)} {name!r}".encode())
     for a in (np.ascontiguousarray(vertices, np.float64), np.ascontiguousarray(faces, np.int64)):
@@ -53,12 +56,27 @@ def cached_prepared_mesh(vertices, faces, name, where: str, file: str):
     """:func:`apo_kb.geometry.shapes.prepared_mesh`, from the cache when made before."""
     if not cache_enabled():
         return prepared_mesh(vertices, faces, name, where, file)
-    key = _key(vertices, faces, name)
+    return _cached(_key(vertices, faces, name), lambda: prepared_mesh(vertices, faces, name, where, file))
+
+
+def cached_prepared_step(data: bytes, part, scale: float, name, make):
+    """A STEP part prepared (``make()``, :func:`apo_kb.geometry.shapes.prepared_step`
+    of the file read), from the cache when made before: keyed by the file's bytes,
+    the part, the scale and the name, a warm load never imports OpenCASCADE."""
+    if not cache_enabled():
+        return make()
+    h = hashlib.sha256(f"{_FORMAT} step {__version__} {code_digest(*_CODE, *_STEP_CODE)} {part!r} "
+                       f"{float(scale)!r} {name!r}".encode())
+    h.update(data)
+    return _cached(h.hexdigest(), make)
+
+
+def _cached(key, make):
     path = cache_dir() / f"{_FORMAT}-{key[:40]}.npz"
     found = _read(path, key)
     if found is not None:
         return found
-    made = prepared_mesh(vertices, faces, name, where, file)
+    made = make()
     _write(path, key, made)
     return made
 

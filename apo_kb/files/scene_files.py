@@ -56,6 +56,14 @@ def mesh_roots(base: Path) -> list[Path]:
     return [p.resolve() for p in [base, *extra]]
 
 
+def _inside(roots, root, file: str, where: str) -> Path:
+    path = (root / file).resolve()
+    if not any(path.is_relative_to(r) for r in roots):
+        raise InputError(f"{where}: expected a mesh file inside the scene's folder {root} (or a folder "
+                         f"of APO_KB_ROOTS); found {file!r}, which is outside it")
+    return path
+
+
 def mesh_loader_for(base: Path, limit: int | None = None):
     """A ``mesh_loader(file, where, step=False, part=None)`` that reads mesh files
     (or, with ``step``, STEP files, the whole or one ``part``) below ``base`` (or a folder of ``APO_KB_ROOTS``)
@@ -68,10 +76,7 @@ def mesh_loader_for(base: Path, limit: int | None = None):
         import numpy as np
         import trimesh  # heavy; only scenes with mesh files need it
 
-        path = (root / file).resolve()
-        if not any(path.is_relative_to(r) for r in roots):
-            raise InputError(f"{where}: expected a mesh file inside the scene's folder {root} (or a folder "
-                             f"of APO_KB_ROOTS); found {file!r}, which is outside it")
+        path = _inside(roots, root, file, where)
         try:
             raw = read_bytes(path, "mesh file")
         except InputError:
@@ -100,8 +105,26 @@ def mesh_loader_for(base: Path, limit: int | None = None):
                              f"{MAX_COORDINATE:g} in {path.name}")
         return tm
 
-    from .mesh_cache import cached_prepared_mesh
+    from .mesh_cache import cached_prepared_mesh, cached_prepared_step
+
+    def prepared_step(file: str, where: str, part, scale: float, name):
+        from ..geometry.shapes import prepared_step as make
+
+        path = _inside(roots, root, file, where)
+        try:
+            data = read_bytes(path, "STEP file")
+        except InputError:
+            raise InputError(f"{where}: expected a readable STEP file; found none that can be used "
+                             f"at {file!r}") from None
+        made = cached_prepared_step(data, part, scale, name,
+                                    lambda: make(load(file, where, step=True, part=part), scale, name, where, file))
+        if len(made[1]) > limit:
+            raise InputError(f"{where}: expected at most {limit} triangles (the geometry budget, "
+                             f"APO_KB_MAX_TRIANGLES); {path.name} tessellates to {len(made[1])}")
+        return made
+
     load.prepared = cached_prepared_mesh      # closed and recovered once: apo_kb.files.mesh_cache
+    load.prepared_step = prepared_step        # and a STEP part, without OpenCASCADE when kept
     return load
 
 

@@ -243,15 +243,16 @@ class _Builder:
         part = spec.get("part")
         if part is not None and (not isinstance(part, str) or not part.strip()):
             raise InputError(f"{where}.step.part: expected the name of a part of {file}; found {part!r}")
-        brep = self.mesh_loader(file, f"{where}.step.file", step=True, part=part)
         scale = _positive(spec.get("scale", 1.0), f"{where}.step.scale")
-        if scale != 1.0:
-            brep = replace(brep, vertices=brep.vertices * scale,
-                           faces=tuple(_scaled_equation(f, scale) for f in brep.faces))
-        v, t, surfaces, surf_of_tri, repair = surfaces_of_brep(brep, name)
-        check_closed(v, t, f"{where}.step.file", file)
-        if repair.changed:
-            log.info("%s: %s tessellation closed: %s", where, file, repair.describe())
+        # a loader may keep what this makes, and so not read the file again
+        kept = getattr(self.mesh_loader, "prepared_step", None)
+        if kept is not None:
+            v, t, surfaces, surf_of_tri, repair = kept(file, f"{where}.step.file", part, scale, name)
+        else:
+            brep = self.mesh_loader(file, f"{where}.step.file", step=True, part=part)
+            v, t, surfaces, surf_of_tri, repair = prepared_step(brep, scale, name, f"{where}.step.file", file)
+        if repair:
+            log.info("%s: %s tessellation closed: %s", where, file, repair)
         first = self.add_surfaces(surfaces)
         face_id = (surf_of_tri + first).astype(np.uint64)
         return mf.Manifold(mf.Mesh64(np.ascontiguousarray(v, dtype=np.float64), np.ascontiguousarray(t, dtype=np.uint64),
@@ -292,6 +293,17 @@ def prepared_mesh(vertices, faces, name, where: str, file: str):
     surfaces, surf_of_tri = recover_surfaces(tm, name)
     return np.asarray(tm.vertices, float), np.asarray(tm.faces), surfaces, surf_of_tri, \
         repair.describe() if repair.changed else ""
+
+
+def prepared_step(brep, scale: float, name, where: str, file: str):
+    """A STEP part's tessellation scaled, closed and made surfaces: its analytic
+    faces exact, the rest the mesh way. Returns what :func:`prepared_mesh` does."""
+    if scale != 1.0:
+        brep = replace(brep, vertices=brep.vertices * scale,
+                       faces=tuple(_scaled_equation(f, scale) for f in brep.faces))
+    v, t, surfaces, surf_of_tri, repair = surfaces_of_brep(brep, name)
+    check_closed(v, t, where, file)
+    return v, t, surfaces, surf_of_tri, repair.describe() if repair.changed else ""
 
 
 def _scaled_equation(face, k):

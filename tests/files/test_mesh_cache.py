@@ -83,3 +83,25 @@ def test_no_cache_keeps_nothing(cache, monkeypatch):
     monkeypatch.setenv("APO_KB_NO_CACHE", "1")
     _bodies()
     assert not cache.exists()
+
+
+def test_a_step_part_is_read_once(cache, monkeypatch):
+    from apo_kb.files import step_files
+
+    scene = SCENES / "cad" / "dowel_in_blind_hole_step.yaml"
+    first = load_scene(scene).objects
+    monkeypatch.setattr(step_files, "read_step", lambda *a, **k: pytest.fail("read with OpenCASCADE again"))
+    again = load_scene(scene).objects
+    for k in ("block", "dowel"):
+        _same(first[k].body, again[k].body)
+    assert again["dowel"].body.surface("dowel").params["radius"] == pytest.approx(4.99, abs=1e-12)
+
+
+def test_a_kept_step_part_still_keeps_to_the_budget(cache, monkeypatch):
+    from apo_kb import InputError
+
+    scene = SCENES / "cad" / "dowel_in_blind_hole_step.yaml"
+    load_scene(scene)
+    monkeypatch.setenv("APO_KB_MAX_TRIANGLES", "100")
+    with pytest.raises(InputError, match=r"expected at most 100 triangles .* tessellates to \d+"):
+        load_scene(scene)
