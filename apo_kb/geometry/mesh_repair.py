@@ -33,6 +33,9 @@ WELD_RTOL = 1e-6
 #: A vertex within this fraction of the diagonal of an open edge's line, and
 #: strictly between its ends, is a T-junction on that edge.
 T_JUNCTION_RTOL = 1e-5
+#: The same where the mesh stays open with it: 1 micrometre at a 33 mm part, the
+#: rounding of an OBJ in metres to six decimals (NVIDIA's Factory M12 nut, tight).
+T_JUNCTION_LOOSE_RTOL = 3e-5
 #: A hole is flat when its vertices lie within this fraction of the diagonal
 #: of one plane (an OBJ written in metres to six decimals rounds to a micrometre).
 FLAT_HOLE_RTOL = 1e-4
@@ -118,10 +121,21 @@ def repair_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray, MeshRepair]:
     v = np.asarray(vertices, dtype=float)
     f = np.asarray(faces, dtype=np.int64)
     scale = float(np.linalg.norm(np.ptp(v, axis=0))) if len(v) else 1.0
+    out = _repaired(v, f, scale, T_JUNCTION_RTOL)
+    if len(open_edges(out[1])):
+        # a file written to a micrometre puts a vertex meant to lie on an edge up
+        # to half of one off it: again with that slack, kept where it closes more
+        loose = _repaired(v, f, scale, T_JUNCTION_LOOSE_RTOL)
+        if len(open_edges(loose[1])) < len(open_edges(out[1])):
+            out = loose
+    return out
+
+
+def _repaired(v, f, scale, t_junction_rtol):
     v, f, welded = _weld(v, f, WELD_RTOL * scale)
     f, degenerate = _drop_degenerate(v, f, 1e-12 * scale * scale)
     f, duplicate = _drop_duplicates(f)
-    v, f, t_junctions = _split_t_junctions(v, f, T_JUNCTION_RTOL * scale)
+    v, f, t_junctions = _split_t_junctions(v, f, t_junction_rtol * scale)
     f, more = _drop_duplicates(f)
     duplicate += more
     f, walls = _drop_inner_walls(v, f, 1e-4 * scale)
@@ -386,10 +400,13 @@ def _separate_sheets(v, f):
         if c[k] < 2:
             continue
         a, b = v[u[k, 0]], v[u[k, 1]]
-        axis = (b - a) / np.linalg.norm(b - a)
+        length = float(np.linalg.norm(b - a))
+        if length == 0.0:         # two copies of a vertex: no angle around it to pair by
+            continue
+        axis = (b - a) / length
         ref = centres[hs[0] // 3] - a
         ref -= (ref @ axis) * axis
-        ref /= np.linalg.norm(ref)
+        ref /= max(float(np.linalg.norm(ref)), 1e-300)
         other = np.cross(axis, ref)
         d = centres[hs // 3] - a
         ang = np.arctan2(d @ other, d @ ref)

@@ -67,6 +67,27 @@ def test_a_t_junction_is_split():
     assert volume(v2, f2) == pytest.approx(8000.0)
 
 
+@SEEDED
+@given(st.integers(0, 2**31 - 1), st.floats(0.4, 0.9))
+def test_a_t_junction_rounded_off_its_edge_by_a_files_digits_still_closes(seed, off):
+    # an OBJ in metres to six decimals puts a vertex meant to lie on an edge up to
+    # half a micrometre off it: here 1.2e-5 to 2.6e-5 of this 35 mm box's diagonal,
+    # in the face's plane, where the triangle across the edge keeps that edge whole
+    box = trimesh.creation.box(extents=[20, 20, 20])
+    v, f = box.vertices.copy(), box.faces.copy()
+    a, b, c = f[0]
+    while np.linalg.norm(v[b] - v[a]) < 25:        # the face's diagonal: the triangle across is coplanar
+        a, b, c = b, c, a
+    inward = (v[c] - v[a]) - ((v[c] - v[a]) @ (v[b] - v[a])) / np.sum((v[b] - v[a]) ** 2) * (v[b] - v[a])
+    v = np.vstack([v, (v[a] + v[b]) / 2 + inward / np.linalg.norm(inward) * off * 1e-3])
+    m = len(v) - 1
+    f = np.vstack([f[1:], [[a, m, c], [m, b, c]]])
+    rot = Rotation.random(random_state=seed).as_matrix()
+    v2, f2, rep = repair_mesh(v @ rot.T, f)
+    assert len(open_edges(f2)) == 0
+    assert volume(v2, f2) == pytest.approx(8000.0, rel=1e-6)
+
+
 def test_two_solids_fused_face_to_face_lose_their_inner_wall():
     """Two blocks that share a face, each face triangulated its own way: no
     triangle is a copy of another, the wall has solid on both sides."""
