@@ -8,7 +8,8 @@ from hypothesis import given, settings, strategies as st
 from scipy.spatial.transform import Rotation
 
 from apo_kb import InputError
-from apo_kb.geometry.mesh_repair import check_closed, open_edges, repair_mesh, winding_numbers
+from apo_kb.geometry.mesh_repair import check_closed, open_edges, repair_mesh
+from apo_kb.geometry.winding import winding_numbers
 
 SEEDED = settings(max_examples=25, deadline=None, derandomize=True)
 
