@@ -10,6 +10,7 @@ from __future__ import annotations
 import difflib
 import functools
 import json
+import math
 from importlib import resources
 
 from ..errors import KnowledgeError
@@ -57,7 +58,10 @@ def schema_errors(doc: Document, kinds=KINDS) -> list[KnowledgeError]:
                               "found none")]
         return [doc.error(f"expected kind to be one of {', '.join(kinds)}; found {kind!r}",
                           ("kind",))]
-    errors = []
+    # JSON Schema's bounds pass NaN (every comparison with it is false), and an
+    # infinite count, force or time step is no input: none of a file's numbers may be
+    errors = [doc.error(f"expected a finite number at {_what(path)}; found {value!r}", path)
+              for path, value in _non_finite(data)]
     seen = set()
     for err in sorted(_validator(kind).iter_errors(data), key=lambda e: list(map(str, e.absolute_path))):
         where = _what(tuple(err.absolute_path))
@@ -69,6 +73,18 @@ def schema_errors(doc: Document, kinds=KINDS) -> list[KnowledgeError]:
                 errors.append(e)
     errors.sort(key=lambda e: (e.line or 0, e.column or 0))
     return errors
+
+
+def _non_finite(data, path=(), depth=0):
+    """(path, value) of every NaN or infinite number in a parsed document."""
+    if isinstance(data, float) and not math.isfinite(data):
+        yield path, data
+    elif depth < 64 and isinstance(data, dict):
+        for k, v in data.items():
+            yield from _non_finite(v, path + (k,), depth + 1)
+    elif depth < 64 and isinstance(data, list):
+        for i, v in enumerate(data):
+            yield from _non_finite(v, path + (i,), depth + 1)
 
 
 def _describe(value) -> str:

@@ -34,7 +34,7 @@ def test_mesh_file_scene(tmp_path):
 
 @pytest.mark.parametrize("block, match", [
     ("  - {id: block, shape: {box: {size: [40, 40, 40]}}, pose: {position: [0, 0, 20], rpy: [.nan, 0, 0]}}\n",
-     r"bad.yaml:5:\d+: pose of 'block': expected finite numbers for rpy"),
+     r"bad.yaml:5:\d+: expected a finite number at objects\[1\].pose.rpy\[0\]; found nan"),
     ("  - {id: block, shape: {box: {size: [40, 40, 40]}}, pose: {matrix: [[1, 0, 0], [0, 1, 0.1], [0, 0, 1]]}}\n",
      r"bad.yaml:5:\d+: pose of 'block': expected an orthonormal rotation matrix"),
     ("  - {id: block, shape: {cuboid: {size: [40, 40, 40]}}}\n",

@@ -140,7 +140,7 @@ def test_a_feature_chooses_its_surface_by_geometry(folder, select):
     ("{radius: [5.1, 4.9]}", r"expected select.radius as \[least, most\]"),
     ("{kind: cylinder, along: [0, 20]}", r"select.along needs select.axis"),
     ("{axis: [0, 0, 0]}", r"expected select.axis to be a direction"),
-    ("{radius: [.nan, 6]}", r"expected select.radius as \[least, most\]"),
+    ("{radius: [.nan, 6]}", r"expected a finite number at objects\[0\].features\[0\].select.radius\[0\]; found nan"),
 ])
 def test_a_selection_that_does_not_choose_one_surface_says_what_it_chose(folder, select, message):
     with pytest.raises(InputError, match=message):

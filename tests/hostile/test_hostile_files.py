@@ -52,13 +52,13 @@ FILE_CASES = {
                             ["scene", "FILE"], 2, "magnitude at most"),
     "a grasp at NaN": (scene("  - {id: block, shape: {box: {size: [4, 4, 4]}}, pose: {position: [0, 0, 2]}, "
                              "grasps: [{position: [.nan, 0, 0], approach: [0, 0, 1]}]}\n"), ["scene", "FILE"], 2,
-                       "grasp position"),
+                       "expected a finite number at objects[1].grasps[0].position[0]"),
     "an opening of NaN": (scene("  - {id: block, shape: {box: {size: [4, 4, 4]}}, pose: {position: [0, 0, 2]}, "
                                 "grasps: [{position: [0, 0, 0], approach: [0, 0, 1], opening: .nan}]}\n"),
-                          ["scene", "FILE"], 2, "grasp opening"),
+                          ["scene", "FILE"], 2, "expected a finite number at objects[1].grasps[0].opening"),
     "a tolerance of NaN": (scene("  - {id: block, shape: {box: {size: [4, 4, 4]}}, pose: {position: [0, 0, 2]}}\n",
                                  head="kind: scene\ntolerances: {distance: .nan}\n"), ["contacts", "FILE"], 2,
-                           "tolerance distance must be a positive finite number"),
+                           "expected a finite number at tolerances.distance"),
     "a mesh scale of NaN": (scene("  - {id: block, shape: {mesh: {file: m.stl, scale: .nan}}}\n"),
                             ["scene", "FILE"], 2, "mesh"),
     "a mesh file by absolute path": (scene("  - {id: block, shape: {mesh: {file: /etc/passwd}}}\n"), ["scene", "FILE"],
