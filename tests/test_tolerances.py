@@ -30,7 +30,7 @@ def test_bad_tolerances_are_refused(bad):
 def test_a_scene_tolerance_of_nan_is_a_located_error(tmp_path):
     path = write(tmp_path, "kind: scene\ntolerances: {distance: .nan}\n" + HEAD.split("\n", 1)[1] +
                  "  - {id: block, shape: {box: {size: [40, 40, 40]}}, pose: {position: [0, 0, 20]}}\n")
-    with pytest.raises(InputError, match=r"bad.yaml:2:\d+: tolerance distance must be a positive finite number"):
+    with pytest.raises(InputError, match=r"bad.yaml:2:\d+: expected a finite number at tolerances.distance; found nan"):
         load_scene(path, load_kb())
 
 
