@@ -11,10 +11,14 @@ from __future__ import annotations
 import functools
 import hashlib
 import importlib.util
+import logging
 import os
+import zipfile
 from pathlib import Path
 
-__all__ = ["cache_enabled", "cache_dir", "code_digest"]
+__all__ = ["cache_enabled", "cache_dir", "code_digest", "read_entry", "write_entry"]
+
+log = logging.getLogger("apo_kb.files")
 
 
 def cache_enabled() -> bool:
@@ -44,3 +48,38 @@ def code_digest(*modules: str) -> str:
             with open(origin, "rb") as f:
                 h.update(f.read())
     return h.hexdigest()
+
+
+def read_entry(path: Path, key: str) -> dict | None:
+    """The arrays of the cache entry at ``path`` (a NumPy ``.npz``, no pickles),
+    or None when there is none, it cannot be read or it was made for another
+    ``key``. The caller still checks the arrays."""
+    import numpy as np  # a knowledge query that finds its documents cached must not pay for it
+
+    if not path.is_file():
+        return None
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+        if str(arrays.get("key")) != key:
+            raise ValueError("it was made for other content")
+        return arrays
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
+        log.debug("ignoring the cache entry %s: %s", path.name, exc)
+        return None
+
+
+def write_entry(path: Path, key: str, **arrays) -> None:
+    """Keep ``arrays`` with ``key`` at ``path`` whole (a temporary file renamed);
+    a folder that cannot be written keeps nothing."""
+    import numpy as np  # see read_entry
+
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with open(tmp, "wb") as out:
+            np.savez(out, key=np.array(key), **arrays)
+        os.replace(tmp, path)
+    except OSError as exc:
+        log.debug("cache entry not kept in %s: %s", path.parent, exc)
+        tmp.unlink(missing_ok=True)

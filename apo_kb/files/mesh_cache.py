@@ -15,15 +15,13 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
-import os
-import zipfile
 
 import numpy as np
 
 from .. import __version__
 from ..geometry.bodies import GlobalSurface
 from ..geometry.shapes import prepared_mesh
-from .cache import cache_dir, cache_enabled, code_digest
+from .cache import cache_dir, cache_enabled, code_digest, read_entry, write_entry
 
 __all__ = ["cached_prepared_mesh", "cached_prepared_step"]
 
@@ -103,15 +101,13 @@ def _surface(blob, index) -> GlobalSurface:
 
 
 def _read(path, key):
-    if not path.is_file():
+    z = read_entry(path, key)
+    if z is None:
         return None
     try:
-        with np.load(path, allow_pickle=False) as z:
-            if str(z["key"]) != key:
-                raise ValueError("it was made for other content")
-            v, f, owner = np.asarray(z["vertices"], float), np.asarray(z["faces"], np.int64), \
-                np.asarray(z["owner"], np.int64)
-            meta = json.loads(str(z["meta"]))
+        v, f, owner = np.asarray(z["vertices"], float), np.asarray(z["faces"], np.int64), \
+            np.asarray(z["owner"], np.int64)
+        meta = json.loads(str(z["meta"]))
         surfaces = [_surface(b, k) for k, b in enumerate(meta["surfaces"])]
         ok = (v.ndim == 2 and v.shape[1] == 3 and np.isfinite(v).all() and f.ndim == 2 and f.shape[1] == 3
               and len(f) and f.min() >= 0 and f.max() < len(v) and owner.shape == (len(f),)
@@ -119,7 +115,7 @@ def _read(path, key):
         if not ok:
             raise ValueError("its arrays do not make a mesh")
         return v, f, surfaces, owner, str(meta["repair"])
-    except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile) as exc:
+    except (ValueError, KeyError, TypeError) as exc:
         log.debug("ignoring the cache entry %s: %s", path.name, exc)
         return None
 
@@ -127,12 +123,4 @@ def _read(path, key):
 def _write(path, key, made) -> None:
     v, f, surfaces, owner, repair = made
     meta = json.dumps({"surfaces": [_surface_json(s) for s in surfaces], "repair": repair})
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with open(tmp, "wb") as out:
-            np.savez(out, key=np.array(key), vertices=v, faces=f, owner=np.asarray(owner), meta=np.array(meta))
-        os.replace(tmp, path)
-    except OSError as exc:
-        log.debug("mesh not kept in %s: %s", path.parent, exc)
-        tmp.unlink(missing_ok=True)
+    write_entry(path, key, vertices=v, faces=f, owner=np.asarray(owner), meta=np.array(meta))

@@ -56,12 +56,18 @@ def mesh_roots(base: Path) -> list[Path]:
     return [p.resolve() for p in [base, *extra]]
 
 
-def _inside(roots, root, file: str, where: str) -> Path:
+def _read_inside(roots, root, file: str, where: str, what: str) -> tuple[Path, bytes]:
+    """The path and bytes of ``file`` (relative to ``root``), which must lie in
+    one of ``roots``; one message for any file that cannot be used."""
     path = (root / file).resolve()
     if not any(path.is_relative_to(r) for r in roots):
         raise InputError(f"{where}: expected a mesh file inside the scene's folder {root} (or a folder "
                          f"of APO_KB_ROOTS); found {file!r}, which is outside it")
-    return path
+    try:
+        return path, read_bytes(path, what)
+    except InputError:
+        raise InputError(f"{where}: expected a readable {what}; found none that can be used "
+                         f"at {file!r}") from None
 
 
 def mesh_loader_for(base: Path, limit: int | None = None):
@@ -76,12 +82,7 @@ def mesh_loader_for(base: Path, limit: int | None = None):
         import numpy as np
         import trimesh  # heavy; only scenes with mesh files need it
 
-        path = _inside(roots, root, file, where)
-        try:
-            raw = read_bytes(path, "mesh file")
-        except InputError:
-            raise InputError(f"{where}: expected a readable mesh file; found none that can be used "
-                             f"at {file!r}") from None
+        path, raw = _read_inside(roots, root, file, where, "mesh file")
         if step:
             from .step_files import read_step  # OpenCASCADE is heavy: only STEP shapes need it
             brep = read_step(path, where, part=part)
@@ -110,12 +111,7 @@ def mesh_loader_for(base: Path, limit: int | None = None):
     def prepared_step(file: str, where: str, part, scale: float, name):
         from ..geometry.shapes import prepared_step as make
 
-        path = _inside(roots, root, file, where)
-        try:
-            data = read_bytes(path, "STEP file")
-        except InputError:
-            raise InputError(f"{where}: expected a readable STEP file; found none that can be used "
-                             f"at {file!r}") from None
+        path, data = _read_inside(roots, root, file, where, "STEP file")
         made = cached_prepared_step(data, part, scale, name,
                                     lambda: make(load(file, where, step=True, part=part), scale, name, where, file))
         if len(made[1]) > limit:

@@ -12,13 +12,11 @@ from __future__ import annotations
 
 import hashlib
 import logging
-import os
-import zipfile
 
 import numpy as np
 
 from .. import __version__
-from ..files.cache import cache_dir, cache_enabled, code_digest
+from ..files.cache import cache_dir, cache_enabled, code_digest, read_entry, write_entry
 
 __all__ = ["pieces_key", "cached_pieces"]
 
@@ -72,36 +70,18 @@ def cached_pieces(key: str, box, compute) -> list[np.ndarray]:
 
 
 def _read(key, box):
-    path = _file(key)
-    if not path.is_file():
+    z = read_entry(_file(key), key)
+    if z is None or "points" not in z or "counts" not in z:
         return None
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            if str(z["key"]) != key:
-                raise ValueError("it was made for other content")
-            points, counts = np.asarray(z["points"], float), np.asarray(z["counts"], np.int64)
-    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
-        log.debug("ignoring the cache entry %s: %s", path.name, exc)
-        return None
+    points, counts = np.asarray(z["points"], float), np.asarray(z["counts"], np.int64)
     ok = (points.ndim == 2 and points.shape[1] == 3 and counts.ndim == 1 and (counts >= 4).all()
           and int(counts.sum()) == len(points) and np.isfinite(points).all()
           and (points >= box[0]).all() and (points <= box[1]).all())
     if not ok:
-        log.debug("ignoring the cache entry %s: its pieces are not this part's", path.name)
+        log.debug("ignoring the cache entry %s: its pieces are not this part's", _file(key).name)
         return None
     return np.split(points, np.cumsum(counts)[:-1])
 
 
 def _write(key, pieces) -> None:
-    path = _file(key)
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-        with open(tmp, "wb") as f:
-            np.savez(f, key=np.array(key), points=np.vstack(pieces),
-                     counts=np.array([len(q) for q in pieces], dtype=np.int64))
-        os.replace(tmp, path)
-    except OSError as exc:
-        log.debug("convex pieces not kept in %s: %s", path.parent, exc)
-        if "tmp" in locals():
-            tmp.unlink(missing_ok=True)
+    write_entry(_file(key), key, points=np.vstack(pieces), counts=np.array([len(q) for q in pieces], dtype=np.int64))
