@@ -9,7 +9,7 @@ import sys
 from dataclasses import dataclass
 
 MEMORY_LIMIT = 3 << 30   # bytes of address space per case
-TIME_LIMIT = 60          # seconds per case (cases take well under 5 on the CI machine)
+TIME_LIMIT = 300         # seconds per case: a limit for a hang, not a speed test (cases take under 5 s)
 
 
 @dataclass

@@ -129,6 +129,11 @@ def cmd_classify(args) -> int:
     from ..geometry.relations import RELATIONS
     from ..tolerances import DEFAULT_ANGLE_DEG
 
+    if not args.normals and not args.no_contact:  # a forgotten argument must not get an answer
+        raise InputError("classify: expected contact normals X,Y,Z; found none (no contact at all, 3d-s, "
+                         "is 'apo-kb classify --no-contact')")
+    if args.normals and args.no_contact:
+        raise InputError(f"classify: expected normals or --no-contact; found both ({len(args.normals)} normal(s))")
     normals = [_parse_vector(t) for t in args.normals]
     tol = DEFAULT_ANGLE_DEG if args.tolerance is None else args.tolerance
     r = classify(normals, tolerance_deg=tol)

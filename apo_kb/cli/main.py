@@ -8,17 +8,19 @@ given.
 
 from __future__ import annotations
 
+import argparse
 import json
 import logging
 import os
 import sys
 
 from ..errors import ApoError, ApoInternalError, RecognitionError, ValidationFailed
+from ..files.outputs import check_output
 from .import_command import cmd_import
 from .knowledge_commands import cmd_classify, cmd_init, cmd_models, cmd_transitions, cmd_validate
 from .picture_commands import cmd_plot, cmd_report
-from .output import one_line
-from .parser import (EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_NOT_RECOGNISED, EXIT_OK, build_parser,
+from .output import EscapingStream, one_line, terminal_write
+from .parser import (EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_NOT_RECOGNISED, EXIT_OK, OUTPUTS, UsageError, build_parser,
                      completion_script, move_global_options, protect_vectors)
 from .observe_commands import cmd_observe, cmd_record
 from .simulate_command import cmd_simulate
@@ -41,14 +43,22 @@ def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     parser = build_parser()
     argv = move_global_options(argv)
+    wants_json = argparse.Namespace(json="--json" in argv)
     try:
         args = parser.parse_args(protect_vectors(argv))
-    except SystemExit as exc:  # argparse: --help (0) or a usage error (2)
+    except SystemExit as exc:  # argparse: --help or --version
         return int(exc.code or 0)
+    except UsageError as exc:
+        return fail(wants_json, exc, EXIT_BAD_INPUT)
     if not getattr(args, "command", None):
-        parser.print_help()
-        return EXIT_OK
-    return _run(args)
+        return fail(wants_json, UsageError(f"expected a command, one of {', '.join(HANDLERS)}; found none "
+                                           "(see 'apo-kb --help')"), EXIT_BAD_INPUT)
+    streams = sys.stdout, sys.stderr
+    sys.stdout, sys.stderr = EscapingStream(sys.stdout), EscapingStream(sys.stderr)
+    try:
+        return _run(args)
+    finally:
+        sys.stdout, sys.stderr = streams
 
 
 def _run(args) -> int:
@@ -59,6 +69,7 @@ def _run(args) -> int:
     logging.captureWarnings(True)
     logging.getLogger("py.warnings").setLevel(logging.INFO if args.verbose else logging.ERROR)
     try:
+        _check_outputs(args)
         return HANDLERS[args.command](args)
     except ValidationFailed as exc:
         more = len(exc.problems) - 1
@@ -84,6 +95,14 @@ def _run(args) -> int:
         return EXIT_INTERNAL
 
 
+def _check_outputs(args) -> None:
+    """Every output the command will write can be written: refused before the work."""
+    for (command, option), (kind, suffixes) in OUTPUTS.items():
+        value = getattr(args, option, None) if command == args.command else None
+        if value and value != "-":
+            check_output(value, kind, suffixes, option=f"--{option}" if option != "folder" else "")
+
+
 def fail(args, exc, status: int, message: str | None = None) -> int:
     """Report an error: one line on stderr and, under --json, an error object on
     stdout (``{"error": {"kind", "message", "file", "line", "column", "exit_status"}}``)."""
@@ -101,4 +120,5 @@ def say(message: str) -> None:
     prefix = "apo-kb:"
     if sys.stderr.isatty() and not os.environ.get("NO_COLOR"):
         prefix = f"\033[31m{prefix}\033[0m"
-    print(f"{prefix} {one_line(message)}", file=sys.stderr)
+    terminal_write(prefix)
+    print(f" {one_line(message)}", file=sys.stderr)

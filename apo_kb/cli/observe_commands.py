@@ -11,7 +11,7 @@ import re
 import sys
 
 from ..errors import InputError
-from .output import _emit, _kb
+from .output import _emit, _kb, terminal_write
 from .parser import EXIT_NOT_RECOGNISED, EXIT_OK
 
 
@@ -20,7 +20,7 @@ def progress(stage: str, done: int, total: int) -> None:
     if sys.stderr.isatty():
         width = 30
         filled = int(width * done / max(total, 1))
-        sys.stderr.write(f"\r{stage:<13} [{'#' * filled}{'.' * (width - filled)}] {done}/{total}"
+        terminal_write(f"\r{stage:<13} [{'#' * filled}{'.' * (width - filled)}] {done}/{total}"
                          + ("\n" if done >= total else ""))
         sys.stderr.flush()
 
@@ -39,7 +39,7 @@ def cmd_record(args) -> int:
 
     def on_frame(k):
         if sys.stderr.isatty() and k % 10 == 0:
-            sys.stderr.write(f"\rrecorded {k + 1} frames")
+            terminal_write(f"\rrecorded {k + 1} frames")
             sys.stderr.flush()
 
     truth = record(args.demonstration, args.out, cameras=args.cameras, noise_mm=args.noise, fps=args.fps,

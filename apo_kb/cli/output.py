@@ -6,6 +6,7 @@ import json
 import sys
 
 from ..errors import InputError
+from ..files.schema import escaped
 from .parser import EXIT_BAD_INPUT, EXIT_OK
 
 # The layers below are imported inside each command: a query of the knowledge
@@ -30,6 +31,33 @@ def _parse_vector(text: str):
         return [float(p) for p in parts]
     except ValueError:
         raise InputError(f"expected numbers in X,Y,Z; found {text!r}") from None
+
+
+#: Control characters but line feed and tab, each with the escape that shows it.
+_VISIBLE = {c: repr(chr(c))[1:-1] for c in [*range(0, 9), *range(11, 32), *range(127, 160),
+                                             *range(0x202A, 0x202F), *range(0x2066, 0x206A)]}
+
+
+class EscapingStream:
+    """A text stream that shows control characters as escapes (``\\x1b``):
+    whatever a file or a path holds, the command line never sends a terminal
+    an escape sequence of someone else's. JSON output is unchanged (it escapes
+    its own)."""
+
+    def __init__(self, raw):
+        self.raw = raw
+
+    def write(self, text: str) -> int:
+        return self.raw.write(text.translate(_VISIBLE))
+
+    def __getattr__(self, name):
+        return getattr(self.raw, name)
+
+
+def terminal_write(text: str) -> None:
+    """Write our own control characters (a progress line's carriage return, the
+    colour of ``apo-kb:``) to the standard error, past the escaping."""
+    getattr(sys.stderr, "raw", sys.stderr).write(text)
 
 
 def one_line(text: str) -> str:

@@ -7,8 +7,9 @@ import difflib
 import re
 
 from .. import __version__
+from ..errors import InputError
 
-__all__ = ["build_parser", "protect_vectors", "move_global_options", "completion_script", "EXIT_OK", "EXIT_BAD_INPUT", "EXIT_INTERNAL",
+__all__ = ["OUTPUTS", "UsageError", "build_parser", "protect_vectors", "move_global_options", "completion_script", "EXIT_OK", "EXIT_BAD_INPUT", "EXIT_INTERNAL",
            "EXIT_NOT_RECOGNISED"]
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_NOT_RECOGNISED = 0, 2, 3, 4
@@ -67,7 +68,8 @@ COMMANDS = {
          "apo-kb classify 1,0,0 -1,0,0 0,0,1          3d-d: a block in a U-channel",
          "apo-kb classify 1,0,0 -1,0,0 0,1,0 0,-1,0   3d-e: a peg through a hole",
          "apo-kb classify --tolerance 3 0,0,1 0.05,0,1 --json"],
-        [(("normals",), dict(nargs="*", metavar="X,Y,Z", help="contact normals (none: 3d-s)")),
+        [(("normals",), dict(nargs="*", metavar="X,Y,Z", help="contact normals")),
+         (("--no-contact",), dict(action="store_true", help="no contact at all: the free relation 3d-s")),
          (("--tolerance",), dict(type=float, default=None, metavar="DEG",
                                  help="angular tolerance in degrees (default 1.5)"))]),
     "validate": (
@@ -155,7 +157,9 @@ COMMANDS = {
         "wrote: the demonstration it names is recognised again, with the same knowledge.",
         ["apo-kb run scenes/papers/000_bar --out out/ && apo-kb report out/steps.json --out report/"],
         [(("steps",), dict(metavar="STEPS.json", help="the steps.json of a run")),
-         (("--out",), dict(metavar="DIR", required=True, help="where to write report.html"))]),
+         (("--out",), dict(metavar="DIR", required=True, help="where to write report.html")),
+         (("--demonstration",), dict(metavar="PATH", help="the demonstration of the run (default: the one "
+                                                        "steps.json names, if it is in the current folder)"))]),
     "plot": (
         "draw the Gaussian sphere of normals, the procedure tree or a scene (SVG, PNG)",
         "Draw a picture: 'sphere' the contact normals and their admissible region,\n"
@@ -253,6 +257,18 @@ COMMANDS = {
 }
 
 
+#: The outputs of each command, checked before any work: (command, option) ->
+#: (kind, suffixes). ``-`` (standard output) is always accepted.
+OUTPUTS = {
+    ("run", "out"): ("folder", ()), ("run", "report"): ("folder", ()), ("demo", "out"): ("folder", ()),
+    ("recognize", "program"): ("file", ()), ("report", "out"): ("folder", ()),
+    ("record", "out"): ("folder", ()), ("observe", "out"): ("folder", ()),
+    ("simulate", "frames"): ("folder", ()), ("simulate", "gif"): ("file", (".gif",)),
+    ("plot", "out"): ("file", (".svg", ".png", ".pdf")), ("import", "out"): ("file", (".yaml", ".yml")),
+    ("init", "folder"): ("folder", ()),
+}
+
+
 def _common() -> argparse.ArgumentParser:
     common = argparse.ArgumentParser(add_help=False)
     g = common.add_argument_group("knowledge")
@@ -280,7 +296,8 @@ class _Parser(argparse.ArgumentParser):
         # suggestion is always an option that command takes.
         ns, extras = self.parse_known_args(args, namespace)
         if extras:
-            self.error(self._unrecognized(extras, getattr(ns, "command", None)))
+            command = getattr(ns, "command", None)
+            self._commands().get(command, self).error(self._unrecognized(extras, command))
         return ns
 
     def _unrecognized(self, extras, command) -> str:
@@ -307,7 +324,13 @@ class _Parser(argparse.ArgumentParser):
             close = difflib.get_close_matches(m.group(1), commands, n=1)
             if close:
                 message += f"; did you mean '{close[0]}'?"
-        super().error(message)
+        command = self.prog.partition(" ")[2]
+        raise UsageError(f"{command + ': ' if command else ''}{message} (see '{self.prog} --help')")
+
+
+class UsageError(InputError):
+    """A command line argparse cannot take: one line, exit status 2, and a JSON
+    error object under --json, as for any other bad input."""
 
 
 #: Options every command takes, which may also stand before the command.
@@ -333,7 +356,9 @@ def move_global_options(argv):
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``apo-kb`` parser; each subcommand's ``command`` default names it."""
-    p = _Parser(prog="apo-kb", description=MAIN_HELP, epilog=EPILOG_EXIT,
+    # No abbreviations: ``--form`` must not become ``--format``, nor a future
+    # option's prefix change what an old script means.
+    p = _Parser(prog="apo-kb", description=MAIN_HELP, epilog=EPILOG_EXIT, allow_abbrev=False,
                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("-V", "--version", action="version", version=f"apo-kb {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
@@ -341,7 +366,7 @@ def build_parser() -> argparse.ArgumentParser:
     for name, (help_, description, examples, arguments) in COMMANDS.items():
         epilog = "examples:\n" + "\n".join(f"  {e}" for e in examples) + "\n\n" + EPILOG_EXIT
         sp = sub.add_parser(name, parents=[common], help=help_, description=description, epilog=epilog,
-                            formatter_class=argparse.RawDescriptionHelpFormatter)
+                            allow_abbrev=False, formatter_class=argparse.RawDescriptionHelpFormatter)
         for flags, kwargs in arguments:
             sp.add_argument(*flags, **kwargs)
     return p

@@ -10,7 +10,7 @@ import tempfile
 from pathlib import Path
 
 from ..errors import InputError
-from .output import _kb, _parse_vector
+from .output import _kb, _parse_vector, escaped
 from .parser import EXIT_OK
 
 # The layers below (and matplotlib) are imported inside each command: a query
@@ -96,25 +96,41 @@ def write_report(folder, steps, programs, kb, title) -> str:
     return str(Path(folder) / "report.html")
 
 
+def _named_demonstration(args, record) -> Path:
+    """The demonstration a report recognises again: ``--demonstration``, else the
+    one ``steps.json`` names if it lies in the current folder. A steps.json is
+    a file that may come from anyone; what it names is not read elsewhere."""
+    if args.demonstration:
+        return Path(args.demonstration)
+    demo = record.get("demonstration") if isinstance(record, dict) else None
+    if not isinstance(demo, str) or not demo or "\0" in demo:
+        raise InputError(f"{args.steps}: expected the steps.json of 'apo-kb run --out' (a 'demonstration' "
+                         f"path); found {type(demo).__name__ if not isinstance(demo, str) else 'an empty path'}")
+    path = Path(demo)
+    if not (Path.cwd() / path).resolve().is_relative_to(Path.cwd().resolve()):
+        raise InputError(f"{args.steps}: expected the demonstration it names inside the current folder; found "
+                         f"{escaped(demo)} (give it with --demonstration PATH)")
+    return path
+
+
 def cmd_report(args) -> int:
     from ..facade import recognize_sequence
-    from ..files.reading import read_bytes
     from ..robot.program import step_program
+    from ..files.reading import read_json_document
 
-    try:
-        record = json.loads(read_bytes(args.steps, "steps.json file"))
-        demo = record["demonstration"]
-    except (ValueError, KeyError, TypeError):
-        raise InputError(f"{args.steps}: expected the steps.json of 'apo-kb run --out'; found something else") from None
-    path = Path(demo)
-    if not path.is_absolute() and not path.exists():
-        path = Path(args.steps).resolve().parent / demo
+    record = read_json_document(args.steps, "steps.json file").data
+    path = _named_demonstration(args, record)
     kb = _kb(args)
     steps = recognize_sequence(str(path), kb=kb)
-    out = write_report(args.out, steps, [step_program(s, kb) for s in steps], kb, str(demo))
+    then = [st.get("manipulated") for st in record.get("steps", []) if isinstance(st, dict)] \
+        if isinstance(record.get("steps"), list) else None
+    now = [st.manipulated for st in steps]
+    if then is not None and then != now:
+        raise InputError(f"{args.steps}: expected the demonstration of the run, whose steps moved "
+                         f"{escaped(', '.join(map(str, then)))}; found {path}, whose steps move {', '.join(now)}")
+    out = write_report(args.out, steps, [step_program(s, kb) for s in steps], kb, str(path))
     if args.json:
         print(json.dumps({"wrote": out}))
     else:
         print(f"wrote {out}")
     return EXIT_OK
-

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import sys
 
-from .output import _emit, _kb
+from .output import _emit, _kb, terminal_write
 from .parser import EXIT_NOT_RECOGNISED, EXIT_OK
 
 
@@ -36,7 +36,7 @@ def _table(results) -> str:
 def _progress(k, n):
     """Steps simulated, on a terminal only."""
     if sys.stderr.isatty():
-        sys.stderr.write(f"\rsimulated step {k} of {n}" + ("\n" if k == n else ""))
+        terminal_write(f"\rsimulated step {k} of {n}" + ("\n" if k == n else ""))
         sys.stderr.flush()
 
 

@@ -12,7 +12,8 @@ from .parser import EXIT_BAD_INPUT, EXIT_OK
 # The layers below are imported inside each command: a query of the knowledge
 # must not pay for numpy, sympy or manifold3d.
 
-from .output import _classification_text, _emit, _kb, _num, _output_files, _program_text, _steps_table, _vec3
+from .output import (_classification_text, _emit, _kb, _num, _output_files, _program_text, _steps_table, _vec3,
+                     terminal_write)
 
 
 def cmd_contacts(args) -> int:
@@ -55,6 +56,7 @@ def cmd_contacts(args) -> int:
 
 def cmd_scene(args) -> int:
     from ..facade import load_scene
+    from ..geometry.vectors import json_rounded
 
     world = load_scene(args.scene, kb=_kb(args))
     if args.json:
@@ -167,12 +169,12 @@ def _recognize_all(states, kb, progress: bool = False):
 
     def bar(k, n):
         done = int(30 * (k - 1) / n)
-        sys.stderr.write(f"\r[{'#' * done}{'.' * (30 - done)}] step {k}/{n}")
+        terminal_write(f"\r[{'#' * done}{'.' * (30 - done)}] step {k}/{n}")
         sys.stderr.flush()
 
     steps = recognize_sequence(states, kb=kb, on_step=bar if show else None)
     if show:
-        sys.stderr.write("\r" + " " * 60 + "\r")
+        terminal_write("\r" + " " * 60 + "\r")
     return steps, [step_program(s, kb) for s in steps]
 
 

@@ -82,13 +82,14 @@ def knowledge_files(paths=None, builtin: bool = True) -> list[Path]:
     sources += [Path(p) for p in (paths or [])]
     files: list[Path] = []
     for src in sources:
-        if src.is_file():
+        try:
+            kind = "file" if src.is_file() else "folder" if src.is_dir() else None
+        except OSError:  # a name too long, a loop of links: no path that can be used
+            kind = None
+        if kind == "file":
             files.append(src)
-        elif src.is_dir():
-            root = src.resolve()
-            # A link inside a folder that leads out of it is not part of the folder.
-            found = sorted(p for p in src.rglob("*") if p.suffix in (".yaml", ".yml") and p.is_file()
-                           and p.resolve().is_relative_to(root))
+        elif kind == "folder":
+            found = _yaml_files(src)
             if not found:
                 raise KnowledgeError("expected a knowledge folder with *.yaml files; found none",
                                      file=str(src))
@@ -103,6 +104,29 @@ def knowledge_files(paths=None, builtin: bool = True) -> list[Path]:
             seen.add(key)
             unique.append(f)
     return unique
+
+
+#: Most entries (files and folders) walked in one knowledge folder: a hundred
+#: times the shipped knowledge; ``APO_KB_PATH=/`` must end in a message, not a walk of the disk.
+MAX_FOLDER_ENTRIES = 10_000
+
+
+def _yaml_files(folder: Path) -> list[Path]:
+    """The YAML files below ``folder``, sorted: links that lead out of it are not
+    part of it, links to folders are not followed, and the walk is bounded."""
+    root = folder.resolve()
+    found, seen = [], 0
+    for here, dirs, names in os.walk(folder):
+        dirs.sort()
+        seen += len(dirs) + len(names)
+        if seen > MAX_FOLDER_ENTRIES:
+            raise KnowledgeError(f"expected a knowledge folder of at most {MAX_FOLDER_ENTRIES} files and folders; "
+                                 "found more (name the folder of your YAML files)", file=str(folder))
+        for name in names:
+            p = Path(here) / name
+            if p.suffix in (".yaml", ".yml") and p.is_file() and p.resolve().is_relative_to(root):
+                found.append(p)
+    return sorted(found)
 
 
 def read_documents(files, use_cache: bool = True):

@@ -28,13 +28,16 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from .outputs import _discard
-from .reading import read_bytes, read_document
-from .schema import schema_errors
+from .outputs import _clear_leftovers, _discard, _real
+from .reading import read_bytes, read_json_document
+from .schema import load_schema, schema_errors
 
 __all__ = ["Recording", "load_recording", "RecordingWriter", "is_recording"]
 
 log = logging.getLogger("apo_kb.files")
+
+#: Largest recording.json read, bytes: 100,000 frames (the schema's most) take 5 MB.
+RECORDING_BYTES = 16 * 1024 * 1024
 
 #: Largest image read, pixels (Pillow's decompression-bomb guard, made strict).
 MAX_IMAGE_PIXELS = 4096 * 4096
@@ -85,7 +88,12 @@ class Recording:
         names = [base / folder / f"{fid:06d}.png"]
         if folder == "gray":
             names.append(base / "rgb" / f"{fid:06d}.png")
-        f = next((n for n in names if n.is_file()), names[0])
+        # A link out of the recording is as good as no file, and gets the same
+        # message: what an error says must not tell what lies outside.
+        inside = [n for n in names if n.resolve().is_relative_to(self.path.resolve())]
+        f = next((n for n in inside if n.is_file()), names[0])
+        if f not in inside:
+            raise InputError("expected a readable PNG image; found none that can be used", file=str(f))
         try:
             img = Image.open(io.BytesIO(read_bytes(f, "PNG image")))
             arr = np.asarray(img.convert("L") if folder == "gray" and img.mode not in ("L",) else img)
@@ -127,11 +135,19 @@ def load_recording(path) -> Recording:
     if not base.is_dir() or not (base / "recording.json").is_file():
         found = "a folder without one" if base.is_dir() else "no folder"
         raise InputError(f"{base}: expected a recording folder (holding recording.json); found {found}")
-    doc = read_document(base / "recording.json", cls=InputError)
+    doc = read_json_document(base / "recording.json", "recording file", cls=InputError, limit=RECORDING_BYTES)
+    most = load_schema("recording")["properties"]["frames"]["maxItems"]
+    frames = doc.data.get("frames") if isinstance(doc.data, dict) else None
+    if isinstance(frames, list) and len(frames) > most:  # before the schema check, which is slow on a million
+        raise doc.error(f"expected at most {most} frames; found {len(frames)}", ("frames",), cls=InputError)
     problems = schema_errors(doc, kinds=("recording",))
     if problems:
         raise InputError(str(problems[0]))
     data = doc.data
+    ids = [f["id"] for f in data["frames"]]
+    if len(set(ids)) < len(ids):
+        k = next(i for i, fid in enumerate(ids) if fid in ids[:i])
+        raise doc.error(f"expected a frame id once; found id {ids[k]} again", ("frames", k, "id"), cls=InputError)
     times = np.array([f["time_s"] for f in data["frames"]], float)
     if np.any(np.diff(times) <= 0):
         k = int(np.argmax(np.diff(times) <= 0)) + 1
@@ -141,10 +157,7 @@ def load_recording(path) -> Recording:
     cameras = []
     for i, cid in enumerate(data["cameras"]):
         f = _inside(base, f"cameras/{cid}/scene_camera.json", doc, ("cameras", i))
-        try:
-            entries = json.loads(read_bytes(f, "camera file (scene_camera.json)"))
-        except (ValueError, UnicodeDecodeError) as exc:
-            raise InputError(f"expected JSON; found {exc}", file=str(f)) from None
+        entries = read_json_document(f, "camera file (scene_camera.json)").data
         if not isinstance(entries, dict) or not entries or not all(isinstance(e, dict) for e in entries.values()):
             raise InputError("expected a mapping of frame ids to camera entries (BOP scene_camera.json); found "
                              f"{type(entries).__name__}", file=str(f))
@@ -153,14 +166,26 @@ def load_recording(path) -> Recording:
                {k: e.get(k) for k in ("cam_K", "cam_R_w2c", "cam_t_w2c")} for e in entries.values()):
             raise InputError("expected a fixed camera (the same entry for every frame); found entries that differ",
                              file=str(f))
-        wh = first.get("width_height", size)
-        if wh is None:
-            raise doc.error("expected image_size [width, height] (or width_height in the camera file); found none",
-                            (), cls=InputError)
+        wh = _image_size(first.get("width_height", size), size, f, doc)
         cameras.append(check_camera(cid, first, wh, str(f)))
     return Recording(base, cameras, [f["id"] for f in data["frames"]], times,
                      _inside(base, data["library"], doc, ("library",)),
                      _inside(base, data["initial_scene"], doc, ("initial_scene",)), data.get("description", ""))
+
+
+def _image_size(wh, size, camera_file, doc) -> list:
+    """A camera's ``width_height``, checked: two whole numbers of pixels, as the
+    recording's ``image_size`` says where it says one."""
+    if wh is None:
+        raise doc.error("expected image_size [width, height] (or width_height in the camera file); found none",
+                        (), cls=InputError)
+    if not (isinstance(wh, list) and len(wh) == 2 and all(type(v) is int and 8 <= v <= 4096 for v in wh)):
+        raise InputError(f"expected width_height as two whole numbers of pixels from 8 to 4096; found {wh!r}",
+                         file=str(camera_file))
+    if size is not None and list(size) != wh:
+        raise doc.error(f"expected image_size to be the cameras' width_height {wh}; found {size} "
+                        f"(width_height of {camera_file})", ("image_size",), cls=InputError)
+    return wh
 
 
 def _png(arr: np.ndarray) -> bytes:
@@ -175,7 +200,7 @@ class RecordingWriter:
     renamed into place by :meth:`finish` (an interrupted recording leaves nothing)."""
 
     def __init__(self, target):
-        self.target = Path(target)
+        self.target = _real(target)
         if self.target.exists() and not self.target.is_dir():
             raise InputError(f"{self.target}: expected a folder for the recording; found a file")
         self.tmp = self.target.parent / f".{self.target.name}.partial-{os.getpid()}"
@@ -183,8 +208,11 @@ class RecordingWriter:
         self.cameras: dict = {}
         try:
             self.target.parent.mkdir(parents=True, exist_ok=True)
+            _clear_leftovers(self.target)
             _discard(self.tmp)
             self.tmp.mkdir()
+            if self.target.is_dir():  # a recording replaced keeps its folder's mode
+                os.chmod(self.tmp, self.target.stat().st_mode & 0o7777)
         except OSError as exc:
             raise InputError(f"{self.target}: cannot write the recording: {exc.strerror}") from None
 

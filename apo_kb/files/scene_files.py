@@ -53,7 +53,14 @@ def mesh_roots(base: Path) -> list[Path]:
     from: the file's own folder, and those in ``APO_KB_ROOTS`` (separated like
     ``PATH``), links resolved."""
     extra = [Path(p) for p in os.environ.get("APO_KB_ROOTS", "").split(os.pathsep) if p.strip()]
-    return [p.resolve() for p in [base, *extra]]
+    roots = []
+    for p in [base, *extra]:
+        try:
+            roots.append(p.resolve())
+        except (OSError, RuntimeError):   # a loop of links, a name too long
+            raise InputError(f"APO_KB_ROOTS: expected folders; found {str(p)[:200]!r}, a path that cannot be "
+                             "resolved (a loop of links?)") from None
+    return roots
 
 
 def _read_inside(roots, root, file: str, where: str, what: str) -> tuple[Path, bytes]:

@@ -16,7 +16,7 @@ from importlib import resources
 from ..errors import KnowledgeError
 from ..knowledge.yaml_source import Document
 
-__all__ = ["KINDS", "load_schema", "schema_errors"]
+__all__ = ["KINDS", "escaped", "load_schema", "schema_errors"]
 
 #: Every kind of knowledge file, by the value of its top-level ``kind`` key.
 KINDS = ("task_models", "macros", "curvature_classes", "mating_table", "mechanical_properties",
@@ -40,7 +40,24 @@ def _validator(kind: str):
 
     # The schemas themselves are checked against the metaschema by the tests;
     # doing it here would double the cost of an uncached load.
-    return jsonschema.Draft202012Validator(load_schema(kind))
+    strict = jsonschema.validators.extend(jsonschema.Draft202012Validator, {"pattern": _pattern})
+    return strict(load_schema(kind))
+
+
+def _pattern(validator, pattern, instance, schema):
+    """JSON Schema's ``pattern``, with ``$`` the end of the text as in ECMA-262:
+    Python's ``$`` also matches before a final newline, so an id ``"bolt\\n"``
+    would pass ``^[a-z]+$`` and split the lines of a program."""
+    import re
+
+    import jsonschema
+
+    if not isinstance(instance, str):
+        return
+    if pattern.endswith("$") and not pattern.endswith("\\$"):
+        pattern = pattern[:-1] + r"\Z"
+    if not re.search(pattern, instance):
+        yield jsonschema.ValidationError(f"{instance!r} does not match {pattern!r}")
 
 
 def schema_errors(doc: Document, kinds=KINDS) -> list[KnowledgeError]:
@@ -62,6 +79,11 @@ def schema_errors(doc: Document, kinds=KINDS) -> list[KnowledgeError]:
     # infinite count, force or time step is no input: none of a file's numbers may be
     errors = [doc.error(f"expected a finite number at {_what(path)}; found {value!r}", path)
               for path, value in _non_finite(data)]
+    # A name reaches terminals, tables and program lines: an escape sequence
+    # in it could write a terminal's clipboard, a line break forge a row.
+    errors += [doc.error(f"expected {'text' if free else 'a name or value on one line'} without control "
+                         f"characters at {_what(path)}; found {escaped(value)}", path)
+               for path, value, free in _control_text(data)]
     seen = set()
     for err in sorted(_validator(kind).iter_errors(data), key=lambda e: list(map(str, e.absolute_path))):
         where = _what(tuple(err.absolute_path))
@@ -85,6 +107,42 @@ def _non_finite(data, path=(), depth=0):
     elif depth < 64 and isinstance(data, list):
         for i, v in enumerate(data):
             yield from _non_finite(v, path + (i,), depth + 1)
+
+
+#: Fields of free text, which may hold line breaks and tabs (YAML block scalars).
+FREE_TEXT = frozenset({"description", "note", "example", "meaning", "notes"})
+
+#: Characters no text of a file may hold: C0 controls but tab and line feed,
+#: DEL, C1 controls, and the bidirectional overrides that reorder a line.
+_CONTROL = "".join(map(chr, [*range(0, 9), *range(11, 32), *range(127, 160), *range(0x202A, 0x202F),
+                             *range(0x2066, 0x206A)]))
+_CONTROL_TABLE = {ord(c): None for c in _CONTROL}
+
+
+def escaped(text) -> str:
+    """``text`` for a terminal, on one line: control characters shown as Python
+    escapes (``\\x1b``, ``\\n``), the rest as it is."""
+    text = str(text)
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() or c == " " else repr(c)[1:-1] for c in text)
+
+
+def _control_text(data, path=(), depth=0, free=False):
+    """(path, text, free) of every string (or key) holding a control character;
+    under a free-text field a line break or a tab is allowed."""
+    if isinstance(data, str):
+        bad = data.translate(_CONTROL_TABLE) != data or (not free and ("\n" in data or "\t" in data))
+        if bad:
+            yield path, data, free
+    elif depth < 64 and isinstance(data, dict):
+        for k, v in data.items():
+            if isinstance(k, str) and (k.translate(_CONTROL_TABLE) != k or "\n" in k or "\t" in k):
+                yield path + (k,), k, False
+            yield from _control_text(v, path + (k,), depth + 1, free or k in FREE_TEXT)
+    elif depth < 64 and isinstance(data, list):
+        for i, v in enumerate(data):
+            yield from _control_text(v, path + (i,), depth + 1, free)
 
 
 def _describe(value) -> str:

@@ -52,7 +52,7 @@ MAX_MAGNITUDE = 1e15
 SYMBOL_MAGNITUDE = 1e15
 #: The bound on log10 of a formula's magnitude: well inside floating point (1e308).
 MAX_LOG10 = 300.0
-SYMBOL_RE = re.compile(r"^[A-Z][A-Z0-9]{0,7}$")
+SYMBOL_RE = re.compile(r"^[A-Z][A-Z0-9]{0,7}\Z")
 
 S, V, R = "scalar", "vector", "rotation"
 
@@ -154,6 +154,13 @@ class Formula:
         if missing:
             raise FormulaError(f"formula {self.text!r} needs values for {', '.join(missing)}")
         if self._fn is None:
+            import sympy
+
+            # sympy folds ``AD - AD`` to 0 and ``AN / 0`` to complex infinity,
+            # which no value of the symbols changes and numpy cannot print
+            if self.expr.has(sympy.zoo, sympy.nan, sympy.oo, -sympy.oo):
+                raise FormulaError(f"formula {self.text!r} is undefined for every value of "
+                                   f"{', '.join(self.symbols) or 'its symbols'}: it simplifies to {self.expr}")
             self._fn = _compile(self.expr, self.symbols)
         import numpy as np
 

@@ -66,17 +66,44 @@ def pad_lever_m(gripper) -> float:
     return gripper.finger_width / 3.0 / 1000.0
 
 
+def _urdf_path(cell, data_path: str) -> str:
+    """The cell's URDF: an absolute path, else beside the cell file, else in pybullet_data."""
+    places = [cell.robot] if os.path.isabs(cell.robot) else \
+        ([os.path.join(os.path.dirname(cell.where), cell.robot)] if cell.where else []) + \
+        [os.path.join(data_path, cell.robot)]
+    for src in places:
+        if os.path.isfile(src):
+            return src
+    raise InputError(f"{cell.where or 'cell'}: expected the robot's URDF {cell.robot} beside the cell file, in "
+                     "pybullet_data or as an absolute path; found none")
+
+
+def _parsed_urdf(src: str, cell):
+    """The URDF's XML root, read as a file of limited size and refused when it
+    declares entities (an XML bomb: a URDF has no use for a DOCTYPE)."""
+    from ..files.reading import read_bytes
+
+    raw = read_bytes(src, "URDF file")
+    where = cell.where or "cell"
+    if b"<!DOCTYPE" in raw or b"<!ENTITY" in raw:
+        raise InputError(f"{where}: expected a URDF without a DOCTYPE or entities; found one in {src}")
+    try:
+        root = ET.fromstring(raw)
+    except ET.ParseError as exc:
+        raise InputError(f"{where}: expected the robot's URDF {src} to be XML; found {exc}") from None
+    if root.tag != "robot":
+        raise InputError(f"{where}: expected a URDF (a <robot> element) in {src}; found <{root.tag}>")
+    return root
+
+
 def robot_urdf(cell, gripper, data_path: str, workdir: str) -> str:
     """Path of the cell's URDF rewritten with ``gripper``'s hand (see the
     module docstring); the cell's URDF unchanged when it names no hand links."""
-    src = cell.robot if os.path.isabs(cell.robot) else os.path.join(data_path, cell.robot)
-    if not os.path.isfile(src):
-        raise InputError(f"{cell.where or 'cell'}: expected the robot's URDF {cell.robot} in pybullet_data "
-                         f"or as a file; found none")
+    src = _urdf_path(cell, data_path)
+    root = _parsed_urdf(src, cell)
     if not cell.hand_links:
         return src
-    tree = ET.parse(src)
-    root = tree.getroot()
+    tree = ET.ElementTree(root)
     base = os.path.dirname(src)
     for mesh in root.iter("mesh"):
         name = mesh.get("filename", "")

@@ -17,6 +17,8 @@ import math
 
 import numpy as np
 
+from ..errors import InputError
+
 from ..errors import PlanningError
 
 __all__ = ["Robot"]
@@ -27,6 +29,22 @@ log = logging.getLogger("apo_kb.simulation")
 def _pose_m(t, scale):
     from scipy.spatial.transform import Rotation
     return (np.asarray(t[:3, 3]) * scale).tolist(), Rotation.from_matrix(t[:3, :3]).as_quat().tolist()
+
+
+def _check_indices(p, client, body, cell) -> None:
+    """The cell's link and joint numbers name links and moving joints of its URDF."""
+    n = p.getNumJoints(body, physicsClientId=client)
+    kinds = [p.getJointInfo(body, j, physicsClientId=client)[2] for j in range(n)]
+    where = f"cell {cell.id!r}"
+    if not 0 <= cell.tcp_link < n:
+        raise InputError(f"{where}: expected robot.tcp_link to be a link of {cell.robot} (0 to {n - 1}); "
+                         f"found {cell.tcp_link}")
+    for field, joints in (("arm_joints", cell.arm_joints), ("finger_joints", cell.finger_joints)):
+        for j in joints:
+            if not 0 <= j < n or kinds[j] == p.JOINT_FIXED:
+                moving = [k for k in range(n) if kinds[k] != p.JOINT_FIXED]
+                raise InputError(f"{where}: expected robot.{field} to be moving joints of {cell.robot} "
+                                 f"({', '.join(map(str, moving))}); found {j}")
 
 
 class Robot:
@@ -55,6 +73,7 @@ class Robot:
         self.ghost = p.loadURDF(urdf, pos, quat, useFixedBase=True, physicsClientId=self.kin)
         self.arm = list(cell.arm_joints)
         self.fingers = list(cell.finger_joints)
+        _check_indices(p, client, self.id, cell)
         info = [p.getJointInfo(self.id, j, physicsClientId=client) for j in self.arm]
         self.lower = np.array([i[8] for i in info])
         self.upper = np.array([i[9] for i in info])

@@ -39,8 +39,10 @@ def test_classify_text_and_json(capsys):
     assert out["relation"] == "3d-e" and out["dim"] == 1 and out["lin"] == 1
     assert main(["classify", "1,0,0", "-1,0,0", "0,0,1"]) == 0
     assert "relation 3d-d: half great circle" in capsys.readouterr().out
-    assert main(["classify"]) == 0
-    assert "3d-s" in capsys.readouterr().out
+    assert main(["classify", "--no-contact"]) == 0
+    assert "relation 3d-s" in capsys.readouterr().out
+    assert main(["classify"]) == 2   # a forgotten argument gets no answer
+    assert "expected contact normals X,Y,Z; found none" in capsys.readouterr().err
 
 
 def test_models_list_and_one(capsys):
@@ -73,7 +75,9 @@ def test_bad_input_is_one_message_and_exit_2(args, match):
 
 def test_usage_error_exit_2():
     out = run("transitions", "--frm", "s")
-    assert out.returncode == 2 and "usage:" in out.stderr
+    assert out.returncode == 2 and out.stderr.count("\n") == 1
+    assert "transitions: unrecognized arguments: --frm s; did you mean '--from'? (see 'apo-kb transitions --help')" \
+        in out.stderr
 
 
 @pytest.mark.parametrize("cmd", ["transitions", "models", "classify", "validate", "demo"])

@@ -64,7 +64,7 @@ def test_fixed_parts_are_chosen_by_name(folder):
 @pytest.mark.parametrize("args, message", [
     (["--fixed", "housing"], r"--fixed: expected a part of dowel_block_assembly.step; found 'housing' "
                              r"\(its parts: block, dowel\)"),
-    (["--out", "a.txt"], r"--out: expected a scene file ending in .yaml or .yml"),
+    (["--out", "a.txt"], r"--out a.txt: expected a file name ending in .yaml or .yml; found '.txt'"),
 ])
 def test_import_refuses_with_one_message_and_writes_nothing(folder, args, message):
     argv = ["import", "parts/dowel_block_assembly.step", *args]
