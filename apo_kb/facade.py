@@ -38,6 +38,13 @@ def _paths(paths, what="paths") -> list:
     return out
 
 
+def _path(value, what: str):
+    """``value`` as a path, or an InputError that says what was expected."""
+    if not isinstance(value, (str, os.PathLike)):
+        raise InputError(f"expected {what} as a path; found {type(value).__name__}")
+    return value
+
+
 def _kb(kb):
     from .knowledge.model import KnowledgeBase
 
@@ -180,6 +187,11 @@ def render_text(commands, kb=None, title: str | None = None) -> str:
     """A program as text in the style of the papers' Figure 10."""
     from .robot.renderers import render_text as render
 
+    from .robot.program import Command
+
+    if not isinstance(commands, (list, tuple)) or not all(isinstance(c, Command) for c in commands):
+        raise InputError(f"expected commands as a list of Command (apo_kb.step_program); found "
+                         f"{type(commands).__name__}")
     return render(list(commands), _kb(kb), title)
 
 
@@ -203,8 +215,13 @@ def build_shape(spec, kb=None, mesh_dir=None):
     from .files.scene_files import mesh_loader_for
     from .geometry.shapes import build_shape as build
 
+    from .files.schema import definition_errors
+
     if not isinstance(spec, dict):
         raise InputError(f"expected a shape specification (a mapping); found {type(spec).__name__}")
+    problems = definition_errors(spec, "scene", "shape", "build_shape")
+    if problems:   # the rules a scene file's shape meets, not a bare ValueError deep inside
+        raise InputError(problems[0].message)
     loader = None if mesh_dir is None else mesh_loader_for(Path(mesh_dir))
     return build(spec, _kb(kb).curvature, mesh_loader=loader)
 
@@ -213,7 +230,7 @@ def load_cell(path=None):
     """A robot cell file (default: the shipped Panda cell, ``cells/panda.yaml``)."""
     from .files.cell_files import load_cell as load
 
-    return load(path)
+    return load(None if path is None else _path(path, "a cell file"))
 
 
 def simulate(states, kb=None, cell=None, gripper=None, on_frame=None, on_step=None, gui: bool = False) -> list:
@@ -231,8 +248,13 @@ def simulate(states, kb=None, cell=None, gripper=None, on_frame=None, on_step=No
     kb = _kb(kb)
     grip = _gripper(kb, gripper)
     worlds = _worlds(states, kb)
+    from .simulation.cell import Cell
+
     if cell is None or isinstance(cell, (str, os.PathLike)):
         cell = load_cell(cell)
+    elif not isinstance(cell, Cell):
+        raise InputError(f"expected cell as a Cell (apo_kb.load_cell()), a cell file or None; found "
+                         f"{type(cell).__name__}")
     steps, program = _program_of(worlds, kb, grip)
     return simulate_steps(worlds, steps, program, kb, cell, grip, _recognise_executed(kb), on_frame=on_frame,
                           on_step=on_step, gui=gui)
@@ -284,6 +306,8 @@ def record(demonstration, out, cameras: int = 3, noise_mm: float = 0.0, fps: flo
 
     if not isinstance(demonstration, (str, os.PathLike)):
         raise InputError(f"expected a demonstration file or folder path; found {type(demonstration).__name__}")
+    _path(out, "out (the recording folder)")
+    size = _image_size(size)
     opts = RecordOptions(fps=_positive(fps, "fps", 1.0, 120.0), noise_mm=_positive(noise_mm, "noise", 0.0, 20.0),
                          seed=int(seed))
     n = int(cameras)
@@ -341,6 +365,18 @@ def _recording_cameras(worlds, moved, n: int, size, mpu: float) -> list:
     return cams
 
 
+def _image_size(size) -> tuple:
+    """(width, height) of whole pixels, 8 to 4096 each (the recording schema's)."""
+    try:
+        w, h = size
+        ok = all(not isinstance(v, bool) and isinstance(v, (int, float)) and float(v).is_integer() for v in (w, h))
+    except (TypeError, ValueError, OverflowError):
+        ok = False
+    if not ok or not all(8 <= int(v) <= 4096 for v in (w, h)):
+        raise InputError(f"expected size as (width, height), whole pixels from 8 to 4096; found {size!r}")
+    return int(w), int(h)
+
+
 def _positive(value, what, lo, hi) -> float:
     import math
     try:
@@ -371,6 +407,9 @@ def observe(recording, out=None, kb=None, gripper=None, on_progress=None):
     from .observation.observer import observe_frames
     from .tolerances import mm_per_unit
 
+    _path(recording, "recording (a recording folder)")
+    if out is not None:
+        _path(out, "out (the folder to write)")
     kb = _kb(kb)
     grip = _gripper(kb, gripper)
     rec = load_recording(recording)

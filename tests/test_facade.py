@@ -27,6 +27,23 @@ from helpers import SCENES
     (lambda: apo_kb.recognize_sequence(5), "expected a demonstration path or a list of worlds"),
     (lambda: apo_kb.curvature_class("x", 0), "curvatures must be numbers"),
     (lambda: apo_kb.load_scene(SCENES / "relations/3d-a_block_on_table.yaml", kb="mine"), "expected kb as a KnowledgeBase"),
+    (lambda: apo_kb.observe(None), r"expected recording \(a recording folder\) as a path; found NoneType"),
+    (lambda: apo_kb.observe(123), "as a path; found int"),
+    (lambda: apo_kb.observe(np.zeros(3)), "as a path; found ndarray"),
+    (lambda: apo_kb.observe(SCENES, out=123), r"expected out \(the folder to write\) as a path; found int"),
+    (lambda: apo_kb.load_recording(float("nan")), "expected a recording folder as a path; found float"),
+    (lambda: apo_kb.load_cell(float("nan")), "expected a cell file as a path; found float"),
+    (lambda: apo_kb.simulate(SCENES / "papers/000_bar", cell=123), r"expected cell as a Cell \(apo_kb.load_cell\(\)\)"),
+    (lambda: apo_kb.record(SCENES / "papers/000_bar", "/nonexistent/r", size=(float("nan"), float("nan"))),
+     r"expected size as \(width, height\), whole pixels from 8 to 4096; found \(nan, nan\)"),
+    (lambda: apo_kb.build_shape({"cylinder": {"radius": 2, "height": 3, "segments": "many"}}),
+     "expected shape.cylinder.segments to be a whole number; found 'many'"),
+    (lambda: apo_kb.build_shape({"cylinder": {"radius": 2, "height": 3, "segments": 2}}),
+     "expected shape.cylinder.segments >= 8; found 2"),
+    (lambda: apo_kb.build_shape({"box": {"size": [1, 1, 1]}, "pose": "up"}), "expected shape.pose to be a mapping"),
+    (lambda: apo_kb.build_shape({"box": {"size": [float("nan"), 1, 1]}}),
+     r"expected a finite number at shape.box.size\[0\]; found nan"),
+    (lambda: apo_kb.render_text(5), "expected commands as a list of Command"),
 ])
 def test_bad_arguments_raise_input_error(call, match):
     with pytest.raises(apo_kb.ApoError, match=match):

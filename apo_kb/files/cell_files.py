@@ -8,6 +8,7 @@ and a knowledge query must not pay for them.
 
 from __future__ import annotations
 
+import os
 from importlib import resources
 from pathlib import Path
 
@@ -35,6 +36,8 @@ def load_cell(path=None):
         For an unusable file or one that breaks the schema, located.
     """
     from ..simulation.cell import cell_from_data
+    if path is not None and not isinstance(path, (str, os.PathLike)):
+        raise InputError(f"expected a cell file as a path; found {type(path).__name__}")
     path = Path(path) if path is not None else default_cell_path()
     doc = read_document(path, cls=InputError)
     problems = schema_errors(doc, kinds=("cell",))

@@ -131,6 +131,8 @@ def load_recording(path) -> Recording:
         between frames; frames out of time order.
     """
     from ..observation.cameras import check_camera
+    if not isinstance(path, (str, os.PathLike)):
+        raise InputError(f"expected a recording folder as a path; found {type(path).__name__}")
     base = Path(path)
     if not base.is_dir() or not (base / "recording.json").is_file():
         found = "a folder without one" if base.is_dir() else "no folder"

@@ -16,7 +16,7 @@ from importlib import resources
 from ..errors import KnowledgeError
 from ..knowledge.yaml_source import Document
 
-__all__ = ["KINDS", "escaped", "load_schema", "schema_errors"]
+__all__ = ["KINDS", "escaped", "load_schema", "schema_errors", "definition_errors"]
 
 #: Every kind of knowledge file, by the value of its top-level ``kind`` key.
 KINDS = ("task_models", "macros", "curvature_classes", "mating_table", "mechanical_properties",
@@ -36,12 +36,9 @@ def load_schema(kind: str) -> dict:
 
 @functools.cache
 def _validator(kind: str):
-    import jsonschema  # heavy: a query on the cached knowledge must not pay for it
-
     # The schemas themselves are checked against the metaschema by the tests;
     # doing it here would double the cost of an uncached load.
-    strict = jsonschema.validators.extend(jsonschema.Draft202012Validator, {"pattern": _pattern})
-    return strict(load_schema(kind))
+    return _strict_validator()(load_schema(kind))
 
 
 def _pattern(validator, pattern, instance, schema):
@@ -95,6 +92,28 @@ def schema_errors(doc: Document, kinds=KINDS) -> list[KnowledgeError]:
                 errors.append(e)
     errors.sort(key=lambda e: (e.line or 0, e.column or 0))
     return errors
+
+
+def definition_errors(data, kind: str, definition: str, where: str = "") -> list[KnowledgeError]:
+    """Check plain data (a shape given to the library, not read from a file)
+    against one definition of a kind's schema (``scene``, ``shape``): the same
+    rules a file's would meet, unlocated; ``where`` names it in messages."""
+    doc = Document(path=where or definition, data={"kind": kind, definition: data})
+    schema = load_schema(kind)
+    wrapped = {"$defs": schema["$defs"], "type": "object",
+               "properties": {"kind": {"const": kind}, definition: {"$ref": f"#/$defs/{definition}"}}}
+    errors = [doc.error(f"expected a finite number at {_what(path)}; found {value!r}", path)
+              for path, value in _non_finite(data, (definition,))]
+    for err in _strict_validator()(wrapped).iter_errors(doc.data):
+        errors.extend(_explain(err, doc))
+    return errors
+
+
+@functools.cache
+def _strict_validator():
+    import jsonschema  # heavy: a query on the cached knowledge must not pay for it
+
+    return jsonschema.validators.extend(jsonschema.Draft202012Validator, {"pattern": _pattern})
 
 
 def _non_finite(data, path=(), depth=0):
