@@ -107,7 +107,10 @@ def _named_demonstration(args, record) -> Path:
         raise InputError(f"{args.steps}: expected the steps.json of 'apo-kb run --out' (a 'demonstration' "
                          f"path); found {type(demo).__name__ if not isinstance(demo, str) else 'an empty path'}")
     path = Path(demo)
-    if not (Path.cwd() / path).resolve().is_relative_to(Path.cwd().resolve()):
+    # judged by its words: links the user made in their own folder are theirs to follow
+    if path.is_absolute() and path.is_relative_to(Path.cwd()):
+        path = path.relative_to(Path.cwd())
+    if path.is_absolute() or os.path.normpath(path).split(os.sep)[0] == "..":
         raise InputError(f"{args.steps}: expected the demonstration it names inside the current folder; found "
                          f"{escaped(demo)} (give it with --demonstration PATH)")
     return path

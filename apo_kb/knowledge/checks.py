@@ -333,6 +333,7 @@ def check_mechanical(kb: KnowledgeBase, vocab: Vocabulary):
 
 
 _FIELD = re.compile(r"\{([^{}]*)\}")
+_COMMAND_WORD = re.compile(r"[A-Z][A-Z0-9_]*(\s|\(|\Z)")
 
 
 def check_text_forms(kb: KnowledgeBase, vocab: Vocabulary):
@@ -347,6 +348,9 @@ def check_text_forms(kb: KnowledgeBase, vocab: Vocabulary):
                 yield _err(prim.where, f"text form of primitive {prim.id!r}: unknown field "
                                        f"{{{name}}}; expected one of "
                                        f"{', '.join('{' + f + '}' for f in sorted(allowed))}")
+        if not _COMMAND_WORD.match(prim.text):  # a program line is a command, never a section or a blank
+            yield _err(prim.where, f"text form of primitive {prim.id!r}: expected a command word in capitals "
+                                   f"first (MOVES, CLOSE); found {prim.text[:40]!r}")
         if _FIELD.sub("", prim.text).count("{") or _FIELD.sub("", prim.text).count("}"):
             yield _err(prim.where, f"text form of primitive {prim.id!r}: expected fields as "
                                    f"{{name}}; found an unmatched brace in {prim.text!r}")

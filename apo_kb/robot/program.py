@@ -192,16 +192,22 @@ def _commands(section, op, args, frame, state, step, gripper) -> list[Command]:
     if "to" in args:
         target = np.asarray(args["to"], float)
         current = (state.tcp if frame == "hand" else state.obj)[:3, 3]
-        if np.linalg.norm(target - current) <= _STILL:
+        # A user's primitive may have arguments beside its target (a press's
+        # force): they are kept, and such a command is kept where it stays put.
+        others = _plain({k: v for k, v in args.items() if k != "to"})
+        still = np.linalg.norm(target - current) <= _STILL
+        if still and set(others) <= {"along"}:
             return []
         if frame == "hand":
             _move_tcp(state, _translated(state.tcp, target - current))
         else:
             _move_obj(state, _translated(state.obj, target - current))
-        extra = {}
-        if op == "move-to-contact" or "along" in args:
+        extra = {k: v for k, v in others.items() if k != "along"}
+        if (op == "move-to-contact" or "along" in args) and not still:
             d = target - current
             extra["direction"] = d / np.linalg.norm(d)
+        elif "along" in args:   # in place: the direction it was told
+            extra["direction"] = others["along"] / np.linalg.norm(others["along"])
         if op == "move-to-contact":
             scale = 1.0 / _mm(step)
             extra.update(stop_force_n=gripper.contact_force,

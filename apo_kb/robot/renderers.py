@@ -14,6 +14,7 @@ import re
 import numpy as np
 
 from ..geometry.poses import RPY_CONVENTION, quaternion_from_matrix, rpy_deg_from_matrix
+from ..errors import KnowledgeError
 from ..geometry.vectors import json_rounded
 
 __all__ = ["render_text", "commands_json", "pose_json", "program_json", "PROGRAM_FORMAT", "PROGRAM_VERSION"]
@@ -44,6 +45,8 @@ def _fields(c) -> dict:
     # the first version's names, for text forms written before the contract
     out.update(hand=out.get("tcp"), orientation=out["object_rpy"], yaw=out["object_rpy"][2])
     out.update(c.args)
+    if "direction" in c.args:   # a motion's `along` argument is written as the direction it took
+        out.setdefault("along", c.args["direction"])
     return out
 
 
@@ -56,9 +59,19 @@ def _line(c, kb) -> str:
 
     def fill(m):
         v = fields.get(m.group(1))
-        return "" if v is None else _fmt(v)
+        if v is None:   # an empty field would print a command no robot reads
+            given = sorted(k for k, x in fields.items() if x is not None)
+            raise KnowledgeError(f"text form of primitive {c.op!r}: its command has no field {{{m.group(1)}}} "
+                                 f"here; it has {', '.join('{' + k + '}' for k in given)}",
+                                 *_where(prim))
+        return _fmt(v)
 
     return _FIELD.sub(fill, prim.text)
+
+
+def _where(prim) -> tuple:
+    w = getattr(prim, "where", None)
+    return (None, None, None) if w is None else (w.file, w.line, w.column)
 
 
 def render_text(commands, kb, title: str | None = None) -> str:

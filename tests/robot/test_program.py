@@ -75,3 +75,57 @@ def test_every_release_opens_the_fingers_to_the_grasps_width(demo, opening):
         releases = [c for c in commands_json(program) if c["command"] == "release"]
         assert releases and {c["opening"] for c in releases} == {opening[step.manipulated]}
         assert f"OPEN (1, {opening[step.manipulated]:.3f})" in render_text(program, kb)
+
+
+TUTORIAL = SCENES.parent / "docs" / "tutorial"
+
+
+def _press_kb(tmp_path, text, step):
+    kb = tmp_path / "kb"
+    import shutil
+    shutil.copytree(TUTORIAL / "my_kb", kb)
+    press = kb / "task_models" / "press.yaml"
+    edit(press, 'text: "PRESSES (1, ({along}), {force})"', f'text: "{text}"')
+    edit(press, "      - {name: along, type: vector, description: direction of the push}",
+         "      - {name: to, type: vector, description: where the push ends}\n"
+         "      - {name: along, type: vector, description: direction of the push}")
+    edit(press, "- {command: press, along: -AN, force: PF}", step)
+    return kb
+
+
+def test_a_primitive_with_a_target_keeps_its_other_arguments(tmp_path):
+    """A press that ends where the approach ended, with a force limit: the
+    command stays, and its force and direction are written."""
+    kb = load_kb([_press_kb(tmp_path, "PRESSES (1, ({tcp}), ({along}), {force})",
+                            "- {command: press, to: NP, along: -AN, force: PF}")])
+    from apo_kb import recognize_sequence
+    steps = recognize_sequence(TUTORIAL / "keyed_shaft" / "demonstration.yaml", kb=kb)
+    cmds = step_program(steps[0], kb)
+    press = [c for c in cmds if c.op == "press"]
+    assert len(press) == 1 and press[0].args["force"] == 40.0
+    assert "PRESSES (1, (0.000, 0.000, 43.000), (0.000, 0.000, -1.000), 40.000)" in render_text(cmds, kb)
+
+
+def test_a_field_a_command_lacks_is_an_error_not_an_empty_place(tmp_path):
+    kb = load_kb([_press_kb(tmp_path, "PRESSES (1, ({tcp}), {distance})",
+                            "- {command: press, to: NP, along: -AN, force: PF}")])
+    from apo_kb import KnowledgeError, recognize_sequence
+    steps = recognize_sequence(TUTORIAL / "keyed_shaft" / "demonstration.yaml", kb=kb)
+    with pytest.raises(KnowledgeError, match=r"press.yaml:\d+:\d+: text form of primitive 'press': its command has "
+                                             r"no field \{distance\} here; it has .*\{force\}"):
+        render_text(step_program(steps[0], kb), kb)
+
+
+@pytest.mark.parametrize("text", ["-- forged section", "", "moves (1)"])
+def test_a_text_form_is_a_command_line(kb_copy, capsys, text):
+    edit(kb_copy / "task_models" / "macros.yaml", 'text: "CLOSE (1)"', f'text: "{text}"')
+    assert main(["validate", "--no-builtin", str(kb_copy)]) == 2
+    assert "text form of primitive 'grasp': expected a command word in capitals first" in capsys.readouterr().out
+
+
+def test_the_documented_text_fields_are_the_fields():
+    from apo_kb.knowledge.model import TEXT_FIELDS
+    page = (SCENES.parent / "docs" / "knowledge-base.md").read_text()
+    assert all(f"`{{{f}}}`" in page for f in TEXT_FIELDS)
+    kb = load_kb()
+    assert all(f"`{p.text}`" in page for p in kb.primitives.values() if p.text)
