@@ -25,7 +25,7 @@ models:
       - {symbol: AN, name: approach-direction, type: vector, observe: region-centre,
          meaning: "the centre direction of the admissible directions"}
       - {symbol: AD, name: approach-distance, type: scalar, observe: approach-distance,
-         meaning: "projection of the bounding box of the contact environmental patches on AN"}
+         meaning: "how far the object travels along AN from clear of the environment to its place, plus the gripper clearance"}
       - {symbol: AP, name: approach-position, type: vector, formula: NP + AD * AN,
          meaning: "where the final guarded motion starts"}
       - {symbol: GP, name: grasp-position, type: vector, observe: grasp-position,

@@ -28,7 +28,7 @@ models:
       - {symbol: AN, name: approach-direction, type: vector, observe: insertion-axis,
          meaning: "the thread axis, pointing out of the nut toward where the bolt came from"}
       - {symbol: AD, name: approach-distance, type: scalar, observe: approach-distance,
-         meaning: "projection of the bounding box of the contact environmental patches on AN"}
+         meaning: "how far the object travels along AN from clear of the environment to its place, plus the gripper clearance"}
       - {symbol: AP, name: approach-position, type: vector, formula: NP + AD * AN,
          meaning: "where the bolt is aligned with the thread axis"}
       - {symbol: PI, name: pitch, type: scalar, observe: thread-pitch,

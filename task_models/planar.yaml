@@ -22,7 +22,7 @@ models:
       - {symbol: AN, name: approach-direction, type: vector, observe: new-contact-direction,
          meaning: "centre direction of the admissible region of the contacts this step makes"}
       - {symbol: AD, name: approach-distance, type: scalar, observe: approach-distance,
-         meaning: "projection of the bounding box of the contact environmental patches on AN"}
+         meaning: "how far the object travels along AN from clear of the environment to its place, plus the gripper clearance"}
       - {symbol: AP, name: approach-position, type: vector, formula: NP + AD * AN,
          meaning: "where the final guarded motion starts"}
       - {symbol: GP, name: grasp-position, type: vector, observe: grasp-position,
@@ -96,7 +96,7 @@ models:
       - {symbol: AN, name: approach-direction, type: vector, observe: insertion-axis,
          meaning: "the insertion axis, pointing out of the hole toward where the object came from"}
       - {symbol: AD, name: approach-distance, type: scalar, observe: approach-distance,
-         meaning: "projection of the bounding box of the contact environmental patches on AN"}
+         meaning: "how far the object travels along AN from clear of the environment to its place, plus the gripper clearance"}
       - {symbol: AP, name: approach-position, type: vector, formula: NP + AD * AN,
          meaning: "where the insertion starts, on the axis outside the hole"}
       - {symbol: GP, name: grasp-position, type: vector, observe: grasp-position,

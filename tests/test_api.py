@@ -61,8 +61,10 @@ def _checked_lines(block):
         m = re.search(r"#\s*(.+)$", lines[node.end_lineno - 1])
         expected = None
         if m and isinstance(node, ast.Expr):
+            text = m.group(1).strip()
+            array = re.fullmatch(r"array\((.*)\)", text)   # numpy's repr: checked as its list
             try:
-                expected = ast.literal_eval(m.group(1).strip())
+                expected = ast.literal_eval(array.group(1) if array else text)
             except (ValueError, SyntaxError):
                 expected = None
         yield node, src, expected

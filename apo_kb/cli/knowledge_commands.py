@@ -200,15 +200,23 @@ def _split_scenes(paths):
 
 
 def _validate_scenes(paths, kb) -> list:
-    """Every scene or demonstration file loaded as the other commands would; the
-    first problem of each."""
+    """Every scene or demonstration file loaded as the other commands would: the
+    first problem of each, or every property name the knowledge lacks."""
     from ..errors import ApoError
     from ..facade import load_demonstration, load_scene
+
+    from ..files.reading import read_document
+    from ..world.scene_build import unknown_properties
 
     problems = []
     for p, kind in paths:
         try:
-            (load_demonstration if kind == "demonstration" else load_scene)(p, kb=kb)
+            # names the knowledge lacks, all of them: a user's own properties
+            # without their --kb are several at once
+            missing = [] if kind == "demonstration" else unknown_properties(read_document(p, cls=InputError), kb)
+            problems.extend(missing)
+            if not missing:
+                (load_demonstration if kind == "demonstration" else load_scene)(p, kb=kb)
         except ApoError as exc:
             problems.append(exc)
     return problems

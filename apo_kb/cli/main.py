@@ -34,8 +34,20 @@ HANDLERS = {
     "validate": cmd_validate, "init": cmd_init, "import": cmd_import, "contacts": cmd_contacts, "scene": cmd_scene,
     "recognize": cmd_recognize, "run": cmd_run, "simulate": cmd_simulate, "record": cmd_record,
     "observe": cmd_observe, "demo": cmd_demo, "plot": cmd_plot, "report": cmd_report,
-    "completion": lambda args: (sys.stdout.write(completion_script(args.shell)), EXIT_OK)[1],
+    "completion": lambda args: _completion(args),
 }
+
+
+def _completion(args) -> int:
+    """The completion script, with the task model ids and relation names of the
+    knowledge (the shipped one, plus --kb and APO_KB_PATH)."""
+    from ..geometry.relations import RELATIONS
+    from .output import _kb
+
+    kb = _kb(args)
+    relations = sorted(set(RELATIONS) | {r.split("-", 1)[1] for r in RELATIONS if r.startswith("3d-")})
+    sys.stdout.write(completion_script(args.shell, models=sorted(kb.models), relations=relations))
+    return EXIT_OK
 
 
 def main(argv=None) -> int:

@@ -124,9 +124,13 @@ def _output_files(name, demonstration, steps, programs, kb) -> dict[str, str]:
 
 
 def _steps_table(steps) -> str:
-    lines = [f"{'step':>4}  {'object':<8} {'transition':<14} {'task models':<28} {'clean-up':>8}  grasp"]
+    from ..tolerances import mm_per_unit
+
+    lines = [f"{'step':>4}  {'object':<8} {'transition':<14} {'task models':<28} {'clean-up':>10}  grasp"]
     for k, s in enumerate(steps, 1):
+        # the clean-up's shift in micrometres at most: what lies below is float noise, not a correction
+        moved = f"{round(s.cleanup.size * mm_per_unit(s.after.unit), 3) + 0.0:.3f} mm"
         lines.append(f"{k:>4}  {s.manipulated:<8} {s.start.relation.name + ' -> ' + s.end.relation.name:<14} "
-                     f"{' -> '.join(a.model.id for a in s.arcs):<28} {s.cleanup.size:>8.3g}  "
+                     f"{' -> '.join(a.model.id for a in s.arcs):<28} {moved:>10}  "
                      f"{s.grasp.name or '-'}")
     return "\n".join(lines)

@@ -125,11 +125,13 @@ def cmd_recognize(args) -> int:
         extra = f", axes {_num(item.axis_angle_deg, '.3g')} deg apart" if item.axis_angle_deg is not None else ""
         print(f"  contact {item.contact} ({item.kind}): off by {_num(item.offset, '.3g')} {step.after.unit}{extra}")
     grasp = step.grasp
-    print(f"grasp: {grasp.name or 'unnamed'} at ({_vec3(grasp.position)}) in the body frame; "
+    chosen = grasp.name or "unnamed"
+    print(f"grasp: {chosen} at ({_vec3(grasp.position)}) in the body frame; tried: "
           + "; ".join(f"{v.name} " + ("cuts into the part" if v.cuts_part else
                                       "misses the part (" + " and ".join(v.missed) + " finger)" if v.missed else
                                       "blocked by " + ", ".join(v.blocked) if v.blocked else
                                       "free, within 1 mm of " + ", ".join(v.near) if v.near else "free")
+                      + (" [chosen]" if v.name == chosen else "")
                       for v in step.grasp_report))
     if args.explain:
         print("why:")

@@ -39,7 +39,8 @@ from .grouping import DirectionalGroup, Grouping, grouping_of
 from .planar import classify_planar, cross3_np, planar_from_members
 from .relations import RELATIONS
 from .ungrouped import proved_without_groups
-from .vectors import PLAIN_LIMIT, canonical_sign, cross_rows, json_rounded, plane_basis_from_normal, row_norms
+from .vectors import (PLAIN_LIMIT, canonical_sign, cross_rows, json_rounded, plane_basis_from_normal, row_norms,
+                      snapped)
 
 __all__ = ["Classification", "classify", "check_normals", "unit_rows_plain"]
 
@@ -275,8 +276,7 @@ def classify(normals, tolerance_deg: float = DEFAULT_ANGLE_DEG) -> Classificatio
     # object.__setattr__, a twentieth of a small set's call.
     result = object.__new__(Classification)
     result.__dict__.update(name=name, dim=info.dim, lin=info.lin, region=info.region,
-                           directions={k: v if isinstance(v, np.ndarray) else np.array(v)
-                                       for k, v in directions.items()},
+                           directions={k: snapped(v) for k, v in directions.items()},
                            grouping=grouping, margin_deg=margin, tolerance_deg=tol)
     log.debug("classified %d normals in %s groups as %s", n, "unneeded" if dirs is None else len(dirs), name)
     return result

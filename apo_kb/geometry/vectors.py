@@ -13,7 +13,7 @@ import numpy as np
 
 from ..tolerances import ZERO_LENGTH
 
-__all__ = ["norm_vector", "plane_basis_from_normal", "moved_axis", "perpendicular_to_vector", "cross_rows",
+__all__ = ["snapped", "norm_vector", "plane_basis_from_normal", "moved_axis", "perpendicular_to_vector", "cross_rows",
            "row_norms", "canonical_sign", "canonical_sign_plain", "plane_basis_plain", "dot3", "cross3", "sub3", "json_rounded", "JSON_DIGITS",
            "PLAIN_LIMIT"]
 
@@ -114,6 +114,18 @@ def cross3(a, b) -> tuple[float, float, float]:
 
 def sub3(a, b) -> tuple[float, float, float]:
     return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+
+
+#: Components of a unit direction smaller than this are float noise (a cosine of
+#: 90 degrees is 6e-17): written as exact zeros.
+NOISE = 1e-12
+
+
+def snapped(v) -> np.ndarray:
+    """``v`` (any shape) with components below :data:`NOISE` set to 0 and no -0:
+    the direction a person reads, unchanged for any tolerance."""
+    a = np.asarray(v, float)
+    return np.where(np.abs(a) < NOISE, 0.0, a) + 0.0
 
 
 def json_rounded(value, digits: int = JSON_DIGITS):

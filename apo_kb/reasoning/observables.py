@@ -154,23 +154,22 @@ def _insertion_axis(ctx):
 
 
 @observable("approach-distance", "scalar",
-            "projection of the bounding box of the contact environmental patches on the approach direction")
+            "how far the object moves along AN from where its contact surfaces clear the environment's "
+            "to its place, plus the gripper's clearance")
 def _approach_distance(ctx):
     import numpy as np
 
-    # The contact patches' extent along AN (the manipulated faces bound the
-    # overlap; environment vertices inside the object's box count too), plus
-    # the open gripper's clearance.
+    # Along AN, the object's contact surfaces must start beyond the far end of
+    # the environment's: a pin 70 long in a bore 36 deep travels 36, a peg
+    # pushed 30 through a plate 9 thick travels 39, a block set on a table 0.
     step, an = ctx.step, ctx.approach
-    box = ctx.after.aabb
-    tol = step.after.tolerances.distance
-    pts = []
+    travel = 0.0
     for c in (ctx.arc.new_contacts or step.end.contacts):
-        pts.append(ctx.after.surface_triangles(c.manipulated_surface.index).reshape(-1, 3))
-        ev = step.after.objects[c.environment].surface_triangles(c.environment_surface.index).reshape(-1, 3)
-        pts.append(ev[((ev >= box[0] - tol) & (ev <= box[1] + tol)).all(axis=1)])
-    proj = np.vstack(pts) @ an if pts else np.zeros(1)
-    return float(proj.max() - proj.min()) + step.settings.grasp_clearance
+        near = ctx.after.surface_triangles(c.manipulated_surface.index).reshape(-1, 3) @ an
+        far = step.after.objects[c.environment].surface_triangles(c.environment_surface.index).reshape(-1, 3) @ an
+        if near.size and far.size:
+            travel = max(travel, float(far.max() - near.min()))
+    return travel + step.settings.grasp_clearance
 
 
 @observable("approach-position", "vector", "the approach position of the step's own task model")

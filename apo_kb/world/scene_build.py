@@ -241,6 +241,27 @@ def _attach_measured(body: Body, kb, mm: float = 1.0) -> None:
                                            if "default" in q}, **values}
 
 
+def unknown_property_message(pid: str, kb) -> str:
+    """What an unknown property name gets: the known ones, and where a user's
+    own property comes from."""
+    return (f"unknown mechanical property {pid!r}; expected one of {', '.join(sorted(kb.properties))} "
+            "(a property of your own knowledge? load its file: --kb PATH, APO_KB_PATH or load_kb([PATH]))")
+
+
+def unknown_properties(doc, kb) -> list:
+    """Every feature property of a scene document that ``kb`` does not know, located."""
+    out = []
+    objects = doc.data.get("objects") if isinstance(doc.data, dict) else None
+    for i, o in enumerate(objects if isinstance(objects, list) else []):
+        for k, feat in enumerate(o.get("features") or [] if isinstance(o, dict) else []):
+            props = feat.get("properties") if isinstance(feat, dict) else None
+            for pid in props if isinstance(props, dict) else ():
+                if pid not in kb.properties:
+                    out.append(doc.error(unknown_property_message(pid, kb),
+                                         ("objects", i, "features", k, "properties", pid), key=True, cls=InputError))
+    return out
+
+
 def _attach_features(doc, p, o, body: Body, kb) -> None:
     if not o.get("features"):
         return
@@ -251,8 +272,7 @@ def _attach_features(doc, p, o, body: Body, kb) -> None:
         for pid, params in feat["properties"].items():
             prop = kb.properties.get(pid)
             if prop is None:
-                raise doc.error(f"unknown mechanical property {pid!r}; expected one of "
-                                f"{', '.join(sorted(kb.properties))}", fp + ("properties", pid), key=True,
+                raise doc.error(unknown_property_message(pid, kb), fp + ("properties", pid), key=True,
                                 cls=InputError)
             cls = surf.curvature_class
             if cls not in prop.surface_classes:

@@ -98,9 +98,15 @@ def test_completion_scripts(capsys):
     assert main(["completion", "bash"]) == 0
     script = capsys.readouterr().out
     probe = ('COMP_WORDS=(apo-kb trans); COMP_CWORD=1; _apo_kb; echo "${COMPREPLY[@]}"; '
-             'COMP_WORDS=(apo-kb models --js); COMP_CWORD=2; _apo_kb; echo "${COMPREPLY[@]}"')
+             'COMP_WORDS=(apo-kb models --js); COMP_CWORD=2; _apo_kb; echo "${COMPREPLY[@]}"; '
+             'COMP_WORDS=(apo-kb models s-to-d); COMP_CWORD=2; _apo_kb; echo "${COMPREPLY[@]}"; '
+             'COMP_WORDS=(apo-kb transitions --from 3d-); COMP_CWORD=3; _apo_kb; echo "${COMPREPLY[@]}"; '
+             'COMP_WORDS=(apo-kb run d --export ""); COMP_CWORD=4; _apo_kb; echo "${COMPREPLY[@]}"')
     out = subprocess.run(["bash", "-c", script + "\n" + probe], capture_output=True, text=True).stdout.split("\n")
     assert out[0] == "transitions" and out[1] == "--json"
+    assert out[2] == "s-to-d-at-once s-to-d-curved"            # the knowledge's model ids
+    assert out[3].split() == [f"3d-{c}" for c in "abcdefghis"]  # relation names
+    assert out[4] == "urscript"                                  # an option's choices
     assert main(["completion", "zsh"]) == 0
     assert capsys.readouterr().out.startswith("autoload -U +X bashcompinit")
 

@@ -3,6 +3,7 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -115,3 +116,13 @@ def test_demo_runs(capsys, tmp_path):
     d = json.loads(capsys.readouterr().out)
     assert [s["relation_after"] for s in d["demonstrations"][2]["steps"]] == ["3d-d", "3d-h", "3d-d"]
     assert len(d["demonstrations"][1]["steps"]) == 7  # the 000 assembly: bar, two heads, four nuts
+
+
+def test_validate_names_every_unknown_property_of_a_scene_and_where_to_load_it(capsys):
+    scene = Path(__file__).resolve().parents[2] / "docs" / "tutorial" / "keyed_shaft" / "shaft_in_hub.yaml"
+    assert main(["validate", str(scene)]) == 2
+    out = capsys.readouterr().out.splitlines()
+    assert [ln.split(": ", 1)[1].split(";")[0] for ln in out] == ["unknown mechanical property 'keyway'",
+                                                                   "unknown mechanical property 'key'"]
+    assert all("load its file: --kb PATH" in ln for ln in out)
+    assert main(["validate", str(scene), "--kb", str(scene.parents[1] / "my_kb")]) == 0

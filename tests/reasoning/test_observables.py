@@ -40,3 +40,38 @@ def test_an_unregistered_observable_is_a_clear_error():
     ctx = SlotContext(step, step.arcs[0], step.arcs[0].position, None, step.grasp)
     with pytest.raises(RecognitionError, match="observable 'wind-speed' is not registered"):
         observe("wind-speed", ctx)
+
+
+def _pin_scene(path, pin_z, length, depth):
+    """A round pin (radius 4) standing in a blind bore of radius 4, ``depth``
+    deep, in a block whose top is at z = 40."""
+    path.write_text(f"""kind: scene
+units: {{length: mm}}
+manipulated: pin
+objects:
+  - {{id: table, fixed: true, role: table, shape: {{box: {{size: [400, 400, 20]}}}}, pose: {{position: [0, 0, -10]}}}}
+  - id: block
+    fixed: true
+    shape:
+      difference:
+        - {{box: {{size: [60, 60, 40]}}}}
+        - {{cylinder: {{radius: 4, height: {depth}, segments: 64}}, pose: {{position: [0, 0, {20 - depth / 2}]}}}}
+    pose: {{position: [0, 0, 20]}}
+  - id: pin
+    shape: {{cylinder: {{radius: 4, height: {length}, segments: 64}}}}
+    pose: {{position: [0, 0, {pin_z}]}}
+    grasps: [{{name: top, position: [0, 0, {length / 2 - 5}], approach: [0, 0, 1], opening: 20}}]
+""")
+    return path
+
+
+@pytest.mark.parametrize("length", [50.0, 70.0, 100.0])
+def test_the_approach_distance_is_the_travel_into_the_bore(tmp_path, length):
+    """A pin at the bottom of a bore 36 deep travels 36 into it, however long the
+    pin: the approach starts where its end clears the bore, plus the clearance."""
+    after = _pin_scene(tmp_path / "after.yaml", 40 - 36 + length / 2, length, 36)
+    before = after.read_text().replace(f"position: [0, 0, {40 - 36 + length / 2}]", f"position: [-120, 0, {length / 2}]")
+    (tmp_path / "before.yaml").write_text(before)
+    step = recognize(tmp_path / "before.yaml", after, kb=KB)
+    ad = [a.slots["AD"] for a in step.arcs if "AD" in a.slots]
+    assert ad and ad[0] == pytest.approx(36.0 + step.settings.grasp_clearance, abs=0.05)

@@ -56,7 +56,7 @@ def test_json_program_carries_every_argument(bar_step):
     depart = next(c for c in cmds if c["command"] == "depart")
     assert depart["distance"] == 30.0 and depart["direction"] == [0.0, 0.0, 1.0] and depart["carried"]
     guard = next(c for c in cmds if c["command"] == "move-to-contact")
-    assert guard["stop_force_n"] == 10.0 and guard["max_travel"] == pytest.approx(36.0 + 5.0)
+    assert guard["stop_force_n"] == 10.0 and guard["max_travel"] == pytest.approx(28.0 + 5.0)
     assert set(guard["tcp"]) == {"position", "quaternion_wxyz", "rpy_deg"}
     json.dumps(cmds)
 

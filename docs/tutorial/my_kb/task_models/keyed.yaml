@@ -21,8 +21,6 @@ models:
       - {symbol: AN, name: approach-direction, type: vector, observe: insertion-axis,
          meaning: "the hub's axis, pointing out toward where the shaft came from"}
       - {symbol: AD, name: approach-distance, type: scalar, observe: approach-distance,
-         meaning: length of the contact along the axis}
-      - {symbol: CL, name: clearance, type: scalar, observe: grasp-clearance,
-         meaning: extra stand-off before the insertion}
-      - {symbol: AP, name: approach-position, type: vector, formula: NP + (AD + CL) * AN,
+         meaning: "how far the shaft travels along the axis into the hub, plus the gripper clearance"}
+      - {symbol: AP, name: approach-position, type: vector, formula: NP + AD * AN,
          meaning: where the insertion starts}
