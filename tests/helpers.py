@@ -23,6 +23,14 @@ HEAD = "kind: scene\nmanipulated: block\nobjects:\n" \
        "  - {id: table, fixed: true, shape: {box: {size: [200, 200, 20]}}, pose: {position: [0, 0, -10]}}\n"
 
 
+def scene_on_table(manipulated: str, objects: str) -> str:
+    """A millimetre scene: a 400 mm table top at z = 0, then ``objects`` (YAML
+    list items, two spaces in)."""
+    return (f"kind: scene\nunits: {{length: mm}}\nmanipulated: {manipulated}\nobjects:\n"
+            "  - {id: table, fixed: true, role: table, shape: {box: {size: [400, 400, 20]}}, "
+            "pose: {position: [0, 0, -10]}}\n" + objects)
+
+
 def as_changes(demo: Path, out: Path) -> Path:
     """Write a scene-file demonstration as its first scene and changes of
     state (each later state: the objects whose pose changed, the objects added

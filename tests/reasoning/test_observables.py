@@ -5,7 +5,7 @@ import pytest
 from apo_kb import RecognitionError, load_kb, recognize
 from apo_kb.reasoning.observables import OBSERVABLES, SlotContext, observe
 from apo_kb.reasoning.vocabulary import vocabulary
-from helpers import SCENES
+from helpers import SCENES, scene_on_table
 
 KB = load_kb()
 
@@ -45,12 +45,7 @@ def test_an_unregistered_observable_is_a_clear_error():
 def _pin_scene(path, pin_z, length, depth):
     """A round pin (radius 4) standing in a blind bore of radius 4, ``depth``
     deep, in a block whose top is at z = 40."""
-    path.write_text(f"""kind: scene
-units: {{length: mm}}
-manipulated: pin
-objects:
-  - {{id: table, fixed: true, role: table, shape: {{box: {{size: [400, 400, 20]}}}}, pose: {{position: [0, 0, -10]}}}}
-  - id: block
+    path.write_text(scene_on_table("pin", f"""  - id: block
     fixed: true
     shape:
       difference:
@@ -61,7 +56,7 @@ objects:
     shape: {{cylinder: {{radius: 4, height: {length}, segments: 64}}}}
     pose: {{position: [0, 0, {pin_z}]}}
     grasps: [{{name: top, position: [0, 0, {length / 2 - 5}], approach: [0, 0, 1], opening: 20}}]
-""")
+"""))
     return path
 
 
