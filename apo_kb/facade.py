@@ -183,8 +183,10 @@ def step_program(step, kb=None) -> list:
     return expand(step, _kb(kb))
 
 
-def render_text(commands, kb=None, title: str | None = None) -> str:
-    """A program as text in the style of the papers' Figure 10."""
+def render_text(commands, kb=None, title: str | None = None, fold: bool = True) -> str:
+    """A program as text in the style of the papers' Figure 10; with ``fold``,
+    four or more repeated cycles (a nut's regrasps) written once, with how
+    often they repeat and how far each moves."""
     from .robot.renderers import render_text as render
 
     from .robot.program import Command
@@ -192,7 +194,7 @@ def render_text(commands, kb=None, title: str | None = None) -> str:
     if not isinstance(commands, (list, tuple)) or not all(isinstance(c, Command) for c in commands):
         raise InputError(f"expected commands as a list of Command (apo_kb.step_program); found "
                          f"{type(commands).__name__}")
-    return render(list(commands), _kb(kb), title)
+    return render(list(commands), _kb(kb), title, fold=bool(fold))
 
 
 def curvature_class(gaussian: float, mean: float, kb=None) -> str:

@@ -50,6 +50,19 @@ def _fields(c) -> dict:
     return out
 
 
+def _printed(c, kb) -> dict:
+    """What the line of ``c`` shows: each field its text form names, as numbers
+    (or a word)."""
+    prim = kb.primitives.get(c.op) if kb is not None else None
+    names = _FIELD.findall(prim.text) if prim is not None and prim.text else ["tcp", "tcp_rpy"]
+    fields = _fields(c)
+    out = {}
+    for name in names:
+        v = fields.get(name)
+        out[name] = v if isinstance(v, str) or v is None else np.atleast_1d(np.asarray(v, float))
+    return out
+
+
 def _line(c, kb) -> str:
     prim = kb.primitives.get(c.op) if kb is not None else None
     fields = _fields(c)
@@ -74,12 +87,20 @@ def _where(prim) -> tuple:
     return (None, None, None) if w is None else (w.file, w.line, w.column)
 
 
-def render_text(commands, kb, title: str | None = None) -> str:
+def render_text(commands, kb, title: str | None = None, fold: bool = True) -> str:
     """The commands in the style of the papers' Figure 10, one line each, with
-    a ``-- section`` line where a section begins."""
+    a ``-- section`` line where a section begins. With ``fold``, a run of four
+    or more repeated cycles (a nut's regrasps) is its first cycle, a line
+    ``-- N more times ...`` and its last cycle (:mod:`apo_kb.robot.folding`)."""
+    from .folding import Fold, folded
+
     lines = [] if title is None else [f"-- {title}"]
     section = None
-    for c in commands:
+    for c in (folded(commands, lambda c: _printed(c, kb)) if fold else commands):
+        if isinstance(c, Fold):
+            lines.append(f"-- {c.count} more times the {c.period} lines above, each moved by ({_fmt(c.shift)}); "
+                         "then its last time:")
+            continue
         if c.section != section:
             section = c.section
             lines.append(f"-- {section}")
