@@ -41,6 +41,7 @@ HANDLERS = {
 def _completion(args) -> int:
     """The completion script, with the task model ids and relation names of the
     knowledge (the shipped one, plus --kb and APO_KB_PATH)."""
+    # imported here: a command that is not this one must not pay for them
     from ..geometry.relations import RELATIONS
     from .output import _kb
 

@@ -10,10 +10,9 @@ import math
 
 import numpy as np
 
-__all__ = ["sphere_figure", "tree_figure", "scene_figure", "save", "FAMILY_STYLE"]
+__all__ = ["sphere_figure", "tree_figure", "scene_figure", "scene_frame", "save", "FAMILY_STYLE"]
 
-#: How each family of task models is drawn in the procedure tree.
-FAMILY_STYLE = {"planar": ("#4c72b0", "-"), "curved": ("#55a868", "--"), "mechanical": ("#c44e52", "-.")}
+from .tree_drawing import FAMILY_STYLE, tree_figure
 
 
 def _figure(size=(5, 5), three_d=False):
@@ -99,72 +98,40 @@ def sphere_figure(classification, normals=None, title: str | None = None):
     return fig
 
 
-def _layout(tree, families):
-    """Positions of the relations: depth from 3d-s by the arcs drawn, then spread."""
-    arcs = [a for a in tree.arcs if families is None or a.family in families]
-    depth = {"3d-s": 0}
-    changed = True
-    while changed:
-        changed = False
-        for a in arcs:
-            if a.from_ in depth and depth.get(a.to, -1) < depth[a.from_] + 1 and a.to != "3d-s" and depth[a.from_] < 8:
-                depth[a.to] = depth[a.from_] + 1
-                changed = True
-    rows: dict[int, list[str]] = {}
-    for rel in tree.relations():
-        rows.setdefault(depth.get(rel, 0), []).append(rel)
-    pos = {}
-    for level, rels in rows.items():
-        for i, rel in enumerate(sorted(rels)):
-            pos[rel] = (i - (len(rels) - 1) / 2, -level)
-    return arcs, pos
+#: The view of scene pictures (matplotlib's default 3-D view), degrees.
+VIEW_AZIM, VIEW_ELEV = -60.0, 30.0
 
 
-def tree_figure(tree, highlight=(), start: str | None = None, goal: str | None = None, families=None,
-                title: str | None = None):
-    """The procedure tree: relations as nodes, task models as arcs by family;
-    the arcs of ``highlight`` (model ids, e.g. a step's path) drawn bold, and
-    with ``start`` and ``goal`` only the arcs on some path between them."""
-    fig, ax = _figure(size=(8, 5.5))
-    arcs, pos = _layout(tree, families)
-    if start is not None and goal is not None:
-        on = {a.model for p in tree.paths(start, goal, families=families) for a in p}
-        arcs = [a for a in arcs if a.model in on]
-    shown = set()
-    for k, a in enumerate(arcs):
-        (x0, y0), (x1, y1) = pos[a.from_], pos[a.to]
-        colour, style = FAMILY_STYLE.get(a.family, ("#8c8c8c", ":"))
-        hot = a.model in highlight
-        bend = 0.15 * ((k % 3) - 1)
-        ax.annotate("", xy=(x1, y1), xytext=(x0, y0),
-                    arrowprops=dict(arrowstyle="-|>", color="#d62728" if hot else colour, lw=3 if hot else 1.2,
-                                    linestyle=style, connectionstyle=f"arc3,rad={bend}", shrinkA=14, shrinkB=14))
-        # the middle of matplotlib's arc3 curve: half the control point's offset
-        mx, my = (x0 + x1) / 2 - bend * (y1 - y0) / 2, (y0 + y1) / 2 + bend * (x1 - x0) / 2
-        ax.text(mx, my, a.model, fontsize=6.5, ha="center", va="center", color="#d62728" if hot else "#444444",
-                bbox=dict(boxstyle="round,pad=0.1", fc="white", ec="none", alpha=0.8))
-        shown.add(a.family)
-    for rel, (x, y) in pos.items():
-        ax.text(x, y, rel, ha="center", va="center", fontsize=10,
-                bbox=dict(boxstyle="round", fc="#f2f2f2", ec="#888888"))
-    from matplotlib.lines import Line2D
-
-    handles = [Line2D([0], [0], color=FAMILY_STYLE[f][0], ls=FAMILY_STYLE[f][1], label=f"{f} models")
-               for f in FAMILY_STYLE if f in shown]
-    if highlight:
-        handles.append(Line2D([0], [0], color="#d62728", lw=3, label="the step's path"))
-    ax.legend(handles=handles, loc="lower right", fontsize="small")
-    xs = [p[0] for p in pos.values()]
-    ys = [p[1] for p in pos.values()]
-    ax.set(xlim=(min(xs) - 1, max(xs) + 1), ylim=(min(ys) - 0.7, max(ys) + 0.7))
-    ax.axis("off")
-    ax.set_title(title or ("procedure tree" + (f": {start} to {goal}" if start and goal else "")))
-    return fig
+def scene_frame(worlds, manipulated: str):
+    """The box (lo, hi) (3,) that frames the manipulated object's place in every
+    one of ``worlds``: its box at the last, grown by its size, and the earlier
+    ones where they lie near; one frame for a step's before and after."""
+    boxes = [w.objects[manipulated].aabb for w in worlds if manipulated in w.objects]
+    last = boxes[-1]
+    grow = float((last[1] - last[0]).max())
+    lo, hi = last[0] - grow, last[1] + grow
+    for b in boxes[:-1]:
+        if (b[0] > hi + 2 * grow).any() or (b[1] < lo - 2 * grow).any():
+            continue   # waits far away (a part table): the frame stays on where it goes
+        lo, hi = np.minimum(lo, b[0] - grow / 2), np.maximum(hi, b[1] + grow / 2)
+    return lo, hi
 
 
-def scene_figure(world, manipulated: str | None = None, contacts=None, title: str | None = None):
+def _far_half(tri, centre) -> np.ndarray:
+    """Which of the triangles (n, 3, 3) lie on the far side of the vertical
+    plane through ``centre`` that faces the viewer: (n,) bool. The rest, what
+    stood in front of a bore, is cut away."""
+    toward = np.array([math.cos(math.radians(VIEW_AZIM)), math.sin(math.radians(VIEW_AZIM)), 0.0])
+    return (tri.mean(axis=1) - centre) @ toward <= 0.0
+
+
+def scene_figure(world, manipulated: str | None = None, contacts=None, title: str | None = None, frame=None):
     """A world state in 3-D: the environment grey, the manipulated object blue,
-    its contact surfaces orange."""
+    its contact surfaces orange. ``frame`` (lo, hi) is the box shown (default:
+    the manipulated object's neighbourhood, :func:`scene_frame`); ``title`` ""
+    draws none (a report's caption says it). A fixed object
+    that encloses or surrounds the manipulated one (a plate with its bore, a
+    nut's bolt) is drawn in section: its half toward the viewer cut away."""
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     fig, ax = _figure(size=(6, 5), three_d=True)
@@ -173,30 +140,55 @@ def scene_figure(world, manipulated: str | None = None, contacts=None, title: st
         for c in contacts.contacts:
             hot.add((contacts.manipulated, c.manipulated_surface.index))
             hot.add((c.environment, c.environment_surface.index))
-    focus = None
-    if manipulated is not None:  # the neighbourhood of the manipulated object
-        box = world.objects[manipulated].aabb
-        grow = float((box[1] - box[0]).max())
-        focus = (box[0] - grow, box[1] + grow)
+    if frame is None and manipulated is not None:
+        frame = scene_frame([world], manipulated)
+    part = world.objects[manipulated].aabb if manipulated is not None else None
+    cut = False
     lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
+    drawn = []
+    tables = []
     for o in world.objects.values():
-        if o.role in ("table", "part-table"):
+        if frame is not None and ((o.aabb[0] > frame[1]).any() or (o.aabb[1] < frame[0]).any()):
             continue
-        if focus is not None and ((o.aabb[0] > focus[1]).any() or (o.aabb[1] < focus[0]).any()):
+        if o.role in ("table", "part-table"):   # its top in the frame, not its whole slab
+            tables.append(o)
             continue
         tri = o.world_vertices[o.body.triangles]
-        lo, hi = np.minimum(lo, tri.reshape(-1, 3).min(0)), np.maximum(hi, tri.reshape(-1, 3).max(0))
         colours = np.where([(o.id, s) in hot for s in o.body.tri_surface], "#dd8452",
-                           "#4c72b0" if o.id == manipulated else "#bbbbbb")
-        ax.add_collection3d(Poly3DCollection(tri, facecolors=colours, edgecolors="none", alpha=0.9 if
-                                             o.id == manipulated else 0.45))
+                           "#4c72b0" if o.id == manipulated else "#a8a8a8")
+        mid = None if part is None else (part[0] + part[1]) / 2
+        if mid is not None and o.id != manipulated and (o.aabb[0][:2] < mid[:2]).all() \
+                and (mid[:2] < o.aabb[1][:2]).all() and o.aabb[0][2] < part[1][2] and part[0][2] < o.aabb[1][2]:
+            keep = _far_half(tri, (part[0] + part[1]) / 2)
+            tri, colours, cut = tri[keep], colours[keep], True
+        if not len(tri):
+            continue
+        lo, hi = np.minimum(lo, tri.reshape(-1, 3).min(0)), np.maximum(hi, tri.reshape(-1, 3).max(0))
+        drawn.append((o.id == manipulated, tri, colours))
+    for mine, tri, colours in drawn:
+        # in section the part is seen through, so that the bore behind it shows
+        ax.add_collection3d(Poly3DCollection(tri, facecolors=colours, edgecolors="none",
+                                             alpha=(0.5 if cut else 0.9) if mine else 0.55))
+    if frame is not None:
+        lo, hi = np.asarray(frame[0], float), np.asarray(frame[1], float)
+    for t in tables:
+        x0, y0 = np.maximum(t.aabb[0][:2], lo[:2] if np.isfinite(lo).all() else t.aabb[0][:2])
+        x1, y1 = np.minimum(t.aabb[1][:2], hi[:2] if np.isfinite(hi).all() else t.aabb[1][:2])
+        z = t.aabb[1][2]
+        ax.add_collection3d(Poly3DCollection([[(x0, y0, z), (x1, y0, z), (x1, y1, z), (x0, y1, z)]],
+                                             facecolors="#e6dccb", edgecolors="#c8bca8", alpha=0.5))
     centre, half = (lo + hi) / 2, float((hi - lo).max()) / 2 or 1.0
     ax.set(xlim=(centre[0] - half, centre[0] + half), ylim=(centre[1] - half, centre[1] + half),
            zlim=(centre[2] - half, centre[2] + half), xlabel=f"x ({world.unit})", ylabel="y", zlabel="z")
     ax.set_box_aspect((1, 1, 1))
+    ax.view_init(elev=VIEW_ELEV, azim=VIEW_AZIM)
     import textwrap
 
-    ax.set_title("\n".join(textwrap.wrap(title or world.description or world.path, 60)), fontsize=9)
+    text = world.description or world.path if title is None else title
+    if cut:
+        text += " (in section: the near half of what surrounds the part cut away)"
+    if text:
+        ax.set_title("\n".join(textwrap.wrap(text, 60)), fontsize=9)
     return fig
 
 

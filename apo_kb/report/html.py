@@ -17,7 +17,7 @@ import numpy as np
 
 from ..geometry.vectors import json_rounded
 from ..robot.renderers import program_json, render_text
-from .figures import scene_figure, sphere_figure, tree_figure
+from .figures import scene_figure, scene_frame, sphere_figure, tree_figure
 
 __all__ = ["report_html"]
 
@@ -60,8 +60,15 @@ def _step_section(k, step, program_text, program_json, kb) -> str:
     if step.after.description:
         out.append(f"<p>{e(step.after.description)}</p>")
     normals = np.vstack([c.normals for c in end.contacts]) if end.contacts else np.zeros((0, 3))
-    figs = [_figure(scene_figure(step.before, step.manipulated, start), "before the step"),
-            _figure(scene_figure(step.after, step.manipulated, end), "after the step, contact surfaces orange"),
+    # one frame for both: the change is what differs between the two pictures
+    frame = scene_frame([step.before, step.after], step.manipulated)
+    box = step.before.objects[step.manipulated].aabb
+    away = (box[0] > frame[1]).any() or (box[1] < frame[0]).any()
+    before = (f"before step {k}: where {step.manipulated} goes; it waits on {came}, outside this view"
+              if away else f"before step {k}: {step.manipulated} on {came} ({start.relation.name})")
+    after = f"after step {k}: {step.manipulated} on {went} ({end.relation.name}), contact surfaces orange"
+    figs = [_figure(scene_figure(step.before, step.manipulated, start, title="", frame=frame), before),
+            _figure(scene_figure(step.after, step.manipulated, end, title="", frame=frame), after),
             _figure(sphere_figure(end.relation, normals), f"the contacts after the step: {end.relation.name}"),
             _figure(tree_figure(kb.tree, highlight=tuple(step.models), start="3d-s", goal=end.relation.name),
                     "the step's path on the procedure tree")]

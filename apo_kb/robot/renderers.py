@@ -16,6 +16,7 @@ import numpy as np
 from ..geometry.poses import RPY_CONVENTION, quaternion_from_matrix, rpy_deg_from_matrix
 from ..errors import KnowledgeError
 from ..geometry.vectors import json_rounded
+from .folding import Fold, folded
 
 __all__ = ["render_text", "commands_json", "pose_json", "program_json", "PROGRAM_FORMAT", "PROGRAM_VERSION"]
 
@@ -92,8 +93,6 @@ def render_text(commands, kb, title: str | None = None, fold: bool = True) -> st
     a ``-- section`` line where a section begins. With ``fold``, a run of four
     or more repeated cycles (a nut's regrasps) is its first cycle, a line
     ``-- N more times ...`` and its last cycle (:mod:`apo_kb.robot.folding`)."""
-    from .folding import Fold, folded
-
     lines = [] if title is None else [f"-- {title}"]
     section = None
     for c in (folded(commands, lambda c: _printed(c, kb)) if fold else commands):

@@ -127,7 +127,9 @@ def simulate_steps(states, steps, program: dict, kb, cell, gripper, recognize, o
     """Execute ``program`` (its JSON form) step by step from the first of
     ``states`` and recognise each result with ``recognize(before, after,
     manipulated, grasp)`` (``grasp``: the one the step was executed with); ``on_frame(p, client)`` is called ten times a simulated
-    second, ``on_step(k, n)`` after each step."""
+    second, and its ``begin_step(k, n, title, place_m, size_m)`` if it has one
+    before step ``k`` of ``n`` (``place_m`` (3,) where the part goes, metres);
+    ``on_step(k, n)`` after each step."""
     from ..tolerances import mm_per_unit
     p, data = pybullet_module()
     mpu = mm_per_unit(states[0].unit)
@@ -184,6 +186,11 @@ def _run(p, client, robot, bodies, states, steps, program, cell, gripper, recogn
         mid = step.manipulated
         for oid in bodies.ids:   # only the part moves during its step
             _hold(p, client, bodies, oid, still=oid != mid)
+        begin = getattr(on_frame, "begin_step", None)
+        if begin is not None:   # a recorder aims at where the part goes and titles its frames
+            box = step.after.objects[mid].aabb * mpu / 1000.0
+            begin(k + 1, len(steps), step.title,
+                  pose_from_json(prog["object_after"])[:3, 3] * mpu / 1000.0, float((box[1] - box[0]).max()))
         run = ex.run_step(prog, f"step {k + 1}: ", fit_axis=_fit_axis(step))
         _hold(p, client, bodies, mid, still=True)
         poses = {oid: bodies.object2world(p, client, oid) for oid in bodies.ids}

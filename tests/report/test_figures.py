@@ -49,3 +49,50 @@ def test_scene_figure_and_cli(tmp_path):
         data = (tmp_path / out).read_bytes()
         assert data.startswith(b"\x89PNG") if out.endswith(".png") else b"<svg" in data[:500]
     assert main(["plot", "tree", "--out", str(tmp_path / "x.txt")]) == 2
+
+
+def _labels_overlap(fig):
+    """Pairs of words in the figure whose boxes overlap, once drawn."""
+    import itertools
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    FigureCanvasAgg(fig).draw()
+    renderer = fig.canvas.get_renderer()
+    boxes = [(t.get_text(), t.get_window_extent(renderer)) for t in fig.axes[0].texts if t.get_text()]
+    return [(a, b) for (a, ba), (b, bb) in itertools.combinations(boxes, 2) if ba.overlaps(bb)]
+
+
+@pytest.mark.parametrize("kb_paths", [[], [str(SCENES.parent / "docs" / "tutorial" / "my_kb")]])
+@pytest.mark.parametrize("goal", [None, "3d-c", "3d-d", "3d-e", "3d-g", "3d-h"])
+def test_tree_labels_do_not_collide_and_a_query_shows_only_its_relations(kb_paths, goal):
+    kb = load_kb(kb_paths)
+    fig = tree_figure(kb.tree, start=None if goal is None else "3d-s", goal=goal, highlight=("s-to-a",))
+    assert _labels_overlap(fig) == []
+    shown = {t.get_text() for t in fig.axes[0].texts if t.get_text().startswith("3d-")}
+    if goal is None:
+        assert shown == set(kb.tree.relations())
+    else:
+        on = {r for p in kb.tree.paths("3d-s", goal) for a in p for r in (a.from_, a.to)}
+        assert shown == on
+    # every model on the query's paths is named once in the picture
+    named = [t.get_text() for t in fig.axes[0].texts]
+    models = {a.model for p in kb.tree.paths("3d-s", goal) for a in p} if goal else {a.model for a in kb.tree.arcs}
+    assert sorted(m for m in named if m in models) == sorted(models)
+
+
+def test_a_steps_before_and_after_share_their_frame_and_a_bore_is_shown_in_section():
+    from apo_kb import recognize_sequence
+    from apo_kb.report.figures import scene_frame
+
+    step = recognize_sequence(SCENES / "cad" / "peg_through_plate.demonstration.yaml", kb=load_kb())[0]
+    frame = scene_frame([step.before, step.after], step.manipulated)
+    figs = [scene_figure(w, step.manipulated, frame=frame, title="") for w in (step.before, step.after)]
+    limits = [(f.axes[0].get_xlim(), f.axes[0].get_ylim(), f.axes[0].get_zlim()) for f in figs]
+    assert limits[0] == limits[1]
+    # the plate around the peg: only its far half is drawn
+    plate = step.after.objects["plate"]
+    drawn = sum(len(c.get_paths()) for c in figs[1].axes[0].collections)
+    total = len(plate.body.triangles) + len(step.after.objects["peg"].body.triangles)
+    assert drawn < total - len(plate.body.triangles) // 3
+    assert "in section" in figs[1].axes[0].get_title()

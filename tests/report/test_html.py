@@ -67,3 +67,14 @@ def test_a_saved_run_gives_the_same_page(tmp_path, castle_page):
     again = (tmp_path / "r" / "report.html").read_text()
     strip = re.compile(r'src="data:[^"]*"')  # matplotlib stamps each SVG with its own ids
     assert strip.sub("", again).count("<h2>") == strip.sub("", castle_page).count("<h2>") == 3
+
+
+def test_before_and_after_are_captioned_with_their_own_step(castle_page):
+    captions = re.findall(r"<figcaption>([^<]*)</figcaption>", castle_page)
+    before = [c for c in captions if c.startswith("before step")]
+    after = [c for c in captions if c.startswith("after step")]
+    assert before == ["before step 1: where castle goes; it waits on part-table, outside this view",
+                      "before step 2: where block goes; it waits on part-table, outside this view",
+                      "before step 3: where stick goes; it waits on part-table, outside this view"]
+    assert after[0] == "after step 1: castle on table (3d-a), contact surfaces orange"
+    assert after[2].startswith("after step 3: stick on block (3d-e)")

@@ -150,7 +150,13 @@ def test_simulate_writes_frames_and_gif_and_keeps_stderr_clean(castle_run):
     from PIL import Image
     gif = Image.open(out / "castle.gif")
     assert 20 < gif.n_frames <= len(frames)    # GIF merges identical consecutive frames
-    assert gif.size == (320, 240)
+    assert gif.size == (640, 480)
+    import numpy as np
+    first, last = (np.asarray(Image.open(f).convert("L")) for f in (frames[0], frames[-1]))
+    for img in (first, last):                  # a dark title band with white words across the top
+        band = img[:20]
+        assert np.median(band) < 60 and (band > 200).sum() > 50
+    assert (first[:20] != last[:20]).any()     # step 1's title is not step 3's
 
 
 def test_a_bad_cell_file_is_one_line_and_status_2(tmp_path):
