@@ -299,7 +299,7 @@ def record(demonstration, out, cameras: int = 3, noise_mm: float = 0.0, fps: flo
 
     import numpy as np
 
-    from .files.recording_files import RecordingWriter
+    from .files.recording_files import RecordingWriter, check_recording_target
     from .files.reading import read_document
     from .files.scene_files import scene_documents
     from .observation.cameras import cameras_around
@@ -311,10 +311,9 @@ def record(demonstration, out, cameras: int = 3, noise_mm: float = 0.0, fps: flo
     _path(out, "out (the recording folder)")
     size = _image_size(size)
     opts = RecordOptions(fps=_positive(fps, "fps", 1.0, 120.0), noise_mm=_positive(noise_mm, "noise", 0.0, 20.0),
-                         seed=int(seed))
-    n = int(cameras)
-    if not 1 <= n <= 16:
-        raise InputError(f"expected 1 to 16 cameras; found {cameras}")
+                         seed=_whole(seed, "seed", 0, 2 ** 32 - 1))
+    n = _whole(cameras, "cameras", 1, 16)
+    check_recording_target(out)
     kb = _kb(kb)
     grip = _gripper(kb, gripper)
     worlds = load_demonstration(demonstration, kb)
@@ -377,6 +376,15 @@ def _image_size(size) -> tuple:
     if not ok or not all(8 <= int(v) <= 4096 for v in (w, h)):
         raise InputError(f"expected size as (width, height), whole pixels from 8 to 4096; found {size!r}")
     return int(w), int(h)
+
+
+def _whole(value, what, lo, hi) -> int:
+    """``value`` as a whole number from ``lo`` to ``hi``."""
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise InputError(f"expected {what} as a whole number from {lo} to {hi}; found {value!r}")
+    if not lo <= value <= hi:
+        raise InputError(f"expected {what} from {lo} to {hi}; found {value}")
+    return value
 
 
 def _positive(value, what, lo, hi) -> float:

@@ -6,7 +6,7 @@ kind: cell
 id: panda
 description: Franka Emika Panda on the floor beside the assembly table, facing -y
 robot:
-  urdf: franka_panda/panda.urdf        # in pybullet_data, or a path of your own
+  urdf: franka_panda/panda.urdf        # in pybullet_data, or below this file's folder (or APO_KB_ROOTS)
   base: {position: [200, 420, 0], rpy: [0, 0, -90]}
   # Its link 11 (panda_grasptarget) lies between the fingertips; the TCP's x (the
   # closing direction) is the hand's y, so the TCP is the link turned 90 degrees about z (its pose in the link frame).

@@ -32,7 +32,7 @@ from .outputs import _clear_leftovers, _discard, _real
 from .reading import read_bytes, read_json_document
 from .schema import load_schema, schema_errors
 
-__all__ = ["Recording", "load_recording", "RecordingWriter", "is_recording"]
+__all__ = ["Recording", "load_recording", "RecordingWriter", "check_recording_target", "is_recording"]
 
 log = logging.getLogger("apo_kb.files")
 
@@ -197,6 +197,15 @@ def _png(arr: np.ndarray) -> bytes:
     return buf.getvalue()
 
 
+def check_recording_target(target) -> None:
+    """A recording replaces its folder whole: refuse a folder that holds
+    anything but an earlier recording (a demonstration's scenes, a user's files)."""
+    target = _real(target)
+    if target.is_dir() and not (target / "recording.json").is_file() and any(target.iterdir()):
+        raise InputError(f"{target}: expected a new folder or an earlier recording to replace; found a folder "
+                         "holding other files (a recording replaces its folder whole)")
+
+
 class RecordingWriter:
     """Write a recording folder as one set: into a folder beside the target,
     renamed into place by :meth:`finish` (an interrupted recording leaves nothing)."""
@@ -205,6 +214,7 @@ class RecordingWriter:
         self.target = _real(target)
         if self.target.exists() and not self.target.is_dir():
             raise InputError(f"{self.target}: expected a folder for the recording; found a file")
+        check_recording_target(self.target)
         self.tmp = self.target.parent / f".{self.target.name}.partial-{os.getpid()}"
         self.frames: list = []
         self.cameras: dict = {}

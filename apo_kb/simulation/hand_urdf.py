@@ -67,15 +67,22 @@ def pad_lever_m(gripper) -> float:
 
 
 def _urdf_path(cell, data_path: str) -> str:
-    """The cell's URDF: an absolute path, else beside the cell file, else in pybullet_data."""
-    places = [cell.robot] if os.path.isabs(cell.robot) else \
-        ([os.path.join(os.path.dirname(cell.where), cell.robot)] if cell.where else []) + \
-        [os.path.join(data_path, cell.robot)]
+    """The cell's URDF, below the cell file's folder, pybullet_data or a folder
+    of ``APO_KB_ROOTS`` (a cell file may come from anyone: what it names
+    elsewhere is not read, and the message is the same as for no file)."""
+    from pathlib import Path
+
+    from ..files.scene_files import mesh_roots
+
+    home = Path(cell.where).parent if cell.where else Path.cwd()
+    roots = mesh_roots(home) + [Path(data_path).resolve()]
+    places = [Path(cell.robot)] if os.path.isabs(cell.robot) else [home / cell.robot, Path(data_path) / cell.robot]
     for src in places:
-        if os.path.isfile(src):
-            return src
-    raise InputError(f"{cell.where or 'cell'}: expected the robot's URDF {cell.robot} beside the cell file, in "
-                     "pybullet_data or as an absolute path; found none")
+        real = src.resolve()
+        if any(real.is_relative_to(r) for r in roots) and real.is_file():
+            return str(src)
+    raise InputError(f"{cell.where or 'cell'}: expected the robot's URDF {cell.robot} below the cell file's "
+                     "folder, in pybullet_data or in a folder of APO_KB_ROOTS; found none that can be used")
 
 
 def _parsed_urdf(src: str, cell):

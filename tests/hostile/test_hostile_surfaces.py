@@ -256,3 +256,23 @@ def test_a_usage_error_is_one_line_and_a_json_error_object(argv):
     assert out.returncode == 2 and out.clean
     error = json.loads(out.stdout)["error"]
     assert error["exit_status"] == 2 and error["message"] in out.stderr
+
+
+@pytest.mark.parametrize("urdf", ["/etc/passwd", "../outside.urdf", "/nonexistent/robot.urdf"])
+def test_a_cell_reads_no_urdf_outside_its_places(tmp_path, urdf):
+    (tmp_path / "outside.urdf").write_text('<robot name="r"/>')
+    cells = tmp_path / "cells"
+    cells.mkdir()
+    (cells / "cell.yaml").write_text(CELL.replace("franka_panda/panda.urdf", urdf))
+    out = run_cli("simulate", BAR, "--cell", cells / "cell.yaml")
+    one_line_exit_2(out, "below the cell file's folder, in pybullet_data or in a folder of APO_KB_ROOTS; "
+                         "found none that can be used")
+
+
+def test_a_recording_does_not_replace_a_folder_of_other_files(tmp_path):
+    mine = tmp_path / "mine"
+    shutil.copytree(BAR, mine)
+    before = sorted(p.name for p in mine.iterdir())
+    out = run_cli("record", CASTLE, "--out", mine, "--cameras", "1", "--size", "64x48")
+    one_line_exit_2(out, "expected a new folder or an earlier recording to replace; found a folder holding other files")
+    assert sorted(p.name for p in mine.iterdir()) == before

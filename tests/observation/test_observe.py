@@ -168,7 +168,7 @@ def test_record_refuses_bad_options(tmp_path):
     for args, message in ((("--size", "12x12"), "expected --size as WIDTHxHEIGHT"),
                           (("--fps", "0"), "expected fps from 1 to 120"),
                           (("--noise", "-1"), "expected noise from 0 to 20"),
-                          (("--cameras", "0"), "expected 1 to 16 cameras")):
+                          (("--cameras", "0"), "expected cameras from 1 to 16; found 0")):
         out = cli("record", CASTLE, "--out", tmp_path / "r", *args)
         assert out.returncode == 2 and message in out.stderr, (args, out.stderr)
         assert not (tmp_path / "r").exists()
