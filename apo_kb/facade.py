@@ -247,16 +247,16 @@ def simulate(states, kb=None, cell=None, gripper=None, on_frame=None, on_step=No
     """
     from .simulation.loop import simulate_steps
 
-    kb = _kb(kb)
-    grip = _gripper(kb, gripper)
-    worlds = _worlds(states, kb)
     from .simulation.cell import Cell
 
-    if cell is None or isinstance(cell, (str, os.PathLike)):
+    if cell is None or isinstance(cell, (str, os.PathLike)):   # a bad cell is refused before the recognition
         cell = load_cell(cell)
     elif not isinstance(cell, Cell):
         raise InputError(f"expected cell as a Cell (apo_kb.load_cell()), a cell file or None; found "
                          f"{type(cell).__name__}")
+    kb = _kb(kb)
+    grip = _gripper(kb, gripper)
+    worlds = _worlds(states, kb)
     steps, program = _program_of(worlds, kb, grip)
     return simulate_steps(worlds, steps, program, kb, cell, grip, _recognise_executed(kb), on_frame=on_frame,
                           on_step=on_step, gui=gui)

@@ -39,7 +39,7 @@ from helpers import SCENES
     (lambda: apo_kb.build_shape({"cylinder": {"radius": 2, "height": 3, "segments": "many"}}),
      "expected shape.cylinder.segments to be a whole number; found 'many'"),
     (lambda: apo_kb.build_shape({"cylinder": {"radius": 2, "height": 3, "segments": 2}}),
-     "expected shape.cylinder.segments >= 8; found 2"),
+     "expected shape.cylinder.segments >= 3; found 2"),
     (lambda: apo_kb.build_shape({"box": {"size": [1, 1, 1]}, "pose": "up"}), "expected shape.pose to be a mapping"),
     (lambda: apo_kb.build_shape({"box": {"size": [float("nan"), 1, 1]}}),
      r"expected a finite number at shape.box.size\[0\]; found nan"),

@@ -154,7 +154,9 @@ COMMANDS = {
     "report": (
         "the HTML page of a saved run",
         "Make the page of 'apo-kb run --report' from the steps.json a run with --out\n"
-        "wrote: the demonstration it names is recognised again, with the same knowledge.",
+        "wrote: the demonstration it names is recognised again, with the same knowledge.\n"
+        "That demonstration is read only when its path stays in the current folder (no\n"
+        "absolute path, no ..); else give it with --demonstration PATH.",
         ["apo-kb run scenes/papers/000_bar --out out/ && apo-kb report out/steps.json --out report/"],
         [(("steps",), dict(metavar="STEPS.json", help="the steps.json of a run")),
          (("--out",), dict(metavar="DIR", required=True, help="where to write report.html")),

@@ -251,6 +251,11 @@ def _explain(err, doc: Document) -> list[KnowledgeError]:
     if v in ("minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum"):
         rel = {"minimum": ">=", "maximum": "<=", "exclusiveMinimum": ">", "exclusiveMaximum": "<"}[v]
         return [doc.error(f"expected {where} {rel} {err.validator_value}; found {_describe(inst)}", path)]
+    if v == "uniqueItems" and isinstance(inst, list):
+        seen, again = [], []
+        for x in inst:
+            (again if x in seen else seen).append(x)
+        return [doc.error(f"expected each item of {where} once; found {_describe(again[0])} again", path)]
     if v == "maxLength":
         return [doc.error(f"expected {where} of at most {err.validator_value} characters; "
                           f"found {len(inst)}", path)]

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
+
 from ..geometry.poses import matrix_from_rpy_deg
 
 __all__ = ["Cell", "cell_from_data"]
@@ -91,9 +93,29 @@ class Cell:
         return _ROLE_COLOURS.get(role, _PART_COLOURS[k % len(_PART_COLOURS)])
 
 
+def _check_joints(r: dict, where: str) -> None:
+    """What the schema cannot say of a cell's joints: a rest angle for each arm
+    joint, and no joint both an arm's and a finger's."""
+    arm, fingers = r["arm_joints"], r["finger_joints"]
+    if len(r["rest_joints_deg"]) != len(arm):
+        raise InputError(f"{where}: expected robot.rest_joints_deg to have one angle for each of the "
+                         f"{len(arm)} arm joints; found {len(r['rest_joints_deg'])}")
+    both = sorted(set(arm) & set(fingers))
+    if both:
+        raise InputError(f"{where}: expected robot.arm_joints and robot.finger_joints to be different joints; "
+                         f"found {', '.join(map(str, both))} in both")
+
+
 def cell_from_data(data: dict, where: str = "") -> Cell:
-    """A :class:`Cell` from a schema-valid cell document."""
+    """A :class:`Cell` from a schema-valid cell document.
+
+    Raises
+    ------
+    InputError
+        For joints the schema cannot check (see :func:`_check_joints`).
+    """
     r = data["robot"]
+    _check_joints(r, where or "cell")
     ph = data.get("physics", {})
     link2tcp = _pose(r.get("tcp_in_link", {}))
     return Cell(

@@ -276,3 +276,19 @@ def test_a_recording_does_not_replace_a_folder_of_other_files(tmp_path):
     out = run_cli("record", CASTLE, "--out", mine, "--cameras", "1", "--size", "64x48")
     one_line_exit_2(out, "expected a new folder or an earlier recording to replace; found a folder holding other files")
     assert sorted(p.name for p in mine.iterdir()) == before
+
+
+@pytest.mark.parametrize("old, new, part", [
+    ("rest_joints_deg: [0, -30, 0, -140, 0, 110, 45]", "rest_joints_deg: [0, -30, 0, -140, 0, 110]",
+     "expected robot.rest_joints_deg to have one angle for each of the 7 arm joints; found 6"),
+    ("finger_joints: [9, 10]", "finger_joints: [9]", "expected robot.finger_joints to have at least 2 item(s)"),
+    ("arm_joints: [0, 1, 2, 3, 4, 5, 6]", "arm_joints: [0, 0, 1, 2, 3, 4, 5]",
+     "expected each item of robot.arm_joints once; found 0 again"),
+    ("arm_joints: [0, 1, 2, 3, 4, 5, 6]", "arm_joints: [0, 1, 2, 3, 4, 5, 9]",
+     "expected robot.arm_joints and robot.finger_joints to be different joints; found 9 in both"),
+])
+def test_a_cells_joints_are_checked_before_any_work(tmp_path, old, new, part):
+    assert old in CELL
+    (tmp_path / "cell.yaml").write_text(CELL.replace(old, new))
+    out = run_cli("simulate", BAR, "--cell", tmp_path / "cell.yaml", env=dict(os.environ, APO_KB_NO_CACHE="1"))
+    one_line_exit_2(out, part)

@@ -71,7 +71,7 @@ def test_slots_and_program_are_consistent(kb, demo):
         for a, b in zip(cmds, cmds[1:]):
             if b.op in ("move", "approach", "rotate") and a.tcp is not None:
                 assert not np.allclose(a.tcp, b.tcp), b
-        text = render_text(cmds, kb)
+        text = render_text(cmds, kb, fold=False)   # every command, the cycles written out
         regrasps = sum(1 for c in cmds if c.op == "grasp") - 1  # while screwing
         screws = sum(1 for c in cmds if c.op == "screw")
         assert regrasps in ((0,) if not screws else (screws - 1, screws))
