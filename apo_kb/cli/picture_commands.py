@@ -51,6 +51,8 @@ def cmd_plot(args) -> int:
     if args.what == "sphere":
         from ..geometry.classifier import classify
 
+        if not args.inputs:   # as classify: a forgotten argument gets no picture
+            raise InputError("plot sphere: expected contact normals X,Y,Z; found none")
         normals = [_parse_vector(t) for t in args.inputs]
         fig = figures.sphere_figure(classify(normals), normals)
     elif args.what == "tree":

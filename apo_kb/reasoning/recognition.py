@@ -22,7 +22,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..errors import ApoError, NoTaskModelError, RecognitionError
+from ..errors import ApoError, InputError, NoTaskModelError, RecognitionError
 from ..geometry.classifier import classify
 from ..world.contact_report import find_contacts
 from ..world.scene import manipulated_between
@@ -59,6 +59,9 @@ def recognize_step(before, after, kb, choose_grasp, manipulated: str | None = No
         Nothing or several objects moved, the object ends free, no task model
         covers the step, no grasp is free, or the state interpenetrates.
     """
+    if manipulated is not None and manipulated not in after.objects:   # a wrong argument, not a step
+        raise InputError(f"expected the manipulated object to be one of {', '.join(after.objects)}; found "
+                         f"{manipulated!r}")
     moved = manipulated_between(before, after, manipulated or after.manipulated)
     mid = manipulated or after.manipulated or moved
     if mid != moved:

@@ -292,3 +292,17 @@ def test_a_cells_joints_are_checked_before_any_work(tmp_path, old, new, part):
     (tmp_path / "cell.yaml").write_text(CELL.replace(old, new))
     out = run_cli("simulate", BAR, "--cell", tmp_path / "cell.yaml", env=dict(os.environ, APO_KB_NO_CACHE="1"))
     one_line_exit_2(out, part)
+
+
+@pytest.mark.parametrize("argv, part", [
+    (["recognize", BAR / "s0_parts_waiting.yaml", BAR / "s1_bar_across_bodies.yaml", "--manipulated", "nosuch"],
+     "expected the manipulated object to be one of table, part-table, body-1, body-2, bar, bolt, head; "
+     "found 'nosuch'"),
+    (["plot", "sphere", "--out", "s.svg"], "plot sphere: expected contact normals X,Y,Z; found none"),
+    (["record", CASTLE, "--out", "r", "--seed", "-1"], "expected seed from 0 to 4294967295; found -1"),
+    (["record", CASTLE, "--out", "r", "--fps", "inf"], "expected fps from 1 to 120; found inf"),
+    (["report", "/etc/hostname", "--out", "rep"], "expected steps.json file in standard JSON"),
+])
+def test_a_careless_argument_is_exit_2_and_writes_nothing(tmp_path, argv, part):
+    one_line_exit_2(run_cli(*argv, cwd=tmp_path), part)
+    assert list(tmp_path.iterdir()) == []
