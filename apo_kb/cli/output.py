@@ -66,9 +66,10 @@ def one_line(text: str) -> str:
     return "; ".join(part.strip() for part in str(text).splitlines() if part.strip())
 
 
-#: Printed numbers are rounded to this many decimals first: below any tolerance
-#: (nanometres in millimetre scenes), above float noise.
-PRINT_DECIMALS = 9
+#: Printed numbers are rounded to this many decimals first: a micrometre's
+#: thousandth in millimetre scenes, far below any tolerance; what is smaller is
+#: the float noise of a fit or a turn (a dowel's clean-up of 6e-09 mm is 0).
+PRINT_DECIMALS = 6
 
 
 def _num(x, spec: str = ".4g") -> str:

@@ -126,3 +126,13 @@ def test_validate_names_every_unknown_property_of_a_scene_and_where_to_load_it(c
                                                                    "unknown mechanical property 'key'"]
     assert all("load its file: --kb PATH" in ln for ln in out)
     assert main(["validate", str(scene), "--kb", str(scene.parents[1] / "my_kb")]) == 0
+
+
+def test_float_noise_is_not_printed_as_a_number(capsys):
+    """A CAD dowel's clean-up is 6e-09 mm of float noise: the text says 0."""
+    cad = Path(__file__).resolve().parents[2] / "scenes" / "cad"
+    assert main(["recognize", str(cad / "dowel_waiting.yaml"), str(cad / "dowel_in_blind_hole.yaml")]) == 0
+    text = capsys.readouterr().out
+    assert "then moved it by (0, 0, 0), 0 mm" in text and "e-0" not in text.split("-- ")[0]
+    assert main(["run", str(cad / "dowel_in_blind_hole.demonstration.yaml")]) == 0
+    assert "   0.000 mm  " in capsys.readouterr().out
