@@ -27,7 +27,7 @@ from .changes import ChangeOptions, depth_change, object_points, still_depth
 from .hand import fit_superquadric, hand_region
 from .registration import (cube_rotations, least_turn, same_pose, register, starts_about, surface_model, symmetric_poses, symmetries,
                            symmetry_axes)
-from .segmentation import changed_pixels, segments_from_changes
+from .segmentation import changed_pixels, grey_level_for, grey_noise, segments_from_changes
 
 __all__ = ["ObserveOptions", "ObservedStep", "observe_frames"]
 
@@ -41,7 +41,8 @@ class ObserveOptions:
     Attributes
     ----------
     grey_level : int
-        A pixel moves when its grey level changes by more than this.
+        A pixel moves when its grey level changes by more than this, or by more
+        than five standard deviations of its camera's measured noise.
     min_moving_pixels : int
         A frame moves when more pixels than this move (in any camera).
     change : ChangeOptions
@@ -162,9 +163,22 @@ class _Models:
         return cKDTree(pts) if len(pts) else None
 
 
+def _grey_levels(source, cameras, n, opts) -> list[int]:
+    """Each camera's grey threshold, from its noise on the first frames (a
+    recording starts still; of its first pairs the stillest is taken)."""
+    levels = []
+    for cam in cameras:
+        frames = [source.grey(cam, k) for k in range(min(n, 4))]
+        noise = min((grey_noise(a, b) for a, b in zip(frames, frames[1:])), default=0.0)
+        levels.append(grey_level_for(noise, opts.grey_level))
+        log.info("camera %s: grey noise %.2f levels, a pixel moves past %d", cam.id, noise, levels[-1])
+    return levels
+
+
 def _segments(source, cameras, n, opts, on_progress):
     changes = np.zeros(n, dtype=np.int64)
     prev = [None] * len(cameras)
+    levels = _grey_levels(source, cameras, n, opts)
     for k in range(n):
         for i, cam in enumerate(cameras):
             if changes[k] > opts.min_moving_pixels:   # moving already: the other cameras cannot change that
@@ -174,7 +188,7 @@ def _segments(source, cameras, n, opts, on_progress):
             if prev[i] is None and k:
                 prev[i] = source.grey(cam, k - 1)
             if prev[i] is not None:
-                changes[k] = max(changes[k], changed_pixels(prev[i], g, opts.grey_level))
+                changes[k] = max(changes[k], changed_pixels(prev[i], g, levels[i]))
             prev[i] = g
         if on_progress is not None:
             on_progress("segmentation", k + 1, n)

@@ -2,8 +2,10 @@
 run of frames in which the image changes; the frames around it are still.
 
 A pixel changes between consecutive frames when its grey level moves by more
-than ``level`` (well above sensor noise); a frame pair is moving when more
-than ``min_pixels`` pixels of any camera change. Short still gaps inside a
+than ``level``: a floor, or five standard deviations of the camera's own noise
+measured on its first frames (a cheap camera's grey noise of 3 levels passes a
+fixed 12 in hundreds of pixels a frame); a frame pair is moving when more than
+``min_pixels`` pixels of any camera change. Short still gaps inside a
 motion (the hand slowing to grasp) are bridged.
 """
 
@@ -13,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Segment", "changed_pixels", "segments_from_changes"]
+__all__ = ["Segment", "changed_pixels", "grey_noise", "grey_level_for", "segments_from_changes"]
 
 
 @dataclass(frozen=True)
@@ -42,6 +44,41 @@ class Segment:
 def changed_pixels(a: np.ndarray, b: np.ndarray, level: int = 12) -> int:
     """How many pixels' grey levels differ by more than ``level`` between two images (h, w)."""
     return int(np.count_nonzero(np.abs(a.astype(np.int16) - b.astype(np.int16)) > level))
+
+
+#: A grey change counts when it exceeds this many standard deviations of the
+#: difference of two still frames: noise alone then passes in about one pixel
+#: of two million.
+NOISE_SIGMAS = 5.0
+
+
+def grey_noise(a: np.ndarray, b: np.ndarray) -> float:
+    """The standard deviation of one frame's grey noise, from two frames (h, w)
+    of a still scene: the standard deviation of their difference, clipped at
+    three of itself until it settles (the pixels that did move fall out), made
+    that of an unclipped normal (/ 0.9866) and of one frame (/ sqrt 2). Grey
+    levels are whole numbers: a median absolute deviation moves in steps of a
+    third of the noise, this does not."""
+    # pixels at black or white in either frame are clipped: their noise is cut
+    inside = (a > 0) & (a < 255) & (b > 0) & (b < 255)
+    d = a[inside].astype(np.float64) - b[inside].astype(np.float64)
+    if d.size < 2:
+        return 0.0
+    keep = np.ones(d.size, bool)
+    for _ in range(10):
+        mean, std = d[keep].mean(), d[keep].std()
+        now = np.abs(d - mean) <= 3.0 * std + 0.5
+        if (now == keep).all():
+            break
+        keep = now
+    return float(d[keep].std() / 0.9866 / np.sqrt(2.0))
+
+
+def grey_level_for(noise: float, floor: int) -> int:
+    """The grey-level threshold of a camera whose frames carry ``noise``
+    (standard deviation, grey levels): :data:`NOISE_SIGMAS` deviations of a
+    two-frame difference, never under ``floor``."""
+    return max(int(floor), int(np.ceil(NOISE_SIGMAS * np.sqrt(2.0) * noise)))
 
 
 def segments_from_changes(changes, min_pixels: int = 30, bridge: int = 2, keep_still: int = 5) -> list[Segment]:

@@ -172,3 +172,26 @@ def test_record_refuses_bad_options(tmp_path):
         out = cli("record", CASTLE, "--out", tmp_path / "r", *args)
         assert out.returncode == 2 and message in out.stderr, (args, out.stderr)
         assert not (tmp_path / "r").exists()
+
+
+@pytest.mark.parametrize("sigma", [3.0, 5.0])
+def test_a_cheap_cameras_grey_noise_finds_the_same_steps(recording, observed, tmp_path, sigma):
+    """Grey noise of 3 and 5 levels (a cheap camera): every frame changed in
+    hundreds of pixels past a fixed threshold and no step was found; each
+    camera's threshold now comes from its own noise."""
+    from PIL import Image
+
+    rec, _ = recording
+    noisy = tmp_path / "noisy"
+    shutil.copytree(rec, noisy)
+    rng = np.random.default_rng(int(sigma))
+    for f in sorted(noisy.glob("cameras/*/gray/*.png")):
+        a = np.asarray(Image.open(f), float)
+        Image.fromarray(np.clip(np.rint(a + rng.normal(0, sigma, a.shape)), 0, 255).astype(np.uint8)).save(f)
+    out = cli("observe", noisy, "--out", tmp_path / "obs", "--json")
+    assert out.returncode == 0, out.stderr
+    clean = observed[1]["steps"]
+    got = json.loads(out.stdout)["steps"]
+    assert [s["manipulated"] for s in got] == [s["manipulated"] for s in clean]
+    assert all(abs(g["first_frame"] - c["first_frame"]) <= 1 and abs(g["last_frame"] - c["last_frame"]) <= 1
+               for g, c in zip(got, clean))
