@@ -52,7 +52,8 @@ def test_scene_figure_and_cli(tmp_path):
 
 
 def _labels_overlap(fig):
-    """Pairs of words in the figure whose boxes overlap, once drawn."""
+    """Pairs of words in the figure whose boxes overlap, once drawn, and words
+    the figure's edge cuts."""
     import itertools
 
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -60,7 +61,10 @@ def _labels_overlap(fig):
     FigureCanvasAgg(fig).draw()
     renderer = fig.canvas.get_renderer()
     boxes = [(t.get_text(), t.get_window_extent(renderer)) for t in fig.axes[0].texts if t.get_text()]
-    return [(a, b) for (a, ba), (b, bb) in itertools.combinations(boxes, 2) if ba.overlaps(bb)]
+    page = fig.bbox
+    clipped = [(a, "the figure's edge") for a, b in boxes
+               if b.x0 < page.x0 or b.y0 < page.y0 or b.x1 > page.x1 or b.y1 > page.y1]
+    return clipped + [(a, b) for (a, ba), (b, bb) in itertools.combinations(boxes, 2) if ba.overlaps(bb)]
 
 
 @pytest.mark.parametrize("kb_paths", [[], [str(SCENES.parent / "docs" / "tutorial" / "my_kb")]])
