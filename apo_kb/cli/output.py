@@ -105,33 +105,42 @@ def _vec3(v) -> str:
     return ", ".join(_num(x) for x in np.asarray(v, float))
 
 
-def _program_text(steps, programs, kb) -> str:
+def _program_text(steps, programs, kb, numbers=None, failed=()) -> str:
+    """The program of every step, titled with its number; a step left out
+    (``failed``: (number, object, reason)) is a line saying why."""
     from ..robot.renderers import render_text
 
-    return "".join(render_text(p, kb, f"step {k}: {s.title}")
-                   for k, (s, p) in enumerate(zip(steps, programs), 1))
+    numbers = list(numbers) if numbers is not None else list(range(1, len(steps) + 1))
+    parts = [(k, render_text(p, kb, f"step {k}: {s.title}")) for k, s, p in zip(numbers, steps, programs)]
+    parts += [(k, f"-- step {k}: {mid} not recognised, no program: {one_line(why)}\n") for k, mid, why in failed]
+    return "".join(text for _, text in sorted(parts, key=lambda x: x[0]))
 
 
-def _output_files(name, demonstration, steps, programs, kb) -> dict[str, str]:
+def _output_files(name, demonstration, steps, programs, kb, numbers=None, failed=()) -> dict[str, str]:
     """NAMEprogram.txt, NAMEprogram.json and NAMEsteps.json: name -> text."""
     from ..robot.renderers import program_json
 
     record = {"demonstration": str(demonstration), "steps": [s.to_dict() for s in steps]}
-    prog = program_json(steps, programs, kb.gripper(), steps[0].after.unit)
-    files = {f"{name}program.txt": _program_text(steps, programs, kb),
+    if failed:
+        record["not_recognised"] = [{"step": k, "manipulated": mid, "reason": why} for k, mid, why in failed]
+    unit = steps[0].after.unit if steps else "mm"
+    prog = program_json(steps, programs, kb.gripper(), unit, numbers)
+    files = {f"{name}program.txt": _program_text(steps, programs, kb, numbers, failed),
              f"{name}program.json": json.dumps(prog, indent=2) + "\n",
              f"{name}steps.json": json.dumps(record, indent=2) + "\n"}
     return files
 
 
-def _steps_table(steps) -> str:
+def _steps_table(steps, numbers=None, failed=()) -> str:
     from ..tolerances import mm_per_unit
 
-    lines = [f"{'step':>4}  {'object':<8} {'transition':<14} {'task models':<28} {'clean-up':>10}  grasp"]
-    for k, s in enumerate(steps, 1):
+    numbers = list(numbers) if numbers is not None else list(range(1, len(steps) + 1))
+    rows = []
+    for k, s in zip(numbers, steps):
         # the clean-up's shift in micrometres at most: what lies below is float noise, not a correction
         moved = f"{round(s.cleanup.size * mm_per_unit(s.after.unit), 3) + 0.0:.3f} mm"
-        lines.append(f"{k:>4}  {s.manipulated:<8} {s.start.relation.name + ' -> ' + s.end.relation.name:<14} "
-                     f"{' -> '.join(a.model.id for a in s.arcs):<28} {moved:>10}  "
-                     f"{s.grasp.name or '-'}")
-    return "\n".join(lines)
+        rows.append((k, f"{k:>4}  {s.manipulated:<8} {s.start.relation.name + ' -> ' + s.end.relation.name:<14} "
+                        f"{' -> '.join(a.model.id for a in s.arcs):<28} {moved:>10}  {s.grasp.name or '-'}"))
+    rows += [(k, f"{k:>4}  {mid or '-':<8} not recognised: {one_line(why)}") for k, mid, why in failed]
+    head = f"{'step':>4}  {'object':<8} {'transition':<14} {'task models':<28} {'clean-up':>10}  grasp"
+    return "\n".join([head] + [r for _, r in sorted(rows, key=lambda x: x[0])])

@@ -150,7 +150,11 @@ COMMANDS = {
          (("--export",), dict(metavar="LANGUAGE", choices=["urscript"],
                               help="also write the program in a robot language (urscript) to --out, "
                                    "or print it without --out")),
-         (("--explain",), dict(action="store_true", help="print the chain of decisions of every step"))]),
+         (("--explain",), dict(action="store_true", help="print the chain of decisions of every step")),
+         (("--keep-going",), dict(action="store_true",
+                                  help="recognise every step that can be, each from the observed state before "
+                                       "it; report the others (exit status 4) and leave them out of the "
+                                       "program and --out"))]),
     "report": (
         "the HTML page of a saved run",
         "Make the page of 'apo-kb run --report' from the steps.json a run with --out\n"

@@ -7,13 +7,13 @@ import sys
 
 from .. import __version__
 from ..errors import InputError
-from .parser import EXIT_BAD_INPUT, EXIT_OK
+from .parser import EXIT_BAD_INPUT, EXIT_NOT_RECOGNISED, EXIT_OK
 
 # The layers below are imported inside each command: a query of the knowledge
 # must not pay for numpy, sympy or manifold3d.
 
 from .output import (_classification_text, _emit, _kb, _num, _output_files, _program_text, _steps_table, _vec3,
-                     terminal_write)
+                     one_line, terminal_write)
 
 
 def cmd_contacts(args) -> int:
@@ -180,6 +180,27 @@ def _recognize_all(states, kb, progress: bool = False):
     return steps, [step_program(s, kb) for s in steps]
 
 
+def _recognize_each(states, kb):
+    """Every step recognised on its own, from the observed state before it:
+    (steps, programs, numbers, failed), ``failed`` the (number, object, reason)
+    of each step that is not recognised or planned."""
+    from ..errors import RecognitionError
+    from ..facade import recognize
+    from ..robot.program import step_program
+
+    steps, programs, numbers, failed = [], [], [], []
+    for k, (before, after) in enumerate(zip(states, states[1:]), 1):
+        try:
+            step = recognize(before, after, kb=kb, manipulated=after.manipulated)
+            programs.append(step_program(step, kb))
+        except RecognitionError as exc:   # not recognised or planned; bad input still stops the run
+            failed.append((k, after.manipulated, exc.message))
+            continue
+        steps.append(step)
+        numbers.append(k)
+    return steps, programs, numbers, failed
+
+
 def cmd_run(args) -> int:
     from ..facade import load_demonstration
     from ..robot.renderers import commands_json
@@ -194,9 +215,13 @@ def cmd_run(args) -> int:
         states, _ = observe(args.demonstration, kb=kb, on_progress=progress)
     else:
         states = load_demonstration(args.demonstration, kb=kb)
-    steps, programs = _recognize_all(states, kb, progress=True)
+    if args.keep_going:
+        steps, programs, numbers, failed = _recognize_each(states, kb)
+    else:
+        steps, programs = _recognize_all(states, kb, progress=True)
+        numbers, failed = list(range(1, len(steps) + 1)), []
     written = []
-    files = _output_files("", args.demonstration, steps, programs, kb)
+    files = _output_files("", args.demonstration, steps, programs, kb, numbers, failed)
     if args.export:
         from ..robot.exporters import export
 
@@ -213,20 +238,29 @@ def cmd_run(args) -> int:
         from .picture_commands import write_report
 
         written.append(write_report(args.report, steps, programs, kb, str(args.demonstration)))
+    status = EXIT_NOT_RECOGNISED if failed else EXIT_OK
+    if failed:
+        say_failed = "; ".join(f"step {k} ({mid}): {one_line(why)}" for k, mid, why in failed)
     if args.json:
-        _emit({"steps": [s.to_dict() for s in steps], "program": [commands_json(p) for p in programs]})
-        return EXIT_OK
-    print(_steps_table(steps))
+        _emit({"steps": [dict(s.to_dict(), step=k) for k, s in zip(numbers, steps)],
+               "program": [commands_json(p) for p in programs],
+               "not_recognised": [{"step": k, "manipulated": mid, "reason": why} for k, mid, why in failed]})
+        if failed:
+            print(f"apo-kb: {len(failed)} step(s) not recognised: {say_failed}", file=sys.stderr)
+        return status
+    print(_steps_table(steps, numbers, failed))
     if args.explain:
         for k, s in enumerate(steps, 1):
             print(f"step {k}:")
             for line in s.explain():
                 print(f"  {line}")
     print()
-    print(_program_text(steps, programs, kb), end="")
+    print(_program_text(steps, programs, kb, numbers, failed), end="")
     if written:
         print(f"wrote {', '.join(written)}" + (f" to {args.out}" if args.out else ""))
-    return EXIT_OK
+    if failed:
+        print(f"apo-kb: {len(failed)} step(s) not recognised: {say_failed}", file=sys.stderr)
+    return status
 
 
 #: The built-in demonstrations (in the shipped example scenes).

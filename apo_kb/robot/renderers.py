@@ -129,9 +129,12 @@ def commands_json(commands) -> list[dict]:
             for c in commands]
 
 
-def program_json(steps, programs, gripper, unit: str) -> dict:
+def program_json(steps, programs, gripper, unit: str, numbers=None) -> dict:
     """A whole program: the header of the contract and each step's commands,
-    with the object's pose before and the observed pose after the step."""
+    with the object's pose before and the observed pose after the step.
+    ``numbers`` are the steps' numbers in their demonstration (default 1, 2,
+    ...; ``run --keep-going`` leaves out the steps it could not recognise)."""
+    numbers = list(numbers) if numbers is not None else list(range(1, len(steps) + 1))
     return {
         "format": PROGRAM_FORMAT, "version": PROGRAM_VERSION, "frame": "world",
         "units": {"length": unit, "angle": "deg", "force": "N", "torque": "N m"},
@@ -142,5 +145,5 @@ def program_json(steps, programs, gripper, unit: str) -> dict:
                    "object_before": pose_json(s.before.objects[s.manipulated].object2world),
                    "object_after": pose_json(s.after.objects[s.manipulated].object2world),
                    "commands": commands_json(p)}
-                  for k, (s, p) in enumerate(zip(steps, programs), 1)],
+                  for k, s, p in zip(numbers, steps, programs)],
     }

@@ -136,3 +136,29 @@ def test_float_noise_is_not_printed_as_a_number(capsys):
     assert "then moved it by (0, 0, 0), 0 mm" in text and "e-0" not in text.split("-- ")[0]
     assert main(["run", str(cad / "dowel_in_blind_hole.demonstration.yaml")]) == 0
     assert "   0.000 mm  " in capsys.readouterr().out
+
+
+def test_run_keep_going_programs_every_step_it_can_and_names_the_others(tmp_path, capsys):
+    """Step 2 names the wrong object: without --keep-going the run stops there
+    (exit 4, nothing written); with it, steps 1 and 3 get their programs and
+    step 2 is reported, in the table, the program text, steps.json and stderr."""
+    import shutil
+
+    demo = tmp_path / "castle"
+    shutil.copytree(Path(__file__).resolve().parents[2] / "scenes" / "papers" / "001_castle", demo)
+    f = demo / "demonstration.yaml"
+    f.write_text(f.read_text().replace("manipulated: block", "manipulated: castle"))
+    assert main(["run", str(f), "--out", str(tmp_path / "stop")]) == 4
+    assert not (tmp_path / "stop").exists()
+    capsys.readouterr()
+    assert main(["run", str(f), "--keep-going", "--out", str(tmp_path / "out")]) == 4
+    out, err = capsys.readouterr()
+    assert "   2  castle   not recognised: " in out and "   3  stick    3d-a -> 3d-e" in out
+    assert err.count("\n") == 1 and "1 step(s) not recognised: step 2 (castle)" in err
+    program = json.loads((tmp_path / "out" / "program.json").read_text())
+    assert [s["title"] for s in program["steps"]] == ["step 1", "step 3"]
+    assert [s["manipulated"] for s in program["steps"]] == ["castle", "stick"]
+    record = json.loads((tmp_path / "out" / "steps.json").read_text())
+    assert [x["step"] for x in record["not_recognised"]] == [2]
+    text = (tmp_path / "out" / "program.txt").read_text()
+    assert "-- step 2: castle not recognised, no program: " in text and "-- step 3: stick" in text
