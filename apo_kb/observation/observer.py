@@ -77,7 +77,9 @@ class ObservedStep:
     orientation clean-up (``aligned_deg``), ``cleaned2world`` after the
     recognition's translation clean-up (the pose written to the scene).
     ``equal_fits`` are the registered poses that explain the points as well
-    (the chosen one first): a symmetric part's equivalents.
+    (the chosen one first): a symmetric part's equivalents; ``chosen_by`` what
+    chose among them: ``"hand"`` (the observed hand near a grasp), ``"least
+    turn"`` (the frames could not tell: the least motion), ``"only fit"``.
     """
 
     index: int
@@ -99,6 +101,7 @@ class ObservedStep:
     problem: str | None = None
     seconds: float = 0.0
     equal_fits: tuple = ()
+    chosen_by: str = "only fit"
 
     @property
     def cleanup_mm(self) -> float:
@@ -115,6 +118,7 @@ class ObservedStep:
                 "fit": {"inliers": json_rounded(self.inliers), "rms": json_rounded(self.rms),
                         "conflicts": json_rounded(self.conflicts), "alternatives": len(self.equal_fits),
                         "points": self.points},
+                "chosen_by": self.chosen_by,
                 "equal_fits": [pose_json(self.cleaned2world @ np.linalg.inv(self.fitted2world) @ f)
                                for f in self.equal_fits],
                 "depth_noise_mm": json_rounded(self.noise_mm),
@@ -320,17 +324,31 @@ def _round_turn(model, object2world, r_prev, within_deg: float):
     return t
 
 
-def _decide(tied, r_prev, grasps, hand):
-    """One of the poses that fit equally well (a symmetric part): the one that
-    puts a grasp's approach nearest the observed hand, then the one the person
-    turned least."""
+#: An observed hand decides between a symmetric part's poses only when one of
+#: their grasps' approaches passes this close to it, mm: a hand fitted to the
+#: forearm too (280 mm off) told the castle's turned poses apart by noise.
+HAND_TRUST_MM = 40.0
+
+
+def _decide(tied, r_prev, grasps, hand) -> tuple:
+    """One of the poses that fit equally well (a symmetric part) and what chose
+    it: the one that puts a grasp's approach nearest the observed hand, where
+    that hand is near one ("hand"), else the one the person turned least
+    ("least turn"; also when only one pose fits: "only fit")."""
     def turn(f):
         return rotation_angle_deg(r_prev.T @ f.object2world[:3, :3])
 
-    if hand is None or not grasps:
-        return min(tied, key=turn)
-    return min(tied, key=lambda f: (round(min(hand_distance(g, f.object2world, hand) for g in grasps) / 5.0),
-                                    turn(f)))
+    if len(tied) == 1:
+        return tied[0], "only fit"
+    near = [min(hand_distance(g, f.object2world, hand) for g in grasps) for f in tied] \
+        if hand is not None and grasps else []
+    log.debug("tied poses: turns %s deg, the hand %s mm from their nearest grasp",
+              [round(turn(f), 1) for f in tied], [round(d, 1) for d in near])
+    least = min(tied, key=turn)
+    if not near or min(near) > HAND_TRUST_MM:
+        return least, "least turn"
+    best = min(zip(tied, near), key=lambda fd: (round(fd[1] / 5.0), turn(fd[0])))[0]
+    return best, "hand" if best is not least else "least turn"
 
 
 def observe_frames(source, cameras, n_frames: int, world, recognize, opts: ObserveOptions | None = None,
@@ -464,7 +482,7 @@ def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
     tied = _equal_fits(fits, model, models, m, r_prev, opts)
     sq, hand_frame = _hand(source, cameras, seg, afters, model, fits[0].object2world, opts)
     hand = None if sq is None else sq.centre
-    fit = _decide(tied, r_prev, cur.objects[m].grasps, hand)
+    fit, chosen_by = _decide(tied, r_prev, cur.objects[m].grasps, hand)
     aligned = align_orientation(cur.with_poses({m: fit.object2world}), m)
     observed = _round_turn(model, aligned.object2world, r_prev, opts.round_deg)
     after = cur.with_poses({m: observed}, manipulated=m, hand=hand, path=f"<observed step {k}>")
@@ -482,4 +500,4 @@ def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
     equal = (fit.object2world,) + tuple(f.object2world for f in tied if f is not fit)
     return after, ObservedStep(k, seg, m, votes, fit.object2world, aligned.angle_deg, observed, cleaned,
                                fit.inliers, fit.rms, fit.conflicts, len(pts), noise, sq, hand_frame,
-                               grasp, problem, time.process_time() - t0, equal)
+                               grasp, problem, time.process_time() - t0, equal, chosen_by)

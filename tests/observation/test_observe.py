@@ -195,3 +195,39 @@ def test_a_cheap_cameras_grey_noise_finds_the_same_steps(recording, observed, tm
     assert [s["manipulated"] for s in got] == [s["manipulated"] for s in clean]
     assert all(abs(g["first_frame"] - c["first_frame"]) <= 1 and abs(g["last_frame"] - c["last_frame"]) <= 1
                for g, c in zip(got, clean))
+
+
+def _turned_fit(deg):
+    from types import SimpleNamespace
+
+    from apo_kb.geometry.poses import matrix_from_rpy_deg
+
+    t = np.eye(4)
+    t[:3, :3] = matrix_from_rpy_deg([0.0, 0.0, deg])
+    return SimpleNamespace(object2world=t)
+
+
+@pytest.mark.parametrize("hand, chosen, by", [
+    (None, 0.0, "least turn"),                          # no hand seen
+    ([0.0, 300.0, 250.0], 0.0, "least turn"),           # a hand fitted to the forearm: far from every grasp
+    ([-30.0, 0.0, 60.0], 90.0, "hand"),                 # the hand right over the turned pose's side grasp
+    ([0.0, 30.0, 60.0], 0.0, "least turn"),             # over the unturned pose's: it is the least turn too
+])
+def test_a_symmetric_parts_pose_is_chosen_by_a_near_hand_else_by_the_least_turn(hand, chosen, by):
+    """A castle-like part that looks the same turned 90 degrees about z: the
+    observed hand decides only where it is near a grasp; otherwise the pose the
+    person turned least, and the step says which."""
+    from apo_kb.observation.observer import _decide
+    from apo_kb.world.scene import Grasp
+
+    side = Grasp(position=np.array([0.0, 30.0, 0.0]), approach=np.array([0.0, 0.0, 1.0]), name="side")
+    tied = [_turned_fit(90.0), _turned_fit(0.0), _turned_fit(180.0)]
+    fit, why = _decide(tied, np.eye(3), [side], None if hand is None else np.array(hand))
+    turn = np.degrees(np.arctan2(fit.object2world[1, 0], fit.object2world[0, 0]))
+    assert turn == pytest.approx(chosen, abs=1e-6) and why == by
+    assert _decide(tied[:1], np.eye(3), [side], None)[1] == "only fit"
+
+
+def test_the_observation_says_what_chose_each_pose(observed):
+    _, report, _ = observed
+    assert all(s["chosen_by"] in ("hand", "least turn", "only fit") for s in report["steps"])
