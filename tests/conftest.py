@@ -21,3 +21,11 @@ def kb_copy(tmp_path):
     for d in builtin_dirs():
         shutil.copytree(d, tmp_path / d.name)
     return tmp_path
+
+
+@pytest.fixture
+def disk_cache(tmp_path, monkeypatch):
+    """A disk cache folder of the test's own (APO_KB_CACHE_DIR), turned on."""
+    monkeypatch.setenv("APO_KB_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.delenv("APO_KB_NO_CACHE", raising=False)
+    return tmp_path / "cache"

@@ -6,7 +6,7 @@ import json
 import sys
 
 from ..errors import InputError
-from ..files.schema import escaped
+from ..files.schema import CONTROL_CODES, escaped
 from .parser import EXIT_BAD_INPUT, EXIT_OK
 
 # The layers below are imported inside each command: a query of the knowledge
@@ -34,8 +34,7 @@ def _parse_vector(text: str):
 
 
 #: Control characters but line feed and tab, each with the escape that shows it.
-_VISIBLE = {c: repr(chr(c))[1:-1] for c in [*range(0, 9), *range(11, 32), *range(127, 160),
-                                             *range(0x202A, 0x202F), *range(0x2066, 0x206A)]}
+_VISIBLE = {c: repr(chr(c))[1:-1] for c in CONTROL_CODES}
 
 
 class EscapingStream:

@@ -57,10 +57,9 @@ def check_output(path, kind: str = "folder", suffixes=(), option: str = "") -> P
     if suffixes and target.suffix.lower() not in suffixes:
         raise InputError(f"{name}: expected a file name ending in {' or '.join(suffixes)}; "
                          f"found {target.suffix or 'no suffix'!r}")
-    if target.is_symlink():
-        if not target.exists():
-            raise InputError(f"{name}: expected a {kind} to write or none; found a link to nothing")
-        target = Path(os.path.realpath(target))
+    if target.is_symlink() and not target.exists():
+        raise InputError(f"{name}: expected a {kind} to write or none; found a link to nothing")
+    target = _real(target)
     if target.exists():
         if kind == "folder" and not target.is_dir():
             raise InputError(f"{name}: expected a folder for the outputs; found a file")

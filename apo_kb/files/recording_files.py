@@ -17,6 +17,7 @@ knowledge query must not pay for them.
 
 from __future__ import annotations
 
+import functools
 import io
 import json
 import logging
@@ -80,6 +81,11 @@ class Recording:
     initial_scene: Path
     description: str = ""
 
+    @functools.cached_property
+    def _root(self) -> Path:
+        """The folder with its links resolved: what every image must lie in."""
+        return self.path.resolve()
+
     def _image(self, cam, folder: str, k: int) -> np.ndarray:
         from PIL import Image
         Image.MAX_IMAGE_PIXELS = MAX_IMAGE_PIXELS
@@ -90,7 +96,7 @@ class Recording:
             names.append(base / "rgb" / f"{fid:06d}.png")
         # A link out of the recording is as good as no file, and gets the same
         # message: what an error says must not tell what lies outside.
-        inside = [n for n in names if n.resolve().is_relative_to(self.path.resolve())]
+        inside = [n for n in names if n.resolve().is_relative_to(self._root)]
         f = next((n for n in inside if n.is_file()), names[0])
         if f not in inside:
             raise InputError("expected a readable PNG image; found none that can be used", file=str(f))

@@ -16,7 +16,7 @@ from importlib import resources
 from ..errors import KnowledgeError
 from ..knowledge.yaml_source import Document
 
-__all__ = ["KINDS", "escaped", "load_schema", "schema_errors", "definition_errors"]
+__all__ = ["KINDS", "CONTROL_CODES", "escaped", "load_schema", "schema_errors", "definition_errors"]
 
 #: Every kind of knowledge file, by the value of its top-level ``kind`` key.
 KINDS = ("task_models", "macros", "curvature_classes", "mating_table", "mechanical_properties",
@@ -74,13 +74,14 @@ def schema_errors(doc: Document, kinds=KINDS) -> list[KnowledgeError]:
                           ("kind",))]
     # JSON Schema's bounds pass NaN (every comparison with it is false), and an
     # infinite count, force or time step is no input: none of a file's numbers may be
-    errors = [doc.error(f"expected a finite number at {_what(path)}; found {value!r}", path)
-              for path, value in _non_finite(data)]
     # A name reaches terminals, tables and program lines: an escape sequence
     # in it could write a terminal's clipboard, a line break forge a row.
+    scalars = list(_scalars(data))
+    errors = [doc.error(f"expected a finite number at {_what(path)}; found {value!r}", path)
+              for path, value, _ in scalars if _is_non_finite(value)]
     errors += [doc.error(f"expected {'text' if free else 'a name or value on one line'} without control "
                          f"characters at {_what(path)}; found {escaped(value)}", path)
-               for path, value, free in _control_text(data)]
+               for path, value, free in scalars if _has_control(value, free)]
     seen = set()
     for err in sorted(_validator(kind).iter_errors(data), key=lambda e: list(map(str, e.absolute_path))):
         where = _what(tuple(err.absolute_path))
@@ -103,7 +104,7 @@ def definition_errors(data, kind: str, definition: str, where: str = "") -> list
     wrapped = {"$defs": schema["$defs"], "type": "object",
                "properties": {"kind": {"const": kind}, definition: {"$ref": f"#/$defs/{definition}"}}}
     errors = [doc.error(f"expected a finite number at {_what(path)}; found {value!r}", path)
-              for path, value in _non_finite(data, (definition,))]
+              for path, value, _ in _scalars(data, (definition,)) if _is_non_finite(value)]
     for err in _strict_validator()(wrapped).iter_errors(doc.data):
         errors.extend(_explain(err, doc))
     return errors
@@ -116,26 +117,14 @@ def _strict_validator():
     return jsonschema.validators.extend(jsonschema.Draft202012Validator, {"pattern": _pattern})
 
 
-def _non_finite(data, path=(), depth=0):
-    """(path, value) of every NaN or infinite number in a parsed document."""
-    if isinstance(data, float) and not math.isfinite(data):
-        yield path, data
-    elif depth < 64 and isinstance(data, dict):
-        for k, v in data.items():
-            yield from _non_finite(v, path + (k,), depth + 1)
-    elif depth < 64 and isinstance(data, list):
-        for i, v in enumerate(data):
-            yield from _non_finite(v, path + (i,), depth + 1)
-
-
 #: Fields of free text, which may hold line breaks and tabs (YAML block scalars).
 FREE_TEXT = frozenset({"description", "note", "example", "meaning", "notes"})
 
-#: Characters no text of a file may hold: C0 controls but tab and line feed,
-#: DEL, C1 controls, and the bidirectional overrides that reorder a line.
-_CONTROL = "".join(map(chr, [*range(0, 9), *range(11, 32), *range(127, 160), *range(0x202A, 0x202F),
-                             *range(0x2066, 0x206A)]))
-_CONTROL_TABLE = {ord(c): None for c in _CONTROL}
+#: Code points no text of a file may hold: C0 controls but tab and line feed,
+#: DEL, C1 controls, and the bidirectional overrides that reorder a line
+#: (the command line's output shows the same ones as escapes).
+CONTROL_CODES = (*range(0, 9), *range(11, 32), *range(127, 160), *range(0x202A, 0x202F), *range(0x2066, 0x206A))
+_CONTROL_TABLE = {c: None for c in CONTROL_CODES}
 
 
 def escaped(text) -> str:
@@ -147,21 +136,28 @@ def escaped(text) -> str:
     return "".join(c if c.isprintable() or c == " " else repr(c)[1:-1] for c in text)
 
 
-def _control_text(data, path=(), depth=0, free=False):
-    """(path, text, free) of every string (or key) holding a control character;
-    under a free-text field a line break or a tab is allowed."""
-    if isinstance(data, str):
-        bad = data.translate(_CONTROL_TABLE) != data or (not free and ("\n" in data or "\t" in data))
-        if bad:
-            yield path, data, free
-    elif depth < 64 and isinstance(data, dict):
+def _scalars(data, path=(), depth=0, free=False):
+    """(path, value, free) of every scalar and mapping key of a parsed document,
+    ``free`` under a free-text field; a key is never free text."""
+    if depth < 64 and isinstance(data, dict):
         for k, v in data.items():
-            if isinstance(k, str) and (k.translate(_CONTROL_TABLE) != k or "\n" in k or "\t" in k):
-                yield path + (k,), k, False
-            yield from _control_text(v, path + (k,), depth + 1, free or k in FREE_TEXT)
+            yield path + (k,), k, False
+            yield from _scalars(v, path + (k,), depth + 1, free or k in FREE_TEXT)
     elif depth < 64 and isinstance(data, list):
         for i, v in enumerate(data):
-            yield from _control_text(v, path + (i,), depth + 1, free)
+            yield from _scalars(v, path + (i,), depth + 1, free)
+    elif not isinstance(data, (dict, list)):
+        yield path, data, free
+
+
+def _is_non_finite(value) -> bool:
+    return isinstance(value, float) and not math.isfinite(value)
+
+
+def _has_control(value, free: bool) -> bool:
+    """A string holding a control character (a line break or a tab, but in free text)."""
+    return isinstance(value, str) and (value.translate(_CONTROL_TABLE) != value
+                                       or (not free and ("\n" in value or "\t" in value)))
 
 
 def _describe(value) -> str:

@@ -74,15 +74,19 @@ def _near_segment(p, a, b, within: float = 0.3 * DX) -> bool:
     return math.hypot(px - ax_ - t * dx, py - ay - t * dy) < within
 
 
-def _label_lines(ax, x, y, models, highlight, families, ha="center"):
-    """Model ids stacked at (x, y), each in its family's colour (the step's in red)."""
-    n, out = len(models), []
-    for i, (m, fam) in enumerate(zip(models, families)):
-        hot = m in highlight
-        out.append(ax.annotate(m, (x, y), xytext=(0, (n - 1) / 2 * 8.5 - i * 8.5), textcoords="offset points",
-                    ha=ha, va="center", fontsize=7.5, color=HOT if hot else FAMILY_STYLE.get(fam, ("#555",))[0],
-                    fontweight="bold" if hot else "normal",
-                    bbox=dict(boxstyle="round,pad=0.08", fc="white", ec="none", alpha=0.85)))
+def _label_lines(ax, x, y, arcs, highlight, dx: float = 0.0, ha: str = "center", backed: bool = True):
+    """The arcs' model ids stacked at (x, y), ``dx`` points aside, each in its
+    family's colour (the step's bold red); ``backed`` on a white ground (a
+    label across an arrow)."""
+    n, out = len(arcs), []
+    for i, a in enumerate(arcs):
+        hot = a.model in highlight
+        out.append(ax.annotate(a.model, (x, y), xytext=(dx, (n - 1) / 2 * 8.5 - i * 8.5),
+                               textcoords="offset points", ha=ha, va="center", fontsize=7.5,
+                               color=HOT if hot else FAMILY_STYLE.get(a.family, ("#555",))[0],
+                               fontweight="bold" if hot else "normal",
+                               bbox=dict(boxstyle="round,pad=0.08", fc="white", ec="none", alpha=0.85)
+                               if backed else None))
     return out
 
 
@@ -138,7 +142,7 @@ def tree_figure(tree, highlight=(), start: str | None = None, goal: str | None =
         for along in (0.4, 0.3, 0.55, 0.22, 0.65):
             mx = (1 - along) ** 2 * x0 + 2 * (1 - along) * along * cx + along ** 2 * x1
             my = (1 - along) ** 2 * y0 + 2 * (1 - along) * along * cy + along ** 2 * y1
-            label = _label_lines(ax, mx, my, [a.model for a in group], highlight, [a.family for a in group])
+            label = _label_lines(ax, mx, my, group, highlight)
             boxes = [x.get_window_extent(renderer) for x in label]
             if not any(b.overlaps(o) for b in boxes for o in placed):
                 break
@@ -170,16 +174,5 @@ def _draw_relations(ax, pos, skipping, root, goal, highlight) -> None:
             ax.annotate(f"straight from {root}:", (x, y), xytext=(26 * side, (len(group) - 1) / 2 * 8.5 + 9),
                         textcoords="offset points", ha="left" if side > 0 else "right", va="center", fontsize=7,
                         color="#555555", style="italic")
-            _label_lines_beside(ax, x, y, group, highlight, side)
-
-
-def _label_lines_beside(ax, x, y, group, highlight, side: int):
-    """The models that reach a relation straight from 3d-s, listed beside it
-    (``side`` +1 right, -1 left)."""
-    n = len(group)
-    for i, a in enumerate(group):
-        hot = a.model in highlight
-        ax.annotate(a.model, (x, y), xytext=(26 * side, (n - 1) / 2 * 8.5 - i * 8.5), textcoords="offset points",
-                    ha="left" if side > 0 else "right", va="center", fontsize=7.5,
-                    fontweight="bold" if hot else "normal",
-                    color=HOT if hot else FAMILY_STYLE.get(a.family, ("#555",))[0])
+            _label_lines(ax, x, y, group, highlight, dx=26 * side, ha="left" if side > 0 else "right",
+                         backed=False)

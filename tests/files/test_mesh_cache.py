@@ -13,11 +13,8 @@ from helpers import SCENES
 NUT = SCENES / "cad" / "nut_m8_waiting.yaml"
 
 
-@pytest.fixture(autouse=True)
-def cache(tmp_path, monkeypatch):
-    monkeypatch.setenv("APO_KB_CACHE_DIR", str(tmp_path / "cache"))
-    monkeypatch.delenv("APO_KB_NO_CACHE", raising=False)
-    return tmp_path / "cache"
+# every test here reads and writes a disk cache of its own (conftest.py)
+pytestmark = pytest.mark.usefixtures("disk_cache")
 
 
 def _bodies():
@@ -39,9 +36,9 @@ def _same(a, b):
                 assert np.array_equal(np.asarray(s.params[k]), np.asarray(t.params[k]))
 
 
-def test_a_mesh_is_recovered_once_and_read_back_the_same(cache, monkeypatch):
+def test_a_mesh_is_recovered_once_and_read_back_the_same(disk_cache, monkeypatch):
     first = _bodies()
-    assert len(list(cache.glob("mesh-*.npz"))) == 2          # the bolt and the nut; the rest are boxes
+    assert len(list(disk_cache.glob("mesh-*.npz"))) == 2          # the bolt and the nut; the rest are boxes
     monkeypatch.setattr(mesh_cache, "prepared_mesh", lambda *a: pytest.fail("recovered again"))
     again = _bodies()
     for k in first:
@@ -52,9 +49,9 @@ def test_a_mesh_is_recovered_once_and_read_back_the_same(cache, monkeypatch):
 
 
 @pytest.mark.parametrize("tamper", ["garbage", "key", "index", "nan"])
-def test_an_entry_that_is_not_this_meshs_is_made_afresh(cache, tamper):
+def test_an_entry_that_is_not_this_meshs_is_made_afresh(disk_cache, tamper):
     first = _bodies()
-    for entry in cache.glob("mesh-*.npz"):
+    for entry in disk_cache.glob("mesh-*.npz"):
         _tamper(entry, tamper)
     again = _bodies()
     _same(first["nut"], again["nut"])
@@ -79,13 +76,13 @@ def _tamper(entry, how):
         np.savez(f, **data)
 
 
-def test_no_cache_keeps_nothing(cache, monkeypatch):
+def test_no_cache_keeps_nothing(disk_cache, monkeypatch):
     monkeypatch.setenv("APO_KB_NO_CACHE", "1")
     _bodies()
-    assert not cache.exists()
+    assert not disk_cache.exists()
 
 
-def test_a_step_part_is_read_once(cache, monkeypatch):
+def test_a_step_part_is_read_once(disk_cache, monkeypatch):
     from apo_kb.files import step_files
 
     scene = SCENES / "cad" / "dowel_in_blind_hole_step.yaml"
@@ -97,7 +94,7 @@ def test_a_step_part_is_read_once(cache, monkeypatch):
     assert again["dowel"].body.surface("dowel").params["radius"] == pytest.approx(4.99, abs=1e-12)
 
 
-def test_a_kept_step_part_still_keeps_to_the_budget(cache, monkeypatch):
+def test_a_kept_step_part_still_keeps_to_the_budget(disk_cache, monkeypatch):
     from apo_kb import InputError
 
     scene = SCENES / "cad" / "dowel_in_blind_hole_step.yaml"

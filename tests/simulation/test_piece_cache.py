@@ -21,23 +21,20 @@ def _cube(offset=0.0):
     return [np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], float) + offset]
 
 
-@pytest.fixture(autouse=True)
-def cache(tmp_path, monkeypatch):
-    monkeypatch.setenv("APO_KB_CACHE_DIR", str(tmp_path / "cache"))
-    monkeypatch.delenv("APO_KB_NO_CACHE", raising=False)
-    return tmp_path / "cache"
+# every test here reads and writes a disk cache of its own (conftest.py)
+pytestmark = pytest.mark.usefixtures("disk_cache")
 
 
 def _never():
     raise AssertionError("computed again")
 
 
-def test_pieces_are_read_back_as_they_were_made(cache):
+def test_pieces_are_read_back_as_they_were_made(disk_cache):
     key = pieces_key(np.eye(3), [0.5])
     made = cached_pieces(key, BOX, _cube)
     again = cached_pieces(key, BOX, _never)
     assert len(again) == 1 and np.array_equal(again[0], made[0])
-    assert len(list(cache.iterdir())) == 1
+    assert len(list(disk_cache.iterdir())) == 1
 
 
 def test_other_settings_are_another_entry():
@@ -46,10 +43,10 @@ def test_other_settings_are_another_entry():
 
 
 @pytest.mark.parametrize("tamper", ["outside", "nan", "key", "garbage", "zip"])
-def test_an_entry_that_is_not_this_parts_is_made_afresh(cache, tamper):
+def test_an_entry_that_is_not_this_parts_is_made_afresh(disk_cache, tamper):
     key = pieces_key(np.eye(3), [0.5])
     cached_pieces(key, BOX, _cube)
-    (entry,) = cache.iterdir()
+    (entry,) = disk_cache.iterdir()
     if tamper == "garbage":
         entry.write_bytes(b"not a numpy file")
     elif tamper == "zip":
@@ -63,10 +60,10 @@ def test_an_entry_that_is_not_this_parts_is_made_afresh(cache, tamper):
     assert fresh[0].min() == 0.25
 
 
-def test_no_cache_writes_nothing(cache, monkeypatch):
+def test_no_cache_writes_nothing(disk_cache, monkeypatch):
     monkeypatch.setenv("APO_KB_NO_CACHE", "1")
     cached_pieces(pieces_key(np.eye(3)), BOX, _cube)
-    assert not cache.exists()
+    assert not disk_cache.exists()
 
 
 def test_a_simulated_part_is_cut_once(monkeypatch, tmp_path):
