@@ -9,7 +9,7 @@ import re
 from .. import __version__
 from ..errors import InputError
 
-__all__ = ["OUTPUTS", "UsageError", "build_parser", "protect_vectors", "move_global_options", "completion_script", "EXIT_OK", "EXIT_BAD_INPUT", "EXIT_INTERNAL",
+__all__ = ["OUTPUTS", "UsageError", "build_parser", "protect_vectors", "move_global_options", "split_batch_options", "completion_script", "EXIT_OK", "EXIT_BAD_INPUT", "EXIT_INTERNAL",
            "EXIT_NOT_RECOGNISED"]
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_NOT_RECOGNISED = 0, 2, 3, 4
@@ -260,6 +260,40 @@ COMMANDS = {
          (("--simulate",), dict(action="store_true",
                                 help="also execute every program in pybullet and recognise the results "
                                      "(minutes; exit status 4 when a step fails)"))]),
+    "batch": (
+        "run a command over many demonstrations or recordings, on every core or a cluster",
+        "Run 'apo-kb COMMAND' (run, observe, record or simulate) on every\n"
+        "demonstration file and recording folder under the PATHs (folders, files, or\n"
+        "list files of one path a line), on a pool of worker processes (default: one a\n"
+        "core) or a Dask cluster (--cluster or APO_KB_CLUSTER; pip install\n"
+        "'apo-kb[cluster]'). Writes DIR/results.jsonl and DIR/results.csv, one row an\n"
+        "item (status, exit status, relation and models per step, times, peak\n"
+        "memory, error), and each item's outputs and result.json to DIR/items/NAME/.\n"
+        "Run again, it skips every item whose inputs are unchanged. Options after --\n"
+        "go to every item's command. Exit status 4 when an item is not ok.",
+        ["apo-kb batch run data/ --out results/",
+         "apo-kb batch run data/ --out results/ --workers 2 -- --keep-going",
+         "apo-kb batch observe recordings/ --out observed/",
+         "apo-kb batch record scenes/papers --out recordings/ -- --noise 1 --cameras 2",
+         "apo-kb batch simulate demonstrations.txt --out simulated/ --time-limit 1800",
+         "apo-kb batch run data/ --out results/ --cluster tcp://scheduler:8786"],
+        [(("batch_command",), dict(choices=["run", "observe", "record", "simulate"], metavar="COMMAND",
+                                   help="the command each item gets: run, observe, record or simulate")),
+         (("paths",), dict(nargs="+", metavar="PATH",
+                           help="a folder to search, a demonstration, a recording, or a list file")),
+         (("--out",), dict(metavar="DIR", required=True, help="where the results table and the items' outputs go")),
+         (("--workers",), dict(type=int, metavar="N", help="worker processes (default: one a core)")),
+         (("--cluster",), dict(metavar="ADDRESS", help="a Dask scheduler, like tcp://host:8786 (default: "
+                                                       "APO_KB_CLUSTER; none: this machine)")),
+         (("--time-limit",), dict(type=float, default=3600.0, metavar="S",
+                                  help="wall seconds an item may take; past it its worker is stopped "
+                                       "(default 3600; 0: no limit)")),
+         (("--memory-limit",), dict(type=float, default=8192.0, metavar="MB",
+                                    help="memory an item may allocate (default 8192; 0: no limit)")),
+         (("--retry-failed",), dict(action="store_true",
+                                    help="run again the items that timed out, crashed, ran out of memory "
+                                         "or met an internal error")),
+         (("--list",), dict(action="store_true", help="list the items and whether each would run; run none"))]),
 }
 
 
@@ -271,7 +305,7 @@ OUTPUTS = {
     ("record", "out"): ("folder", ()), ("observe", "out"): ("folder", ()),
     ("simulate", "frames"): ("folder", ()), ("simulate", "gif"): ("file", (".gif",)),
     ("plot", "out"): ("file", (".svg", ".png", ".pdf")), ("import", "out"): ("file", (".yaml", ".yml")),
-    ("init", "folder"): ("folder", ()),
+    ("init", "folder"): ("folder", ()), ("batch", "out"): ("folder", ()),
 }
 
 
@@ -341,6 +375,17 @@ class UsageError(InputError):
 
 #: Options every command takes, which may also stand before the command.
 GLOBAL_FLAGS = {"--json": 0, "-v": 0, "-vv": 0, "--verbose": 0, "--debug": 0, "--no-builtin": 0, "--kb": 1}
+
+
+def split_batch_options(argv) -> tuple[list, list]:
+    """``apo-kb batch run data --out r -- --keep-going``: (the batch's own
+    arguments, the options after ``--`` that every item's command gets)."""
+    argv = list(argv)
+    first = next((a for a in argv if a in COMMANDS), None)
+    if first != "batch" or "--" not in argv:
+        return argv, []
+    k = argv.index("--")
+    return argv[:k], argv[k + 1:]
 
 
 def move_global_options(argv):
