@@ -32,9 +32,9 @@ def _client(address: str):
         raise InputError("expected Dask's distributed for --cluster (pip install 'apo-kb[cluster]'); "
                          "found it is not installed") from None
     try:
-        return Client(address, timeout="20s", set_as_default=False)
+        return Client(address, timeout="10s", set_as_default=False)
     except (OSError, TimeoutError, ValueError) as exc:
-        raise InputError(f"expected a Dask scheduler at --cluster {address!r}; found none answering "
+        raise InputError(f"expected a Dask scheduler at {address!r} (--cluster or APO_KB_CLUSTER); found none answering "
                          f"({type(exc).__name__}: {' '.join(str(exc).split())})") from None
 
 

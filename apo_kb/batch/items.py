@@ -124,7 +124,8 @@ def _candidates(path: Path, budget: list, exclude: str | None = None) -> list:
     if not os.path.lexists(path):
         raise InputError(f"expected a demonstration, a recording, a folder or a list file; found no such path "
                          f"{str(path)!r}")
-    root = path.parent
+    # a/demonstration.yaml is named by its folder, as a search below a/.. names it
+    root = path.parent.parent if path.stem == "demonstration" and path.suffix in _YAML else path.parent
     kind = _kind_of(path)
     if kind:
         return [(path, kind, root)]
