@@ -16,7 +16,11 @@ against the true scene. A step is
 
 This is the papers' claim that the clean-up absorbs observation error, in numbers.
 
-    .venv/bin/python bench/bench_robustness.py [--seeds 20] [--sigmas 0,0.5,1,2]
+    .venv/bin/python bench/bench_robustness.py [--seeds 20] [--sigmas 0,0.5,1,2] [--workers N] [--cluster ADDRESS]
+
+The runs go through apo_kb's batch engine: one task a noise level, clean-up
+and seed, on every core (or --workers N, or a Dask cluster). CPU seconds are
+the workers' own.
 """
 
 from __future__ import annotations
@@ -24,15 +28,14 @@ from __future__ import annotations
 import argparse
 import copy
 import json
-import math
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "bench"))
 
 from apo_kb import ApoError, load_demonstration, load_kb, recognize, step_program  # noqa: E402
 from apo_kb.cli.step_commands import DEMONSTRATIONS  # noqa: E402
@@ -41,6 +44,7 @@ from apo_kb.geometry.poses import matrix_about_axis  # noqa: E402
 from apo_kb.robot.collisions import gripper_parts  # noqa: E402
 from apo_kb.robot.renderers import pose_json, program_json  # noqa: E402
 from contract_executor import ContractExecutor  # noqa: E402
+from engine_options import add_engine_options, run_all  # noqa: E402
 
 
 def noisy(world, oid, sigma, rng):
@@ -72,47 +76,66 @@ def executed(kb, truth, step):
             and not r.guarded_without_contact)
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--seeds", type=int, default=20)
-    ap.add_argument("--sigmas", default="0,0.5,1,2")
-    args = ap.parse_args()
-    sigmas = [float(s) for s in args.sigmas.split(",")]
+#: What every worker computes once: the knowledge, the demonstrations and
+#: their noise-free recognition.
+STATE = {}
+
+
+def prepare() -> None:
     kb = load_kb()
     demos = [(d, load_demonstration(example_scenes_dir() / d, kb)) for d in DEMONSTRATIONS]
     reference = {}
     for d, states in demos:
         for k, (b, a) in enumerate(zip(states, states[1:])):
             s = recognize(b, a, kb=kb)
-            reference[(d, k)] = (s.end.relation.name, s.models)
-    print(f"robustness: {sum(len(s) - 1 for _, s in demos)} steps of {len(demos)} demonstrations, "
-          f"{args.seeds} seeds per noise level")
-    print(f"{'sigma':>6} {'clean-up':>9} {'recognised':>11} {'executed':>9} {'steps':>6} {'s':>6}")
-    for sigma in sigmas:
-        for clean in (True, False):
-            t0 = time.process_time()
-            ok_r = ok_x = n = 0
-            for seed in range(args.seeds if sigma > 0 else 1):
-                rng = np.random.default_rng(1000 * seed + int(sigma * 10))
-                for d, states in demos:
-                    for k, (b, a) in enumerate(zip(states, states[1:])):
-                        n += 1
-                        oid = a.manipulated or recognize(b, a, kb=kb).manipulated
-                        try:
-                            s = recognize(b, noisy(a, oid, sigma, rng), kb=kb, clean_up=clean)
-                        except ApoError:
-                            continue
-                        if (s.end.relation.name, s.models) == reference[(d, k)]:
-                            ok_r += 1
-                            try:
-                                ok_x += executed(kb, a, s)
-                            except ApoError:
-                                pass
-            dt = time.process_time() - t0
-            print(f"{sigma:>6g} {'on' if clean else 'off':>9} {100 * ok_r / n:>10.1f}% {100 * ok_x / n:>8.1f}% "
-                  f"{n:>6} {dt:>6.0f}")
-            if sigma == 0:
-                break  # no noise: the clean-up has nothing to do
+            reference[(d, k)] = (s.end.relation.name, s.models, s.manipulated)
+    STATE.update(kb=kb, demos=demos, reference=reference)
+
+
+def measure(task) -> tuple:
+    """(recognised, executed, steps) of one noise level, clean-up and seed."""
+    sigma, clean, seed = task
+    kb, demos, reference = STATE["kb"], STATE["demos"], STATE["reference"]
+    ok_r = ok_x = n = 0
+    rng = np.random.default_rng(1000 * seed + int(sigma * 10))
+    for d, states in demos:
+        for k, (b, a) in enumerate(zip(states, states[1:])):
+            n += 1
+            oid = a.manipulated or reference[(d, k)][2]
+            try:
+                s = recognize(b, noisy(a, oid, sigma, rng), kb=kb, clean_up=clean)
+            except ApoError:
+                continue
+            if (s.end.relation.name, s.models) == reference[(d, k)][:2]:
+                ok_r += 1
+                try:
+                    ok_x += executed(kb, a, s)
+                except ApoError:
+                    pass
+    return ok_r, ok_x, n
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--seeds", type=int, default=20)
+    ap.add_argument("--sigmas", default="0,0.5,1,2")
+    add_engine_options(ap)
+    args = ap.parse_args()
+    sigmas = [float(s) for s in args.sigmas.split(",")]
+    groups = [(sigma, clean) for sigma in sigmas for clean in ((True,) if sigma == 0 else (True, False))]
+    # no noise: the clean-up has nothing to do, and one seed is every seed
+    tasks = [(sigma, clean, seed) for sigma, clean in groups for seed in range(args.seeds if sigma > 0 else 1)]
+    outcomes, line = run_all(measure, tasks, args, initializer=prepare)
+    steps = outcomes[0]["value"][2]
+    print(f"robustness: {steps} steps of {len(DEMONSTRATIONS)} demonstrations, {args.seeds} seeds per noise level")
+    print(f"{'sigma':>6} {'clean-up':>9} {'recognised':>11} {'executed':>9} {'steps':>6} {'cpu s':>6}")
+    for sigma, clean in groups:
+        mine = [o for t, o in zip(tasks, outcomes) if t[:2] == (sigma, clean)]
+        ok_r, ok_x, n = (sum(o["value"][i] for o in mine) for i in range(3))
+        cpu = sum(o["cpu_seconds"] for o in mine)
+        print(f"{sigma:>6g} {'on' if clean else 'off':>9} {100 * ok_r / n:>10.1f}% {100 * ok_x / n:>8.1f}% "
+              f"{n:>6} {cpu:>6.0f}")
+    print(line)
     return 0
 
 

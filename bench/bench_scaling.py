@@ -15,12 +15,16 @@ fresh objects (nothing computed before the clock starts but the shapes):
    that grows by one part a step (every state a change of the one before).
 4. The built-in demonstrations and example scenes: the slowest step to recognise,
    and the peak memory of ``apo-kb demo``.
+5. Batches (bench/batch_throughput.py): 200 demonstrations recognised and six
+   castles simulated by ``apo-kb batch`` on 1 worker, on ``--workers`` and on
+   a Dask cluster (``--cluster``, else a local one), items a second against
+   the same demonstrations recognised one after another in one process.
 
 Peak memory: tracemalloc's peak (Python and numpy buffers) for the timed call,
 and for the ball in a socket the process's peak resident size so far (an upper
 bound: manifold3d and qhull allocate outside tracemalloc's view).
 
-Run: .venv/bin/python bench/bench_scaling.py [--quick]
+Run: .venv/bin/python bench/bench_scaling.py [--quick] [--only batches] [--workers N] [--cluster ADDRESS]
 """
 
 from __future__ import annotations
@@ -43,6 +47,10 @@ from apo_kb import Tolerances, build_shape, contacts, load_demonstration, load_k
 from apo_kb.geometry.poses import transform_from_pose
 from apo_kb.world.contact_report import _pair_contacts
 from apo_kb.world.scene import SceneObject, World
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))   # the benches' own modules, imported as a test does
+from batch_throughput import table_batches  # noqa: E402
+from engine_options import add_engine_options  # noqa: E402
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -285,23 +293,36 @@ def table_shipped(kb):
     return worst[0][0]
 
 
+TABLES = ("clutter", "socket", "demonstrations", "shipped", "batches")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="smaller sizes and fewer repeats (a minute)")
+    ap.add_argument("--quick", action="store_true", help="smaller sizes and fewer repeats (a few minutes)")
+    ap.add_argument("--only", action="append", choices=TABLES, help="only this table (repeatable)")
+    ap.add_argument("--batch-items", type=int, default=None, metavar="N",
+                    help="demonstrations of the batch table (default 200; 40 with --quick)")
+    add_engine_options(ap)
     args = ap.parse_args(argv)
+    only = set(args.only or TABLES)
     kb = load_kb()
     print(f"machine: {platform.processor() or platform.machine()}, Python {platform.python_version()}")
-    if args.quick:
-        bad = table_clutter(kb, [10, 100, 1000], 3)
-        bad += table_socket(kb, [1000, 4000], 1)
-        ratios = table_demonstrations(kb, [10, 20, 50], 1)
-    else:
-        bad = table_clutter(kb, [10, 100, 1000, 10000], 5)
-        bad += table_socket(kb, [1000, 4000, 25000, 100000], 3)
-        ratios = table_demonstrations(kb, [10, 20, 50, 100, 200], 3)
-    slowest = table_shipped(kb)
-    print(f"\nratios over 20 steps: {', '.join(f'{k}: {v:.1f}x' for k, v in ratios.items() if v)}; "
-          f"slowest shipped step {slowest * 1e3:.0f} ms")
+    quick = args.quick
+    bad, ratios, slowest = 0, {}, None
+    if "clutter" in only:
+        bad += table_clutter(kb, [10, 100, 1000] if quick else [10, 100, 1000, 10000], 3 if quick else 5)
+    if "socket" in only:
+        bad += table_socket(kb, [1000, 4000] if quick else [1000, 4000, 25000, 100000], 1 if quick else 3)
+    if "demonstrations" in only:
+        ratios = table_demonstrations(kb, [10, 20, 50] if quick else [10, 20, 50, 100, 200], 1 if quick else 3)
+    if "shipped" in only:
+        slowest = table_shipped(kb)
+    if "batches" in only:
+        bad += not table_batches(args.workers, args.cluster, args.batch_items or (40 if quick else 200),
+                                 2 if quick else 6)
+    if ratios or slowest:
+        print(f"\nratios over 20 steps: {', '.join(f'{k}: {v:.1f}x' for k, v in ratios.items() if v)}"
+              + (f"; slowest shipped step {slowest * 1e3:.0f} ms" if slowest else ""))
     return 1 if bad else 0
 
 

@@ -15,10 +15,11 @@ recognised from the noisy observation, its program generated and executed by
   the true after-pose and the simulated world is recognised with the same
   relation and models.
 
-    .venv/bin/python bench/bench_simulated_robustness.py [--seeds 5] [--sigmas 0,0.5,1,2]
+    .venv/bin/python bench/bench_simulated_robustness.py [--seeds 5] [--sigmas 0,0.5,1,2] [--workers N] [--cluster ADDRESS]
 
-Each run is a physics simulation of a few seconds of CPU time; the default of 5
-seeds (not the 20 of bench_robustness.py) keeps the table near 15 minutes.
+Each run is a physics simulation of a few seconds of CPU time. The runs go
+through apo_kb's batch engine, one task a noise level, clean-up and seed, on
+every core (or --workers N, or a Dask cluster); CPU seconds are the workers'.
 """
 
 from __future__ import annotations
@@ -26,7 +27,6 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -35,6 +35,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "bench"))
 
 from bench_robustness import noisy  # noqa: E402
+from engine_options import add_engine_options, run_all  # noqa: E402
 
 from apo_kb import ApoError, load_cell, load_demonstration, load_kb, recognize, step_program  # noqa: E402
 from apo_kb.reasoning.recognition import recognize_step  # noqa: E402
@@ -63,13 +64,12 @@ def run(kb, cell, before, truth, step):
     return r
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--seeds", type=int, default=5)
-    ap.add_argument("--sigmas", default="0,0.5,1,2")
-    ap.add_argument("-v", "--verbose", action="store_true", help="print each failed run")
-    args = ap.parse_args()
-    sigmas = [float(s) for s in args.sigmas.split(",")]
+#: What every worker computes once: the knowledge, the cell and the steps'
+#: noise-free recognition.
+STATE = {}
+
+
+def prepare() -> None:
     kb, cell = load_kb(), load_cell()
     cases = []
     for demo, k in STEPS:
@@ -77,37 +77,62 @@ def main() -> int:
         b, a = states[k], states[k + 1]
         ref = recognize(b, a, kb=kb)
         cases.append((b, a, ref.manipulated, (ref.end.relation.name, ref.models)))
-    print(f"robustness in simulation: {len(cases)} steps, {args.seeds} seeds per noise level, "
-          f"cell {cell.id} (grasp: {cell.grasp})")
+    STATE.update(kb=kb, cell=cell, cases=cases)
+
+
+def measure(task) -> tuple:
+    """(recognised, executed, runs, failures) of one noise level, clean-up and seed."""
+    sigma, clean, seed = task
+    kb, cell = STATE["kb"], STATE["cell"]
+    ok_r = ok_x = n = 0
+    failures = []
+    rng = np.random.default_rng(1000 * seed + int(sigma * 10))
+    for b, a, oid, reference in STATE["cases"]:
+        n += 1
+        try:
+            s = recognize(b, noisy(a, oid, sigma, rng), kb=kb, clean_up=clean)
+        except ApoError:
+            continue
+        if (s.end.relation.name, s.models) != reference:
+            continue
+        ok_r += 1
+        try:
+            r = run(kb, cell, b, a, s)
+        except ApoError:
+            continue
+        good = r.success and (r.relation, r.models) == reference
+        ok_x += good
+        if not good:
+            failures.append(f"{r.manipulated}: {r.relation} {r.models} {r.position_error_mm:.2f} mm "
+                            f"{r.angle_error_deg:.2f} deg {r.failures}")
+    return ok_r, ok_x, n, failures
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--seeds", type=int, default=5)
+    ap.add_argument("--sigmas", default="0,0.5,1,2")
+    ap.add_argument("-v", "--verbose", action="store_true", help="print each failed run")
+    add_engine_options(ap)
+    args = ap.parse_args()
+    sigmas = [float(s) for s in args.sigmas.split(",")]
+    groups = [(sigma, clean) for sigma in sigmas for clean in ((True,) if sigma == 0 else (True, False))]
+    # no noise: the clean-up has nothing to do, and one seed is every seed
+    tasks = [(sigma, clean, seed) for sigma, clean in groups for seed in range(args.seeds if sigma > 0 else 1)]
+    outcomes, line = run_all(measure, tasks, args, initializer=prepare)
+    print(f"robustness in simulation: {len(STEPS)} steps, {args.seeds} seeds per noise level, "
+          f"cell {load_cell().id} (grasp: {load_cell().grasp})")
     print(f"{'sigma':>6} {'clean-up':>9} {'recognised':>11} {'executed':>9} {'runs':>5} {'cpu s':>6}")
-    for sigma in sigmas:
-        for clean in (True, False):
-            t0 = time.process_time()
-            ok_r = ok_x = n = 0
-            for seed in range(args.seeds if sigma > 0 else 1):
-                rng = np.random.default_rng(1000 * seed + int(sigma * 10))
-                for b, a, oid, reference in cases:
-                    n += 1
-                    try:
-                        s = recognize(b, noisy(a, oid, sigma, rng), kb=kb, clean_up=clean)
-                    except ApoError:
-                        continue
-                    if (s.end.relation.name, s.models) != reference:
-                        continue
-                    ok_r += 1
-                    try:
-                        r = run(kb, cell, b, a, s)
-                    except ApoError:
-                        continue
-                    good = r.success and (r.relation, r.models) == reference
-                    ok_x += good
-                    if args.verbose and not good:
-                        print(f"  {r.manipulated}: {r.relation} {r.models} {r.position_error_mm:.2f} mm "
-                              f"{r.angle_error_deg:.2f} deg {r.failures}", flush=True)
-            print(f"{sigma:>6g} {'on' if clean else 'off':>9} {100 * ok_r / n:>10.1f}% {100 * ok_x / n:>8.1f}% "
-                  f"{n:>5} {time.process_time() - t0:>6.0f}", flush=True)
-            if sigma == 0:
-                break  # no noise: the clean-up has nothing to do
+    for sigma, clean in groups:
+        mine = [o for t, o in zip(tasks, outcomes) if t[:2] == (sigma, clean)]
+        ok_r, ok_x, n = (sum(o["value"][i] for o in mine) for i in range(3))
+        print(f"{sigma:>6g} {'on' if clean else 'off':>9} {100 * ok_r / n:>10.1f}% {100 * ok_x / n:>8.1f}% "
+              f"{n:>5} {sum(o['cpu_seconds'] for o in mine):>6.0f}")
+        if args.verbose:
+            for o in mine:
+                for f in o["value"][3]:
+                    print(f"  {f}")
+    print(line)
     return 0
 
 

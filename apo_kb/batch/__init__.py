@@ -3,13 +3,14 @@ of this machine or on a Dask cluster, into one resumable results table.
 
 - :func:`run_batch` runs ``apo-kb COMMAND`` on every item (``apo-kb batch``);
 - :func:`map_tasks` runs any module-level function over tasks on the same
-  engine (the benches use it), with :class:`Limits` on each;
+  engine, with :class:`Limits` on each; :func:`map_values` gathers them (the
+  benches use it);
 - :func:`find_items` lists a batch's items, as :class:`Item`.
 """
 
-from .engine import BatchSummary, cluster_address, map_tasks, run_batch
+from .engine import BatchSummary, cluster_address, map_tasks, map_values, run_batch
 from .items import Item, find_items
 from .pool import Limits, default_workers
 
-__all__ = ["run_batch", "map_tasks", "find_items", "Item", "Limits", "BatchSummary", "cluster_address",
+__all__ = ["run_batch", "map_tasks", "map_values", "find_items", "Item", "Limits", "BatchSummary", "cluster_address",
            "default_workers"]

@@ -26,13 +26,18 @@ __all__ = ["call", "resolve", "reference_of"]
 
 
 def reference_of(function) -> str:
-    """``module:name`` of a module-level function (a string is kept)."""
+    """``module:name`` of a module-level function (a string is kept). A
+    script's function (``__main__``) is named by the script's file, which its
+    folder on ``sys.path`` makes importable in the worker."""
     if isinstance(function, str):
         return function
     name = getattr(function, "__qualname__", "")
     if "<" in name or "." in name:
         raise TypeError(f"expected a module-level function to run in a worker; found {function!r}")
-    return f"{function.__module__}:{name}"
+    module = function.__module__
+    if module == "__main__":
+        module = os.path.splitext(os.path.basename(sys.modules["__main__"].__file__))[0]
+    return f"{module}:{name}"
 
 
 def resolve(reference: str):

@@ -15,6 +15,7 @@ not pay for it.
 from __future__ import annotations
 
 import logging
+import sys
 import uuid
 
 from ..errors import InputError
@@ -49,7 +50,8 @@ def map_cluster(function, tasks, address, limits: Limits = Limits(), initializer
     client = _client(address)
     batch = uuid.uuid4().hex[:8]
     ref, init = reference_of(function), reference_of(initializer) if initializer else None
-    futures = {client.submit(call_in_worker, ref, task, limits, init, tuple(initargs), pure=False,
+    sys_path = [p for p in sys.path if p]
+    futures = {client.submit(call_in_worker, ref, task, limits, init, tuple(initargs), sys_path, pure=False,
                              key=f"apo-kb-{batch}-{k}"): k for k, task in enumerate(tasks)}
     log.info("%d items on the cluster at %s", len(futures), getattr(client, "scheduler", address))
     try:

@@ -16,13 +16,13 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import InputError
+from ..errors import ApoInternalError, InputError
 from .item import prepare_worker, row_of, run_item
 from .items import Item, digest_of, find_items
 from .pool import Limits, default_workers, map_local
 from .table import RETRIED, ResultsLog, read_rows, write_tables
 
-__all__ = ["run_batch", "map_tasks", "BatchSummary", "cluster_address"]
+__all__ = ["run_batch", "map_tasks", "map_values", "BatchSummary", "cluster_address"]
 
 log = logging.getLogger("apo_kb.batch")
 
@@ -44,6 +44,20 @@ def map_tasks(function, tasks, workers: int | None = None, cluster: str | None =
 
         return map_cluster(function, tasks, address, limits, initializer, initargs)
     return map_local(function, tasks, workers, limits, initializer, initargs)
+
+
+def map_values(function, tasks, workers: int | None = None, cluster: str | None = None, limits: Limits = Limits(),
+               initializer=None, initargs=()) -> list:
+    """:func:`map_tasks`, gathered: the outcome of every task in the tasks'
+    order. A task that did not finish raises :class:`ApoInternalError`
+    naming it (a bench's task has no failure of its own to report)."""
+    tasks = list(tasks)
+    outcomes = [None] * len(tasks)
+    for k, outcome in map_tasks(function, tasks, workers, cluster, limits, initializer, initargs):
+        if outcome["status"] != "done":
+            raise ApoInternalError(f"task {k} {tasks[k]!r}: {outcome['status']}: {outcome['error']}")
+        outcomes[k] = outcome
+    return outcomes
 
 
 @dataclass

@@ -151,8 +151,8 @@ class _Worker:
         self.process = None
 
 
-def _setup(function, limits: Limits, initializer, initargs) -> dict:
-    return {"sys_path": list(sys.path), "function": reference_of(function),
+def _setup(function, limits: Limits, initializer, initargs, sys_path=None) -> dict:
+    return {"sys_path": list(sys.path if sys_path is None else sys_path), "function": reference_of(function),
             "initializer": reference_of(initializer) if initializer else None, "initargs": tuple(initargs),
             "memory_mb": limits.memory_mb}
 
@@ -208,11 +208,12 @@ def _poll(busy, seconds) -> float:
 _LOCAL = threading.local()
 
 
-def call_in_worker(function, task, limits: Limits = Limits(), initializer=None, initargs=()) -> dict:
+def call_in_worker(function, task, limits: Limits = Limits(), initializer=None, initargs=(), sys_path=None) -> dict:
     """Run one task on this thread's own worker process (started once and kept),
     with the same limits and outcome as :func:`map_local`: what a cluster's
-    worker does with each item it is given."""
-    setup = _setup(function, limits, initializer, initargs)
+    worker does with each item it is given. ``sys_path`` is added to the
+    process's own (the batch's, where the function's module may be found)."""
+    setup = _setup(function, limits, initializer, initargs, sys_path)
     worker = getattr(_LOCAL, "worker", None)
     if worker is None or worker.setup != setup:
         if worker is not None:

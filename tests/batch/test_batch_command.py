@@ -181,7 +181,7 @@ def test_record_observe_and_simulate_batches(tmp_path, capsys):
     assert status == 0 and summary["counts"] == {"ok": 2}
     status, summary = batch("observe", recs / "items", "--out", tmp_path / "obs", "--json", capsys=capsys)
     assert summary["counts"] == {"ok": 2}
-    assert (tmp_path / "obs" / "items" / "items" / "demo_001" / "demonstration.yaml").is_file()
+    assert (tmp_path / "obs" / "items" / "items" / "data" / "demo_001" / "demonstration.yaml").is_file()
     status, summary = batch("simulate", data, "--out", tmp_path / "sim", "--json", capsys=capsys)
     assert status == 0 and summary["counts"] == {"ok": 2}
     assert all((r["relations"], r["models"]) == CASTLE for r in rows(tmp_path / "sim"))

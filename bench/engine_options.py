@@ -1,0 +1,27 @@
+"""The benches' --workers and --cluster: their runs go through apo_kb's batch
+engine (apo_kb.batch.map_values), on every core by default or on a Dask cluster."""
+
+from __future__ import annotations
+
+import time
+
+from apo_kb.batch import cluster_address, default_workers, map_values
+
+
+def add_engine_options(ap) -> None:
+    ap.add_argument("--workers", type=int, default=None, metavar="N",
+                    help="worker processes (default: one a core)")
+    ap.add_argument("--cluster", metavar="ADDRESS", default=None,
+                    help="a Dask scheduler (tcp://host:8786; default APO_KB_CLUSTER; none: this machine)")
+
+
+def run_all(function, tasks, args, initializer=None, initargs=()):
+    """The outcomes of ``function`` on every task, in order, and a line that
+    says where they ran and what they took."""
+    started = time.perf_counter()
+    outcomes = map_values(function, tasks, args.workers, args.cluster, initializer=initializer, initargs=initargs)
+    where = (f"cluster {cluster_address(args.cluster)}" if cluster_address(args.cluster)
+             else f"{args.workers or default_workers()} local worker(s)")
+    cpu = sum(o["cpu_seconds"] for o in outcomes)
+    return outcomes, (f"{len(tasks)} tasks on {where}: {time.perf_counter() - started:.0f} s wall, "
+                      f"{cpu:.0f} s CPU in the workers")
