@@ -19,7 +19,7 @@ from pathlib import Path
 from ..errors import ApoInternalError, InputError
 from .item import prepare_worker, row_of, run_item
 from .items import Item, digest_of, find_items
-from .pool import Limits, default_workers, map_local
+from .pool import Limits, map_local
 from .table import RETRIED, ResultsLog, read_rows, write_tables
 
 __all__ = ["run_batch", "map_tasks", "map_values", "BatchSummary", "cluster_address"]
@@ -91,6 +91,17 @@ def _knowledge_digest(kb_argv) -> str:
     return h.hexdigest()
 
 
+def _option_files_digest(options: list) -> str:
+    """The contents of the files the options name (a cell): inputs of every item."""
+    h = hashlib.blake2b(digest_size=16)
+    for k, a in enumerate(options):
+        word, eq, value = a.partition("=")
+        path = value if word in _PATH_OPTIONS and eq else a if k and options[k - 1] in _PATH_OPTIONS else None
+        if path and Path(path).is_file():
+            h.update(Path(path).read_bytes())
+    return h.hexdigest()
+
+
 def _check_out(out: Path, items) -> None:
     for item in items:
         p = Path(item.path).resolve()
@@ -123,7 +134,8 @@ def run_batch(command: str, paths, out, workers: int | None = None, cluster: str
     out = Path(out).resolve()
     items = find_items(paths, command, exclude=out)
     _check_out(out, items)
-    settings = f"{command}\n{' '.join(options)}\n{_knowledge_digest(list(kb_argv))}"
+    options = _absolute_options(options)
+    settings = f"{command}\n{' '.join(options)}\n{_option_files_digest(options)}\n{_knowledge_digest(list(kb_argv))}"
     digests = {it.name: digest_of(it, settings) for it in items}
     old = read_rows(out / "results.jsonl")
     keep = {it.name: old[it.name] for it in items
@@ -132,7 +144,7 @@ def run_batch(command: str, paths, out, workers: int | None = None, cluster: str
     todo = [it for it in items if it.name not in keep]
     log.info("%d items, %d unchanged since the last run, %d to run", len(items), len(keep), len(todo))
     started, rows = time.monotonic(), dict(keep)
-    tasks = [_task(command, it, out, list(options), list(kb_argv)) for it in todo]
+    tasks = [_task(command, it, out, options, list(kb_argv)) for it in todo]
     try:
         with ResultsLog(out / "results.jsonl") as results:
             for k, outcome in map_tasks(run_item, tasks, workers, cluster, limits, prepare_worker,
@@ -141,6 +153,8 @@ def run_batch(command: str, paths, out, workers: int | None = None, cluster: str
                 row = row_of(it, command, outcome, digests[it.name], tasks[k]["outputs_rel"])
                 results.append(row)
                 rows[it.name] = row
+                log.info("%s: %s in %.1f s%s", it.name, row["status"], row["seconds"] or 0.0,
+                         f": {row['error']}" if row["error"] else "")
                 if on_row:
                     on_row(row, len(rows) - len(keep), len(todo))
     finally:   # interrupted too: the table of what finished, in the items' order
@@ -159,10 +173,20 @@ def _task(command: str, item: Item, out: Path, options: list, kb_argv: list) -> 
 
 
 def _absolute(arg: str) -> str:
-    """``--kb`` paths as the worker sees them (a cluster's worker has its own folder)."""
+    """A path as any worker sees it (a cluster's worker has its own folder)."""
     return arg if arg.startswith("-") else str(Path(arg).resolve())
 
 
-def workers_for(workers: int | None) -> int:
-    """The local pool's size: ``workers``, else the cores."""
-    return workers or default_workers()
+#: Options after ``--`` whose value is a path.
+_PATH_OPTIONS = ("--cell",)
+
+
+def _absolute_options(options: list) -> list:
+    out = list(options)
+    for k, a in enumerate(out):
+        word, eq, value = a.partition("=")
+        if word in _PATH_OPTIONS and eq:
+            out[k] = f"{word}={_absolute(value)}"
+        elif k and out[k - 1] in _PATH_OPTIONS:
+            out[k] = _absolute(a)
+    return out

@@ -15,6 +15,7 @@ import collections
 import logging
 import os
 import signal
+import socket
 import subprocess
 import sys
 import threading
@@ -96,7 +97,7 @@ class _Worker:
 
     @property
     def name(self) -> str:
-        return f"{os.uname().nodename}:{self.process.pid}" if self.process else "-"
+        return f"{socket.gethostname()}:{self.process.pid}" if self.process else "-"
 
     def give(self, index: int, task) -> None:
         if self.process is None:
