@@ -22,7 +22,7 @@ from .items import Item, digest_of, find_items
 from .pool import Limits, map_local
 from .table import RETRIED, ResultsLog, read_rows, write_tables
 
-__all__ = ["run_batch", "map_tasks", "map_values", "BatchSummary", "cluster_address"]
+__all__ = ["run_batch", "plan_batch", "BatchPlan", "map_tasks", "map_values", "BatchSummary", "cluster_address"]
 
 log = logging.getLogger("apo_kb.batch")
 
@@ -103,10 +103,40 @@ def _option_files_digest(options: list) -> str:
 
 
 def _check_out(out: Path, items) -> None:
+    # An item's digest covers its whole folder: outputs written there would
+    # change it on every run.
     for item in items:
         p = Path(item.path).resolve()
-        if p == out or out.is_relative_to(p) and p.is_dir():
+        top = p if p.is_dir() else p.parent
+        if out.is_relative_to(top):
             raise InputError(f"expected --out outside the batch's inputs; found {out} inside {item.path}")
+
+
+@dataclass(frozen=True)
+class BatchPlan:
+    """What a batch will do: its items, each one's digest, the rows kept from
+    the last run (inputs unchanged) and the items to run."""
+
+    items: list
+    digests: dict
+    kept: dict
+    todo: list
+    options: list
+
+
+def plan_batch(command: str, paths, out, options=(), kb_argv=(), retry_failed: bool = False) -> BatchPlan:
+    """The items of a batch and which of them :func:`run_batch` would run."""
+    out = Path(out).resolve()
+    items = find_items(paths, command, exclude=out)
+    _check_out(out, items)
+    options = _absolute_options(options)
+    settings = f"{command}\n{' '.join(options)}\n{_option_files_digest(options)}\n{_knowledge_digest(list(kb_argv))}"
+    digests = {it.name: digest_of(it, settings) for it in items}
+    old = read_rows(out / "results.jsonl")
+    keep = {it.name: old[it.name] for it in items
+            if it.name in old and old[it.name].get("digest") == digests[it.name]
+            and not (retry_failed and old[it.name].get("status") in RETRIED)}
+    return BatchPlan(items, digests, keep, [it for it in items if it.name not in keep], options)
 
 
 def run_batch(command: str, paths, out, workers: int | None = None, cluster: str | None = None, options=(),
@@ -132,16 +162,8 @@ def run_batch(command: str, paths, out, workers: int | None = None, cluster: str
         ``on_row(row, done, total)`` after each item (a progress bar).
     """
     out = Path(out).resolve()
-    items = find_items(paths, command, exclude=out)
-    _check_out(out, items)
-    options = _absolute_options(options)
-    settings = f"{command}\n{' '.join(options)}\n{_option_files_digest(options)}\n{_knowledge_digest(list(kb_argv))}"
-    digests = {it.name: digest_of(it, settings) for it in items}
-    old = read_rows(out / "results.jsonl")
-    keep = {it.name: old[it.name] for it in items
-            if it.name in old and old[it.name].get("digest") == digests[it.name]
-            and not (retry_failed and old[it.name].get("status") in RETRIED)}
-    todo = [it for it in items if it.name not in keep]
+    plan = plan_batch(command, paths, out, options, kb_argv, retry_failed)
+    items, digests, keep, todo, options = plan.items, plan.digests, plan.kept, plan.todo, plan.options
     log.info("%d items, %d unchanged since the last run, %d to run", len(items), len(keep), len(todo))
     started, rows = time.monotonic(), dict(keep)
     tasks = [_task(command, it, out, options, list(kb_argv)) for it in todo]

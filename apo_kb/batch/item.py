@@ -88,6 +88,16 @@ def _steps(command: str, result: dict) -> tuple:
     return len(steps), None, None
 
 
+def _not_recognised(command: str, result: dict) -> str | None:
+    """Why a command that prints no error line ended in exit status 4."""
+    steps = result.get("steps", [])
+    if command == "simulate":
+        return f"not repeated in simulation: {', '.join(s.get('title', '?') for s in steps if not s.get('success'))}"
+    if command == "observe":
+        return "; ".join(f"step {s.get('step')}: {s['problem']}" for s in steps if s.get("problem")) or None
+    return None
+
+
 def row_of(item, command: str, outcome: dict, digest: str, outputs: str) -> dict:
     """The results row of an item from its worker's outcome."""
     row = {"item": item.name, "command": command, "status": outcome["status"], "exit_status": None, "steps": None,
@@ -100,11 +110,11 @@ def row_of(item, command: str, outcome: dict, digest: str, outputs: str) -> dict
         result = value["result"] if isinstance(value["result"], dict) else {}
         row["exit_status"] = value["exit_status"]
         row["status"] = _STATUS.get(value["exit_status"], "internal_error")
-        row["steps"], row["relations"], row["models"] = _steps(command, result)
+        if "error" not in result:   # a command that failed has no steps to tell
+            row["steps"], row["relations"], row["models"] = _steps(command, result)
         row["error"] = value["error"]
-        if command == "simulate" and row["status"] == "not_recognised" and not row["error"]:
-            failed = [s.get("title", "?") for s in result.get("steps", []) if not s.get("success")]
-            row["error"] = f"not repeated in simulation: {', '.join(failed)}"
+        if row["status"] == "not_recognised" and not row["error"]:
+            row["error"] = _not_recognised(command, result)
     elif outcome["status"] == "error":
         row["status"] = "internal_error"
     return row

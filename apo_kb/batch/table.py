@@ -90,8 +90,8 @@ def _cell(row: dict, column: str) -> str:
     value = row.get(column)
     if value is None:
         return ""
-    if column == "relations":
-        return " ".join(value)
+    if column == "relations":   # a step not recognised (run --keep-going) is "-"
+        return " ".join(v or "-" for v in value)
     if column == "models":
         return "; ".join(" -> ".join(m) for m in value)
     return str(value)

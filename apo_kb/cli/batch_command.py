@@ -67,25 +67,18 @@ def _duration(seconds: float) -> str:
 
 
 def _list(args, kb_argv) -> int:
-    from pathlib import Path
+    from ..batch import plan_batch
 
-    from ..batch.items import digest_of, find_items
-    from ..batch.table import read_rows
-
-    items = find_items(args.paths, args.batch_command, exclude=args.out)
-    old = read_rows(Path(args.out) / "results.jsonl")
-    rows = []
-    for it in items:
-        prev = old.get(it.name)
-        rows.append({"item": it.name, "kind": it.kind, "path": it.path,
-                     "last_status": prev["status"] if prev else None})
+    plan = plan_batch(args.batch_command, args.paths, args.out, args.item_options, kb_argv, args.retry_failed)
+    rows = [{"item": it.name, "kind": it.kind, "path": it.path, "runs": it.name not in plan.kept,
+             "last_status": plan.kept[it.name]["status"] if it.name in plan.kept else None} for it in plan.items]
     if args.json:
         _emit({"items": rows})
     else:
         for r in rows:
-            print(f"{r['item']}  {r['kind']}  {r['path']}" + (f"  (last: {r['last_status']})" if r["last_status"]
-                                                              else ""))
-        print(f"{len(rows)} item(s)")
+            print(f"{r['item']}  {r['kind']}  {r['path']}  "
+                  + ("runs" if r["runs"] else f"kept (unchanged; last {r['last_status']})"))
+        print(f"{len(rows)} item(s): {len(plan.todo)} to run, {len(plan.kept)} kept")
     return EXIT_OK
 
 

@@ -203,7 +203,6 @@ def _recognize_each(states, kb):
 
 def cmd_run(args) -> int:
     from ..facade import load_demonstration
-    from ..robot.renderers import commands_json
 
     from ..files.recording_files import is_recording
 
@@ -243,7 +242,8 @@ def cmd_run(args) -> int:
         say_failed = "; ".join(f"step {k} ({mid}): {one_line(why)}" for k, mid, why in failed)
     if args.json:
         _emit({"steps": [dict(s.to_dict(), step=k) for k, s in zip(numbers, steps)],
-               "program": [commands_json(p) for p in programs],
+               # the commands of program.json, made once (a screwing step's thousands of poses)
+               "program": [s["commands"] for s in json.loads(files["program.json"])["steps"]],
                "not_recognised": [{"step": k, "manipulated": mid, "reason": why} for k, mid, why in failed]})
         if failed:
             print(f"apo-kb: {len(failed)} step(s) not recognised: {say_failed}", file=sys.stderr)

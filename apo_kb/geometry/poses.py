@@ -77,12 +77,28 @@ def matrix_from_quaternion(q) -> np.ndarray:
 
 def quaternion_from_matrix(r) -> np.ndarray:
     """The unit quaternion (4,) (w, x, y, z), w >= 0, of a rotation (3, 3): the
-    inverse of :func:`matrix_from_quaternion`."""
-    from scipy.spatial.transform import Rotation
+    inverse of :func:`matrix_from_quaternion`.
 
-    x, y, z, w = Rotation.from_matrix(np.asarray(r, dtype=float)).as_quat()
-    q = np.array([w, x, y, z])
-    return -q if w < 0 else q
+    Shepperd's method: the square root is taken of the largest of the four
+    diagonal combinations, so that no division is by a small number. In plain
+    floats, as a program's JSON writes thousands of poses (scipy's Rotation
+    took 0.27 ms a pose, a quarter of a screwing step's output)."""
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = (tuple(float(v) for v in row) for row in r)
+    trace = m00 + m11 + m22
+    if trace >= max(m00, m11, m22):
+        s = 2.0 * math.sqrt(max(1.0 + trace, 0.0))
+        q = (0.25 * s, (m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s)
+    elif m00 >= m11 and m00 >= m22:
+        s = 2.0 * math.sqrt(max(1.0 + m00 - m11 - m22, 0.0))
+        q = ((m21 - m12) / s, 0.25 * s, (m01 + m10) / s, (m02 + m20) / s)
+    elif m11 >= m22:
+        s = 2.0 * math.sqrt(max(1.0 + m11 - m00 - m22, 0.0))
+        q = ((m02 - m20) / s, (m01 + m10) / s, 0.25 * s, (m12 + m21) / s)
+    else:
+        s = 2.0 * math.sqrt(max(1.0 + m22 - m00 - m11, 0.0))
+        q = ((m10 - m01) / s, (m02 + m20) / s, (m12 + m21) / s, 0.25 * s)
+    q = np.array(q) / math.sqrt(sum(v * v for v in q))
+    return -q if q[0] < 0 else q
 
 
 def matrix_from_rotvec(v) -> np.ndarray:

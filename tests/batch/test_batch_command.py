@@ -166,7 +166,7 @@ def test_bad_batch_arguments_are_refused_before_any_item_runs(data, tmp_path, ca
 def test_list_shows_the_items_and_runs_none(data, tmp_path, capsys):
     assert main(["batch", "run", str(data), "--out", str(tmp_path / "o"), "--list"]) == 0
     text = capsys.readouterr().out
-    assert "data/demo_005  demonstration" in text and text.strip().endswith("7 item(s)")
+    assert "data/demo_005  demonstration" in text and text.strip().endswith("7 item(s): 7 to run, 0 kept")
     assert not (tmp_path / "o" / "results.jsonl").exists()
 
 

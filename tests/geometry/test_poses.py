@@ -81,6 +81,32 @@ def test_quaternion_and_rotation_vector_round_trips(roll, pitch, yaw):
     np.testing.assert_allclose(matrix_from_rotvec(rotvec_from_matrix(r)), r, atol=1e-9)
 
 
+@given(q=st.lists(st.floats(-1, 1), min_size=4, max_size=4).filter(lambda v: np.linalg.norm(v) > 0.1),
+       noise=st.floats(0, 1e-9))
+def test_the_quaternion_of_a_matrix_is_scipys(q, noise):
+    """Shepperd's method against scipy's Rotation, the reference, on every
+    rotation (half turns and w near 0 too) and on matrices a float's noise off."""
+    from scipy.spatial.transform import Rotation
+
+    from apo_kb.geometry.poses import quaternion_from_matrix
+
+    r = matrix_from_quaternion(np.asarray(q) / np.linalg.norm(q)) + noise
+    x, y, z, w = Rotation.from_matrix(r).as_quat()
+    ref = np.array([w, x, y, z]) * (1 if w >= 0 else -1)
+    got = quaternion_from_matrix(r)
+    assert min(np.abs(got - ref).max(), np.abs(got + ref).max()) < 1e-8   # a half turn's sign is either
+    assert got[0] >= 0 and abs(np.linalg.norm(got) - 1) < 1e-12
+
+
+@pytest.mark.parametrize("axis", [[1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 0], [1, 1, 1]])
+def test_a_half_turn_has_w_zero_and_its_axis(axis):
+    from apo_kb.geometry.poses import matrix_about_axis, quaternion_from_matrix
+
+    q = quaternion_from_matrix(matrix_about_axis(axis, 180))
+    a = np.asarray(axis, float) / np.linalg.norm(axis)
+    assert abs(q[0]) < 1e-12 and min(np.abs(q[1:] - a).max(), np.abs(q[1:] + a).max()) < 1e-12
+
+
 def test_rotation_about_an_axis_is_right_handed():
     from apo_kb.geometry.poses import matrix_about_axis
 
