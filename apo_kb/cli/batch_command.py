@@ -6,11 +6,15 @@ Dask, and a knowledge query must not pay for them.
 
 from __future__ import annotations
 
+import signal
 import sys
 import time
 
 from .output import _emit, one_line, terminal_write
 from .parser import EXIT_NOT_RECOGNISED, EXIT_OK, UsageError, build_parser
+
+#: The exit status of a batch stopped by SIGINT or SIGTERM (128 + SIGINT, as a shell reports it).
+EXIT_INTERRUPTED = 130
 
 #: Options of an item's command that the batch sets itself, or that belong before the ``--``.
 _OWN = {"--out": "the batch gives each item its own DIR/items/NAME/", "--json": "the batch always keeps it",
@@ -44,10 +48,12 @@ class Progress:
     def __init__(self):
         self.started = time.monotonic()
         self.failed = 0
+        self.done = 0
         self.shown = sys.stderr.isatty()
 
     def __call__(self, row, done: int, total: int) -> None:
         self.failed += row["status"] != "ok"
+        self.done = done
         if not self.shown:
             return
         elapsed = time.monotonic() - self.started
@@ -57,6 +63,10 @@ class Progress:
                        f"{done / max(elapsed, 1e-9):.2f}/s, {_duration(left)} left   "
                        + ("\n" if done >= total else ""))
         sys.stderr.flush()
+
+
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt
 
 
 def _duration(seconds: float) -> str:
@@ -97,9 +107,22 @@ def cmd_batch(args) -> int:
     if args.list:
         return _list(args, kb_argv)
     limits = Limits(seconds=args.time_limit or None, memory_mb=args.memory_limit or None)
-    summary = run_batch(args.batch_command, args.paths, args.out, workers=args.workers, cluster=args.cluster,
-                        options=args.item_options, kb_argv=kb_argv, limits=limits, retry_failed=args.retry_failed,
-                        on_row=Progress())
+    progress = Progress()
+    # A batch stopped by the user or by a job scheduler's SIGTERM keeps what it
+    # finished (run_batch writes its tables on the way out) and says how to go on.
+    previous = signal.signal(signal.SIGTERM, _interrupt)
+    try:
+        summary = run_batch(args.batch_command, args.paths, args.out, workers=args.workers, cluster=args.cluster,
+                            options=args.item_options, kb_argv=kb_argv, limits=limits,
+                            retry_failed=args.retry_failed, on_row=progress)
+    except KeyboardInterrupt:
+        if progress.shown:
+            terminal_write("\n")
+        terminal_write(f"apo-kb: batch: stopped after {progress.done} item(s) of this run; they are kept in "
+                       f"{args.out}/results.jsonl: the same command goes on with the others\n")
+        return EXIT_INTERRUPTED
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     bad = [r for r in summary.rows if r["status"] != "ok"]
     if args.json:
         _emit({"results": f"{args.out}/results.jsonl", "items": len(summary.rows), "ran": summary.ran,

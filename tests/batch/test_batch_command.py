@@ -118,6 +118,26 @@ def test_a_killed_batch_resumes_without_repeating_finished_items(data, tmp_path)
     assert len(final) == len({r["item"] for r in final}) == 7
 
 
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_a_stopped_batch_says_how_to_go_on_and_leaves_no_worker(data, tmp_path, sig):
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "apo_kb.cli", "batch", "run", str(data), "--out", str(out), "--workers", "1"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 600
+    while time.monotonic() < deadline and not ((out / "results.jsonl").is_file() and rows(out)):
+        time.sleep(0.05)
+    workers = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True).stdout.split()
+    assert workers
+    proc.send_signal(sig)
+    stdout, stderr = proc.communicate(timeout=600)
+    assert proc.returncode == 130 and stdout == ""
+    assert re.fullmatch(r"apo-kb: batch: stopped after \d item\(s\) of this run; they are kept in .*results\.jsonl: "
+                        r"the same command goes on with the others\n", stderr), stderr
+    assert 1 <= len(rows(out)) < 7 and (out / "results.csv").is_file()
+    time.sleep(1.0)
+    assert not [w for w in workers if Path(f"/proc/{w}").exists()]
+
+
 def _same(out):
     return [{k: v for k, v in r.items() if k not in TIMING} for r in rows(out)]
 
