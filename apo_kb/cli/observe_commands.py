@@ -59,16 +59,24 @@ def cmd_record(args) -> int:
 
 def observed_table(steps) -> str:
     """The observer's findings, one row a step."""
-    head = ("step", "frames", "moved", "points", "fit rms", "clean-up", "hand", "grasp")
+    head = ("step", "frames", "moved", "points", "fit rms", "clean-up", "hand", "grasp", "pose chosen by")
     rows = [head]
     for s in steps:
         rows.append((str(s.index), f"{s.segment.first}-{s.segment.last}", s.manipulated, str(s.points),
                      f"{s.rms:.2f} mm", f"{s.cleanup_mm:.2f} mm",
-                     "seen" if s.hand is not None else "-", s.grasp or "-"))
+                     "seen" if s.hand is not None else "-", s.grasp or "-", s.chosen_by))
     widths = [max(len(r[i]) for r in rows) for i in range(len(head))]
     lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]
     lines += [f"  step {s.index}: {s.problem}" for s in steps if s.problem]
     return "\n".join(lines)
+
+
+def observed_note(step) -> str:
+    """One line of what the observer found in a step: its frames and what chose its pose."""
+    how = step.chosen_by
+    if step.followed and how == "motion":
+        how += f" (the part followed in {step.followed['seen']} of {step.followed['frames']} frames)"
+    return f"{step.manipulated} moved in frames {step.segment.first}-{step.segment.last}; its pose chosen by {how}"
 
 
 def cmd_observe(args) -> int:

@@ -209,11 +209,12 @@ def cmd_run(args) -> int:
     kb = _kb(args)
     if is_recording(args.demonstration):   # observe it first: the world states from its frames
         from ..facade import observe
-        from .observe_commands import progress
+        from .observe_commands import observed_note, progress
 
-        states, _ = observe(args.demonstration, kb=kb, on_progress=progress)
+        states, observed_steps = observe(args.demonstration, kb=kb, on_progress=progress)
+        observed = {s.index: observed_note(s) for s in observed_steps}
     else:
-        states = load_demonstration(args.demonstration, kb=kb)
+        states, observed = load_demonstration(args.demonstration, kb=kb), {}
     if args.keep_going:
         steps, programs, numbers, failed = _recognize_each(states, kb)
     else:
@@ -236,7 +237,7 @@ def cmd_run(args) -> int:
     if args.report:
         from .picture_commands import write_report
 
-        written.append(write_report(args.report, steps, programs, kb, str(args.demonstration)))
+        written.append(write_report(args.report, steps, programs, kb, str(args.demonstration), observed))
     status = EXIT_NOT_RECOGNISED if failed else EXIT_OK
     if failed:
         say_failed = "; ".join(f"step {k} ({mid}): {one_line(why)}" for k, mid, why in failed)
@@ -244,11 +245,15 @@ def cmd_run(args) -> int:
         _emit({"steps": [dict(s.to_dict(), step=k) for k, s in zip(numbers, steps)],
                # the commands of program.json, made once (a screwing step's thousands of poses)
                "program": [s["commands"] for s in json.loads(files["program.json"])["steps"]],
-               "not_recognised": [{"step": k, "manipulated": mid, "reason": why} for k, mid, why in failed]})
+               "not_recognised": [{"step": k, "manipulated": mid, "reason": why} for k, mid, why in failed],
+               **({"observed": [{"step": k, "note": n} for k, n in observed.items()]} if observed else {})})
         if failed:
             print(f"apo-kb: {len(failed)} step(s) not recognised: {say_failed}", file=sys.stderr)
         return status
     print(_steps_table(steps, numbers, failed))
+    for k, note in observed.items():
+        if "least turn (" in note:   # the frames could not tell: the turn is a guess
+            print(f"  step {k}: {note}")
     if args.explain:
         for k, s in enumerate(steps, 1):
             print(f"step {k}:")

@@ -17,7 +17,7 @@ import numpy as np
 from ..errors import InputError
 from ..geometry.vectors import norm_vector
 
-__all__ = ["Camera", "check_camera", "look_at", "cameras_around"]
+__all__ = ["Camera", "check_camera", "look_at", "cameras_around", "facing_pixels"]
 
 
 @dataclass(frozen=True)
@@ -186,3 +186,15 @@ def cameras_around(lo, hi, n: int = 2, size=(640, 480), fov_y_deg: float = 45.0,
         eye = centre + dist * np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
         out.append(look_at(f"cam{k}", eye, centre, size, fov_y_deg, depth_scale))
     return out
+
+
+def facing_pixels(points, normals, pose, cam):
+    """The pixels (u, v) (k,) int and depths (k,) of the model samples (object
+    frame) that, posed, face ``cam`` and fall inside its image."""
+    p = points @ pose[:3, :3].T + pose[:3, 3]
+    n = normals @ pose[:3, :3].T
+    uv, z = cam.pixels_from_points(p[np.einsum("ij,ij->i", n, cam.eye - p) > 0])
+    u, v = np.round(uv[:, 0]).astype(int), np.round(uv[:, 1]).astype(int)
+    w, h = cam.size
+    ok = (z > 0) & (u >= 0) & (u < w) & (v >= 0) & (v < h)
+    return u[ok], v[ok], z[ok]

@@ -21,12 +21,13 @@ import numpy as np
 from ..errors import InputError, RecognitionError
 from ..geometry.poses import rotation_angle_deg
 from ..geometry.vectors import json_rounded
-from ..robot.grasp import hand_distance
 from .alignment import align_orientation
+from .cameras import facing_pixels
 from .changes import ChangeOptions, depth_change, object_points, still_depth
 from .hand import fit_superquadric, hand_region
 from .registration import (cube_rotations, least_turn, same_pose, register, starts_about, surface_model, symmetric_poses, symmetries,
                            symmetry_axes)
+from .tracking import FrameView, decide_pose, differ_in_turn, track_pose
 from .segmentation import changed_pixels, grey_level_for, grey_noise, segments_from_changes
 
 __all__ = ["ObserveOptions", "ObservedStep", "observe_frames"]
@@ -78,8 +79,10 @@ class ObservedStep:
     recognition's translation clean-up (the pose written to the scene).
     ``equal_fits`` are the registered poses that explain the points as well
     (the chosen one first): a symmetric part's equivalents; ``chosen_by`` what
-    chose among them: ``"hand"`` (the observed hand near a grasp), ``"least
-    turn"`` (the frames could not tell: the least motion), ``"only fit"``.
+    chose among them: ``"motion"`` (the part followed through the frames),
+    ``"hand"`` (the observed hand near a grasp), ``"least turn (why the frames
+    could not tell)"``, ``"only fit"``; ``followed`` how the part was followed
+    (:meth:`apo_kb.observation.tracking.Track.to_dict`), None where it was not.
     """
 
     index: int
@@ -102,6 +105,7 @@ class ObservedStep:
     seconds: float = 0.0
     equal_fits: tuple = ()
     chosen_by: str = "only fit"
+    followed: dict | None = None
 
     @property
     def cleanup_mm(self) -> float:
@@ -118,7 +122,7 @@ class ObservedStep:
                 "fit": {"inliers": json_rounded(self.inliers), "rms": json_rounded(self.rms),
                         "conflicts": json_rounded(self.conflicts), "alternatives": len(self.equal_fits),
                         "points": self.points},
-                "chosen_by": self.chosen_by,
+                "chosen_by": self.chosen_by, "followed": self.followed,
                 "equal_fits": [pose_json(self.cleaned2world @ np.linalg.inv(self.fitted2world) @ f)
                                for f in self.equal_fits],
                 "depth_noise_mm": json_rounded(self.noise_mm),
@@ -151,20 +155,24 @@ class _Models:
             self.cache["axes", oid] = symmetry_axes(self(oid))
         return self.cache["axes", oid]
 
-    def others(self, world, oid, centre, radius):
+    def others(self, world, oid, centre, radius, normals: bool = False):
         """A cKDTree of the surfaces of every object but ``oid``, posed in
-        ``world``, within ``radius`` of ``centre`` (None if there are none)."""
+        ``world``, within ``radius`` of ``centre`` (None if there are none);
+        with ``normals``, also their outward normals (n, 3)."""
         from scipy.spatial import cKDTree
-        pts = []
+        pts, nrm = [np.zeros((0, 3))], [np.zeros((0, 3))]
         for o, obj in world.objects.items():
             lo, hi = obj.aabb
             if o == oid or np.any(centre < lo - radius) or np.any(centre > hi + radius):
                 continue
-            t = obj.object2world
-            p = self(o, 1.0).points @ t[:3, :3].T + t[:3, 3]
-            pts.append(p[np.linalg.norm(p - centre, axis=1) < radius])
-        pts = np.concatenate(pts) if pts else np.zeros((0, 3))
-        return cKDTree(pts) if len(pts) else None
+            t, sm = obj.object2world, self(o, 1.0)
+            p = sm.points @ t[:3, :3].T + t[:3, 3]
+            near = np.linalg.norm(p - centre, axis=1) < radius
+            pts.append(p[near])
+            nrm.append(sm.normals[near] @ t[:3, :3].T)
+        pts = np.concatenate(pts)
+        tree = cKDTree(pts) if len(pts) else None
+        return (tree, np.concatenate(nrm)) if normals else tree
 
 
 def _grey_levels(source, cameras, n, opts) -> list[int]:
@@ -210,18 +218,6 @@ def _left_votes(world, models, left_pts, tol) -> dict:
     return votes
 
 
-def _facing_pixels(points, normals, pose, cam):
-    """The pixels (u, v) (k,) int and depths (k,) of the model samples (object
-    frame) that, posed, face ``cam`` and fall inside its image."""
-    p = points @ pose[:3, :3].T + pose[:3, 3]
-    n = normals @ pose[:3, :3].T
-    uv, z = cam.pixels_from_points(p[np.einsum("ij,ij->i", n, cam.eye - p) > 0])
-    u, v = np.round(uv[:, 0]).astype(int), np.round(uv[:, 1]).astype(int)
-    w, h = cam.size
-    ok = (z > 0) & (u >= 0) & (u < w) & (v >= 0) & (v < h)
-    return u[ok], v[ok], z[ok]
-
-
 def _free_space(model, cameras, afters, noise):
     """``share(pose)`` of the posed model's camera-facing samples that lie clearly
     in front of what a camera saw there."""
@@ -232,7 +228,7 @@ def _free_space(model, cameras, afters, noise):
     def share(pose):
         bad = tot = 0
         for cam, after in zip(cameras, afters):
-            u, v, z = _facing_pixels(pts0, nrm0, pose, cam)
+            u, v, z = facing_pixels(pts0, nrm0, pose, cam)
             seen = after[v, u]
             tot += len(z)
             bad += int(np.count_nonzero((seen > 0) & (z < seen - margin)))
@@ -243,7 +239,7 @@ def _free_space(model, cameras, afters, noise):
 
 def _in_place_mask(model, pose, cam, after, tol=3.0):
     """Pixels of the after image that the posed model explains."""
-    u, v, z = _facing_pixels(model.points, model.normals, pose, cam)
+    u, v, z = facing_pixels(model.points, model.normals, pose, cam)
     m = np.zeros(after.shape, bool)
     hit = np.abs(after[v, u] - z) < tol
     m[v[hit], u[hit]] = True
@@ -324,33 +320,6 @@ def _round_turn(model, object2world, r_prev, within_deg: float):
     return t
 
 
-#: An observed hand decides between a symmetric part's poses only when one of
-#: their grasps' approaches passes this close to it, mm: a hand fitted to the
-#: forearm too (280 mm off) told the castle's turned poses apart by noise.
-HAND_TRUST_MM = 40.0
-
-
-def _decide(tied, r_prev, grasps, hand) -> tuple:
-    """One of the poses that fit equally well (a symmetric part) and what chose
-    it: the one that puts a grasp's approach nearest the observed hand, where
-    that hand is near one ("hand"), else the one the person turned least
-    ("least turn"; also when only one pose fits: "only fit")."""
-    def turn(f):
-        return rotation_angle_deg(r_prev.T @ f.object2world[:3, :3])
-
-    if len(tied) == 1:
-        return tied[0], "only fit"
-    near = [min(hand_distance(g, f.object2world, hand) for g in grasps) for f in tied] \
-        if hand is not None and grasps else []
-    log.debug("tied poses: turns %s deg, the hand %s mm from their nearest grasp",
-              [round(turn(f), 1) for f in tied], [round(d, 1) for d in near])
-    least = min(tied, key=turn)
-    if not near or min(near) > HAND_TRUST_MM:
-        return least, "least turn"
-    best = min(zip(tied, near), key=lambda fd: (round(fd[1] / 5.0), turn(fd[0])))[0]
-    return best, "hand" if best is not least else "least turn"
-
-
 def observe_frames(source, cameras, n_frames: int, world, recognize, opts: ObserveOptions | None = None,
                    mm_per_unit: float = 1.0, on_progress=None) -> tuple[list, list]:
     """Observe a recording.
@@ -408,7 +377,7 @@ def _difference(source, cameras, seg, opts):
         left.append(cam.points_from_depth(b, ch.left))
         arrived.append(cam.points_from_depth(a, ch.arrived))
         masks.append(ch.arrived)
-    return afters, noise, np.concatenate(left), arrived, masks
+    return befores, afters, noise, np.concatenate(left), arrived, masks
 
 
 def _moved_points(cameras, afters, arrived, masks, others, model, noise, opts):
@@ -457,10 +426,27 @@ def _equal_fits(fits, model, models, m, r_prev, opts):
     return [replace(f, object2world=least_turn(model, f.object2world, r_prev, axes)) for f in tied]
 
 
+def _follow(k, seg, cur, m, model, models, tied, best, source, cameras, befores, centre, noise, opts):
+    """The moved part followed through the step's frames (a Track), where its
+    symmetric poses differ in turn, or could about an axis of revolution that a
+    symmetry turns end for end (a bar turned a quarter either way); else None."""
+    flips = any(float(a @ r @ a) < -0.5 for a in models.axes(m) for r in models.symmetries(m))
+    if not (differ_in_turn([f.object2world for f in tied]) or flips):
+        return None
+    explained = opts.change.explained_mm + 2.0 * noise
+    others = models.others(cur, m, centre, np.inf, normals=True)
+    level = max(opts.change.level_mm, 6.0 * noise)
+    views = (FrameView(source, cameras, f, befores, others, level, explained) for f in range(seg.first, seg.last + 1))
+    track = track_pose(model, cur.objects[m].object2world, views, opts.inlier_mm + 2.0 * noise, best.object2world,
+                       models.axes(m))
+    log.debug("step %d: %s followed: %s", k, m, track.to_dict())
+    return track
+
+
 def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
     """The world after step ``k`` (segment ``seg``) and what was found in it."""
     t0 = time.process_time()
-    afters, noise, left, arrived, masks = _difference(source, cameras, seg, opts)
+    befores, afters, noise, left, arrived, masks = _difference(source, cameras, seg, opts)
     votes = _left_votes(cur, models, left, opts.change.explained_mm + 2.0 * noise)
     if not votes or max(votes.values()) < 10:
         raise InputError(f"step {k} (frames {seg.first}-{seg.last}): expected an object of the library to "
@@ -482,7 +468,13 @@ def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
     tied = _equal_fits(fits, model, models, m, r_prev, opts)
     sq, hand_frame = _hand(source, cameras, seg, afters, model, fits[0].object2world, opts)
     hand = None if sq is None else sq.centre
-    fit, chosen_by = _decide(tied, r_prev, cur.objects[m].grasps, hand)
+    track = _follow(k, seg, cur, m, model, models, tied, fits[0], source, cameras, befores, centre, noise, opts)
+    if track is not None and track.followed:
+        # the poses equal to the fit nearest the followed one: about an axis of
+        # revolution the least turn from before could be the other way round
+        tied += [f for f in _equal_fits(fits, model, models, m, track.final[:3, :3], opts)
+                 if not any(same_pose(f.object2world, g.object2world) for g in tied)]
+    fit, chosen_by = decide_pose(tied, r_prev, cur.objects[m].grasps, hand, track)
     aligned = align_orientation(cur.with_poses({m: fit.object2world}), m)
     observed = _round_turn(model, aligned.object2world, r_prev, opts.round_deg)
     after = cur.with_poses({m: observed}, manipulated=m, hand=hand, path=f"<observed step {k}>")
@@ -500,4 +492,5 @@ def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
     equal = (fit.object2world,) + tuple(f.object2world for f in tied if f is not fit)
     return after, ObservedStep(k, seg, m, votes, fit.object2world, aligned.angle_deg, observed, cleaned,
                                fit.inliers, fit.rms, fit.conflicts, len(pts), noise, sq, hand_frame,
-                               grasp, problem, time.process_time() - t0, equal, chosen_by)
+                               grasp, problem, time.process_time() - t0, equal, chosen_by,
+                               None if track is None else track.to_dict())

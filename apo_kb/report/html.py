@@ -105,15 +105,21 @@ def _step_section(k, step, program_text, program_json, kb) -> str:
     return "\n".join(out)
 
 
-def report_html(steps, programs, kb, title: str) -> str:
-    """The page of a recognised demonstration (steps and their programs)."""
+def report_html(steps, programs, kb, title: str, observed=None) -> str:
+    """The page of a recognised demonstration (steps and their programs);
+    ``observed`` {step number: text}: what the observer found, for a step whose
+    states were observed from a recording."""
 
     doc = program_json(steps, programs, kb.gripper(), steps[0].after.unit if steps else "mm")
     body = [f"<h1>{html.escape(title)}</h1>",
             f"<p>{len(steps)} step(s); task models: "
             + html.escape("; ".join(f"{s.manipulated}: {' -> '.join(s.models)}" for s in steps)) + "</p>"]
     for k, (s, p, j) in enumerate(zip(steps, programs, doc["steps"]), 1):
-        body.append(_step_section(k, s, render_text(p, kb), j, kb))
+        section = _step_section(k, s, render_text(p, kb), j, kb)
+        if observed and k in observed:
+            head, _, rest = section.partition("\n")
+            section = f"{head}\n<p class=\"observed\">Observed: {html.escape(observed[k])}.</p>\n{rest}"
+        body.append(section)
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             f"<title>{html.escape(title)}</title><style>{_STYLE}</style></head><body>\n"
             + "\n".join(body) + "\n</body></html>\n")

@@ -208,16 +208,16 @@ def _turned_fit(deg):
 
 
 @pytest.mark.parametrize("hand, chosen, by", [
-    (None, 0.0, "least turn"),                          # no hand seen
-    ([0.0, 300.0, 250.0], 0.0, "least turn"),           # a hand fitted to the forearm: far from every grasp
+    (None, 0.0, "least turn (no frames to follow)"),    # no hand seen, no frames
+    ([0.0, 300.0, 250.0], 0.0, "least turn (no frames to follow)"),   # a hand fitted to the forearm too
     ([-30.0, 0.0, 60.0], 90.0, "hand"),                 # the hand right over the turned pose's side grasp
-    ([0.0, 30.0, 60.0], 0.0, "least turn"),             # over the unturned pose's: it is the least turn too
+    ([0.0, 30.0, 60.0], 0.0, "least turn (no frames to follow)"),     # over the unturned pose's grasp
 ])
-def test_a_symmetric_parts_pose_is_chosen_by_a_near_hand_else_by_the_least_turn(hand, chosen, by):
-    """A castle-like part that looks the same turned 90 degrees about z: the
-    observed hand decides only where it is near a grasp; otherwise the pose the
-    person turned least, and the step says which."""
-    from apo_kb.observation.observer import _decide
+def test_without_frames_a_near_hand_chooses_else_the_least_turn(hand, chosen, by):
+    """A castle-like part that looks the same turned 90 degrees about z, and no
+    frames to follow it through: the observed hand decides only where it is near
+    a grasp; otherwise the pose the person turned least, and the step says which."""
+    from apo_kb.observation.tracking import decide_pose as _decide
     from apo_kb.world.scene import Grasp
 
     side = Grasp(position=np.array([0.0, 30.0, 0.0]), approach=np.array([0.0, 0.0, 1.0]), name="side")
@@ -230,4 +230,4 @@ def test_a_symmetric_parts_pose_is_chosen_by_a_near_hand_else_by_the_least_turn(
 
 def test_the_observation_says_what_chose_each_pose(observed):
     _, report, _ = observed
-    assert all(s["chosen_by"] in ("hand", "least turn", "only fit") for s in report["steps"])
+    assert all(s["chosen_by"] == "motion" for s in report["steps"]), [s["chosen_by"] for s in report["steps"]]
