@@ -23,7 +23,7 @@ from ..geometry.poses import matrix_about_axis, matrix_from_rotvec, rotation_ang
 
 __all__ = ["SurfaceModel", "surface_model", "Fit", "register", "cube_rotations", "starts_about",
            "symmetry_axes", "least_turn", "pose_error", "symmetries", "symmetric_poses", "same_pose",
-           "NORMAL_WEIGHT"]
+           "point_to_plane_icp", "NORMAL_WEIGHT"]
 
 #: How far apart (mm) two unit normals at right angles count, in matching.
 NORMAL_WEIGHT = 8.0
@@ -148,7 +148,7 @@ def _correspond(model, pose, q, qn, eyes, gate, six: bool = True):
     return ok & facing, p_w, n_w
 
 
-def _icp(model, pose, q, qn, eyes, gates, iters: int, six: bool = True) -> np.ndarray:
+def point_to_plane_icp(model, pose, q, qn, eyes, gates, iters: int, six: bool = True) -> np.ndarray:
     """Point-to-plane ICP (Gauss-Newton on a small rotation about the points'
     centre and a translation), the rejection gate tightening along ``gates``."""
     pose = pose.copy()
@@ -236,7 +236,7 @@ def register(model: SurfaceModel, points, normals, eyes, start_rotations, inlier
             pose[:3, :3] = r
             # the visible side is nearer the cameras than the centre: start in front of it
             pose[:3, 3] = q.mean(axis=0) - r @ model.centre + 0.3 * model.radius * view
-            pose = _icp(model, pose, qs, ns, es, (gate0, gate0 / 2, 3 * inlier), 5)
+            pose = point_to_plane_icp(model, pose, qs, ns, es, (gate0, gate0 / 2, 3 * inlier), 5)
             coarse.append(_assess(model, pose, qs, ns, es, inlier, None))
     coarse.sort(key=lambda f: -f.inliers)
     fine = []
@@ -247,7 +247,7 @@ def register(model: SurfaceModel, points, normals, eyes, start_rotations, inlier
             break
         if any(same_pose(f.object2world, g.object2world) for g in fine):
             continue
-        pose = _icp(model, f.object2world, qf, nf, ef, (gate0 / 2, 3 * inlier, inlier), 10)
+        pose = point_to_plane_icp(model, f.object2world, qf, nf, ef, (gate0 / 2, 3 * inlier, inlier), 10)
         fit = _assess(model, pose, qf, nf, ef, inlier, free_space)
         if not any(same_pose(fit.object2world, g.object2world) for g in fine):
             fine.append(fit)

@@ -11,8 +11,8 @@ too many of them, or turned between two frames by more than a quarter of the
 angle between candidates, where the fit could jump to the other one) the
 observer takes the least motion and says why.
 
-Arrays in, a decision out: the frames' points come from a callable, so this
-module reads no file.
+Arrays in, a decision out: a frame is a :class:`FrameView` over any source
+with ``depth_mm(camera, k)``, so this module reads no file.
 """
 
 from __future__ import annotations
@@ -25,9 +25,9 @@ import numpy as np
 from ..geometry.poses import matrix_from_rotvec, rotation_angle_deg, rotvec_from_matrix
 from ..robot.grasp import hand_distance
 from .cameras import facing_pixels
-from .registration import _icp, least_turn
+from .registration import point_to_plane_icp, least_turn
 
-__all__ = ["Track", "decide_pose", "differ_in_turn", "FrameView", "track_pose", "motion_choice", "MIN_SEEN_SHARE", "MAX_STEP_SHARE"]
+__all__ = ["FrameView", "Track", "decide_pose", "differ_in_turn", "motion_choice", "track_pose"]
 
 log = logging.getLogger("apo_kb.observation")
 
@@ -68,14 +68,14 @@ class Track:
     Attributes
     ----------
     poses : tuple of (4, 4) float
-        The followed pose after each frame (the last one kept where a frame
-        did not show the part).
+        The followed pose after each frame (where a frame did not show the
+        part, where its last speed and turn took it).
     frames : int
         Frames followed.
     seen : int
         Frames whose fit counted (:data:`MIN_AGREEMENT`).
     largest_step_deg : float
-        The largest turn between two counted frames.
+        The largest turn a frame between two counted frames.
     end_gap : float
         How far the followed part's centre came from its centre after the
         step (inf when that was not given).
@@ -206,7 +206,8 @@ def _refine(view, model, guess, samples, normals, inlier, velocity, rng, wide: b
     if len(q) < MIN_POINTS:
         return None
     sub = rng.choice(len(q), size=min(TRACK_POINTS, len(q)), replace=False)
-    new = _icp(model, guess, q[sub], qn[sub], eyes[sub], (gate, 4.0 * inlier, 2.0 * inlier)[0 if wide else 1:], 5)
+    gates = (gate, 4.0 * inlier, 2.0 * inlier)[0 if wide else 1:]
+    new = point_to_plane_icp(model, guess, q[sub], qn[sub], eyes[sub], gates, 5)
     on, share, _ = view.agreement(samples, normals, new, 2.0 * inlier)
     inside = view.inside_others(samples[:SEARCH_SAMPLES], new, 2.0 * inlier)
     log.debug("frame fit: %d samples on, %.2f of those not hidden, %.2f inside another object", on, share, inside)
