@@ -27,7 +27,7 @@ from .changes import ChangeOptions, depth_change, object_points, still_depth
 from .hand import fit_superquadric, hand_region
 from .registration import (cube_rotations, least_turn, same_pose, register, starts_about, surface_model, symmetric_poses, symmetries,
                            symmetry_axes)
-from .tracking import FrameView, decide_pose, differ_in_turn, track_pose
+from .tracking import FrameView, decide_pose, differ_in_turn, ended_turn, track_pose
 from .segmentation import changed_pixels, grey_level_for, grey_noise, segments_from_changes
 
 __all__ = ["ObserveOptions", "ObservedStep", "observe_frames"]
@@ -469,11 +469,13 @@ def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
     sq, hand_frame = _hand(source, cameras, seg, afters, model, fits[0].object2world, opts)
     hand = None if sq is None else sq.centre
     track = _follow(k, seg, cur, m, model, models, tied, fits[0], source, cameras, befores, centre, noise, opts)
-    if track is not None and track.followed:
+    if track is not None:
         # the poses equal to the fit nearest the followed one: about an axis of
         # revolution the least turn from before could be the other way round
-        tied += [f for f in _equal_fits(fits, model, models, m, track.final[:3, :3], opts)
-                 if not any(same_pose(f.object2world, g.object2world) for g in tied)]
+        nearest = _equal_fits(fits, model, models, m, track.final[:3, :3], opts)
+        track = ended_turn(track, [f.object2world for f in nearest])
+        if track.followed:
+            tied += [f for f in nearest if not any(same_pose(f.object2world, g.object2world) for g in tied)]
     fit, chosen_by = decide_pose(tied, r_prev, cur.objects[m].grasps, hand, track)
     aligned = align_orientation(cur.with_poses({m: fit.object2world}), m)
     observed = _round_turn(model, aligned.object2world, r_prev, opts.round_deg)

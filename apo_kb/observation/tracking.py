@@ -18,7 +18,7 @@ with ``depth_mm(camera, k)``, so this module reads no file.
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -27,7 +27,7 @@ from ..robot.grasp import hand_distance
 from .cameras import facing_pixels
 from .registration import point_to_plane_icp, least_turn
 
-__all__ = ["FrameView", "Track", "decide_pose", "differ_in_turn", "motion_choice", "track_pose"]
+__all__ = ["FrameView", "Track", "decide_pose", "differ_in_turn", "ended_turn", "motion_choice", "track_pose"]
 
 log = logging.getLogger("apo_kb.observation")
 
@@ -37,8 +37,10 @@ MIN_SEEN_SHARE = 0.6
 #: is taken for a jump onto something else (a hand turns a part by a few
 #: degrees a frame: 12 at 120 degrees a second and 10 frames a second).
 MAX_FRAME_TURN_DEG = 30.0
-#: The followed part must come within this many of its radii of where it ended.
+#: The followed part must come within this many of its radii of where it ended,
+#: its orientation within this of one of the poses fitted after the step.
 NEAR_END = 2.5
+MAX_END_TURN_DEG = 10.0
 #: A frame's turn above this share of the least angle between two candidates
 #: could have jumped to the other one: the motion cannot tell them apart.
 MAX_STEP_SHARE = 0.25
@@ -59,6 +61,11 @@ SAMPLES = 1500
 SEARCH_MM = 45.0
 SEARCH_CELLS = 4
 SEARCH_SAMPLES = 300
+#: A part lost for this many frames in a row is no longer looked for on the grid
+#: (a nut spun on its stud faster than a fit can follow: the search cost seconds
+#: a step and found nothing), and after this many more it is given up.
+SEARCH_FRAMES = 3
+GIVE_UP_FRAMES = 8
 
 
 @dataclass(frozen=True)
@@ -81,6 +88,9 @@ class Track:
         step (inf when that was not given).
     radius : float
         The part's radius (its model's).
+    end_turn_deg : float
+        How far the followed pose's orientation ends from the nearest of the
+        poses fitted after the step (set by :func:`ended_turn`).
     """
 
     poses: tuple
@@ -89,6 +99,7 @@ class Track:
     largest_step_deg: float
     end_gap: float = np.inf
     radius: float = np.inf
+    end_turn_deg: float = 0.0
 
     @property
     def final(self) -> np.ndarray:
@@ -98,11 +109,13 @@ class Track:
     def followed(self) -> bool:
         """Whether the part was found in enough of the frames and followed to
         near where it ended (:data:`MIN_SEEN_SHARE`, :data:`NEAR_END`)."""
-        return self.seen >= MIN_SEEN_SHARE * self.frames and self.end_gap <= NEAR_END * self.radius
+        return (self.seen >= MIN_SEEN_SHARE * self.frames and self.end_gap <= NEAR_END * self.radius
+                and self.end_turn_deg <= MAX_END_TURN_DEG)
 
     def to_dict(self) -> dict:
         return {"frames": self.frames, "seen": self.seen, "largest_step_deg": round(self.largest_step_deg, 2),
-                "end_gap": None if not np.isfinite(self.end_gap) else round(self.end_gap, 2)}
+                "end_gap": None if not np.isfinite(self.end_gap) else round(self.end_gap, 2),
+                "end_turn_deg": round(self.end_turn_deg, 2)}
 
 
 class FrameView:
@@ -240,9 +253,10 @@ def _around(view, model, pose, samples, normals, reach: float, depth: float, kee
     return out
 
 
-def _frame_fit(view, model, pose, spin, velocity, sampled, inlier, axes, rng):
+def _frame_fit(view, model, pose, spin, velocity, sampled, inlier, axes, rng, search: bool = True):
     """The part's fit in one frame, ``(agreeing samples, pose)`` or None, and
-    the guess from its last speed and turn (where a lost part goes on)."""
+    the guess from its last speed and turn (where a lost part goes on); the
+    grid search only with ``search``."""
     samples, sample_normals = sampled
     best = None
     # the part's last speed and turn go on, or a hand that stops or turns a
@@ -258,7 +272,7 @@ def _frame_fit(view, model, pose, spin, velocity, sampled, inlier, axes, rng):
                                          wide=wide))
         if best is not None:
             break
-    if best is None:
+    if best is None and search:
         # lost (a hand that starts at full speed, a corner): look around the last pose
         for guess in _around(view, model, pose, samples[:SEARCH_SAMPLES], sample_normals[:SEARCH_SAMPLES],
                              max(SEARCH_MM, 1.5 * float(np.linalg.norm(velocity))), 2.0 * inlier):
@@ -306,7 +320,11 @@ def track_pose(model, start2world, frames, inlier: float, end2world=None, axes=(
     spin, held, since = np.eye(3), pose, 1
     poses, found, turns, gaps = [], [], [], []
     for view in frames:
-        best, guess = _frame_fit(view, model, pose, spin, velocity, (samples, sample_normals), inlier, axes, rng)
+        lost = len(found) - (max((k for k, f in enumerate(found) if f), default=-1) + 1)
+        if lost >= GIVE_UP_FRAMES:
+            break
+        best, guess = _frame_fit(view, model, pose, spin, velocity, (samples, sample_normals), inlier, axes, rng,
+                                 search=lost < SEARCH_FRAMES)
         # the turn a frame since the last frame the part was found in
         turns.append(0.0 if best is None else rotation_angle_deg(held[:3, :3].T @ best[1][:3, :3]) / since)
         if best is not None:
@@ -331,6 +349,14 @@ def track_pose(model, start2world, frames, inlier: float, end2world=None, axes=(
                  min(gaps[:n], default=np.inf), model.radius)
 
 
+def ended_turn(track: Track, equal2world) -> Track:
+    """``track`` with how far its followed orientation ends from the nearest of
+    ``equal2world`` (list of (4, 4) float, the poses equal to the fit after the
+    step, each turned about the part's axes of revolution nearest the followed one)."""
+    off = min(rotation_angle_deg(track.final[:3, :3].T @ np.asarray(p, float)[:3, :3]) for p in equal2world)
+    return replace(track, end_turn_deg=float(off))
+
+
 def _least_apart(rots) -> float:
     return min((rotation_angle_deg(a.T @ b) for i, a in enumerate(rots) for b in rots[i + 1:]), default=0.0)
 
@@ -352,6 +378,8 @@ def motion_choice(track: Track | None, candidates) -> tuple[int | None, str]:
     if track.end_gap > NEAR_END * track.radius:
         gap = "" if not np.isfinite(track.end_gap) else f"to {track.end_gap:.0f} mm of where it ended"
         return None, f"the part was followed only {gap}".rstrip()
+    if track.end_turn_deg > MAX_END_TURN_DEG:
+        return None, f"the followed pose ends {track.end_turn_deg:.0f} degrees from any pose fitted after the step"
     rots = [np.asarray(c, float)[:3, :3] for c in candidates]
     off = [rotation_angle_deg(track.final[:3, :3].T @ r) for r in rots]
     if not differ_in_turn(candidates):      # followed, and it agrees with the one turn there is
