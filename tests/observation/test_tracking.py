@@ -10,7 +10,7 @@ from scipy.spatial import cKDTree
 from apo_kb import build_shape
 from apo_kb.geometry.poses import matrix_about_axis, matrix_from_rotvec
 from apo_kb.observation.registration import surface_model
-from apo_kb.observation.tracking import Track, decide_pose, differ_in_turn, motion_choice, track_pose
+from apo_kb.observation.tracking import Track, decide_pose, differ_in_turn, ended_turn, motion_choice, track_pose
 from apo_kb.world.scene import Grasp
 
 #: The castle of 001: a base with four towers, the same turned 90 degrees about z.
@@ -135,6 +135,7 @@ def _track(**kw):
     (_track(seen=8), r"the part was found in 8 of 20 frames"),
     (_track(largest_step_deg=40.0), r"it turned 40 degrees between two frames, the poses are 90 apart"),
     (_track(end_gap=180.0), r"the part was followed only to 180 mm of where it ended"),
+    (_track(end_turn_deg=34.0), r"the followed pose ends 34 degrees from any pose fitted after the step"),
     (_track(poses=(_symmetric(np.eye(4))[0] @ np.block([[matrix_about_axis([0, 0, 1], 45.0), np.zeros((3, 1))],
                                                         [np.zeros((1, 3)), 1]]),)),
      r"the followed pose is 45 degrees from the nearest candidate"),
@@ -159,3 +160,14 @@ def test_the_motion_goes_before_the_hand_and_the_least_turn_says_why():
     assert fit is tied[1] and why == "motion"
     fit, why = decide_pose(tied, np.eye(3), [side], None, _track(seen=3))
     assert fit is tied[0] and why == "least turn (the part was found in 3 of 20 frames)"
+
+
+def test_a_track_ending_away_from_every_fitted_pose_is_not_followed():
+    """Where the followed orientation ends far from each pose equal to the fit
+    after the step (a fit that slid onto the hand), the track cannot decide."""
+    ends = _symmetric(np.eye(4))
+    tilted = np.eye(4)
+    tilted[:3, :3] = matrix_from_rotvec([0.0, np.radians(34.0), 0.0])
+    assert ended_turn(_track(poses=(ends[1],)), ends).followed
+    off = ended_turn(_track(poses=(tilted,)), ends)
+    assert not off.followed and off.end_turn_deg == pytest.approx(34.0)
