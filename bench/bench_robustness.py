@@ -44,7 +44,7 @@ from apo_kb.geometry.poses import matrix_about_axis  # noqa: E402
 from apo_kb.robot.collisions import gripper_parts  # noqa: E402
 from apo_kb.robot.renderers import pose_json, program_json  # noqa: E402
 from contract_executor import ContractExecutor  # noqa: E402
-from engine_options import add_engine_options, run_all  # noqa: E402
+from engine_options import add_engine_options, in_group, noise_tasks, run_all  # noqa: E402
 
 
 def noisy(world, oid, sigma, rng):
@@ -121,16 +121,13 @@ def main() -> int:
     ap.add_argument("--sigmas", default="0,0.5,1,2")
     add_engine_options(ap)
     args = ap.parse_args()
-    sigmas = [float(s) for s in args.sigmas.split(",")]
-    groups = [(sigma, clean) for sigma in sigmas for clean in ((True,) if sigma == 0 else (True, False))]
-    # no noise: the clean-up has nothing to do, and one seed is every seed
-    tasks = [(sigma, clean, seed) for sigma, clean in groups for seed in range(args.seeds if sigma > 0 else 1)]
+    groups, tasks = noise_tasks(args.sigmas, args.seeds)
     outcomes, line = run_all(measure, tasks, args, initializer=prepare)
     steps = outcomes[0]["value"][2]
     print(f"robustness: {steps} steps of {len(DEMONSTRATIONS)} demonstrations, {args.seeds} seeds per noise level")
     print(f"{'sigma':>6} {'clean-up':>9} {'recognised':>11} {'executed':>9} {'steps':>6} {'cpu s':>6}")
     for sigma, clean in groups:
-        mine = [o for t, o in zip(tasks, outcomes) if t[:2] == (sigma, clean)]
+        mine = in_group((sigma, clean), tasks, outcomes)
         ok_r, ok_x, n = (sum(o["value"][i] for o in mine) for i in range(3))
         cpu = sum(o["cpu_seconds"] for o in mine)
         print(f"{sigma:>6g} {'on' if clean else 'off':>9} {100 * ok_r / n:>10.1f}% {100 * ok_x / n:>8.1f}% "

@@ -35,7 +35,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "bench"))
 
 from bench_robustness import noisy  # noqa: E402
-from engine_options import add_engine_options, run_all  # noqa: E402
+from engine_options import add_engine_options, in_group, noise_tasks, run_all  # noqa: E402
 
 from apo_kb import ApoError, load_cell, load_demonstration, load_kb, recognize, step_program  # noqa: E402
 from apo_kb.reasoning.recognition import recognize_step  # noqa: E402
@@ -115,16 +115,13 @@ def main() -> int:
     ap.add_argument("-v", "--verbose", action="store_true", help="print each failed run")
     add_engine_options(ap)
     args = ap.parse_args()
-    sigmas = [float(s) for s in args.sigmas.split(",")]
-    groups = [(sigma, clean) for sigma in sigmas for clean in ((True,) if sigma == 0 else (True, False))]
-    # no noise: the clean-up has nothing to do, and one seed is every seed
-    tasks = [(sigma, clean, seed) for sigma, clean in groups for seed in range(args.seeds if sigma > 0 else 1)]
+    groups, tasks = noise_tasks(args.sigmas, args.seeds)
     outcomes, line = run_all(measure, tasks, args, initializer=prepare)
     print(f"robustness in simulation: {len(STEPS)} steps, {args.seeds} seeds per noise level, "
           f"cell {load_cell().id} (grasp: {load_cell().grasp})")
     print(f"{'sigma':>6} {'clean-up':>9} {'recognised':>11} {'executed':>9} {'runs':>5} {'cpu s':>6}")
     for sigma, clean in groups:
-        mine = [o for t, o in zip(tasks, outcomes) if t[:2] == (sigma, clean)]
+        mine = in_group((sigma, clean), tasks, outcomes)
         ok_r, ok_x, n = (sum(o["value"][i] for o in mine) for i in range(3))
         print(f"{sigma:>6g} {'on' if clean else 'off':>9} {100 * ok_r / n:>10.1f}% {100 * ok_x / n:>8.1f}% "
               f"{n:>5} {sum(o['cpu_seconds'] for o in mine):>6.0f}")

@@ -25,3 +25,18 @@ def run_all(function, tasks, args, initializer=None, initargs=()):
     cpu = sum(o["cpu_seconds"] for o in outcomes)
     return outcomes, (f"{len(tasks)} tasks on {where}: {time.perf_counter() - started:.0f} s wall, "
                       f"{cpu:.0f} s CPU in the workers")
+
+
+def noise_tasks(sigmas_text: str, seeds: int):
+    """The robustness benches' groups ``(sigma, clean-up)`` and their tasks
+    ``(sigma, clean-up, seed)``: without noise the clean-up has nothing to do,
+    and one seed is every seed."""
+    sigmas = [float(s) for s in sigmas_text.split(",")]
+    groups = [(sigma, clean) for sigma in sigmas for clean in ((True,) if sigma == 0 else (True, False))]
+    tasks = [(sigma, clean, seed) for sigma, clean in groups for seed in range(seeds if sigma > 0 else 1)]
+    return groups, tasks
+
+
+def in_group(group, tasks, outcomes) -> list:
+    """The outcomes of the tasks of ``group`` (sigma, clean-up)."""
+    return [o for t, o in zip(tasks, outcomes) if t[:2] == group]

@@ -94,10 +94,8 @@ def _knowledge_digest(kb_argv) -> str:
 def _option_files_digest(options: list) -> str:
     """The contents of the files the options name (a cell): inputs of every item."""
     h = hashlib.blake2b(digest_size=16)
-    for k, a in enumerate(options):
-        word, eq, value = a.partition("=")
-        path = value if word in _PATH_OPTIONS and eq else a if k and options[k - 1] in _PATH_OPTIONS else None
-        if path and Path(path).is_file():
+    for _, _, path in _path_values(options):
+        if Path(path).is_file():
             h.update(Path(path).read_bytes())
     return h.hexdigest()
 
@@ -203,12 +201,19 @@ def _absolute(arg: str) -> str:
 _PATH_OPTIONS = ("--cell",)
 
 
-def _absolute_options(options: list) -> list:
-    out = list(options)
-    for k, a in enumerate(out):
+def _path_values(options: list):
+    """``(index, prefix, path)`` of each path an option names: ``--cell=X``
+    (prefix ``--cell=``) or ``--cell X`` (prefix empty)."""
+    for k, a in enumerate(options):
         word, eq, value = a.partition("=")
         if word in _PATH_OPTIONS and eq:
-            out[k] = f"{word}={_absolute(value)}"
-        elif k and out[k - 1] in _PATH_OPTIONS:
-            out[k] = _absolute(a)
+            yield k, f"{word}=", value
+        elif k and options[k - 1] in _PATH_OPTIONS:
+            yield k, "", a
+
+
+def _absolute_options(options: list) -> list:
+    out = list(options)
+    for k, prefix, path in _path_values(options):
+        out[k] = prefix + _absolute(path)
     return out
