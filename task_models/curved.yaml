@@ -3,7 +3,8 @@
 # direction, where planar faces would need two steps. A model is invoked only
 # when (1) the relation transition matches, (2) the global surfaces are curved,
 # (3) their curvatures are equal, (4) the pair is a mating pair of the table
-# that admits the relation. Other curved transitions reuse the planar models.
+# that admits the relation, (2)-(4) on the same contact pair (the variable `pair`
+# joins them). Other curved transitions reuse the planar models.
 kind: task_models
 models:
   - id: s-to-c-curved
@@ -14,9 +15,9 @@ models:
     priority: 10
     description: a direct move-to-contact into a curved crescent contact (a bar against a cylindrical edge)
     conditions: &curved_conditions
-      - {test: curved-surfaces}
-      - {test: equal-curvature}
-      - {test: mating-pair}
+      - {test: curved-surfaces, contact: pair}
+      - {test: equal-curvature, contact: pair}
+      - {test: mating-pair, contact: pair}
     slots: &curved_slots
       - {symbol: NP, name: object-position, type: vector, observe: object-position,
          meaning: "final position of the manipulated object"}

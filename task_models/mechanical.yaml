@@ -1,7 +1,8 @@
 # Mechanical task models (000 section 3.3): a bolt (PC surface with a bolt
 # property) into a nut or threaded hole (NC surface with a nut property) of the
 # same thread. Retrieval: (1) 3d-e or 3d-h from the contact normals, (2) a PC-NC
-# pair of equal curvature, (3) bolt and nut properties that mate. A bolt into an
+# pair of equal curvature, (3) bolt and nut properties that mate, (2) and (3) on
+# the same contact (the variable `thread` joins them). A bolt into an
 # unthreaded hole fails (3) and falls back to the planar insert, no screwing.
 # The extra slots hold the screwdriver's direction and the nut's hold position,
 # both observed from the hand. The thread is consistent: the guarded move stops
@@ -17,9 +18,9 @@ models:
     priority: 20
     description: screw a bolt through a nut held by the second hand
     conditions: &bolt_nut_conditions
-      - {test: surface-pair, manipulated: [PC], environment: [NC]}
-      - {test: equal-curvature}
-      - {test: mechanical-mate, mate: bolt-nut}
+      - {test: surface-pair, manipulated: [PC], environment: [NC], contact: thread}
+      - {test: equal-curvature, contact: thread}
+      - {test: mechanical-mate, mate: bolt-nut, contact: thread}
     slots: &bolt_nut_slots
       - {symbol: NP, name: object-position, type: vector, observe: object-position,
          meaning: "final position of the bolt"}
@@ -70,7 +71,7 @@ models:
       screw a nut down a bolt or stud until it seats (the four nuts of 000 section 4):
       the same as s-to-h-bolt-nut with the thread's roles the other way round
     conditions:
-      - {test: surface-pair, manipulated: [NC], environment: [PC]}
-      - {test: equal-curvature}
-      - {test: mechanical-mate, mate: bolt-nut}
+      - {test: surface-pair, manipulated: [NC], environment: [PC], contact: thread}
+      - {test: equal-curvature, contact: thread}
+      - {test: mechanical-mate, mate: bolt-nut, contact: thread}
     slots: *bolt_nut_slots

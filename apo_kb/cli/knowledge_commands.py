@@ -23,6 +23,8 @@ def cmd_transitions(args) -> int:
     if args.goal is not None and args.start is None:
         raise InputError("--to needs --from (--from alone lists what is reachable)")
     kb = _kb(args)
+    if args.derive:
+        return _derived_tree(kb, fmt, args)
     tree = kb.tree
     if fmt == "svg":
         from .picture_commands import tree_svg
@@ -99,8 +101,9 @@ def cmd_models(args) -> int:
         print("  conditions:")
         print("    relation transition " + f"{m.from_} -> {m.to}")
         for c in m.conditions:
-            extra = ", ".join(f"{k}={v}" for k, v in c.items() if k != "test")
-            print(f"    {c['test']}" + (f" ({extra})" if extra else ""))
+            extra = ", ".join(f"{k}={v}" for k, v in c.items() if k not in ("test", "contact"))
+            print(f"    {c['test']}" + (f" ({extra})" if extra else "")
+                  + (f" on contact {c['contact']}" if "contact" in c else ""))
         print("  slots:")
         for s in m.slots:
             src = f"= {s.formula}" if s.formula is not None else f"observed: {s.observe}"
@@ -121,6 +124,31 @@ def cmd_models(args) -> int:
         conds = ", ".join(c["test"] for c in m.conditions) or "-"
         print(f"{m.id:<18} {m.from_ + ' -> ' + m.to:<14} {m.family:<11} {m.macro:<16} "
               f"{m.priority:>4}  {conds}")
+    return EXIT_OK
+
+
+def _derived_tree(kb, fmt, args) -> int:
+    """``transitions --derive``: the criteria's tree, and where the planar models differ."""
+    from ..knowledge.criteria import derived_arcs, tree_differences
+
+    if fmt not in ("text", "json") or args.start or args.goal or args.family:
+        raise InputError("--derive takes no --from, --to, --family or --format dot/svg; it prints the derived "
+                         "tree as text or --json")
+    arcs, diffs = derived_arcs(), tree_differences(kb.models.values())
+    if fmt == "json":
+        _emit({"equal": not diffs, "differences": [d.to_dict() for d in diffs],
+               "arcs": [a.to_dict() for a in arcs]})
+        return EXIT_OK
+    print(f"procedure tree from 001's disassembly criteria ({len(arcs)} arcs):")
+    for a in arcs:
+        print(f"  {a.from_} -> {a.to}  {a.why}")
+    planar = sum(m.family == "planar" for m in kb.models.values())
+    if not diffs:
+        print(f"equal to the tree of the loaded knowledge ({planar} planar task models)")
+        return EXIT_OK
+    print(f"the loaded knowledge's planar tree differs in {len(diffs)} arc(s):")
+    for d in diffs:
+        print(f"  {d.kind} {d.from_} -> {d.to}: {d.why}" + (f" ({d.where})" if d.where else ""))
     return EXIT_OK
 
 
@@ -146,25 +174,31 @@ def cmd_classify(args) -> int:
 
 def cmd_validate(args) -> int:
     from ..facade import validate
-    from ..knowledge.checks import CHECKS
+    from ..knowledge.checks import CHECKS, WARNINGS
 
     if args.list_checks:
-        for cid, fn in CHECKS.items():
+        for cid, fn in [*CHECKS.items(), *((f"{k} (warning)", f) for k, f in WARNINGS.items())]:
             doc = " ".join((fn.__doc__ or "").split())
             print(f"{cid}\n    {doc}")
         return EXIT_OK
     scenes, knowledge = _split_scenes(args.paths)
-    problems = validate(list(args.kb) + knowledge, builtin=not args.no_builtin) if knowledge or not scenes else []
+    sources = list(args.kb) + knowledge
+    problems = validate(sources, builtin=not args.no_builtin) if knowledge or not scenes else []
     if scenes and not problems:
         problems = _validate_scenes(scenes, _kb(args))
+    warnings = [] if problems or not (knowledge or not scenes) else _knowledge_warnings(sources, args)
     if args.json:
         _emit({"ok": not problems, "problems": [
             {"file": p.file, "line": p.line, "column": p.column, "message": p.message}
-            for p in problems]})
+            for p in problems], "warnings": [
+            {"file": w.file, "line": w.line, "column": w.column, "check": w.check, "message": w.message}
+            for w in warnings]})
         return EXIT_BAD_INPUT if problems else EXIT_OK
     # The problems are the command's output; stderr gets the one-line verdict.
     for p in problems:
         print(one_line(str(p)))
+    for w in warnings:
+        print(one_line(str(w)))
     if problems:
         print(f"{len(problems)} problem(s)", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -174,9 +208,17 @@ def cmd_validate(args) -> int:
         print(f"ok: {len(scenes)} scene or demonstration file(s), no problems")
         if not knowledge:
             return EXIT_OK
-    n = len(knowledge_files(list(args.kb) + knowledge, builtin=not args.no_builtin))
-    print(f"ok: {n} knowledge file(s), no problems")
+    n = len(knowledge_files(sources, builtin=not args.no_builtin))
+    print(f"ok: {n} knowledge file(s), no problems" + (f", {len(warnings)} warning(s)" if warnings else ""))
     return EXIT_OK
+
+
+def _knowledge_warnings(sources, args) -> list:
+    """What a valid knowledge base holds that a user may mean but should know."""
+    from ..facade import load_kb
+    from ..knowledge.checks import warnings_of
+
+    return warnings_of(load_kb(sources, builtin=not args.no_builtin))
 
 
 def _split_scenes(paths):

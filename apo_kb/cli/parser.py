@@ -44,16 +44,22 @@ COMMANDS = {
     "transitions": (
         "the procedure tree and the paths between relations",
         "Print the procedure tree built from the task models, or every path of\n"
-        "task models between two relations.",
+        "task models between two relations. --derive computes the tree from\n"
+        "001's disassembly criteria and says whether the planar models' tree\n"
+        "equals it.",
         ["apo-kb transitions", "apo-kb transitions --from 3d-s --to 3d-e",
          "apo-kb transitions --from s --to h --family planar --json",
-         "apo-kb transitions --format dot | dot -Tsvg > tree.svg"],
+         "apo-kb transitions --format dot | dot -Tsvg > tree.svg",
+         "apo-kb transitions --derive --json"],
         [(("--from",), dict(dest="start", metavar="REL", help="start relation (3d-s or s); alone: what is reachable")),
          (("--to",), dict(dest="goal", metavar="REL", help="end relation")),
          (("--family",), dict(action="append", choices=["planar", "curved", "mechanical"],
                               help="use only models of this family (repeatable)")),
          (("--format",), dict(choices=["text", "dot", "json", "svg"], default=None,
-                              help="output format (default text; --json is --format json; svg draws it)"))]),
+                              help="output format (default text; --json is --format json; svg draws it)")),
+         (("--derive",), dict(action="store_true",
+                              help="derive the tree from 001's disassembly criteria and compare it with the "
+                                   "planar task models' tree"))]),
     "models": (
         "list the task models, or show one",
         "List the task models, or show one with its conditions, slots and formulas\n"

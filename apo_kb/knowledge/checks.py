@@ -8,25 +8,18 @@ its docstring is its user documentation (``apo-kb validate --list-checks``).
 
 from __future__ import annotations
 
-from collections import defaultdict
+from collections import Counter, defaultdict
+from dataclasses import dataclass
 
 import ast
 import re
 
 from ..errors import FormulaError, KnowledgeError
 from .formulas import MAX_LENGTH, parse_formula
+from .criteria import tree_differences
 from .model import TEXT_FIELDS, KnowledgeBase, Vocabulary, Where
 
-__all__ = ["CHECKS", "cross_check", "PAPER_PLANAR_ARCS"]
-
-#: The thirteen arcs of the planar procedure tree (001, Tables 2-3); the
-#: completeness check asks for a planar model on each.
-PAPER_PLANAR_ARCS = (
-    ("3d-s", "3d-a"), ("3d-s", "3d-b"), ("3d-a", "3d-b"), ("3d-a", "3d-c"),
-    ("3d-b", "3d-d"), ("3d-c", "3d-f"), ("3d-d", "3d-g"), ("3d-s", "3d-e"),
-    ("3d-a", "3d-e"), ("3d-b", "3d-e"), ("3d-c", "3d-e"), ("3d-d", "3d-e"),
-    ("3d-e", "3d-h"),
-)
+__all__ = ["CHECKS", "WARNINGS", "KnowledgeWarning", "cross_check", "warnings_of"]
 
 def _err(where: Where | None, message: str, cls=KnowledgeError) -> KnowledgeError:
     if where is None:
@@ -205,7 +198,8 @@ def check_relations(kb: KnowledgeBase, vocab: Vocabulary):
 
 def check_conditions(kb: KnowledgeBase, vocab: Vocabulary):
     """Conditions carry exactly the parameters their test needs, with known
-    curvature classes and mates."""
+    curvature classes and mates; only tests of one contact bind a contact
+    variable, and a variable joins at least two conditions."""
     classes = set(kb.curvature.classes) if kb.curvature else None
     for m in kb.models.values():
         for i, c in enumerate(m.conditions):
@@ -215,7 +209,10 @@ def check_conditions(kb: KnowledgeBase, vocab: Vocabulary):
                                     f"expected one of {', '.join(sorted(vocab.conditions))}")
                 continue
             want = set(vocab.conditions[test])
-            got = set(c) - {"test"}
+            got = set(c) - {"test", "contact"}
+            if "contact" in c and test not in vocab.joinable:
+                yield _err(m.where, f"condition {test!r} of task model {m.id!r} speaks of the whole step; "
+                                    f"it takes no contact variable, found contact: {c['contact']!r}")
             for k in sorted(got - want):
                 yield _err(m.where, f"condition {test!r} of task model {m.id!r} takes "
                                     f"{', '.join(sorted(want)) or 'no parameters'}; found {k!r}")
@@ -231,6 +228,10 @@ def check_conditions(kb: KnowledgeBase, vocab: Vocabulary):
             if "mate" in c and c["mate"] not in kb.mates and not kb.partial:
                 yield _err(m.where, f"unknown mate {c['mate']!r} in task model {m.id!r}; expected "
                                     f"one of {', '.join(sorted(kb.mates)) or 'none defined'}")
+        uses = Counter(c["contact"] for c in m.conditions if "contact" in c)
+        for var in sorted(v for v, n in uses.items() if n == 1):
+            yield _err(m.where, f"contact variable {var!r} of task model {m.id!r} is named by one condition "
+                                "only; expected it in two or more, which it joins on one contact (a typo?)")
 
 
 def check_priorities(kb: KnowledgeBase, vocab: Vocabulary):
@@ -252,17 +253,17 @@ def check_priorities(kb: KnowledgeBase, vocab: Vocabulary):
 
 
 def check_planar_tree(kb: KnowledgeBase, vocab: Vocabulary):
-    """When the knowledge has planar models, every arc of the papers' planar
-    procedure tree has one."""
+    """When the knowledge has planar models, every arc of the procedure tree
+    that 001's disassembly criteria give (``apo-kb transitions --derive``) has one."""
     planar = [m for m in kb.models.values() if m.family == "planar"]
     if not planar:
         return
-    arcs = {(m.from_, m.to) for m in planar}
     where = Where(planar[0].where.file, 1, 1) if planar[0].where else None
-    for arc in PAPER_PLANAR_ARCS:
-        if arc not in arcs:
-            yield _err(where, f"the planar procedure tree lacks the arc {arc[0]} -> {arc[1]}; "
-                              "expected a planar task model for it (001, Table 3)")
+    for d in tree_differences(planar):
+        if d.kind == "missing":
+            yield _err(where, f"the planar procedure tree lacks the arc {d.from_} -> {d.to}; expected a "
+                              "planar task model for it (001, Table 3; the disassembly criteria give it: "
+                              "apo-kb transitions --derive)")
 
 
 def check_curvature_and_mating(kb: KnowledgeBase, vocab: Vocabulary):
@@ -453,3 +454,38 @@ def cross_check(kb: KnowledgeBase, vocab: Vocabulary, complete: bool = True) -> 
             continue
         problems.extend(fn(kb, vocab))
     return problems
+
+
+@dataclass(frozen=True)
+class KnowledgeWarning:
+    """Something in the knowledge a user may mean but should know: reported
+    by ``apo-kb validate``, never raised. ``check`` is the warning's id."""
+
+    check: str
+    message: str
+    file: str | None = None
+    line: int | None = None
+    column: int | None = None
+
+    def __str__(self) -> str:
+        loc = ":".join(str(x) for x in (self.file, self.line, self.column) if x is not None)
+        return f"{loc}: warning: {self.message}" if loc else f"warning: {self.message}"
+
+
+def warn_derived_tree(kb: KnowledgeBase):
+    """A planar task model makes an arc that 001's disassembly criteria do not
+    give (``apo-kb transitions --derive``)."""
+    for d in tree_differences(kb.models.values()):
+        if d.kind == "extra":
+            w = d.where
+            yield KnowledgeWarning("derived-tree", d.why, *((w.file, w.line, w.column) if w else ()))
+
+
+#: The registered warnings, by stable id.
+WARNINGS = {"derived-tree": warn_derived_tree}
+
+
+def warnings_of(kb: KnowledgeBase) -> list[KnowledgeWarning]:
+    """Every warning of every registered warning check, in file order."""
+    out = [w for fn in WARNINGS.values() for w in fn(kb)]
+    return sorted(out, key=lambda w: (w.file or "", w.line or 0, w.column or 0))

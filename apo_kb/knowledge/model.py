@@ -216,12 +216,14 @@ class Gripper:
 @dataclass(frozen=True)
 class Vocabulary:
     """What the YAML may name that the code implements: observables (id ->
-    value type) and condition tests (id -> parameter names). The loader checks
-    the knowledge against it; :func:`apo_kb.reasoning.vocabulary` builds it from
-    the registries."""
+    value type) and condition tests (id -> parameter names), and the tests
+    that speak of one contact and so may bind a contact variable. The loader
+    checks the knowledge against it; :func:`apo_kb.reasoning.vocabulary` builds
+    it from the registries."""
 
     observables: dict
     conditions: dict
+    joinable: frozenset = frozenset()
 
 
 @dataclass

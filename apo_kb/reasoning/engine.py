@@ -10,7 +10,8 @@ knowledge base's YAML, not from code:
   the contact search uses too;
 * one **task-model** rule per tree model: the :class:`Transition` it achieves
   and its invocation conditions (:mod:`apo_kb.reasoning.conditions`) put an
-  activation on the agenda, with one :class:`Verdict` per condition.
+  activation on the agenda, with one :class:`Verdict` per condition; the
+  conditions that name one contact variable are joined on the same contact.
 
 Rules are indexed on their first condition (predicate and its constant leading
 fields), so a fact is matched against the few rules that can use it. The agenda
@@ -26,7 +27,7 @@ import weakref
 from collections import defaultdict
 from dataclasses import dataclass, field
 
-from .conditions import CONDITIONS
+from .conditions import judge
 from .facts import MateFact, Mating, Transition, facts_from_report
 
 __all__ = ["Verdict", "Rule", "Activation", "Engine", "build_engine", "match", "match_facts"]
@@ -39,16 +40,19 @@ class Verdict:
     """Whether one invocation condition of a task model holds, and why.
 
     ``condition`` is the condition test's id, or None for a model without
-    conditions (which then holds).
+    conditions (which then holds). ``contact`` is the contact a holding
+    per-contact condition speaks of (joined conditions share it), else None.
     """
 
     model: str
     condition: str | None
     holds: bool
     why: str
+    contact: int | None = None
 
     def to_dict(self) -> dict:
-        return {"model": self.model, "condition": self.condition, "holds": self.holds, "why": self.why}
+        return {"model": self.model, "condition": self.condition, "holds": self.holds, "why": self.why,
+                "contact": self.contact}
 
 
 @dataclass(frozen=True)
@@ -149,13 +153,8 @@ def _mate_rule(mate) -> Rule:
 
 
 def _model_rule(model) -> Rule:
-    tests = [(c, CONDITIONS[c["test"]].test) for c in model.conditions]
-
     def fire(engine, fact):
-        verdicts = []
-        for cond, test in tests:
-            holds, why = test(cond, model, engine)
-            verdicts.append(Verdict(model.id, cond["test"], holds, why))
+        verdicts = [Verdict(model.id, *r) for r in judge(model, engine)]
         if not verdicts:
             verdicts.append(Verdict(model.id, None, True, "no conditions"))
         verdicts = tuple(verdicts)

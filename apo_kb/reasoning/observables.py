@@ -211,7 +211,12 @@ GRASP_OBSERVABLES = frozenset({"grasp-position", "grasp-approach", "start-grasp-
 
 
 def _mated_thread(ctx):
-    mates = [(c, m) for c in ctx.step.end.contacts for m in c.mates if m.holds]
+    # the contact the model's mechanical-mate condition bound comes first
+    contacts = ctx.step.end.contacts
+    bound = [v.contact for v in ctx.step.verdicts if v.model == ctx.model_id and v.holds
+             and v.condition == "mechanical-mate" and v.contact is not None]
+    order = bound + [i for i in range(len(contacts)) if i not in bound]
+    mates = [(contacts[i], m) for i in order for m in contacts[i].mates if m.holds]
     if not mates:
         raise RecognitionError(f"task model {ctx.model_id} needs a mated thread; no contact of "
                                f"{ctx.step.manipulated} mates")

@@ -15,4 +15,5 @@ __all__ = ["vocabulary"]
 def vocabulary() -> Vocabulary:
     """The :class:`Vocabulary` of this code: observable types and condition parameters."""
     return Vocabulary(observables={k: o.type for k, o in OBSERVABLES.items()},
-                      conditions={k: c.parameters for k, c in CONDITIONS.items()})
+                      conditions={k: c.parameters for k, c in CONDITIONS.items()},
+                      joinable=frozenset(k for k, c in CONDITIONS.items() if c.per_contact))

@@ -15,6 +15,7 @@ MACROS = "task_models/macros.yaml"
 MECH = "task_models/mechanical.yaml"
 MATING = "surface_rules/mating_table.yaml"
 PROPS = "surface_rules/mechanical_properties.yaml"
+CURVED = "task_models/curved.yaml"
 
 
 def run_validate(folder):
@@ -48,7 +49,7 @@ BREAKAGES = [
      r"slot TN is a scalar but its formula 'DE \* AN' is a vector", "formula: DE * AN"),
     (MECH, "observe: thread-pitch", "observe: thread-pich",
      r"unknown observable 'thread-pich' in slot PI", "thread-pich"),
-    (MECH, "mate: bolt-nut}", "mate: bolt-nutt}",
+    (MECH, "mate: bolt-nut, contact: thread}", "mate: bolt-nutt, contact: thread}",
      r"unknown mate 'bolt-nutt' in task model 's-to-e-bolt-nut'", "- id: s-to-e-bolt-nut"),
     (PLANAR, "    from: 3d-s\n    to: 3d-a\n", "    from: 3d-s\n    to: 3d-z\n",
      r"expected models\[0\]\.to to be one of 3d-s, 3d-a", "to: 3d-z"),
@@ -58,6 +59,11 @@ BREAKAGES = [
      r"unknown mechanical property 'nutt' in mate 'bolt-nut'", None),
     (PLANAR, "    to: 3d-h\n", "    to: 3d-g\n",
      r"the planar procedure tree lacks the arc 3d-e -> 3d-h", None),
+    (CURVED, "- {test: mating-pair, contact: pair}", "- {test: mating-pair, contact: piar}",
+     r"contact variable 'piar' of task model 's-to-c-curved' is named by one condition only", "- id: s-to-c-curved"),
+    (CURVED, "- {test: made-at-once}", "- {test: made-at-once, contact: pair}",
+     r"condition 'made-at-once' of task model 's-to-c-at-once' speaks of the whole step; it takes no contact "
+     r"variable, found contact: 'pair'", "- id: s-to-c-at-once"),
 ]
 
 
@@ -107,9 +113,9 @@ def test_same_conditions_need_different_priorities(kb_copy):
     text = (kb_copy / "task_models/curved.yaml").read_text()
     text = text.replace("    description: seat a ball in a socket of its radius\n    conditions: *curved_conditions",
                         "    description: seat a ball in a socket of its radius\n    conditions:\n"
-                        "      - {test: surface-pair, manipulated: [PC], environment: [NC]}\n"
-                        "      - {test: equal-curvature}\n"
-                        "      - {test: mechanical-mate, mate: bolt-nut}")
+                        "      - {test: surface-pair, manipulated: [PC], environment: [NC], contact: thread}\n"
+                        "      - {test: equal-curvature, contact: thread}\n"
+                        "      - {test: mechanical-mate, mate: bolt-nut, contact: thread}")
     (kb_copy / "task_models/curved.yaml").write_text(text)
     found = problems(kb_copy)
     assert any("both go from 3d-s to 3d-h with the same conditions and priority 10" in p for p in found), found

@@ -3,7 +3,7 @@
 import pytest
 
 from apo_kb.errors import UnknownNameError
-from apo_kb.knowledge.checks import PAPER_PLANAR_ARCS
+from apo_kb.knowledge.criteria import derived_arcs
 from apo_kb import load_kb
 
 
@@ -12,9 +12,20 @@ def tree():
     return load_kb().tree
 
 
-def test_planar_arcs_are_the_papers_thirteen(tree):
+#: The thirteen arcs of the planar procedure tree (001, Tables 2-3).
+PAPER_PLANAR_ARCS = (
+    ("3d-s", "3d-a"), ("3d-s", "3d-b"), ("3d-a", "3d-b"), ("3d-a", "3d-c"),
+    ("3d-b", "3d-d"), ("3d-c", "3d-f"), ("3d-d", "3d-g"), ("3d-s", "3d-e"),
+    ("3d-a", "3d-e"), ("3d-b", "3d-e"), ("3d-c", "3d-e"), ("3d-d", "3d-e"),
+    ("3d-e", "3d-h"),
+)
+
+
+def test_planar_arcs_are_the_papers_thirteen_and_the_criteria_derive_them(tree):
     planar = {(a.from_, a.to) for a in tree.arcs if a.family == "planar"}
-    assert planar == set(PAPER_PLANAR_ARCS)
+    derived = [(a.from_, a.to) for a in derived_arcs()]
+    assert len(derived) == len(set(derived)) == 13
+    assert planar == set(PAPER_PLANAR_ARCS) == set(derived)
     assert not any(a.family == "global" for a in tree.arcs)
 
 

@@ -46,3 +46,55 @@ def test_engine_fields_are_declared():
     _, eng = match_facts([], ("3d-s", "3d-a"), KB)
     assert {f.name for f in dataclasses.fields(eng)} >= {"rules", "facts", "agenda", "verdicts", "trace"}
     assert eng.verdicts["s-to-a"] == (Verdict("s-to-a", None, True, "no conditions"),)
+
+
+def split_facts():
+    """The surface pair and the mate on contact 0, the equal curvature on contact 1."""
+    return [ContactFact("PC", "NC", 0), ContactFact("PC", "NC", 1), CurvatureEqual(1),
+            SurfaceProperties(0, MappingProxyType({"bolt": BOLT}), MappingProxyType({"nut": dict(BOLT)}))]
+
+
+def test_joined_conditions_must_hold_on_one_contact():
+    agenda, eng = match_facts(split_facts(), ("3d-s", "3d-h"), KB)
+    assert "s-to-h-bolt-nut" not in [a.model for a in agenda]
+    verdicts = {v.condition: v for v in eng.verdicts["s-to-h-bolt-nut"]}
+    assert verdicts["surface-pair"].holds and verdicts["equal-curvature"].holds
+    assert verdicts["equal-curvature"].contact == 1
+    assert not verdicts["mechanical-mate"].holds
+    assert verdicts["mechanical-mate"].why == ("holds on contact 0 only, but surface-pair, equal-curvature "
+                                               "bound thread to contact 1")
+    assert verdicts["surface-pair"].why == "PC-NC (contact 0)"
+    # the curved model's own join finds contact 1, where all three of its conditions hold
+    agenda, _ = match_facts(split_facts(), ("3d-s", "3d-d"), KB)
+    assert agenda[0].model == "s-to-d-curved"
+    assert {v.contact for v in agenda[0].verdicts} == {1}
+
+
+def test_joined_conditions_bind_the_contact_that_satisfies_all():
+    fs = split_facts() + [CurvatureEqual(0)]
+    agenda, _ = match_facts(fs, ("3d-s", "3d-h"), KB)
+    assert agenda[0].model == "s-to-h-bolt-nut"
+    assert {v.contact for v in agenda[0].verdicts} == {0}
+    assert agenda[0].verdicts[1].why == "PC-NC (thread = contact 0)"
+
+
+def test_a_failed_join_says_where_each_condition_holds():
+    fs = [ContactFact("PC", "NC", 0), ContactFact("PL", "PL", 1), CurvatureEqual(0),
+          SurfaceProperties(1, MappingProxyType({"bolt": BOLT}), MappingProxyType({"nut": dict(BOLT)}))]
+    _, eng = match_facts(fs, ("3d-s", "3d-h"), KB)
+    mate = [v for v in eng.verdicts["s-to-h-bolt-nut"] if v.condition == "mechanical-mate"][0]
+    assert not mate.holds
+    assert mate.why == "holds on contact 1 only, but surface-pair, equal-curvature bound thread to contact 0"
+
+
+def test_unbound_conditions_each_hold_on_some_contact():
+    # a user's model that names no variable keeps the per-condition reading
+    from apo_kb.reasoning.conditions import judge
+
+    model = KB.model("s-to-h-bolt-nut")
+    unbound = dataclasses.replace(model, conditions=[{k: v for k, v in c.items() if k != "contact"}
+                                                     for c in model.conditions])
+    _, eng = match_facts(split_facts(), ("3d-s", "3d-h"), KB)
+    assert [(t, ok, contact) for t, ok, _, contact in judge(unbound, eng)] == [
+        ("surface-pair", True, 0), ("equal-curvature", True, 1), ("mechanical-mate", True, 0)]
+    assert not all(ok for _, ok, _, _ in judge(model, eng))
