@@ -18,7 +18,7 @@ The API, by stage of the pipeline:
 - knowledge: ``load_kb``, ``validate``, ``KnowledgeBase``, ``Formula``, ``parse_formula``
 - worlds: ``load_scene``, ``load_demonstration``, ``World``, ``SceneObject``,
   ``manipulated_between``, ``contacts``, ``relation``, ``Contact``, ``ContactReport``
-- recognition: ``recognize``, ``recognize_sequence``, ``Step``, ``Verdict``
+- recognition: ``recognize``, ``recognize_sequence``, ``Step``, ``Verdict``, ``propose``
 - programs: ``step_program``, ``render_text``, ``commands_json``, ``program_json``, ``Command``
 - errors: ``ApoError`` and its subclasses
 
@@ -72,6 +72,7 @@ _EXPORTS = {
     "contacts": "facade",
     "relation": "facade",
     "recognize": "facade",
+    "propose": "facade",
     "recognize_sequence": "facade",
     "step_program": "facade",
     "render_text": "facade",

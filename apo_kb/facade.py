@@ -161,6 +161,28 @@ def recognize(before, after, kb=None, manipulated: str | None = None, gripper=No
                           grasp_chooser(_gripper(kb, gripper)), manipulated, bool(clean_up))
 
 
+def propose(before, after, out=None, kb=None, manipulated: str | None = None, model_id: str | None = None):
+    """Propose a task model for the step from ``before`` to ``after`` (Worlds or
+    scene paths): a :class:`~apo_kb.reasoning.proposal.Proposal`. With ``out``
+    (a folder), also write it there as ``task_models/ID.yaml`` and
+    ``task_models/ID.macro.yaml``, checked with ``kb``; load it with
+    ``load_kb([out])``."""
+    from .reasoning.proposal import propose_model
+
+    kb = _kb(kb)
+    for name, value in (("manipulated", manipulated), ("model_id", model_id)):
+        if value is not None and not isinstance(value, str):
+            raise InputError(f"expected {name} as a string; found {type(value).__name__}")
+    proposal = propose_model(_world(before, kb, "before"), _world(after, kb, "after"), kb, manipulated, model_id)
+    if out is not None:
+        from .files.proposal_files import write_proposal
+
+        if not isinstance(out, (str, os.PathLike)):
+            raise InputError(f"expected out as a folder path; found {type(out).__name__}")
+        write_proposal(proposal, out, kb)
+    return proposal
+
+
 def recognize_sequence(states, kb=None, on_step=None, gripper=None) -> list:
     """Recognise every step of a demonstration: a list of Step.
 

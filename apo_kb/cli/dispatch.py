@@ -18,7 +18,7 @@ import sys
 from ..errors import ApoError, ApoInternalError, RecognitionError, ValidationFailed
 from ..files.outputs import check_output
 from .import_command import cmd_import
-from .knowledge_commands import cmd_classify, cmd_init, cmd_models, cmd_transitions, cmd_validate
+from .knowledge_commands import cmd_classify, cmd_init, cmd_models, cmd_propose, cmd_transitions, cmd_validate
 from .picture_commands import cmd_plot, cmd_report
 from .output import EscapingStream, one_line, terminal_write
 from .parser import (EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_NOT_RECOGNISED, EXIT_OK, OUTPUTS, UsageError, build_parser,
@@ -32,7 +32,7 @@ __all__ = ["run_command", "HANDLERS", "fail", "say"]
 #: The function of each command.
 HANDLERS = {
     "transitions": cmd_transitions, "models": cmd_models, "classify": cmd_classify,
-    "validate": cmd_validate, "init": cmd_init, "import": cmd_import, "contacts": cmd_contacts, "scene": cmd_scene,
+    "validate": cmd_validate, "init": cmd_init, "propose": cmd_propose, "import": cmd_import, "contacts": cmd_contacts, "scene": cmd_scene,
     "recognize": cmd_recognize, "run": cmd_run, "simulate": cmd_simulate, "record": cmd_record,
     "observe": cmd_observe, "demo": cmd_demo, "plot": cmd_plot, "report": cmd_report,
     "completion": lambda args: _completion(args),

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import shutil
 import sys
 from pathlib import Path
@@ -293,4 +294,31 @@ def cmd_init(args) -> int:
     print(f"copied {len(plan)} knowledge files to {target}/; edit them, then:\n"
           f"  apo-kb validate --no-builtin {target}\n"
           f"  apo-kb transitions --no-builtin --kb {target}")
+    return EXIT_OK
+
+
+def cmd_propose(args) -> int:
+    from ..facade import propose
+    from ..files.outputs import check_output
+
+    kb = _kb(args)
+    check_output(args.out, "folder", option="--out")
+    if args.model_id is not None and not re.fullmatch(r"[a-z][a-z0-9]*(-[a-z0-9]+)*", args.model_id):
+        raise InputError(f"--id: expected lower-case words joined by hyphens (s-to-i-snap); found "
+                         f"{args.model_id!r}")
+    if args.model_id in kb.models:
+        raise InputError(f"--id: expected a new model id; {args.model_id!r} is defined at "
+                         f"{kb.models[args.model_id].where}")
+    p = propose(args.before, args.after, out=args.out, kb=kb, manipulated=args.manipulated, model_id=args.model_id)
+    files = [str(Path(args.out) / "task_models" / name) for name in (f"{p.id}.yaml", f"{p.id}.macro.yaml")]
+    if args.json:
+        _emit({"model": p.id, "relation": p.relation, "manipulated": p.manipulated, "files": files,
+               "task_model": p.model, "macro": p.macro})
+        return EXIT_OK
+    print(f"proposed task model {p.id}:")
+    for line in p.notes:
+        print(f"  {line}")
+    print(f"wrote {files[0]} and {files[1]}; check it and recognise the step with it:")
+    print(f"  apo-kb validate {args.out}")
+    print(f"  apo-kb recognize --kb {args.out} {args.before} {args.after}")
     return EXIT_OK

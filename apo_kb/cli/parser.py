@@ -137,6 +137,23 @@ COMMANDS = {
          (("--manipulated",), dict(metavar="ID", help="the manipulated object (default: the one that moved)")),
          (("--explain",), dict(action="store_true", help="print the chain of decisions that chose the models")),
          (("--program",), dict(metavar="FILE", help="write the program (text; JSON if FILE ends in .json)"))]),
+    "propose": (
+        "write a task model for a step that no model covers",
+        "Propose a task model for the step from BEFORE to AFTER: the observed\n"
+        "transition, the surface classes, equal curvature and mates of its\n"
+        "contacts as conditions (joined on one contact each), slots from the\n"
+        "observables and a macro for the final motion. Writes\n"
+        "DIR/task_models/ID.yaml and ID.macro.yaml, checked first, never over\n"
+        "a file; then recognise the step with --kb DIR.",
+        ["apo-kb propose BEFORE AFTER --out my_kb",
+         "apo-kb recognize --kb my_kb BEFORE AFTER",
+         "apo-kb propose BEFORE AFTER --out my_kb --id s-to-i-snap --json"],
+        [(("before",), dict(metavar="BEFORE", help="scene file of the world before the step")),
+         (("after",), dict(metavar="AFTER", help="scene file of the world after the step")),
+         (("--out",), dict(metavar="DIR", required=True, help="knowledge folder to write the model into")),
+         (("--id",), dict(dest="model_id", metavar="ID", help="the model's id (default: from the transition "
+                                                               "and the objects)")),
+         (("--manipulated",), dict(metavar="ID", help="the manipulated object (default: the one that moved)"))]),
     "run": (
         "recognise every step of a demonstration and print the whole program",
         "Recognise every step of a demonstration (a demonstration file or a folder of\n"

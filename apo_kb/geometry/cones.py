@@ -1,5 +1,6 @@
 """Polyhedral cones of contact normals: the minimum-norm point of their hull,
-the deepest hull facet, antipodal pairs, and a proof that directions surround the origin."""
+the deepest hull facet, antipodal pairs, a proof that directions surround the origin,
+and the way in when no direction is free."""
 
 from __future__ import annotations
 
@@ -11,7 +12,8 @@ import numpy as np
 from ..tolerances import BARYCENTRIC_EPS, ZERO_LENGTH
 from .vectors import cross_rows, dot3, row_norms
 
-__all__ = ["min_norm_point", "min_norm_simplex", "deepest_facet_direction", "antipodal_pairs", "pairs", "tetrahedron_depth", "surrounds_origin"]
+__all__ = ["min_norm_point", "min_norm_simplex", "deepest_facet_direction", "antipodal_pairs", "pairs", "tetrahedron_depth", "surrounds_origin",
+           "entry_direction"]
 
 #: Squared size below which a simplex of unit-scale points is degenerate
 #: (affinely dependent): ZERO_LENGTH squared.
@@ -299,3 +301,38 @@ def pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
     i.setflags(write=False)
     j.setflags(write=False)
     return i, j
+
+
+
+def entry_direction(normals: np.ndarray, weights: np.ndarray, up) -> np.ndarray:
+    """The way into a state that leaves no admissible direction (3d-i).
+
+    A snap fit, a ball stud in a socket that holds it past its equator, a part
+    pressed into a closed pocket: the part came in from the side where the
+    least surface resists it, against which the environment's surfaces push
+    it out, summed by area: the direction of ``sum w_i n_i``. Where the
+    surfaces balance (a block in a closed box) no side is freer, and ``up``
+    is taken.
+
+    Parameters
+    ----------
+    normals : (n, 3) float
+        Unit contact normals, from the environment into the part.
+    weights : (n,) float
+        Each normal's share of its contact's area.
+    up : (3,) float
+        The world's up direction.
+
+    Returns
+    -------
+    direction : (3,) float
+        A unit vector.
+    """
+    n = np.asarray(normals, float).reshape(-1, 3)
+    w = np.asarray(weights, float).reshape(-1)
+    r = w @ n if len(n) else np.zeros(3)
+    length = float(np.linalg.norm(r))
+    if length <= 1e-6 * max(float(np.abs(w).sum()), ZERO_LENGTH):
+        up = np.asarray(up, float)
+        return up / np.linalg.norm(up)
+    return r / length

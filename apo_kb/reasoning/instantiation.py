@@ -7,6 +7,7 @@ import numpy as np
 
 from ..errors import FormulaError, RecognitionError
 from ..geometry.classifier import classify
+from ..geometry.cones import entry_direction
 from ..geometry.relations import RELATIONS
 from ..knowledge.formulas import parse_formula
 from .observables import GRASP_OBSERVABLES, OBSERVABLES, SlotContext, observe
@@ -129,7 +130,9 @@ def approach_direction(step, arc) -> np.ndarray:
     For 3d-h the single admissible direction; for 3d-e the axis in the sense
     with free space (upward when the axis is not horizontal, else toward where
     the object came from); otherwise the centre of the admissible region of the
-    contacts this arc makes, slid along those made before it."""
+    contacts this arc makes, slid along those made before it; for 3d-i (no
+    admissible direction: a snap fit) the side the contacts push it out to,
+    summed by area (:func:`~apo_kb.geometry.cones.entry_direction`)."""
     end = step.end
     up = step.settings.up
     if arc.model.to == "3d-h" and "direction" in end.relation.directions:
@@ -145,4 +148,14 @@ def approach_direction(step, arc) -> np.ndarray:
         if r.centre is not None:
             return _sliding(step, arc, np.asarray(r.centre, float))
     c = end.relation.centre
+    if c is None and end.relation.name == "3d-i" and end.contacts:
+        return _entry_direction(end, up)
     return np.asarray(c if c is not None else up, float)
+
+
+def _entry_direction(end, up) -> np.ndarray:
+    """A 3d-i part's way in: against the area-weighted push of its contacts."""
+    normals = np.vstack([c.normals for c in end.contacts])
+    # a line or point contact pushes like a square millimetre
+    weights = np.concatenate([np.full(len(c.normals), max(c.area, 1.0) / len(c.normals)) for c in end.contacts])
+    return entry_direction(normals, weights, up)

@@ -104,7 +104,8 @@ def _tree_path(end, rel, kb, np_end, distance_tol):
     candidates = tree.paths("3d-s", rel, families=["planar"])
     if not candidates:
         raise NoTaskModelError(f"no task model covers the step of {end.manipulated} from 3d-s to {rel}: "
-                               f"the procedure tree has no path there")
+                               f"the procedure tree has no path there (apo-kb propose BEFORE AFTER --out DIR "
+                               f"writes one)")
     w = withdraw(end, up=Settings.for_world(end.world).up)
     path = _pick_path(candidates, w.relations)
     # Contacts were made in the order they break last first when withdrawn,

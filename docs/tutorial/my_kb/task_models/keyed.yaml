@@ -10,9 +10,9 @@ models:
     priority: 20
     description: turn the key to the keyway, then insert the shaft along the hub's axis
     conditions:
-      - {test: surface-pair, manipulated: [PC], environment: [NC]}
-      - {test: equal-curvature}
-      - {test: mechanical-mate, mate: key-keyway}
+      - {test: surface-pair, manipulated: [PC], environment: [NC], contact: shank}
+      - {test: equal-curvature, contact: shank}
+      - {test: mechanical-mate, mate: key-keyway, contact: shank}
     slots:
       - {symbol: NP, name: object-position, type: vector, observe: object-position,
          meaning: final position of the shaft}

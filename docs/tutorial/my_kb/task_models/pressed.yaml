@@ -8,9 +8,9 @@ models:
     priority: 20
     description: insert the keyed shaft into the hub's blind bore, then press its collar home
     conditions:
-      - {test: surface-pair, manipulated: [PC], environment: [NC]}
-      - {test: equal-curvature}
-      - {test: mechanical-mate, mate: key-keyway}
+      - {test: surface-pair, manipulated: [PC], environment: [NC], contact: shank}
+      - {test: equal-curvature, contact: shank}
+      - {test: mechanical-mate, mate: key-keyway, contact: shank}
     slots:
       - {symbol: NP, name: object-position, type: vector, observe: object-position,
          meaning: final position of the shaft}
