@@ -175,7 +175,8 @@ def cmd_classify(args) -> int:
 
 def cmd_validate(args) -> int:
     from ..facade import validate
-    from ..knowledge.checks import CHECKS, WARNINGS
+    from ..knowledge.advice import WARNINGS
+    from ..knowledge.checks import CHECKS
 
     if args.list_checks:
         for cid, fn in [*CHECKS.items(), *((f"{k} (warning)", f) for k, f in WARNINGS.items())]:
@@ -217,7 +218,7 @@ def cmd_validate(args) -> int:
 def _knowledge_warnings(sources, args) -> list:
     """What a valid knowledge base holds that a user may mean but should know."""
     from ..facade import load_kb
-    from ..knowledge.checks import warnings_of
+    from ..knowledge.advice import warnings_of
 
     return warnings_of(load_kb(sources, builtin=not args.no_builtin))
 

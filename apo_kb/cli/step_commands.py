@@ -19,6 +19,7 @@ from .output import (_classification_text, _emit, _kb, _num, _output_files, _pro
 def cmd_contacts(args) -> int:
     from ..facade import contacts, load_scene
     from ..geometry.relations import RELATIONS
+    from ..world.contact_points import rotational_freedom
     from ..world.scene import manipulated_between
 
     kb = _kb(args)
@@ -27,8 +28,11 @@ def cmd_contacts(args) -> int:
     if args.before and manipulated is None:
         manipulated = manipulated_between(load_scene(args.before, kb=kb), world)
     report = contacts(world, manipulated, kb=kb)
+    freedom, rotational = rotational_freedom(report, kb)
     if args.json:
-        _emit(report.to_dict())
+        d = report.to_dict()
+        d["rotational"] = {"relation": rotational.id if rotational else None, **freedom.to_dict()}
+        _emit(d)
         return EXIT_OK
     r = report.relation
     print(f"{world.path}: manipulated {report.manipulated}; examined "
@@ -51,7 +55,14 @@ def cmd_contacts(args) -> int:
         for m in c.mates:
             print(f"      mate {m.mate}: {'yes' if m.holds else 'no, ' + m.why}")
     print(_classification_text(r, RELATIONS[r.name].example))
+    print(_rotational_text(freedom, rotational, world.unit))
     return EXIT_OK
+
+
+def _rotational_text(f, relation, unit) -> str:
+    """The rotational relation and its twists, for ``contacts``."""
+    head = f"rotational: {relation.id}: {relation.description}" if relation else "rotational: (no relation named)"
+    return head + "\n  " + f.summary(unit)
 
 
 def cmd_scene(args) -> int:

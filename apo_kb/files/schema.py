@@ -20,7 +20,7 @@ __all__ = ["KINDS", "CONTROL_CODES", "escaped", "load_schema", "schema_errors", 
 
 #: Every kind of knowledge file, by the value of its top-level ``kind`` key.
 KINDS = ("task_models", "macros", "curvature_classes", "mating_table", "mechanical_properties",
-         "step_skeleton", "gripper")
+         "step_skeleton", "gripper", "rotational_relations")
 
 
 @functools.cache

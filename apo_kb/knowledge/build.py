@@ -14,6 +14,7 @@ from ..errors import KnowledgeError
 from .model import (CurvatureClass, CurvatureRules, Fit, Gripper, KnowledgeBase, Macro, Mate, MatingEntry,
                     MatingTable, MechanicalProperty, Primitive, SkeletonSection, Slot, StepSkeleton,
                     TaskModel, Where)
+from .rotational import RotationalRelation, RotationalTaxonomy
 
 __all__ = ["build_kb"]
 
@@ -215,6 +216,25 @@ def _build_grippers(kb, doc):
     return problems
 
 
+def _build_rotational(kb, doc):
+    problems = _singleton(kb, doc, "rotational", "rotational-relations file")
+    if problems:
+        return problems
+    rels, seen = [], {}
+    for i, r in enumerate(doc.data["relations"]):
+        if r["id"] in seen:
+            problems.append(_dup(doc, ("relations", i, "id"), "rotational relation", r["id"], seen[r["id"]]))
+            continue
+        rel = RotationalRelation(r["id"], r.get("description", ""), r.get("example", ""), dict(r.get("when", {})),
+                                 _where(doc, ("relations", i)))
+        seen[rel.id] = rel.where
+        rels.append(rel)
+    if doc.shipped:
+        kb.shipped_files.add(doc.path)
+    kb.rotational = RotationalTaxonomy(tuple(rels), _where(doc))
+    return problems
+
+
 _BUILDERS = {
     "task_models": _build_models,
     "macros": _build_macros,
@@ -223,4 +243,5 @@ _BUILDERS = {
     "mechanical_properties": _build_mechanical,
     "step_skeleton": _build_skeleton,
     "gripper": _build_grippers,
+    "rotational_relations": _build_rotational,
 }

@@ -9,7 +9,7 @@ its docstring is its user documentation (``apo-kb validate --list-checks``).
 from __future__ import annotations
 
 from collections import Counter, defaultdict
-from dataclasses import dataclass
+from types import SimpleNamespace
 
 import ast
 import re
@@ -19,7 +19,7 @@ from .formulas import MAX_LENGTH, parse_formula
 from .criteria import tree_differences
 from .model import TEXT_FIELDS, KnowledgeBase, Vocabulary, Where
 
-__all__ = ["CHECKS", "WARNINGS", "KnowledgeWarning", "cross_check", "warnings_of"]
+__all__ = ["CHECKS", "cross_check"]
 
 def _err(where: Where | None, message: str, cls=KnowledgeError) -> KnowledgeError:
     if where is None:
@@ -426,6 +426,32 @@ def _macro_arguments(kb, mac, params, user, rotations=False):
                                f"{user}, {f.text!r} is a {f.type}", FormulaError)
 
 
+def check_rotational(kb: KnowledgeBase, vocab: Vocabulary):
+    """The rotational relations name every kind of freedom a contact state can
+    have (0 to 3 free rotations and translations, a screw or a turn, about a
+    point or not)."""
+    if kb.rotational is None:
+        return
+    for r, t, pitch, centre in _freedom_kinds():
+        case = SimpleNamespace(rotations=r, translations=t, pitch=pitch, centre=centre, length=1.0)
+        if kb.rotational.name(case) is None:
+            what = (f"{r} free rotation(s) and {t} free translation(s)" + (", a screw" if pitch else "")
+                    + (", about one point" if centre is not None else ""))
+            yield _err(kb.rotational.where, f"no rotational relation names a state with {what}; expected "
+                                            "one whose conditions hold (a last one without conditions names "
+                                            "the rest)")
+            return
+
+
+def _freedom_kinds():
+    """Every kind of twist freedom: (rotations, translations, pitch, centre)."""
+    for r in range(4):
+        for t in range(4):
+            for pitch in ((None,) if r != 1 else (0.0, 0.1)):
+                for centre in ((None, (0.0, 0.0, 0.0)) if r == 3 and t == 0 else (None,)):
+                    yield r, t, pitch, centre
+
+
 #: The registered cross-checks, by stable id, in the order they run.
 CHECKS = {
     "required-files": check_required_files,
@@ -440,6 +466,7 @@ CHECKS = {
     "mechanical": check_mechanical,
     "text-forms": check_text_forms,
     "skeleton": check_skeleton,
+    "rotational": check_rotational,
 }
 
 
@@ -454,38 +481,3 @@ def cross_check(kb: KnowledgeBase, vocab: Vocabulary, complete: bool = True) -> 
             continue
         problems.extend(fn(kb, vocab))
     return problems
-
-
-@dataclass(frozen=True)
-class KnowledgeWarning:
-    """Something in the knowledge a user may mean but should know: reported
-    by ``apo-kb validate``, never raised. ``check`` is the warning's id."""
-
-    check: str
-    message: str
-    file: str | None = None
-    line: int | None = None
-    column: int | None = None
-
-    def __str__(self) -> str:
-        loc = ":".join(str(x) for x in (self.file, self.line, self.column) if x is not None)
-        return f"{loc}: warning: {self.message}" if loc else f"warning: {self.message}"
-
-
-def warn_derived_tree(kb: KnowledgeBase):
-    """A planar task model makes an arc that 001's disassembly criteria do not
-    give (``apo-kb transitions --derive``)."""
-    for d in tree_differences(kb.models.values()):
-        if d.kind == "extra":
-            w = d.where
-            yield KnowledgeWarning("derived-tree", d.why, *((w.file, w.line, w.column) if w else ()))
-
-
-#: The registered warnings, by stable id.
-WARNINGS = {"derived-tree": warn_derived_tree}
-
-
-def warnings_of(kb: KnowledgeBase) -> list[KnowledgeWarning]:
-    """Every warning of every registered warning check, in file order."""
-    out = [w for fn in WARNINGS.values() for w in fn(kb)]
-    return sorted(out, key=lambda w: (w.file or "", w.line or 0, w.column or 0))

@@ -429,6 +429,8 @@ class KnowledgeBase:
         Motion macros and primitive commands by id.
     curvature : CurvatureRules
     mating : MatingTable
+    rotational : RotationalTaxonomy or None
+        The named rotational relations (:mod:`apo_kb.knowledge.rotational`).
     properties, mates : dict
         Mechanical properties and mating rules by id.
     standard_threads : tuple of (float, float)
@@ -443,6 +445,7 @@ class KnowledgeBase:
     primitives: dict[str, Primitive] = field(default_factory=dict)
     curvature: CurvatureRules | None = None
     mating: MatingTable | None = None
+    rotational: object = None
     properties: dict[str, MechanicalProperty] = field(default_factory=dict)
     mates: dict[str, Mate] = field(default_factory=dict)
     #: Standard threads, (nominal diameter, pitch) mm, that measured threads are named by.

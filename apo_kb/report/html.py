@@ -1,7 +1,8 @@
 """One self-contained HTML page of a run: for each step the scenes before and
 after, the Gaussian sphere of its contacts, its transition on the procedure
-tree, the contacts and mating pairs, the chosen models and the verdicts of the
-others, the clean-up with units, and the program (text, with the JSON beside).
+tree, the contacts and mating pairs, the rotational relation, the chosen
+models and the verdicts of the others, the clean-up with units, and the
+program (text, with the JSON beside).
 
 Images are embedded as SVG data; the page loads nothing from the network.
 """
@@ -17,6 +18,7 @@ import numpy as np
 
 from ..geometry.vectors import json_rounded
 from ..robot.renderers import program_json, render_text
+from ..world.contact_points import rotational_freedom
 from .figures import scene_figure, scene_frame, sphere_figure, tree_figure
 
 __all__ = ["report_html"]
@@ -79,6 +81,9 @@ def _step_section(k, step, program_text, program_json, kb) -> str:
                    for c in end.contacts)
     out.append("<h3>Contacts after the step</h3><table><tr><th>with</th><th>kind</th><th>mating pair</th>"
                f"<th>mating table</th><th>mechanical mates</th></tr>{rows}</table>")
+    freedom, rotational = rotational_freedom(end, kb)
+    name = f"<b>{e(rotational.id)}</b> ({e(rotational.description)})" if rotational else "<b>unnamed</b>"
+    out.append(f"<p class=\"rotational\">Rotational relation: {name}: {e(freedom.summary(step.after.unit))}.</p>")
     verdicts = "".join(f"<tr><td>{e(v.model)}</td><td>{e(v.condition or '-')}</td>"
                        f"<td class=\"{'ok' if v.holds else 'no'}\">{'holds' if v.holds else 'fails'}</td>"
                        f"<td>{e(v.why)}</td></tr>" for v in step.verdicts)
