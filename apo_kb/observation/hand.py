@@ -1,7 +1,8 @@
 """The hand in a step's frames (000 section 4.5, grasp recognition): its region
 in a frame while it still holds the placed object (that frame minus the still
-frame after the step), a superquadric fitted to the region's points, and the
-hand's position, which orders the object's grasps.
+frame after the step), cut at the wrist (the forearm is not the hand), a
+superquadric fitted to what is left, and the point where the hand holds the
+object, which orders the object's grasps.
 
 Imports inside functions: scipy is heavy, and a knowledge query must not pay for it.
 """
@@ -14,7 +15,13 @@ import numpy as np
 
 from ..geometry.poses import matrix_from_rotvec
 
-__all__ = ["Superquadric", "fit_superquadric", "hand_region"]
+__all__ = ["Superquadric", "fit_superquadric", "hand_region", "cut_at_wrist", "holding_point",
+           "HAND_LENGTH_MM", "TOUCH_MM"]
+
+#: From the fingers' end to the wrist (an adult's hand).
+HAND_LENGTH_MM = 100.0
+#: Hand points this near the placed part touch it.
+TOUCH_MM = 25.0
 
 
 @dataclass(frozen=True)
@@ -102,3 +109,88 @@ def hand_region(during, after, level_mm: float, min_pixels: int = 40) -> np.ndar
         return m
     sizes = ndimage.sum(m, lab, index=np.arange(1, n + 1))
     return np.isin(lab, 1 + np.flatnonzero(sizes >= min_pixels))
+
+
+def cut_at_wrist(points, part_points, hand_length_mm: float = HAND_LENGTH_MM, touch_mm: float = TOUCH_MM):
+    """The hand of a moving region that holds a part: the points (n, 3) up to
+    ``hand_length_mm`` from the region's end at the part, measured along the
+    direction the region leaves it (the forearm's), and that direction.
+
+    Parameters
+    ----------
+    points : (n, 3) float
+        The moving region's points, the forearm's among them.
+    part_points : (m, 3) float
+        Points of the placed part (its posed model's surface).
+
+    Returns
+    -------
+    hand : (k, 3) float
+        The points from the part up to the wrist.
+    toward_arm : (3,) float or None
+        The unit direction from the hand to its forearm; None for an empty region.
+    """
+    from scipy.spatial import cKDTree
+
+    pts = np.asarray(points, float).reshape(-1, 3)
+    if len(pts) == 0 or len(part_points) == 0:
+        return pts, None
+    gap, _ = cKDTree(np.asarray(part_points, float)).query(pts)
+    near = gap <= touch_mm
+    if not near.any():
+        near = gap <= np.quantile(gap, 0.1)
+    start = pts[near].mean(axis=0)
+    far = np.linalg.norm(pts - start, axis=1) > 0.5 * hand_length_mm
+    if not far.any():
+        return pts, None
+    d = pts[far].mean(axis=0) - start
+    d /= max(float(np.linalg.norm(d)), 1e-9)
+    along = (pts - start) @ d
+    tip = float(np.quantile(along, 0.02))  # the region's end at the part: the fingers
+    wrist = _wrist(pts, along, d, tip + hand_length_mm)
+    return pts[along <= (tip + hand_length_mm if wrist is None else wrist)], d
+
+
+def _wrist(pts, along, d, beyond):
+    """Where the forearm begins, along ``d``: the forearm is the cylinder about
+    ``d`` that the region's points beyond ``beyond`` lie on (a circle fitted
+    across it); walking back toward the hand, the first slice whose points
+    leave that cylinder is the wrist. None when too little of it is seen."""
+    far = along > beyond
+    if far.sum() < 50:
+        return None
+    e1 = np.cross(d, [1.0, 0.0, 0.0] if abs(d[0]) < 0.9 else [0.0, 1.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(d, e1)
+    uv = np.column_stack([pts @ e1, pts @ e2])
+    # Kasa's circle fit: x^2 + y^2 = 2 a x + 2 b y + c
+    q = uv[far]
+    sol, *_ = np.linalg.lstsq(np.column_stack([2 * q, np.ones(len(q))]), (q ** 2).sum(axis=1), rcond=None)
+    centre, radius = sol[:2], float(np.sqrt(max(sol[2] + sol[0] ** 2 + sol[1] ** 2, 0.0)))
+    rho = np.linalg.norm(uv - centre, axis=1)
+    on_arm = np.abs(rho - radius) <= max(4.0, 0.15 * radius)
+    step, edge = 5.0, beyond
+    while True:
+        s = (along >= edge - step) & (along < edge)
+        if s.sum() < 10 or on_arm[s].mean() < 0.9:
+            return edge
+        edge -= step
+
+
+def holding_point(sq: Superquadric, toward_arm) -> np.ndarray:
+    """Where a hand superquadric holds the part: from its centre away from the
+    forearm, as far as its surface reaches that way (the fingers' end)."""
+    c = np.asarray(sq.centre, float)
+    if toward_arm is None:
+        return c
+    eta, omega = np.meshgrid(np.linspace(-np.pi / 2, np.pi / 2, 25), np.linspace(-np.pi, np.pi, 49))
+
+    def f(angle, e):
+        return np.sign(np.cos(angle)) * np.abs(np.cos(angle)) ** e, np.sign(np.sin(angle)) * np.abs(np.sin(angle)) ** e
+
+    ce, se = f(eta, sq.shape[0])
+    cw, sw = f(omega, sq.shape[1])
+    local = np.stack([sq.size[0] * ce * cw, sq.size[1] * ce * sw, sq.size[2] * se], axis=-1).reshape(-1, 3)
+    d = np.asarray(toward_arm, float)
+    reach = float(-(local @ np.asarray(sq.rotation).T @ d).min())
+    return c - reach * d

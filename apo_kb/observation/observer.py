@@ -24,7 +24,7 @@ from ..geometry.vectors import json_rounded
 from .alignment import align_orientation
 from .cameras import facing_pixels
 from .changes import ChangeOptions, depth_change, object_points, still_depth
-from .hand import fit_superquadric, hand_region
+from .hand import cut_at_wrist, fit_superquadric, hand_region, holding_point
 from .registration import (cube_rotations, least_turn, same_pose, register, starts_about, surface_model, symmetric_poses, symmetries,
                            symmetry_axes)
 from .tracking import FrameView, decide_pose, differ_in_turn, ended_turn, track_pose
@@ -33,6 +33,11 @@ from .segmentation import changed_pixels, grey_level_for, grey_noise, segments_f
 __all__ = ["ObserveOptions", "ObservedStep", "observe_frames"]
 
 log = logging.getLogger("apo_kb.observation")
+
+
+#: A fitted hand longer than twice this is a fit gone astray (an adult's hand
+#: is under 200 mm from wrist to fingertips).
+MAX_HAND_HALF_MM = 120.0
 
 
 @dataclass(frozen=True)
@@ -52,7 +57,8 @@ class ObserveOptions:
     tie : float
         Poses whose scores are within this of the best are alternatives (a symmetric part).
     hand_radius_mm : float
-        The hand is looked for this close to the placed object.
+        The hand and its forearm are looked for this close to the placed
+        object; the forearm is then cut off at the wrist.
     round_deg : float
         A turn from the previous orientation within this of a turn by multiples
         of 90 degrees about the world axes (none at all included) is taken as
@@ -66,7 +72,7 @@ class ObserveOptions:
     change: ChangeOptions = field(default_factory=ChangeOptions)
     inlier_mm: float = 1.5
     tie: float = 0.03
-    hand_radius_mm: float = 120.0
+    hand_radius_mm: float = 300.0
     round_deg: float = 0.5
 
 
@@ -83,6 +89,8 @@ class ObservedStep:
     ``"hand"`` (the observed hand near a grasp), ``"least turn (why the frames
     could not tell)"``, ``"only fit"``; ``followed`` how the part was followed
     (:meth:`apo_kb.observation.tracking.Track.to_dict`), None where it was not.
+    ``hand`` is the superquadric of the hand cut at the wrist, ``hand_at``
+    where it touched the part (the scene's ``hand:``).
     """
 
     index: int
@@ -106,6 +114,7 @@ class ObservedStep:
     equal_fits: tuple = ()
     chosen_by: str = "only fit"
     followed: dict | None = None
+    hand_at: np.ndarray | None = None
 
     @property
     def cleanup_mm(self) -> float:
@@ -126,7 +135,8 @@ class ObservedStep:
                 "equal_fits": [pose_json(self.cleaned2world @ np.linalg.inv(self.fitted2world) @ f)
                                for f in self.equal_fits],
                 "depth_noise_mm": json_rounded(self.noise_mm),
-                "hand": None if self.hand is None else dict(self.hand.to_dict(), frame=self.hand_frame),
+                "hand": None if self.hand is None else dict(self.hand.to_dict(), frame=self.hand_frame,
+                                                            holds_at=json_rounded(self.hand_at)),
                 "grasp": self.grasp, "problem": self.problem, "seconds": json_rounded(self.seconds)}
 
 
@@ -256,8 +266,9 @@ def _window(mask, pad: int):
 
 def _hand(source, cameras, seg, afters, model, pose, opts):
     """The hand's superquadric in the earliest frame of the step's end in which
-    the object is already in place (the hand has just let go of it), and that
-    frame; the two cameras that see most of the placed object are used."""
+    the object is already in place (the hand has just let go of it), the point
+    where it held the object, and that frame; the two cameras that see most of
+    the placed object are used."""
     masks = [_in_place_mask(model, pose, cam, a) for cam, a in zip(cameras, afters)]
     views = sorted(range(len(cameras)), key=lambda i: -int(masks[i].sum()))[:2]
     views = [i for i in views if masks[i].sum() >= 20]
@@ -276,20 +287,22 @@ def _hand(source, cameras, seg, afters, model, pose, opts):
             if not valid.any() or (agree | hidden).mean() < 0.9:
                 return False, None
             seen = max(seen, float(agree.mean()))
-            win = _window(m, 120)
+            win = _window(m, 200)
             region = np.zeros(d.shape, bool)
             region[win] = hand_region(d[win], after[win], 5.0)
             q = cam.points_from_depth(d, region)
             pts.append(q[np.linalg.norm(q - centre, axis=1) < opts.hand_radius_mm])
         return seen >= 0.3, (np.concatenate(pts) if pts else np.zeros((0, 3)))
 
+    part = model.points @ pose[:3, :3].T + pose[:3, 3]
+
     if not views:
-        return None, None
+        return None, None, None
     # the object stays in place from the moment it is let go: the earliest such
     # frame by bisection, then the first from there on with enough of the hand
     lo, hi = seg.first, seg.last
     if not look(hi)[0]:
-        return None, None
+        return None, None, None
     while lo < hi:
         mid = (lo + hi) // 2
         if look(mid)[0]:
@@ -299,8 +312,13 @@ def _hand(source, cameras, seg, afters, model, pose, opts):
     for t in range(hi, min(seg.last, hi + 5) + 1):
         placed, pts = look(t)
         if placed and len(pts) >= 60:
-            return fit_superquadric(pts), t
-    return None, None
+            hand, toward_arm = cut_at_wrist(pts, part)
+            sq = fit_superquadric(hand)
+            if sq is not None and float(np.max(sq.size)) > MAX_HAND_HALF_MM:
+                log.info("the hand's fit is %.0f mm long, no hand: left out", 2 * float(np.max(sq.size)))
+                return None, None, None
+            return sq, (None if sq is None else holding_point(sq, toward_arm)), t
+    return None, None, None
 
 
 def _round_turn(model, object2world, r_prev, within_deg: float):
@@ -466,8 +484,7 @@ def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
     log.debug("step %d: %d poses fit: %s", k, len(fits),
               "; ".join(f"score {f.score:.3f} at {np.round(f.object2world[:3, 3], 2)}" for f in fits))
     tied = _equal_fits(fits, model, models, m, r_prev, opts)
-    sq, hand_frame = _hand(source, cameras, seg, afters, model, fits[0].object2world, opts)
-    hand = None if sq is None else sq.centre
+    sq, hand, hand_frame = _hand(source, cameras, seg, afters, model, fits[0].object2world, opts)
     track = _follow(k, seg, cur, m, model, models, tied, fits[0], source, cameras, befores, centre, noise, opts)
     if track is not None:
         # the poses equal to the fit nearest the followed one: about an axis of
@@ -495,4 +512,4 @@ def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
     return after, ObservedStep(k, seg, m, votes, fit.object2world, aligned.angle_deg, observed, cleaned,
                                fit.inliers, fit.rms, fit.conflicts, len(pts), noise, sq, hand_frame,
                                grasp, problem, time.process_time() - t0, equal, chosen_by,
-                               None if track is None else track.to_dict())
+                               None if track is None else track.to_dict(), hand)
