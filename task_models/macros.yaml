@@ -97,6 +97,13 @@ macros:
       - {command: rotate, orientation: NS}
       - {command: move-to-contact, to: ST, along: -AN}
       - {command: screw, axis: -AN, pitch: PI, turns: TN, hand: HD}
+  - id: turn-about-axis
+    description: >-
+      turn the grasped part in place about the axis its contacts leave free,
+      advancing by the pitch a turn (0: a pure turn), regrasping beyond the wrist's range
+    parameters: [TA, TN, PI, HD]
+    steps:
+      - {command: screw, axis: TA, pitch: PI, turns: TN, hand: HD}
   - id: grasp
     description: open, approach the grasp position along the approach direction, close
     parameters: [GP, GN, GD]

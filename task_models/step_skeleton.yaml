@@ -1,7 +1,9 @@
 # The sections every step's robot program is made of (000 section 4.7): grasp
 # the object where it waits, detach it from its support (a-to-s), carry it
 # above everything to the approach position (s-to-s), the recognised task
-# models' macros (the section without model or macro), and let go.
+# models' macros (the section without model or macro), and let go. A step done
+# in place (a knob turned on its shaft: a revolute model) is not detached nor
+# carried: the sections with `in_place: false` are left out of it.
 #
 # A model section takes its macro and slots from the task model; `bind`
 # overrides a slot with another observable. A macro section binds every
@@ -15,8 +17,10 @@ sections:
     bind: {GP: start-grasp-position, GN: start-grasp-approach, GD: grasp-clearance}
   - id: a-to-s
     model: a-to-s
+    in_place: false
   - id: s-to-s
     model: s-to-s
+    in_place: false
   - id: arcs
   - id: ungrasp
     macro: ungrasp

@@ -105,7 +105,7 @@ class TwistFreedom:
         if self.axis is not None:
             parts.append(f"axis ({vec(self.axis)})" + (f" through ({vec(self.point)})" if self.point is not None
                                                        else " anywhere (a free translation crosses it)"))
-            if self.pitch:
+            if self.pitch and abs(self.pitch) > 1e-6 * max(self.length, 1.0):
                 parts.append(f"advancing {abs(self.advance_per_turn):.4g} {unit} a turn "
                              f"({'right' if self.pitch > 0 else 'left'}-hand)")
         if self.centre is not None:

@@ -192,7 +192,8 @@ def _build_skeleton(kb, doc):
     for i, s in enumerate(doc.data["sections"]):
         sections.append(SkeletonSection(s["id"], s.get("model"), s.get("macro"),
                                         tuple(sorted(s.get("bind", {}).items())),
-                                        s.get("frame", "object"), _where(doc, ("sections", i))))
+                                        s.get("frame", "object"), _where(doc, ("sections", i)),
+                                        bool(s.get("in_place", True))))
     if doc.shipped:
         kb.shipped_files.add(doc.path)
     kb.skeleton = StepSkeleton(tuple(sections), _where(doc))

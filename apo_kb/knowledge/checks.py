@@ -190,7 +190,7 @@ def check_relations(kb: KnowledgeBase, vocab: Vocabulary):
     for m in kb.models.values():
         if m.in_tree and m.from_ == m.to:
             yield _err(m.where, f"task model {m.id!r} goes from {m.from_} to itself; only "
-                                "global models may")
+                                "global and revolute models may")
         if m.family == "global" and m.to != "3d-s":
             yield _err(m.where, f"global task model {m.id!r} must end in 3d-s (detach or "
                                 f"transfer); found {m.to}")

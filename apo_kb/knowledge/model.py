@@ -89,8 +89,9 @@ class TaskModel:
 
     @property
     def in_tree(self) -> bool:
-        """Whether the model is an arc of the procedure tree (not a global model)."""
-        return self.family != "global"
+        """Whether the model is an arc of the procedure tree (not a global or a
+        revolute model: a turn in place changes no relation of translation)."""
+        return self.family not in ("global", "revolute")
 
     def __repr__(self) -> str:
         return (f"TaskModel({self.id!r}: {self.from_} -> {self.to}, {self.family}, macro {self.macro!r}, "
@@ -159,6 +160,8 @@ class SkeletonSection:
     frame : str
         ``object`` (positions are of the object's origin) or ``hand`` (of the
         tool centre point).
+    in_place : bool
+        Whether the section is part of a step done in place (a turn on a shaft).
     """
 
     id: str
@@ -167,6 +170,7 @@ class SkeletonSection:
     bind: tuple = ()
     frame: str = "object"
     where: Where | None = None
+    in_place: bool = True
 
     @property
     def is_arcs(self) -> bool:

@@ -306,3 +306,38 @@ def _depart_distance(ctx):
 @observable("grasp-clearance", "scalar", "how far the open gripper stands off before grasping (a setting)")
 def _grasp_clearance(ctx):
     return ctx.step.settings.grasp_clearance
+
+
+# ------------------------------------------------------------------ a turn in place
+
+
+def _turn(ctx):
+    t = ctx.step.turn
+    if t is None:
+        raise RecognitionError(f"task model {ctx.model_id} turns a part in place; the step of "
+                               f"{ctx.step.manipulated} is not a turn")
+    return t
+
+
+@observable("turn-axis", "vector",
+            "the axis a part turned in place about, its sense that of the advance (of the turn for none)")
+def _turn_axis(ctx):
+    t = _turn(ctx)
+    return -t.axis if t.advance < 0 else t.axis
+
+
+@observable("turn-turns", "scalar", "how far a part turned in place, in turns")
+def _turn_turns(ctx):
+    return _turn(ctx).angle_deg / 360.0
+
+
+@observable("turn-pitch", "scalar", "how far a part turned in place advanced a turn (0 for a pure turn)")
+def _turn_pitch(ctx):
+    t = _turn(ctx)
+    return abs(t.advance) / (t.angle_deg / 360.0)
+
+
+@observable("turn-sense", "scalar",
+            "+1 where a part turned in place turns right-handed about turn-axis, -1 left-handed")
+def _turn_sense(ctx):
+    return -1.0 if _turn(ctx).advance < 0 else 1.0

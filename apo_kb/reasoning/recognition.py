@@ -4,6 +4,8 @@
 relation where it waited (the part table) and after the step, and the task
 models that achieve the step:
 
+0. a revolute model, when the object kept its contacts and turned about the
+   one axis they leave free (:mod:`apo_kb.reasoning.in_place`);
 1. a specialised model from 3d-s straight to the end relation (curved or
    mechanical) whose invocation conditions hold on the end state's contacts;
 2. otherwise a path of the procedure tree, decided by the disassembly test
@@ -29,6 +31,7 @@ from ..world.scene import manipulated_between
 from .choice import choose
 from .cleanup import cleanup
 from .disassembly import withdraw
+from .in_place import in_place_turn
 from .instantiation import fill_slots
 from .step import ArcStep, Cleanup, Decision, Settings, Step
 
@@ -68,6 +71,9 @@ def recognize_step(before, after, kb, choose_grasp, manipulated: str | None = No
         raise RecognitionError(f"{after.path} names {mid} as the manipulated object, but {moved} is the "
                                f"object that moved")
     start, end = find_contacts(before, kb, mid), find_contacts(after, kb, mid)
+    turn = in_place_turn(before, after, start, end, kb)
+    if turn is not None:
+        return _turned(mid, before, after, start, end, kb, turn, choose_grasp)
     rel = end.relation.name
     if rel == "3d-s":
         raise RecognitionError(f"{mid} ends free (3d-s) in {after.path}: no assembly relation to achieve")
@@ -95,6 +101,25 @@ def recognize_step(before, after, kb, choose_grasp, manipulated: str | None = No
     step = Step(mid, before, after, start, end, arcs, decision, verdicts, fix, Settings.for_world(after))
     fill_slots(step, kb, choose_grasp)
     log.info("step of %s: %s via %s", mid, rel, " -> ".join(step.models))
+    return step
+
+
+def _turned(mid, before, after, start, end, kb, turn, choose_grasp) -> Step:
+    """A step done in place: the revolute model from the start relation to the end one."""
+    frm, to = start.relation.name, end.relation.name
+    models = sorted((m for m in kb.models.values() if m.family == "revolute" and (m.from_, m.to) == (frm, to)),
+                    key=lambda m: (-m.priority, m.id))
+    if not models:
+        raise NoTaskModelError(f"{mid} turns {turn.angle_deg:.3g} degrees in place ({turn.relation}), but no "
+                               f"revolute task model turns a part from {frm} to {to}")
+    model = models[0]
+    position = after.objects[mid].object2world[:3, 3].copy()
+    decision = Decision("in-place", tuple((m.id,) for m in models), source=_source(kb, model),
+                        why_not=tuple((m.id, f"its priority {m.priority} is below {model.id}'s") for m in models[1:]))
+    step = Step(mid, before, after, start, end, [ArcStep(model, position)], decision, [],
+                Cleanup(np.zeros(3), 0.0, ()), Settings.for_world(after), turn=turn)
+    fill_slots(step, kb, choose_grasp)
+    log.info("step of %s: turned %.3g degrees in place via %s", mid, turn.angle_deg, model.id)
     return step
 
 

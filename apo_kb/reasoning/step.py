@@ -170,6 +170,8 @@ class Step:
     grasp : Grasp
     grasp_report : list of GraspVerdict
         What grasp choice found for each grasp (:class:`apo_kb.robot.grasp.GraspVerdict`).
+    turn : Turn or None
+        For a step done in place, the turn (:mod:`apo_kb.reasoning.in_place`).
     """
 
     manipulated: str
@@ -184,9 +186,12 @@ class Step:
     settings: Settings
     grasp: object = None
     grasp_report: list = field(default_factory=list)
+    turn: object = None
 
     @property
     def transition(self) -> str:
+        if self.turn is not None:
+            return f"{self.start.relation.name} -> {self.end.relation.name} (turned in place)"
         return f"{self.start.relation.name} -> 3d-s -> {self.end.relation.name}"
 
     @property
@@ -224,7 +229,13 @@ class Step:
                        + (f" ({reasons})" if reasons else " (no conditions)"))
         d = self.decision
         end = self.end.relation.name
-        if d.rule == "specialised":
+        if d.rule == "in-place":
+            t = self.turn
+            out.append(f"turned in place: {t.angle_deg:.4g} degrees about ({', '.join(f'{x:.3g}' for x in t.axis)})"
+                       f", advancing {t.advance:.3g}, the one rotation its contacts leave free ({t.relation})")
+            out.append(f"chosen: {self.arcs[0].model.id}, the revolute model from {self.start.relation.name} to "
+                       f"{end}" + (f" (from your knowledge, {d.source})" if d.source else ""))
+        elif d.rule == "specialised":
             out.append(f"chosen: {self.arcs[0].model.id}, the most specific direct model whose conditions hold"
                        + (f" (from your knowledge, {d.source})" if d.source else ""))
         else:
@@ -253,4 +264,5 @@ class Step:
             "parameters": [{"model": a.model.id, "slots": {k: json_rounded(v) for k, v in a.slots.items()}}
                            for a in self.arcs],
             "corrections": self.cleanup.to_dict(),
+            "turn": None if self.turn is None else self.turn.to_dict(),
         }

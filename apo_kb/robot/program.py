@@ -110,6 +110,8 @@ def step_program(step, kb, gripper=None) -> list[Command]:
 def _sections(step, kb, ctx):
     """(name, macro, values, types, frame) of each section of the skeleton."""
     for s in kb.skeleton.sections:
+        if step.turn is not None and not s.in_place:  # turned in place: not detached nor carried
+            continue
         if s.is_arcs:
             for arc in step.arcs:
                 yield (arc.model.id, kb.macro(arc.model.macro), dict(arc.slots),

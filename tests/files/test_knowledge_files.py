@@ -155,7 +155,7 @@ def test_load_kb_raises_with_every_problem(kb_copy):
     with pytest.raises(ValidationFailed) as info:
         loader.load_kb([kb_copy], builtin=False, use_cache=False)
     text = str(info.value)
-    assert "expected models[0].family to be one of planar, curved, mechanical, global; found 'glob'" in text
+    assert "expected models[0].family to be one of planar, curved, mechanical, global, revolute; found 'glob'" in text
     assert len(info.value.problems) >= 1
 
 
