@@ -100,7 +100,8 @@ def cmd_models(args) -> int:
             print(f"  {m.description}")
         print(f"  defined at {m.where}")
         print("  conditions:")
-        print("    relation transition " + f"{m.from_} -> {m.to}")
+        print("    relation transition " + f"{m.from_} -> {m.to}"
+              + (" (turned in place about the axis its contacts leave free)" if m.family == "revolute" else ""))
         for c in m.conditions:
             extra = ", ".join(f"{k}={v}" for k, v in c.items() if k not in ("test", "contact"))
             print(f"    {c['test']}" + (f" ({extra})" if extra else "")
@@ -120,10 +121,11 @@ def cmd_models(args) -> int:
     if args.json:
         _emit({"models": [m.to_dict() for m in models]})
         return EXIT_OK
-    print(f"{'id':<18} {'transition':<14} {'family':<11} {'macro':<16} {'prio':>4}  conditions")
+    w = max([18] + [len(m.id) for m in models])
+    print(f"{'id':<{w}} {'transition':<14} {'family':<11} {'macro':<16} {'prio':>4}  conditions")
     for m in models:
         conds = ", ".join(c["test"] for c in m.conditions) or "-"
-        print(f"{m.id:<18} {m.from_ + ' -> ' + m.to:<14} {m.family:<11} {m.macro:<16} "
+        print(f"{m.id:<{w}} {m.from_ + ' -> ' + m.to:<14} {m.family:<11} {m.macro:<16} "
               f"{m.priority:>4}  {conds}")
     return EXIT_OK
 
