@@ -135,7 +135,8 @@ def _free_basis(a: np.ndarray, margin: float) -> np.ndarray:
     """An orthonormal basis of the twists every row of ``a`` allows both ways."""
     if len(a) == 0:
         return np.eye(6)
-    _, s, vt = np.linalg.svd(a, full_matrices=True)
+    # all of V (6 x 6), never U (m x m: a socket's thousands of points)
+    _, s, vt = np.linalg.svd(a, full_matrices=len(a) < 6)
     s = np.concatenate([s, np.zeros(6 - len(s))]) if len(s) < 6 else s
     out = []
     for j in np.argsort(s):
@@ -147,12 +148,14 @@ def _free_basis(a: np.ndarray, margin: float) -> np.ndarray:
 
 def _implicit(a: np.ndarray, margin: float) -> np.ndarray:
     """Which rows of ``A t >= 0`` hold with equality on the whole cone (boolean mask)."""
-    from scipy.optimize import linprog  # heavy: only a rotational analysis pays for it
+    from scipy import sparse  # heavy: only a rotational analysis pays for it
+    from scipy.optimize import linprog
 
     m = len(a)
-    # variables (t, s): maximise sum s subject to A t >= s - margin, 0 <= s <= 1, |t| <= 1
+    # variables (t, s): maximise sum s subject to A t >= s - margin, 0 <= s <= 1, |t| <= 1;
+    # sparse, as the slacks' identity is m x m (a socket's thousands of points)
     c = np.concatenate([np.zeros(6), -np.ones(m)])
-    a_ub = np.hstack([-a, np.eye(m)])
+    a_ub = sparse.hstack([sparse.csr_matrix(-a), sparse.identity(m, format="csr")], format="csr")
     res = linprog(c, A_ub=a_ub, b_ub=np.full(m, margin), bounds=[(-1, 1)] * 6 + [(0, 1)] * m, method="highs")
     if res.status != 0:  # cannot happen for a feasible box; say every row is one
         return np.ones(m, bool)

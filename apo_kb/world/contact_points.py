@@ -51,8 +51,8 @@ def surface_normals(surface, points: np.ndarray) -> np.ndarray | None:
     return None
 
 
-#: Point-triangle pairs tested at once (memory: about 200 bytes a pair).
-_CHUNK_PAIRS = 1_000_000
+#: Point-triangle pairs tested at once (memory: about 200 bytes a pair, 40 MB).
+_CHUNK_PAIRS = 200_000
 
 
 def _on(points, triangles, tol):
