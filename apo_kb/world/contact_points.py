@@ -53,6 +53,11 @@ def surface_normals(surface, points: np.ndarray) -> np.ndarray | None:
 
 #: Point-triangle pairs tested at once (memory: about 200 bytes a pair, 40 MB).
 _CHUNK_PAIRS = 200_000
+#: Triangles tried for each point, the nearest by their centres.
+_NEAREST = 12
+#: Contact points kept a contact (a seeded sample of more): the constraints are
+#: exact, so a sample of a tessellated socket's thousands allows what all do.
+MAX_POINTS = 1500
 
 
 def _on(points, triangles, tol):
@@ -69,12 +74,13 @@ def _on(points, triangles, tol):
     small = radii <= 4.0 * float(np.median(radii))
     big = np.flatnonzero(~small)
     if small.any():
+        # the short triangles nearest each point by their centres: one of them
+        # holds its nearest point, as none is four times the median's size
         idx = np.flatnonzero(small)
-        near = cKDTree(centres[idx]).query_ball_point(points, float(radii[idx].max()) + tol)
-        counts = np.array([len(x) for x in near])
-        pi = np.repeat(np.arange(len(points)), counts)
-        ti = idx[np.concatenate([np.asarray(x, int) for x in near])] if counts.sum() else np.zeros(0, int)
-        _mark(out, points, triangles, pi, ti, tol)
+        k = min(_NEAREST, len(idx))
+        _, near = cKDTree(centres[idx]).query(points, k=k)
+        near = near.reshape(len(points), k)
+        _mark(out, points, triangles, np.repeat(np.arange(len(points)), k), idx[near.reshape(-1)], tol)
     for start in range(0, len(points), max(1, _CHUNK_PAIRS // max(1, len(big)))):
         if not len(big):
             break
@@ -147,6 +153,8 @@ def contact_points(report) -> tuple[np.ndarray, np.ndarray]:
         p = np.vstack([mv[_on(mv, et, tol)], ev[_on(ev, mt, tol)]])
         if len(p) == 0:
             continue
+        if len(p) > MAX_POINTS:
+            p = p[np.sort(np.random.default_rng(0).choice(len(p), MAX_POINTS, replace=False))]
         env = surface_normals(c.environment_surface, p)
         env = _facet_normals(et, p) if env is None else env
         own = surface_normals(c.manipulated_surface, p)
