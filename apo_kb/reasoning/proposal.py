@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from ..errors import InputError, RecognitionError
 from ..world.contact_report import find_contacts
 from ..world.scene import manipulated_between
+from .in_place import in_place_turn
 
 __all__ = ["Proposal", "propose_model", "PROPOSED_PRIORITY"]
 
@@ -144,15 +145,15 @@ def propose_model(before, after, kb, manipulated: str | None = None, model_id: s
     mid = manipulated_between(before, after, manipulated or after.manipulated)
     end = find_contacts(after, kb, mid)
     rel = end.relation.name
+    env = list(dict.fromkeys(c.environment for c in end.contacts))
+    start = find_contacts(before, kb, mid)
+    turn = in_place_turn(before, after, start, end, kb)
+    if turn is not None:
+        return _turn_proposal(kb, mid, start, end, env, turn, model_id)
     if rel == "3d-s":
         raise RecognitionError(f"{mid} ends free (3d-s) in {after.path}: no assembly relation to propose a "
                                f"model for")
-    env = list(dict.fromkeys(c.environment for c in end.contacts))
-    base = model_id or _identifier("s-to", rel[-1], mid, *env[:2])
-    new_id, n = base, 1
-    while new_id in kb.models or f"{new_id}-motion" in kb.macros:
-        n += 1
-        new_id = f"{base}-{n}"
+    new_id = _unique_id(kb, model_id or _identifier("s-to", rel[-1], mid, *env[:2]))
     primitive, why = _FINAL_MOTION.get(rel, _GUARDED)
     final = {"command": primitive, "to": "NP", "along": "-AN"}
     macro = {"id": f"{new_id}-motion",
@@ -167,11 +168,7 @@ def propose_model(before, after, kb, manipulated: str | None = None, model_id: s
              "description": f"proposed from the step of {mid} onto {', '.join(env)} ({before.path} -> "
                             f"{after.path})",
              "conditions": [c for g in groups for c in g], "slots": _slots(rel)}
-    key = _condition_key(model["conditions"])
-    for m in kb.models.values():
-        if (m.from_, m.to, m.priority) == ("3d-s", rel, PROPOSED_PRIORITY) and m.condition_key() == key:
-            raise InputError(f"task model {m.id} ({m.where}) already has this step's transition, conditions "
-                             f"and priority: recognise the step with it, or edit it")
+    _check_new(kb, model)
     pairs = ", ".join("-".join(g[0]["manipulated"] + g[0]["environment"])
                       + (f" (joined on {g[0]['contact']}: {', '.join(c['test'] for c in g[1:])})"
                          if len(g) > 1 else "") for g in groups)
@@ -180,3 +177,48 @@ def propose_model(before, after, kb, manipulated: str | None = None, model_id: s
              f"family {family}, priority {PROPOSED_PRIORITY} (above the shipped models)",
              f"macro {macro['id']}: move to AP, rotate to NR, then {why} ({primitive} to NP)")
     return Proposal(model, macro, rel, mid, notes)
+
+
+def _unique_id(kb, base: str) -> str:
+    """``base``, or ``base-2``, ``base-3``... where a model or its macro has it."""
+    new_id, n = base, 1
+    while new_id in kb.models or f"{new_id}-motion" in kb.macros:
+        n += 1
+        new_id = f"{base}-{n}"
+    return new_id
+
+
+def _check_new(kb, model) -> None:
+    key = _condition_key(model["conditions"])
+    for m in kb.models.values():
+        if (m.from_, m.to, m.priority, m.family) == (model["from"], model["to"], model["priority"],
+                                                     model["family"]) and m.condition_key() == key:
+            raise InputError(f"task model {m.id} ({m.where}) already has this step's transition, conditions "
+                             f"and priority: recognise the step with it, or edit it")
+
+
+def _turn_proposal(kb, mid, start, end, env, turn, model_id) -> Proposal:
+    """A revolute model for a part turned in place (:mod:`apo_kb.reasoning.in_place`)."""
+    frm, to = start.relation.name, end.relation.name
+    new_id = _unique_id(kb, model_id or _identifier("turn", frm[-1], mid, *env[:2]))
+    macro = {"id": f"{new_id}-motion",
+             "description": f"proposed for {mid} turned in place: turn it about the axis its contacts leave free, "
+                            f"advancing by the pitch a turn",
+             "parameters": ["TA", "TN", "PI", "HD"],
+             "steps": [{"command": "screw", "axis": "TA", "pitch": "PI", "turns": "TN", "hand": "HD"}]}
+    slots = [{"symbol": s, "name": n, "type": t, "observe": o, "meaning": m} for s, n, t, o, m in (
+        ("TA", "turn-axis", "vector", "turn-axis", "the axis the part turned about"),
+        ("TN", "turns", "scalar", "turn-turns", "how far it turned, in turns"),
+        ("PI", "pitch", "scalar", "turn-pitch", "how far it advanced a turn"),
+        ("HD", "sense", "scalar", "turn-sense", "+1 right-handed about TA, -1 left"),
+        ("NP", "object-position", "vector", "object-position", "its position after the turn"))]
+    model = {"id": new_id, "from": frm, "to": to, "family": "revolute", "macro": macro["id"],
+             "priority": PROPOSED_PRIORITY,
+             "description": f"proposed from {mid} turned {turn.angle_deg:.4g} degrees in place on {', '.join(env)}",
+             "conditions": [], "slots": slots}
+    _check_new(kb, model)
+    notes = (f"{mid}: turned {turn.angle_deg:.4g} degrees in place on {', '.join(env)} ({turn.relation}), "
+             f"{frm} -> {to}",
+             f"family revolute, priority {PROPOSED_PRIORITY} (above the shipped models)",
+             f"macro {macro['id']}: screw about TA by TN turns, PI a turn (0: a pure turn)")
+    return Proposal(model, macro, to, mid, notes)

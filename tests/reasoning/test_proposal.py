@@ -182,3 +182,13 @@ def test_cli_propose_refuses_a_bad_id(tmp_path, args, message):
     out = cli("propose", str(WAITING), str(SNAPPED), "--out", str(tmp_path / "kb"), *args)
     assert out.returncode == 2 and out.stderr.startswith(message), out.stderr
     assert not (tmp_path / "kb").exists()
+
+
+def test_a_turn_in_place_gets_a_revolute_model(tmp_path):
+    rev = SCENES.parent / "revolute"
+    p = propose(rev / "knob_on_shaft.yaml", rev / "knob_turned.yaml", out=tmp_path / "kb")
+    assert (p.model["family"], p.model["from"], p.model["to"]) == ("revolute", "3d-h", "3d-h")
+    assert p.macro["steps"] == [{"command": "screw", "axis": "TA", "pitch": "PI", "turns": "TN", "hand": "HD"}]
+    step = recognize(rev / "knob_on_shaft.yaml", rev / "knob_turned.yaml",
+                     kb=load_kb([tmp_path / "kb"], use_cache=False))
+    assert step.models == [p.id] and step.decision.rule == "in-place"  # above the shipped turn-in-blind-hole
