@@ -13,11 +13,7 @@ from dataclasses import dataclass, field
 
 from .model import Where
 
-__all__ = ["RotationalRelation", "RotationalTaxonomy", "ROTATIONAL_CONDITIONS"]
-
-#: The condition keys a rotational relation may test, with the values they take.
-ROTATIONAL_CONDITIONS = {"rotations": "0 to 3", "translations": "0 to 3", "pitch": "zero or nonzero",
-                         "common_point": "true or false"}
+__all__ = ["RotationalRelation", "RotationalTaxonomy"]
 
 
 @dataclass(frozen=True)
