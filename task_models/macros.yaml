@@ -58,6 +58,7 @@ primitives:
       - {name: pitch, type: scalar, description: "advance per turn"}
       - {name: turns, type: scalar, description: "number of turns"}
       - {name: hand, type: scalar, description: "+1 right-hand thread, -1 left-hand"}
+      - {name: about, type: vector, description: "a point of the axis (a thread's, a hinge's)"}
 macros:
   - id: move
     description: translate the object from its start to its end configuration
@@ -96,14 +97,14 @@ macros:
       - {command: move, to: AP}
       - {command: rotate, orientation: NS}
       - {command: move-to-contact, to: ST, along: -AN}
-      - {command: screw, axis: -AN, pitch: PI, turns: TN, hand: HD}
+      - {command: screw, axis: -AN, pitch: PI, turns: TN, hand: HD, about: ST}
   - id: turn-about-axis
     description: >-
       turn the grasped part in place about the axis its contacts leave free,
       advancing by the pitch a turn (0: a pure turn), regrasping beyond the wrist's range
-    parameters: [TA, TN, PI, HD]
+    parameters: [TA, TP, TN, PI, HD]
     steps:
-      - {command: screw, axis: TA, pitch: PI, turns: TN, hand: HD}
+      - {command: screw, axis: TA, pitch: PI, turns: TN, hand: HD, about: TP}
   - id: grasp
     description: open, approach the grasp position along the approach direction, close
     parameters: [GP, GN, GD]

@@ -17,6 +17,8 @@ models:
     slots: &turn_slots
       - {symbol: TA, name: turn-axis, type: vector, observe: turn-axis,
          meaning: "the axis the contacts leave free, the sense of the turn's right hand"}
+      - {symbol: TP, name: turn-point, type: vector, observe: turn-point,
+         meaning: "a point of that axis (the shaft's, a hinge's)"}
       - {symbol: TN, name: turns, type: scalar, observe: turn-turns,
          meaning: "how far the part turned, in turns"}
       - {symbol: PI, name: pitch, type: scalar, observe: turn-pitch,

@@ -57,9 +57,10 @@ def in_place_turn(before, after, start, end, kb) -> Turn | None:
     in place, or None when the step is not one.
 
     It is one when the object touches the same objects before and after, its
-    start state leaves one rotation free both ways about an axis through its
-    origin, and its pose after is its pose before turned about that axis (by
-    more than the angular tolerance), advanced by the axis's pitch.
+    start state leaves one rotation free both ways about an axis (through the
+    part, or beside it: a lid's hinge), and its pose after is its pose before
+    turned about that axis (by more than the angular tolerance), advanced by
+    the axis's pitch.
     """
     envs = {c.environment for c in start.contacts}
     if not envs or envs != {c.environment for c in end.contacts}:
@@ -79,14 +80,13 @@ def in_place_turn(before, after, start, end, kb) -> Turn | None:
     if float(abs(rv @ axis)) / angle < math.cos(math.radians(tol.angle_deg)):
         return None
     axis = axis if float(rv @ axis) > 0 else -axis
-    origin = t0[:3, 3]
-    off = origin - freedom.point
-    if float(np.linalg.norm(off - (off @ axis) * axis)) > tol.distance:
-        return None  # the screw primitive turns about the part's origin
-    moved = motion[:3, :3] @ origin + motion[:3, 3] - origin
+    point = np.asarray(freedom.point, float)
+    moved = motion[:3, :3] @ point + motion[:3, 3] - point  # how far the axis moved
     advance = float(moved @ axis)
     if float(np.linalg.norm(moved - advance * axis)) > tol.distance:
         return None
     if abs(advance - freedom.pitch * angle) > tol.distance:
         return None
-    return Turn(axis, origin.copy(), math.degrees(angle), advance, relation.id if relation else "")
+    if abs(advance) <= 1e-9 * max(1.0, float(np.linalg.norm(point))):
+        advance = 0.0  # a pure turn: rounding must not pick the axis's sense
+    return Turn(axis, point, math.degrees(angle), advance, relation.id if relation else "")

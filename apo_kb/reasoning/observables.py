@@ -326,6 +326,11 @@ def _turn_axis(ctx):
     return -t.axis if t.advance < 0 else t.axis
 
 
+@observable("turn-point", "vector", "a point of the axis a part turned in place about")
+def _turn_point(ctx):
+    return _turn(ctx).point
+
+
 @observable("turn-turns", "scalar", "how far a part turned in place, in turns")
 def _turn_turns(ctx):
     return _turn(ctx).angle_deg / 360.0

@@ -204,10 +204,12 @@ def _turn_proposal(kb, mid, start, end, env, turn, model_id) -> Proposal:
     macro = {"id": f"{new_id}-motion",
              "description": f"proposed for {mid} turned in place: turn it about the axis its contacts leave free, "
                             f"advancing by the pitch a turn",
-             "parameters": ["TA", "TN", "PI", "HD"],
-             "steps": [{"command": "screw", "axis": "TA", "pitch": "PI", "turns": "TN", "hand": "HD"}]}
+             "parameters": ["TA", "TP", "TN", "PI", "HD"],
+             "steps": [{"command": "screw", "axis": "TA", "pitch": "PI", "turns": "TN", "hand": "HD",
+                        "about": "TP"}]}
     slots = [{"symbol": s, "name": n, "type": t, "observe": o, "meaning": m} for s, n, t, o, m in (
         ("TA", "turn-axis", "vector", "turn-axis", "the axis the part turned about"),
+        ("TP", "turn-point", "vector", "turn-point", "a point of that axis"),
         ("TN", "turns", "scalar", "turn-turns", "how far it turned, in turns"),
         ("PI", "pitch", "scalar", "turn-pitch", "how far it advanced a turn"),
         ("HD", "sense", "scalar", "turn-sense", "+1 right-handed about TA, -1 left"),

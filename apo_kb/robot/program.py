@@ -256,8 +256,10 @@ def _screw(section, args, state, step, gripper) -> list[Command]:
     axis = np.asarray(args["axis"], float)
     axis = axis / np.linalg.norm(axis)
     pitch, turns, hand = float(args["pitch"]), float(args["turns"]), 1.0 if float(args["hand"]) >= 0 else -1.0
-    helix = _Helix(state, step, gripper, axis, pitch, hand)
+    helix = _Helix(state, step, gripper, axis, pitch, hand, np.asarray(args["about"], float))
     total = abs(turns) * 360.0
+    if abs(float(state.tcp[:3, 2] @ axis)) < _WRIST_AXIS_COS:
+        return [_swing(section, state, step, helix, total)]
     span = gripper.wrist_turn_deg
     wrist = span / 2.0  # the wrist's turn within its range: a grasp is made at mid-range
     out, done = [], 0.0
@@ -266,14 +268,14 @@ def _screw(section, args, state, step, gripper) -> list[Command]:
         angle = helix.room(state.tcp, state.obj, limit)
         if angle < min(_MIN_CYCLE_DEG, limit) - _STILL:  # no room this way: regrasp first
             back = helix.best_back_turn(state, wrist, total - done)
-            out.extend(_regrasp(section, state, axis, -hand * back, step, gripper))
+            out.extend(_regrasp(section, state, axis, -hand * back, step, gripper, helix.line_point(state.obj)))
             wrist -= back
             limit = min(span - wrist, total - done)
             angle = helix.room(state.tcp, state.obj, limit)
         if angle < min(_MIN_CYCLE_DEG, limit) - _STILL:
             raise RecognitionError(f"no room to screw {step.manipulated}: the gripper's fingers meet "
                                    f"something within {angle:.0f} degrees of the grasp")
-        point = state.obj[:3, 3].copy()
+        point = helix.line_point(state.obj)
         _move_obj(state, helix.turn(state.obj, angle) @ state.obj)
         out.append(_emit(section, "screw", state, axis=axis, axis_point=point, pitch=pitch, angle_deg=angle,
                          handedness="right" if hand > 0 else "left", torque_nm=SCREW_TORQUE_NM))
@@ -281,10 +283,28 @@ def _screw(section, args, state, step, gripper) -> list[Command]:
         wrist += angle
         if total - done > _STILL:
             back = helix.best_back_turn(state, wrist, total - done)
-            out.extend(_regrasp(section, state, axis, -hand * back, step, gripper))
+            out.extend(_regrasp(section, state, axis, -hand * back, step, gripper, helix.line_point(state.obj)))
             wrist -= back
     return out
 
+
+def _swing(section, state, step, helix, total) -> Command:
+    """A turn about an axis across the hand's own (a lid on its hinge): the
+    arm carries the hand round the axis, the wrist's turn does not run out,
+    so it is one motion, free of collisions all the way."""
+    angle = helix.room(state.tcp, state.obj, total)
+    if angle < total - _STILL:
+        raise RecognitionError(f"no room to turn {step.manipulated} about its axis: the gripper meets "
+                               f"something {angle:.0f} degrees into the {total:.0f}")
+    point = helix.line_point(state.obj)
+    _move_obj(state, helix.turn(state.obj, total) @ state.obj)
+    return _emit(section, "screw", state, axis=helix.axis, axis_point=point, pitch=helix.pitch, angle_deg=total,
+                 handedness="right" if helix.hand > 0 else "left", torque_nm=SCREW_TORQUE_NM)
+
+
+#: A turn axis within this of the hand's approach axis is the wrist's to turn
+#: (cycles and regrasps); farther from it, the arm swings the hand round it.
+_WRIST_AXIS_COS = 0.9
 
 #: The shortest turn of a screwing cycle worth a regrasp, degrees.
 _MIN_CYCLE_DEG = 10.0
@@ -300,8 +320,9 @@ _FINE_BACK_STEP_DEG = 5.0
 class _Helix:
     """The screw's helix and the gripper's collisions along it."""
 
-    def __init__(self, state, step, gripper, axis, pitch, hand):
+    def __init__(self, state, step, gripper, axis, pitch, hand, about):
         self.step, self.gripper, self.axis, self.pitch, self.hand = step, gripper, axis, pitch, hand
+        self.about = about
         self.scale = 1.0 / _mm(step)
         self.opening = opening_of(step, gripper)
         self._blocking, self._solid, self._sweep = blocking, gripper_solid, translation_sweep
@@ -319,9 +340,14 @@ class _Helix:
         by the path check's measure (the part at ``obj_pose`` an obstacle too)."""
         return bool(self.paths.gripper_collisions(np.asarray(tcps), obj_pose, first=True))
 
+    def line_point(self, obj) -> np.ndarray:
+        """The point of the axis (through ``about``) nearest ``obj``'s origin."""
+        d = obj[:3, 3] - self.about
+        return self.about + (d @ self.axis) * self.axis
+
     def turn(self, obj, angle) -> np.ndarray:
-        """The rigid motion (4, 4) of ``angle`` degrees along the helix through ``obj``'s origin."""
-        point = obj[:3, 3]
+        """The rigid motion (4, 4) of ``angle`` degrees along the helix about the axis."""
+        point = self.line_point(obj)
         t = np.eye(4)
         t[:3, :3] = matrix_about_axis(self.axis, self.hand * angle)
         t[:3, 3] = point - t[:3, :3] @ point + self.axis * self.pitch * angle / 360.0
@@ -337,7 +363,7 @@ class _Helix:
         """:meth:`turn` for each of ``angles`` (n,) at once: (n, 4, 4)."""
         from scipy.spatial.transform import Rotation  # heavy: import apo_kb must not pay for it
         angles = np.asarray(angles, float)
-        point = obj[:3, 3]
+        point = self.line_point(obj)
         out = np.repeat(np.eye(4)[None], len(angles), axis=0)
         r = Rotation.from_rotvec(np.outer(np.radians(self.hand * angles), self.axis)).as_matrix()
         out[:, :3, :3] = r
@@ -391,7 +417,7 @@ class _Helix:
         for b in candidates:
             rot = np.eye(4)  # a turn of the open gripper alone: no advance
             rot[:3, :3] = matrix_about_axis(self.axis, -self.hand * b)
-            point = state.obj[:3, 3]
+            point = self.line_point(state.obj)
             rot[:3, 3] = point - rot[:3, :3] @ point
             down = rot @ state.tcp
             above = _translated(down, up * lift)
@@ -408,7 +434,7 @@ class _Helix:
         return best, room
 
 
-def _regrasp(section, state, axis, angle, step, gripper) -> list[Command]:
+def _regrasp(section, state, axis, angle, step, gripper, point) -> list[Command]:
     """Open, withdraw the fingers off the part, turn the wrist back by ``angle``
     about the axis, come back and close."""
     state.carried = False
@@ -419,7 +445,7 @@ def _regrasp(section, state, axis, angle, step, gripper) -> list[Command]:
     out.append(_emit(section, "depart", state, direction=up, distance=lift))
     back = np.eye(4)
     back[:3, :3] = matrix_about_axis(axis, angle)
-    point = state.obj[:3, 3]  # about the thread axis through the part
+    point = np.asarray(point, float)  # on the thread's axis
     back[:3, 3] = point - back[:3, :3] @ point
     state.tcp = back @ state.tcp
     out.append(_emit(section, "rotate", state, centre=point.copy()))

@@ -97,6 +97,28 @@ def _mark(out, points, triangles, pi, ti, tol):
         out[p[d <= tol]] = True
 
 
+#: A triangle longer than this (mm) is sampled inside too, in cells about this long.
+_CELL_MM = 10.0
+#: At most this many cells along a triangle's edge.
+_MAX_CELLS = 8
+
+
+def _samples(triangles) -> np.ndarray:
+    """The triangles' vertices, and points inside the long ones: two faces that
+    overlap crosswise (a lid on a box's top) have no vertex on each other."""
+    pts = [triangles.reshape(-1, 3)]
+    edge = np.linalg.norm(triangles - np.roll(triangles, 1, axis=1), axis=2).max(axis=1)
+    for n in range(2, _MAX_CELLS + 1):
+        pick = triangles[np.clip(np.ceil(edge / _CELL_MM), 1, _MAX_CELLS) == n]
+        if len(pick):
+            i, j = np.meshgrid(np.arange(n + 1), np.arange(n + 1))
+            keep = (i + j) <= n
+            u, v = i[keep] / n, j[keep] / n
+            pts.append((pick[:, None, 0] + u[None, :, None] * (pick[:, None, 1] - pick[:, None, 0])
+                        + v[None, :, None] * (pick[:, None, 2] - pick[:, None, 0])).reshape(-1, 3))
+    return np.unique(np.vstack(pts), axis=0)
+
+
 def _facet_normals(triangles, points):
     """The normals of the triangles nearest ``points`` (a surface with no equation)."""
     n = np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
@@ -149,7 +171,7 @@ def contact_points(report) -> tuple[np.ndarray, np.ndarray]:
     for c in report.contacts:
         mt = part.surface_triangles(c.manipulated_surface.index)
         et = world.objects[c.environment].surface_triangles(c.environment_surface.index)
-        mv, ev = np.unique(mt.reshape(-1, 3), axis=0), np.unique(et.reshape(-1, 3), axis=0)
+        mv, ev = _samples(mt), _samples(et)
         p = np.vstack([mv[_on(mv, et, tol)], ev[_on(ev, mt, tol)]])
         if len(p) == 0:
             continue

@@ -92,3 +92,16 @@ def test_the_panda_turns_the_knob():
     assert result.success, result.failures
     assert result.models == ["turn-in-blind-hole"]
     assert result.position_error_mm <= 1.0 and result.angle_error_deg <= 1.0
+
+
+def test_a_lid_closed_on_its_hinge_swings_about_the_pin():
+    # the hinge misses the lid's origin, and lies across the hand's own axis:
+    # one swing of the arm, no wrist cycles
+    step = recognize(REV / "lid_open.yaml", REV / "lid_closed.yaml")
+    s = turn_slots(step, "turn-in-through-hole", [0, 1, 0])
+    np.testing.assert_allclose(s["TP"], [-49, 0, 43], atol=1e-6)
+    commands = program_ends_as_observed(step)
+    total, turns = screwed(commands)
+    assert len(turns) == 1 and total == pytest.approx(90.0)
+    np.testing.assert_allclose(turns[0].args["axis_point"], [-49, 0, 43], atol=1e-6)
+    assert not [c for c in commands if c.op == "rotate"]  # no regrasp

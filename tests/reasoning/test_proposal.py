@@ -188,7 +188,8 @@ def test_a_turn_in_place_gets_a_revolute_model(tmp_path):
     rev = SCENES.parent / "revolute"
     p = propose(rev / "knob_on_shaft.yaml", rev / "knob_turned.yaml", out=tmp_path / "kb")
     assert (p.model["family"], p.model["from"], p.model["to"]) == ("revolute", "3d-h", "3d-h")
-    assert p.macro["steps"] == [{"command": "screw", "axis": "TA", "pitch": "PI", "turns": "TN", "hand": "HD"}]
+    assert p.macro["steps"] == [{"command": "screw", "axis": "TA", "pitch": "PI", "turns": "TN", "hand": "HD",
+                                 "about": "TP"}]
     step = recognize(rev / "knob_on_shaft.yaml", rev / "knob_turned.yaml",
                      kb=load_kb([tmp_path / "kb"], use_cache=False))
     assert step.models == [p.id] and step.decision.rule == "in-place"  # above the shipped turn-in-blind-hole
