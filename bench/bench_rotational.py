@@ -14,17 +14,17 @@ Run: .venv/bin/python bench/bench_rotational.py
 
 from __future__ import annotations
 
-import statistics
 import sys
 import tempfile
-import time
-import tracemalloc
 from pathlib import Path
 
 import yaml
 
 from apo_kb import contacts, load_kb, load_scene
 from apo_kb.world.contact_points import rotational_freedom
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))   # the benches' own modules
+from bench_scaling import cpu, traced_peak_mb  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -51,15 +51,6 @@ def _nut_up(tmp: Path) -> Path:
     return path
 
 
-def _median_cpu(fn, repeat=3):
-    times, out = [], None
-    for _ in range(repeat):
-        t = time.process_time()
-        out = fn()
-        times.append(time.process_time() - t)
-    return statistics.median(times), out
-
-
 def main(repeat: int = 3) -> int:
     kb = load_kb()
     with tempfile.TemporaryDirectory() as d:
@@ -75,12 +66,9 @@ def main(repeat: int = 3) -> int:
         for name, path in cases:
             worlds = [load_scene(path, kb=kb) for _ in range(repeat)]
             it = iter(worlds)
-            ref, report = _median_cpu(lambda: contacts(next(it), kb=kb), repeat)
-            cost, (freedom, rel) = _median_cpu(lambda: rotational_freedom(report, kb), repeat)
-            tracemalloc.start()
-            rotational_freedom(report, kb)
-            peak = tracemalloc.get_traced_memory()[1] / 2**20
-            tracemalloc.stop()
+            ref, report = cpu(lambda: contacts(next(it), kb=kb), repeat)
+            cost, (freedom, rel) = cpu(lambda: rotational_freedom(report, kb), repeat)
+            peak = traced_peak_mb(lambda: rotational_freedom(report, kb))
             print(f"| {name} | {report.relation.name} | {rel.id if rel else '-'} | {ref:.3f} | {cost:.3f} | "
                   f"{cost / max(ref, 1e-9):.2f} | {peak:.0f} |")
     return 0

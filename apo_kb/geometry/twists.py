@@ -179,12 +179,13 @@ def twist_freedom(points, normals, reference=None, eps: float = TWIST_EPS) -> Tw
     """
     p = np.asarray(points, float).reshape(-1, 3)
     n = np.asarray(normals, float).reshape(-1, 3)
-    o = p.mean(axis=0) if reference is None and len(p) else np.asarray(reference if reference is not None
-                                                                        else np.zeros(3), float)
+    if reference is not None:
+        o = np.asarray(reference, float)
+    else:
+        o = p.mean(axis=0) if len(p) else np.zeros(3)
     length = max(float(np.linalg.norm(p - o, axis=1).max()) if len(p) else 1.0, 1e-9)
     a = np.hstack([n, np.cross(p - o, n) / length])
-    margin = eps
-    free = _free_basis(a, margin)
+    free = _free_basis(a, eps)
     w = free[:, 3:] / length
     rotations = _rank(w)
     translations = len(free) - rotations
@@ -198,7 +199,7 @@ def twist_freedom(points, normals, reference=None, eps: float = TWIST_EPS) -> Tw
         elif rotations == 3 and translations == 0:  # with a free translation the point moves along it
             centre = _common_point(rot, o, length)
     # the cone's linear span: the twists its implicit equalities allow both ways
-    span = _free_basis(a[_implicit(a, margin)], margin) if len(a) else np.eye(6)
+    span = _free_basis(a[_implicit(a, eps)], eps) if len(a) else np.eye(6)
     cone = len(span)
     tips = max(0, _rank(span[:, 3:]) - rotations)
     return TwistFreedom(free, rotations, translations, axis, point, pitch, centre, cone, tips, o, length)
@@ -215,14 +216,14 @@ def _translation_basis(free: np.ndarray) -> np.ndarray:
     t = coeffs @ free[:, :3]
     if len(t) == 0:
         return np.zeros((0, 3))
-    u, s2, vt2 = np.linalg.svd(t, full_matrices=False)
+    _, s2, vt2 = np.linalg.svd(t, full_matrices=False)
     return vt2[s2 > RANK_EPS]
 
 
 def _rotation_part(free: np.ndarray, trans: np.ndarray) -> np.ndarray:
     """The twists of span(free) orthogonal to its pure translations, with w != 0."""
-    q = np.vstack([np.hstack([trans, np.zeros((len(trans), 3))]), np.zeros((0, 6))])
-    rest = free - (free @ q.T) @ q if len(q) else free.copy()
+    q = np.hstack([trans, np.zeros((len(trans), 3))])
+    rest = free - (free @ q.T) @ q
     _, s, vt = np.linalg.svd(rest, full_matrices=False)
     return vt[s > RANK_EPS]
 

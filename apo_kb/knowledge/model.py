@@ -18,6 +18,7 @@ __all__ = [
     "Where", "Slot", "TaskModel", "Primitive", "Macro", "CurvatureClass",
     "CurvatureRules", "Fit", "nominal_thread", "MatingEntry", "MatingTable", "MechanicalProperty", "Mate",
     "MateResult", "SkeletonSection", "TEXT_FIELDS", "Gripper", "StepSkeleton", "Vocabulary", "KnowledgeBase",
+    "condition_key",
 ]
 
 
@@ -72,6 +73,11 @@ class Slot:
         return d
 
 
+def condition_key(conditions) -> tuple:
+    """Invocation conditions (a list of dicts) in a comparable, order-free form."""
+    return tuple(sorted(tuple(sorted((k, str(v)) for k, v in c.items())) for c in conditions))
+
+
 @dataclass
 class TaskModel:
     """A relation transition, the motion macro that causes it, and its slots."""
@@ -106,7 +112,7 @@ class TaskModel:
 
     def condition_key(self) -> tuple:
         """The invocation conditions in a comparable, order-free form."""
-        return tuple(sorted(tuple(sorted((k, str(v)) for k, v in c.items())) for c in self.conditions))
+        return condition_key(self.conditions)
 
     def to_dict(self) -> dict:
         return {

@@ -15,6 +15,7 @@ import re
 from dataclasses import dataclass
 
 from ..errors import InputError, RecognitionError
+from ..knowledge.model import condition_key
 from ..world.contact_report import find_contacts
 from ..world.scene import manipulated_between
 from .in_place import in_place_turn
@@ -90,11 +91,6 @@ def _condition_groups(report) -> list[list[dict]]:
                 cond["contact"] = f"c{k}"
         groups.append(group)
     return groups
-
-
-def _condition_key(conditions) -> tuple:
-    """As :meth:`TaskModel.condition_key`."""
-    return tuple(sorted(tuple(sorted((k, str(v)) for k, v in c.items())) for c in conditions))
 
 
 def _family(report) -> str:
@@ -189,7 +185,7 @@ def _unique_id(kb, base: str) -> str:
 
 
 def _check_new(kb, model) -> None:
-    key = _condition_key(model["conditions"])
+    key = condition_key(model["conditions"])
     for m in kb.models.values():
         if (m.from_, m.to, m.priority, m.family) == (model["from"], model["to"], model["priority"],
                                                      model["family"]) and m.condition_key() == key:

@@ -121,10 +121,11 @@ def _samples(triangles) -> np.ndarray:
 
 def _facet_normals(triangles, points):
     """The normals of the triangles nearest ``points`` (a surface with no equation)."""
+    from scipy.spatial import cKDTree  # heavy: only a rotational analysis pays for it
+
     n = np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
     n /= np.maximum(np.linalg.norm(n, axis=1), 1e-12)[:, None]
-    centres = triangles.mean(axis=1)
-    nearest = np.argmin(((points[:, None, :] - centres[None, :, :]) ** 2).sum(axis=2), axis=1)
+    _, nearest = cKDTree(triangles.mean(axis=1)).query(points)  # not a points x triangles matrix
     return n[nearest]
 
 
