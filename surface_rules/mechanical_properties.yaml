@@ -57,6 +57,11 @@ standard_threads:
   - [56, 5.5]
   - [60, 5.5]
   - [64, 6.0]
+# ISO 54 modules, mm (series 1 and 2). A gear measured from a part's teeth
+# takes the one nearest its tip diameter's module, within 2 percent.
+standard_modules: [0.5, 0.55, 0.6, 0.7, 0.75, 0.8, 0.9, 1, 1.125, 1.25, 1.375, 1.5, 1.75, 2,
+                   2.25, 2.5, 2.75, 3, 3.5, 4, 4.5, 5, 5.5, 6, 7, 8, 9, 10, 11, 12, 14, 16,
+                   18, 20, 22, 25, 28, 32, 36, 40, 45, 50]
 properties:
   - id: bolt
     description: an external thread on a bolt's shank or a stud
@@ -97,8 +102,14 @@ properties:
       - {name: width, type: length, required: true, description: width of the recess}
       - {name: undercut, type: length, required: true, description: depth of the catch}
   - id: gear
-    description: a spur gear's toothed rim
+    description: a spur gear's toothed rim, as its pitch cylinder
     surface_classes: [PC, NC]
+    # Teeth recovered from a mesh (docs/cad.md) are a gear without a word in
+    # the scene: the module from the tips, the count from the teeth.
+    measured:
+      from: gear
+      when: {external: true}
+      parameters: {module: module, teeth: teeth}
     parameters:
       - {name: module, type: length, required: true, description: pitch diameter over tooth count}
       - {name: teeth, type: count, required: true, description: number of teeth}
@@ -117,8 +128,16 @@ mates:
     equal:
       - {parameter: width, relative_tolerance: 0.05}
   - id: gear-mesh
-    description: two gears mesh when module and pressure angle agree
+    description: >-
+      two spur gears mesh when module and pressure angle agree and their axes
+      lie parallel at the centre distance, half the module times both counts
+      (half a percent more or less: a centre distance a tenth of a module wide
+      gives the backlash of ordinary gear boxes)
     between: [gear, gear]
     equal:
       - {parameter: module, relative_tolerance: 0.001}
       - {parameter: pressure_angle, relative_tolerance: 0.001}
+    axes:
+      parallel_deg: 0.5
+      distance: a_module * (a_teeth + b_teeth) / 2
+      relative_tolerance: 0.005

@@ -59,6 +59,18 @@ primitives:
       - {name: turns, type: scalar, description: "number of turns"}
       - {name: hand, type: scalar, description: "+1 right-hand thread, -1 left-hand"}
       - {name: about, type: vector, description: "a point of the axis (a thread's, a hinge's)"}
+  - id: mesh
+    description: >-
+      press the part along a direction toward a position; where its teeth stand
+      on the other gear's, turn it about the axis through `about` along that
+      direction, a little each way up to half a tooth (`turns` is one tooth's
+      turn), until they drop into the gaps; then on to the position
+    text: "MESHS (1, ({tcp}), ({tcp_rpy}), ({direction}), ({about}), {turns}, {stop_force_n})"
+    arguments:
+      - {name: to, type: vector, description: target position}
+      - {name: along, type: vector, description: "direction of travel: the gear's axis, into the mesh"}
+      - {name: about, type: vector, description: "a point of the gear's axis"}
+      - {name: turns, type: scalar, description: "one tooth's turn, 1 / teeth: the search goes half of it each way"}
 macros:
   - id: move
     description: translate the object from its start to its end configuration
@@ -98,6 +110,15 @@ macros:
       - {command: rotate, orientation: NS}
       - {command: move-to-contact, to: ST, along: -AN}
       - {command: screw, axis: -AN, pitch: PI, turns: TN, hand: HD, about: ST}
+  - id: slide-to-mesh
+    description: >-
+      align the gear with its shaft at its observed turn, slide it down until its
+      teeth meet the other gear's, turn it to mesh as it is pressed on, and on home
+    parameters: [NP, NR, AN, AP, ST, TP, TS]
+    steps:
+      - {command: move, to: AP}
+      - {command: rotate, orientation: NR}
+      - {command: mesh, to: NP, along: -AN, about: TP, turns: TS}
   - id: turn-about-axis
     description: >-
       turn the grasped part in place about the axis its contacts leave free,

@@ -1,4 +1,6 @@
-# Mechanical task models (000 section 3.3): a bolt (PC surface with a bolt
+# Mechanical task models (000 section 3.3): a gear slid onto its shaft into
+# mesh with another (the pitch cylinders touch and the gear-mesh mate holds:
+# one module, the centre distance); a bolt (PC surface with a bolt
 # property) into a nut or threaded hole (NC surface with a nut property) of the
 # same thread. Retrieval: (1) 3d-e or 3d-h from the contact normals, (2) a PC-NC
 # pair of equal curvature, (3) bolt and nut properties that mate, (2) and (3) on
@@ -75,3 +77,37 @@ models:
       - {test: equal-curvature, contact: thread}
       - {test: mechanical-mate, mate: bolt-nut, contact: thread}
     slots: *bolt_nut_slots
+
+  - id: s-to-h-gear-mesh
+    from: 3d-s
+    to: 3d-h
+    family: mechanical
+    macro: slide-to-mesh
+    priority: 20
+    description: >-
+      slide a gear down its shaft onto its seat, its teeth into another gear's
+      gaps: turned to mesh where the teeth meet
+    conditions:
+      - {test: surface-pair, manipulated: [PC], environment: [PC], contact: teeth}
+      - {test: mechanical-mate, mate: gear-mesh, contact: teeth}
+    slots:
+      - {symbol: NP, name: object-position, type: vector, observe: object-position,
+         meaning: "final position of the gear"}
+      - {symbol: NR, name: object-orientation, type: rotation, observe: object-orientation,
+         meaning: "final orientation of the gear: its teeth in the other gear's gaps"}
+      - {symbol: AN, name: approach-direction, type: vector, observe: insertion-axis,
+         meaning: "the shaft's axis, pointing out of the seat toward where the gear came from"}
+      - {symbol: AD, name: approach-distance, type: scalar, observe: approach-distance,
+         meaning: "how far the gear travels along AN from clear of the shaft to its place, plus the gripper clearance"}
+      - {symbol: AP, name: approach-position, type: vector, formula: NP + AD * AN,
+         meaning: "where the gear is aligned with the shaft"}
+      - {symbol: ME, name: mesh-engagement, type: scalar, observe: mesh-engagement,
+         meaning: "how far the teeth overlap along the axis in the final pose"}
+      - {symbol: ST, name: mesh-start, type: vector, formula: NP + ME * AN,
+         meaning: "where the teeth first meet: the mesh search starts there"}
+      - {symbol: TP, name: gear-axis-point, type: vector, observe: mesh-axis-point,
+         meaning: "a point of the gear's axis in the final pose"}
+      - {symbol: TS, name: tooth-turns, type: scalar, observe: mesh-tooth-turns,
+         meaning: "one tooth's turn of the gear, 1 / teeth"}
+      - {symbol: GP, name: grasp-position, type: vector, observe: grasp-position,
+         meaning: "grasp point of the chosen grasp, in the world frame"}

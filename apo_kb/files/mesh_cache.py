@@ -35,7 +35,8 @@ _VECTORS = ("normal", "point", "axis", "centre")
 
 #: The modules whose code makes an entry.
 _CODE = ("apo_kb.geometry.mesh_repair", "apo_kb.geometry.mesh_surfaces", "apo_kb.geometry.surface_fits",
-         "apo_kb.geometry.profiles", "apo_kb.geometry.threads", "apo_kb.geometry.shapes",
+         "apo_kb.geometry.profiles", "apo_kb.geometry.threads", "apo_kb.geometry.gears",
+         "apo_kb.geometry.shapes",
          "apo_kb.geometry.bodies", "apo_kb.files.mesh_cache")
 
 

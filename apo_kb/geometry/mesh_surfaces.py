@@ -9,7 +9,8 @@ along its surface of revolution: the axis from its normal lines, then bands of
 one profile slope (a cylinder, a cone, a plane across the axis, or one ring of
 a fillet), and runs of bands whose profile is one circle become a torus or a
 sphere. Regions swept by a helical motion, joined, are one thread: its axis,
-pitch, handedness and diameters measured from the helix. What fits nothing
+pitch, handedness and diameters measured from the helix. A spur gear's teeth
+are one rim: its pitch cylinder, module and tooth count. What fits nothing
 stays a set of planar facets. See ``docs/cad.md`` for how far each fit goes.
 """
 
@@ -26,6 +27,7 @@ from scipy.sparse.csgraph import connected_components
 from .bodies import GlobalSurface
 from .surface_fits import FitTolerance, Patch, fit_plane, fit_round, fit_screw_motion
 from .profiles import cut_profile
+from .gears import measure_gear
 from .threads import measure_thread
 
 __all__ = ["recover_surfaces", "SMOOTH_DEG", "BAND_DEG"]
@@ -83,6 +85,11 @@ def recover_surfaces(tm, name=None, rtol: float = 0.002):
         fit = replace(fit, name=f"{name}.thread" if name else "thread")
         surf_of_tri[faces] = len(surfaces)
         surfaces.append(fit)
+    gear = _gear(tm, surfaces)
+    if gear is not None:
+        faces, fit = gear
+        surf_of_tri[faces] = len(surfaces)
+        surfaces.append(replace(fit, name=f"{name}.gear" if name else "gear"))
     for f, n in zip(tm.facets, tm.facets_normal):
         f = f[surf_of_tri[f] < 0]
         if len(f):
@@ -197,6 +204,24 @@ def _threads(tm, swept, leftover, surf_of_tri, surfaces, tol, size):
                                                                     if k not in ("axis", "point")}},
                                          convex=thread["external"])))
     return out
+
+
+def _gear(tm, surfaces):
+    """A spur gear's toothed rim (:func:`~apo_kb.geometry.gears.measure_gear`
+    about the axes of the cylinders and cones found: a bore's, a hub's), kept
+    as its pitch cylinder carrying the measurement in ``params['gear']``:
+    (faces, surface), or None."""
+    axes = [(s.params["point"], s.params["axis"]) for s in surfaces if s.kind in ("cylinder", "cone")]
+    gear = measure_gear(tm, axes)
+    if gear is None:
+        return None
+    log.info("gear: module %.4g, %d teeth, tip diameter %.4g, root diameter %.4g", gear["module"],
+             gear["teeth"], gear["tip_diameter"], gear["root_diameter"])
+    params = {k: v for k, v in gear.items() if k not in ("axis", "point", "faces")}
+    return gear["faces"], GlobalSurface(0, "cylinder", {"point": gear["point"], "axis": gear["axis"],
+                                                        "radius": gear["pitch_diameter"] / 2.0,
+                                                        "height": gear["width"], "gear": params},
+                                        convex=True)
 
 
 def _within_band(tm, faces, motion, thread, tol):

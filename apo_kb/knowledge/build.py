@@ -10,10 +10,12 @@ from __future__ import annotations
 
 import logging
 
-from ..errors import KnowledgeError
-from .model import (CurvatureClass, CurvatureRules, Fit, Gripper, KnowledgeBase, Macro, Mate, MatingEntry,
+from ..errors import FormulaError, KnowledgeError
+from .formulas import parse_formula
+from .model import (CurvatureClass, CurvatureRules, Fit, Gripper, KnowledgeBase, Macro, MatingEntry,
                     MatingTable, MechanicalProperty, Primitive, SkeletonSection, Slot, StepSkeleton,
                     TaskModel, Where)
+from .mates import Mate, axis_symbols
 from .rotational import RotationalRelation, RotationalTaxonomy
 
 __all__ = ["build_kb"]
@@ -35,7 +37,25 @@ def build_kb(docs) -> tuple[KnowledgeBase, list[KnowledgeError]]:
     for doc in sorted(docs, key=lambda d: not getattr(d, "shipped", False)):
         kb.sources.append(doc.path)
         problems += _BUILDERS[doc.data["kind"]](kb, doc)
+    problems += _mate_distances(kb)
     return kb, problems
+
+
+def _mate_distances(kb) -> list[KnowledgeError]:
+    """Each mate's ``axes.distance`` checked over both properties' parameters,
+    once every file has given its properties."""
+    problems = []
+    for mate in kb.mates.values():
+        text = (mate.axes or {}).get("distance")
+        if text is None or any(p not in kb.properties for p in mate.between):
+            continue                          # an unknown property: check_mechanical says so
+        w = mate.axes_where or mate.where
+        try:
+            mate.distance = parse_formula(text, axis_symbols(*(kb.properties[p] for p in mate.between)),
+                                          w.file, w.line, w.column)
+        except FormulaError as exc:
+            problems.append(exc)
+    return problems
 
 
 def _located(doc, path, key: str) -> Where:
@@ -170,6 +190,8 @@ def _build_mechanical(kb, doc):
     if doc.data.get("standard_threads"):
         kb.standard_threads = tuple(sorted(set(kb.standard_threads) | {(float(d), float(p))
                                                                     for d, p in doc.data["standard_threads"]}))
+    if doc.data.get("standard_modules"):
+        kb.standard_modules = tuple(sorted(set(kb.standard_modules) | {float(m) for m in doc.data["standard_modules"]}))
     for i, p in enumerate(doc.data.get("properties", [])):
         path = ("properties", i)
         prop = MechanicalProperty(p["id"], tuple(p["surface_classes"]),
@@ -179,7 +201,8 @@ def _build_mechanical(kb, doc):
     for i, m in enumerate(doc.data.get("mates", [])):
         path = ("mates", i)
         mate = Mate(m["id"], tuple(m["between"]), [dict(e) for e in m["equal"]],
-                    m.get("description", ""), _where(doc, path))
+                    m.get("description", ""), _where(doc, path), m.get("axes"),
+                    axes_where=_located(doc, path + ("axes",), "distance") if "distance" in m.get("axes", {}) else None)
         problems += _add(kb, kb.mates, mate.id, mate, doc, path + ("id",), "mate")
     return problems
 

@@ -16,8 +16,8 @@ from .tree import ProcedureTree
 
 __all__ = [
     "Where", "Slot", "TaskModel", "Primitive", "Macro", "CurvatureClass",
-    "CurvatureRules", "Fit", "nominal_thread", "MatingEntry", "MatingTable", "MechanicalProperty", "Mate",
-    "MateResult", "SkeletonSection", "TEXT_FIELDS", "Gripper", "StepSkeleton", "Vocabulary", "KnowledgeBase",
+    "CurvatureRules", "Fit", "nominal_module", "nominal_thread", "MatingEntry", "MatingTable", "MechanicalProperty",
+    "SkeletonSection", "TEXT_FIELDS", "Gripper", "StepSkeleton", "Vocabulary", "KnowledgeBase",
     "condition_key",
 ]
 
@@ -322,6 +322,13 @@ class Fit:
         return 0.0 <= gap <= self.radial_clearance / mm_per_unit
 
 
+def nominal_module(measured: float, standard, mm: float = 1.0) -> float:
+    """The standard module (``standard``: mm) nearest ``measured`` when within
+    2 percent of it, else the measured module; lengths in the scene's unit."""
+    near = [m / mm for m in standard if abs(m / mm - measured) <= 0.02 * m / mm]
+    return min(near, key=lambda m: abs(m - measured)) if near else measured
+
+
 def nominal_thread(measured_diameter: float, pitch: float, standard, mm: float = 1.0) -> float:
     """The nominal diameter of the standard thread (``standard``: (diameter,
     pitch) pairs in mm) of ``pitch`` (within 1 percent) nearest
@@ -361,72 +368,6 @@ class MechanicalProperty:
         return {name: values[src] for name, src in m["parameters"].items() if values.get(src) is not None}
 
 
-@dataclass(frozen=True)
-class MateResult:
-    """Whether two surfaces' mechanical properties mate by a rule, and why not."""
-
-    mate: str
-    holds: bool
-    why: str = ""
-
-    def to_dict(self) -> dict:
-        return {"id": self.mate, "ok": self.holds, **({"why": self.why} if self.why else {})}
-
-
-@dataclass
-class Mate:
-    """A mating rule of mechanical properties (a bolt and a nut of one pitch)."""
-
-    id: str
-    between: tuple[str, str]
-    equal: list[dict]
-    description: str = ""
-    where: Where | None = None
-
-    def disagreements(self, x: dict, y: dict) -> list[str]:
-        """Why two properties' parameters do not mate (empty: they do).
-
-        ``x`` is the manipulated surface's parameters, ``y`` the environment's;
-        each parameter the rule names must agree (choices exactly, numbers
-        within the relative tolerance)."""
-        why = []
-        for eq in self.equal:
-            name = eq["parameter"]
-            u, v = x.get(name), y.get(name)
-            if isinstance(u, str) or isinstance(v, str):
-                if u != v:
-                    why.append(f"{name} {u} vs {v}")
-                continue
-            if u is None or v is None:
-                why.append(f"{name} missing")
-                continue
-            if abs(u - v) > eq.get("relative_tolerance", 0.0) * max(abs(u), abs(v)):
-                why.append(f"{name} {u:g} vs {v:g}")
-        return why
-
-    def verdict(self, manipulated: dict, environment: dict) -> MateResult | None:
-        """The rule on one contact, from both surfaces' properties (id ->
-        parameters); None when neither surface carries a property of the rule.
-
-        One side carrying half of the rule (a bolt in an unthreaded hole) fails,
-        and says so."""
-        a, b = self.between
-        if a in manipulated and b in environment:
-            why = self.disagreements(manipulated[a], environment[b])
-        elif b in manipulated and a in environment:
-            why = self.disagreements(manipulated[b], environment[a])
-        else:
-            for side, mine, other in (("manipulated", manipulated, environment),
-                                      ("environment", environment, manipulated)):
-                for have, want in ((a, b), (b, a)):
-                    if have in mine and want not in other:
-                        where = "environment" if side == "manipulated" else "manipulated"
-                        return MateResult(self.id, False, f"the {side} surface is a {have} but the "
-                                                          f"{where} surface has no {want} property")
-            return None
-        return MateResult(self.id, not why, "; ".join(why))
-
-
 @dataclass(eq=False)
 class KnowledgeBase:
     """Everything the engine knows, loaded from YAML.
@@ -446,6 +387,8 @@ class KnowledgeBase:
     standard_threads : tuple of (float, float)
         (nominal diameter, pitch) in mm of the standard threads
         (``standard_threads`` of the mechanical properties).
+    standard_modules : tuple of float
+        Standard gear modules in mm (``standard_modules``).
     sources : list of str
         The files it was loaded from.
     """
@@ -457,9 +400,10 @@ class KnowledgeBase:
     mating: MatingTable | None = None
     rotational: object = None
     properties: dict[str, MechanicalProperty] = field(default_factory=dict)
-    mates: dict[str, Mate] = field(default_factory=dict)
+    mates: dict[str, "Mate"] = field(default_factory=dict)
     #: Standard threads, (nominal diameter, pitch) mm, that measured threads are named by.
     standard_threads: tuple = ()
+    standard_modules: tuple = ()
     skeleton: StepSkeleton | None = None
     grippers: dict[str, Gripper] = field(default_factory=dict)
     sources: list[str] = field(default_factory=list)

@@ -142,7 +142,7 @@ def _mating_rule(entry) -> Rule:
 
 def _mate_rule(mate) -> Rule:
     def fire(engine, fact):
-        result = mate.verdict(fact.manipulated, fact.environment)
+        result = mate.verdict(fact.manipulated, fact.environment, fact.geometry)
         if result is None:
             return
         engine.assert_fact(MateFact(mate.id, fact.contact, result.holds, result.why))

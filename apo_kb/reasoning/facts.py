@@ -45,11 +45,15 @@ class CurvatureEqual(NamedTuple):
 
 
 class SurfaceProperties(NamedTuple):
-    """The mechanical properties (id -> parameters) of both surfaces of a contact."""
+    """The mechanical properties (id -> parameters) of both surfaces of a
+    contact, and the surfaces' axes (``geometry``: a mapping of ``axis`` and
+    ``point`` each, in the world frame, empty for a plane) for the mates that
+    speak of axes."""
 
     contact: int
     manipulated: MappingProxyType
     environment: MappingProxyType
+    geometry: tuple = (MappingProxyType({}), MappingProxyType({}))
     predicate = "properties"
 
 
@@ -83,6 +87,15 @@ class MateFact(NamedTuple):
     predicate = "mate"
 
 
+def _axis_of(surface) -> MappingProxyType:
+    """A surface's axis and a point of it (tuples), or nothing."""
+    params = getattr(surface, "params", None) or {}
+    if params.get("axis") is None or params.get("point") is None:
+        return MappingProxyType({})
+    return MappingProxyType({"axis": tuple(float(x) for x in params["axis"]),
+                             "point": tuple(float(x) for x in params["point"])})
+
+
 def facts_from_report(report) -> list:
     """The observed facts of a step's end state (a ContactReport)."""
     out = []
@@ -92,7 +105,8 @@ def facts_from_report(report) -> list:
             out.append(CurvatureEqual(i))
         if c.properties["manipulated"] or c.properties["environment"]:
             out.append(SurfaceProperties(i, MappingProxyType(dict(c.properties["manipulated"])),
-                                         MappingProxyType(dict(c.properties["environment"]))))
+                                         MappingProxyType(dict(c.properties["environment"])),
+                                         tuple(_axis_of(s) for s in (c.manipulated_surface, c.environment_surface))))
     if report.contacts and report.relation.centre is not None:
         from .disassembly import withdraw  # heavy (numpy): a knowledge query loads the facts, not the geometry
 

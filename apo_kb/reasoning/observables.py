@@ -210,18 +210,27 @@ GRASP_OBSERVABLES = frozenset({"grasp-position", "grasp-approach", "start-grasp-
 # ------------------------------------------------------------------ threads and hands
 
 
-def _mated_thread(ctx):
+def _mated_thread(ctx, what: str = "thread", prop: str | None = None):
     # the contact the model's mechanical-mate condition bound comes first
     contacts = ctx.step.end.contacts
     bound = [v.contact for v in ctx.step.verdicts if v.model == ctx.model_id and v.holds
              and v.condition == "mechanical-mate" and v.contact is not None]
     order = bound + [i for i in range(len(contacts)) if i not in bound]
-    mates = [(contacts[i], m) for i in order for m in contacts[i].mates if m.holds]
+    mates = [(contacts[i], m) for i in order for m in contacts[i].mates if m.holds
+             and (prop is None or prop in contacts[i].properties["manipulated"])]
     if not mates:
-        raise RecognitionError(f"task model {ctx.model_id} needs a mated thread; no contact of "
+        raise RecognitionError(f"task model {ctx.model_id} needs a mated {what}; no contact of "
                                f"{ctx.step.manipulated} mates")
     c, _ = mates[0]
     return c, {**c.properties["environment"], **c.properties["manipulated"]}
+
+
+def _overlap(ctx, c) -> float:
+    """How far contact ``c``'s two surfaces overlap along AN in the final pose."""
+    out = ctx.approach  # AN: out of the mate, toward where the part came from
+    m = ctx.after.surface_triangles(c.manipulated_surface.index).reshape(-1, 3) @ out
+    e = ctx.step.after.objects[c.environment].surface_triangles(c.environment_surface.index).reshape(-1, 3) @ out
+    return max(0.0, float(e.max() - m.min()))
 
 
 @observable("thread-pitch", "scalar", "pitch of the mated bolt-nut thread")
@@ -241,11 +250,27 @@ def _thread_depth(ctx):
             "how far the part travels along the axis from first engagement (its thread's leading end at the "
             "mating thread's entry) to the final pose")
 def _thread_engagement(ctx):
-    c, _ = _mated_thread(ctx)
-    out = ctx.approach  # AN: out of the thread, toward where the part came from
-    m = ctx.after.surface_triangles(c.manipulated_surface.index).reshape(-1, 3) @ out
-    e = ctx.step.after.objects[c.environment].surface_triangles(c.environment_surface.index).reshape(-1, 3) @ out
-    return max(0.0, float(e.max() - m.min()))
+    return _overlap(ctx, _mated_thread(ctx)[0])
+
+
+@observable("mesh-engagement", "scalar",
+            "how far the part travels along the axis from where its teeth meet the mated gear's to the final pose")
+def _mesh_engagement(ctx):
+    return _overlap(ctx, _mated_thread(ctx, "gear", "gear")[0])
+
+
+@observable("mesh-tooth-turns", "scalar", "one tooth's turn of the part's mated gear, 1 / its teeth")
+def _mesh_tooth_turns(ctx):
+    c, _ = _mated_thread(ctx, "gear", "gear")
+    return 1.0 / float(c.properties["manipulated"]["gear"]["teeth"])
+
+
+@observable("mesh-axis-point", "vector", "a point of the axis of the part's mated gear, after the step")
+def _mesh_axis_point(ctx):
+    import numpy as np
+
+    c, _ = _mated_thread(ctx, "gear", "gear")
+    return np.asarray(c.manipulated_surface.params["point"], float)
 
 
 @observable("thread-handedness", "scalar", "+1 for a right-hand thread, -1 for a left-hand one")

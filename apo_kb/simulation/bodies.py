@@ -14,12 +14,14 @@ and a knowledge query must not pay for them.
 from __future__ import annotations
 
 import logging
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import InputError
 from .piece_cache import cached_pieces, pieces_key
+from .gear_pieces import gear_rims, split_gear
 from .convex import TORUS_HULL_GAP_MM, _solid, bore_sectors, convex_pieces, feature_planes, shrunk_hull, surface_planes
 
 __all__ = ["BodyMap", "add_world", "simulated_mesh"]
@@ -111,6 +113,39 @@ def simulated_mesh(body) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(mesh.vert_properties, dtype=float)[:, :3], np.asarray(mesh.tri_verts, dtype=np.int64)
 
 
+def _true_bores(body, verts, tris):
+    """A tessellated part's plain bores opened to their fitted radius: a bore
+    tessellated to 0.1 mm has its chords that far inside its circle, and a
+    shaft's vertices, on the circle, met them at some turns of the part and not
+    at others (a gear with 0.05 mm of clearance on its shaft jammed 15 mm up it
+    when turned 3 degrees). Each bore's vertices are moved out along their
+    radius until its widest chord lies on the circle."""
+    if verts is not body.vertices:      # a thread was simulated: the bores are its own
+        return verts, tris
+    out = None
+    for srf in body.surfaces:
+        if srf.kind != "cylinder" or srf.convex or "thread" in srf.params:
+            continue
+        idx = np.unique(body.surface_triangles(srf.index))
+        axis, point = np.asarray(srf.params["axis"], float), np.asarray(srf.params["point"], float)
+        d = verts[idx] - point
+        radial = d - np.outer(d @ axis, axis)
+        rho = np.linalg.norm(radial, axis=1)
+        tri = body.surface_triangles(srf.index)
+        # the widest angle an edge of the bore spans about its axis
+        a, b = verts[tri] - point, verts[np.roll(tri, 1, axis=1)] - point
+        a -= (a @ axis)[..., None] * axis
+        b -= (b @ axis)[..., None] * axis
+        cos = np.einsum("ijk,ijk->ij", a, b) / np.maximum(np.linalg.norm(a, axis=2) * np.linalg.norm(b, axis=2), 1e-300)
+        half = 0.5 * float(np.arccos(np.clip(cos, -1.0, 1.0)).max())
+        if not 0.0 < half < math.pi / 8:
+            continue
+        out = verts.copy() if out is None else out
+        scale = srf.params["radius"] / math.cos(half) / np.maximum(rho, 1e-300)
+        out[idx] = point + (d @ axis)[:, None] * axis + radial * np.maximum(scale, 1.0)[:, None]
+    return (verts, tris) if out is None else (out, tris)
+
+
 def _frame_of(axis) -> np.ndarray:
     """A rotation (3, 3) taking +z to ``axis``."""
     from ..geometry.vectors import plane_basis_from_normal
@@ -195,6 +230,8 @@ def _movable(p, client, obj, cell, scale, colour, workdir):
     """A movable object's collision and visual shapes, centre of mass (body
     frame) and mass: its convex pieces, shrunk, from the cache when made before."""
     verts, tris = simulated_mesh(obj.body)
+    if len(surface_planes(verts, tris)) > TESSELLATED_PLANES:
+        verts, tris = _true_bores(obj.body, verts, tris)
     solid = _solid(verts, tris)
     volume = solid.volume()
     if volume <= 0:
@@ -213,11 +250,19 @@ def _movable(p, client, obj, cell, scale, colour, workdir):
     curved = sectors is not None or any(srf.kind == "torus" for srf in obj.body.surfaces)
     gap = TORUS_HULL_GAP_MM / 1000.0 / scale if curved else 0.0
 
-    def shrunk_pieces():
-        return [shrunk_hull(q - centre, clearance, surface) * scale
-                for q in convex_pieces(verts, tris, gap=gap, sectors=sectors, extra_planes=extra)]
+    rims = gear_rims(obj.body.surfaces)
+    split = split_gear(verts, tris, rims[0]) if len(rims) == 1 else None
 
-    key = pieces_key(verts, tris, extra, None if sectors is None else sectors.angles, [gap, clearance, scale])
+    def shrunk_pieces():
+        if split is not None:       # the hub cut as any bored part, each tooth its own piece
+            (hv, ht), teeth = split
+            pieces = convex_pieces(hv, ht, gap=gap, sectors=bore_sectors(obj.body.surfaces, hv)) + teeth
+        else:
+            pieces = convex_pieces(verts, tris, gap=gap, sectors=sectors, extra_planes=extra)
+        return [shrunk_hull(q - centre, clearance, surface) * scale for q in pieces]
+
+    key = pieces_key(verts, tris, extra, None if sectors is None else sectors.angles,
+                     [gap, clearance, scale, float(split is not None)])
     box = np.array([verts.min(axis=0) - centre, verts.max(axis=0) - centre]) * scale + [[-1e-9], [1e-9]]
     pieces = cached_pieces(key, box, shrunk_pieces)
     col = p.createCollisionShape(p.GEOM_MESH, fileName=_pieces_obj(pieces, workdir, obj.id),

@@ -27,7 +27,8 @@ _FORMAT = "pieces-1"
 
 
 #: The modules whose code makes an entry.
-_CODE = ("apo_kb.simulation.convex", "apo_kb.simulation.bodies", "apo_kb.simulation.piece_cache")
+_CODE = ("apo_kb.simulation.convex", "apo_kb.simulation.gear_pieces", "apo_kb.simulation.bodies",
+         "apo_kb.simulation.piece_cache")
 
 
 def pieces_key(*parts) -> str:

@@ -384,6 +384,7 @@ def _describe(env_id, ms, es, kind, normals, area, kb, crease: bool = False) -> 
     elif ms.kind not in ("plane", "facet") and es.kind not in ("plane", "facet"):
         mating["curvature_equal"] = False
     props = {"manipulated": ms.properties, "environment": es.properties}
-    mates = tuple(r for r in (mate.verdict(ms.properties, es.properties) for mate in kb.mates.values())
+    mates = tuple(r for r in (mate.verdict(ms.properties, es.properties, (ms.params, es.params))
+                              for mate in kb.mates.values())
                   if r is not None)
     return Contact(env_id, ms, es, kind, np.asarray(normals, float), area, classes, mating, props, mates)

@@ -18,7 +18,7 @@ from ..geometry.poses import transform_from_pose
 from ..geometry.surface_select import radii_of, surfaces_matching
 from ..geometry.bodies import Body
 from ..geometry.shapes import build_shape, estimate_triangles
-from ..knowledge.model import nominal_thread
+from ..knowledge.model import nominal_module, nominal_thread
 from ..tolerances import DEFAULT_MAX_TRIANGLES, ZERO_LENGTH, Tolerances, mm_per_unit
 from .scene import Grasp, SceneObject, World
 
@@ -222,23 +222,42 @@ def _grasp(doc, path, g) -> Grasp:
 
 def _attach_measured(body: Body, kb, mm: float = 1.0) -> None:
     """The properties that surfaces' measured geometry gives them (a thread
-    recovered from a mesh is a bolt or a nut: ``measured`` in the mechanical
-    properties); a feature of the scene, attached after, overrides them."""
+    recovered from a mesh is a bolt or a nut, a toothed rim a gear: ``measured``
+    in the mechanical properties); a feature of the scene, attached after,
+    overrides them."""
     for surf in body.surfaces:
-        thread = surf.params.get("thread")
-        if thread is None:
-            continue
-        # Named by its standard size: a bolt and a nut modelled with clearance
-        # measure a little under and over it; the surface takes its radius.
-        nominal = nominal_thread(thread["diameter"], thread["pitch"], kb.standard_threads, mm)
-        if nominal != thread["diameter"]:
-            thread = surf.params["thread"] = {**thread, "measured_diameter": thread["diameter"], "diameter": nominal}
+        for kind in MEASUREMENTS:
+            values = surf.params.get(kind)
+            if values is None:
+                continue
+            values = surf.params[kind] = _nominal(surf, kind, values, kb, mm)
+            for pid, prop in kb.properties.items():
+                found = prop.from_measurement(kind, values)
+                if found is not None and surf.curvature_class in prop.surface_classes:
+                    surf.properties[pid] = {**{n: q["default"] for n, q in prop.parameters.items()
+                                               if "default" in q}, **found}
+
+
+#: The measurements a recovered surface can carry (``params[kind]``).
+MEASUREMENTS = ("thread", "gear")
+
+
+def _nominal(surf, kind: str, values: dict, kb, mm: float) -> dict:
+    """A measurement named by its standard size: a bolt and a nut modelled with
+    clearance measure a little under and over their thread, a gear's tips are
+    cut to a few hundredths; the surface takes the standard radius."""
+    if kind == "thread":
+        nominal = nominal_thread(values["diameter"], values["pitch"], kb.standard_threads, mm)
+        if nominal != values["diameter"]:
             surf.params["radius"] = nominal / 2.0
-        for pid, prop in kb.properties.items():
-            values = prop.from_measurement("thread", thread)
-            if values is not None and surf.curvature_class in prop.surface_classes:
-                surf.properties[pid] = {**{n: q["default"] for n, q in prop.parameters.items()
-                                           if "default" in q}, **values}
+            return {**values, "measured_diameter": values["diameter"], "diameter": nominal}
+    elif kind == "gear":
+        module = nominal_module(values["module"], kb.standard_modules, mm)
+        if module != values["module"]:
+            surf.params["radius"] = module * values["teeth"] / 2.0
+            return {**values, "measured_module": values["module"], "module": module,
+                    "pitch_diameter": module * values["teeth"]}
+    return values
 
 
 def unknown_property_message(pid: str, kb) -> str:

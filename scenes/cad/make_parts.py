@@ -2,6 +2,7 @@
 
     pip install -e '.[cad]'           # build123d and bd_warehouse (OpenCASCADE)
     python scenes/cad/make_parts.py   # rewrites scenes/cad/parts/*.stl and *.step
+    python scenes/cad/make_parts.py gear_m2z16   # only the parts named
 
 Each part is written as STEP (the B-rep), as a fine and a coarse STL (chordal
 error 0.01 mm and 0.1 mm) and as a published-style OBJ: vertices split at every
@@ -24,6 +25,8 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
+#: The gear plate's shafts apart: the gears' centre distance and their backlash.
+GEAR_CENTRES = 40.1
 PARTS = HERE / "parts"
 
 
@@ -61,6 +64,16 @@ def parts():
                                 .filter_by(lambda e: e.radius < 7), 0.5)
     base = Pos(0, 0, 5) * Box(50, 50, 10) + Pos(0, 0, 30) * Cylinder(6.0, 40)
     out["shaft_12"] = chamfer(base.edges().filter_by(GeomType.CIRCLE).group_by(Axis.Z)[-1], 0.5)
+    # Its mate, module 2 with 16 teeth, and a plate with two 12 mm shafts the
+    # two gears' centre distance apart, 2 x (24 + 16) / 2 = 40 mm, and 0.1 mm
+    # more: that is the pair's backlash (2 x 0.1 x tan 20 = 0.07 mm).
+    pinion = SpurGear(module=2, tooth_count=16, pressure_angle=20, thickness=10, root_fillet=0.5)
+    pinion = Pos(0, 0, 5) * pinion - Pos(0, 0, 5) * Cylinder(6.05, 12)
+    out["gear_m2z16"] = chamfer(pinion.edges().filter_by(GeomType.CIRCLE).group_by(Axis.Z)[-1]
+                                .filter_by(lambda e: e.radius < 7), 0.5)
+    plate = (Pos(0, 0, 5) * Box(100, 36, 10) + Pos(-GEAR_CENTRES / 2, 0, 30) * Cylinder(6.0, 40)
+             + Pos(GEAR_CENTRES / 2, 0, 30) * Cylinder(6.0, 40))
+    out["gear_plate"] = chamfer(plate.edges().filter_by(GeomType.CIRCLE).group_by(Axis.Z)[-1], 0.5)
     return out
 
 
@@ -176,11 +189,16 @@ def assembly(solids) -> None:
     name_faces(path, {("block", "cylindrical", 0): "hole", ("dowel", "cylindrical", 0): "pin"})
 
 
-def main() -> int:
+def main(names=()) -> int:
+    """Write every part, or only those named (``make_parts.py gear_m2z16``)."""
     solids = parts()
     for name, solid in solids.items():
+        if names and name not in names:
+            continue
         write(name, solid)
         print(f"wrote {name}")
+    if names:
+        return 0
     assembly(solids)
     print("wrote dowel_block_assembly")
     for name in ("bolt_m8", "nut_m8", "peg_16", "plate_bore"):
@@ -189,4 +207,4 @@ def main() -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(sys.argv[1:]))
