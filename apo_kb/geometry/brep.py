@@ -4,7 +4,9 @@ A STEP file's planes, cylinders, cones, spheres and tori become global surfaces
 with their axes, radii and angles as the file gives them; faces of the same
 surface (a bore split at its seam) become one. B-spline faces go the mesh way
 (:func:`apo_kb.geometry.mesh_surfaces.recover_surfaces`): a thread's flanks are
-B-splines, and their helix is measured as for a mesh. A face the file names
+B-splines, and their helix is measured as for a mesh; a spur gear's rim is
+measured so too and takes the exact tips, roots and fillets between its
+flanks. A face the file names
 (``ADVANCED_FACE('bore', ...)``) names its surface, so a feature can refer to
 it. The triangles for contacts, pictures and simulation are the same B-rep's
 tessellation.
@@ -49,9 +51,12 @@ def surfaces_of_brep(brep, name=None):
     _, nearest = cKDTree(brep.vertices[brep.triangles].mean(axis=1)).query(tm.triangles_center)
     face = brep.face_of_triangle[nearest]
     recovered, rec_of_tri = recover_surfaces(tm, name)
+    # a gear's rim is one surface with its tips, roots and fillets, which the
+    # file has as cylinders of their own between the B-spline flanks
+    rim = np.isin(rec_of_tri, [k for k, s in enumerate(recovered) if "gear" in s.params])
     surfaces, surf_of_tri, keyed, named = [], -np.ones(len(f), dtype=int), {}, {}
     for k, spec in enumerate(brep.faces):
-        mine = np.flatnonzero(face == k)
+        mine = np.flatnonzero((face == k) & ~rim)
         if spec["kind"] == "other" or not len(mine):
             continue
         srf = _exact(spec, tm, mine)

@@ -6,14 +6,15 @@ that they lie parallel, and that they stand the distance apart which a formula
 of both properties' parameters gives (two gears mesh at ``m (z1 + z2) / 2``).
 The formula's symbols are the parameters prefixed ``a_`` (the surface carrying
 the first property of ``between``) and ``b_`` (the other).
+
+numpy and sympy are imported where a rule on axes is judged: the knowledge is
+loaded by command-line queries that must not pay for them.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-
-import numpy as np
 
 from .formulas import Formula
 from .model import Where
@@ -102,6 +103,8 @@ class Mate:
         surfaces' geometry (``axis`` (3,), ``point`` (3,)) in one frame."""
         if self.axes is None:
             return []
+        import numpy as np  # heavy: the knowledge is loaded by queries that must not pay for numpy
+
         if any(g.get("axis") is None or g.get("point") is None for g in (gx, gy)):
             return ["the surfaces have no axes"]
         a, b = np.asarray(gx["axis"], float), np.asarray(gy["axis"], float)

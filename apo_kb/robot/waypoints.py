@@ -19,7 +19,11 @@ import numpy as np
 
 from ..geometry.poses import matrix_from_rotvec
 
-__all__ = ["pose_from_json", "line", "arc", "helix", "open_turn", "pieces"]
+__all__ = ["pose_from_json", "line", "arc", "helix", "open_turn", "pieces", "MESH_SEARCH_STEPS"]
+
+#: A ``mesh`` command's search (docs/programs.md): the turns tried each way, a
+#: sixteenth of a tooth apart, so half a tooth at most.
+MESH_SEARCH_STEPS = 8
 
 
 def pose_from_json(p) -> np.ndarray:

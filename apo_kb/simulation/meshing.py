@@ -18,14 +18,12 @@ import logging
 import numpy as np
 
 from ..geometry.poses import matrix_about_axis
-from ..robot.waypoints import arc, line
+from ..robot.waypoints import MESH_SEARCH_STEPS as SEARCH_STEPS, arc, line
 
-__all__ = ["press_to_mesh", "MeshFailure", "SEARCH_STEPS", "PRESS_STEP_MM", "BACK_OFF_MM"]
+__all__ = ["press_to_mesh", "MeshFailure", "PRESS_STEP_MM", "BACK_OFF_MM"]
 
 log = logging.getLogger("apo_kb.simulation")
 
-#: Turns tried each way, in sixteenths of a tooth: half a tooth at most.
-SEARCH_STEPS = 8
 #: Waypoint spacing of the press, mm.
 PRESS_STEP_MM = 0.25
 #: The press's share of the arm's speed: slow, as a guarded move's last millimetres.

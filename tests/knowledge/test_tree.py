@@ -45,7 +45,8 @@ def test_paths_include_specialised_models(tree):
     models = {a.model for p in tree.paths("s", "e") for a in p}
     assert "s-to-e-bolt-nut" in models
     direct_h = [p[0].model for p in tree.paths("3d-s", "3d-h") if len(p) == 1]
-    assert direct_h == ["s-to-h-at-once", "s-to-h-curved", "s-to-h-bolt-nut", "s-to-h-nut-on-bolt"]
+    assert direct_h == ["s-to-h-at-once", "s-to-h-curved", "s-to-h-bolt-nut", "s-to-h-gear-mesh",
+                        "s-to-h-nut-on-bolt"]
 
 
 def test_paths_are_simple_and_connected(tree):

@@ -101,3 +101,36 @@ def test_no_sectors_for_bores_on_two_axes():
     assert bore_sectors(plate.surfaces, plate.vertices) is None
     solid = apo_kb.build_shape({"box": {"size": [10, 10, 10]}})
     assert bore_sectors(solid.surfaces, solid.vertices) is None
+
+
+def test_a_measured_gear_is_a_hub_and_one_piece_a_tooth_with_its_gaps_open():
+    """The bore sectors' hulls bridged the gaps between the teeth: no other gear's
+    teeth could enter them. Cut at its teeth's feet, each tooth is its own hull."""
+    from scipy.spatial import Delaunay
+
+    from apo_kb.simulation.bodies import _true_bores
+    from apo_kb.simulation.gear_pieces import gear_rims, split_gear
+
+    body = apo_kb.load_scene(ROOT / "scenes/cad/gear_waiting.yaml").objects["gear"].body
+    (rim,) = gear_rims(body.surfaces)
+    v, t = _true_bores(body, *simulated_mesh(body))
+    (hv, ht), teeth = split_gear(v, t, rim)
+    assert len(teeth) == 24
+    hub = convex_pieces(hv, ht, sectors=bore_sectors(body.surfaces, hv), gap=TORUS_HULL_GAP_MM)
+    pieces = [Delaunay(q) for q in hub + teeth]
+
+    def inside(points):
+        return np.any([p.find_simplex(points) >= 0 for p in pieces], axis=0)
+
+    # the teeth's and the gaps' middles on the pitch circle (r 24), halfway up the rim
+    def ring(a, r):
+        return np.stack([r * np.cos(a), r * np.sin(a), np.full_like(a, 5.0)], axis=1)
+
+    found = np.sort(np.mod([np.arctan2(q[:, 1].mean(), q[:, 0].mean()) for q in teeth], 2 * np.pi))
+    assert np.allclose(np.diff(found), np.radians(15.0), atol=3e-3)   # one tooth each, in order
+    tooth = found[0] + np.radians(15.0) * np.arange(24)
+    assert inside(ring(tooth, 24.0)).all()
+    assert not inside(ring(tooth + np.radians(7.5), 24.0)).any()
+    # the hub reaches the root, and the shaft's 6 mm passes the opened bore
+    assert inside(ring(tooth + np.radians(7.5), 21.0)).all()
+    assert not inside(ring(np.linspace(0, 2 * np.pi, 360), 6.04)).any()

@@ -292,3 +292,30 @@ def test_the_simulated_hand_is_the_gripper_file():
     pad = 1.0   # pybullet's AABB of a link pads its box by 1 mm on every side
     assert sum(inner) == pytest.approx(grip.stroke - 2 * pad, abs=0.1)
     assert max(tips) == pytest.approx(grip.tip_depth + pad, abs=0.1)
+
+
+@pytest.mark.parametrize("off_deg", [0.0, 3.0])
+def test_a_gear_is_pressed_into_mesh_and_turned_to_mesh_where_its_teeth_meet(off_deg):
+    """The gear slid down its shaft into its pinion's gaps. With the program's turn
+    3 degrees off (an observation's error; the gaps are 0.2 degrees wider than a
+    tooth), the teeth land on the pinion's and the mesh search turns the gear
+    until they drop in: it ends where the observation says, to the backlash."""
+    from apo_kb.facade import _gripper, _kb, _program_of, _recognise_executed, _worlds
+    from apo_kb.geometry.poses import matrix_about_axis, matrix_from_rpy_deg, quaternion_from_matrix, rpy_deg_from_matrix
+    from apo_kb.simulation.loop import simulate_steps
+
+    kb = _kb(None)
+    grip = _gripper(kb, None)
+    worlds = _worlds(ROOT / "scenes/cad/gear_pair.demonstration.yaml", kb)
+    steps, program = _program_of(worlds, kb, grip)
+    commands = program["steps"][0]["commands"]
+    assert [c["command"] for c in commands if c["section"] == "s-to-h-gear-mesh"] == ["mesh"]
+    turn = matrix_about_axis([0, 0, 1], off_deg)
+    for c in commands[[c["command"] for c in commands].index("rotate"):]:   # from the turn to its final one
+        for key in ("tcp", "object"):
+            m = turn @ matrix_from_rpy_deg(c[key]["rpy_deg"])
+            c[key].update(rpy_deg=list(rpy_deg_from_matrix(m)), quaternion_wxyz=list(quaternion_from_matrix(m)))
+    (run,) = simulate_steps(worlds, steps, program, kb, apo_kb.load_cell(), grip, _recognise_executed(kb))
+    assert run.success, run.failures
+    assert run.relation == "3d-h" and run.models == ["s-to-h-gear-mesh"]
+    assert run.position_error_mm < 0.5 and run.angle_error_deg < 1.0

@@ -21,12 +21,14 @@ EXPECTED = {
     "peg_through_plate_published": ("peg", "3d-h", ["s-to-e", "e-to-h"]),
     "dowel_in_blind_hole": ("dowel", "3d-h", ["s-to-e", "e-to-h"]),
     "gear_on_shaft": ("gear", "3d-h", ["s-to-e", "e-to-h"]),
+    "gear_pair": ("gear", "3d-h", ["s-to-h-gear-mesh"]),
     # the same parts read from their STEP files
     "nut_m12_on_bolt_step": ("nut", "3d-h", ["s-to-h-nut-on-bolt"]),
     "nut_m8_on_bolt_step": ("nut", "3d-h", ["s-to-h-nut-on-bolt"]),
     "peg_through_plate_step": ("peg", "3d-h", ["s-to-e", "e-to-h"]),
     "dowel_in_blind_hole_step": ("dowel", "3d-h", ["s-to-e", "e-to-h"]),
     "gear_on_shaft_step": ("gear", "3d-h", ["s-to-e", "e-to-h"]),
+    "gear_pair_step": ("gear", "3d-h", ["s-to-h-gear-mesh"]),
 }
 
 

@@ -4,18 +4,21 @@ Poses become ``p[x, y, z, rx, ry, rz]`` in metres with an axis-angle rotation
 vector; straight lines ``movel``; rotations about a centre and screws become
 ``movel`` through waypoints every few degrees of the arc or helix; guarded moves
 a ``force_mode`` descent that stops on the contact force or the maximum travel;
+a press into a gear mesh ``apo_mesh``, which turns the tool a little each way
+where the teeth stand on each other (docs/programs.md, ``mesh``);
 the gripper and the second hand are functions the user binds to their drivers
 (``apo_grasp``, ``apo_release``, ``apo_hold``), defined at the top of the script.
 """
 
 from __future__ import annotations
 
+import math
 
 import numpy as np
 
 from ...geometry.poses import rotvec_from_matrix
 from ...tolerances import mm_per_unit
-from ..waypoints import arc, helix, pose_from_json
+from ..waypoints import MESH_SEARCH_STEPS, arc, helix, pose_from_json
 from .registry import exporter
 
 __all__ = ["to_urscript"]
@@ -53,6 +56,48 @@ def apo_guarded(direction, force, max_travel):
   stopl(1.0)
   end_force_mode()
 end
+# Pressed into a gear mesh: along the unit direction at low speed to target;
+# where the contact force reaches force (N) short of it (the teeth stand on the
+# other gear's), draw back 2 mm, turn the tool about the line through about
+# (m) along direction by step (rad) more, alternately each way, up to tries
+# steps each way, and press again.
+def apo_turned(t, about, direction, angle):
+  r = p[0, 0, 0, direction[0] * angle, direction[1] * angle, direction[2] * angle]
+  to = p[about[0], about[1], about[2], 0, 0, 0]
+  back = p[-about[0], -about[1], -about[2], 0, 0, 0]
+  return pose_trans(pose_trans(pose_trans(to, r), back), t)
+end
+def apo_mesh(target, direction, about, step, tries, force):
+  n = 0
+  turned = 0
+  while n <= 2 * tries:
+    j = floor((n + 1) / 2)
+    want = j * step
+    if n - 2 * floor(n / 2) == 0:
+      want = -j * step
+    end
+    if want != turned:
+      here = get_actual_tcp_pose()
+      drawn = p[here[0] - direction[0] * 0.002, here[1] - direction[1] * 0.002, here[2] - direction[2] * 0.002, here[3], here[4], here[5]]
+      movel(drawn, a=0.5, v=%(guard)s)
+      movel(apo_turned(drawn, about, direction, want - turned), a=0.5, v=%(guard)s)
+      turned = want
+    end
+    goal = apo_turned(target, about, direction, turned)
+    while norm(get_tcp_force()) < force:
+      if pose_dist(get_actual_tcp_pose(), goal) < 0.0002:
+        stopl(1.0)
+        movel(goal, a=0.5, v=%(guard)s)
+        return turned
+      end
+      speedl([direction[0] * %(guard)s, direction[1] * %(guard)s, direction[2] * %(guard)s, 0, 0, 0], 0.5, 0.008)
+    end
+    stopl(1.0)
+    n = n + 1
+  end
+  popup("apo_mesh: the teeth found no gap within half a tooth", error=True, blocking=True)
+  halt
+end
 """
 
 
@@ -86,6 +131,12 @@ def to_urscript(program: dict) -> str:
             elif op == "rotate" and tcp is not None:
                 for t in arc(tcp, np.asarray(c["centre"], float), end, ARC_STEP_DEG):
                     lines.append(f"  movel({_pose(t, k)}, a={ACCEL}, v={SPEED})")
+            elif op == "mesh" and end is not None:
+                d, a = c["direction"], [x * k for x in c["about"]]
+                steps = MESH_SEARCH_STEPS
+                lines.append(f"  apo_mesh({_pose(end, k)}, [{d[0]:.6f}, {d[1]:.6f}, {d[2]:.6f}], "
+                             f"[{a[0]:.6f}, {a[1]:.6f}, {a[2]:.6f}], {2 * math.pi * c['turns'] / (2 * steps):.6f}, "
+                             f"{steps}, {c['stop_force_n']:g})")
             elif op == "screw" and tcp is not None:
                 lines.append(f"  # screw {c['angle_deg']:g} deg, pitch {c['pitch']:g}, torque limit {c['torque_nm']:g} N m")
                 for t in helix(tcp, c, ARC_STEP_DEG):

@@ -48,3 +48,18 @@ def test_printed_without_out_and_unknown_exporters(capsys):
     assert "urscript" in EXPORTERS
     with pytest.raises(UnknownNameError, match="unknown exporter 'rapid'"):
         export("rapid", {})
+
+
+def test_a_mesh_becomes_a_search_bound_to_the_tooth(tmp_path):
+    """The gear's press into mesh: the TCP pose in metres, the press direction, a
+    point of the axis, a sixteenth of a tooth a try and half a tooth each way."""
+    doc, script = program(tmp_path, "cad/gear_pair.demonstration.yaml")
+    (mesh,) = [c for s in doc["steps"] for c in s["commands"] if c["command"] == "mesh"]
+    assert "def apo_mesh(target, direction, about, step, tries, force):" in script
+    (call,) = re.findall(r"  apo_mesh\(p\[([^\]]*)\], \[([^\]]*)\], \[([^\]]*)\], ([^,]*), (\d+), ([^)]*)\)", script)
+    np.testing.assert_allclose([float(x) for x in call[0].split(",")][:3], np.array(mesh["tcp"]["position"]) / 1000.0,
+                               atol=1e-6)
+    np.testing.assert_allclose([float(x) for x in call[1].split(",")], mesh["direction"], atol=1e-6)
+    np.testing.assert_allclose([float(x) for x in call[2].split(",")], np.array(mesh["about"]) / 1000.0, atol=1e-6)
+    assert float(call[3]) * int(call[4]) == pytest.approx(np.pi / 24, rel=1e-4)   # half a tooth of 24
+    assert float(call[5]) == mesh["stop_force_n"]

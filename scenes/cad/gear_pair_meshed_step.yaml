@@ -1,0 +1,48 @@
+kind: scene
+description: "the gear slid down the left shaft onto the plate, its teeth in the pinion's gaps: a bore on a shaft (3d-h) and a gear mesh (STEP)"
+units: {length: mm}
+manipulated: gear
+objects:
+- id: table
+  fixed: true
+  role: table
+  shape:
+    box:
+      size: [400, 400, 20]
+  pose:
+    position: [0, 0, -10]
+- id: part-table
+  fixed: true
+  role: part-table
+  shape:
+    box:
+      size: [200, 200, 20]
+  pose:
+    position: [300, 0, -10]
+- id: plate
+  fixed: true
+  shape:
+    step: {file: parts/gear_plate.step}
+    name: plate
+  pose:
+    position: [0, 0, 0]
+- id: pinion
+  fixed: true
+  shape:
+    step: {file: parts/gear_m2z16.step}
+    name: pinion
+  pose:
+    position: [20.05, 0, 10]
+- id: gear
+  shape:
+    step: {file: parts/gear_m2z24.step}
+    name: gear
+  pose:
+    position: [-20.05, 0, 10]
+    rpy: [0, 0, 7.5]
+  grasps:
+  - name: rim
+    position: [0, 0, 5]
+    approach: [0, 0, 1]
+    closing: [0, 1, 0]
+    opening: 60
