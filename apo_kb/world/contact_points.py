@@ -10,7 +10,9 @@ of the environment's surface for an area contact, and of whichever surface's
 normal is nearest the contact's own normals for a line or a point contact.
 A thread is a cylinder with a pitch (the two-level representation); where a
 bolt and a nut mate, its points get the normals of the thread's two flanks,
-so that the nut turns on it only as a screw.
+so that the nut turns on it only as a screw. Where two gears mesh, the contact
+is their pitch cylinders' line; its points are pitch points with the normals of
+the two tooth flanks that touch there.
 """
 
 from __future__ import annotations
@@ -163,6 +165,25 @@ def _flanks(surface, points, lead, hand):
     return np.vstack(out_p), np.vstack(out_n)
 
 
+def _tooth_flanks(c, points):
+    """Pitch points along the mesh's width, each twice, with the normals of the
+    two flanks that touch there (a gear's teeth push along the line of action,
+    the pressure angle off the line between the axes): the gear turns with the
+    other, and not against it, nor (the other fixed) at all."""
+    m, e = c.manipulated_surface.params, c.environment_surface.params
+    axis = np.asarray(e["axis"], float)
+    d = np.asarray(m["point"], float) - np.asarray(e["point"], float)
+    u = d - (d @ axis) * axis
+    u /= np.linalg.norm(u)
+    angle = np.radians(float(c.properties["environment"].get("gear", {}).get("pressure_angle", 20.0)))
+    along = (points - np.asarray(e["point"], float)) @ axis
+    pitch = np.asarray(e["point"], float) + e["radius"] * u
+    at = pitch + np.outer(np.linspace(along.min(), along.max(), 5), axis)
+    tangent = np.cross(axis, u)
+    flanks = [np.cos(angle) * u + side * np.sin(angle) * tangent for side in (1.0, -1.0)]
+    return np.vstack([at, at]), np.vstack([np.tile(n, (len(at), 1)) for n in flanks])
+
+
 def contact_points(report) -> tuple[np.ndarray, np.ndarray]:
     """Points (m, 3) and normals (m, 3), environment into the part, of every
     contact of a :class:`~apo_kb.world.contact_report.ContactReport`."""
@@ -189,6 +210,8 @@ def contact_points(report) -> tuple[np.ndarray, np.ndarray]:
         thread = _thread(c)
         if thread is not None:
             p, env = _flanks(c.environment_surface, p, *thread)
+        elif any(m.holds and m.mate == "gear-mesh" for m in c.mates):
+            p, env = _tooth_flanks(c, p)
         pts.append(p)
         nrm.append(env)
     if not pts:

@@ -84,3 +84,14 @@ def test_a_distance_formula_reads_both_properties_by_side():
     # the nut moved: the bolt (first of between) is still a_
     assert rule.verdict({"nut": nut}, {"bolt": bolt}, (_axis(2.0), _axis(0.0))).holds
     assert not rule.verdict({"nut": nut}, {"bolt": bolt}, (_axis(0.0), _axis(0.0))).holds
+
+
+def test_a_gear_in_mesh_with_a_fixed_pinion_cannot_turn():
+    """On its shaft alone the gear turns freely; its teeth in a fixed pinion's gaps,
+    the two flanks that touch on the line of action hold it both ways."""
+    from apo_kb.world.contact_points import rotational_freedom
+
+    _, alone = rotational_freedom(contacts(CAD / "gear_on_shaft.yaml"), KB)
+    freedom, meshed = rotational_freedom(contacts(CAD / "gear_pair_meshed.yaml"), KB)
+    assert (alone.id, meshed.id) == ("free-about-axis", "fixed")
+    assert freedom.cone_dim == 1          # it can only be lifted off
