@@ -11,7 +11,7 @@ by a revolute task model without detaching or carrying the part.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -52,13 +52,21 @@ class Turn:
                 "relation": self.relation}
 
 
+def _kept(contact, end) -> bool:
+    """Whether the end state has the same pair of surfaces in contact."""
+    key = (contact.environment, contact.environment_surface.index, contact.manipulated_surface.index)
+    return any((c.environment, c.environment_surface.index, c.manipulated_surface.index) == key
+               for c in end.contacts)
+
+
 def in_place_turn(before, after, start, end, kb) -> Turn | None:
     """The turn that takes the manipulated object from ``before`` to ``after``
     in place, or None when the step is not one.
 
     It is one when the object touches the same objects before and after, its
     start state leaves one rotation free both ways about an axis (through the
-    part, or beside it: a lid's hinge), and its pose after is its pose before
+    part, or beside it: a lid's hinge), or the contacts it keeps from start to
+    end do (a lid leaning on a stop turns away from it), and its pose after is its pose before
     turned about that axis (by more than the angular tolerance), advanced by
     the axis's pitch.
     """
@@ -67,7 +75,14 @@ def in_place_turn(before, after, start, end, kb) -> Turn | None:
         return None
     freedom, relation = rotational_freedom(start, kb)
     if freedom.rotations != 1 or freedom.point is None:
-        return None
+        # a stop it leaned on, a seat it closes on: a contact the turn leaves or
+        # meets bounds the turn; the contacts it keeps (a hinge's) give the axis
+        kept = [c for c in start.contacts if _kept(c, end)]
+        if not kept or len(kept) == len(start.contacts):
+            return None
+        freedom, relation = rotational_freedom(replace(start, contacts=tuple(kept)), kb)
+        if freedom.rotations != 1 or freedom.point is None:
+            return None
     tol = after.tolerances
     m = start.manipulated
     t0, t1 = before.objects[m].object2world, after.objects[m].object2world

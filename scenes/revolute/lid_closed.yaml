@@ -1,5 +1,5 @@
 kind: scene
-description: 'the lid closed on the box: turned 90 degrees down about its hinge pin'
+description: 'the lid closed on the box: turned 100 degrees down about its hinge pin'
 units: {length: mm}
 manipulated: lid
 objects:
@@ -18,6 +18,10 @@ objects:
         - {cylinder: {radius: 3, height: 70}, name: pin, pose: {position: [-49, 0, 23], rpy: [90, 0, 0]}}
         - {box: {size: [14, 5, 20]}, name: lug-left, pose: {position: [-47, 32.5, 20]}}
         - {box: {size: [14, 5, 20]}, name: lug-right, pose: {position: [-47, -32.5, 20]}}
+        # behind the hinge, a round bar between two posts that the open lid leans back on
+        - {box: {size: [6, 5, 89.479]}, name: post-left, pose: {position: [-65.319, 32.5, 24.7395]}}
+        - {box: {size: [6, 5, 89.479]}, name: post-right, pose: {position: [-65.319, -32.5, 24.7395]}}
+        - {cylinder: {radius: 3, height: 70}, name: stop, pose: {position: [-65.319, 0, 69.479], rpy: [90, 0, 0]}}
     pose: {position: [0, 0, 20]}
   - id: lid
     # a plate 100 x 54 x 8 (15 mm over the box's front, where it is held) with a

@@ -1,5 +1,5 @@
 kind: scene
-description: 'a box with its lid open, standing up on its hinge pin (3d-e, free to turn about the pin)'
+description: 'a box with its lid open on its hinge pin, leaning back 10 degrees past upright on a stop bar'
 units: {length: mm}
 manipulated: lid
 objects:
@@ -18,6 +18,10 @@ objects:
         - {cylinder: {radius: 3, height: 70}, name: pin, pose: {position: [-49, 0, 23], rpy: [90, 0, 0]}}
         - {box: {size: [14, 5, 20]}, name: lug-left, pose: {position: [-47, 32.5, 20]}}
         - {box: {size: [14, 5, 20]}, name: lug-right, pose: {position: [-47, -32.5, 20]}}
+        # behind the hinge, a round bar between two posts that the open lid leans back on
+        - {box: {size: [6, 5, 89.479]}, name: post-left, pose: {position: [-65.319, 32.5, 24.7395]}}
+        - {box: {size: [6, 5, 89.479]}, name: post-right, pose: {position: [-65.319, -32.5, 24.7395]}}
+        - {cylinder: {radius: 3, height: 70}, name: stop, pose: {position: [-65.319, 0, 69.479], rpy: [90, 0, 0]}}
     pose: {position: [0, 0, 20]}
   - id: lid
     # a plate 100 x 54 x 8 (15 mm over the box's front, where it is held) with a
@@ -28,6 +32,6 @@ objects:
             - {box: {size: [100, 54, 8]}, name: plate}
             - {cylinder: {radius: 6, height: 54}, name: knuckle, pose: {position: [-54, 0, -1], rpy: [90, 0, 0]}}
         - {cylinder: {radius: 3, height: 54.001}, name: bore, pose: {position: [-54, 0, -1], rpy: [90, 0, 0]}}
-    pose: {position: [-50, 0, 97], rpy: [0, -90, 0]}
+    pose: {position: [-59.3618093470264, 0, 96.0059704849923], rpy: [0, -100, 0]}
     grasps:
       - {name: front-end, position: [42, 0, 0], approach: [1, 0, 0], closing: [0, 1, 0], opening: 70}

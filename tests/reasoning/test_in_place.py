@@ -94,14 +94,33 @@ def test_the_panda_turns_the_knob():
     assert result.position_error_mm <= 1.0 and result.angle_error_deg <= 1.0
 
 
+def test_the_panda_closes_the_lid():
+    (result,) = apo_kb.simulate(apo_kb.load_demonstration(REV / "lid.demonstration.yaml"))
+    assert result.success, result.failures
+    assert result.models == ["turn-in-through-hole"]
+    assert result.position_error_mm <= 1.0 and result.angle_error_deg <= 1.0
+
+
+def test_a_stop_the_part_leans_on_does_not_hide_its_hinge():
+    """Of the open lid's contacts the closed one keeps its hinge, and leaves the
+    stop it leaned on: the hinge alone gives the turn's axis."""
+    from apo_kb.reasoning.in_place import _kept
+
+    start, end = apo_kb.contacts(REV / "lid_open.yaml"), apo_kb.contacts(REV / "lid_closed.yaml")
+    kept = [c.environment_surface.name for c in start.contacts if _kept(c, end)]
+    assert kept == ["pin"]
+
+
 def test_a_lid_closed_on_its_hinge_swings_about_the_pin():
     # the hinge misses the lid's origin, and lies across the hand's own axis:
-    # one swing of the arm, no wrist cycles
+    # one swing of the arm, no wrist cycles; the open lid leans on a stop, which
+    # bounds the turn one way: the hinge it keeps gives the axis
     step = recognize(REV / "lid_open.yaml", REV / "lid_closed.yaml")
     s = turn_slots(step, "turn-in-through-hole", [0, 1, 0])
     np.testing.assert_allclose(s["TP"], [-49, 0, 43], atol=1e-6)
+    assert s["TN"] == pytest.approx(100 / 360)
     commands = program_ends_as_observed(step)
     total, turns = screwed(commands)
-    assert len(turns) == 1 and total == pytest.approx(90.0)
+    assert len(turns) == 1 and total == pytest.approx(100.0)
     np.testing.assert_allclose(turns[0].args["axis_point"], [-49, 0, 43], atol=1e-6)
     assert not [c for c in commands if c.op == "rotate"]  # no regrasp
