@@ -147,19 +147,39 @@ def _free_basis(a: np.ndarray, margin: float) -> np.ndarray:
 
 
 def _implicit(a: np.ndarray, margin: float) -> np.ndarray:
-    """Which rows of ``A t >= 0`` hold with equality on the whole cone (boolean mask)."""
+    """Which rows of ``A t >= 0`` hold with equality on the whole cone (boolean mask).
+
+    One LP maximises the slacks ``s`` of the rows not yet known to open, over
+    the cone (``A t >= -margin``, ``|t| <= 1``): a row whose slack comes out
+    positive opens, and the LP runs again on the others until none does. One
+    LP alone is not enough: its optimum is a vertex, which can close a row that
+    another twist opens (a wedge in a groove, thinned to 24 points, kept one
+    of its 24 rows shut and read the cone as of dimension 5; it is 6).
+    """
     from scipy import sparse  # heavy: only a rotational analysis pays for it
     from scipy.optimize import linprog
 
     m = len(a)
-    # variables (t, s): maximise sum s subject to A t >= s - margin, 0 <= s <= 1, |t| <= 1;
-    # sparse, as the slacks' identity is m x m (a socket's thousands of points)
-    c = np.concatenate([np.zeros(6), -np.ones(m)])
-    a_ub = sparse.hstack([sparse.csr_matrix(-a), sparse.identity(m, format="csr")], format="csr")
-    res = linprog(c, A_ub=a_ub, b_ub=np.full(m, margin), bounds=[(-1, 1)] * 6 + [(0, 1)] * m, method="highs")
-    if res.status != 0:  # cannot happen for a feasible box; say every row is one
-        return np.ones(m, bool)
-    return res.x[6:] <= 4.0 * margin
+    shut = np.ones(m, bool)
+    cone = sparse.csr_matrix(-a)
+    while shut.any():
+        rows = np.flatnonzero(shut)
+        k = len(rows)
+        # variables (t, s): A_rows t >= s - margin for the undecided rows, A t >= -margin
+        # for all; sparse, as the slacks' identity is k x k (a socket's thousands of points)
+        pick = sparse.csr_matrix((np.ones(k), (np.arange(k), np.arange(k))), shape=(k, k))
+        a_ub = sparse.vstack([sparse.hstack([sparse.csr_matrix(-a[rows]), pick]),
+                              sparse.hstack([cone, sparse.csr_matrix((m, k))])], format="csr")
+        c = np.concatenate([np.zeros(6), -np.ones(k)])
+        res = linprog(c, A_ub=a_ub, b_ub=np.full(k + m, margin), bounds=[(-1, 1)] * 6 + [(0, 1)] * k,
+                      method="highs")
+        if res.status != 0:  # cannot happen for a feasible box; say every undecided row is one
+            break
+        opened = res.x[6:] > 4.0 * margin
+        if not opened.any():
+            break
+        shut[rows[opened]] = False
+    return shut
 
 
 def twist_freedom(points, normals, reference=None, eps: float = TWIST_EPS) -> TwistFreedom:

@@ -1,7 +1,9 @@
 """The cone of twists: what turns both ways, about which axis or point, and what
 only one way; invariant to the frame, the order and repeats of the points."""
 
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -133,3 +135,36 @@ def test_closest_points_on_triangles_are_no_farther_than_any_sample():
         a, b, c = tri[i]
         samples = a + np.outer(uu[keep], b - a) + np.outer(vv[keep], c - a)
         assert got[i] <= np.linalg.norm(samples - p[i], axis=1).min() + 1e-12
+
+
+PEER = json.loads((Path(__file__).resolve().parents[1] / "data" / "peer_cones.json").read_text())
+
+
+def _rank(m, tol=1e-6):
+    m = np.asarray(m, float)
+    return int(np.linalg.matrix_rank(m, tol=tol)) if m.size else 0
+
+
+def _projector(basis):
+    basis = np.asarray(basis, float).reshape(-1, 6)
+    if not len(basis):
+        return np.zeros((6, 6))
+    u, s, _ = np.linalg.svd(basis.T, full_matrices=False)
+    u = u[:, s > 1e-9]
+    return u @ u.T
+
+
+@pytest.mark.parametrize("case", PEER["cases"], ids=[c["case"] for c in PEER["cases"]])
+def test_the_cone_agrees_with_the_peers_on_its_contact_sets(case):
+    """Shipped scenes' contact points, thinned to 24 (bench/peer_cones/compare.py),
+    given to the peer (j-taka/PolyhedralConvexCones, Hirukawa's dual) and to
+    twist_freedom: the same twists free both ways, as many of them rotations, a
+    cone of the same dimension. The peer's answers are recorded; the wedge in its
+    groove is where a single LP read the cone one dimension short."""
+    f = twist_freedom(np.array(case["points"]), np.array(case["normals"]), reference=np.array(case["origin"]))
+    maintaining = np.asarray(case["peer_maintaining"], float).reshape(-1, 6)
+    detaching = np.asarray(case["peer_detaching"], float).reshape(-1, 6)
+    assert len(f.free) == _rank(maintaining)
+    assert np.abs(_projector(f.free) - _projector(maintaining)).max() < 1e-6
+    assert f.rotations == _rank(maintaining[:, 3:])
+    assert f.cone_dim == _rank(np.vstack([maintaining, detaching]))
