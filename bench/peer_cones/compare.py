@@ -132,9 +132,9 @@ def main(argv=None) -> int:
         cases.append((name, scene, rows, points, normals, origin))
         row_sets.append(rows)
         ours.append(twist_freedom(points, normals, reference=origin, eps=TWIST_EPS))
-    t = time.process_time()
+    t = time.perf_counter()
     answers = peer(args.peer, row_sets)
-    peer_cpu = time.process_time() - t
+    peer_wall = time.perf_counter() - t
     print(f"{'case':34s} {'rows':>4s}  {'free both ways':>14s}  {'rotations':>9s}  {'cone span':>9s}  "
           f"{'subspace gap':>12s}  agree")
     records, agree_all = [], True
@@ -148,7 +148,7 @@ def main(argv=None) -> int:
         records.append({"case": name, "scene": scene, "points": points.tolist(), "normals": normals.tolist(),
                         "origin": origin.tolist(), "rows": rows.tolist(), "peer_maintaining": m.tolist(),
                         "peer_detaching": d.tolist()})
-    print(f"(each pair: apo_kb, peer; the peer's CPU for all cases {peer_cpu:.2f} s in its own process)")
+    print(f"(each pair: apo_kb, peer; the peer took {peer_wall:.2f} s of wall time for all the cases)")
     if args.write:
         args.write.parent.mkdir(parents=True, exist_ok=True)
         args.write.write_text(json.dumps({"peer": "j-taka/PolyhedralConvexCones efe6aef", "points": args.points,
