@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import logging
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -34,6 +34,9 @@ PART_MARGIN_MM = 0.5
 #: mesh or STEP file's), cut into sectors about its bore first; scene shapes have
 #: tens to a couple of hundred.
 TESSELLATED_PLANES = 256
+#: A bore opened to its fitted radius lies within this factor of it: at most
+#: 1 / cos(22.5 deg) = 1.082, for the 8 facets a bore opened has at least.
+BORE_OPENING = 1.09
 #: How far past a modelled thread's extremes its band is cut or filled (mm).
 THREAD_SLACK_MM = 0.05
 
@@ -146,6 +149,17 @@ def _true_bores(body, verts, tris):
     return (verts, tris) if out is None else (out, tris)
 
 
+def _reaching(sectors, verts):
+    """``sectors`` with their radius (within which the triangles are the bore's)
+    reaching the opened bore's vertices on its axis's side."""
+    if sectors is None:
+        return None
+    w = verts - sectors.point
+    r = np.linalg.norm(w - np.outer(w @ sectors.axis, sectors.axis), axis=1)
+    near = r[r <= sectors.radius * BORE_OPENING]
+    return replace(sectors, radius=max(sectors.radius, float(near.max()) * (1 + 1e-9))) if len(near) else sectors
+
+
 def _frame_of(axis) -> np.ndarray:
     """A rotation (3, 3) taking +z to ``axis``."""
     from ..geometry.vectors import plane_basis_from_normal
@@ -230,8 +244,12 @@ def _movable(p, client, obj, cell, scale, colour, workdir):
     """A movable object's collision and visual shapes, centre of mass (body
     frame) and mass: its convex pieces, shrunk, from the cache when made before."""
     verts, tris = simulated_mesh(obj.body)
-    if len(surface_planes(verts, tris)) > TESSELLATED_PLANES:
+    tessellated = len(surface_planes(verts, tris)) > TESSELLATED_PLANES
+    # the sectors' edges are the bore's own vertices' angles, which opening it keeps
+    sectors = bore_sectors(obj.body.surfaces, verts) if tessellated else None
+    if tessellated:
         verts, tris = _true_bores(obj.body, verts, tris)
+        sectors = _reaching(sectors, verts)
     solid = _solid(verts, tris)
     volume = solid.volume()
     if volume <= 0:
@@ -243,7 +261,6 @@ def _movable(p, client, obj, cell, scale, colour, workdir):
     surface = surface_planes(verts - centre, tris)
     # a tessellated part's thousands of facet planes would cut it to the cap and
     # bridge its bore; cut about the bore first (a CAD M12 nut: 138 pieces, 0.5 s)
-    sectors = bore_sectors(obj.body.surfaces, verts) if len(surface) > TESSELLATED_PLANES else None
     extra = feature_planes(obj.body.surfaces, 2.0 * clearance, obj.body) if sectors is None else ()
     # a torus's sectors bridge its saddle side by hundredths of a millimetre, and
     # a tessellated part's its facets' small bends: a gap that small is convex
@@ -256,7 +273,7 @@ def _movable(p, client, obj, cell, scale, colour, workdir):
     def shrunk_pieces():
         if split is not None:       # the hub cut as any bored part, each tooth its own piece
             (hv, ht), teeth = split
-            pieces = convex_pieces(hv, ht, gap=gap, sectors=bore_sectors(obj.body.surfaces, hv)) + teeth
+            pieces = convex_pieces(hv, ht, gap=gap, sectors=sectors) + teeth
         else:
             pieces = convex_pieces(verts, tris, gap=gap, sectors=sectors, extra_planes=extra)
         return [shrunk_hull(q - centre, clearance, surface) * scale for q in pieces]

@@ -319,3 +319,56 @@ def test_a_gear_is_pressed_into_mesh_and_turned_to_mesh_where_its_teeth_meet(off
     assert run.success, run.failures
     assert run.relation == "3d-h" and run.models == ["s-to-h-gear-mesh"]
     assert run.position_error_mm < 0.5 and run.angle_error_deg < 1.0
+
+
+def test_a_gear_pair_drawn_elsewhere_is_meshed_in_simulation(tmp_path):
+    """Not the CAD set's gears: module 1.5, 30 and 18 teeth, drawn from the
+    involute's equations, on plain 8 mm pins (no chamfer) 0.05 mm inside their
+    bores; the gear turned to the pinion's gaps by the least overlap."""
+    import math
+
+    import manifold3d as mf
+    import trimesh
+
+    sys.path.insert(0, str(ROOT / "tests" / "geometry"))
+    from test_gears import involute_gear
+
+    m, z1, z2 = 1.5, 30, 18
+    a = m * (z1 + z2) / 2 + 0.08
+    gear, wheel = involute_gear(m, z1, width=8, bore=4.05), involute_gear(m, z2, width=8, bore=4.05)
+    gear.export(tmp_path / "gear.stl")
+    wheel.export(tmp_path / "wheel.stl")
+    plate = mf.Manifold.cube([90, 30, 6], True).translate([0, 0, 3])
+    for x in (-a / 2, a / 2):
+        plate = plate + mf.Manifold.cylinder(30, 4.0, 4.0, 64, False).translate([x, 0, 0])
+    mesh = plate.to_mesh()
+    trimesh.Trimesh(np.asarray(mesh.vert_properties)[:, :3], np.asarray(mesh.tri_verts)).export(tmp_path / "plate.stl")
+
+    def solid(tm, deg, x):
+        t = trimesh.transformations.rotation_matrix(math.radians(deg), [0, 0, 1])
+        t[:3, 3] = [x, 0, 6]
+        v = tm.vertices @ t[:3, :3].T + t[:3, 3]
+        return mf.Manifold(mf.Mesh64(np.ascontiguousarray(v), np.ascontiguousarray(tm.faces, dtype=np.uint64)))
+
+    fixed = solid(wheel, 0.0, a / 2)
+    free = [d for d in np.arange(0.0, 12.0, 0.05) if (fixed ^ solid(gear, d, -a / 2)).volume() == 0.0]
+    yaw = float(np.mean(free[:next((i for i in range(1, len(free)) if free[i] - free[i - 1] > 0.06), len(free))]))
+    scene = """kind: scene
+units: {{length: mm}}
+{manipulated}objects:
+- {{id: table, fixed: true, role: table, shape: {{box: {{size: [400, 400, 20]}}}}, pose: {{position: [0, 0, -10]}}}}
+- {{id: part-table, fixed: true, role: part-table, shape: {{box: {{size: [200, 200, 20]}}}}, pose: {{position: [300, 0, -10]}}}}
+- {{id: plate, fixed: true, shape: {{mesh: {{file: plate.stl}}}}}}
+- {{id: wheel, fixed: true, shape: {{mesh: {{file: wheel.stl}}}}, pose: {{position: [{b}, 0, 6]}}}}
+- id: gear
+  shape: {{mesh: {{file: gear.stl}}}}
+  pose: {{position: {at}, rpy: [0, 0, {yaw}]}}
+  grasps: [{{name: rim, position: [0, 0, 4], approach: [0, 0, 1], closing: [0, 1, 0], opening: 60}}]
+"""
+    (tmp_path / "before.yaml").write_text(scene.format(manipulated="", b=a / 2, at="[300, 0, 0]", yaw=0))
+    (tmp_path / "after.yaml").write_text(scene.format(manipulated="manipulated: gear\n", b=a / 2,
+                                                      at=f"[{-a / 2}, 0, 6]", yaw=yaw))
+    (run,) = apo_kb.simulate([tmp_path / "before.yaml", tmp_path / "after.yaml"])
+    assert run.success, run.failures
+    assert run.models == ["s-to-h-gear-mesh"]
+    assert run.position_error_mm < 0.5 and run.angle_error_deg < 1.0
