@@ -361,4 +361,8 @@ def _check_param(doc, path, pid, name, q, value):
         raise doc.error(f"{pid}.{name} must be a number; found {value!r}", path, cls=InputError)
     if q["type"] in ("length", "count") and value <= 0:
         raise doc.error(f"{pid}.{name} must be positive; found {value!r}", path, cls=InputError)
+    if q["type"] == "count":
+        if value != int(value):
+            raise doc.error(f"{pid}.{name} must be a whole number; found {value!r}", path, cls=InputError)
+        return int(value)
     return float(value)

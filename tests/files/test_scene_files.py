@@ -55,6 +55,9 @@ def test_mesh_file_scene(tmp_path):
     ("  - id: block\n    shape: {cylinder: {radius: 4, height: 20}, name: s}\n    pose: {position: [0, 0, 10]}\n"
      "    features: [{surface: q, properties: {bolt: {pitch: 1, diameter: 8, depth: 5}}}]\n",
      r"no surface named 'q'; named surfaces: s, s.bottom, s.top"),
+    ("  - id: block\n    shape: {cylinder: {radius: 24, height: 10}, name: s}\n    pose: {position: [0, 0, 5]}\n"
+     "    features: [{surface: s, properties: {gear: {module: 2, teeth: 24.5}}}]\n",
+     r"bad.yaml:8:\d+: gear.teeth must be a whole number; found 24.5"),
 ])
 def test_malformed_scenes_give_one_located_error(tmp_path, block, match):
     path = write(tmp_path, HEAD + block)
