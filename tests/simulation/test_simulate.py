@@ -372,3 +372,10 @@ units: {{length: mm}}
     assert run.success, run.failures
     assert run.models == ["s-to-h-gear-mesh"]
     assert run.position_error_mm < 0.5 and run.angle_error_deg < 1.0
+
+
+def test_the_panda_builds_the_gear_train():
+    results = apo_kb.simulate(ROOT / "scenes/cad/gear_train.demonstration.yaml")
+    assert [r.success for r in results] == [True, True], [r.failures for r in results]
+    assert results[1].models == ["s-to-h-gear-mesh"]
+    assert max(r.position_error_mm for r in results) < 0.5

@@ -95,3 +95,13 @@ def test_a_gear_in_mesh_with_a_fixed_pinion_cannot_turn():
     freedom, meshed = rotational_freedom(contacts(CAD / "gear_pair_meshed.yaml"), KB)
     assert (alone.id, meshed.id) == ("free-about-axis", "fixed")
     assert freedom.cone_dim == 1          # it can only be lifted off
+
+
+def test_a_gear_train_is_built_in_two_steps():
+    """The pinion slid onto its shaft (a plain fit, no mesh yet), then the gear
+    into mesh with it: the pinion, moved before, is the environment's gear."""
+    from apo_kb import recognize_sequence
+
+    first, second = recognize_sequence(CAD / "gear_train.demonstration.yaml")
+    assert (first.manipulated, first.models) == ("pinion", ["s-to-e", "e-to-h"])
+    assert (second.manipulated, second.models) == ("gear", ["s-to-h-gear-mesh"])
