@@ -87,10 +87,10 @@ models:
     description: >-
       slide a gear down its shaft onto its seat, its teeth into another gear's
       gaps: turned to mesh where the teeth meet
-    conditions:
+    conditions: &gear_mesh_conditions
       - {test: surface-pair, manipulated: [PC], environment: [PC], contact: teeth}
       - {test: mechanical-mate, mate: gear-mesh, contact: teeth}
-    slots:
+    slots: &gear_mesh_slots
       - {symbol: NP, name: object-position, type: vector, observe: object-position,
          meaning: "final position of the gear"}
       - {symbol: NR, name: object-orientation, type: rotation, observe: object-orientation,
@@ -111,3 +111,15 @@ models:
          meaning: "one tooth's turn of the gear, 1 / teeth"}
       - {symbol: GP, name: grasp-position, type: vector, observe: grasp-position,
          meaning: "grasp point of the chosen grasp, in the world frame"}
+
+  - id: s-to-e-gear-mesh
+    from: 3d-s
+    to: 3d-e
+    family: mechanical
+    macro: slide-to-mesh
+    priority: 20
+    description: >-
+      slide a gear along its shaft into mesh with another where nothing seats it
+      (a shaft through it, a gear held by its fit): turned to mesh where the teeth meet
+    conditions: *gear_mesh_conditions
+    slots: *gear_mesh_slots

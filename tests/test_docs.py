@@ -32,8 +32,8 @@ def test_steps_1_to_3(capsys):
     assert kb.mates["key-keyway"].between == ("key", "keyway")
     assert main(["transitions", "--kb", str(MY_KB), "--from", "3d-s", "--to", "3d-e"]) == 0
     out = capsys.readouterr().out
-    assert out.startswith("13 path(s) from 3d-s to 3d-e:")
-    assert "3. s-to-e-keyed [insert-into]" in out
+    assert out.startswith("14 path(s) from 3d-s to 3d-e:")
+    assert "4. s-to-e-keyed [insert-into]" in out
 
 
 def test_the_deliberate_mistake(tmp_path):
