@@ -90,11 +90,12 @@ properties:
       - {name: depth, type: length, required: true, description: threaded length of the hole or nut}
       - {name: hand, type: choice, choices: [right, left], default: right, description: thread handedness}
   - id: snap-hook
-    description: a cantilever hook that deflects and catches a recess
+    description: a cantilever hook that deflects and catches a recess (its catch face carries it)
     surface_classes: [PL, PC]
     parameters:
       - {name: width, type: length, required: true, description: width of the hook}
       - {name: undercut, type: length, required: true, description: depth of the catch}
+      - {name: force, type: number, default: 20.0, description: "the push (N) that bends the hook past its catch"}
   - id: snap-recess
     description: the recess or edge a snap hook catches
     surface_classes: [PL, NC]

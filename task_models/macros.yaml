@@ -71,6 +71,16 @@ primitives:
       - {name: along, type: vector, description: "direction of travel: the gear's axis, into the mesh"}
       - {name: about, type: vector, description: "a point of the gear's axis"}
       - {name: turns, type: scalar, description: "one tooth's turn, 1 / teeth: the search goes half of it each way"}
+  - id: snap
+    description: >-
+      press the part along a direction to a position through the force of its
+      hooks bending (it rises to a peak, then drops as they pass their
+      catches); reaching `limit` newtons before the position is a failure
+    text: "SNAPS (1, ({tcp}), ({tcp_rpy}), ({direction}), {limit})"
+    arguments:
+      - {name: to, type: vector, description: target position}
+      - {name: along, type: vector, description: direction of travel}
+      - {name: limit, type: scalar, description: "the most force (N) the press may reach"}
 macros:
   - id: move
     description: translate the object from its start to its end configuration
@@ -119,6 +129,17 @@ macros:
       - {command: move, to: AP}
       - {command: rotate, orientation: NR}
       - {command: mesh, to: NP, along: -AN, about: TP, turns: TS}
+  - id: push-past-catch
+    description: >-
+      align the part with the way in, move until its hooks reach the
+      environment, press it home through their bending until they snap past
+      their catches
+    parameters: [NP, NR, AN, AP, ST, SL]
+    steps:
+      - {command: move, to: AP}
+      - {command: rotate, orientation: NR}
+      - {command: approach, to: ST, along: -AN}
+      - {command: snap, to: NP, along: -AN, limit: SL}
   - id: turn-about-axis
     description: >-
       turn the grasped part in place about the axis its contacts leave free,

@@ -1,4 +1,6 @@
-# Mechanical task models (000 section 3.3): a gear slid onto its shaft into
+# Mechanical task models (000 section 3.3): a part pushed in until its
+# cantilever hooks snap past their catches (a snap-hook on a snap-recess of
+# its width); a gear slid onto its shaft into
 # mesh with another (the pitch cylinders touch and the gear-mesh mate holds:
 # one module, the centre distance); a bolt (PC surface with a bolt
 # property) into a nut or threaded hole (NC surface with a nut property) of the
@@ -123,3 +125,37 @@ models:
       (a shaft through it, a gear held by its fit): turned to mesh where the teeth meet
     conditions: *gear_mesh_conditions
     slots: *gear_mesh_slots
+
+  - id: s-to-i-snap-fit
+    from: 3d-s
+    to: 3d-i
+    family: mechanical
+    macro: push-past-catch
+    priority: 20
+    description: >-
+      push a part into its place until its cantilever hooks snap past their
+      catches: enclosed, it leaves only as it came, by bending them back
+    conditions:
+      - {test: surface-pair, manipulated: [PL, PC], environment: [PL, NC], contact: catch}
+      - {test: mechanical-mate, mate: snap-fit, contact: catch}
+    slots:
+      - {symbol: NP, name: object-position, type: vector, observe: object-position,
+         meaning: "final position of the part"}
+      - {symbol: NR, name: object-orientation, type: rotation, observe: object-orientation,
+         meaning: "final orientation of the part"}
+      - {symbol: AN, name: approach-direction, type: vector, observe: insertion-axis,
+         meaning: "the way in: the direction its contacts push it out, summed by area"}
+      - {symbol: AD, name: approach-distance, type: scalar, observe: approach-distance,
+         meaning: "how far the part travels along AN from clear of the environment to its place, plus the gripper clearance"}
+      - {symbol: AP, name: approach-position, type: vector, formula: NP + AD * AN,
+         meaning: "where the part is aligned with the way in"}
+      - {symbol: SE, name: snap-engagement, type: scalar, observe: snap-engagement,
+         meaning: "how far the part travels from where it first reaches into the environment to its place"}
+      - {symbol: ST, name: snap-start, type: vector, formula: NP + SE * AN,
+         meaning: "where the hooks meet the environment: the press starts there"}
+      - {symbol: SF, name: snap-force, type: scalar, observe: snap-push-force,
+         meaning: "the push (N) that bends all its hooks past their catches"}
+      - {symbol: SL, name: press-limit, type: scalar, formula: 1.5 * SF,
+         meaning: "the most force the press may reach: half as much again"}
+      - {symbol: GP, name: grasp-position, type: vector, observe: grasp-position,
+         meaning: "grasp point of the chosen grasp, in the world frame"}

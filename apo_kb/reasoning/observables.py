@@ -259,6 +259,24 @@ def _mesh_engagement(ctx):
     return _overlap(ctx, _mated_thread(ctx, "gear", "gear")[0])
 
 
+@observable("snap-engagement", "scalar",
+            "how far the part travels along the axis from where it first reaches into the mated object to the final pose")
+def _snap_engagement(ctx):
+    c, _ = _mated_thread(ctx, "snap hook", "snap-hook")
+    out = ctx.approach
+    m = ctx.after.world_vertices @ out
+    e = ctx.step.after.objects[c.environment].world_vertices @ out
+    return max(0.0, float(e.max() - m.min()))
+
+
+@observable("snap-push-force", "scalar", "the push (N) that bends every mated snap hook of the part past its catch")
+def _snap_push_force(ctx):
+    _mated_thread(ctx, "snap hook", "snap-hook")
+    hooks = {c.manipulated_surface.index: c.properties["manipulated"]["snap-hook"] for c in ctx.step.end.contacts
+             if "snap-hook" in c.properties["manipulated"] and any(m.holds for m in c.mates)}
+    return float(sum(float(h.get("force", 20.0)) for h in hooks.values()))
+
+
 @observable("mesh-tooth-turns", "scalar", "one tooth's turn of the part's mated gear, 1 / its teeth")
 def _mesh_tooth_turns(ctx):
     c, _ = _mated_thread(ctx, "gear", "gear")

@@ -210,7 +210,7 @@ def _commands(section, op, args, frame, state, step, gripper) -> list[Command]:
             extra["direction"] = d / np.linalg.norm(d)
         elif "along" in args:   # in place: the direction it was told
             extra["direction"] = others["along"] / np.linalg.norm(others["along"])
-        if op in ("move-to-contact", "mesh"):   # the force that says a contact is met
+        if op in ("move-to-contact", "mesh", "snap"):   # the force that says a contact is met
             scale = 1.0 / _mm(step)
             extra.update(stop_force_n=gripper.contact_force,
                          max_travel=float(np.linalg.norm(target - current)) + GUARD_OVERTRAVEL_MM * scale)

@@ -21,6 +21,7 @@ import numpy as np
 
 from ..errors import InputError
 from .piece_cache import cached_pieces, pieces_key
+from .flex_bodies import add_flexible
 from .gear_pieces import gear_rims, split_gear
 from .convex import TORUS_HULL_GAP_MM, _solid, bore_sectors, convex_pieces, feature_planes, shrunk_hull, surface_planes
 
@@ -213,12 +214,17 @@ def add_world(p, client, world, cell, workdir) -> BodyMap:
         if obj.fixed:
             col, vis = _static(p, client, obj, scale, colour)
             centre, m = np.zeros(3), 0.0
+        elif obj.flex:
+            body, centre, m = _flexible(p, client, obj, cell, scale, colour, workdir)
         else:
             col, vis, centre, m = _movable(p, client, obj, cell, scale, colour, workdir)
         bodies.com[obj.id], bodies.mass[obj.id] = centre, m
         pos, quat = bodies.body2world(obj.id, obj.object2world)
-        body = p.createMultiBody(baseMass=m, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
-                                 basePosition=pos, baseOrientation=quat, physicsClientId=client)
+        if obj.flex and not obj.fixed:
+            p.resetBasePositionAndOrientation(body, pos, quat, physicsClientId=client)
+        else:
+            body = p.createMultiBody(baseMass=m, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
+                                     basePosition=pos, baseOrientation=quat, physicsClientId=client)
         # pybullet pads a mesh by a 1 mm margin (two pads made a part float 2 mm high):
         # none on the static meshes, PART_MARGIN_MM on the parts' hulls, which are
         # shrunk by as much; with no margin at all, box fingers passed through hulls
@@ -234,6 +240,9 @@ def add_world(p, client, world, cell, workdir) -> BodyMap:
                          rollingFriction=cell.rolling_friction_mm / 1000.0 if obj.fixed else 0.0,
                          collisionMargin=0.0 if obj.fixed else PART_MARGIN_MM / 1000.0,
                          physicsClientId=client)
+        for link in range(p.getNumJoints(body, physicsClientId=client)) if obj.flex else ():
+            p.changeDynamics(body, link, lateralFriction=cell.friction, collisionMargin=PART_MARGIN_MM / 1000.0,
+                             physicsClientId=client)
         if not obj.fixed:   # a part at rest in its thread went to sleep, and closing fingers passed through it
             p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING, physicsClientId=client)
         bodies.ids[obj.id] = body
@@ -291,6 +300,23 @@ def _movable(p, client, obj, cell, scale, colour, workdir):
     m = max(cell.density * volume * scale ** 3, cell.min_mass_kg)
     log.debug("%s: %d convex pieces, %.3f kg", obj.id, len(pieces), m)
     return col, vis, centre, m
+
+
+def _flexible(p, client, obj, cell, scale, colour, workdir):
+    """A movable object with bending parts: its base and links
+    (:mod:`apo_kb.simulation.flex_bodies`), each a compound of shrunk convex pieces."""
+    clearance = (cell.clearance_mm + PART_MARGIN_MM) / 1000.0 / scale
+
+    # booleans leave coplanar facets a rounding apart, which would cut a plain box
+    # to the cap: a gap that small is convex
+    gap = TORUS_HULL_GAP_MM / 1000.0 / scale
+
+    def pieces_of(v, t, about):
+        surface = surface_planes(v - about, t)
+        return [shrunk_hull(q - about, clearance, surface) * scale for q in convex_pieces(v, t, gap=gap)]
+
+    return add_flexible(p, client, obj, cell, scale, colour, pieces_of, _centroid,
+                        lambda pieces: _pieces_obj(pieces, workdir, obj.id))
 
 
 def _centroid(v, t) -> np.ndarray:

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .meshing import MeshFailure, press_to_mesh
+from .presses import PRESSES, MeshFailure
 from .holds import THREAD_HOLD_N, hold_in_place, in_fit, onto_thread, release_grip, set_collisions
 from ..errors import PlanningError
 from ..robot.waypoints import arc, helix, line, open_turn, pieces, pose_from_json
@@ -311,8 +311,8 @@ class Executor:
             self._rotate(target, np.asarray(c["centre"], float))
         elif op == "screw":
             self._screw(c)
-        elif op == "mesh":
-            press_to_mesh(self, c, target)
+        elif op in PRESSES:
+            PRESSES[op](self, c, target)
         elif target is not None and self.fresh:
             self._transit(target)
         elif target is not None:        # move, approach, depart and primitives added in YAML

@@ -21,7 +21,7 @@ from ..geometry.bodies import Body, GlobalSurface
 from ..geometry.bvh import collision_object_of
 from ..tolerances import Tolerances
 
-__all__ = ["Grasp", "SceneObject", "World", "manipulated_between"]
+__all__ = ["Flex", "Grasp", "SceneObject", "World", "manipulated_between"]
 
 
 @dataclass(frozen=True)
@@ -52,6 +52,30 @@ class Grasp:
         return f"Grasp({self.name or 'unnamed'} at ({p}))"
 
 
+@dataclass(frozen=True)
+class Flex:
+    """A part of a movable object that bends in the simulation (a snap fit's
+    cantilever hook), about a hinge against a torque; recognition takes the
+    object rigid.
+
+    Attributes
+    ----------
+    vertices : (n, 3) float
+    triangles : (m, 3) int
+        The region (body frame): the object's solid inside it bends.
+    point, axis : (3,) float
+        The hinge, body frame; ``axis`` a unit vector.
+    torque_nm : float
+        The most torque the part resists bending with.
+    """
+
+    vertices: np.ndarray
+    triangles: np.ndarray
+    point: np.ndarray
+    axis: np.ndarray
+    torque_nm: float
+
+
 _POSE_CACHES = ("aabb", "world_vertices", "world_surfaces", "solid", "collision_model", "surface_boxes")
 
 
@@ -72,16 +96,19 @@ class SceneObject:
     grasps : tuple of Grasp
     where : str
         ``file:line:col`` of the object in its scene file.
+    flex : tuple of Flex
+        Parts that bend in the simulation (a snap fit's hooks); none for the rest.
     """
 
     def __init__(self, id: str, fixed: bool, body: Body, object2world, role: str = "part",
-                 grasps=(), where: str = ""):
+                 grasps=(), where: str = "", flex=()):
         self.id = id
         self.fixed = fixed
         self.body = body
         self.role = role
         self.grasps = tuple(grasps)
         self.where = where
+        self.flex = tuple(flex)
         self.pose_version = 0
         self._object2world = np.asarray(object2world, dtype=float)
         self._origin = None
@@ -104,7 +131,7 @@ class SceneObject:
         box) with this object whichever of the two computes it first."""
         pose = self._object2world if object2world is None else object2world
         out = SceneObject(self.id, self.fixed, self.body, pose, self.role, self.grasps,
-                          self.where if where is None else where)
+                          self.where if where is None else where, self.flex)
         if object2world is None:
             origin = self._same_pose_origin() or self
             out._origin = (origin, origin.pose_version)
@@ -238,7 +265,8 @@ class World:
     def with_poses(self, poses: dict, manipulated: str | None = None, hand=None, path: str | None = None) -> "World":
         """A new world state: these objects moved (id -> (4, 4) object2world), the
         others where they are; shapes shared, not rebuilt."""
-        objs = {oid: SceneObject(o.id, o.fixed, o.body, poses.get(oid, o.object2world), o.role, o.grasps, o.where)
+        objs = {oid: SceneObject(o.id, o.fixed, o.body, poses.get(oid, o.object2world), o.role, o.grasps, o.where,
+                                 o.flex)
                 for oid, o in self.objects.items()}
         return World(objs, self.tolerances, manipulated, self.hand if hand is None else np.asarray(hand, float),
                      self.path if path is None else path, self.description)

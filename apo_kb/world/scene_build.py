@@ -20,7 +20,7 @@ from ..geometry.bodies import Body
 from ..geometry.shapes import build_shape, estimate_triangles
 from ..knowledge.model import nominal_module, nominal_thread
 from ..tolerances import DEFAULT_MAX_TRIANGLES, ZERO_LENGTH, Tolerances, mm_per_unit
-from .scene import Grasp, SceneObject, World
+from .scene import Flex, Grasp, SceneObject, World
 
 __all__ = ["world_from_document", "world_from_change", "object_from_entry"]
 
@@ -93,8 +93,9 @@ def object_from_entry(doc, p: tuple, o: dict, kb, mesh_loader=None, bodies: dict
         if key is not None:
             bodies[key] = body
     grasps = [_grasp(doc, p + ("grasps", k), g) for k, g in enumerate(o.get("grasps", []))]
+    flex = [_flex(doc, p + ("flex", k), f, o, kb) for k, f in enumerate(o.get("flex", []))]
     return SceneObject(o["id"], bool(o.get("fixed", False)), body, t, o.get("role", "part"), grasps,
-                       where=str(doc.error("", p).location))
+                       where=str(doc.error("", p).location), flex=flex)
 
 
 def _pose(doc, p: tuple, pose, oid: str) -> np.ndarray:
@@ -207,6 +208,20 @@ def _unit(doc, path, value) -> np.ndarray:
     if n < ZERO_LENGTH:
         raise doc.error(f"expected a non-zero direction; found {list(value)}", path, cls=InputError)
     return a / n
+
+
+def _flex(doc, path, f, o, kb) -> Flex:
+    """A bending part of object ``o`` (the region's mesh, the hinge, the torque)."""
+    if o.get("fixed", False):
+        raise doc.error(f"expected flex on a movable object; {o['id']!r} is fixed (its hooks would not bend)",
+                        path, cls=InputError)
+    try:
+        region = build_shape(f["region"], kb.curvature, where=f"flex region of {o['id']!r}")
+    except InputError as exc:
+        raise doc.error(exc.message, path + ("region",), cls=InputError) from None
+    return Flex(region.vertices, region.triangles, _finite(doc, path + ("hinge", "point"), f["hinge"]["point"],
+                                                           "a hinge point"),
+                _unit(doc, path + ("hinge", "axis"), f["hinge"]["axis"]), float(f["torque_nm"]))
 
 
 def _grasp(doc, path, g) -> Grasp:

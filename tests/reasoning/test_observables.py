@@ -25,8 +25,9 @@ def test_every_observable_the_knowledge_names_is_registered():
 
 def test_each_observable_computes_a_value_of_its_type():
     """On the bolt step every observable can be computed but a turn's, which the
-    knob's turn in place gives, and a gear's, which the gear meshed with its
-    pinion gives; each has its declared shape."""
+    knob's turn in place gives, a gear's, which the gear meshed with its
+    pinion gives, and a snap's, which the plug snapped in gives; each has its
+    declared shape."""
     bar = SCENES / "papers" / "000_bar"
     step = recognize(bar / "s1_bar_across_bodies.yaml", bar / "s2_bolt_into_body.yaml", kb=KB)
     ctx = SlotContext(step, step.arcs[-1], step.arcs[-1].position, step.arcs[-1].slots["AN"], step.grasp)
@@ -34,6 +35,8 @@ def test_each_observable_computes_a_value_of_its_type():
     turned = SlotContext(knob, knob.arcs[0], knob.arcs[0].position, None, knob.grasp)
     gear = recognize(SCENES / "cad" / "gear_pair_waiting.yaml", SCENES / "cad" / "gear_pair_meshed.yaml", kb=KB)
     meshed = SlotContext(gear, gear.arcs[-1], gear.arcs[-1].position, gear.arcs[-1].slots["AN"], gear.grasp)
+    plug = recognize(SCENES / "snap" / "plug_waiting.yaml", SCENES / "snap" / "plug_seated.yaml", kb=KB)
+    snapped = SlotContext(plug, plug.arcs[-1], plug.arcs[-1].position, plug.arcs[-1].slots["AN"], plug.grasp)
     with pytest.raises(RecognitionError, match="turns a part in place; the step of bolt is not a turn"):
         observe("turn-axis", ctx)
     with pytest.raises(RecognitionError, match="needs a mated gear; no contact of bolt mates"):
@@ -41,7 +44,8 @@ def test_each_observable_computes_a_value_of_its_type():
     assert observe("mesh-tooth-turns", meshed) == pytest.approx(1 / 24)
     assert observe("mesh-engagement", meshed) == pytest.approx(10.0, abs=0.01)
     for oid, o in OBSERVABLES.items():
-        v = observe(oid, turned if oid.startswith("turn-") else meshed if oid.startswith("mesh-") else ctx)
+        v = observe(oid, turned if oid.startswith("turn-") else meshed if oid.startswith("mesh-")
+                    else snapped if oid.startswith("snap-") else ctx)
         shape = {"scalar": (), "vector": (3,), "rotation": (3,)}[o.type]
         assert getattr(v, "shape", ()) == shape, oid
 

@@ -5,7 +5,8 @@ vector; straight lines ``movel``; rotations about a centre and screws become
 ``movel`` through waypoints every few degrees of the arc or helix; guarded moves
 a ``force_mode`` descent that stops on the contact force or the maximum travel;
 a press into a gear mesh ``apo_mesh``, which turns the tool a little each way
-where the teeth stand on each other (docs/programs.md, ``mesh``);
+where the teeth stand on each other, and past a snap fit's catches
+``apo_snap`` (docs/programs.md, ``mesh`` and ``snap``);
 the gripper and the second hand are functions the user binds to their drivers
 (``apo_grasp``, ``apo_release``, ``apo_hold``), defined at the top of the script.
 """
@@ -61,6 +62,26 @@ end
 # other gear's), draw back 2 mm, turn the tool about the line through about
 # (m) along direction by step (rad) more, alternately each way, up to tries
 # steps each way, and press again.
+# A press past a snap fit's catches: along the unit direction at low speed
+# toward target, the force rising to at most limit (N) on the hooks' lead-ins;
+# it ends where the part meets its seat (seat N) within 1 mm of target.
+def apo_snap(target, direction, limit, seat, max_travel):
+  start = get_actual_tcp_pose()
+  while True:
+    f = norm(get_tcp_force())
+    left = pose_dist(get_actual_tcp_pose(), target)
+    if f >= seat and f >= limit / 2 and left <= 0.001:
+      stopl(1.0)
+      return True
+    end
+    if f >= limit or pose_dist(start, get_actual_tcp_pose()) > max_travel:
+      stopl(1.0)
+      popup("apo_snap: the hooks did not give, or no seat within the travel", error=True, blocking=True)
+      halt
+    end
+    speedl([direction[0] * %(guard)s, direction[1] * %(guard)s, direction[2] * %(guard)s, 0, 0, 0], 0.5, 0.008)
+  end
+end
 def apo_turned(t, about, direction, angle):
   r = p[0, 0, 0, direction[0] * angle, direction[1] * angle, direction[2] * angle]
   to = p[about[0], about[1], about[2], 0, 0, 0]
@@ -137,6 +158,10 @@ def to_urscript(program: dict) -> str:
                 lines.append(f"  apo_mesh({_pose(end, k)}, [{d[0]:.6f}, {d[1]:.6f}, {d[2]:.6f}], "
                              f"[{a[0]:.6f}, {a[1]:.6f}, {a[2]:.6f}], {2 * math.pi * c['turns'] / (2 * steps):.6f}, "
                              f"{steps}, {c['stop_force_n']:g})")
+            elif op == "snap" and end is not None:
+                d = c["direction"]
+                lines.append(f"  apo_snap({_pose(end, k)}, [{d[0]:.6f}, {d[1]:.6f}, {d[2]:.6f}], {c['limit']:g}, "
+                             f"{c['stop_force_n']:g}, {c['max_travel'] * k:.6f})")
             elif op == "screw" and tcp is not None:
                 lines.append(f"  # screw {c['angle_deg']:g} deg, pitch {c['pitch']:g}, torque limit {c['torque_nm']:g} N m")
                 for t in helix(tcp, c, ARC_STEP_DEG):

@@ -50,16 +50,34 @@ def test_printed_without_out_and_unknown_exporters(capsys):
         export("rapid", {})
 
 
+def _one_call(tmp_path, demo, op, fn):
+    """The program's one ``op`` command and the arguments of its one call of
+    ``fn`` in the script, each a list of numbers (a pose's or a vector's) or a number."""
+    doc, script = program(tmp_path, demo)
+    (command,) = [c for s in doc["steps"] for c in s["commands"] if c["command"] == op]
+    assert f"def {fn}(" in script
+    (text,) = re.findall(rf"  {fn}\((.*)\)\n", script)
+    args = [[float(x) for x in a.split(",")] if "," in a else float(a)
+            for a in re.findall(r"p?\[([^\]]*)\]|([-\d.e]+)", text) for a in a if a]
+    return command, args
+
+
 def test_a_mesh_becomes_a_search_bound_to_the_tooth(tmp_path):
     """The gear's press into mesh: the TCP pose in metres, the press direction, a
     point of the axis, a sixteenth of a tooth a try and half a tooth each way."""
-    doc, script = program(tmp_path, "cad/gear_pair.demonstration.yaml")
-    (mesh,) = [c for s in doc["steps"] for c in s["commands"] if c["command"] == "mesh"]
-    assert "def apo_mesh(target, direction, about, step, tries, force):" in script
-    (call,) = re.findall(r"  apo_mesh\(p\[([^\]]*)\], \[([^\]]*)\], \[([^\]]*)\], ([^,]*), (\d+), ([^)]*)\)", script)
-    np.testing.assert_allclose([float(x) for x in call[0].split(",")][:3], np.array(mesh["tcp"]["position"]) / 1000.0,
-                               atol=1e-6)
-    np.testing.assert_allclose([float(x) for x in call[1].split(",")], mesh["direction"], atol=1e-6)
-    np.testing.assert_allclose([float(x) for x in call[2].split(",")], np.array(mesh["about"]) / 1000.0, atol=1e-6)
-    assert float(call[3]) * int(call[4]) == pytest.approx(np.pi / 24, rel=1e-4)   # half a tooth of 24
-    assert float(call[5]) == mesh["stop_force_n"]
+    mesh, (pose, direction, about, step, tries, force) = _one_call(tmp_path, "cad/gear_pair.demonstration.yaml",
+                                                                   "mesh", "apo_mesh")
+    np.testing.assert_allclose(pose[:3], np.array(mesh["tcp"]["position"]) / 1000.0, atol=1e-6)
+    np.testing.assert_allclose(direction, mesh["direction"], atol=1e-6)
+    np.testing.assert_allclose(about, np.array(mesh["about"]) / 1000.0, atol=1e-6)
+    assert step * tries == pytest.approx(np.pi / 24, rel=1e-4)   # half a tooth of 24
+    assert force == mesh["stop_force_n"]
+
+
+def test_a_snap_becomes_a_press_with_its_limit_and_seat(tmp_path):
+    snap, (pose, direction, limit, seat, travel) = _one_call(tmp_path, "snap/plug.demonstration.yaml",
+                                                             "snap", "apo_snap")
+    np.testing.assert_allclose(pose[:3], np.array(snap["tcp"]["position"]) / 1000.0, atol=1e-6)
+    np.testing.assert_allclose(direction, snap["direction"], atol=1e-6)
+    assert (limit, seat) == (snap["limit"], snap["stop_force_n"])
+    assert travel == pytest.approx(snap["max_travel"] / 1000.0, abs=1e-6)

@@ -1,4 +1,7 @@
-"""The ``mesh`` command executed: a gear pressed into mesh, turned where its teeth stand on the other's.
+"""The pressed commands executed: ``mesh`` (a gear pressed into mesh, turned
+where its teeth stand on the other's) and ``snap`` (a part pressed past the
+catches of its bending hooks).
+
 
 The program's ``tcp`` is where the gear ends, in the turn the observation saw;
 ``direction`` the way it is pressed (along its axis), ``about`` a point of the
@@ -20,7 +23,7 @@ import numpy as np
 from ..geometry.poses import matrix_about_axis
 from ..robot.waypoints import MESH_SEARCH_STEPS as SEARCH_STEPS, arc, line
 
-__all__ = ["press_to_mesh", "MeshFailure", "PRESS_STEP_MM", "BACK_OFF_MM"]
+__all__ = ["PRESSES", "press_to_mesh", "press_past_catch", "MeshFailure", "PRESS_STEP_MM", "BACK_OFF_MM"]
 
 log = logging.getLogger("apo_kb.simulation")
 
@@ -28,12 +31,18 @@ log = logging.getLogger("apo_kb.simulation")
 PRESS_STEP_MM = 0.25
 #: The press's share of the arm's speed: slow, as a guarded move's last millimetres.
 PRESS_SLOW = 0.1
+#: A snap's press ends where its part meets its seat this near its programmed
+#: end (mm), pressed with this share of its limit: its hooks sliding down their
+#: walls push back less (a few newtons of friction), its seat more.
+SEAT_MM = 1.0
+SEAT_SHARE = 0.5
 #: How far the gear is drawn back before it is turned, mm.
 BACK_OFF_MM = 2.0
 
 
 class MeshFailure(Exception):
-    """The teeth found no gap within half a tooth each way."""
+    """A pressed command did not get there: the teeth found no gap within half
+    a tooth each way, the hooks did not give below the press's limit."""
 
 
 def _turned(t, point, axis, angle_deg: float) -> np.ndarray:
@@ -83,3 +92,55 @@ def press_to_mesh(ex, c, target) -> float:
                   turned)
     raise MeshFailure(f"the teeth found no gap within half a tooth ({SEARCH_STEPS * step_deg:.3g} deg) "
                       f"each way of the programmed turn")
+
+
+def press_past_catch(ex, c, target) -> float:
+    """Run snap command ``c`` (program JSON) on executor ``ex`` to TCP pose
+    ``target`` (4, 4): pressed slowly along ``direction``, the force rising as
+    the part's hooks bend on their lead-ins and dropping as they pass their
+    catches, until the part meets its seat (half ``limit``, at least
+    ``stop_force_n``) within a millimetre of ``target`` (a guarded move's end: pressed on to the position,
+    the cover was forced 170 N onto its walls by the part's offset in the
+    fingers). Returns the highest force before the seat (N), the hooks' peak.
+
+    Raises
+    ------
+    MeshFailure
+        When the force reaches ``limit`` short of the end (the hooks did not
+        give), or ``max_travel`` passes with no seat.
+    """
+    axis = np.asarray(c["direction"], float)
+    axis = axis / np.linalg.norm(axis)
+    limit, seat = float(c["limit"]), float(c["stop_force_n"])
+    near = SEAT_MM * ex.mm
+    trace = []   # (distance left, force) along the press
+
+    def left() -> float:
+        return float(axis @ (target[:3, 3] - ex.robot.tcp2world()[:3, 3]))
+
+    def stop() -> bool:
+        f, d = ex.part_force(axis), left()
+        trace.append((d, f))
+        return f >= limit or (f >= max(seat, SEAT_SHARE * limit) and d <= near)
+
+    end = target.copy()
+    end[:3, 3] += axis * float(c.get("max_travel", 0.0) - np.linalg.norm(target[:3, 3] - ex.tcp[:3, 3]))
+    if ex._follow(line(ex.tcp, end, PRESS_STEP_MM * ex.mm, 3.0), slow=PRESS_SLOW, watch=stop):
+        if left() > near:
+            raise MeshFailure(f"the press reached {limit:g} N {left() / ex.mm:.2f} short of its end: "
+                              f"the hooks did not give")
+    else:
+        raise MeshFailure(f"no seat felt within {float(c['max_travel']) / ex.mm:g} of travel: the part went past "
+                          f"its place")
+    ex._ease(axis, max(seat, SEAT_SHARE * limit), target)   # a stiff arm keeps pressing with what it overshot
+    way = [(d, f) for d, f in trace if d > near]           # before the seat
+    if way:
+        k = max(range(len(way)), key=lambda i: way[i][1])
+        after = min((f for _, f in way[k:]), default=way[k][1])
+        log.info("snap: the force peaked at %.1f N %.2f before the end and dropped to %.1f N as the hooks passed "
+                 "their catches; seated at %.1f N", way[k][1], way[k][0] / ex.mm, after, trace[-1][1])
+    return max((f for d, f in way), default=0.0)
+
+
+#: The pressed commands by primitive id: ``fn(executor, command, target)``.
+PRESSES = {"mesh": press_to_mesh, "snap": press_past_catch}
