@@ -16,8 +16,9 @@ to 0.0005 mm (1.4k to 42k triangles the nut, 3.2k to 107k the bolt). For each:
   CPU time (user + system) and peak resident memory, with the cache off and
   then from the primed cache.
 
-And scenes/cad/gear_on_shaft, whose involute teeth stay facets (1,500 to 2,200
-surfaces): contacts pruned against every pair. Medians of ``--repeat`` runs
+And scenes/cad/gear_on_shaft and gear_pair_meshed, each gear's involute teeth one
+measured rim (docs/cad.md), the pair's two rims in mesh: contacts pruned against
+every pair. Medians of ``--repeat`` runs
 (load, contacts). Needs build123d and bd_warehouse
 to export the parts: ``.venv/bin/pip install -e '.[cad]'``.
 
@@ -131,26 +132,29 @@ def child_run(demo: Path, out: Path, cached: bool) -> tuple[float, float]:
     return float(cpu_s), float(mb)
 
 
-def gear_on_shaft(kb, repeat):
-    """scenes/cad/gear_on_shaft at both shipped tessellations: its involute
-    teeth stay facets (1,500 to 2,200 surfaces), where comparing surfaces only
-    near each other matters."""
+def gears(kb, repeat):
+    """scenes/cad/gear_on_shaft and gear_pair_meshed at both shipped
+    tessellations: each gear's teeth one measured rim (its pitch cylinder),
+    the pair's two rims in mesh; pruned contacts against every pair."""
     from apo_kb import contacts, load_scene
 
     out = []
-    for tag in ("coarse", "fine"):
-        text = (CAD / "gear_on_shaft.yaml").read_text().replace("gear_m2z24_coarse", f"gear_m2z24_{tag}")
-        scene = CAD / f".bench_gear_{tag}.yaml"
-        scene.write_text(text)
-        try:
-            world = load_scene(scene, kb)
-            p, report = cpu(contacts, repeat, lambda: load_scene(scene, kb))
-            r, ref = cpu(contacts, repeat, lambda: every_pair(load_scene(scene, kb)))
-        finally:
-            scene.unlink()
-        gear = world.objects["gear"].body
-        out.append((tag, len(gear.triangles), len(gear.surfaces), p, r,
-                    [c.pair for c in report.contacts] == [c.pair for c in ref.contacts]))
+    for name in ("gear_on_shaft", "gear_pair_meshed"):
+        for tag in ("coarse", "fine"):
+            text = (CAD / f"{name}.yaml").read_text()
+            for part in ("gear_m2z24", "gear_m2z16"):
+                text = text.replace(f"{part}_coarse", f"{part}_{tag}")
+            scene = CAD / f".bench_{name}_{tag}.yaml"
+            scene.write_text(text)
+            try:
+                world = load_scene(scene, kb)
+                p, report = cpu(contacts, repeat, lambda: load_scene(scene, kb))
+                r, ref = cpu(contacts, repeat, lambda: every_pair(load_scene(scene, kb)))
+            finally:
+                scene.unlink()
+            gear = world.objects["gear"].body
+            out.append((name, tag, len(gear.triangles), len(gear.surfaces), p, r,
+                        [c.pair for c in report.contacts] == [c.pair for c in ref.contacts], report.relation.name))
     return out
 
 
@@ -191,16 +195,17 @@ def main() -> int:
     for tol, nt, bt, ns, bs, load_s, p, r, same, rel, run_s, peak, cached_s, warm_s in rows:
         print(f"| {tol:g} | {nt:,} | {bt:,} | {ns} + {bs} | {load_s:.2f} | {cached_s:.2f} | {p:.3f} | "
               f"{r:.3f} | {'yes' if same else 'NO'} | {rel} | {run_s:.2f} | {warm_s:.2f} | {peak:.0f} |")
-    gear_rows = gear_on_shaft(kb, args.repeat)
-    print("\n| gear on shaft | gear tris | surfaces | contacts s | all pairs s | ratio | same |")
-    print("| --- | ---: | ---: | ---: | ---: | ---: | --- |")
-    for tag, tris, surfaces, p, r, same in gear_rows:
-        print(f"| {tag} | {tris:,} | {surfaces} | {p:.3f} | {r:.3f} | {r / p:.1f} | {'yes' if same else 'NO'} |")
+    gear_rows = gears(kb, args.repeat)
+    print("\n| scene | tessellation | gear tris | gear surfaces | relation | contacts s | all pairs s | ratio | same |")
+    print("| --- | --- | ---: | ---: | --- | ---: | ---: | ---: | --- |")
+    for name, tag, tris, surfaces, p, r, same, rel in gear_rows:
+        print(f"| {name} | {tag} | {tris:,} | {surfaces} | {rel} | {p:.3f} | {r:.3f} | {r / p:.1f} | "
+              f"{'yes' if same else 'NO'} |")
     first, last = rows[0], rows[-1]
     grow = (last[1] + last[2]) / (first[1] + first[2])
     print(f"\ntriangles x{grow:.1f} from the coarsest to the finest: load x{last[5] / first[5]:.1f}, "
           f"contacts x{last[6] / first[6]:.1f}, run x{last[10] / first[10]:.1f}")
-    return 0 if all(r[8] for r in rows) and all(g[5] for g in gear_rows) else 1
+    return 0 if all(r[8] for r in rows) and all(g[6] for g in gear_rows) else 1
 
 
 if __name__ == "__main__":
