@@ -102,6 +102,18 @@ properties:
     parameters:
       - {name: width, type: length, required: true, description: width of the recess}
       - {name: undercut, type: length, required: true, description: depth of the catch}
+  - id: bayonet-pin
+    description: a bayonet's pin, pushed down its slot's entry and twisted along it under its overhang
+    surface_classes: [PC]
+    parameters:
+      - {name: twist, type: angle, required: true, description: "the turn from the entry to the lock, degrees, counterclockwise about the way out"}
+      - {name: width, type: length, required: true, description: the pin's diameter}
+  - id: bayonet-slot
+    description: the overhang of a bayonet's slot that holds its pin (its face over the pin carries it)
+    surface_classes: [PL, NC]
+    parameters:
+      - {name: twist, type: angle, required: true, description: "the turn from the entry to the lock, degrees, counterclockwise about the way out"}
+      - {name: width, type: length, required: true, description: the slot's width across the pin}
   - id: gear
     description: a spur gear's toothed rim, as its pitch cylinder
     surface_classes: [PC, NC]
@@ -128,6 +140,11 @@ mates:
     between: [snap-hook, snap-recess]
     equal:
       - {parameter: width, relative_tolerance: 0.05}
+  - id: bayonet
+    description: a bayonet's pin locks under a slot of its twist
+    between: [bayonet-pin, bayonet-slot]
+    equal:
+      - {parameter: twist, relative_tolerance: 0.02}
   - id: gear-mesh
     description: >-
       two spur gears mesh when module and pressure angle agree and their axes

@@ -140,6 +140,17 @@ macros:
       - {command: rotate, orientation: NR}
       - {command: approach, to: ST, along: -AN}
       - {command: snap, to: NP, along: -AN, limit: SL}
+  - id: push-and-twist
+    description: >-
+      turn the part so that its pins face their slots' entries, push it down
+      them until it seats, twist it along the slots (about its origin, on its
+      axis) until its pins lock
+    parameters: [NP, NR, AN, AP, NS]
+    steps:
+      - {command: move, to: AP}
+      - {command: rotate, orientation: NS}
+      - {command: move-to-contact, to: NP, along: -AN}
+      - {command: rotate, orientation: NR}
   - id: turn-about-axis
     description: >-
       turn the grasped part in place about the axis its contacts leave free,

@@ -159,3 +159,32 @@ models:
          meaning: "the most force the press may reach: half as much again"}
       - {symbol: GP, name: grasp-position, type: vector, observe: grasp-position,
          meaning: "grasp point of the chosen grasp, in the world frame"}
+
+  - id: s-to-i-bayonet
+    from: 3d-s
+    to: 3d-i
+    family: mechanical
+    macro: push-and-twist
+    priority: 20
+    description: >-
+      push a part down the entries of its bayonet slots and twist it along them
+      until its pins lock under the overhangs: enclosed, it leaves only turned
+      back (the twist is about the part's origin, which lies on its axis)
+    conditions:
+      - {test: surface-pair, manipulated: [PC], environment: [PL, NC], contact: lock}
+      - {test: mechanical-mate, mate: bayonet, contact: lock}
+    slots:
+      - {symbol: NP, name: object-position, type: vector, observe: object-position,
+         meaning: "final position of the part"}
+      - {symbol: NR, name: object-orientation, type: rotation, observe: object-orientation,
+         meaning: "final orientation of the part: its pins locked"}
+      - {symbol: AN, name: approach-direction, type: vector, observe: insertion-axis,
+         meaning: "the way in: the direction its contacts push it out, summed by area"}
+      - {symbol: AD, name: approach-distance, type: scalar, observe: approach-distance,
+         meaning: "how far the part travels along AN from clear of the environment to its place, plus the gripper clearance"}
+      - {symbol: AP, name: approach-position, type: vector, formula: NP + AD * AN,
+         meaning: "where the part is aligned with the way in"}
+      - {symbol: NS, name: entry-orientation, type: rotation, observe: bayonet-entry-orientation,
+         meaning: "the orientation in which its pins face the slots' entries: NR turned back by the twist"}
+      - {symbol: GP, name: grasp-position, type: vector, observe: grasp-position,
+         meaning: "grasp point of the chosen grasp, in the world frame"}

@@ -277,6 +277,21 @@ def _snap_push_force(ctx):
     return float(sum(float(h.get("force", 20.0)) for h in hooks.values()))
 
 
+def _twist(ctx) -> float:
+    """The mated bayonet's twist (degrees, counterclockwise about AN)."""
+    _, props = _mated_thread(ctx, "bayonet pin", "bayonet-pin")
+    return float(props["bayonet-pin"]["twist"])
+
+
+@observable("bayonet-entry-orientation", "rotation",
+            "the part's orientation where its pins enter their slots: the final one turned back by the twist")
+def _bayonet_entry_orientation(ctx):
+    from ..geometry.poses import matrix_about_axis, rpy_deg_from_matrix
+
+    back = matrix_about_axis(ctx.approach, -_twist(ctx))
+    return rpy_deg_from_matrix(back @ ctx.after.object2world[:3, :3])
+
+
 @observable("mesh-tooth-turns", "scalar", "one tooth's turn of the part's mated gear, 1 / its teeth")
 def _mesh_tooth_turns(ctx):
     c, _ = _mated_thread(ctx, "gear", "gear")

@@ -26,8 +26,8 @@ def test_every_observable_the_knowledge_names_is_registered():
 def test_each_observable_computes_a_value_of_its_type():
     """On the bolt step every observable can be computed but a turn's, which the
     knob's turn in place gives, a gear's, which the gear meshed with its
-    pinion gives, and a snap's, which the plug snapped in gives; each has its
-    declared shape."""
+    pinion gives, a snap's, which the plug snapped in gives, and a bayonet's,
+    which the cap locked gives; each has its declared shape."""
     bar = SCENES / "papers" / "000_bar"
     step = recognize(bar / "s1_bar_across_bodies.yaml", bar / "s2_bolt_into_body.yaml", kb=KB)
     ctx = SlotContext(step, step.arcs[-1], step.arcs[-1].position, step.arcs[-1].slots["AN"], step.grasp)
@@ -37,6 +37,8 @@ def test_each_observable_computes_a_value_of_its_type():
     meshed = SlotContext(gear, gear.arcs[-1], gear.arcs[-1].position, gear.arcs[-1].slots["AN"], gear.grasp)
     plug = recognize(SCENES / "snap" / "plug_waiting.yaml", SCENES / "snap" / "plug_seated.yaml", kb=KB)
     snapped = SlotContext(plug, plug.arcs[-1], plug.arcs[-1].position, plug.arcs[-1].slots["AN"], plug.grasp)
+    cap = recognize(SCENES / "bayonet" / "cap_waiting.yaml", SCENES / "bayonet" / "cap_locked.yaml", kb=KB)
+    locked = SlotContext(cap, cap.arcs[-1], cap.arcs[-1].position, cap.arcs[-1].slots["AN"], cap.grasp)
     with pytest.raises(RecognitionError, match="turns a part in place; the step of bolt is not a turn"):
         observe("turn-axis", ctx)
     with pytest.raises(RecognitionError, match="needs a mated gear; no contact of bolt mates"):
@@ -45,7 +47,7 @@ def test_each_observable_computes_a_value_of_its_type():
     assert observe("mesh-engagement", meshed) == pytest.approx(10.0, abs=0.01)
     for oid, o in OBSERVABLES.items():
         v = observe(oid, turned if oid.startswith("turn-") else meshed if oid.startswith("mesh-")
-                    else snapped if oid.startswith("snap-") else ctx)
+                    else snapped if oid.startswith("snap-") else locked if oid.startswith("bayonet-") else ctx)
         shape = {"scalar": (), "vector": (3,), "rotation": (3,)}[o.type]
         assert getattr(v, "shape", ()) == shape, oid
 
