@@ -52,6 +52,8 @@ CASES = [
     ("bolt in its threaded hole", "scenes/curved/bolt_in_threaded_hole.yaml"),
     ("wedge in a groove", "scenes/polyhedra/wedge_in_groove.yaml"),
     ("cube on its corner", "scenes/polyhedra/cube_on_its_corner.yaml"),
+    ("plug snapped into its housing", "scenes/snap/plug_seated.yaml"),
+    ("cap locked by its bayonet", "scenes/bayonet/cap_locked.yaml"),
 ]
 
 
