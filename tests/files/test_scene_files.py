@@ -51,7 +51,7 @@ def test_mesh_file_scene(tmp_path):
      r"bolt property of 'block' needs 'diameter'"),
     ("  - id: block\n    shape: {cylinder: {radius: 4, height: 20}, name: s}\n    pose: {position: [0, 0, 10]}\n"
      "    features: [{surface: s, properties: {rivet: {}}}]\n",
-     r"unknown mechanical property 'rivet'; expected one of bolt"),
+     r"unknown mechanical property 'rivet'; expected one of bayonet-pin, bayonet-slot, bolt, gear"),
     ("  - id: block\n    shape: {cylinder: {radius: 4, height: 20}, name: s}\n    pose: {position: [0, 0, 10]}\n"
      "    features: [{surface: q, properties: {bolt: {pitch: 1, diameter: 8, depth: 5}}}]\n",
      r"no surface named 'q'; named surfaces: s, s.bottom, s.top"),
