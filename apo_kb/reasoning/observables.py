@@ -210,7 +210,7 @@ GRASP_OBSERVABLES = frozenset({"grasp-position", "grasp-approach", "start-grasp-
 # ------------------------------------------------------------------ threads and hands
 
 
-def _mated_thread(ctx, what: str = "thread", prop: str | None = None):
+def _mated(ctx, what: str = "thread", prop: str | None = None):
     # the contact the model's mechanical-mate condition bound comes first
     contacts = ctx.step.end.contacts
     bound = [v.contact for v in ctx.step.verdicts if v.model == ctx.model_id and v.holds
@@ -235,14 +235,14 @@ def _overlap(ctx, c) -> float:
 
 @observable("thread-pitch", "scalar", "pitch of the mated bolt-nut thread")
 def _thread_pitch(ctx):
-    _, props = _mated_thread(ctx)
+    _, props = _mated(ctx)
     bolt, nut = props.get("bolt", {}), props.get("nut", {})
     return float(bolt.get("pitch", nut.get("pitch")))
 
 
 @observable("thread-depth", "scalar", "the shorter threaded length of the mated bolt and nut (their properties)")
 def _thread_depth(ctx):
-    _, props = _mated_thread(ctx)
+    _, props = _mated(ctx)
     return float(min(props.get("bolt", {}).get("depth", math.inf), props.get("nut", {}).get("depth", math.inf)))
 
 
@@ -250,19 +250,19 @@ def _thread_depth(ctx):
             "how far the part travels along the axis from first engagement (its thread's leading end at the "
             "mating thread's entry) to the final pose")
 def _thread_engagement(ctx):
-    return _overlap(ctx, _mated_thread(ctx)[0])
+    return _overlap(ctx, _mated(ctx)[0])
 
 
 @observable("mesh-engagement", "scalar",
             "how far the part travels along the axis from where its teeth meet the mated gear's to the final pose")
 def _mesh_engagement(ctx):
-    return _overlap(ctx, _mated_thread(ctx, "gear", "gear")[0])
+    return _overlap(ctx, _mated(ctx, "gear", "gear")[0])
 
 
 @observable("snap-engagement", "scalar",
             "how far the part travels along the axis from where it first reaches into the mated object to the final pose")
 def _snap_engagement(ctx):
-    c, _ = _mated_thread(ctx, "snap hook", "snap-hook")
+    c, _ = _mated(ctx, "snap hook", "snap-hook")
     out = ctx.approach
     m = ctx.after.world_vertices @ out
     e = ctx.step.after.objects[c.environment].world_vertices @ out
@@ -271,7 +271,7 @@ def _snap_engagement(ctx):
 
 @observable("snap-push-force", "scalar", "the push (N) that bends every mated snap hook of the part past its catch")
 def _snap_push_force(ctx):
-    _mated_thread(ctx, "snap hook", "snap-hook")
+    _mated(ctx, "snap hook", "snap-hook")
     hooks = {c.manipulated_surface.index: c.properties["manipulated"]["snap-hook"] for c in ctx.step.end.contacts
              if "snap-hook" in c.properties["manipulated"] and any(m.holds for m in c.mates)}
     return float(sum(float(h.get("force", 20.0)) for h in hooks.values()))
@@ -279,7 +279,7 @@ def _snap_push_force(ctx):
 
 def _twist(ctx) -> float:
     """The mated bayonet's twist (degrees, counterclockwise about AN)."""
-    _, props = _mated_thread(ctx, "bayonet pin", "bayonet-pin")
+    _, props = _mated(ctx, "bayonet pin", "bayonet-pin")
     return float(props["bayonet-pin"]["twist"])
 
 
@@ -294,7 +294,7 @@ def _bayonet_entry_orientation(ctx):
 
 @observable("mesh-tooth-turns", "scalar", "one tooth's turn of the part's mated gear, 1 / its teeth")
 def _mesh_tooth_turns(ctx):
-    c, _ = _mated_thread(ctx, "gear", "gear")
+    c, _ = _mated(ctx, "gear", "gear")
     return 1.0 / float(c.properties["manipulated"]["gear"]["teeth"])
 
 
@@ -302,13 +302,13 @@ def _mesh_tooth_turns(ctx):
 def _mesh_axis_point(ctx):
     import numpy as np
 
-    c, _ = _mated_thread(ctx, "gear", "gear")
+    c, _ = _mated(ctx, "gear", "gear")
     return np.asarray(c.manipulated_surface.params["point"], float)
 
 
 @observable("thread-handedness", "scalar", "+1 for a right-hand thread, -1 for a left-hand one")
 def _thread_handedness(ctx):
-    _, props = _mated_thread(ctx)
+    _, props = _mated(ctx)
     hand = props.get("bolt", props.get("nut", {})).get("hand", "right")
     return 1.0 if hand == "right" else -1.0
 
@@ -329,7 +329,7 @@ def _thread_start_orientation(ctx):
 def _hold_position(ctx):
     import numpy as np
 
-    c, _ = _mated_thread(ctx)
+    c, _ = _mated(ctx)
     hand = ctx.step.after.hand
     if hand is not None:
         return np.asarray(hand, float)
@@ -339,7 +339,7 @@ def _hold_position(ctx):
 
 @observable("driver-direction", "vector", "approach direction of the screwdriver, from the observed hand positions")
 def _driver_direction(ctx):
-    _mated_thread(ctx)
+    _mated(ctx)
     return -ctx.approach
 
 

@@ -130,12 +130,12 @@ def _true_bores(body, verts, tris):
     for srf in body.surfaces:
         if srf.kind != "cylinder" or srf.convex or "thread" in srf.params:
             continue
-        idx = np.unique(body.surface_triangles(srf.index))
+        tri = body.surface_triangles(srf.index)
+        idx = np.unique(tri)
         axis, point = np.asarray(srf.params["axis"], float), np.asarray(srf.params["point"], float)
         d = verts[idx] - point
         radial = d - np.outer(d @ axis, axis)
         rho = np.linalg.norm(radial, axis=1)
-        tri = body.surface_triangles(srf.index)
         # the widest angle an edge of the bore spans about its axis
         a, b = verts[tri] - point, verts[np.roll(tri, 1, axis=1)] - point
         a -= (a @ axis)[..., None] * axis

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .presses import PRESSES, MeshFailure
+from .presses import PRESSES, PressFailure
 from .holds import THREAD_HOLD_N, hold_in_place, in_fit, onto_thread, release_grip, set_collisions
 from ..errors import PlanningError
 from ..robot.waypoints import arc, helix, line, open_turn, pieces, pose_from_json
@@ -184,7 +184,7 @@ class Executor:
             except PlanningError as exc:
                 failures.append(f"{where}: {exc}")
                 break
-            except (_Failure, MeshFailure) as exc:
+            except (_Failure, PressFailure) as exc:
                 failures.append(f"{where}: {exc}")
                 break
         self._release_constraint()

@@ -78,10 +78,11 @@ def add_flexible(p, client, obj, cell, scale, colour, pieces_of, centroid, piece
         return max(cell.density * _solid(v, t).volume() * scale ** 3, cell.min_mass_kg)
 
     base_col, base_vis = shapes(bv, bt, centre)
+    base_mass = mass(bv, bt)
     args = {k: [] for k in ("linkMasses", "linkCollisionShapeIndices", "linkVisualShapeIndices", "linkPositions",
                             "linkOrientations", "linkInertialFramePositions", "linkInertialFrameOrientations",
                             "linkParentIndices", "linkJointTypes", "linkJointAxis")}
-    total = mass(bv, bt)
+    total = base_mass
     for f, (lv, lt) in zip(obj.flex, links):
         col, vis = shapes(lv, lt, f.point)
         m = mass(lv, lt)
@@ -96,7 +97,7 @@ def add_flexible(p, client, obj, cell, scale, colour, pieces_of, centroid, piece
         args["linkParentIndices"].append(0)
         args["linkJointTypes"].append(p.JOINT_REVOLUTE)
         args["linkJointAxis"].append(np.asarray(f.axis, float).tolist())
-    body = p.createMultiBody(baseMass=mass(bv, bt), baseCollisionShapeIndex=base_col,
+    body = p.createMultiBody(baseMass=base_mass, baseCollisionShapeIndex=base_col,
                              baseVisualShapeIndex=base_vis, physicsClientId=client, **args)
     for j, f in enumerate(obj.flex):
         p.setJointMotorControl2(body, j, p.POSITION_CONTROL, targetPosition=0.0, force=f.torque_nm,

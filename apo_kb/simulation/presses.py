@@ -2,7 +2,6 @@
 where its teeth stand on the other's) and ``snap`` (a part pressed past the
 catches of its bending hooks).
 
-
 The program's ``tcp`` is where the gear ends, in the turn the observation saw;
 ``direction`` the way it is pressed (along its axis), ``about`` a point of the
 axis, ``turns`` one tooth's turn. The gear is pressed in fine steps; where the
@@ -23,7 +22,7 @@ import numpy as np
 from ..geometry.poses import matrix_about_axis
 from ..robot.waypoints import MESH_SEARCH_STEPS as SEARCH_STEPS, arc, line
 
-__all__ = ["PRESSES", "press_to_mesh", "press_past_catch", "MeshFailure", "PRESS_STEP_MM", "BACK_OFF_MM"]
+__all__ = ["PRESSES", "press_to_mesh", "press_past_catch", "PressFailure", "PRESS_STEP_MM", "BACK_OFF_MM"]
 
 log = logging.getLogger("apo_kb.simulation")
 
@@ -40,7 +39,7 @@ SEAT_SHARE = 0.5
 BACK_OFF_MM = 2.0
 
 
-class MeshFailure(Exception):
+class PressFailure(Exception):
     """A pressed command did not get there: the teeth found no gap within half
     a tooth each way, the hooks did not give below the press's limit."""
 
@@ -59,7 +58,7 @@ def press_to_mesh(ex, c, target) -> float:
 
     Raises
     ------
-    MeshFailure
+    PressFailure
         When every turn up to half a tooth each way stops short.
     """
     axis = np.asarray(c["direction"], float)
@@ -90,7 +89,7 @@ def press_to_mesh(ex, c, target) -> float:
         ex.tcp = ex.robot.tcp2world()
         log.debug("mesh: stopped %.2f short at %+.2f deg", float(axis @ (goal[:3, 3] - ex.tcp[:3, 3])) / ex.mm,
                   turned)
-    raise MeshFailure(f"the teeth found no gap within half a tooth ({SEARCH_STEPS * step_deg:.3g} deg) "
+    raise PressFailure(f"the teeth found no gap within half a tooth ({SEARCH_STEPS * step_deg:.3g} deg) "
                       f"each way of the programmed turn")
 
 
@@ -105,7 +104,7 @@ def press_past_catch(ex, c, target) -> float:
 
     Raises
     ------
-    MeshFailure
+    PressFailure
         When the force reaches ``limit`` short of the end (the hooks did not
         give), or ``max_travel`` passes with no seat.
     """
@@ -127,10 +126,10 @@ def press_past_catch(ex, c, target) -> float:
     end[:3, 3] += axis * float(c.get("max_travel", 0.0) - np.linalg.norm(target[:3, 3] - ex.tcp[:3, 3]))
     if ex._follow(line(ex.tcp, end, PRESS_STEP_MM * ex.mm, 3.0), slow=PRESS_SLOW, watch=stop):
         if left() > near:
-            raise MeshFailure(f"the press reached {limit:g} N {left() / ex.mm:.2f} short of its end: "
+            raise PressFailure(f"the press reached {limit:g} N {left() / ex.mm:.2f} short of its end: "
                               f"the hooks did not give")
     else:
-        raise MeshFailure(f"no seat felt within {float(c['max_travel']) / ex.mm:g} of travel: the part went past "
+        raise PressFailure(f"no seat felt within {float(c['max_travel']) / ex.mm:g} of travel: the part went past "
                           f"its place")
     ex._ease(axis, max(seat, SEAT_SHARE * limit), target)   # a stiff arm keeps pressing with what it overshot
     way = [(d, f) for d, f in trace if d > near]           # before the seat
