@@ -131,7 +131,7 @@ def cmd_recognize(args) -> int:
     print(f"{step.title}; task model(s): {' -> '.join(a.model.id for a in step.arcs)}")
     fix = step.cleanup
     print(f"clean-up: turned the observed pose by {_num(fix.angle_deg, '.3g')} deg, then moved it by "
-          f"({_vec3(fix.translation)}), {_num(fix.size, '.3g')} {step.after.unit}")
+          f"({_vec3(fix.translation)}), {_num(fix.size, '.3g')} {step.after.unit}; left as observed: {fix.left_free}")
     for item in fix.items:
         extra = f", axes {_num(item.axis_angle_deg, '.3g')} deg apart" if item.axis_angle_deg is not None else ""
         print(f"  contact {item.contact} ({item.kind}): off by {_num(item.offset, '.3g')} {step.after.unit}{extra}")

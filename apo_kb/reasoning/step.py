@@ -102,6 +102,9 @@ class Cleanup:
         The turn, in the world frame.
     centre : (3,) float
         The point it turns about (the part's centre, world).
+    freedom : TwistFreedom or None
+        The twists the contacts leave free, which the clean-up does not touch
+        (:mod:`apo_kb.reasoning.cleanup`); None when nothing was cleaned up.
     """
 
     translation: np.ndarray
@@ -109,11 +112,25 @@ class Cleanup:
     items: tuple = ()
     rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
     centre: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    freedom: object = None
 
     @property
     def angle_deg(self) -> float:
         """The turn's angle in degrees."""
         return rotation_angle_deg(self.rotation)
+
+    @property
+    def left_free(self) -> str:
+        """In words, the twists the clean-up left as observed."""
+        f = self.freedom
+        if f is None:
+            return "no face or shaft contact to clean up to"
+        if not len(f.free):
+            return "nothing: the contacts fix every twist"
+        what = [f"{k} {name}{'s' if k > 1 else ''}" for k, name in ((f.rotations, "rotation"),
+                                                                    (f.translations, "translation")) if k]
+        about = "" if f.axis is None else " (the turn about " + ", ".join(f"{round(float(v), 6) + 0.0:.3g}" for v in f.axis) + ")"
+        return " and ".join(what) + about
 
     def cleaned_from_observed(self, object2world) -> np.ndarray:
         """The cleaned pose (4, 4) of the part observed at ``object2world``."""
@@ -124,8 +141,11 @@ class Cleanup:
         return out
 
     def to_dict(self) -> dict:
-        return {"translation": json_rounded(self.translation), "size": json_rounded(self.size),
-                "angle_deg": json_rounded(self.angle_deg), "items": [c.to_dict() for c in self.items]}
+        d = {"translation": json_rounded(self.translation), "size": json_rounded(self.size),
+             "angle_deg": json_rounded(self.angle_deg), "items": [c.to_dict() for c in self.items]}
+        if self.freedom is not None:
+            d["left_free"] = {"rotations": self.freedom.rotations, "translations": self.freedom.translations}
+        return d
 
 
 #: Motion settings in millimetres (scaled to the scene's unit): how far to lift

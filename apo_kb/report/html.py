@@ -100,7 +100,8 @@ def _step_section(k, step, program_text, program_json, kb) -> str:
                     for i in step.cleanup.items)
     out.append(f"<h3>Clean-up</h3><p>The observed pose turned by {_fmt(step.cleanup.angle_deg, 'deg')} "
                f"(its contacts' faces and axes made parallel), then moved by {_fmt(step.cleanup.translation, unit)}, "
-               f"{_fmt(step.cleanup.size, unit)} in all.</p>")
+               f"{_fmt(step.cleanup.size, unit)} in all; left as observed, free by its contacts: "
+               f"{e(step.cleanup.left_free)}.</p>")
     if items:
         out.append("<table><tr><th>contact</th><th>kind</th><th>off by</th><th>axes apart</th></tr>"
                    f"{items}</table>")

@@ -2,6 +2,7 @@
 millimetre and of a degree off is turned until its contacts' faces and axes
 are parallel, then moved onto them; what no contact fixes stays as observed."""
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +12,9 @@ from hypothesis import strategies as st
 
 from apo_kb import load_kb, load_scene, recognize
 from apo_kb.geometry.poses import matrix_about_axis, rotation_angle_deg, rotation_onto
+from apo_kb.geometry.vectors import plane_basis_from_normal
+from apo_kb.reasoning.cleanup import cleanup
+from apo_kb.world.contact_report import find_contacts
 
 SCENES = Path(__file__).resolve().parents[2] / "scenes"
 KB = load_kb()
@@ -103,3 +107,80 @@ def test_rotation_onto_one_line_turns_no_more_than_it_must(line, turn):
     expected = np.degrees(np.arctan2(np.linalg.norm(np.cross(src[0], line)), float(src[0] @ line)))
     assert rotation_angle_deg(got) == pytest.approx(expected, abs=1e-6)
     assert rotation_angle_deg(got) <= turn[1] + 1e-9
+
+
+# --- the twist theory: the clean-up corrects the constrained twists and no other
+
+def _contacts(world):
+    return find_contacts(world, KB, world.manipulated)
+
+
+def _spin_about(rot, axis):
+    """The angle (degrees) of ``rot``, which must keep ``axis``, about it."""
+    np.testing.assert_allclose(rot @ axis, axis, atol=1e-9)
+    a, b = plane_basis_from_normal(axis)
+    return np.degrees(np.arctan2(float((rot @ a) @ b), float((rot @ a) @ a)))
+
+
+@pytest.fixture(scope="module")
+def peg_on_table():
+    # a CAD peg through a clearance bore onto the table: the face and the bore
+    # leave one twist free, the spin about the bore's axis
+    return load_scene(SCENES / "cad/peg_through_plate.yaml", kb=KB)
+
+
+@settings(max_examples=10, deadline=None)
+@given(tilt=small_turn, spin=st.floats(-40, 40), shift=small_shift)
+def test_a_peg_keeps_the_spin_it_was_observed_with_and_nothing_else(peg_on_table, tilt, spin, shift):
+    after = peg_on_table
+    peg = after.objects["peg"]
+    axis = next(s for s in after.objects["plate"].world_surfaces if s.kind == "cylinder").params["axis"]
+    # a tilt across the axis, after the spin about it: the observed turn
+    across = np.cross(axis, tilt[0])
+    turn = matrix_about_axis(across, tilt[1]) @ matrix_about_axis(axis, spin)
+    c = peg.world_vertices.mean(axis=0)
+    observed = peg.object2world.copy()
+    observed[:3, :3] = turn @ observed[:3, :3]
+    observed[:3, 3] = turn @ (observed[:3, 3] - c) + c + np.asarray(shift)
+    fix = cleanup(_contacts(after.with_poses({"peg": observed}, manipulated="peg")))
+    cleaned = fix.cleaned_from_observed(observed)
+    left = cleaned[:3, :3] @ peg.object2world[:3, :3].T
+    assert _spin_about(left, axis) == pytest.approx(spin, abs=0.02)
+    # on the table, on the bore's axis: the constrained directions as in the scene
+    np.testing.assert_allclose(cleaned[:3, 3], peg.object2world[:3, 3], atol=1e-6)
+    assert (fix.freedom.rotations, fix.freedom.translations) == (1, 0)
+
+
+@pytest.mark.parametrize("scene, free", [
+    ("curved/round_peg_through_hole.yaml", (1, 1)),     # slide along and spin about the hole
+    ("cad/peg_through_plate.yaml", (1, 0)),             # the table stops the slide
+    ("curved/bar_across_cradles.yaml", (1, 1)),
+    ("relations/3d-a_block_on_table.yaml", (1, 2)),     # slide and spin on the table
+    ("papers/001_castle/s2_block_against_castle.yaml", (0, 1)),
+])
+def test_what_the_clean_up_leaves_free_is_the_contacts_lineality(scene, free):
+    fix = cleanup(_contacts(load_scene(SCENES / scene, kb=KB)))
+    assert (fix.freedom.rotations, fix.freedom.translations) == free
+    assert fix.to_dict()["left_free"] == {"rotations": free[0], "translations": free[1]}
+    assert fix.size < 1e-6 and fix.angle_deg == 0.0      # an exact scene is left as it is
+
+
+@settings(max_examples=8, deadline=None)
+@given(world_turn=st.tuples(unit, st.floats(0, 180)), turn=small_turn, shift=small_shift, data=st.data())
+def test_the_clean_up_does_not_depend_on_the_frame_or_the_order_or_copies_of_contacts(
+        peg_on_table, world_turn, turn, shift, data):
+    # the same observation seen in a turned world is cleaned up to the turned result;
+    # the contacts listed in another order, or twice, change nothing
+    after = _observed(peg_on_table, "peg", turn, shift)
+    g = np.eye(4)
+    g[:3, :3] = matrix_about_axis(*world_turn)
+    turned = after.with_poses({oid: g @ o.object2world for oid, o in after.objects.items()},
+                              manipulated="peg")
+    here, there = _contacts(after), _contacts(turned)
+    a = cleanup(here).cleaned_from_observed(after.objects["peg"].object2world)
+    b = cleanup(there).cleaned_from_observed(turned.objects["peg"].object2world)
+    np.testing.assert_allclose(b, g @ a, atol=1e-6)
+    order = data.draw(st.permutations(range(len(here.contacts))))
+    shuffled = replace(here, contacts=tuple(here.contacts[k] for k in order) + tuple(here.contacts))
+    np.testing.assert_allclose(cleanup(shuffled).cleaned_from_observed(after.objects["peg"].object2world), a,
+                               atol=1e-6)
