@@ -80,6 +80,7 @@ _EXPORTS = {
     "curvature_class_of": "facade",
     "build_shape": "facade",
     "simulate": "facade",
+    "check_arm": "facade",
     "load_cell": "facade",
     "SimulatedStep": "simulation.loop",
     "record": "facade",
@@ -95,6 +96,7 @@ _EXPORTS = {
     "RecognitionError": "errors",
     "NoTaskModelError": "errors",
     "NoFreeGraspError": "errors",
+    "PlanningError": "errors",
     "InterpenetrationError": "errors",
     "ApoInternalError": "errors",
 }

@@ -269,19 +269,55 @@ def simulate(states, kb=None, cell=None, gripper=None, on_frame=None, on_step=No
     """
     from .simulation.loop import simulate_steps
 
-    from .simulation.cell import Cell
-
-    if cell is None or isinstance(cell, (str, os.PathLike)):   # a bad cell is refused before the recognition
-        cell = load_cell(cell)
-    elif not isinstance(cell, Cell):
-        raise InputError(f"expected cell as a Cell (apo_kb.load_cell()), a cell file or None; found "
-                         f"{type(cell).__name__}")
+    cell = _cell(cell)    # a bad cell is refused before the recognition
     kb = _kb(kb)
     grip = _gripper(kb, gripper)
     worlds = _worlds(states, kb)
-    steps, program = _program_of(worlds, kb, grip)
+    steps, program = _program_of(worlds, kb, grip, cell)
     return simulate_steps(worlds, steps, program, kb, cell, grip, _recognise_executed(kb), on_frame=on_frame,
                           on_step=on_step, gui=gui)
+
+
+def _cell(cell):
+    from .simulation.cell import Cell
+
+    if cell is None or isinstance(cell, (str, os.PathLike)):
+        return load_cell(cell)
+    if not isinstance(cell, Cell):
+        raise InputError(f"expected cell as a Cell (apo_kb.load_cell()), a cell file or None; found "
+                         f"{type(cell).__name__}")
+    return cell
+
+
+def check_arm(steps, programs, cell=None, kb=None, gripper=None, numbers=None):
+    """The whole arm of ``cell`` (default: the shipped Panda) checked along
+    each recognised step's program: every waypoint within the joint limits,
+    no flip, no singular pose, no link nearer an object than 2 mm. A step the
+    arm cannot do with its grasp is recognised again with the next free grasp
+    (in the order grasp choice tried them) that it can do.
+
+    Returns
+    -------
+    steps, programs : list
+        As given, but for steps whose grasp the arm could not take: each
+        replaced by the step with the grasp it can (its ``grasp_report`` says
+        why the others were not taken).
+    arm : dict
+        The ``arm`` argument of :func:`~apo_kb.robot.renderers.program_json`:
+        ``{"cell", "joints": names, "steps": [{command index: joint angles in
+        degrees}]}``.
+
+    Raises
+    ------
+    PlanningError
+        ``step K (OBJECT): the arm of cell ... cannot do it: command N (...):
+        what stops it`` (the pose out of reach and the joint at its limit, the
+        joint that flips, the link and the object it comes near).
+    """
+    from .simulation.arm_check import check_steps
+
+    cell, kb = _cell(cell), _kb(kb)
+    return check_steps(steps, programs, cell, kb, _gripper(kb, gripper), numbers)
 
 
 def _recognise_executed(kb):
@@ -297,8 +333,9 @@ def _recognise_executed(kb):
     return again
 
 
-def _program_of(worlds, kb, grip) -> dict:
-    """The contract program (plain JSON, as a file would give it) of a demonstration."""
+def _program_of(worlds, kb, grip, cell=None) -> dict:
+    """The contract program (plain JSON, as a file would give it) of a
+    demonstration; with ``cell``, checked for its arm (:func:`check_arm`)."""
     import json
 
     from .reasoning.recognition import recognize_steps
@@ -307,8 +344,11 @@ def _program_of(worlds, kb, grip) -> dict:
     from .robot.renderers import program_json
 
     steps = recognize_steps(worlds, kb, grasp_chooser(grip))
-    return steps, json.loads(json.dumps(program_json(steps, [program_of(s, kb, grip) for s in steps], grip,
-                                                     worlds[0].unit)))
+    programs = [program_of(s, kb, grip) for s in steps]
+    arm = None
+    if cell is not None:
+        steps, programs, arm = check_arm(steps, programs, cell, kb, grip)
+    return steps, json.loads(json.dumps(program_json(steps, programs, grip, worlds[0].unit, arm=arm)))
 
 
 def record(demonstration, out, cameras: int = 3, noise_mm: float = 0.0, fps: float = 10.0, seed: int = 0,

@@ -115,15 +115,16 @@ def _program_text(steps, programs, kb, numbers=None, failed=()) -> str:
     return "".join(text for _, text in sorted(parts, key=lambda x: x[0]))
 
 
-def _output_files(name, demonstration, steps, programs, kb, numbers=None, failed=()) -> dict[str, str]:
-    """NAMEprogram.txt, NAMEprogram.json and NAMEsteps.json: name -> text."""
+def _output_files(name, demonstration, steps, programs, kb, numbers=None, failed=(), arm=None) -> dict[str, str]:
+    """NAMEprogram.txt, NAMEprogram.json and NAMEsteps.json: name -> text;
+    ``arm`` the arm check's joints (:func:`apo_kb.check_arm`), if it ran."""
     from ..robot.renderers import program_json
 
     record = {"demonstration": str(demonstration), "steps": [s.to_dict() for s in steps]}
     if failed:
         record["not_recognised"] = [{"step": k, "manipulated": mid, "reason": why} for k, mid, why in failed]
     unit = steps[0].after.unit if steps else "mm"
-    prog = program_json(steps, programs, kb.gripper(), unit, numbers)
+    prog = program_json(steps, programs, kb.gripper(), unit, numbers, arm)
     files = {f"{name}program.txt": _program_text(steps, programs, kb, numbers, failed),
              f"{name}program.json": json.dumps(prog, indent=2) + "\n",
              f"{name}steps.json": json.dumps(record, indent=2) + "\n"}

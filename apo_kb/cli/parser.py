@@ -160,10 +160,12 @@ COMMANDS = {
         "scene files; a recording folder is observed first, see 'apo-kb observe')\n"
         "and print a table of the steps and the program of the whole assembly.\n"
         "With --out DIR, write program.txt, program.json and steps.json; nothing\n"
-        "is written unless every step was recognised.",
+        "is written unless every step was recognised. The cell's arm (--cell) is\n"
+        "checked along every step; a step it cannot do exits 4, naming the command.",
         ["apo-kb run scenes/papers/001_castle/demonstration.yaml",
          "apo-kb run scenes/papers/000_bar --out out/",
          "apo-kb run scenes/papers/000_bar --out out/ --export urscript",
+         "apo-kb run scenes/papers/001_castle/demonstration.yaml --cell my_cell.yaml --out out/",
          "apo-kb run scenes/papers/001_castle/demonstration.yaml --report report/",
          "apo-kb run castle_rec                    a recording (apo-kb record)"],
         [(("demonstration",), dict(metavar="DEMONSTRATION",
@@ -177,7 +179,11 @@ COMMANDS = {
          (("--keep-going",), dict(action="store_true",
                                   help="recognise every step that can be, each from the observed state before "
                                        "it; report the others (exit status 4) and leave them out of the "
-                                       "program and --out"))]),
+                                       "program and --out")),
+         (("--cell",), dict(metavar="FILE", help="the robot cell whose arm is checked along every step "
+                                                "(default: the shipped Panda, cells/panda.yaml)")),
+         (("--no-arm-check",), dict(action="store_true", help="do not check the arm (no joints_deg in "
+                                                             "program.json): an arm without a URDF"))]),
     "report": (
         "the HTML page of a saved run",
         "Make the page of 'apo-kb run --report' from the steps.json a run with --out\n"

@@ -138,7 +138,8 @@ def cmd_recognize(args) -> int:
     grasp = step.grasp
     chosen = grasp.name or "unnamed"
     print(f"grasp: {chosen} at ({_vec3(grasp.position)}) in the body frame; tried: "
-          + "; ".join(f"{v.name} " + ("cuts into the part" if v.cuts_part else
+          + "; ".join(f"{v.name} " + ("the arm cannot do it" if v.arm else
+                                      "cuts into the part" if v.cuts_part else
                                       "misses the part (" + " and ".join(v.missed) + " finger)" if v.missed else
                                       "blocked by " + ", ".join(v.blocked) if v.blocked else
                                       "free, within 1 mm of " + ", ".join(v.near) if v.near else "free")
@@ -212,6 +213,31 @@ def _recognize_each(states, kb):
     return steps, programs, numbers, failed
 
 
+def _arm_checked(steps, programs, numbers, failed, kb, args):
+    """The steps the cell's arm can do, their programs and numbers, and the arm
+    check's joints; with --keep-going the others join ``failed``, else the
+    first stops the run (exit 4)."""
+    from ..errors import PlanningError
+    from ..facade import check_arm, load_cell
+
+    cell = load_cell(args.cell)
+    if not args.keep_going:
+        steps, programs, arm = check_arm(steps, programs, cell, kb, numbers=numbers)
+        return steps, programs, numbers, arm
+    kept, arm = [], {"cell": cell.id, "joints": [], "steps": []}
+    for k, s, p in zip(numbers, steps, programs):
+        try:
+            (s,), (p,), one = check_arm([s], [p], cell, kb, numbers=[k])
+        except PlanningError as exc:   # the table names the step already
+            failed.append((k, s.manipulated, exc.message.removeprefix(f"step {k} ({s.manipulated}): ")))
+            continue
+        kept.append((k, s, p))
+        arm["joints"] = one["joints"]
+        arm["steps"] += one["steps"]
+    failed.sort(key=lambda f: f[0])
+    return [s for _, s, _ in kept], [p for _, _, p in kept], [k for k, _, _ in kept], arm
+
+
 def cmd_run(args) -> int:
     from ..facade import load_demonstration
 
@@ -231,8 +257,11 @@ def cmd_run(args) -> int:
     else:
         steps, programs = _recognize_all(states, kb, progress=True)
         numbers, failed = list(range(1, len(steps) + 1)), []
+    arm = None
+    if not args.no_arm_check:
+        steps, programs, numbers, arm = _arm_checked(steps, programs, numbers, failed, kb, args)
     written = []
-    files = _output_files("", args.demonstration, steps, programs, kb, numbers, failed)
+    files = _output_files("", args.demonstration, steps, programs, kb, numbers, failed, arm)
     if args.export:
         from ..robot.exporters import export
 

@@ -102,18 +102,31 @@ def quaternion_from_matrix(r) -> np.ndarray:
 
 
 def matrix_from_rotvec(v) -> np.ndarray:
-    """Rotation (3, 3) from a rotation vector (3,): axis times angle in radians."""
-    from scipy.spatial.transform import Rotation
+    """Rotation (3, 3) from a rotation vector (3,): axis times angle in radians.
 
-    return Rotation.from_rotvec(np.asarray(v, dtype=float)).as_matrix()
+    Rodrigues' formula in plain floats: inverse kinematics turns thousands of
+    these a step, and scipy's Rotation costs 0.1 ms each."""
+    x, y, z = (float(a) for a in np.asarray(v, dtype=float).reshape(3))
+    angle = math.sqrt(x * x + y * y + z * z)
+    if angle < 1e-12:
+        return np.array([[1.0, -z, y], [z, 1.0, -x], [-y, x, 1.0]])
+    x, y, z = x / angle, y / angle, z / angle
+    c, s = math.cos(angle), math.sin(angle)
+    t = 1.0 - c
+    return np.array([[c + x * x * t, x * y * t - z * s, x * z * t + y * s],
+                     [y * x * t + z * s, c + y * y * t, y * z * t - x * s],
+                     [z * x * t - y * s, z * y * t + x * s, c + z * z * t]])
 
 
 def rotvec_from_matrix(r) -> np.ndarray:
     """The rotation vector (3,) (axis times angle in radians, angle <= pi) of a
-    rotation (3, 3): the inverse of :func:`matrix_from_rotvec`."""
-    from scipy.spatial.transform import Rotation
-
-    return Rotation.from_matrix(np.asarray(r, dtype=float)).as_rotvec()
+    rotation (3, 3): the inverse of :func:`matrix_from_rotvec`, through the
+    quaternion (:func:`quaternion_from_matrix`)."""
+    w, x, y, z = quaternion_from_matrix(r)
+    s = math.sqrt(x * x + y * y + z * z)
+    if s < 1e-15:
+        return np.array([x, y, z]) * 2.0
+    return np.array([x, y, z]) * (2.0 * math.atan2(s, w) / s)
 
 
 def matrix_about_axis(axis, angle_deg: float) -> np.ndarray:

@@ -49,9 +49,13 @@ class GraspVerdict(NamedTuple):
     near: list
     missed: tuple = ()
     cuts_part: bool = False
+    #: What stops the cell's arm with this grasp (the arm check, :func:`apo_kb.check_arm`).
+    arm: str = ""
 
     def reason(self) -> str:
         """Why the grasp was not taken (empty for a free one)."""
+        if self.arm:
+            return f"grasp {self.name}: the arm cannot do it: {self.arm}"
         if self.cuts_part:
             return (f"grasp {self.name} cuts into the part: the open gripper comes down through it "
                     f"(an opening narrower than the part where the fingers pass, or the palm below its top)")
@@ -155,7 +159,7 @@ def _inflated(gripper, margin: float):
 
 
 def choose_grasp(world, manipulated: str, final_position, approach_position, hand=None,
-                 gripper=None, scale: float = 1.0, start=None):
+                 gripper=None, scale: float = 1.0, start=None, exclude=None):
     """The first grasp (nearest the hand, else highest) whose fingers close on
     the part (:func:`missed_sides`), whose open gripper comes down to it
     without cutting into the part (:func:`cuts_part`) and whose sweeps are free, preferring one
@@ -173,6 +177,8 @@ def choose_grasp(world, manipulated: str, final_position, approach_position, han
     start : (World, float), optional
         The state before the step and the pre-grasp distance: the gripper's
         approach to the grasp where the object waits must be free too.
+    exclude : dict, optional
+        Grasp name -> why the cell's arm cannot take it (the arm check): not tried.
 
     Returns
     -------
@@ -198,27 +204,15 @@ def choose_grasp(world, manipulated: str, final_position, approach_position, han
         order = sorted(obj.grasps, key=lambda g: -float((t[:3, :3] @ g.position + t[:3, 3])[2]))
     shift = np.asarray(approach_position, float) - np.asarray(final_position, float)
     report, fallback = [], None
-    roomy = _inflated(gripper, GRASP_ROOM_MM)
-    pre = start[1] if start is not None else 0.0
+    exclude = exclude or {}
     for g in order:
-        missed = missed_sides(gripper, g, obj, scale)
-        if missed or cuts_part(gripper, g, obj, pre, scale):
-            report.append(GraspVerdict(g.name or f"#{obj.grasps.index(g)}", [], [], tuple(missed), not missed))
+        name = g.name or f"#{obj.grasps.index(g)}"
+        v = (GraspVerdict(name, [], [], arm=exclude[name]) if name in exclude else
+             _verdict(name, g, world, manipulated, t, shift, gripper, scale, start))
+        report.append(v)
+        if v.reason():
             continue
-        blocked = blocking(world, _sweep(gripper, g, t, shift, scale), exclude=(manipulated,))
-        if start is not None:
-            before, pre = start
-            t0 = before.objects[manipulated].object2world
-            lift = t0[:3, :3] @ g.approach * pre
-            blocked += [b for b in blocking(before, _sweep(gripper, g, t0, lift, scale), exclude=(manipulated,))
-                        if b not in blocked]
-        # A free grasp whose fingers only graze something (a finger sliding over the
-        # castle's top while the block is pushed against its side) is kept for last.
-        near = [] if blocked else blocking(world, _sweep(roomy, g, t, shift, scale), exclude=(manipulated,))
-        report.append(GraspVerdict(g.name or f"#{obj.grasps.index(g)}", blocked, near))
-        if blocked:
-            continue
-        if not near:
+        if not v.near:
             return g, report
         fallback = fallback or g
     if fallback is not None:
@@ -226,17 +220,39 @@ def choose_grasp(world, manipulated: str, final_position, approach_position, han
     raise NoFreeGraspError(f"no free grasp for {manipulated}: " + "; ".join(v.reason() for v in report))
 
 
-def grasp_chooser(gripper=None):
+def _verdict(name, g, world, manipulated, t, shift, gripper, scale, start) -> GraspVerdict:
+    """What grasp choice finds for grasp ``g`` with the part at ``t`` (4, 4)
+    and its approach ``shift`` (3,) from there."""
+    obj = world.objects[manipulated]
+    pre = start[1] if start is not None else 0.0
+    missed = missed_sides(gripper, g, obj, scale)
+    if missed or cuts_part(gripper, g, obj, pre, scale):
+        return GraspVerdict(name, [], [], tuple(missed), not missed)
+    blocked = blocking(world, _sweep(gripper, g, t, shift, scale), exclude=(manipulated,))
+    if start is not None:
+        before, pre = start
+        t0 = before.objects[manipulated].object2world
+        lift = t0[:3, :3] @ g.approach * pre
+        blocked += [b for b in blocking(before, _sweep(gripper, g, t0, lift, scale), exclude=(manipulated,))
+                    if b not in blocked]
+    # A free grasp whose fingers only graze something (a finger sliding over the
+    # castle's top while the block is pushed against its side) is kept for last.
+    roomy = _inflated(gripper, GRASP_ROOM_MM)
+    near = [] if blocked else blocking(world, _sweep(roomy, g, t, shift, scale), exclude=(manipulated,))
+    return GraspVerdict(name, blocked, near)
+
+
+def grasp_chooser(gripper=None, exclude=None):
     """The grasp choice of a recognised step, for :func:`recognize_step`:
     ``choose(step, final_position, approach_position) -> Grasp``, which also
-    keeps the per-grasp report on the step."""
+    keeps the per-grasp report on the step; ``exclude`` as :func:`choose_grasp`'s."""
     gripper = gripper or Gripper()
 
     def choose(step, final_position, approach_position):
         g, report = choose_grasp(step.after, step.manipulated, final_position, approach_position,
                                  hand=step.after.hand, gripper=gripper,
                                  scale=1.0 / mm_per_unit(step.after.unit),
-                                 start=(step.before, step.settings.grasp_clearance))
+                                 start=(step.before, step.settings.grasp_clearance), exclude=exclude)
         step.grasp_report = report
         return g
 

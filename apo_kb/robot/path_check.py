@@ -157,6 +157,7 @@ def poses_along(t0, t1, step_length: float, centre=None) -> np.ndarray:
     else:
         centre = np.asarray(centre, float)
         out[:, :3, 3] = centre + (r @ (t0[:3, 3] - centre))
+    out[-1] = t1   # the end is the command's pose, not its rounding (a turn below 1e-9 degrees is none)
     return out
 
 

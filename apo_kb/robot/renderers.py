@@ -121,29 +121,36 @@ def _value(v):
     return json_rounded(v)
 
 
-def commands_json(commands) -> list[dict]:
+def commands_json(commands, joints_deg=None) -> list[dict]:
     """The commands as JSON-ready dictionaries (a list, for json.dumps): the
-    ``commands`` of a step in the contract."""
+    ``commands`` of a step in the contract; ``joints_deg`` (command index ->
+    the arm's joint angles at its end, degrees) from the arm check."""
+    joints_deg = joints_deg or {}
     return [{"command": c.op, "section": c.section, "tcp": pose_json(c.tcp), "object": pose_json(c.obj),
-             "carried": c.carried, **{k: _value(v) for k, v in c.args.items()}}
-            for c in commands]
+             "carried": c.carried, **{k: _value(v) for k, v in c.args.items()},
+             **({"joints_deg": list(joints_deg[i])} if i in joints_deg else {})}
+            for i, c in enumerate(commands)]
 
 
-def program_json(steps, programs, gripper, unit: str, numbers=None) -> dict:
+def program_json(steps, programs, gripper, unit: str, numbers=None, arm=None) -> dict:
     """A whole program: the header of the contract and each step's commands,
     with the object's pose before and the observed pose after the step.
     ``numbers`` are the steps' numbers in their demonstration (default 1, 2,
-    ...; ``run --keep-going`` leaves out the steps it could not recognise)."""
+    ...; ``run --keep-going`` leaves out the steps it could not recognise);
+    ``arm`` what :func:`apo_kb.check_arm` returned: each motion then carries
+    the arm's ``joints_deg``, and the header the cell and its joints."""
     numbers = list(numbers) if numbers is not None else list(range(1, len(steps) + 1))
+    joints = arm["steps"] if arm else [None] * len(steps)
+    head = {"arm": {"cell": arm["cell"], "joints": list(arm["joints"])}} if arm else {}
     return {
         "format": PROGRAM_FORMAT, "version": PROGRAM_VERSION, "frame": "world",
         "units": {"length": unit, "angle": "deg", "force": "N", "torque": "N m"},
         "rpy_convention": RPY_CONVENTION, "quaternion_order": "w, x, y, z",
         "tcp_frame": "origin between the fingertips; z from the palm toward the fingertips; x along the closing direction",
-        "gripper": gripper.to_dict(),
+        "gripper": gripper.to_dict(), **head,
         "steps": [{"title": f"step {k}", "manipulated": s.manipulated,
                    "object_before": pose_json(s.before.objects[s.manipulated].object2world),
                    "object_after": pose_json(s.after.objects[s.manipulated].object2world),
-                   "commands": commands_json(p)}
-                  for k, s, p in zip(numbers, steps, programs)],
+                   "commands": commands_json(p, q)}
+                  for k, s, p, q in zip(numbers, steps, programs, joints)],
     }

@@ -28,7 +28,8 @@ import numpy as np
 from .presses import PRESSES, PressFailure
 from .holds import THREAD_HOLD_N, hold_in_place, in_fit, onto_thread, release_grip, set_collisions
 from ..errors import PlanningError
-from ..robot.waypoints import arc, helix, line, open_turn, pieces, pose_from_json
+from ..robot.waypoints import arc, helix, line, open_turn, pose_from_json
+from .arm_plan import LINE_STEP_MM, SAFE_CLEARANCE_MM, TURN_STEP_DEG, plan_branches
 
 __all__ = ["StepRun", "Executor"]
 
@@ -39,12 +40,9 @@ GUARD_STEP_MM = 0.1
 #: Waypoints over which a motion speeds up and slows down, and its slowest share.
 RAMP_WAYPOINTS = 12
 RAMP_FLOOR = 0.1
-#: Waypoint spacing of straight lines (mm) and turns (degrees).
-LINE_STEP_MM = 2.0
-TURN_STEP_DEG = 3.0
-#: How far above everything the way to a step's first pose runs, mm, and how
-#: much higher it crosses where a joint move at that height would dip.
-SAFE_CLEARANCE_MM = 50.0
+#: How much higher than the safe height (arm_plan.SAFE_CLEARANCE_MM above
+#: everything) the way to a step's first pose crosses where a joint move at
+#: that height would dip, mm.
 TRANSIT_LIFTS_MM = (0.0, 50.0, 100.0, 200.0, 300.0, 400.0)
 #: Share of the joint speed for the last 2 mm of a guarded move.
 GUARD_SLOW = 0.1
@@ -213,83 +211,9 @@ class Executor:
         log.debug(msg + f", force {self.part_force():.1f} N; robot links touching (link, body): {sorted(hits)}")
 
     def _plan(self, step) -> dict:
-        """Where the hand's joint branch is chosen: command index -> (flip, q, pose).
-
-        A step is cut at each turn of the open hand about its own tool axis (a
-        screw's turn back between regrasps); for each piece the hand's turn about
-        the tool axis (0 or 180 degrees: the fingers are symmetric, both are the
-        same grasp) and the joint angles at its start are chosen so that every
-        waypoint follows from the one before within the joint limits: the
-        wrist's 340 degrees reach a piece's turns from one start and not from
-        another. The open hand's turn itself is made in joint space, mostly by
-        the wrist, whichever way reaches the next piece's start.
-        """
-        half = np.diag([-1.0, -1.0, 1.0, 1.0])
-        plan, tcp, q_end = {}, None, None
-        for start, stop in pieces(step["commands"]):
-            seeds = self._seeds(q_end)
-            problem = None
-            for flip in (np.eye(4), half):
-                commands = step["commands"][start:stop]
-                turn = commands[0]["command"] == "rotate" and start > 0
-                poses, first, end = self._nominal_path(commands[1:] if turn else commands,
-                                                       pose_from_json(commands[0]["tcp"]) if turn else tcp, flip)
-                if first is None:
-                    break
-                found = []
-                for seed in seeds:
-                    try:
-                        q = q0 = self.robot.ik(first, seed)
-                        for t in poses:
-                            q = self.robot.ik(t, q, strict=True)
-                    except PlanningError as exc:
-                        problem = exc
-                        continue
-                    found.append((0.0 if q_end is None else float(np.abs(q0 - q_end).sum()), q0, q))
-                if found:
-                    _, q0, q_end = min(found, key=lambda x: x[0])
-                    plan[start] = (flip, q0, first)
-                    break
-            else:
-                raise problem
-            tcp = end if end is not None else tcp
-        return plan
-
-    def _seeds(self, q_end):
-        """Starting angles for a piece: the rest pose (first piece), or the end
-        of the piece before with the wrist anywhere in its range."""
-        wrist = np.eye(len(self.robot.rest))[-1]
-        if q_end is None:
-            return [self.robot.rest + wrist * a for a in (0.0, -math.pi / 2, math.pi / 2, -math.pi, math.pi)]
-        lo, hi = self.robot.lower[-1], self.robot.upper[-1]
-        return [q_end + wrist * (a - q_end[-1]) for a in np.linspace(lo + 0.05, hi - 0.05, 9)]
-
-    def _nominal_path(self, commands, tcp, flip):
-        """The waypoints of ``commands`` as the program states them, starting at
-        nominal TCP pose ``tcp`` (None: above the first pose, at the safe
-        height): ``(poses, first pose, nominal end pose)``, flipped by ``flip``."""
-        first, out = None, []
-        cur = None if tcp is None else tcp @ flip
-        if cur is not None:
-            first = cur
-        for c in commands:
-            if c.get("tcp") is None:
-                continue
-            target = pose_from_json(c["tcp"]) @ flip
-            op = c["command"]
-            if cur is None:
-                first = target.copy()
-                first[2, 3] = max(target[2, 3], self._safe_height())
-                out += self._line(first, target)
-            elif op == "rotate":
-                out += arc(cur, np.asarray(c["centre"], float), target, TURN_STEP_DEG)
-            elif op == "screw":
-                out += helix(cur, c, TURN_STEP_DEG)
-                target = out[-1]
-            else:
-                out += self._line(cur, target)
-            cur = target
-        return out, first, None if cur is None else cur @ flip
+        """Where the hand's joint branch is chosen: command index -> (flip, q,
+        pose) (:func:`~apo_kb.simulation.arm_plan.plan_branches`)."""
+        return plan_branches(self.robot, step["commands"], self._safe_height(), self.mm).starts
 
     def _safe_height(self) -> float:
         top = max(self.p.getAABB(b, physicsClientId=self.client)[1][2] for b in self.bodies.ids.values())

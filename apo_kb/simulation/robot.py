@@ -20,6 +20,7 @@ import numpy as np
 from ..errors import InputError
 
 from ..errors import PlanningError
+from ..geometry.poses import matrix_from_quaternion, quaternion_from_matrix, rotvec_from_matrix
 
 __all__ = ["Robot"]
 
@@ -27,8 +28,8 @@ log = logging.getLogger("apo_kb.simulation")
 
 
 def _pose_m(t, scale):
-    from scipy.spatial.transform import Rotation
-    return (np.asarray(t[:3, 3]) * scale).tolist(), Rotation.from_matrix(t[:3, :3]).as_quat().tolist()
+    w, x, y, z = quaternion_from_matrix(t[:3, :3])
+    return (np.asarray(t[:3, 3]) * scale).tolist(), [x, y, z, w]
 
 
 def _check_indices(p, client, body, cell) -> None:
@@ -109,12 +110,12 @@ class Robot:
 
     # kinematics -------------------------------------------------------------
     def _tcp_of(self, ghost: bool) -> np.ndarray:
-        from scipy.spatial.transform import Rotation
         body, client = (self.ghost, self.kin) if ghost else (self.id, self.client)
         s = self.p.getLinkState(body, self.cell.tcp_link, computeForwardKinematics=True,
                                 physicsClientId=client)
         t = np.eye(4)
-        t[:3, :3] = Rotation.from_quat(s[5]).as_matrix()
+        x, y, z, w = s[5]
+        t[:3, :3] = matrix_from_quaternion((w, x, y, z))
         t[:3, 3] = np.asarray(s[4]) / self.scale
         return t @ self.link2tcp
 
@@ -163,8 +164,37 @@ class Robot:
                 return q
         raise PlanningError(f"no joint angles within the limits put the tool centre point at "
                             f"({', '.join(f'{x:.1f}' for x in tcp2world[:3, 3])}): off by "
-                            f"{err * self.scale * 1000:.2f} mm, {ang:.2f} deg; move the cell's base "
-                            f"closer (cell file, base:)")
+                            f"{err * self.scale * 1000:.2f} mm, {ang:.2f} deg{self._at_limits(q)}; "
+                            f"move the cell's base closer (cell file, base:)")
+
+    def _at_limits(self, q) -> str:
+        """``, with JOINT at its upper limit (X deg)`` for each joint of ``q``
+        within half a degree of a limit: where the nearest solution stopped."""
+        names = []
+        for j, v, lo, hi in zip(self.arm, q, self.lower, self.upper):
+            for side, limit in (("lower", lo), ("upper", hi)):
+                if abs(v - limit) < math.radians(0.5):
+                    name = self.p.getJointInfo(self.ghost, j, physicsClientId=self.kin)[1].decode()
+                    names.append(f"{name} at its {side} limit ({math.degrees(limit):.1f} deg)")
+        return "".join(f", {n}" for n in names)
+
+    def ik_near(self, tcp2world, q) -> np.ndarray:
+        """Joint angles near ``q`` that put the TCP at ``tcp2world``, by Newton
+        steps from ``q`` alone: a path's next waypoint, a few millimetres on,
+        in a tenth of :meth:`ik`'s time (no pybullet solve first).
+
+        Raises
+        ------
+        PlanningError
+            As :meth:`ik`.
+        """
+        # to a tenth of the tolerance, not to the executor's tenth of a micrometre
+        q = self._refine(np.clip(np.asarray(q, float), self.lower, self.upper), tcp2world,
+                         within_m=self.cell.ik_tolerance_mm / 1e4)
+        err, ang = self._error(self._tcp_of(True), tcp2world)
+        if err <= self.cell.ik_tolerance_mm / 1000.0 / self.scale and ang <= 0.1:
+            return q
+        return self.ik(tcp2world, q, strict=True)
 
     def _solve(self, q, pos, quat, tcp2world) -> np.ndarray:
         p, c = self.p, self.kin
@@ -179,11 +209,10 @@ class Robot:
             residualThreshold=1e-6, physicsClientId=c)
         return self._refine(np.clip(np.asarray(sol[:len(self.arm)]), self.lower, self.upper), tcp2world)
 
-    def _refine(self, q, tcp2world) -> np.ndarray:
+    def _refine(self, q, tcp2world, within_m: float = 1e-7) -> np.ndarray:
         """Newton steps on the ghost with the geometric Jacobian (damped least
         squares), from pybullet's solution to the tolerance: pybullet's own
         solver stops near 0.1 mm."""
-        from scipy.spatial.transform import Rotation
         p, c = self.p, self.kin
         best, best_err = q, math.inf
         for _ in range(self.cell.ik_rounds):
@@ -191,11 +220,11 @@ class Robot:
                 p.resetJointState(self.ghost, j, v, physicsClientId=c)
             now = self._tcp_of(True)
             e_pos = (tcp2world[:3, 3] - now[:3, 3]) * self.scale
-            e_rot = Rotation.from_matrix(tcp2world[:3, :3] @ now[:3, :3].T).as_rotvec()
+            e_rot = rotvec_from_matrix(tcp2world[:3, :3] @ now[:3, :3].T)
             size = float(np.linalg.norm(e_pos) + 0.1 * np.linalg.norm(e_rot))   # 0.1 m per radian
             if size < best_err:
                 best, best_err = q, size
-            if np.linalg.norm(e_pos) < 1e-7 and np.linalg.norm(e_rot) < 1e-6:
+            if np.linalg.norm(e_pos) < within_m and np.linalg.norm(e_rot) < 10.0 * within_m:
                 break
             states = p.getJointStates(self.ghost, self.movable, physicsClientId=c)
             qs = [x[0] for x in states]

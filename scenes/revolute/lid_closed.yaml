@@ -35,3 +35,4 @@ objects:
     pose: {position: [5, 0, 44], rpy: [0, 0, 0]}
     grasps:
       - {name: front-end, position: [42, 0, 0], approach: [1, 0, 0], closing: [0, 1, 0], opening: 70}
+      - {name: front-tilted, position: [42, 0, 0], approach: [0.7071, 0, 0.7071], closing: [0, 1, 0], opening: 70}

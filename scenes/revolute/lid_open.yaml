@@ -35,3 +35,4 @@ objects:
     pose: {position: [-59.3618093470264, 0, 96.0059704849923], rpy: [0, -100, 0]}
     grasps:
       - {name: front-end, position: [42, 0, 0], approach: [1, 0, 0], closing: [0, 1, 0], opening: 70}
+      - {name: front-tilted, position: [42, 0, 0], approach: [0.7071, 0, 0.7071], closing: [0, 1, 0], opening: 70}

@@ -1,0 +1,150 @@
+"""The whole arm checked while the program is made: the joints each motion
+carries put the tool centre point where the motion says, within the joint
+limits; a step the arm cannot reach, or whose swing brings a link onto an
+object, is refused by name; grasp choice takes a grasp the arm can do."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import jsonschema
+import numpy as np
+import pytest
+
+import apo_kb
+from apo_kb.cli.main import main
+from apo_kb.geometry.poses import matrix_from_quaternion, transform_from_pose
+
+ROOT = Path(__file__).resolve().parents[2]
+SCENES = ROOT / "scenes"
+KB = apo_kb.load_kb()
+SCHEMA = json.loads((ROOT / "apo_kb/files/schemas/program.schema.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def castle_program(tmp_path_factory):
+    out = tmp_path_factory.mktemp("castle")
+    assert main(["run", str(SCENES / "papers/001_castle/demonstration.yaml"), "--out", str(out)]) == 0
+    return json.loads((out / "program.json").read_text())
+
+
+def _tcp_of(joints_deg, cell):
+    """The TCP pose (4, 4) in mm at ``joints_deg`` by pybullet's forward
+    kinematics of the cell's own URDF, nothing of the arm check's."""
+    import tempfile
+
+    import pybullet as p
+    import pybullet_data
+
+    from apo_kb.simulation.hand_urdf import robot_urdf
+    client = p.connect(p.DIRECT)
+    try:
+        with tempfile.TemporaryDirectory() as work:
+            base = cell.base2world()
+            w, x, y, z = apo_kb.geometry.poses.quaternion_from_matrix(base[:3, :3])
+            body = p.loadURDF(robot_urdf(cell, KB.gripper(), pybullet_data.getDataPath(), work),
+                              base[:3, 3].tolist(), [x, y, z, w], useFixedBase=True, physicsClientId=client)
+            out = []
+            for q in joints_deg:
+                for j, v in zip(cell.arm_joints, q):
+                    p.resetJointState(body, j, math.radians(v), physicsClientId=client)
+                s = p.getLinkState(body, cell.tcp_link, computeForwardKinematics=True, physicsClientId=client)
+                t = np.eye(4)
+                t[:3, :3] = matrix_from_quaternion((s[5][3], *s[5][:3]))
+                t[:3, 3] = np.asarray(s[4]) * 1000.0
+                out.append(t @ cell.tcp_in_link(0.001))
+            lower = [p.getJointInfo(body, j, physicsClientId=client)[8] for j in cell.arm_joints]
+            upper = [p.getJointInfo(body, j, physicsClientId=client)[9] for j in cell.arm_joints]
+            return out, np.degrees(lower), np.degrees(upper)
+    finally:
+        p.disconnect(physicsClientId=client)
+
+
+def test_every_motion_carries_joints_that_put_the_tool_where_it_says(castle_program):
+    jsonschema.validate(castle_program, SCHEMA)
+    cell = apo_kb.load_cell()
+    assert castle_program["arm"] == {"cell": "panda", "joints": [f"panda_joint{k}" for k in range(1, 8)]}
+    motions = [c for s in castle_program["steps"] for c in s["commands"] if c["tcp"] is not None]
+    assert all(len(c["joints_deg"]) == 7 for c in motions)
+    poses, lower, upper = _tcp_of([c["joints_deg"] for c in motions], cell)
+    for c, got in zip(motions, poses):
+        want = transform_from_pose({"position": c["tcp"]["position"], "rpy": c["tcp"]["rpy_deg"]})
+        np.testing.assert_allclose(got[:3, 3], want[:3, 3], atol=0.15)
+        # the fingers are symmetric: the arm may hold the tool turned half a turn about its axis
+        turn = want[:3, :3].T @ got[:3, :3]
+        assert abs(turn[2, 2] - 1.0) < 1e-5 and abs(abs(turn[0, 0]) - 1.0) < 1e-5
+        assert all(lo - 1e-6 <= v <= hi + 1e-6 for v, lo, hi in zip(c["joints_deg"], lower, upper))
+
+
+def test_without_the_arm_check_the_program_carries_no_joints(tmp_path):
+    assert main(["run", str(SCENES / "papers/001_castle/demonstration.yaml"), "--out", str(tmp_path),
+                 "--no-arm-check"]) == 0
+    doc = json.loads((tmp_path / "program.json").read_text())
+    jsonschema.validate(doc, SCHEMA)
+    assert "arm" not in doc and not any("joints_deg" in c for s in doc["steps"] for c in s["commands"])
+
+
+def test_a_cell_whose_arm_cannot_reach_the_parts_is_refused_by_the_command(tmp_path, capsys):
+    # the Panda's base 1.5 m further from the table than the shipped cell's
+    far = (ROOT / "cells/panda.yaml").read_text().replace("position: [200, 420, 0]", "position: [200, 1920, 0]")
+    assert far != (ROOT / "cells/panda.yaml").read_text()
+    (tmp_path / "far.yaml").write_text(far)
+    assert main(["run", str(SCENES / "papers/001_castle/demonstration.yaml"), "--cell", str(tmp_path / "far.yaml"),
+                 "--out", str(tmp_path / "out")]) == 4
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    assert "step 1 (castle): the arm of cell 'panda' cannot do it: command 2 (move in grasp): no joint angles " \
+           "within the limits put the tool centre point at (340.0, 40.0, 100.0): off by" in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_the_facade_names_the_unreachable_step():
+    states = apo_kb.load_demonstration(SCENES / "papers/001_castle/demonstration.yaml", kb=KB)
+    shift = np.eye(4)
+    shift[1, 3] = -1500.0       # every object 1.5 m further from the robot
+    far = [w.with_poses({oid: shift @ o.object2world for oid, o in w.objects.items()}, manipulated=w.manipulated)
+           for w in states]
+    steps = apo_kb.recognize_sequence(far, kb=KB)
+    with pytest.raises(apo_kb.PlanningError, match=r"^step 1 \(castle\): the arm of cell 'panda' cannot do it: "
+                                                   r"command 2 \(move in grasp\): no joint angles within the limits"):
+        apo_kb.check_arm(steps, [apo_kb.step_program(s, KB) for s in steps], kb=KB)
+
+
+def test_the_lid_is_closed_with_the_grasp_the_arm_can_do():
+    # held by its front edge, the hand horizontal, the Panda's wrist flange
+    # would pass 0.1 mm over the table; the tilted grasp keeps it clear
+    steps = apo_kb.recognize_sequence(SCENES / "revolute/lid.demonstration.yaml", kb=KB)
+    assert steps[0].grasp.name == "front-end"
+    (step,), (program,), arm = apo_kb.check_arm(steps, [apo_kb.step_program(s, KB) for s in steps], kb=KB)
+    assert step.grasp.name == "front-tilted"
+    first = step.grasp_report[0]
+    assert first.name == "front-end"
+    assert first.reason().startswith("grasp front-end: the arm cannot do it: command 5 (screw in "
+                                     "turn-in-through-hole): the arm's link panda_link7 comes within")
+    assert set(arm["steps"][0]) == {k for k, c in enumerate(program) if c.tcp is not None}
+
+
+def test_a_link_in_an_object_is_found_and_one_clear_of_all_is_not(tmp_path):
+    from apo_kb.simulation.arm_check import ArmCheck
+    cell = apo_kb.load_cell()
+    with ArmCheck(cell, KB.gripper(), "mm") as arm:
+        q = arm.robot.rest
+        arm._set(q)
+        import pybullet as p
+        link = next(k for k, name, _ in arm.links if name == "panda_link4")
+        at = np.asarray(p.getLinkState(arm.robot.ghost, link, computeForwardKinematics=True,
+                                       physicsClientId=arm.robot.kin)[4]) * 1000.0
+        # a bar across the elbow: the first link it meets is one of the two the elbow joins
+        for where, expected in ((at, {"panda_link3", "panda_link4"}), (at + [0, 0, 3000], None)):
+            (tmp_path / "s.yaml").write_text(
+                "kind: scene\nunits: {length: mm}\nobjects:\n"
+                f"  - {{id: post, fixed: true, shape: {{box: {{size: [30, 30, 200]}}}}, "
+                f"pose: {{position: [{where[0]:.3f}, {where[1]:.3f}, {where[2]:.3f}]}}}}\n")
+            world = apo_kb.load_scene(tmp_path / "s.yaml", kb=KB)
+            hit = arm._link_near(q, list(world.objects.values()))
+            if expected is None:
+                assert hit is None
+            else:
+                assert hit[0] in expected and hit[1:] == ("post", 0.0)
