@@ -292,7 +292,7 @@ def _cell(cell):
 def check_arm(steps, programs, cell=None, kb=None, gripper=None, numbers=None):
     """The whole arm of ``cell`` (default: the shipped Panda) checked along
     each recognised step's program: every waypoint within the joint limits,
-    no flip, no singular pose, no link nearer an object than 2 mm. A step the
+    no flip, no singular pose, no link nearer an object than 10 mm. A step the
     arm cannot do with its grasp is recognised again with the next free grasp
     (in the order grasp choice tried them) that it can do.
 

@@ -41,10 +41,11 @@ ARM_TURN_STEP_DEG = 10.0
 #: A joint turning more than this between two waypoints flips (degrees): at
 #: the check's spacing a smooth path turns a joint 2 to 12 degrees.
 FLIP_DEG = 45.0
-#: Nearest an arm link may come to an object, mm: the executor follows its
-#: waypoints to a fraction of a millimetre, and the lid's swing that passed
-#: 0.1 mm over the table brushed it in the simulation.
-ARM_CLEARANCE_MM = 2.0
+#: Nearest an arm link may come to an object, mm: the Panda's flange 0.1 mm
+#: over the table in the lid's swing brushed it in the simulation, and the
+#: xArm's wrist 5.9 mm over it left the lid 2.2 degrees short; every shipped
+#: step that succeeds in both cells keeps its links 10 mm clear.
+ARM_CLEARANCE_MM = 10.0
 #: A pose whose Jacobian's least singular value is below this (mm of tool
 #: travel per degree of joint turn, rotations weighted by 100 mm) is singular.
 SINGULAR_MM = 0.05
@@ -89,7 +90,7 @@ class ArmCheck:
             self.p.disconnect(physicsClientId=self.client)
             self._work.cleanup()
             raise
-        self.cell = cell
+        self.cell = self.robot.cell     # its links and joints by number
         self.names = self._joint_names()
         self.links = self._link_shapes(set(cell.hand_links))
 

@@ -17,7 +17,7 @@ from ..errors import InputError
 
 from ..geometry.poses import matrix_from_rpy_deg
 
-__all__ = ["Cell", "cell_from_data"]
+__all__ = ["Cell", "cell_from_data", "BUILT_HAND_LINKS", "BUILT_FINGER_JOINTS", "BUILT_TCP_JOINT"]
 
 #: Colours of bodies in rendered frames, by role; parts cycle through the rest.
 _ROLE_COLOURS = {"table": (0.78, 0.72, 0.62, 1.0), "part-table": (0.62, 0.66, 0.7, 1.0)}
@@ -67,6 +67,10 @@ class Cell:
     finger_joint_names: tuple = ()
     tcp_joint: str = ""
     where: str = ""
+    #: A link of an arm without a hand, on which a parallel hand is built from
+    #: the gripper file (:mod:`apo_kb.simulation.hand_urdf`), and the hand's pose on it (mm).
+    hand_mount: str = ""
+    hand_in_mount_mm: np.ndarray | None = None
 
     @property
     def settle_steps(self) -> int:
@@ -119,7 +123,7 @@ def cell_from_data(data: dict, where: str = "") -> Cell:
     ph = data.get("physics", {})
     link2tcp = _pose(r.get("tcp_in_link", {}))
     return Cell(
-        id=data["id"], robot=r["urdf"], base2world_mm=_pose(r["base"]), tcp_link=int(r["tcp_link"]),
+        id=data["id"], robot=r["urdf"], base2world_mm=_pose(r["base"]), tcp_link=r["tcp_link"],
         link2tcp_mm=link2tcp, arm_joints=tuple(r["arm_joints"]), finger_joints=tuple(r["finger_joints"]),
         rest_joints=tuple(math.radians(x) for x in r["rest_joints_deg"]),
         joint_speed=math.radians(r.get("joint_speed_deg_s", 90.0)),
@@ -131,6 +135,19 @@ def cell_from_data(data: dict, where: str = "") -> Cell:
         clearance_mm=ph.get("clearance_mm", 0.1), fit_hold_n=ph.get("fit_hold_n", 5.0),
         first_grip_n=ph.get("first_grip_n", 2.0),
         settle_s=ph.get("settle_s", 0.5), grasp=data.get("grasp", "friction"),
-        hand_links=tuple(r.get("hand", {}).get("links", ())),
-        finger_joint_names=tuple(r.get("hand", {}).get("finger_joints", ())),
-        tcp_joint=r.get("hand", {}).get("tcp_joint", ""), where=where)
+        **_hand(r.get("hand", {})), where=where)
+
+
+#: The names of a hand built on a mount link (:func:`apo_kb.simulation.hand_urdf.robot_urdf`).
+BUILT_HAND_LINKS = ("apo_hand", "apo_finger_left", "apo_finger_right")
+BUILT_FINGER_JOINTS = ("apo_finger_left_joint", "apo_finger_right_joint")
+BUILT_TCP_JOINT = "apo_tcp_joint"
+
+
+def _hand(h: dict) -> dict:
+    """The Cell fields of a cell file's ``robot.hand``: the URDF's own hand, or one built on ``mount``."""
+    if "mount" in h:
+        return {"hand_links": BUILT_HAND_LINKS, "finger_joint_names": BUILT_FINGER_JOINTS,
+                "tcp_joint": BUILT_TCP_JOINT, "hand_mount": h["mount"], "hand_in_mount_mm": _pose(h.get("in_mount", {}))}
+    return {"hand_links": tuple(h.get("links", ())), "finger_joint_names": tuple(h.get("finger_joints", ())),
+            "tcp_joint": h.get("tcp_joint", "")}

@@ -88,7 +88,7 @@ class Executor:
     """Runs program steps with one robot on one set of bodies."""
 
     def __init__(self, p, client, robot, bodies, cell, gripper, on_frame=None):
-        self.p, self.client, self.robot, self.bodies, self.cell = p, client, robot, bodies, cell
+        self.p, self.client, self.robot, self.bodies, self.cell = p, client, robot, bodies, robot.cell
         self.gripper = gripper
         self.mm = 1.0 / (1000.0 * bodies.scale)       # scene units per mm
         self.on_frame = on_frame

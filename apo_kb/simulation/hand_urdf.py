@@ -17,6 +17,8 @@ from __future__ import annotations
 import os
 import xml.etree.ElementTree as ET
 
+import numpy as np
+
 from ..errors import InputError
 
 __all__ = ["robot_urdf", "pad_lever_m"]
@@ -28,18 +30,28 @@ PAD_PITCH_MM = 4.0
 PAD_RECESS_MM = 0.3
 
 
+def _n(v, digits: int = 7) -> str:
+    """A number as pybullet's URDF reader takes it: fixed point (it reads 1e-17 as an error)."""
+    text = f"{float(v):.{digits}f}".rstrip("0").rstrip(".")
+    return "0" if text in ("", "-0") else text
+
+
+def _v(values) -> str:
+    return " ".join(_n(v) for v in values)
+
+
 def _box(parent, size_m, xyz_m):
     col = ET.SubElement(parent, "collision")
-    ET.SubElement(col, "origin", rpy="0 0 0", xyz=" ".join(f"{v:.6g}" for v in xyz_m))
+    ET.SubElement(col, "origin", rpy="0 0 0", xyz=_v(xyz_m))
     geo = ET.SubElement(col, "geometry")
-    ET.SubElement(geo, "box", size=" ".join(f"{v:.6g}" for v in size_m))
+    ET.SubElement(geo, "box", size=_v(size_m))
 
 
 def _sphere(parent, radius_m, xyz_m):
     col = ET.SubElement(parent, "collision")
-    ET.SubElement(col, "origin", rpy="0 0 0", xyz=" ".join(f"{v:.6g}" for v in xyz_m))
+    ET.SubElement(col, "origin", rpy="0 0 0", xyz=_v(xyz_m))
     geo = ET.SubElement(col, "geometry")
-    ET.SubElement(geo, "sphere", radius=f"{radius_m:.6g}")
+    ET.SubElement(geo, "sphere", radius=_n(radius_m))
 
 
 def _finger(link, side, length, t, w, z_mid):
@@ -57,6 +69,64 @@ def _finger(link, side, length, t, w, z_mid):
         for k in range(along):
             z = z_mid - length / 2.0 + r + k / (along - 1) * (length - 2 * r)
             _sphere(link, r, (x, side * r, z))
+
+
+def _link(root, name, mass_kg, size_m, xyz_m=(0.0, 0.0, 0.0)):
+    """A link with a box's inertia and look (its collision shapes come later)."""
+    link = ET.SubElement(root, "link", name=name)
+    inertial = ET.SubElement(link, "inertial")
+    ET.SubElement(inertial, "origin", rpy="0 0 0", xyz=_v(xyz_m))
+    ET.SubElement(inertial, "mass", value=_n(mass_kg))
+    a, b, c = size_m
+    ET.SubElement(inertial, "inertia", ixx=_n(mass_kg * (b * b + c * c) / 12, 12), ixy="0", ixz="0",
+                  iyy=_n(mass_kg * (a * a + c * c) / 12, 12), iyz="0", izz=_n(mass_kg * (a * a + b * b) / 12, 12))
+    if all(v > 0 for v in size_m):
+        visual = ET.SubElement(link, "visual")
+        ET.SubElement(visual, "origin", rpy="0 0 0", xyz=_v(xyz_m))
+        ET.SubElement(ET.SubElement(visual, "geometry"), "box", size=_v(size_m))
+    return link
+
+
+def _joint(root, name, kind, parent, child, xyz_m=(0.0, 0.0, 0.0), rpy=(0.0, 0.0, 0.0), axis=None, upper=0.0):
+    j = ET.SubElement(root, "joint", name=name, type=kind)
+    ET.SubElement(j, "parent", link=parent)
+    ET.SubElement(j, "child", link=child)
+    ET.SubElement(j, "origin", rpy=_v(rpy), xyz=_v(xyz_m))
+    if axis is not None:
+        ET.SubElement(j, "axis", xyz=_v(axis))
+        ET.SubElement(j, "limit", effort="100", lower="0", upper=_n(upper), velocity="0.2")
+    return j
+
+
+def _build_hand(root, cell, gripper) -> None:
+    """A parallel hand on the cell's mount link, in the Panda's hand's layout
+    (its z toward the fingertips, the fingers sliding along its y), of the
+    gripper file's palm and fingers: a palm link, two prismatic fingers that
+    open to the cell's ``finger_max`` each, the TCP link (placed by the caller)."""
+    from ..geometry.poses import rpy_deg_from_matrix
+    links = {link.get("name") for link in root.iter("link")}
+    if cell.hand_mount not in links:
+        raise InputError(f"{cell.where or 'cell'}: expected robot.hand.mount to be a link of {cell.robot}; "
+                         f"found {cell.hand_mount!r}, and its links are {', '.join(sorted(links))}")
+    taken = sorted(links & {*cell.hand_links, "apo_tcp"})
+    if taken:
+        raise InputError(f"{cell.where or 'cell'}: expected {cell.robot} to have no link named {taken[0]} "
+                         f"(robot.hand.mount builds one)")
+    mm = 1e-3
+    pose = cell.hand_in_mount_mm if cell.hand_in_mount_mm is not None else np.eye(4)
+    px, py, _ = (v * mm for v in gripper.palm)
+    length, t, w = (v * mm for v in (gripper.finger_length, gripper.finger_thickness, gripper.finger_width))
+    base = (gripper.tcp_offset + gripper.tip_depth) * mm - length     # where the fingers start
+    hand, left, right = cell.hand_links
+    # the palm's look reaches down to the flange; its collision box is the gripper file's (below)
+    _link(root, hand, 0.5, (py, px, base), (0.0, 0.0, base / 2.0))
+    _joint(root, "apo_hand_mount", "fixed", cell.hand_mount, hand, pose[:3, 3] * mm,
+           np.radians(rpy_deg_from_matrix(pose[:3, :3])))
+    for name, joint, side in ((left, cell.finger_joint_names[0], 1.0), (right, cell.finger_joint_names[1], -1.0)):
+        _link(root, name, 0.02, (w, t, length), (0.0, side * t / 2, length / 2))
+        _joint(root, joint, "prismatic", hand, name, (0.0, 0.0, base), axis=(0.0, side, 0.0), upper=cell.finger_max)
+    _link(root, "apo_tcp", 0.0, (0.0, 0.0, 0.0))
+    _joint(root, cell.tcp_joint, "fixed", hand, "apo_tcp")
 
 
 def pad_lever_m(gripper) -> float:
@@ -110,6 +180,8 @@ def robot_urdf(cell, gripper, data_path: str, workdir: str) -> str:
     root = _parsed_urdf(src, cell)
     if not cell.hand_links:
         return src
+    if cell.hand_mount:
+        _build_hand(root, cell, gripper)
     tree = ET.ElementTree(root)
     base = os.path.dirname(src)
     for mesh in root.iter("mesh"):
@@ -125,6 +197,12 @@ def robot_urdf(cell, gripper, data_path: str, workdir: str) -> str:
     if missing or cell.tcp_joint not in joints:
         raise InputError(f"{cell.where or 'cell'}: expected links {', '.join(cell.hand_links)} and joint "
                          f"{cell.tcp_joint} in {cell.robot}; found no {', '.join(missing or [cell.tcp_joint])}")
+    # A position-controlled arm's servos make up for its joints' friction and
+    # damping; pybullet's motors do not, and the xArm's (1 N m, 1 N m s) made
+    # it lag its waypoints and press parts into the table at 290 N.
+    for j in joints.values():
+        for dyn in j.findall("dynamics"):
+            j.remove(dyn)
     for name in (hand, left, right):
         for col in links[name].findall("collision"):
             links[name].remove(col)
@@ -145,7 +223,10 @@ def robot_urdf(cell, gripper, data_path: str, workdir: str) -> str:
     _finger(links[right], -1.0, length, t, w, z_mid)
     # The TCP's x (closing) is the hand's y, its y the hand's -x.
     _box(links[hand], (py, px, pz), (0.0, 0.0, tcp + d - length - pz / 2.0))
-    joints[cell.tcp_joint].find("origin").set("xyz", f"0 0 {tcp:.6g}")
+    joints[cell.tcp_joint].find("origin").set("xyz", _v((0.0, 0.0, tcp)))
     out = os.path.join(workdir, "robot.urdf")
+    # one element a line: pybullet's reader failed on the built hand's
+    # elements written on one line of 40,000 characters
+    ET.indent(tree)
     tree.write(out)
     return out

@@ -32,6 +32,28 @@ def _pose_m(t, scale):
     return (np.asarray(t[:3, 3]) * scale).tolist(), [x, y, z, w]
 
 
+def _resolved(p, client, body, cell):
+    """``cell`` with its TCP link and joints given by name turned into the
+    URDF's numbers (a hand built on a mount link has names, not numbers)."""
+    from dataclasses import replace
+    n = p.getNumJoints(body, physicsClientId=client)
+    info = [p.getJointInfo(body, j, physicsClientId=client) for j in range(n)]
+    joints = {i[1].decode(): j for j, i in enumerate(info)}
+    links = {i[12].decode(): j for j, i in enumerate(info)}
+
+    def number(value, names, field, what):
+        if not isinstance(value, str):
+            return value
+        if value not in names:
+            raise InputError(f"{cell.where or 'cell'}: expected robot.{field} to name a {what} of {cell.robot}; "
+                             f"found {value!r} (its {what}s: {', '.join(names)})")
+        return names[value]
+
+    return replace(cell, tcp_link=number(cell.tcp_link, links, "tcp_link", "link"),
+                   arm_joints=tuple(number(j, joints, "arm_joints", "joint") for j in cell.arm_joints),
+                   finger_joints=tuple(number(j, joints, "finger_joints", "joint") for j in cell.finger_joints))
+
+
 def _check_indices(p, client, body, cell) -> None:
     """The cell's link and joint numbers name links and moving joints of its URDF."""
     n = p.getNumJoints(body, physicsClientId=client)
@@ -68,6 +90,7 @@ class Robot:
         self.base_rotation = cell.base2world()[:3, :3]
         pos, quat = _pose_m(cell.base2world(), 1.0)
         self.id = p.loadURDF(urdf, pos, quat, useFixedBase=True, physicsClientId=client)
+        self.cell = cell = _resolved(p, client, self.id, cell)
         # The ghost lives in a physics client of its own: it is never stepped,
         # never collides and never shows up in a rendered frame.
         self.kin = p.connect(p.DIRECT)

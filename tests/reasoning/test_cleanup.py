@@ -130,13 +130,14 @@ def peg_on_table():
 
 
 @settings(max_examples=10, deadline=None)
-@given(tilt=small_turn, spin=st.floats(-40, 40), shift=small_shift)
+@given(tilt=st.tuples(st.floats(0, 360), st.floats(0.05, 0.7)), spin=st.floats(-40, 40), shift=small_shift)
 def test_a_peg_keeps_the_spin_it_was_observed_with_and_nothing_else(peg_on_table, tilt, spin, shift):
     after = peg_on_table
     peg = after.objects["peg"]
     axis = next(s for s in after.objects["plate"].world_surfaces if s.kind == "cylinder").params["axis"]
-    # a tilt across the axis, after the spin about it: the observed turn
-    across = np.cross(axis, tilt[0])
+    # a tilt about a direction across the axis, after the spin about it: the observed turn
+    a, b = plane_basis_from_normal(axis)
+    across = a * np.cos(np.radians(tilt[0])) + b * np.sin(np.radians(tilt[0]))
     turn = matrix_about_axis(across, tilt[1]) @ matrix_about_axis(axis, spin)
     c = peg.world_vertices.mean(axis=0)
     observed = peg.object2world.copy()

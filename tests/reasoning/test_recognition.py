@@ -181,7 +181,7 @@ def test_grasp_sweep_skips_blocked_grasps(tmp_path, kb):
     final, ap = [0, 0, 20], [0, 0, 60]
     w = scene(f"[{x}, {y}]", hand=[0, 0, 20])  # the hand is nearest side-x
     g, report = choose_grasp(w, "block", final, ap, hand=w.hand)
-    assert g.name == "top-y" and report == [("side-x", ["wall"], [], (), False), ("top-y", [], [], (), False)]
+    assert g.name == "top-y" and report == [("side-x", ["wall"], [], (), False, ""), ("top-y", [], [], (), False, "")]
     with pytest.raises(NoFreeGraspError, match=r"no free grasp for block: grasp side-x is blocked by wall"):
         choose_grasp(scene(f"[{x}]"), "block", final, ap)
     with pytest.raises(NoFreeGraspError, match="block has no grasp points"):
@@ -266,7 +266,7 @@ def test_grasp_choice_prefers_a_grasp_with_room(tmp_path, kb):
     w = scene(f"[{x}, {y}]")
     g, report = choose_grasp(w, "block", [0, 0, 20], [0, 0, 60], hand=w.hand)
     assert g.name == "top-y"
-    assert report == [("side-x", [], ["wall"], (), False), ("top-y", [], [], (), False)]
+    assert report == [("side-x", [], ["wall"], (), False, ""), ("top-y", [], [], (), False, "")]
     w = scene(f"[{x}]")
     assert choose_grasp(w, "block", [0, 0, 20], [0, 0, 60], hand=w.hand)[0].name == "side-x"
 

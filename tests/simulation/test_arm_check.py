@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from pathlib import Path
 
 import jsonschema
@@ -23,11 +24,17 @@ KB = apo_kb.load_kb()
 SCHEMA = json.loads((ROOT / "apo_kb/files/schemas/program.schema.json").read_text())
 
 
-@pytest.fixture(scope="module")
-def castle_program(tmp_path_factory):
+CELLS = {"panda": (ROOT / "cells/panda.yaml", [f"panda_joint{k}" for k in range(1, 8)]),
+         "xarm6": (ROOT / "cells/xarm6.yaml", [f"joint{k}" for k in range(1, 7)])}
+
+
+@pytest.fixture(scope="module", params=sorted(CELLS))
+def castle_program(request, tmp_path_factory):
     out = tmp_path_factory.mktemp("castle")
-    assert main(["run", str(SCENES / "papers/001_castle/demonstration.yaml"), "--out", str(out)]) == 0
-    return json.loads((out / "program.json").read_text())
+    path, _ = CELLS[request.param]
+    assert main(["run", str(SCENES / "papers/001_castle/demonstration.yaml"), "--out", str(out),
+                 "--cell", str(path)]) == 0
+    return request.param, json.loads((out / "program.json").read_text())
 
 
 def _tcp_of(joints_deg, cell):
@@ -46,28 +53,34 @@ def _tcp_of(joints_deg, cell):
             w, x, y, z = apo_kb.geometry.poses.quaternion_from_matrix(base[:3, :3])
             body = p.loadURDF(robot_urdf(cell, KB.gripper(), pybullet_data.getDataPath(), work),
                               base[:3, 3].tolist(), [x, y, z, w], useFixedBase=True, physicsClientId=client)
+            info = [p.getJointInfo(body, j, physicsClientId=client) for j in range(p.getNumJoints(body, physicsClientId=client))]
+            joints = {i[1].decode(): i[0] for i in info}
+            arm = [joints.get(j, j) for j in cell.arm_joints]
+            tcp_link = {i[12].decode(): i[0] for i in info}.get(cell.tcp_link, cell.tcp_link)
             out = []
             for q in joints_deg:
-                for j, v in zip(cell.arm_joints, q):
+                for j, v in zip(arm, q):
                     p.resetJointState(body, j, math.radians(v), physicsClientId=client)
-                s = p.getLinkState(body, cell.tcp_link, computeForwardKinematics=True, physicsClientId=client)
+                s = p.getLinkState(body, tcp_link, computeForwardKinematics=True, physicsClientId=client)
                 t = np.eye(4)
                 t[:3, :3] = matrix_from_quaternion((s[5][3], *s[5][:3]))
                 t[:3, 3] = np.asarray(s[4]) * 1000.0
                 out.append(t @ cell.tcp_in_link(0.001))
-            lower = [p.getJointInfo(body, j, physicsClientId=client)[8] for j in cell.arm_joints]
-            upper = [p.getJointInfo(body, j, physicsClientId=client)[9] for j in cell.arm_joints]
+            lower = [info[j][8] for j in arm]
+            upper = [info[j][9] for j in arm]
             return out, np.degrees(lower), np.degrees(upper)
     finally:
         p.disconnect(physicsClientId=client)
 
 
 def test_every_motion_carries_joints_that_put_the_tool_where_it_says(castle_program):
-    jsonschema.validate(castle_program, SCHEMA)
-    cell = apo_kb.load_cell()
-    assert castle_program["arm"] == {"cell": "panda", "joints": [f"panda_joint{k}" for k in range(1, 8)]}
-    motions = [c for s in castle_program["steps"] for c in s["commands"] if c["tcp"] is not None]
-    assert all(len(c["joints_deg"]) == 7 for c in motions)
+    name, program = castle_program
+    jsonschema.validate(program, SCHEMA)
+    path, joints = CELLS[name]
+    cell = apo_kb.load_cell(path)
+    assert program["arm"] == {"cell": name, "joints": joints}
+    motions = [c for s in program["steps"] for c in s["commands"] if c["tcp"] is not None]
+    assert all(len(c["joints_deg"]) == len(joints) for c in motions)
     poses, lower, upper = _tcp_of([c["joints_deg"] for c in motions], cell)
     for c, got in zip(motions, poses):
         want = transform_from_pose({"position": c["tcp"]["position"], "rpy": c["tcp"]["rpy_deg"]})
@@ -113,16 +126,16 @@ def test_the_facade_names_the_unreachable_step():
 
 
 def test_the_lid_is_closed_with_the_grasp_the_arm_can_do():
-    # held by its front edge, the hand horizontal, the Panda's wrist flange
-    # would pass 0.1 mm over the table; the tilted grasp keeps it clear
+    # held by its front edge, the hand horizontal, the Panda's wrist would pass
+    # 0.1 to 6 mm over the table; the tilted grasp keeps it clear
     steps = apo_kb.recognize_sequence(SCENES / "revolute/lid.demonstration.yaml", kb=KB)
     assert steps[0].grasp.name == "front-end"
     (step,), (program,), arm = apo_kb.check_arm(steps, [apo_kb.step_program(s, KB) for s in steps], kb=KB)
     assert step.grasp.name == "front-tilted"
     first = step.grasp_report[0]
     assert first.name == "front-end"
-    assert first.reason().startswith("grasp front-end: the arm cannot do it: command 5 (screw in "
-                                     "turn-in-through-hole): the arm's link panda_link7 comes within")
+    assert re.match(r"grasp front-end: the arm cannot do it: command 5 \(screw in turn-in-through-hole\): the "
+                    r"arm's link panda_link[67] comes within \d+\.\d mm of table", first.reason())
     assert set(arm["steps"][0]) == {k for k, c in enumerate(program) if c.tcp is not None}
 
 
@@ -148,3 +161,33 @@ def test_a_link_in_an_object_is_found_and_one_clear_of_all_is_not(tmp_path):
                 assert hit is None
             else:
                 assert hit[0] in expected and hit[1:] == ("post", 0.0)
+
+
+def test_the_second_cell_executes_the_castle():
+    # a six-joint arm of another maker, its hand built on its flange from the gripper file
+    runs = apo_kb.simulate(SCENES / "papers/001_castle/demonstration.yaml", kb=KB, cell=CELLS["xarm6"][0])
+    assert [r.success for r in runs] == [True, True, True]
+    assert max(r.position_error_mm for r in runs) < 1.0
+
+
+@pytest.mark.parametrize("change, message", [
+    ("hand: {mount: link6}", None),
+    ("hand: {mount: link9}", r"expected robot.hand.mount to be a link of xarm/xarm6_robot.urdf; found 'link9', "
+                             r"and its links are link1, link2"),
+    ("tcp_link: apo_tcp", None),
+    ("tcp_link: apo_tcpx", r"expected robot.tcp_link to name a link of xarm/xarm6_robot.urdf; found 'apo_tcpx' "
+                           r"\(its links: link_base, link1, "),
+])
+def test_a_cell_names_its_links_and_joints_or_says_which_it_has(tmp_path, change, message):
+    from apo_kb.simulation.arm_check import ArmCheck
+    text = (ROOT / "cells/xarm6.yaml").read_text()
+    key = change.split(":")[0]
+    line = next(ln for ln in text.splitlines() if ln.strip().startswith(key + ":"))
+    (tmp_path / "cell.yaml").write_text(text.replace(line, "  " + change))
+    cell = apo_kb.load_cell(tmp_path / "cell.yaml")
+    if message is None:
+        with ArmCheck(cell, KB.gripper(), "mm") as arm:
+            assert len(arm.names) == 6
+    else:
+        with pytest.raises(apo_kb.InputError, match=message):
+            ArmCheck(cell, KB.gripper(), "mm")
