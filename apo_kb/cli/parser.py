@@ -165,6 +165,7 @@ COMMANDS = {
         ["apo-kb run scenes/papers/001_castle/demonstration.yaml",
          "apo-kb run scenes/papers/000_bar --out out/",
          "apo-kb run scenes/papers/000_bar --out out/ --export urscript",
+         "apo-kb run scenes/papers/001_castle/demonstration.yaml --out out/ --export ros2",
          "apo-kb run scenes/papers/001_castle/demonstration.yaml --cell my_cell.yaml --out out/",
          "apo-kb run scenes/papers/001_castle/demonstration.yaml --report report/",
          "apo-kb run castle_rec                    a recording (apo-kb record)"],
@@ -172,9 +173,9 @@ COMMANDS = {
                                    help="a demonstration file, a folder of scenes, or a recording folder")),
          (("--out",), dict(metavar="DIR", help="write the program and a record of every step here")),
          (("--report",), dict(metavar="DIR", help="write report.html here: a page of every step with pictures")),
-         (("--export",), dict(metavar="LANGUAGE", choices=["urscript"],
-                              help="also write the program in a robot language (urscript) to --out, "
-                                   "or print it without --out")),
+         (("--export",), dict(metavar="LANGUAGE", choices=["urscript", "ros2"],
+                              help="also write the program for a robot (urscript; ros2: trajectory.yaml "
+                                   "and behavior_tree.xml) to --out, or print urscript without it")),
          (("--explain",), dict(action="store_true", help="print the chain of decisions of every step")),
          (("--keep-going",), dict(action="store_true",
                                   help="recognise every step that can be, each from the observed state before "

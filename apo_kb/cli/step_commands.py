@@ -238,11 +238,27 @@ def _arm_checked(steps, programs, numbers, failed, kb, args):
     return [s for _, s, _ in kept], [p for _, _, p in kept], [k for k, _, _ in kept], arm
 
 
+def _check_export(args) -> None:
+    """What an export needs, before anything is recognised."""
+    from ..errors import InputError
+    from ..robot.exporters import EXPORTERS
+
+    if not args.export:
+        return
+    many = EXPORTERS[args.export].files
+    if many and not args.out:
+        raise InputError(f"expected --out DIR with --export {args.export}: it writes {', '.join(many)}")
+    if args.export == "ros2" and args.no_arm_check:
+        raise InputError("expected the arm check for --export ros2 (its trajectories are the arm's "
+                         "joints); found --no-arm-check")
+
+
 def cmd_run(args) -> int:
     from ..facade import load_demonstration
 
     from ..files.recording_files import is_recording
 
+    _check_export(args)
     kb = _kb(args)
     if is_recording(args.demonstration):   # observe it first: the world states from its frames
         from ..facade import observe
@@ -263,13 +279,13 @@ def cmd_run(args) -> int:
     written = []
     files = _output_files("", args.demonstration, steps, programs, kb, numbers, failed, arm)
     if args.export:
-        from ..robot.exporters import export
+        from ..robot.exporters import export_files
 
-        suffix, script = export(args.export, json.loads(files["program.json"]))
+        exported = export_files(args.export, json.loads(files["program.json"]))
         if not args.out:
-            sys.stdout.write(script)
+            sys.stdout.write(next(iter(exported.values())))
             return EXIT_OK
-        files[f"program{suffix}"] = script
+        files.update(exported)
     if args.out:
         from ..files.outputs import write_output_set
 

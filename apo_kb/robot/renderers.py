@@ -121,14 +121,16 @@ def _value(v):
     return json_rounded(v)
 
 
-def commands_json(commands, joints_deg=None) -> list[dict]:
+def commands_json(commands, joints_deg=None, paths_deg=None) -> list[dict]:
     """The commands as JSON-ready dictionaries (a list, for json.dumps): the
     ``commands`` of a step in the contract; ``joints_deg`` (command index ->
-    the arm's joint angles at its end, degrees) from the arm check."""
-    joints_deg = joints_deg or {}
+    the arm's joint angles at its end, degrees) and ``paths_deg`` (-> at each
+    of its waypoints) from the arm check."""
+    joints_deg, paths_deg = joints_deg or {}, paths_deg or {}
     return [{"command": c.op, "section": c.section, "tcp": pose_json(c.tcp), "object": pose_json(c.obj),
              "carried": c.carried, **{k: _value(v) for k, v in c.args.items()},
-             **({"joints_deg": list(joints_deg[i])} if i in joints_deg else {})}
+             **({"joints_deg": list(joints_deg[i])} if i in joints_deg else {}),
+             **({"joint_path_deg": [list(q) for q in paths_deg[i]]} if i in paths_deg else {})}
             for i, c in enumerate(commands)]
 
 
@@ -141,7 +143,10 @@ def program_json(steps, programs, gripper, unit: str, numbers=None, arm=None) ->
     the arm's ``joints_deg``, and the header the cell and its joints."""
     numbers = list(numbers) if numbers is not None else list(range(1, len(steps) + 1))
     joints = arm["steps"] if arm else [None] * len(steps)
-    head = {"arm": {"cell": arm["cell"], "joints": list(arm["joints"])}} if arm else {}
+    paths = arm.get("paths", [None] * len(steps)) if arm else [None] * len(steps)
+    head = {"arm": {"cell": arm["cell"], "joints": list(arm["joints"]),
+                    **({"joint_speed_deg_s": arm["joint_speed_deg_s"]} if "joint_speed_deg_s" in arm else {})}
+            } if arm else {}
     return {
         "format": PROGRAM_FORMAT, "version": PROGRAM_VERSION, "frame": "world",
         "units": {"length": unit, "angle": "deg", "force": "N", "torque": "N m"},
@@ -151,6 +156,6 @@ def program_json(steps, programs, gripper, unit: str, numbers=None, arm=None) ->
         "steps": [{"title": f"step {k}", "manipulated": s.manipulated,
                    "object_before": pose_json(s.before.objects[s.manipulated].object2world),
                    "object_after": pose_json(s.after.objects[s.manipulated].object2world),
-                   "commands": commands_json(p, q)}
-                  for k, s, p, q in zip(numbers, steps, programs, joints)],
+                   "commands": commands_json(p, q, w)}
+                  for k, s, p, q, w in zip(numbers, steps, programs, joints, paths)],
     }

@@ -62,11 +62,16 @@ class ArmStep:
     least_singular_mm : float
         The least singular value met on the way (see :data:`SINGULAR_MM`).
     waypoints : int
+    paths_deg : dict
+        Command index -> the joint angles (degrees) at each of its waypoints,
+        :data:`ARM_LINE_STEP_MM` and :data:`ARM_TURN_STEP_DEG` apart, the last
+        its ``joints_deg``.
     """
 
     joints_deg: dict
     least_singular_mm: float
     waypoints: int
+    paths_deg: dict
 
 
 class ArmCheck:
@@ -138,9 +143,13 @@ class ArmCheck:
 
         plan = plan_branches(self.robot, commands, top + SAFE_CLEARANCE_MM * self.mm, self.mm,
                              ARM_LINE_STEP_MM, ARM_TURN_STEP_DEG, quick=True, accept=accept)
-        ends = plan.joints_at_end()
-        return ArmStep({k: tuple(round(math.degrees(float(v)), 4) + 0.0 for v in q) for k, q in ends.items()},
-                       least[0], len(plan.waypoints))
+        paths = {}
+        for k, _, q in plan.waypoints:
+            paths.setdefault(k, []).append(_degrees(q))
+        for k, (_, q0, _) in plan.starts.items():   # the open hand's turn between pieces: a joint move
+            if k not in paths and commands[k].get("tcp") is not None:
+                paths[k] = [_degrees(q0)]
+        return ArmStep({k: path[-1] for k, path in paths.items()}, least[0], len(plan.waypoints), paths)
 
     # -- the arm's kinematics and links ------------------------------------
     def _joint_names(self) -> tuple:
@@ -243,8 +252,9 @@ def check_steps(steps, programs, cell, kb, gripper, numbers=None):
             raise InputError(f"expected each program as the Command list of step_program(); found "
                              f"{type(program).__name__}")
     if not steps:
-        return [], [], {"cell": cell.id, "joints": [], "steps": []}
-    out_steps, out_programs, joints = [], [], []
+        return [], [], {"cell": cell.id, "joints": [], "steps": [], "paths": [],
+                        "joint_speed_deg_s": math.degrees(cell.joint_speed)}
+    out_steps, out_programs, joints, paths = [], [], [], []
     with ArmCheck(cell, gripper, steps[0].after.unit) as arm:
         for k, step, program in zip(numbers, steps, programs):
             step, program, done = with_grasp_the_arm_can_do(arm, step, program, kb, gripper,
@@ -252,8 +262,10 @@ def check_steps(steps, programs, cell, kb, gripper, numbers=None):
             out_steps.append(step)
             out_programs.append(program)
             joints.append(done.joints_deg)
+            paths.append(done.paths_deg)
         names = list(arm.names)
-    return out_steps, out_programs, {"cell": cell.id, "joints": names, "steps": joints}
+    return out_steps, out_programs, {"cell": cell.id, "joints": names, "steps": joints, "paths": paths,
+                                     "joint_speed_deg_s": round(math.degrees(cell.joint_speed), 6)}
 
 
 def with_grasp_the_arm_can_do(arm, step, program, kb, gripper, label):
@@ -312,6 +324,10 @@ def _pose(pos, orn, scale) -> np.ndarray:
     t[:3, :3] = Rotation.from_quat(orn).as_matrix()
     t[:3, 3] = np.asarray(pos) / scale
     return t
+
+
+def _degrees(q) -> tuple:
+    return tuple(round(math.degrees(float(v)), 4) + 0.0 for v in q)
 
 
 def _at(tcp) -> str:

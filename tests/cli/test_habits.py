@@ -106,7 +106,7 @@ def test_completion_scripts(capsys):
     assert out[0] == "transitions" and out[1] == "--json"
     assert out[2] == "s-to-d-at-once s-to-d-curved"            # the knowledge's model ids
     assert out[3].split() == [f"3d-{c}" for c in "abcdefghis"]  # relation names
-    assert out[4] == "urscript"                                  # an option's choices
+    assert out[4] == "urscript ros2"                             # an option's choices
     assert main(["completion", "zsh"]) == 0
     assert capsys.readouterr().out.startswith("autoload -U +X bashcompinit")
 

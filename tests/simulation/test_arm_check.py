@@ -78,7 +78,7 @@ def test_every_motion_carries_joints_that_put_the_tool_where_it_says(castle_prog
     jsonschema.validate(program, SCHEMA)
     path, joints = CELLS[name]
     cell = apo_kb.load_cell(path)
-    assert program["arm"] == {"cell": name, "joints": joints}
+    assert program["arm"] == {"cell": name, "joints": joints, "joint_speed_deg_s": 40.0}
     motions = [c for s in program["steps"] for c in s["commands"] if c["tcp"] is not None]
     assert all(len(c["joints_deg"]) == len(joints) for c in motions)
     poses, lower, upper = _tcp_of([c["joints_deg"] for c in motions], cell)
@@ -137,6 +137,7 @@ def test_the_lid_is_closed_with_the_grasp_the_arm_can_do():
     assert re.match(r"grasp front-end: the arm cannot do it: command 5 \(screw in turn-in-through-hole\): the "
                     r"arm's link panda_link[67] comes within \d+\.\d mm of table", first.reason())
     assert set(arm["steps"][0]) == {k for k, c in enumerate(program) if c.tcp is not None}
+    assert all(arm["paths"][0][k][-1] == q for k, q in arm["steps"][0].items())
 
 
 def test_a_link_in_an_object_is_found_and_one_clear_of_all_is_not(tmp_path):

@@ -7,16 +7,32 @@ Each exporter registers itself in :mod:`apo_kb.robot.exporters.registry`;
 from __future__ import annotations
 
 from ...errors import UnknownNameError
-from . import urscript  # noqa: F401  (registers itself)
+from . import ros2, urscript  # noqa: F401  (each registers itself)
 from .registry import EXPORTERS, Exporter, exporter
 
-__all__ = ["Exporter", "EXPORTERS", "exporter", "export"]
+__all__ = ["Exporter", "EXPORTERS", "exporter", "export", "export_files"]
+
+
+def _exporter(name: str) -> Exporter:
+    try:
+        return EXPORTERS[name]
+    except KeyError:
+        raise UnknownNameError(f"unknown exporter {name!r}; known: {', '.join(sorted(EXPORTERS))}") from None
 
 
 def export(name: str, program: dict) -> tuple[str, str]:
-    """``(file suffix, text)`` of ``program`` in the language of exporter ``name``."""
-    try:
-        ex = EXPORTERS[name]
-    except KeyError:
-        raise UnknownNameError(f"unknown exporter {name!r}; known: {', '.join(sorted(EXPORTERS))}") from None
-    return ex.suffix, ex.write(program)
+    """``(file suffix, text)`` of ``program`` in the language of a one-file exporter ``name``."""
+    ex = _exporter(name)
+    text = ex.write(program)
+    if isinstance(text, dict):
+        raise UnknownNameError(f"exporter {name!r} writes {len(text)} files ({', '.join(text)}); "
+                               "use export_files")
+    return ex.suffix, text
+
+
+def export_files(name: str, program: dict, stem: str = "program") -> dict:
+    """``{file name: text}`` of ``program`` by exporter ``name``: ``STEM.SUFFIX``
+    for a one-file exporter, the exporter's own names for one of several files."""
+    ex = _exporter(name)
+    text = ex.write(program)
+    return dict(text) if isinstance(text, dict) else {f"{stem}{ex.suffix}": text}

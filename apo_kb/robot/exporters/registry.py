@@ -1,7 +1,8 @@
 """The registry of exporters of the program contract (docs/programs.md) to robot languages.
 
 An exporter is one function registered by :func:`exporter` under a stable name,
-taking the program as the contract's JSON data and returning the text of a file.
+taking the program as the contract's JSON data and returning the text of a file
+(or, for a form of several files, ``{file name: text}``).
 Others (RAPID, KRL, a ROS message) join by registering theirs.
 """
 
@@ -18,16 +19,19 @@ class Exporter:
     suffix: str
     write: object
     description: str
+    #: The names of the files an exporter of several writes (empty: one, ``program`` + suffix).
+    files: tuple = ()
 
 
 #: The exporters by name.
 EXPORTERS: dict[str, Exporter] = {}
 
 
-def exporter(name: str, suffix: str, description: str):
-    """Register the decorated ``write(program) -> str`` as exporter ``name``."""
+def exporter(name: str, suffix: str, description: str, files: tuple = ()):
+    """Register the decorated ``write(program) -> str`` (or ``-> {file: text}``
+    with ``files`` its names) as exporter ``name``."""
     def register(fn):
-        EXPORTERS[name] = Exporter(name, suffix, fn, description)
+        EXPORTERS[name] = Exporter(name, suffix, fn, description, tuple(files))
         return fn
     return register
 
