@@ -165,17 +165,17 @@ COMMANDS = {
         ["apo-kb run scenes/papers/001_castle/demonstration.yaml",
          "apo-kb run scenes/papers/000_bar --out out/",
          "apo-kb run scenes/papers/000_bar --out out/ --export urscript",
-         "apo-kb run scenes/papers/001_castle/demonstration.yaml --out out/ --export ros2",
-         "apo-kb run scenes/papers/001_castle/demonstration.yaml --cell my_cell.yaml --out out/",
+         "apo-kb run scenes/papers/001_castle/demonstration.yaml --cell cells/xarm6.yaml --out out/ --export ros2",
          "apo-kb run scenes/papers/001_castle/demonstration.yaml --report report/",
          "apo-kb run castle_rec                    a recording (apo-kb record)"],
         [(("demonstration",), dict(metavar="DEMONSTRATION",
                                    help="a demonstration file, a folder of scenes, or a recording folder")),
          (("--out",), dict(metavar="DIR", help="write the program and a record of every step here")),
          (("--report",), dict(metavar="DIR", help="write report.html here: a page of every step with pictures")),
-         (("--export",), dict(metavar="LANGUAGE", choices=["urscript", "ros2"],
-                              help="also write the program for a robot (urscript; ros2: trajectory.yaml "
-                                   "and behavior_tree.xml) to --out, or print urscript without it")),
+         (("--export",), dict(metavar="LANGUAGE", choices=["urscript", "ros2"], help="also write the program "
+                              "for a robot to --out (urscript; ros2: trajectory.yaml, behavior_tree.xml)")),
+         (("--gripper-driver",), dict(metavar="DRIVER", choices=["log", "robotiq-2f", "digital-io"], help="the "
+                                      "URScript's gripper calls: robotiq-2f (URCap), digital-io (tool out 0), log")),
          (("--explain",), dict(action="store_true", help="print the chain of decisions of every step")),
          (("--keep-going",), dict(action="store_true",
                                   help="recognise every step that can be, each from the observed state before "

@@ -244,10 +244,15 @@ def _check_export(args) -> None:
     from ..robot.exporters import EXPORTERS
 
     if not args.export:
+        if args.gripper_driver:
+            raise InputError("expected --gripper-driver with --export urscript; found no --export")
         return
     many = EXPORTERS[args.export].files
     if many and not args.out:
         raise InputError(f"expected --out DIR with --export {args.export}: it writes {', '.join(many)}")
+    if args.gripper_driver and "gripper_driver" not in EXPORTERS[args.export].options:
+        raise InputError(f"expected --gripper-driver only with --export urscript; found it with --export "
+                         f"{args.export}")
     if args.export == "ros2" and args.no_arm_check:
         raise InputError("expected the arm check for --export ros2 (its trajectories are the arm's "
                          "joints); found --no-arm-check")
@@ -281,7 +286,8 @@ def cmd_run(args) -> int:
     if args.export:
         from ..robot.exporters import export_files
 
-        exported = export_files(args.export, json.loads(files["program.json"]))
+        options = {"gripper_driver": args.gripper_driver} if args.gripper_driver else {}
+        exported = export_files(args.export, json.loads(files["program.json"]), **options)
         if not args.out:
             sys.stdout.write(next(iter(exported.values())))
             return EXIT_OK

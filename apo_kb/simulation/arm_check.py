@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import PlanningError
+from ..geometry.poses import matrix_from_quaternion
 from ..tolerances import mm_per_unit
 from .arm_plan import SAFE_CLEARANCE_MM, plan_branches
 
@@ -318,10 +319,9 @@ def with_grasp_the_arm_can_do(arm, step, program, kb, gripper, label):
 
 
 def _pose(pos, orn, scale) -> np.ndarray:
-    """A pose (4, 4) in scene units from pybullet's position (m) and quaternion."""
-    from scipy.spatial.transform import Rotation
+    """A pose (4, 4) in scene units from pybullet's position (m) and quaternion (x, y, z, w)."""
     t = np.eye(4)
-    t[:3, :3] = Rotation.from_quat(orn).as_matrix()
+    t[:3, :3] = matrix_from_quaternion((orn[3], orn[0], orn[1], orn[2]))
     t[:3, 3] = np.asarray(pos) / scale
     return t
 

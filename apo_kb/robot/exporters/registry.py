@@ -21,17 +21,19 @@ class Exporter:
     description: str
     #: The names of the files an exporter of several writes (empty: one, ``program`` + suffix).
     files: tuple = ()
+    #: The keyword options ``write`` takes (``gripper_driver``).
+    options: tuple = ()
 
 
 #: The exporters by name.
 EXPORTERS: dict[str, Exporter] = {}
 
 
-def exporter(name: str, suffix: str, description: str, files: tuple = ()):
-    """Register the decorated ``write(program) -> str`` (or ``-> {file: text}``
-    with ``files`` its names) as exporter ``name``."""
+def exporter(name: str, suffix: str, description: str, files: tuple = (), options: tuple = ()):
+    """Register the decorated ``write(program, **options) -> str`` (or ``->
+    {file: text}`` with ``files`` its names) as exporter ``name``."""
     def register(fn):
-        EXPORTERS[name] = Exporter(name, suffix, fn, description, tuple(files))
+        EXPORTERS[name] = Exporter(name, suffix, fn, description, tuple(files), tuple(options))
         return fn
     return register
 

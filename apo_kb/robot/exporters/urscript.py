@@ -7,8 +7,10 @@ a ``force_mode`` descent that stops on the contact force or the maximum travel;
 a press into a gear mesh ``apo_mesh``, which turns the tool a little each way
 where the teeth stand on each other, and past a snap fit's catches
 ``apo_snap`` (docs/programs.md, ``mesh`` and ``snap``);
-the gripper and the second hand are functions the user binds to their drivers
-(``apo_grasp``, ``apo_release``, ``apo_hold``), defined at the top of the script.
+the gripper's ``apo_grasp`` and ``apo_release`` call its driver (a Robotiq 2F's
+URCap functions, a tool digital output, or a message for the user to bind:
+:data:`GRIPPER_DRIVERS`), the second hand's ``apo_hold`` is the user's to bind;
+all are defined at the top of the script.
 """
 
 from __future__ import annotations
@@ -17,27 +19,66 @@ import math
 
 import numpy as np
 
+from ...errors import UnknownNameError
 from ...geometry.poses import rotvec_from_matrix
 from ...tolerances import mm_per_unit
 from ..waypoints import MESH_SEARCH_STEPS, arc, helix, pose_from_json
 from .registry import exporter
 
-__all__ = ["to_urscript"]
+__all__ = ["to_urscript", "GRIPPER_DRIVERS"]
 
 #: Waypoints along arcs and helices, degrees apart.
 ARC_STEP_DEG = 10.0
 #: Tool speeds and accelerations of the generated moves (m/s, m/s^2).
 SPEED, ACCEL, GUARD_SPEED = 0.1, 0.5, 0.01
 
-_PRELUDE = """\
-# apo-kb program, exported to URScript. Lengths in metres, rotations as axis-angle vectors.
-# Bind these to your gripper's and fixture's drivers:
+#: The gripper's functions by driver (``--gripper-driver``): ``apo_grasp(force)``
+#: closes with ``force`` newtons and halts if nothing is held, ``apo_release(opening)``
+#: opens ``opening`` metres apart. ``log`` only says what to do, for a user to bind.
+GRIPPER_DRIVERS = {
+    "log": """\
+# Bind these to your gripper's driver (apo-kb run --export urscript --gripper-driver ...):
 def apo_grasp(force):
   textmsg("apo_grasp: close the gripper with force (N) ", force)
 end
-def apo_release():
-  textmsg("apo_release: open the gripper")
+def apo_release(opening):
+  textmsg("apo_release: open the gripper to (m) ", opening)
 end
+""",
+    # Robotiq 2F-85/140 through its URCap's script functions (installed with the URCap):
+    # force and opening on its 0-255 scale and in mm.
+    "robotiq-2f": """\
+# The gripper: a Robotiq 2F through its URCap's functions (install the URCap).
+def apo_grasp(force):
+  rq_set_speed_norm(50)
+  rq_set_force_norm(floor(100 * (force - 20) / (235 - 20)))
+  rq_close_and_wait()
+  if not rq_is_object_detected():
+    popup("apo_grasp: the gripper closed on nothing", error=True, blocking=True)
+    halt
+  end
+end
+def apo_release(opening):
+  rq_move_and_wait_mm(opening * 1000)
+end
+""",
+    # A pneumatic or electric gripper on a tool digital output (0: open, 1: closed).
+    "digital-io": """\
+# The gripper: on tool digital output 0 (True closes it); its force is the supply's.
+def apo_grasp(force):
+  set_tool_digital_out(0, True)
+  sleep(0.5)
+end
+def apo_release(opening):
+  set_tool_digital_out(0, False)
+  sleep(0.5)
+end
+""",
+}
+
+_PRELUDE = """\
+# apo-kb program, exported to URScript. Lengths in metres, rotations as axis-angle vectors.
+%(gripper)s# Bind this to your fixture's driver (a second hand holding the part):
 def apo_hold(at):
   textmsg("apo_hold: hold the part at ", at)
 end
@@ -128,11 +169,18 @@ def _pose(t, k) -> str:
     return "p[" + ", ".join(f"{c:.6f}" for c in (*x, *v)) + "]"
 
 
-@exporter("urscript", ".urscript", "URScript for Universal Robots (movel, force_mode, bound gripper calls)")
-def to_urscript(program: dict) -> str:
-    """The program as a URScript program."""
+@exporter("urscript", ".urscript", "URScript for Universal Robots (movel, force_mode, the gripper's calls)",
+          options=("gripper_driver",))
+def to_urscript(program: dict, gripper_driver: str = "log") -> str:
+    """The program as a URScript program, the gripper called through
+    ``gripper_driver`` (a key of :data:`GRIPPER_DRIVERS`)."""
+    try:
+        driver = GRIPPER_DRIVERS[gripper_driver]
+    except KeyError:
+        raise UnknownNameError(f"unknown gripper driver {gripper_driver!r}; known: "
+                               f"{', '.join(sorted(GRIPPER_DRIVERS))}") from None
     k = mm_per_unit(program["units"]["length"]) / 1000.0
-    lines = [_PRELUDE % {"guard": GUARD_SPEED}, "def apo_program():"]
+    lines = [_PRELUDE % {"guard": GUARD_SPEED, "gripper": driver}, "def apo_program():"]
     tcp = None
     for step in program["steps"]:
         lines.append(f"  # {step['title']}: {step['manipulated']}")
@@ -142,7 +190,8 @@ def to_urscript(program: dict) -> str:
             if op == "grasp":
                 lines.append(f"  apo_grasp({c.get('force_n', 0):g})")
             elif op == "release":
-                lines.append("  apo_release()")
+                opening = c.get("opening", program["gripper"].get("stroke_mm", 0.0) / 1000.0 / k)
+                lines.append(f"  apo_release({opening * k:.6f})")
             elif op == "hold":
                 lines.append(f"  apo_hold(p[{', '.join(f'{x * k:.6f}' for x in c['at'])}, 0, 0, 0])")
             elif op == "move-to-contact":

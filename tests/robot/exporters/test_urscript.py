@@ -3,14 +3,17 @@ as bound functions, guarded moves with their force and travel."""
 
 import json
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
+from lark import Lark
+from lark.exceptions import LarkError
 
 from apo_kb import UnknownNameError
 from apo_kb.cli import main
 from apo_kb.geometry.poses import matrix_from_rotvec, matrix_from_quaternion
-from apo_kb.robot.exporters import EXPORTERS, export
+from apo_kb.robot.exporters import EXPORTERS, export, export_files
 from helpers import SCENES
 
 POSE = re.compile(r"movel\(p\[([^\]]*)\]")
@@ -30,7 +33,7 @@ def test_poses_are_the_contracts_in_metres_and_axis_angle(tmp_path, capsys):
     for p, tcp in zip(poses[:5], tcps[:5]):
         np.testing.assert_allclose(p[:3], np.array(tcp["position"]) / 1000.0, atol=1e-6)
         np.testing.assert_allclose(matrix_from_rotvec(p[3:]), matrix_from_quaternion(tcp["quaternion_wxyz"]), atol=1e-6)
-    for name in ("def apo_grasp(force):", "def apo_release():", "def apo_guarded(direction, force, max_travel):"):
+    for name in ("def apo_grasp(force):", "def apo_release(opening):", "def apo_guarded(direction, force, max_travel):"):
         assert name in script
     assert script.count("apo_guarded([") == sum(c["command"] == "move-to-contact" for s in doc["steps"]
                                                 for c in s["commands"])
@@ -81,3 +84,39 @@ def test_a_snap_becomes_a_press_with_its_limit_and_seat(tmp_path):
     np.testing.assert_allclose(direction, snap["direction"], atol=1e-6)
     assert (limit, seat) == (snap["limit"], snap["stop_force_n"])
     assert travel == pytest.approx(snap["max_travel"] / 1000.0, abs=1e-6)
+
+
+GRAMMAR = Lark((Path(__file__).parent / "urscript.lark").read_text(), parser="lalr")
+
+
+@pytest.mark.parametrize("driver", ["log", "robotiq-2f", "digital-io"])
+@pytest.mark.parametrize("demo", ["papers/001_castle/demonstration.yaml", "cad/gear_pair.demonstration.yaml",
+                                  "snap/plug.demonstration.yaml", "revolute/knob.demonstration.yaml"])
+def test_every_export_parses_as_urscript_with_its_gripper_driver(tmp_path, demo, driver):
+    assert main(["run", str(SCENES / demo), "--out", str(tmp_path), "--export", "urscript",
+                 "--gripper-driver", driver]) == 0
+    doc = json.loads((tmp_path / "program.json").read_text())
+    script = (tmp_path / "program.urscript").read_text()
+    GRAMMAR.parse(script)
+    calls = {"robotiq-2f": ("rq_close_and_wait()", "rq_move_and_wait_mm(opening * 1000)"),
+             "digital-io": ("set_tool_digital_out(0, True)", "set_tool_digital_out(0, False)"),
+             "log": ('textmsg("apo_grasp', 'textmsg("apo_release')}[driver]
+    assert all(c in script for c in calls)
+    openings = [c["opening"] / 1000.0 for s in doc["steps"] for c in s["commands"] if c["command"] == "release"]
+    assert [float(x) for x in re.findall(r"  apo_release\(([-\d.]+)\)\n", script)] == pytest.approx(openings, abs=1e-6)
+
+
+@pytest.mark.parametrize("broken", ["def f():\n  x = 1\n", "movel(p[1, 2, 3], a=1)\n", "if x\n  y = 1\nend\n"])
+def test_the_grammar_refuses_what_a_controller_would(broken):
+    with pytest.raises(LarkError):
+        GRAMMAR.parse(broken)
+
+
+def test_a_gripper_driver_is_one_the_exporter_knows(capsys):
+    with pytest.raises(UnknownNameError, match=r"unknown gripper driver 'schunk'; known: digital-io, log, robotiq-2f"):
+        export("urscript", {"units": {"length": "mm"}, "steps": []}, gripper_driver="schunk")
+    with pytest.raises(UnknownNameError, match=r"exporter 'ros2' takes no option 'gripper_driver'"):
+        export_files("ros2", {}, gripper_driver="log")
+    demo = str(SCENES / "papers/001_castle/demonstration.yaml")
+    assert main(["run", demo, "--gripper-driver", "log"]) == 2
+    assert "expected --gripper-driver with --export urscript; found no --export" in capsys.readouterr().err
