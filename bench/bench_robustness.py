@@ -12,7 +12,11 @@ against the true scene. A step is
   observation;
 * executed when the executed object ends within 1 mm and 1 degree of the true
   after-pose, nothing is penetrated by more than 0.5 mm and every guarded move
-  ends in contact.
+  ends in contact;
+* executed honestly (issue 30's criterion) when it is executed, or its part
+  makes the true step's contacts and relation, penetrates nothing by more than
+  0.5 mm, is within 1 mm and 1 degree along the twists the contacts constrain
+  and, along those they leave free, within the observation's own error.
 
 This is the papers' claim that the clean-up absorbs observation error, in numbers.
 
@@ -37,10 +41,12 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT / "bench"))
 
-from apo_kb import ApoError, load_demonstration, load_kb, recognize, step_program  # noqa: E402
+from apo_kb import ApoError, contacts, load_demonstration, load_kb, recognize, step_program  # noqa: E402
 from apo_kb.cli.step_commands import DEMONSTRATIONS  # noqa: E402
 from apo_kb.files.scene_files import example_scenes_dir  # noqa: E402
-from apo_kb.geometry.poses import matrix_about_axis  # noqa: E402
+from apo_kb.geometry.poses import matrix_about_axis, rotation_angle_deg, rotvec_from_matrix  # noqa: E402
+from apo_kb.tolerances import mm_per_unit  # noqa: E402
+from apo_kb.world.contact_points import rotational_freedom  # noqa: E402
 from apo_kb.robot.collisions import gripper_parts  # noqa: E402
 from apo_kb.robot.renderers import pose_json, program_json  # noqa: E402
 from contract_executor import ContractExecutor  # noqa: E402
@@ -63,8 +69,35 @@ def noisy(world, oid, sigma, rng):
     return w
 
 
-def executed(kb, truth, step):
-    """Whether the step's program, run against the true scene, ends where it should."""
+def honest(kb, truth, step, r, observed) -> bool:
+    """The honest criterion: the executed part makes the true step's contacts and
+    relation, penetrates nothing by more than 0.5 mm, is within 1 mm and 1 degree
+    of the true pose along the twists its contacts constrain, and along the ones
+    they leave free (geometry/twists.py) within the observation's own error
+    (``observed``: its mm and degrees off the truth, at least 1 and 1)."""
+    mid = step.manipulated
+    true_report = contacts(truth, mid, kb=kb)
+    done = contacts(truth.with_poses({mid: r.object2world}, manipulated=mid), mid, kb=kb)
+    if done.relation.name != true_report.relation.name or r.worst_penetration > 0.5:
+        return False
+    if sorted((c.environment, c.pair) for c in done.contacts) != sorted((c.environment, c.pair)
+                                                                       for c in true_report.contacts):
+        return False
+    freedom, _ = rotational_freedom(true_report, kb)
+    t0, t1 = truth.objects[mid].object2world, r.object2world
+    twist = np.concatenate([t1[:3, 3] - t0[:3, 3], rotvec_from_matrix(t1[:3, :3] @ t0[:3, :3].T) * freedom.length])
+    free = freedom.free.T @ (freedom.free @ twist) if len(freedom.free) else np.zeros(6)
+    bound = 1.0 / mm_per_unit(truth.unit)
+    fixed = twist - free
+    return (np.linalg.norm(fixed[:3]) <= bound and np.degrees(np.linalg.norm(fixed[3:]) / freedom.length) <= 1.0
+            and np.linalg.norm(free[:3]) <= max(bound, observed[0])
+            and np.degrees(np.linalg.norm(free[3:]) / freedom.length) <= max(1.0, observed[1]))
+
+
+def executed(kb, truth, step, observed=(0.0, 0.0)):
+    """Whether the step's program, run against the true scene, ends where it
+    should: ``(strict, honest)``, strict within 1 mm and 1 degree of the true
+    pose everywhere, honest as :func:`honest`."""
     doc = json.loads(json.dumps(program_json([step], [step_program(step, kb)], kb.gripper(), step.after.unit)))
     m = truth.objects[step.manipulated]
     doc["steps"][0]["object_after"] = pose_json(m.object2world)
@@ -72,8 +105,9 @@ def executed(kb, truth, step):
     opening = step.grasp.opening if step.grasp.opening is not None else kb.gripper().default_opening
     parts = [c * np.array([1.0, -1.0, -1.0]) for c in gripper_parts(kb.gripper(), opening)]
     r = ContractExecutor((m.body.vertices, m.body.triangles), env, parts).run(doc["steps"][0])
-    return (r.position_error <= 1.0 and r.angle_error_deg <= 1.0 and r.worst_penetration <= 0.5
-            and not r.guarded_without_contact)
+    strict = (r.position_error <= 1.0 and r.angle_error_deg <= 1.0 and r.worst_penetration <= 0.5
+              and not r.guarded_without_contact)
+    return strict, strict or (not r.guarded_without_contact and honest(kb, truth, step, r, observed))
 
 
 #: What every worker computes once: the knowledge, the demonstrations and
@@ -96,23 +130,28 @@ def measure(task) -> tuple:
     """(recognised, executed, steps) of one noise level, clean-up and seed."""
     sigma, clean, seed = task
     kb, demos, reference = STATE["kb"], STATE["demos"], STATE["reference"]
-    ok_r = ok_x = n = 0
+    ok_r = ok_x = ok_h = n = 0
     rng = np.random.default_rng(1000 * seed + int(sigma * 10))
     for d, states in demos:
         for k, (b, a) in enumerate(zip(states, states[1:])):
             n += 1
             oid = a.manipulated or reference[(d, k)][2]
+            seen = noisy(a, oid, sigma, rng)
+            t0, t1 = a.objects[oid].object2world, seen.objects[oid].object2world
+            observed = (float(np.linalg.norm(t1[:3, 3] - t0[:3, 3])), rotation_angle_deg(t1[:3, :3] @ t0[:3, :3].T))
             try:
-                s = recognize(b, noisy(a, oid, sigma, rng), kb=kb, clean_up=clean)
+                s = recognize(b, seen, kb=kb, clean_up=clean)
             except ApoError:
                 continue
             if (s.end.relation.name, s.models) == reference[(d, k)][:2]:
                 ok_r += 1
                 try:
-                    ok_x += executed(kb, a, s)
+                    strict, fair = executed(kb, a, s, observed)
                 except ApoError:
-                    pass
-    return ok_r, ok_x, n
+                    continue
+                ok_x += strict
+                ok_h += fair
+    return ok_r, ok_x, n, ok_h
 
 
 def main() -> int:
@@ -125,13 +164,13 @@ def main() -> int:
     outcomes, line = run_all(measure, tasks, args, initializer=prepare)
     steps = outcomes[0]["value"][2]
     print(f"robustness: {steps} steps of {len(DEMONSTRATIONS)} demonstrations, {args.seeds} seeds per noise level")
-    print(f"{'sigma':>6} {'clean-up':>9} {'recognised':>11} {'executed':>9} {'steps':>6} {'cpu s':>6}")
+    print(f"{'sigma':>6} {'clean-up':>9} {'recognised':>11} {'executed':>9} {'honest':>7} {'steps':>6} {'cpu s':>6}")
     for sigma, clean in groups:
         mine = in_group((sigma, clean), tasks, outcomes)
-        ok_r, ok_x, n = (sum(o["value"][i] for o in mine) for i in range(3))
+        ok_r, ok_x, n, ok_h = (sum(o["value"][i] for o in mine) for i in range(4))
         cpu = sum(o["cpu_seconds"] for o in mine)
         print(f"{sigma:>6g} {'on' if clean else 'off':>9} {100 * ok_r / n:>10.1f}% {100 * ok_x / n:>8.1f}% "
-              f"{n:>6} {cpu:>6.0f}")
+              f"{100 * ok_h / n:>6.1f}% {n:>6} {cpu:>6.0f}")
     print(line)
     return 0
 

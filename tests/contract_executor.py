@@ -57,6 +57,7 @@ class StepResult:
     worst_at: str
     guarded_without_contact: list = field(default_factory=list)
     inconsistent: list = field(default_factory=list)
+    object2world: np.ndarray | None = None   # where the part ends
 
 
 class ContractExecutor:
@@ -138,6 +139,7 @@ class ContractExecutor:
             if np.linalg.norm(declared[:3, 3] - obj[:3, 3]) > 1e-3:
                 result.inconsistent.append(label)
         after = pose(step["object_after"])
+        result.object2world = obj
         result.position_error = float(np.linalg.norm(after[:3, 3] - obj[:3, 3]))
         r = after[:3, :3].T @ obj[:3, :3]
         result.angle_error_deg = math.degrees(math.acos(max(-1.0, min(1.0, (np.trace(r) - 1) / 2))))
