@@ -13,7 +13,11 @@ recognised from the noisy observation, its program generated and executed by
   observation;
 * executed when, in addition, the part comes to rest within 1 mm and 1 degree of
   the true after-pose and the simulated world is recognised with the same
-  relation and models.
+  relation and models;
+* executed honestly when it is executed, or the part at rest makes the true
+  step's contacts and relation and is within 1 mm and 1 degree along the twists
+  they constrain and within the observation's own error along those they leave
+  free (``bench_robustness.honest``; a penetration the simulation resolves).
 
     .venv/bin/python bench/bench_simulated_robustness.py [--seeds 5] [--sigmas 0,0.5,1,2] [--workers N] [--cluster ADDRESS]
 
@@ -28,17 +32,19 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "bench"))
 
-from bench_robustness import noisy  # noqa: E402
+from bench_robustness import honest, noisy  # noqa: E402
 from engine_options import add_engine_options, in_group, noise_tasks, run_all  # noqa: E402
 
 from apo_kb import ApoError, load_cell, load_demonstration, load_kb, recognize, step_program  # noqa: E402
 from apo_kb.reasoning.recognition import recognize_step  # noqa: E402
+from apo_kb.geometry.poses import rotation_angle_deg  # noqa: E402
 from apo_kb.robot.renderers import pose_json, program_json  # noqa: E402
 from apo_kb.simulation.loop import simulate_steps  # noqa: E402
 
@@ -84,13 +90,16 @@ def measure(task) -> tuple:
     """(recognised, executed, runs, failures) of one noise level, clean-up and seed."""
     sigma, clean, seed = task
     kb, cell = STATE["kb"], STATE["cell"]
-    ok_r = ok_x = n = 0
+    ok_r = ok_x = ok_h = n = 0
     failures = []
     rng = np.random.default_rng(1000 * seed + int(sigma * 10))
     for b, a, oid, reference in STATE["cases"]:
         n += 1
+        seen = noisy(a, oid, sigma, rng)
+        t0, t1 = a.objects[oid].object2world, seen.objects[oid].object2world
+        observed = (float(np.linalg.norm(t1[:3, 3] - t0[:3, 3])), rotation_angle_deg(t1[:3, :3] @ t0[:3, :3].T))
         try:
-            s = recognize(b, noisy(a, oid, sigma, rng), kb=kb, clean_up=clean)
+            s = recognize(b, seen, kb=kb, clean_up=clean)
         except ApoError:
             continue
         if (s.end.relation.name, s.models) != reference:
@@ -102,10 +111,12 @@ def measure(task) -> tuple:
             continue
         good = r.success and (r.relation, r.models) == reference
         ok_x += good
+        rest = SimpleNamespace(object2world=r.object2world, worst_penetration=0.0)
+        ok_h += good or (not r.failures and honest(kb, a, s, rest, observed))
         if not good:
             failures.append(f"{r.manipulated}: {r.relation} {r.models} {r.position_error_mm:.2f} mm "
                             f"{r.angle_error_deg:.2f} deg {r.failures}")
-    return ok_r, ok_x, n, failures
+    return ok_r, ok_x, n, failures, ok_h
 
 
 def main() -> int:
@@ -119,12 +130,13 @@ def main() -> int:
     outcomes, line = run_all(measure, tasks, args, initializer=prepare)
     print(f"robustness in simulation: {len(STEPS)} steps, {args.seeds} seeds per noise level, "
           f"cell {load_cell().id} (grasp: {load_cell().grasp})")
-    print(f"{'sigma':>6} {'clean-up':>9} {'recognised':>11} {'executed':>9} {'runs':>5} {'cpu s':>6}")
+    print(f"{'sigma':>6} {'clean-up':>9} {'recognised':>11} {'executed':>9} {'honest':>7} {'runs':>5} {'cpu s':>6}")
     for sigma, clean in groups:
         mine = in_group((sigma, clean), tasks, outcomes)
         ok_r, ok_x, n = (sum(o["value"][i] for o in mine) for i in range(3))
+        ok_h = sum(o["value"][4] for o in mine)
         print(f"{sigma:>6g} {'on' if clean else 'off':>9} {100 * ok_r / n:>10.1f}% {100 * ok_x / n:>8.1f}% "
-              f"{n:>5} {sum(o['cpu_seconds'] for o in mine):>6.0f}")
+              f"{100 * ok_h / n:>6.1f}% {n:>5} {sum(o['cpu_seconds'] for o in mine):>6.0f}")
         if args.verbose:
             for o in mine:
                 for f in o["value"][3]:
