@@ -289,7 +289,7 @@ def _cell(cell):
     return cell
 
 
-def check_arm(steps, programs, cell=None, kb=None, gripper=None, numbers=None):
+def check_arm(steps, programs, cell=None, kb=None, gripper=None, numbers=None, failed=None):
     """The whole arm of ``cell`` (default: the shipped Panda) checked along
     each recognised step's program: every waypoint within the joint limits,
     no flip, no singular pose, no link nearer an object than 10 mm. A step the
@@ -299,25 +299,25 @@ def check_arm(steps, programs, cell=None, kb=None, gripper=None, numbers=None):
     Returns
     -------
     steps, programs : list
-        As given, but for steps whose grasp the arm could not take: each
-        replaced by the step with the grasp it can (its ``grasp_report`` says
-        why the others were not taken).
+        As given, but a step whose grasp the arm could not take is recognised
+        with one it can (its ``grasp_report`` says why the others were not).
     arm : dict
-        The ``arm`` argument of :func:`~apo_kb.robot.renderers.program_json`:
-        ``{"cell", "joints": names, "steps": [{command index: joint angles in
-        degrees}]}``.
+        :func:`~apo_kb.robot.renderers.program_json`'s ``arm``: ``{"cell", "joints",
+        "joint_speed_deg_s", "steps": [{command: end angles (deg)}], "paths":
+        [{command: each waypoint's angles}]}``.
 
     Raises
     ------
     PlanningError
         ``step K (OBJECT): the arm of cell ... cannot do it: command N (...):
         what stops it`` (the pose out of reach and the joint at its limit, the
-        joint that flips, the link and the object it comes near).
+        joint that flips, the link and the object it comes near); with a list
+        ``failed``, such steps go into it as ``(K, OBJECT, why)`` instead.
     """
     from .simulation.arm_check import check_steps
 
     cell, kb = _cell(cell), _kb(kb)
-    return check_steps(steps, programs, cell, kb, _gripper(kb, gripper), numbers)
+    return check_steps(steps, programs, cell, kb, _gripper(kb, gripper), numbers, failed)
 
 
 def _recognise_executed(kb):

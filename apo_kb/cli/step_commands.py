@@ -217,25 +217,14 @@ def _arm_checked(steps, programs, numbers, failed, kb, args):
     """The steps the cell's arm can do, their programs and numbers, and the arm
     check's joints; with --keep-going the others join ``failed``, else the
     first stops the run (exit 4)."""
-    from ..errors import PlanningError
     from ..facade import check_arm, load_cell
 
-    cell = load_cell(args.cell)
-    if not args.keep_going:
-        steps, programs, arm = check_arm(steps, programs, cell, kb, numbers=numbers)
-        return steps, programs, numbers, arm
-    kept, arm = [], {"cell": cell.id, "joints": [], "steps": []}
-    for k, s, p in zip(numbers, steps, programs):
-        try:
-            (s,), (p,), one = check_arm([s], [p], cell, kb, numbers=[k])
-        except PlanningError as exc:   # the table names the step already
-            failed.append((k, s.manipulated, exc.message.removeprefix(f"step {k} ({s.manipulated}): ")))
-            continue
-        kept.append((k, s, p))
-        arm["joints"] = one["joints"]
-        arm["steps"] += one["steps"]
+    before = len(failed)
+    steps, programs, arm = check_arm(steps, programs, load_cell(args.cell), kb, numbers=numbers,
+                                     failed=failed if args.keep_going else None)
+    left_out = {k for k, _, _ in failed[before:]}
     failed.sort(key=lambda f: f[0])
-    return [s for _, s, _ in kept], [p for _, _, p in kept], [k for k, _, _ in kept], arm
+    return steps, programs, [k for k in numbers if k not in left_out], arm
 
 
 def _check_export(args) -> None:

@@ -120,7 +120,7 @@ def _complement(free: np.ndarray) -> np.ndarray:
     """An orthonormal basis (6, 6 - k) of the twists orthogonal to ``free`` (k, 6)."""
     if len(free) == 0:
         return np.eye(6)
-    _, s, vt = np.linalg.svd(free, full_matrices=True)
+    _, _, vt = np.linalg.svd(free, full_matrices=True)
     return vt[len(free):].T
 
 

@@ -65,6 +65,11 @@ class GraspVerdict(NamedTuple):
         return f"grasp {self.name} is blocked by {', '.join(self.blocked)}" if self.blocked else ""
 
 
+def grasp_name(grasps, g) -> str:
+    """How reports name grasp ``g`` of the object's ``grasps``: its name, or ``#k``."""
+    return g.name or f"#{grasps.index(g)}"
+
+
 def hand_distance(grasp, object2world, hand) -> float:
     """Distance of the observed hand (3,) from the grasp's approach ray: the
     half-line from the grasp point (world) along its approach direction."""
@@ -206,7 +211,7 @@ def choose_grasp(world, manipulated: str, final_position, approach_position, han
     report, fallback = [], None
     exclude = exclude or {}
     for g in order:
-        name = g.name or f"#{obj.grasps.index(g)}"
+        name = grasp_name(obj.grasps, g)
         v = (GraspVerdict(name, [], [], arm=exclude[name]) if name in exclude else
              _verdict(name, g, world, manipulated, t, shift, gripper, scale, start))
         report.append(v)

@@ -19,7 +19,6 @@ and a knowledge query must not pay for them.
 
 from __future__ import annotations
 
-import logging
 import math
 import tempfile
 from dataclasses import dataclass
@@ -27,14 +26,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import PlanningError
-from ..geometry.poses import matrix_from_quaternion
 from ..tolerances import mm_per_unit
 from .arm_plan import SAFE_CLEARANCE_MM, plan_branches
+from .robot import Robot, pose_from_bullet
 
-__all__ = ["ArmCheck", "ArmStep", "check_steps", "with_grasp_the_arm_can_do", "ARM_LINE_STEP_MM", "ARM_TURN_STEP_DEG", "ARM_CLEARANCE_MM", "FLIP_DEG",
-           "SINGULAR_MM"]
-
-log = logging.getLogger("apo_kb.simulation")
+__all__ = ["ArmCheck", "ArmStep", "check_steps", "with_grasp_the_arm_can_do", "ARM_LINE_STEP_MM",
+           "ARM_TURN_STEP_DEG", "ARM_CLEARANCE_MM", "FLIP_DEG", "SINGULAR_MM"]
 
 #: Waypoint spacing of the check: straight lines (mm) and turns (degrees).
 ARM_LINE_STEP_MM = 10.0
@@ -58,21 +55,17 @@ class ArmStep:
 
     Attributes
     ----------
-    joints_deg : dict
-        Command index -> the arm's joint angles (degrees) at the command's end.
-    least_singular_mm : float
-        The least singular value met on the way (see :data:`SINGULAR_MM`).
-    waypoints : int
     paths_deg : dict
         Command index -> the joint angles (degrees) at each of its waypoints,
-        :data:`ARM_LINE_STEP_MM` and :data:`ARM_TURN_STEP_DEG` apart, the last
-        its ``joints_deg``.
+        :data:`ARM_LINE_STEP_MM` and :data:`ARM_TURN_STEP_DEG` apart.
     """
 
-    joints_deg: dict
-    least_singular_mm: float
-    waypoints: int
     paths_deg: dict
+
+    @property
+    def joints_deg(self) -> dict:
+        """Command index -> the arm's joint angles (degrees) at the command's end."""
+        return {k: path[-1] for k, path in self.paths_deg.items()}
 
 
 class ArmCheck:
@@ -82,7 +75,6 @@ class ArmCheck:
     def __init__(self, cell, gripper, unit: str):
         from .bullet import pybullet_module
         from .hand_urdf import robot_urdf
-        from .robot import Robot
 
         self.p, data = pybullet_module()
         self.mm = 1.0 / mm_per_unit(unit)
@@ -97,7 +89,7 @@ class ArmCheck:
             self._work.cleanup()
             raise
         self.cell = self.robot.cell     # its links and joints by number
-        self.names = self._joint_names()
+        self.names = self.robot.names
         self.links = self._link_shapes(set(cell.hand_links))
 
     def __enter__(self):
@@ -123,7 +115,6 @@ class ArmCheck:
         """
         top = max(o.aabb[1][2] for o in step.before.objects.values())
         obstacles = [o for o in step.before.objects.values() if o.id != step.manipulated]
-        least = [math.inf]
 
         def accept(before, q, tcp):
             jump = np.degrees(np.abs(q - before))
@@ -131,10 +122,10 @@ class ArmCheck:
             if jump[j] > FLIP_DEG:
                 raise PlanningError(f"joint {self.names[j]} turns {jump[j]:.0f} degrees between two waypoints "
                                     f"{ARM_LINE_STEP_MM:g} mm apart at ({_at(tcp)}): the arm flips there")
-            least[0] = min(least[0], self._least_singular_mm(q))
-            if least[0] < SINGULAR_MM:
+            least = self._least_singular_mm(q)
+            if least < SINGULAR_MM:
                 raise PlanningError(f"the arm passes a singular pose at ({_at(tcp)}) (least singular value "
-                                    f"{least[0]:.3f} mm a degree, below {SINGULAR_MM:g})")
+                                    f"{least:.3f} mm a degree, below {SINGULAR_MM:g})")
             hit = self._link_near(q, obstacles)
             if hit is not None:
                 name, oid, gap = hit
@@ -150,13 +141,9 @@ class ArmCheck:
         for k, (_, q0, _) in plan.starts.items():   # the open hand's turn between pieces: a joint move
             if k not in paths and commands[k].get("tcp") is not None:
                 paths[k] = [_degrees(q0)]
-        return ArmStep({k: path[-1] for k, path in paths.items()}, least[0], len(plan.waypoints), paths)
+        return ArmStep(paths)
 
     # -- the arm's kinematics and links ------------------------------------
-    def _joint_names(self) -> tuple:
-        p, r = self.p, self.robot
-        return tuple(p.getJointInfo(r.ghost, j, physicsClientId=r.kin)[1].decode() for j in r.arm)
-
     def _set(self, q) -> None:
         p, r = self.p, self.robot
         for j, v in zip(r.arm, q):
@@ -197,18 +184,19 @@ class ArmCheck:
                     half = np.asarray(dims) / 2.0 / self.scale
                     obj, lo, hi = fcl.Box(*(2.0 * half)), -half, half
                 elif geom == p.GEOM_SPHERE:
-                    r = dims[0] / self.scale
-                    obj, lo, hi = fcl.Sphere(r), -np.full(3, r), np.full(3, r)
+                    radius = dims[0] / self.scale
+                    obj, lo, hi = fcl.Sphere(radius), -np.full(3, radius), np.full(3, radius)
                 elif geom in (p.GEOM_CYLINDER, p.GEOM_CAPSULE):
                     make = fcl.Cylinder if geom == p.GEOM_CYLINDER else fcl.Capsule
-                    h, r = dims[0] / self.scale, dims[1] / self.scale
-                    obj = make(r, h)
-                    hi = np.array([r, r, h / 2.0 + (r if geom == p.GEOM_CAPSULE else 0.0)])
+                    h, radius = dims[0] / self.scale, dims[1] / self.scale
+                    obj = make(radius, h)
+                    hi = np.array([radius, radius, h / 2.0 + (radius if geom == p.GEOM_CAPSULE else 0.0)])
                     lo = -hi
                 else:
                     continue
                 corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-                shapes.append((fcl.CollisionObject(obj, fcl.Transform()), _pose(pos, orn, self.scale), corners))
+                shapes.append((fcl.CollisionObject(obj, fcl.Transform()), pose_from_bullet(pos, orn, self.scale),
+                               corners))
             if shapes:
                 out.append((link, name, shapes))
         return out
@@ -227,7 +215,7 @@ class ArmCheck:
                 pos, orn = p.getBasePositionAndOrientation(r.ghost, physicsClientId=r.kin)
             else:
                 pos, orn = p.getLinkState(r.ghost, link, computeForwardKinematics=True, physicsClientId=r.kin)[:2]
-            link2world = _pose(pos, orn, self.scale)
+            link2world = pose_from_bullet(pos, orn, self.scale)
             for obj, shape2link, corners in shapes:
                 t = link2world @ shape2link
                 w = corners @ t[:3, :3].T + t[:3, 3]
@@ -242,7 +230,7 @@ class ArmCheck:
         return None
 
 
-def check_steps(steps, programs, cell, kb, gripper, numbers=None):
+def check_steps(steps, programs, cell, kb, gripper, numbers=None, failed=None):
     """:func:`apo_kb.check_arm` on a resolved cell, knowledge and gripper."""
     from ..errors import InputError
     from ..robot.program import Command
@@ -252,24 +240,29 @@ def check_steps(steps, programs, cell, kb, gripper, numbers=None):
         if not all(isinstance(c, Command) for c in program):
             raise InputError(f"expected each program as the Command list of step_program(); found "
                              f"{type(program).__name__}")
+    arm = {"cell": cell.id, "joints": [], "steps": [], "paths": [],
+           "joint_speed_deg_s": round(math.degrees(cell.joint_speed), 6)}
     if not steps:
-        return [], [], {"cell": cell.id, "joints": [], "steps": [], "paths": [],
-                        "joint_speed_deg_s": math.degrees(cell.joint_speed)}
-    out_steps, out_programs, joints, paths = [], [], [], []
-    with ArmCheck(cell, gripper, steps[0].after.unit) as arm:
+        return [], [], arm
+    out_steps, out_programs = [], []
+    with ArmCheck(cell, gripper, steps[0].after.unit) as checker:
         for k, step, program in zip(numbers, steps, programs):
-            step, program, done = with_grasp_the_arm_can_do(arm, step, program, kb, gripper,
-                                                            f"step {k} ({step.manipulated})")
+            try:
+                step, program, done = with_grasp_the_arm_can_do(checker, step, program, kb, gripper)
+            except PlanningError as exc:
+                if failed is None:
+                    raise PlanningError(f"step {k} ({step.manipulated}): {exc.message}") from None
+                failed.append((k, step.manipulated, exc.message))
+                continue
             out_steps.append(step)
             out_programs.append(program)
-            joints.append(done.joints_deg)
-            paths.append(done.paths_deg)
-        names = list(arm.names)
-    return out_steps, out_programs, {"cell": cell.id, "joints": names, "steps": joints, "paths": paths,
-                                     "joint_speed_deg_s": round(math.degrees(cell.joint_speed), 6)}
+            arm["steps"].append(done.joints_deg)
+            arm["paths"].append(done.paths_deg)
+        arm["joints"] = list(checker.names)
+    return out_steps, out_programs, arm
 
 
-def with_grasp_the_arm_can_do(arm, step, program, kb, gripper, label):
+def with_grasp_the_arm_can_do(arm, step, program, kb, gripper):
     """``(step, program, ArmStep)``: ``step`` and its ``program`` if ``arm``
     (an :class:`ArmCheck`) can do them, else the step recognised again with
     the next grasp that grasp choice finds free, until one the arm can do.
@@ -277,13 +270,13 @@ def with_grasp_the_arm_can_do(arm, step, program, kb, gripper, label):
     Raises
     ------
     PlanningError
-        ``LABEL: the arm of cell ... cannot do it: ...``, with each grasp's reason.
+        ``the arm of cell ... cannot do it: ...``, with each grasp's reason.
     """
     import json
 
     from ..errors import NoFreeGraspError
     from ..reasoning.recognition import recognize_step
-    from ..robot.grasp import grasp_chooser
+    from ..robot.grasp import grasp_chooser, grasp_name
     from ..robot.program import step_program as program_of
     from ..robot.renderers import commands_json
 
@@ -297,7 +290,7 @@ def with_grasp_the_arm_can_do(arm, step, program, kb, gripper, label):
         try:
             return again, program, check(again, program)
         except PlanningError as exc:
-            excluded[again.grasp.name or f"#{grasps.index(again.grasp)}"] = exc.message
+            excluded[grasp_name(grasps, again.grasp)] = exc.message
         while True:   # the next grasp that grasp choice finds free and whose program's paths are free
             try:
                 again = recognize_step(step.before, step.after, kb, grasp_chooser(gripper, excluded),
@@ -309,21 +302,13 @@ def with_grasp_the_arm_can_do(arm, step, program, kb, gripper, label):
                 program = program_of(again, kb, gripper)
                 break
             except PlanningError as exc:
-                excluded[again.grasp.name or f"#{grasps.index(again.grasp)}"] = exc.message
+                excluded[grasp_name(grasps, again.grasp)] = exc.message
         if again is None:
             break
     first = next(iter(excluded.values()))
     others = [f"grasp {name}: {why}" for name, why in list(excluded.items())[1:]]
-    raise PlanningError(f"{label}: the arm of cell {arm.cell.id!r} cannot do it: {first}"
+    raise PlanningError(f"the arm of cell {arm.cell.id!r} cannot do it: {first}"
                         + (f" (nor with another grasp: {'; '.join(others)})" if others else ""))
-
-
-def _pose(pos, orn, scale) -> np.ndarray:
-    """A pose (4, 4) in scene units from pybullet's position (m) and quaternion (x, y, z, w)."""
-    t = np.eye(4)
-    t[:3, :3] = matrix_from_quaternion((orn[3], orn[0], orn[1], orn[2]))
-    t[:3, 3] = np.asarray(pos) / scale
-    return t
 
 
 def _degrees(q) -> tuple:

@@ -53,10 +53,6 @@ class BranchPlan:
     #: Index in ``waypoints`` of each piece's first waypoint -> the piece's start angles.
     breaks: dict = field(default_factory=dict)
 
-    def joints_at_end(self) -> dict:
-        """Command index -> the joint angles (n,) at its last waypoint."""
-        return {k: q for k, _, q in self.waypoints}
-
 
 def plan_branches(robot, commands, safe_height: float, mm: float, line_step_mm: float = LINE_STEP_MM,
                   turn_step_deg: float = TURN_STEP_DEG, quick: bool = False, accept=None) -> BranchPlan:

@@ -197,12 +197,6 @@ def robot_urdf(cell, gripper, data_path: str, workdir: str) -> str:
     if missing or cell.tcp_joint not in joints:
         raise InputError(f"{cell.where or 'cell'}: expected links {', '.join(cell.hand_links)} and joint "
                          f"{cell.tcp_joint} in {cell.robot}; found no {', '.join(missing or [cell.tcp_joint])}")
-    # A position-controlled arm's servos make up for its joints' friction and
-    # damping; pybullet's motors do not, and the xArm's (1 N m, 1 N m s) made
-    # it lag its waypoints and press parts into the table at 290 N.
-    for j in joints.values():
-        for dyn in j.findall("dynamics"):
-            j.remove(dyn)
     for name in (hand, left, right):
         for col in links[name].findall("collision"):
             links[name].remove(col)

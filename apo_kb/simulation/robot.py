@@ -22,7 +22,7 @@ from ..errors import InputError
 from ..errors import PlanningError
 from ..geometry.poses import matrix_from_quaternion, quaternion_from_matrix, rotvec_from_matrix
 
-__all__ = ["Robot"]
+__all__ = ["Robot", "pose_from_bullet"]
 
 log = logging.getLogger("apo_kb.simulation")
 
@@ -30,6 +30,15 @@ log = logging.getLogger("apo_kb.simulation")
 def _pose_m(t, scale):
     w, x, y, z = quaternion_from_matrix(t[:3, :3])
     return (np.asarray(t[:3, 3]) * scale).tolist(), [x, y, z, w]
+
+
+def pose_from_bullet(pos, orn, scale) -> np.ndarray:
+    """A pose (4, 4) in scene units (``scale`` metres each) from pybullet's
+    position (m) and quaternion (x, y, z, w); the inverse of ``_pose_m``."""
+    t = np.eye(4)
+    t[:3, :3] = matrix_from_quaternion((orn[3], orn[0], orn[1], orn[2]))
+    t[:3, 3] = np.asarray(pos) / scale
+    return t
 
 
 def _resolved(p, client, body, cell):
@@ -99,6 +108,7 @@ class Robot:
         self.fingers = list(cell.finger_joints)
         _check_indices(p, client, self.id, cell)
         info = [p.getJointInfo(self.id, j, physicsClientId=client) for j in self.arm]
+        self.names = tuple(i[1].decode() for i in info)   # the arm's joints, in the URDF's words
         self.lower = np.array([i[8] for i in info])
         self.upper = np.array([i[9] for i in info])
         self.max_force = [i[10] for i in info]
@@ -136,11 +146,7 @@ class Robot:
         body, client = (self.ghost, self.kin) if ghost else (self.id, self.client)
         s = self.p.getLinkState(body, self.cell.tcp_link, computeForwardKinematics=True,
                                 physicsClientId=client)
-        t = np.eye(4)
-        x, y, z, w = s[5]
-        t[:3, :3] = matrix_from_quaternion((w, x, y, z))
-        t[:3, 3] = np.asarray(s[4]) / self.scale
-        return t @ self.link2tcp
+        return pose_from_bullet(s[4], s[5], self.scale) @ self.link2tcp
 
     def tcp2world(self) -> np.ndarray:
         """The real robot's TCP pose (4, 4), scene units."""
@@ -183,7 +189,7 @@ class Robot:
             # the path's own continuation first; the other branches of the wrist next
             q = self._solve(start, pos, quat, tcp2world)
             err, ang = self._error(self._tcp_of(True), tcp2world)
-            if err <= self.cell.ik_tolerance_mm / 1000.0 / self.scale and ang <= 0.1:
+            if self._reaches(err, ang):
                 return q
         raise PlanningError(f"no joint angles within the limits put the tool centre point at "
                             f"({', '.join(f'{x:.1f}' for x in tcp2world[:3, 3])}): off by "
@@ -193,13 +199,12 @@ class Robot:
     def _at_limits(self, q) -> str:
         """``, with JOINT at its upper limit (X deg)`` for each joint of ``q``
         within half a degree of a limit: where the nearest solution stopped."""
-        names = []
-        for j, v, lo, hi in zip(self.arm, q, self.lower, self.upper):
+        out = []
+        for name, v, lo, hi in zip(self.names, q, self.lower, self.upper):
             for side, limit in (("lower", lo), ("upper", hi)):
                 if abs(v - limit) < math.radians(0.5):
-                    name = self.p.getJointInfo(self.ghost, j, physicsClientId=self.kin)[1].decode()
-                    names.append(f"{name} at its {side} limit ({math.degrees(limit):.1f} deg)")
-        return "".join(f", {n}" for n in names)
+                    out.append(f"{name} at its {side} limit ({math.degrees(limit):.1f} deg)")
+        return "".join(f", {n}" for n in out)
 
     def ik_near(self, tcp2world, q) -> np.ndarray:
         """Joint angles near ``q`` that put the TCP at ``tcp2world``, by Newton
@@ -214,10 +219,13 @@ class Robot:
         # to a tenth of the tolerance, not to the executor's tenth of a micrometre
         q = self._refine(np.clip(np.asarray(q, float), self.lower, self.upper), tcp2world,
                          within_m=self.cell.ik_tolerance_mm / 1e4)
-        err, ang = self._error(self._tcp_of(True), tcp2world)
-        if err <= self.cell.ik_tolerance_mm / 1000.0 / self.scale and ang <= 0.1:
+        if self._reaches(*self._error(self._tcp_of(True), tcp2world)):
             return q
         return self.ik(tcp2world, q, strict=True)
+
+    def _reaches(self, err: float, ang: float) -> bool:
+        """Whether a solution ``err`` (scene units) and ``ang`` (degrees) off is within the cell's IK tolerance."""
+        return err <= self.cell.ik_tolerance_mm / 1000.0 / self.scale and ang <= 0.1
 
     def _solve(self, q, pos, quat, tcp2world) -> np.ndarray:
         p, c = self.p, self.kin

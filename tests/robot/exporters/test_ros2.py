@@ -88,3 +88,15 @@ def test_the_cli_offers_every_registered_exporter():
     run = COMMANDS["run"][3]
     choices = next(opts["choices"] for flags, opts in run if flags == ("--export",))
     assert sorted(choices) == sorted(EXPORTERS)
+
+
+def test_a_keep_going_run_exports_every_motion_it_programs(tmp_path):
+    # --keep-going checks the arm step by step; its program carries the same joint paths
+    assert main(["run", str(SCENES / "papers/001_castle/demonstration.yaml"), "--out", str(tmp_path),
+                 "--export", "ros2", "--keep-going"]) == 0
+    program = json.loads((tmp_path / "program.json").read_text())
+    doc = yaml.safe_load((tmp_path / "trajectory.yaml").read_text())
+    motions = [c for s in program["steps"] for c in s["commands"]
+               if "joints_deg" in c and c["command"] not in ("grasp", "release", "hold")]
+    assert motions and len(doc["trajectories"]) == len(motions)
+    assert all("joint_path_deg" in c for c in motions)
