@@ -69,9 +69,10 @@ class TwistFreedom:
         pure rotation; a thread's pitch / 2 pi for a screw).
     centre : (3,) float or None
         With three free rotations about one point (a ball in its socket): the point.
-    cone_dim : int
-        Dimension of the whole cone (motions allowed at least one way).
-    tips : int
+    cone_dim : int or None
+        Dimension of the whole cone (motions allowed at least one way); None
+        when it was not asked for (``twist_freedom(..., cone=False)``).
+    tips : int or None
         Rotations allowed one way only (a block on a table tips about two axes).
     reference : (3,) float
         The point ``v`` is measured at.
@@ -86,8 +87,8 @@ class TwistFreedom:
     point: np.ndarray | None
     pitch: float | None
     centre: np.ndarray | None
-    cone_dim: int
-    tips: int
+    cone_dim: int | None
+    tips: int | None
     reference: np.ndarray
     length: float
 
@@ -110,7 +111,8 @@ class TwistFreedom:
                              f"({'right' if self.pitch > 0 else 'left'}-hand)")
         if self.centre is not None:
             parts.append(f"about ({vec(self.centre)})")
-        parts.append(f"{self.tips} rotation(s) one way only; twist cone of dimension {self.cone_dim}")
+        if self.cone_dim is not None:
+            parts.append(f"{self.tips} rotation(s) one way only; twist cone of dimension {self.cone_dim}")
         return "; ".join(parts)
 
     def to_dict(self) -> dict:
@@ -182,7 +184,7 @@ def _implicit(a: np.ndarray, margin: float) -> np.ndarray:
     return shut
 
 
-def twist_freedom(points, normals, reference=None, eps: float = TWIST_EPS) -> TwistFreedom:
+def twist_freedom(points, normals, reference=None, eps: float = TWIST_EPS, cone: bool = True) -> TwistFreedom:
     """The twists the contact points allow.
 
     Parameters
@@ -196,6 +198,9 @@ def twist_freedom(points, normals, reference=None, eps: float = TWIST_EPS) -> Tw
     eps : float
         A twist is free when no point's normal speed exceeds this share of the
         largest speed a unit twist gives.
+    cone : bool
+        Also the cone's dimension and the one-way rotations (one LP or more);
+        without, only what is free both ways (the clean-up's question).
     """
     p = np.asarray(points, float).reshape(-1, 3)
     n = np.asarray(normals, float).reshape(-1, 3)
@@ -218,11 +223,12 @@ def twist_freedom(points, normals, reference=None, eps: float = TWIST_EPS) -> Tw
             axis, point, pitch = _screw_axis(rot[0], trans, o, length)
         elif rotations == 3 and translations == 0:  # with a free translation the point moves along it
             centre = _common_point(rot, o, length)
+    if not cone:
+        return TwistFreedom(free, rotations, translations, axis, point, pitch, centre, None, None, o, length)
     # the cone's linear span: the twists its implicit equalities allow both ways
     span = _free_basis(a[_implicit(a, eps)], eps) if len(a) else np.eye(6)
-    cone = len(span)
     tips = max(0, _rank(span[:, 3:]) - rotations)
-    return TwistFreedom(free, rotations, translations, axis, point, pitch, centre, cone, tips, o, length)
+    return TwistFreedom(free, rotations, translations, axis, point, pitch, centre, len(span), tips, o, length)
 
 
 def _translation_basis(free: np.ndarray) -> np.ndarray:

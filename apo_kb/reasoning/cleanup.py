@@ -81,7 +81,7 @@ def cleanup(report, tolerances=None) -> Cleanup:
     centre = m.world_vertices.mean(axis=0)
     points = np.vstack([d.points for d in demands])
     freedom = twist_freedom(points, np.vstack([d.dirs for d in demands]), reference=centre,
-                            eps=math.sin(math.radians(tol.angle_deg)))
+                            eps=math.sin(math.radians(tol.angle_deg)), cone=False)
     rot, t = _solve(demands, centre, freedom)
     if rotation_angle_deg(rot) < NO_TURN_DEG:
         rot = np.eye(3)  # an exact scene's rounding, not a turn
