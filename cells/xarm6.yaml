@@ -23,6 +23,10 @@ robot:
   ik_tolerance_mm: 0.1
 physics:
   time_step_s: 0.004166666666666667
+  # From a part's first turn in its thread to its step's end (the thread is not
+  # simulated; the part meets only the fingers): 120 Hz, six times finer than the
+  # coarsest tried that still ran the M8 and M12 nuts home (20 Hz, 0.23 degrees off).
+  thread_time_step_s: 0.008333333333333333
   density_kg_m3: 1200
   min_mass_kg: 0.05
   friction: 1.0

@@ -40,6 +40,8 @@ TESSELLATED_PLANES = 256
 BORE_OPENING = 1.09
 #: How far past a modelled thread's extremes its band is cut or filled (mm).
 THREAD_SLACK_MM = 0.05
+#: How far into a bolt's core the cylinder that replaces its thread reaches, mm.
+CORE_OVERLAP_MM = 0.25
 
 
 @dataclass
@@ -108,7 +110,10 @@ def simulated_mesh(body) -> tuple[np.ndarray, np.ndarray]:
 
         band = cylinder(outer, h) - cylinder(inner, 2 * h)
         if srf.convex:                     # a bolt: the thread's band becomes the cylinder
-            solid = (solid - band) + (cylinder(r, h) - cylinder(inner, 2 * h))
+            # the tube overlaps the core: laid on it at the same radius, their two
+            # walls were cut into 30,000 slivers, which a finger's box near the
+            # shaft was tested against at each physics step (3 ms)
+            solid = (solid - band) + (cylinder(r, h) - cylinder(inner - CORE_OVERLAP_MM, 2 * h))
         else:                              # a nut: the band filled, the cylinder bored
             # a pitch past the measured length each way: the run-outs' crests left there
             # made a lip at the nut's faces that its sectors' hulls bridged over the bore

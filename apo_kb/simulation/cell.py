@@ -48,6 +48,8 @@ class Cell:
     joint_speed: float = math.radians(90)
     ik_tolerance_mm: float = 0.05
     time_step: float = 1.0 / 240.0
+    #: The time step while a part turns in its thread (None: ``time_step``).
+    thread_time_step: float | None = None
     density: float = 1200.0
     min_mass_kg: float = 0.05
     friction: float = 1.0
@@ -71,14 +73,6 @@ class Cell:
     #: the gripper file (:mod:`apo_kb.simulation.hand_urdf`), and the hand's pose on it (mm).
     hand_mount: str = ""
     hand_in_mount_mm: np.ndarray | None = None
-
-    @property
-    def settle_steps(self) -> int:
-        return int(round(0.25 / self.time_step))
-
-    @property
-    def grip_steps(self) -> int:
-        return int(round(0.4 / self.time_step))
 
     def base2world(self) -> np.ndarray:
         """The base pose (4, 4) in metres."""
@@ -128,7 +122,8 @@ def cell_from_data(data: dict, where: str = "") -> Cell:
         rest_joints=tuple(math.radians(x) for x in r["rest_joints_deg"]),
         joint_speed=math.radians(r.get("joint_speed_deg_s", 90.0)),
         ik_tolerance_mm=r.get("ik_tolerance_mm", 0.05),
-        time_step=ph.get("time_step_s", 1.0 / 240.0), density=ph.get("density_kg_m3", 1200.0),
+        time_step=ph.get("time_step_s", 1.0 / 240.0), thread_time_step=ph.get("thread_time_step_s"),
+        density=ph.get("density_kg_m3", 1200.0),
         min_mass_kg=ph.get("min_mass_kg", 0.05),
         friction=ph.get("friction", 1.0), fixed_friction=ph.get("fixed_friction", 0.7),
         rolling_friction_mm=ph.get("rolling_friction_mm", 0.1),

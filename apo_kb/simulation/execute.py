@@ -35,10 +35,14 @@ __all__ = ["StepRun", "Executor"]
 
 log = logging.getLogger("apo_kb.simulation")
 
+#: Simulated seconds between two frames of a recording.
+FRAME_S = 0.1
 #: Waypoint spacing of a guarded move, mm: the overshoot before the force is read.
 GUARD_STEP_MM = 0.1
-#: Waypoints over which a motion speeds up and slows down, and its slowest share.
-RAMP_WAYPOINTS = 12
+#: Seconds a motion takes to reach the joint speed from rest (and to stop from
+#: it) at constant acceleration, and the slowest share of the speed a waypoint
+#: is driven at: a carried part feels no jerk at a command's start and end.
+RAMP_S = 1.0
 RAMP_FLOOR = 0.1
 #: How much higher than the safe height (arm_plan.SAFE_CLEARANCE_MM above
 #: everything) the way to a step's first pose crosses where a joint move at
@@ -84,6 +88,19 @@ class StepRun:
     sim_time_s: float = 0.0
 
 
+def ramp_share(since_start: float, to_end: float, slow: float = 1.0) -> float:
+    """The share of ``slow`` (a share of the joint speed) a waypoint is driven
+    at, ``since_start`` and ``to_end`` seconds of travel at the full joint speed
+    from the motion's start and to its end: what constant acceleration from rest
+    to ``slow`` in ``slow * RAMP_S`` seconds reaches, and the same to stop. A
+    slower motion reaches its speed sooner; a screw's 170-degree turn takes 5.0 s,
+    where a ramp of 12 waypoints took 36 degrees at each end and 7.8 s.
+    """
+    reach = slow * slow * RAMP_S / 2.0      # the full-speed seconds the ramp covers
+    share = math.sqrt(max(0.0, min(since_start, to_end)) / reach) if reach > 0 else 1.0
+    return max(RAMP_FLOOR, min(1.0, share))
+
+
 class Executor:
     """Runs program steps with one robot on one set of bodies."""
 
@@ -96,7 +113,7 @@ class Executor:
         self.constraint = None
         self.part = None
         self.peak = 0.0
-        self.frame_every = max(1, int(round(0.1 / cell.time_step)))
+        self.next_frame = 0.0    # simulated seconds: a frame every tenth of one
 
     # -- helpers ------------------------------------------------------------
     def _tick(self):
@@ -104,7 +121,8 @@ class Executor:
             f = self.part_force()
             if f > self.peak:
                 self.peak = f
-        if self.on_frame is not None and self.robot.steps % self.frame_every == 0:
+        if self.on_frame is not None and self.robot.sim_time >= self.next_frame - 1e-9:
+            self.next_frame = self.robot.sim_time + FRAME_S
             self.on_frame()
 
     def part_force(self, direction=None) -> float:
@@ -126,17 +144,19 @@ class Executor:
 
     def _follow(self, poses, watch=None, slow: float = 1.0) -> bool:
         q = self.robot.q
-        stopped = False
-        n = len(poses)
+        done, n = 0.0, len(poses)
         for k, t in enumerate(poses):
-            q = self.robot.ik(t, q, strict=True)
-            # speed ramps up and down over the first and last waypoints: a carried
-            # part feels no jerk at a command's start and end
-            speed = slow * max(RAMP_FLOOR, min(1.0, (k + 1) / RAMP_WAYPOINTS, (n - k) / RAMP_WAYPOINTS))
+            q_next = self.robot.ik(t, q, strict=True)
+            # seconds this waypoint takes at the full joint speed; the waypoints of
+            # a line, an arc or a helix are equally spaced, so what is left is
+            # as many more of them
+            took = float(np.abs(q_next - q).max()) / self.cell.joint_speed
+            q = q_next
+            speed = slow * ramp_share(done + took / 2.0, (n - k - 0.5) * took, slow)
+            done += took
             if self.robot.drive(q, watch=watch, on_step=self._tick, settle=k == n - 1, speed=speed):
-                stopped = True
-                break
-        return stopped
+                return True
+        return False
 
     def _line(self, t0, t1):
         return line(t0, t1, LINE_STEP_MM * self.mm, TURN_STEP_DEG)
@@ -151,7 +171,7 @@ class Executor:
         releases = [k for k, c in enumerate(step["commands"]) if c["command"] == "release"]
         self.last_release = releases[-1] if releases else -1
         self.peak = 0.0
-        start_steps = self.robot.steps
+        started = self.robot.sim_time
         self.tcp = self.robot.tcp2world()
         self.fresh = True
         self.threaded = False
@@ -186,7 +206,8 @@ class Executor:
                 failures.append(f"{where}: {exc}")
                 break
         self._release_constraint()
-        self.robot.step(int(round(self.cell.settle_s / self.cell.time_step)), self._tick)
+        self.robot.set_time_step(self.cell.time_step)
+        self.robot.wait(self.cell.settle_s, self._tick)
         if self.still is not None:   # the loop makes the part static for the steps after
             self._hold_still(False)
         obj = self.bodies.object2world(self.p, self.client, self.part)
@@ -194,7 +215,7 @@ class Executor:
             set_collisions(self.p, self.client, *self.unthread, True)
             self.unthread = None
         run = StepRun(obj, self.peak, failures, len(step["commands"]),
-                      (self.robot.steps - start_steps) * self.cell.time_step)
+                      self.robot.sim_time - started)
         self.part = None
         return run
 
@@ -304,6 +325,20 @@ class Executor:
         else:
             opening = now + RELEASE_GAP_MM * self.mm
         self.robot.set_fingers(min(stroke, opening), self.cell.finger_force_open, self._tick)
+
+    def _finger_contacts(self, enabled: bool):
+        """Turn the contacts of the fingers with the part off, the fingers
+        held where they are (else they close through it), or on again."""
+        r = self.robot
+        if not enabled:
+            self.grip = r.finger_target, r.finger_force
+            r.finger_target = r.finger_opening() * r.scale / 2.0
+        else:
+            r.finger_target, r.finger_force = self.grip
+        r._command()
+        for link in r.hand_links:
+            self.p.setCollisionFilterPair(self.robot.id, self.bodies.ids[self.part], link, -1, int(enabled),
+                                          physicsClientId=self.client)
 
     def _release_constraint(self):
         if self.constraint is not None:
@@ -426,12 +461,19 @@ class Executor:
         start = self.bodies.object2world(self.p, self.client, self.part)
         set_collisions(self.p, self.client, part, others, False)
         if guide:
+            # fixed to the hand, the part needs no fingers: their contacts with a
+            # CAD nut's 138 pieces made a physics step 40 times slower
             self._attach()
+            self._finger_contacts(False)
         poses = helix(self.tcp, c, TURN_STEP_DEG)
         self._follow(poses)
         self.tcp = poses[-1]
         self.threaded = True
+        # in its thread the part meets nothing but the fingers: the regrasp cycles
+        # need no finer step than the fingers' grip on it
+        self.robot.set_time_step(self.cell.thread_time_step or self.cell.time_step)
         if guide:
+            self._finger_contacts(True)
             self._release_constraint()
         # In its thread the part meets nothing but the fingers until the step ends,
         # between the turns too: held there, it had nothing to meet, and a CAD nut's

@@ -167,6 +167,17 @@ def _hold(p, client, bodies, oid, still: bool) -> None:
     p.changeDynamics(body, -1, mass=0.0 if still else bodies.mass[oid], physicsClientId=client)
 
 
+def _only_with(p, client, bodies, moving: str) -> None:
+    """Let the bodies collide only with ``moving``: a part made still keeps
+    being tested against what it rests on, and 000's fourth nut paid at every
+    physics step for the three screwed before it on their studs (230 s of CPU
+    against the first's 18)."""
+    ids = list(bodies.ids.values())
+    for i, a in enumerate(ids):
+        for b in ids[i + 1:]:
+            p.setCollisionFilterPair(a, b, -1, -1, int(bodies.ids[moving] in (a, b)), physicsClientId=client)
+
+
 def _run(p, client, robot, bodies, states, steps, program, cell, gripper, recognize, on_frame, on_step, mpu):
     import time
     out = []
@@ -177,7 +188,7 @@ def _run(p, client, robot, bodies, states, steps, program, cell, gripper, recogn
     for oid in bodies.ids:
         if bodies.mass[oid] > 0:
             _hold(p, client, bodies, oid, still=False)
-    robot.step(int(round(cell.settle_s / cell.time_step)))
+    robot.wait(cell.settle_s)
     for oid in bodies.ids:
         _hold(p, client, bodies, oid, still=True)
     current = _with_poses(states[0], {oid: bodies.object2world(p, client, oid) for oid in bodies.ids})
@@ -186,6 +197,7 @@ def _run(p, client, robot, bodies, states, steps, program, cell, gripper, recogn
         mid = step.manipulated
         for oid in bodies.ids:   # only the part moves during its step
             _hold(p, client, bodies, oid, still=oid != mid)
+        _only_with(p, client, bodies, mid)
         begin = getattr(on_frame, "begin_step", None)
         if begin is not None:   # a recorder aims at where the part goes and titles its frames
             box = step.after.objects[mid].aabb * mpu / 1000.0

@@ -35,6 +35,8 @@ PRESS_SLOW = 0.1
 #: walls push back less (a few newtons of friction), its seat more.
 SEAT_MM = 1.0
 SEAT_SHARE = 0.5
+#: Physics steps a snap's force must last to stop the press.
+HELD_STEPS = 3
 #: How far the gear is drawn back before it is turned, mm.
 BACK_OFF_MM = 2.0
 
@@ -120,6 +122,9 @@ def press_past_catch(ex, c, target) -> float:
     def stop() -> bool:
         f, d = ex.part_force(axis), left()
         trace.append((d, f))
+        # what the press has felt for HELD_STEPS steps, not an impact's spike of
+        # one step (the plug's hooks met at 47 N for 4 ms, then at 5 to 28)
+        f = min(x for _, x in trace[-HELD_STEPS:])
         return f >= limit or (f >= max(seat, SEAT_SHARE * limit) and d <= near)
 
     end = target.copy()

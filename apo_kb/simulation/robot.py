@@ -26,6 +26,14 @@ __all__ = ["Robot", "pose_from_bullet"]
 
 log = logging.getLogger("apo_kb.simulation")
 
+#: Simulated seconds a joint move waits at its end for the joints to arrive,
+#: and the fingers take to open or close.
+SETTLE_S = 0.25
+GRIP_S = 0.4
+#: The fingers have stopped when none moves faster than this (m/s) for this long (s).
+FINGERS_STILL_M_S = 1e-4
+FINGERS_STILL_S = 0.05
+
 
 def _pose_m(t, scale):
     w, x, y, z = quaternion_from_matrix(t[:3, :3])
@@ -136,6 +144,7 @@ class Robot:
             p.changeConstraint(gear, gearRatio=-1, erp=0.1, maxForce=200, physicsClientId=client)
         self.q = self.rest.copy()
         self.time_step = cell.time_step
+        self.sim_time = 0.0      # simulated seconds: the steps need not all be equal
         self.finger_target = cell.finger_max
         self.finger_force = cell.finger_force_open
         self._command()
@@ -300,8 +309,19 @@ class Robot:
         for _ in range(n):
             self.p.stepSimulation(physicsClientId=self.client)
             self.steps += 1
+            self.sim_time += self.time_step
             if on_step is not None:
                 on_step()
+
+    def wait(self, seconds: float, on_step=None):
+        """Step the physics for ``seconds`` of simulated time."""
+        self.step(int(round(seconds / self.time_step)), on_step)
+
+    def set_time_step(self, seconds: float) -> None:
+        """Step the physics ``seconds`` at a time from now on."""
+        if seconds != self.time_step:
+            self.p.setPhysicsEngineParameter(fixedTimeStep=seconds, physicsClientId=self.client)
+            self.time_step = seconds
 
     def joints(self) -> np.ndarray:
         s = self.p.getJointStates(self.id, self.arm, physicsClientId=self.client)
@@ -314,7 +334,7 @@ class Robot:
         whether ``watch`` stopped it."""
         q0 = self.q.copy()
         q1 = np.asarray(q_target, float)
-        n = max(1, int(math.ceil(np.abs(q1 - q0).max() / (speed * self.cell.joint_speed * self.cell.time_step))))
+        n = max(1, int(math.ceil(np.abs(q1 - q0).max() / (speed * self.cell.joint_speed * self.time_step))))
         for k in range(1, n + 1):
             self.q = q0 + (q1 - q0) * k / n
             self._command()
@@ -323,7 +343,7 @@ class Robot:
                 self.q = self.joints()
                 self._command()
                 return True
-        for _ in range(self.cell.settle_steps if settle else 0):
+        for _ in range(int(round(SETTLE_S / self.time_step)) if settle else 0):
             if np.abs(self.joints() - q1).max() < 1e-4:
                 break
             self.step(1, on_step)
@@ -333,14 +353,23 @@ class Robot:
                 return True
         return False
 
-    def set_fingers(self, opening_units: float | None, force: float, on_step=None, steps=None):
+    def set_fingers(self, opening_units: float | None, force: float, on_step=None):
         """Drive each finger to half of ``opening_units`` (None: closed) with
-        ``force`` newtons, for ``steps`` physics steps (the cell's default)."""
+        ``force`` newtons until the fingers stop (at their target, or on the
+        part), and for at most ``GRIP_S``."""
         half = 0.0 if opening_units is None else opening_units * self.scale / 2.0
         self.finger_target = float(min(max(half, 0.0), self.cell.finger_max))
         self.finger_force = force
         self._command()
-        self.step(steps or self.cell.grip_steps, on_step)
+        # a finger's motor reaches its force limit where it meets the part: once
+        # no finger moves for FINGERS_STILL_S the grip is what it will be
+        still, least = 0, int(round(FINGERS_STILL_S / self.time_step))
+        for _ in range(int(round(GRIP_S / self.time_step))):
+            self.step(1, on_step)
+            speeds = self.p.getJointStates(self.id, self.fingers, physicsClientId=self.client)
+            still = still + 1 if max(abs(x[1]) for x in speeds) < FINGERS_STILL_M_S else 0
+            if still >= least:
+                break
 
     def finger_opening(self) -> float:
         """The fingers' opening, scene units."""

@@ -5,6 +5,7 @@ other simulation tests' worker need not carry)."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 from pathlib import Path
 
@@ -106,15 +107,13 @@ def test_the_shipped_cell_reaches_every_pose_of_the_built_in_programs():
     assert len(planned) == 10          # 15 steps, 5 of them screws
 
 
-@pytest.mark.parametrize("offset_mm, holding", [(0.0, 2), (12.0, 1), (70.0, 0)])
-def test_a_finger_holds_a_part_when_it_ends_against_it(offset_mm, holding):
-    # the grasp check reads distances: a finger pressing on a part had no
-    # contact point in pybullet's manifold now and then (0.16 mm from a bolt's
-    # head), and the step failed as 'the fingers close on 1 of 2 sides'
+@contextlib.contextmanager
+def _hand_by_a_cube(offset_mm: float):
+    """The shipped Panda, its open hand round a static 14 mm cube ``offset_mm``
+    along the closing direction: (robot, the cube's body id)."""
     import tempfile
 
     from apo_kb.simulation.bullet import pybullet_module, session
-    from apo_kb.simulation.execute import FINGER_TOUCH_MM
     from apo_kb.simulation.hand_urdf import robot_urdf
     from apo_kb.simulation.robot import Robot
     kb, cell = apo_kb.load_kb(), apo_kb.load_cell()
@@ -123,13 +122,47 @@ def test_a_finger_holds_a_part_when_it_ends_against_it(offset_mm, holding):
         robot = Robot(p, client, cell, 0.001, robot_urdf(cell, kb.gripper(), data.getDataPath(), work))
         try:
             tcp = robot.tcp2world()
-            # a 14 mm cube along the closing direction: at 12 mm wholly on the +x side, at 70 beyond the open fingers
             at = tcp[:3, 3] / 1000.0 + tcp[:3, 0] * offset_mm / 1000.0
             box = p.createCollisionShape(p.GEOM_BOX, halfExtents=[0.007, 0.007, 0.007], physicsClientId=client)
-            part = p.createMultiBody(0.0, box, basePosition=at.tolist(),
-                                     baseOrientation=p.getLinkState(robot.id, cell.tcp_link, physicsClientId=client)[1],
-                                     physicsClientId=client)
-            robot.set_fingers(None, 35.0)
-            assert len(robot.fingers_at(part, FINGER_TOUCH_MM / 1000.0)) == holding
+            yield robot, p.createMultiBody(
+                0.0, box, basePosition=at.tolist(),
+                baseOrientation=p.getLinkState(robot.id, cell.tcp_link, physicsClientId=client)[1],
+                physicsClientId=client)
         finally:
             robot.close()
+
+
+@pytest.mark.parametrize("offset_mm, holding", [(0.0, 2), (12.0, 1), (70.0, 0)])
+def test_a_finger_holds_a_part_when_it_ends_against_it(offset_mm, holding):
+    # the grasp check reads distances: a finger pressing on a part had no
+    # contact point in pybullet's manifold now and then (0.16 mm from a bolt's
+    # head), and the step failed as 'the fingers close on 1 of 2 sides'
+    from apo_kb.simulation.execute import FINGER_TOUCH_MM
+
+    # at 12 mm the cube is wholly on the +x side, at 70 beyond the open fingers
+    with _hand_by_a_cube(offset_mm) as (robot, part):
+        robot.set_fingers(None, 35.0)
+        assert len(robot.fingers_at(part, FINGER_TOUCH_MM / 1000.0)) == holding
+
+
+def test_the_fingers_are_waited_for_until_they_stop():
+    """Closing on a part and opening again each end once no finger moves, well
+    before the longest wait (GRIP_S), with the part held and then the fingers
+    at their opening: 37 regrasps of a screwed nut waited 1.2 s each."""
+    from apo_kb.simulation.execute import FINGER_TOUCH_MM
+    from apo_kb.simulation.robot import FINGERS_STILL_S, GRIP_S
+
+    with _hand_by_a_cube(0.0) as (robot, part):
+        t0 = robot.sim_time
+        robot.set_fingers(None, 35.0)
+        closing = robot.sim_time - t0
+        assert len(robot.fingers_at(part, FINGER_TOUCH_MM / 1000.0)) == 2
+        t0 = robot.sim_time
+        robot.set_fingers(None, 35.0)          # the grip made again: nothing to wait for
+        again = robot.sim_time - t0
+        t0 = robot.sim_time
+        robot.set_fingers(30.0, 20.0)
+        opening = robot.sim_time - t0
+        assert robot.finger_opening() == pytest.approx(30.0, abs=0.1)
+    assert 0 < closing < GRIP_S and 0 < opening < GRIP_S
+    assert again <= FINGERS_STILL_S + 2 * apo_kb.load_cell().time_step

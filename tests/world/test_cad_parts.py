@@ -122,6 +122,10 @@ def test_a_modelled_thread_is_simulated_as_its_cylinder():
         (thread,) = [s for s in body.surfaces if "thread" in s.params]
         v, f = simulated_mesh(body)
         assert trimesh.Trimesh(v, f).volume > 0
+        # no finer than the part and its cylinder's rings: the bolt's cut once
+        # left 32,000 slivers that a finger near its shaft was tested against
+        # at every physics step
+        assert len(f) <= len(body.triangles) + 4 * 128
         axis, point, r = thread.params["axis"], thread.params["point"], thread.params["radius"]
         t = thread.params["thread"]
         d = v - point
