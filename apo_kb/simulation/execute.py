@@ -41,8 +41,12 @@ FRAME_S = 0.1
 GUARD_STEP_MM = 0.1
 #: Seconds a motion takes to reach the joint speed from rest (and to stop from
 #: it) at constant acceleration, and the slowest share of the speed a waypoint
-#: is driven at: a carried part feels no jerk at a command's start and end.
-RAMP_S = 1.0
+#: is driven at: with a part held by the fingers' friction, which slips in them
+#: when turned harder (the xArm's stick 0.42 mm off after its swing upright at
+#: 1 s, and jammed at its hole; 0.28 mm at 2.5 s), and with the hand empty or
+#: the part fixed to it (a screw's turn, the regrasps between).
+RAMP_S = 2.5
+RAMP_FREE_S = 1.0
 RAMP_FLOOR = 0.1
 #: How much higher than the safe height (arm_plan.SAFE_CLEARANCE_MM above
 #: everything) the way to a step's first pose crosses where a joint move at
@@ -88,15 +92,16 @@ class StepRun:
     sim_time_s: float = 0.0
 
 
-def ramp_share(since_start: float, to_end: float, slow: float = 1.0) -> float:
+def ramp_share(since_start: float, to_end: float, slow: float = 1.0, ramp_s: float = RAMP_S) -> float:
     """The share of ``slow`` (a share of the joint speed) a waypoint is driven
     at, ``since_start`` and ``to_end`` seconds of travel at the full joint speed
     from the motion's start and to its end: what constant acceleration from rest
-    to ``slow`` in ``slow * RAMP_S`` seconds reaches, and the same to stop. A
-    slower motion reaches its speed sooner; a screw's 170-degree turn takes 5.0 s,
-    where a ramp of 12 waypoints took 36 degrees at each end and 7.8 s.
+    to ``slow`` in ``slow * ramp_s`` seconds reaches, and the same to stop. A
+    slower motion reaches its speed sooner; a screw's 170-degree turn takes 5.0 s
+    (``RAMP_FREE_S``), where a ramp of 12 waypoints took 36 degrees at each end
+    and 7.8 s.
     """
-    reach = slow * slow * RAMP_S / 2.0      # the full-speed seconds the ramp covers
+    reach = slow * slow * ramp_s / 2.0      # the full-speed seconds the ramp covers
     share = math.sqrt(max(0.0, min(since_start, to_end)) / reach) if reach > 0 else 1.0
     return max(RAMP_FLOOR, min(1.0, share))
 
@@ -112,6 +117,7 @@ class Executor:
         self.tcp = None
         self.constraint = None
         self.part = None
+        self.holding = False     # the fingers closed on the part
         self.peak = 0.0
         self.next_frame = 0.0    # simulated seconds: a frame every tenth of one
 
@@ -145,6 +151,7 @@ class Executor:
     def _follow(self, poses, watch=None, slow: float = 1.0) -> bool:
         q = self.robot.q
         done, n = 0.0, len(poses)
+        ramp_s = RAMP_S if self.holding and self.constraint is None else RAMP_FREE_S
         for k, t in enumerate(poses):
             q_next = self.robot.ik(t, q, strict=True)
             # seconds this waypoint takes at the full joint speed; the waypoints of
@@ -152,7 +159,7 @@ class Executor:
             # as many more of them
             took = float(np.abs(q_next - q).max()) / self.cell.joint_speed
             q = q_next
-            speed = slow * ramp_share(done + took / 2.0, (n - k - 0.5) * took, slow)
+            speed = slow * ramp_share(done + took / 2.0, (n - k - 0.5) * took, slow, ramp_s)
             done += took
             if self.robot.drive(q, watch=watch, on_step=self._tick, settle=k == n - 1, speed=speed):
                 return True
@@ -174,6 +181,7 @@ class Executor:
         started = self.robot.sim_time
         self.tcp = self.robot.tcp2world()
         self.fresh = True
+        self.holding = False
         self.threaded = False
         self.unthread = None
         self.still = None
@@ -315,6 +323,7 @@ class Executor:
         and at least ``RELEASE_MIN_GAP_MM`` off the part; without one, the whole
         stroke before a step's first motion, else ``RELEASE_GAP_MM`` off the part."""
         self._release_constraint()
+        self.holding = False
         if self.threaded:
             self._hold_still(True)
         stroke, now = self.gripper.stroke * self.mm, self.robot.finger_opening()
@@ -379,6 +388,7 @@ class Executor:
         if len(touching) < len(self.robot.fingers):
             raise _Failure(f"the fingers close on {len(touching)} of {len(self.robot.fingers)} sides of "
                            f"{self.part}: the grasp misses it")
+        self.holding = True
         if self.threaded:     # the thread lets go once the fingers hold the part
             self._hold_still(False)
         if self.cell.grasp == "attach":
