@@ -34,3 +34,17 @@ def test_bench_scaling_brute_force_finds_what_contacts_finds():
     world = bench.Clutter(KB).world(12, np.random.default_rng(0))
     found = bench.brute_force(world, KB)
     assert found and _pairs(found) == _pairs(contacts(world, kb=KB).contacts)
+
+
+def test_bench_simulation_reference_is_the_shipped_cell_with_the_thread_at_the_base_step(tmp_path):
+    from dataclasses import fields
+
+    from apo_kb import load_cell
+
+    bench = _script("bench_simulation")
+    shipped, reference = load_cell(), load_cell(bench.reference_cell(tmp_path))
+    assert shipped.thread_time_step is not None and reference.thread_time_step is None
+    differ = [f.name for f in fields(shipped)
+              if not np.array_equal(np.asarray(getattr(shipped, f.name), dtype=object),
+                                    np.asarray(getattr(reference, f.name), dtype=object))]
+    assert differ == ["thread_time_step", "where"]
