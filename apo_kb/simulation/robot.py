@@ -355,17 +355,21 @@ class Robot:
 
     def set_fingers(self, opening_units: float | None, force: float, on_step=None):
         """Drive each finger to half of ``opening_units`` (None: closed) with
-        ``force`` newtons until the fingers stop (at their target, or on the
-        part), and for at most ``GRIP_S``."""
+        ``force`` newtons for ``GRIP_S``; opening, only until the fingers stop."""
         half = 0.0 if opening_units is None else opening_units * self.scale / 2.0
         self.finger_target = float(min(max(half, 0.0), self.cell.finger_max))
         self.finger_force = force
         self._command()
-        # a finger's motor reaches its force limit where it meets the part: once
-        # no finger moves for FINGERS_STILL_S the grip is what it will be
+        # A closing grip gets its whole time: the geared fingers stand still while
+        # the first to touch pushes the part alone, and the part settles between
+        # them after (cut when they stopped, a published peg was held 6 degrees
+        # askew and a gear missed its mesh). Opened, once no finger has moved for
+        # FINGERS_STILL_S they are where they will be.
         still, least = 0, int(round(FINGERS_STILL_S / self.time_step))
         for _ in range(int(round(GRIP_S / self.time_step))):
             self.step(1, on_step)
+            if opening_units is None:
+                continue
             speeds = self.p.getJointStates(self.id, self.fingers, physicsClientId=self.client)
             still = still + 1 if max(abs(x[1]) for x in speeds) < FINGERS_STILL_M_S else 0
             if still >= least:

@@ -145,12 +145,12 @@ def test_a_finger_holds_a_part_when_it_ends_against_it(offset_mm, holding):
         assert len(robot.fingers_at(part, FINGER_TOUCH_MM / 1000.0)) == holding
 
 
-def test_the_fingers_are_waited_for_until_they_stop():
-    """Closing on a part and opening again each end once no finger moves, well
-    before the longest wait (GRIP_S), with the part held and then the fingers
-    at their opening: 37 regrasps of a screwed nut waited 1.2 s each."""
+def test_the_fingers_are_waited_for_until_they_stop_opening():
+    """Opening ends once no finger moves, well before the longest wait
+    (GRIP_S), with the fingers at their opening; closing gets its whole time
+    (the part settles between the fingers after both touch)."""
     from apo_kb.simulation.execute import FINGER_TOUCH_MM
-    from apo_kb.simulation.robot import FINGERS_STILL_S, GRIP_S
+    from apo_kb.simulation.robot import GRIP_S
 
     with _hand_by_a_cube(0.0) as (robot, part):
         t0 = robot.sim_time
@@ -158,11 +158,10 @@ def test_the_fingers_are_waited_for_until_they_stop():
         closing = robot.sim_time - t0
         assert len(robot.fingers_at(part, FINGER_TOUCH_MM / 1000.0)) == 2
         t0 = robot.sim_time
-        robot.set_fingers(None, 35.0)          # the grip made again: nothing to wait for
-        again = robot.sim_time - t0
-        t0 = robot.sim_time
         robot.set_fingers(30.0, 20.0)
         opening = robot.sim_time - t0
         assert robot.finger_opening() == pytest.approx(30.0, abs=0.1)
-    assert 0 < closing < GRIP_S and 0 < opening < GRIP_S
-    assert again <= FINGERS_STILL_S + 2 * apo_kb.load_cell().time_step
+        t0 = robot.sim_time
+        robot.set_fingers(30.0, 20.0)          # open already: nothing to wait for
+        again = robot.sim_time - t0
+    assert closing == pytest.approx(GRIP_S) and 0 < again < opening < GRIP_S
