@@ -79,8 +79,8 @@ def main() -> None:
             steps = doc["steps"]
             ok = sum(s["success"] for s in steps)
             longest = max(s["cpu_time_s"] for s in steps)
-            ref = f"{simulate(path, reference)[0]:.1f}" if screwed else "-"
-            ratio = f"{float(ref) / cpu_s:.2f}" if screwed else "-"
+            ref_s = simulate(path, reference)[0] if screwed else None
+            ref, ratio = ("-", "-") if ref_s is None else (f"{ref_s:.1f}", f"{ref_s / cpu_s:.2f}")
             print(f"| {demo} | {len(steps)} | {ok} | {sum(s['sim_time_s'] for s in steps):.0f} | {cpu_s:.1f} | "
                   f"{longest:.1f} | {ref} | {ratio} | {mb:.0f} |", flush=True)
 

@@ -336,16 +336,10 @@ class Executor:
         self.robot.set_fingers(min(stroke, opening), self.cell.finger_force_open, self._tick)
 
     def _finger_contacts(self, enabled: bool):
-        """Turn the contacts of the fingers with the part off, the fingers
-        held where they are (else they close through it), or on again."""
-        r = self.robot
-        if not enabled:
-            self.grip = r.finger_target, r.finger_force
-            r.finger_target = r.finger_opening() * r.scale / 2.0
-        else:
-            r.finger_target, r.finger_force = self.grip
-        r._command()
-        for link in r.hand_links:
+        """Turn the contacts of the hand with the part off, the fingers held
+        where they are, or on again with their grip."""
+        self.robot.hold_fingers(not enabled)
+        for link in self.robot.hand_links:
             self.p.setCollisionFilterPair(self.robot.id, self.bodies.ids[self.part], link, -1, int(enabled),
                                           physicsClientId=self.client)
 

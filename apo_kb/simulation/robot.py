@@ -147,8 +147,8 @@ class Robot:
         self.sim_time = 0.0      # simulated seconds: the steps need not all be equal
         self.finger_target = cell.finger_max
         self.finger_force = cell.finger_force_open
+        self._grip = None        # what hold_fingers keeps while it holds them
         self._command()
-        self.steps = 0
 
     # kinematics -------------------------------------------------------------
     def _tcp_of(self, ghost: bool) -> np.ndarray:
@@ -308,7 +308,6 @@ class Robot:
     def step(self, n: int = 1, on_step=None):
         for _ in range(n):
             self.p.stepSimulation(physicsClientId=self.client)
-            self.steps += 1
             self.sim_time += self.time_step
             if on_step is not None:
                 on_step()
@@ -374,6 +373,17 @@ class Robot:
             still = still + 1 if max(abs(x[1]) for x in speeds) < FINGERS_STILL_M_S else 0
             if still >= least:
                 break
+
+    def hold_fingers(self, hold: bool) -> None:
+        """Hold the fingers where they are (else, closing on a part that no
+        longer touches them, they close through it), or give them back the
+        grip they had."""
+        if hold:
+            self._grip = self.finger_target, self.finger_force
+            self.finger_target = self.finger_opening() * self.scale / 2.0
+        else:
+            self.finger_target, self.finger_force = self._grip
+        self._command()
 
     def finger_opening(self) -> float:
         """The fingers' opening, scene units."""
