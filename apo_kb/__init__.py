@@ -19,6 +19,8 @@ The API, by stage of the pipeline:
 - worlds: ``load_scene``, ``load_demonstration``, ``World``, ``SceneObject``,
   ``manipulated_between``, ``contacts``, ``relation``, ``Contact``, ``ContactReport``
 - recognition: ``recognize``, ``recognize_sequence``, ``Step``, ``Verdict``, ``propose``
+- observation: ``record``, ``observe``, ``load_recording``, ``ObservedStep``, ``locate``,
+  ``Location``
 - programs: ``step_program``, ``render_text``, ``commands_json``, ``program_json``, ``Command``
 - errors: ``ApoError`` and its subclasses
 
@@ -87,6 +89,8 @@ _EXPORTS = {
     "observe": "facade",
     "load_recording": "files.recording_files",
     "ObservedStep": "observation.observer",
+    "locate": "locating",
+    "Location": "observation.locating",
     "ApoError": "errors",
     "InputError": "errors",
     "KnowledgeError": "errors",

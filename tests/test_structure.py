@@ -10,7 +10,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "apo_kb"
 
 #: The layers, lowest first; a module may import its own layer and those below.
 LAYERS = {"errors": 0, "tolerances": 0, "geometry": 1, "knowledge": 2, "world": 3, "reasoning": 4,
-          "robot": 5, "observation": 5, "files": 6, "report": 6, "simulation": 6, "facade": 7, "cli": 8, "batch": 8}
+          "robot": 5, "observation": 5, "files": 6, "report": 6, "simulation": 6, "facade": 7, "locating": 7, "cli": 8, "batch": 8}
 
 
 def modules():

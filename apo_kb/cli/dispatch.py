@@ -17,12 +17,14 @@ import sys
 
 from ..errors import ApoError, ApoInternalError, RecognitionError, ValidationFailed
 from ..files.outputs import check_output
+from .completion import completion_script
 from .import_command import cmd_import
+from .locate_command import cmd_locate
 from .knowledge_commands import cmd_classify, cmd_init, cmd_models, cmd_propose, cmd_transitions, cmd_validate
 from .picture_commands import cmd_plot, cmd_report
 from .output import EscapingStream, one_line, terminal_write
 from .parser import (EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_NOT_RECOGNISED, EXIT_OK, OUTPUTS, UsageError, build_parser,
-                     completion_script, move_global_options, protect_vectors, split_batch_options)
+                     move_global_options, protect_vectors, split_batch_options)
 from .observe_commands import cmd_observe, cmd_record
 from .simulate_command import cmd_simulate
 from .step_commands import cmd_contacts, cmd_demo, cmd_recognize, cmd_run, cmd_scene
@@ -34,7 +36,7 @@ HANDLERS = {
     "transitions": cmd_transitions, "models": cmd_models, "classify": cmd_classify,
     "validate": cmd_validate, "init": cmd_init, "propose": cmd_propose, "import": cmd_import, "contacts": cmd_contacts, "scene": cmd_scene,
     "recognize": cmd_recognize, "run": cmd_run, "simulate": cmd_simulate, "record": cmd_record,
-    "observe": cmd_observe, "demo": cmd_demo, "plot": cmd_plot, "report": cmd_report,
+    "observe": cmd_observe, "locate": cmd_locate, "demo": cmd_demo, "plot": cmd_plot, "report": cmd_report,
     "completion": lambda args: _completion(args),
 }
 

@@ -9,7 +9,7 @@ import re
 from .. import __version__
 from ..errors import InputError
 
-__all__ = ["OUTPUTS", "UsageError", "build_parser", "protect_vectors", "move_global_options", "split_batch_options", "completion_script", "EXIT_OK", "EXIT_BAD_INPUT", "EXIT_INTERNAL",
+__all__ = ["OUTPUTS", "UsageError", "build_parser", "protect_vectors", "move_global_options", "split_batch_options", "EXIT_OK", "EXIT_BAD_INPUT", "EXIT_INTERNAL",
            "EXIT_NOT_RECOGNISED"]
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_NOT_RECOGNISED = 0, 2, 3, 4
@@ -274,6 +274,31 @@ COMMANDS = {
          "apo-kb run castle_rec"],
         [(("recording",), dict(metavar="REC", help="a recording folder (holding recording.json)")),
          (("--out",), dict(metavar="DIR", required=True, help="where to write the observed demonstration"))]),
+    "locate": (
+        "locate a known part in one real depth image: its pose, fit and alternatives",
+        "Fit a part's model (a mesh in mm) to one 16-bit depth image, as BOP lays\n"
+        "them out: the pose that puts the model's surface where the camera saw it,\n"
+        "tried from many orientations and refined by point-to-plane ICP, judged by\n"
+        "the points it explains and the free space it would fill. Prints the pose\n"
+        "(BOP's cam_R_m2c and cam_t_m2c, in the world too where the camera file\n"
+        "gives cam_R_w2c), its fit, the other poses that explain the points and\n"
+        "those the part's symmetry makes equal. A box or a mask (a detector's)\n"
+        "keeps the points to fit. Exit status 4 when no pose explains enough of them.",
+        ["apo-kb locate test/000002/depth/000003.png --camera test/000002/scene_camera.json "
+         "--model models/obj_000005.ply --box 218,180,93,133",
+         "apo-kb locate depth.png --camera camera.json --model part.ply --mask mask.png --json"],
+        [(("depth",), dict(metavar="DEPTH.png", help="a one-channel 16-bit depth PNG")),
+         (("--camera",), dict(metavar="FILE", required=True,
+                              help="BOP's scene_camera.json (the entry of --image, by default the depth file's "
+                                   "name: 000003.png is image 3), one entry of it, or a dataset's camera.json")),
+         (("--model",), dict(metavar="MESH", required=True, help="the part's mesh (PLY, STL, OBJ), in mm")),
+         (("--box",), dict(metavar="X,Y,W,H", help="fit only the pixels in this box (left, top, width, height)")),
+         (("--mask",), dict(metavar="MASK.png", help="fit only the pixels this mask marks (nonzero)")),
+         (("--image",), dict(metavar="ID", help="the image's id in scene_camera.json")),
+         (("--inlier",), dict(type=float, metavar="MM",
+                              help="a point is explained this close to the surface (default: 2.5 mm a metre "
+                                   "of depth, at least 1.5 mm)")),
+         (("--seed",), dict(type=int, default=0, metavar="S", help="seed of the random starts (default 0)"))]),
     "demo": (
         "the main job on the built-in demonstrations",
         "Show the procedure tree, then recognise the papers' demonstrations (the\n"
@@ -451,51 +476,6 @@ def build_parser() -> argparse.ArgumentParser:
         for flags, kwargs in arguments:
             sp.add_argument(*flags, **kwargs)
     return p
-
-
-def completion_script(shell: str, models=(), relations=()) -> str:
-    """A completion script for ``shell`` (bash, or zsh through bashcompinit),
-    from the grammar above: commands, options, choices, and the knowledge's
-    task model ids (after ``models``) and relation names (after ``--from``,
-    ``--to``)."""
-    parser = build_parser()
-    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-    cases = []
-    for name, sp in sub.choices.items():
-        words = sorted({s for act in sp._actions for s in act.option_strings})
-        choices = sorted({c for act in sp._actions if not act.option_strings and act.choices for c in act.choices})
-        if name == "models":
-            choices = sorted(models)
-        cases.append(f'    {name}) opts="{" ".join(words)}"; words="{" ".join(choices)}";;')
-    body = "\n".join(cases)
-    valued = sorted({(s, tuple(act.choices)) for sp in sub.choices.values() for act in sp._actions
-                     for s in act.option_strings if act.choices})
-    option_cases = "\n".join(f'    {s}) COMPREPLY=($(compgen -W "{" ".join(c)}" -- "$cur")); return;;'
-                              for s, c in valued)
-    script = f"""_apo_kb() {{
-  local cur="${{COMP_WORDS[COMP_CWORD]}}" prev="${{COMP_WORDS[COMP_CWORD-1]}}" cmd="${{COMP_WORDS[1]}}" opts="" words=""
-  if [[ $COMP_CWORD -eq 1 ]]; then
-    COMPREPLY=($(compgen -W "{" ".join(sub.choices)} -h --help -V --version" -- "$cur"))
-    return
-  fi
-  case "$prev" in
-    --from|--to) COMPREPLY=($(compgen -W "{" ".join(relations)}" -- "$cur")); return;;
-{option_cases}
-  esac
-  case "$cmd" in
-{body}
-  esac
-  if [[ "$cur" == -* ]]; then
-    COMPREPLY=($(compgen -W "$opts" -- "$cur"))
-  else
-    COMPREPLY=($(compgen -W "$words" -- "$cur") $(compgen -f -- "$cur"))
-  fi
-}}
-complete -o filenames -F _apo_kb apo-kb
-"""
-    if shell == "zsh":
-        script = "autoload -U +X bashcompinit && bashcompinit\n" + script
-    return script
 
 
 _VECTOR = re.compile(r"^[-+]?[\d.]")

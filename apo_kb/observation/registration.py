@@ -23,7 +23,7 @@ from ..geometry.poses import matrix_about_axis, matrix_from_rotvec, rotation_ang
 
 __all__ = ["SurfaceModel", "surface_model", "Fit", "register", "cube_rotations", "starts_about",
            "symmetry_axes", "least_turn", "pose_error", "symmetries", "symmetric_poses", "same_pose",
-           "point_to_plane_icp", "NORMAL_WEIGHT"]
+           "point_to_plane_icp", "assess_fit", "add_mm", "adds_mm", "NORMAL_WEIGHT"]
 
 #: How far apart (mm) two unit normals at right angles count, in matching.
 NORMAL_WEIGHT = 8.0
@@ -177,7 +177,9 @@ def point_to_plane_icp(model, pose, q, qn, eyes, gates, iters: int, six: bool = 
     return pose
 
 
-def _assess(model, pose, q, qn, eyes, inlier: float, free_space, six: bool = True) -> Fit:
+def assess_fit(model, pose, q, qn, eyes, inlier: float, free_space, six: bool = True) -> Fit:
+    """The Fit of ``pose`` to the points ``q`` (n, 3) with normals ``qn`` seen
+    from ``eyes`` (n, 3); ``free_space`` as :func:`register` takes it, or None."""
     ok, p_w, n_w = _correspond(model, pose, q, qn, eyes, 3.0 * inlier, six)
     e = np.abs(np.einsum("ij,ij->i", p_w - q, n_w))
     good = ok & (e < inlier)
@@ -186,8 +188,28 @@ def _assess(model, pose, q, qn, eyes, inlier: float, free_space, six: bool = Tru
     return Fit(pose, float(good.mean()), rms, conflicts)
 
 
+def _coarse(model, seen, middle, view, start_rotations, inlier, gate0, free_space) -> list[Fit]:
+    """The coarse fits of every start (a later round only while no fit explains
+    nine points in ten) to the ``seen`` points, normals and eyes."""
+    qs, ns, es = seen
+    view = view / np.linalg.norm(view)
+    coarse = []
+    for rotations in start_rotations:
+        if coarse and max(f.inliers for f in coarse) >= 0.9:
+            break
+        for r in rotations:
+            pose = np.eye(4)
+            pose[:3, :3] = r
+            # the visible side is nearer the cameras than the centre: start in front of it
+            pose[:3, 3] = middle - r @ model.centre + 0.3 * model.radius * view
+            pose = point_to_plane_icp(model, pose, qs, ns, es, (gate0, gate0 / 2, 3 * inlier), 5)
+            coarse.append(assess_fit(model, pose, qs, ns, es, inlier, free_space))
+    return coarse
+
+
 def register(model: SurfaceModel, points, normals, eyes, start_rotations, inlier: float = 1.5, free_space=None,
-             keep: int = 3, coarse_points: int = 200, fine_points: int = 1500, seed: int = 0) -> list[Fit]:
+             keep: int = 3, coarse_points: int = 200, fine_points: int = 1500, seed: int = 0,
+             rank_free_space: bool = False, centre=None) -> list[Fit]:
     """Fit ``model`` to observed points.
 
     Parameters
@@ -210,6 +232,13 @@ def register(model: SurfaceModel, points, normals, eyes, start_rotations, inlier
     keep : int
         Distinct coarse results refined fully (a symmetric part's other poses
         follow from its symmetries, :func:`symmetric_poses`).
+    rank_free_space : bool
+        Rank the coarse results by their score, free space counted, not by
+        their inliers alone: in a cluttered view (one real frame, a box round
+        the part and the table about it) a pose half in the table explains as
+        many points as the true one.
+    centre : (3,) float, optional
+        Where the starts put the model's centre (default: the points' mean).
 
     Returns
     -------
@@ -225,20 +254,10 @@ def register(model: SurfaceModel, points, normals, eyes, start_rotations, inlier
     sub = rng.choice(len(q), size=min(fine_points, len(q)), replace=False)
     qf, nf, ef = q[sub], qn[sub], eyes[sub]
     gate0 = max(4.0 * inlier, 0.5 * model.radius)
-    coarse = []
-    view = np.mean(q - eyes, axis=0)
-    view /= np.linalg.norm(view)
-    for rotations in start_rotations:
-        if coarse and max(f.inliers for f in coarse) >= 0.9:
-            break
-        for r in rotations:
-            pose = np.eye(4)
-            pose[:3, :3] = r
-            # the visible side is nearer the cameras than the centre: start in front of it
-            pose[:3, 3] = q.mean(axis=0) - r @ model.centre + 0.3 * model.radius * view
-            pose = point_to_plane_icp(model, pose, qs, ns, es, (gate0, gate0 / 2, 3 * inlier), 5)
-            coarse.append(_assess(model, pose, qs, ns, es, inlier, None))
-    coarse.sort(key=lambda f: -f.inliers)
+    middle = q.mean(axis=0) if centre is None else np.asarray(centre, float)
+    coarse = _coarse(model, (qs, ns, es), middle, np.mean(q - eyes, axis=0), start_rotations, inlier, gate0,
+                     free_space if rank_free_space else None)
+    coarse.sort(key=lambda f: -f.score)
     fine = []
     for f in coarse:
         # a poor best fit (a part seen only in part, its start far off) asks for more candidates
@@ -248,7 +267,7 @@ def register(model: SurfaceModel, points, normals, eyes, start_rotations, inlier
         if any(same_pose(f.object2world, g.object2world) for g in fine):
             continue
         pose = point_to_plane_icp(model, f.object2world, qf, nf, ef, (gate0 / 2, 3 * inlier, inlier), 10)
-        fit = _assess(model, pose, qf, nf, ef, inlier, free_space)
+        fit = assess_fit(model, pose, qf, nf, ef, inlier, free_space)
         if not any(same_pose(fit.object2world, g.object2world) for g in fine):
             fine.append(fit)
     fine.sort(key=lambda f: (-round(f.score, 3), f.rms))
@@ -393,3 +412,23 @@ def symmetric_poses(model: SurfaceModel, object2world, rotations) -> list[np.nda
         s[:3, :3], s[:3, 3] = r, model.centre - r @ model.centre
         out.append(t @ s)
     return out
+
+
+def add_mm(points, estimate, truth) -> float:
+    """ADD: the mean distance between the model's ``points`` (n, 3) posed by
+    ``estimate`` and by ``truth`` (4, 4) (Hinterstoisser et al. 2012)."""
+    p = np.asarray(points, float)
+    a = p @ estimate[:3, :3].T + estimate[:3, 3]
+    b = p @ truth[:3, :3].T + truth[:3, 3]
+    return float(np.linalg.norm(a - b, axis=1).mean())
+
+
+def adds_mm(points, estimate, truth) -> float:
+    """ADD-S: the mean distance from each of the ``points`` (n, 3) posed by
+    ``truth`` to the nearest of them posed by ``estimate``: ADD for a part
+    whose symmetry makes poses equal."""
+    from scipy.spatial import cKDTree
+    p = np.asarray(points, float)
+    a = p @ estimate[:3, :3].T + estimate[:3, 3]
+    b = p @ truth[:3, :3].T + truth[:3, 3]
+    return float(cKDTree(a).query(b)[0].mean())
