@@ -285,7 +285,7 @@ COMMANDS = {
         "those the part's symmetry makes equal. A box or a mask (a detector's)\n"
         "keeps the points to fit. Exit status 4 when no pose explains enough of them.",
         ["apo-kb locate test/000002/depth/000003.png --camera test/000002/scene_camera.json "
-         "--model models/obj_000005.ply --box 218,180,93,133",
+         "--model models/obj_000005.ply --box 376,226,60,91",
          "apo-kb locate depth.png --camera camera.json --model part.ply --mask mask.png --json"],
         [(("depth",), dict(metavar="DEPTH.png", help="a one-channel 16-bit depth PNG")),
          (("--camera",), dict(metavar="FILE", required=True,
