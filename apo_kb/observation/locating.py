@@ -276,11 +276,10 @@ def locate_model(depth_mm, K, model: SurfaceModel, box=None, mask=None,
     pts = cam.points_from_depth(depth, keep)
     nrm = cam.normals_from_depth(depth, keep)
     inlier = opts.inlier_mm if opts.inlier_mm is not None else default_inlier_mm(pts[:, 2])
-    fits = register(model, pts, nrm, np.zeros_like(pts), _starts(opts), inlier=inlier,
-                    free_space=_free_space(model, cam, depth, opts.free_margin_mm), seed=opts.seed,
+    space = _free_space(model, cam, depth, opts.free_margin_mm)
+    fits = register(model, pts, nrm, np.zeros_like(pts), _starts(opts), inlier=inlier, free_space=space, seed=opts.seed,
                     rank_free_space=True, centre=_off_plane_centre(pts, max(3.0, 2.0 * inlier), opts.seed))
     sub = np.random.default_rng(opts.seed).choice(len(pts), min(1000, len(pts)), replace=False)
-    space = _free_space(model, cam, depth, opts.free_margin_mm)
     slid = [_slid(model, f, pts[sub], nrm[sub], inlier, space) for f in fits[:SLID]]
     fits = sorted(slid, key=lambda f: (-round(f.score, 3), f.rms)) + fits[SLID:]
     best = fits[0]
