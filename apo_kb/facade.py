@@ -9,7 +9,6 @@ arguments and raises :class:`~apo_kb.errors.InputError` for one it cannot use.
 from __future__ import annotations
 
 import os
-from dataclasses import replace
 from pathlib import Path
 
 from .errors import InputError
@@ -352,19 +351,18 @@ def _program_of(worlds, kb, grip, cell=None) -> dict:
 
 
 def record(demonstration, out, cameras: int = 3, noise_mm: float = 0.0, fps: float = 10.0, seed: int = 0,
-           size=(640, 480), kb=None, gripper=None, on_frame=None) -> dict:
+           size=(640, 480), kb=None, gripper=None, on_frame=None, elevation_deg=None) -> dict:
     """Render a demonstration (a demonstration file or folder) into a recording
     folder ``out`` (docs/observation.md): its cameras, frames, model library and
     first state, and the truth for evaluation. ``on_frame(k)`` is called after
-    each frame. Returns the truth (step frames, poses)."""
+    each frame; ``elevation_deg`` puts every camera that high above the parts
+    (default: 60 degrees over all the parts, 45 round where they arrive).
+    Returns the truth (step frames, poses)."""
     import json
-
-    import numpy as np
 
     from .files.recording_files import RecordingWriter, check_recording_target
     from .files.reading import read_document
     from .files.scene_files import scene_documents
-    from .observation.cameras import cameras_around
     from .simulation.recorder import RecordOptions, record_frames
     from .tolerances import mm_per_unit
 
@@ -387,7 +385,8 @@ def record(demonstration, out, cameras: int = 3, noise_mm: float = 0.0, fps: flo
     mpu = mm_per_unit(worlds[0].unit)
     _, program = _program_of(worlds, kb, grip)
     moved = [st["manipulated"] for st in program["steps"]]
-    cams = _recording_cameras(worlds, moved, n, size, mpu)
+    cams = _recording_cameras(worlds, moved, n, size, mpu,
+                              None if elevation_deg is None else _positive(elevation_deg, "elevation", 5.0, 90.0))
     writer = RecordingWriter(out)
 
     def frame(k, t, cam, grey, depth):
@@ -408,24 +407,18 @@ def record(demonstration, out, cameras: int = 3, noise_mm: float = 0.0, fps: flo
     return truth
 
 
-def _recording_cameras(worlds, moved, n: int, size, mpu: float) -> list:
-    """One camera over every part's places; the others closer round the places
-    where the parts arrive, where small parts (a nut on a stud) need the pixels."""
+def _recording_cameras(worlds, moved, n: int, size, mpu: float, elevation_deg) -> list:
     import numpy as np
 
-    from .observation.cameras import cameras_around
+    from .observation.cameras import demonstration_cameras
 
     def box(objs):
         return (np.min([o.aabb[0] for o in objs], axis=0) * mpu - 30.0,
                 np.max([o.aabb[1] for o in objs], axis=0) * mpu + 30.0)
 
     movable = [o for w in worlds for o in w.objects.values() if not o.fixed]
-    cams = cameras_around(*box(movable), 1, size=size, azimuth_deg=-90.0, elevation_deg=60.0)
-    if n > 1:
-        arrived = [w.objects[m] for w, m in zip(worlds[1:], moved)]
-        near = cameras_around(*box(arrived or movable), n - 1, size=size, azimuth_deg=-30.0, elevation_deg=45.0)
-        cams += [replace(c, id=f"cam{k + 1}") for k, c in enumerate(near)]
-    return cams
+    arrived = [w.objects[m] for w, m in zip(worlds[1:], moved)]
+    return demonstration_cameras(box(movable), box(arrived or movable), n, size, elevation_deg)
 
 
 def _image_size(size) -> tuple:

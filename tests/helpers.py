@@ -62,3 +62,23 @@ def as_changes(demo: Path, out: Path) -> Path:
     path = out / "demonstration.yaml"
     path.write_text(yaml.safe_dump({"kind": "demonstration", "states": states}, sort_keys=False))
     return path
+
+
+def observed_pose_errors(out_dir: Path, steps, truth, demo: Path):
+    """(object, mm, degrees) of each observed step's pose in ``out_dir``'s
+    demonstration against the truth, modulo the part's symmetry (the poses
+    that fit as well, cleaned up alike)."""
+    import numpy as np
+
+    from apo_kb import load_demonstration
+    from apo_kb.observation.registration import pose_error, surface_model, symmetry_axes
+    from apo_kb.robot.waypoints import pose_from_json
+
+    worlds, first = load_demonstration(out_dir / "demonstration.yaml"), load_demonstration(demo)[0]
+    for k, s in enumerate(steps, 1):
+        b = first.objects[s["manipulated"]].body
+        model = surface_model(b.vertices, b.triangles)
+        equal = [pose_from_json(p) for p in s["equal_fits"]]
+        yield (s["manipulated"], *pose_error(model, worlds[k].objects[s["manipulated"]].object2world,
+                                              np.array(truth["states"][k][s["manipulated"]]), equal,
+                                              symmetry_axes(model)))

@@ -43,7 +43,7 @@ def cmd_record(args) -> int:
             sys.stderr.flush()
 
     truth = record(args.demonstration, args.out, cameras=args.cameras, noise_mm=args.noise, fps=args.fps,
-                   seed=args.seed, size=size, kb=_kb(args), on_frame=on_frame)
+                   seed=args.seed, size=size, kb=_kb(args), on_frame=on_frame, elevation_deg=args.elevation)
     if sys.stderr.isatty():
         sys.stderr.write("\n")
     if args.json:

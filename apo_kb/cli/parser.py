@@ -249,7 +249,8 @@ COMMANDS = {
         "state) and, for evaluation only, the true poses and step frames in truth/.",
         ["apo-kb record scenes/papers/001_castle/demonstration.yaml --out castle_rec",
          "apo-kb record scenes/papers/000_bar/demonstration.yaml --out bar_rec --noise 1 --cameras 3",
-         "apo-kb record scenes/papers/001_castle/demonstration.yaml --out rec --fps 15 --seed 7 --size 320x240"],
+         "apo-kb record scenes/papers/001_castle/demonstration.yaml --out rec --fps 15 --seed 7 --size 320x240",
+         "apo-kb record scenes/papers/001_castle/demonstration.yaml --out low_rec --cameras 1 --elevation 20"],
         [(("demonstration",), dict(metavar="DEMONSTRATION", help="a demonstration file or a folder of scenes")),
          (("--out",), dict(metavar="REC", required=True, help="the recording folder to write")),
          (("--cameras",), dict(type=int, default=3, metavar="N",
@@ -259,7 +260,10 @@ COMMANDS = {
                              help="standard deviation of the depth noise in mm (default 0)")),
          (("--fps",), dict(type=float, default=10.0, metavar="F", help="frames a second (default 10)")),
          (("--seed",), dict(type=int, default=0, metavar="S", help="seed of the noise (default 0)")),
-         (("--size",), dict(default="640x480", metavar="WxH", help="image size in pixels (default 640x480)"))]),
+         (("--size",), dict(default="640x480", metavar="WxH", help="image size in pixels (default 640x480)")),
+         (("--elevation",), dict(type=float, metavar="DEG",
+                                 help="every camera this many degrees above the parts, 5 to 90 (default: 60 "
+                                      "for the one over the parts, 45 for the others)"))]),
     "observe": (
         "observe a recording: the world state after every step, from its frames",
         "Find the steps of a recording by brightness change, the object each step\n"

@@ -192,6 +192,43 @@ def _recognize_all(states, kb, progress: bool = False):
     return steps, [step_program(s, kb) for s in steps]
 
 
+def _states(args, kb):
+    """The demonstration's world states, each observed step's note and the
+    steps whose pose the cameras contradict (:func:`_unconfirmed`); a
+    recording is observed first: the world states from its frames."""
+    from ..facade import load_demonstration
+    from ..files.recording_files import is_recording
+
+    if not is_recording(args.demonstration):
+        return load_demonstration(args.demonstration, kb=kb), {}, {}
+    from ..facade import observe
+    from .observe_commands import observed_note, progress
+
+    states, observed_steps = observe(args.demonstration, kb=kb, on_progress=progress)
+    return (states, {s.index: observed_note(s) for s in observed_steps},
+            _unconfirmed(observed_steps, args.keep_going))
+
+
+def _unconfirmed(observed_steps, keep_going: bool) -> dict:
+    """{number: (object, why)} of the observed steps whose pose the cameras
+    contradict; without ``keep_going`` the first stops the run (exit 4)."""
+    from ..errors import RecognitionError
+
+    doubtful = {s.index: (s.manipulated, s.problem) for s in observed_steps
+                if s.confirmation is not None and not s.confirmation.confirmed}
+    if doubtful and not keep_going:
+        k, (mid, why) = next(iter(doubtful.items()))
+        raise RecognitionError(f"step {k} ({mid}): {why} (--keep-going writes the other steps' programs)")
+    return doubtful
+
+
+def _left_out(steps, programs, numbers, failed, doubtful):
+    """The recognised steps without the ``doubtful`` ones, which join ``failed``."""
+    keep = [i for i, k in enumerate(numbers) if k not in doubtful]
+    failed = sorted(failed + [(k, mid, why) for k, (mid, why) in doubtful.items() if k in numbers])
+    return [steps[i] for i in keep], [programs[i] for i in keep], [numbers[i] for i in keep], failed
+
+
 def _recognize_each(states, kb):
     """Every step recognised on its own, from the observed state before it:
     (steps, programs, numbers, failed), ``failed`` the (number, object, reason)
@@ -248,22 +285,12 @@ def _check_export(args) -> None:
 
 
 def cmd_run(args) -> int:
-    from ..facade import load_demonstration
-
-    from ..files.recording_files import is_recording
-
     _check_export(args)
     kb = _kb(args)
-    if is_recording(args.demonstration):   # observe it first: the world states from its frames
-        from ..facade import observe
-        from .observe_commands import observed_note, progress
-
-        states, observed_steps = observe(args.demonstration, kb=kb, on_progress=progress)
-        observed = {s.index: observed_note(s) for s in observed_steps}
-    else:
-        states, observed = load_demonstration(args.demonstration, kb=kb), {}
+    states, observed, doubtful = _states(args, kb)
     if args.keep_going:
         steps, programs, numbers, failed = _recognize_each(states, kb)
+        steps, programs, numbers, failed = _left_out(steps, programs, numbers, failed, doubtful)
     else:
         steps, programs = _recognize_all(states, kb, progress=True)
         numbers, failed = list(range(1, len(steps) + 1)), []

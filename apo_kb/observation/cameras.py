@@ -10,7 +10,7 @@ coordinates (scene units, mm) to camera coordinates, as BOP's ``cam_R_w2c`` and
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -186,6 +186,20 @@ def cameras_around(lo, hi, n: int = 2, size=(640, 480), fov_y_deg: float = 45.0,
         eye = centre + dist * np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
         out.append(look_at(f"cam{k}", eye, centre, size, fov_y_deg, depth_scale))
     return out
+
+
+def demonstration_cameras(parts_box, arrived_box, n: int, size=(640, 480), elevation_deg=None) -> list[Camera]:
+    """A recording's ``n`` cameras: one over the box (lo, hi) of every part's
+    places, 60 degrees up; the others closer round the box where the parts
+    arrive, where small parts (a nut on a stud) need the pixels, 45 degrees
+    up; all at ``elevation_deg`` where it is given."""
+    cams = cameras_around(*parts_box, 1, size=size, azimuth_deg=-90.0,
+                          elevation_deg=60.0 if elevation_deg is None else elevation_deg)
+    if n > 1:
+        near = cameras_around(*arrived_box, n - 1, size=size, azimuth_deg=-30.0,
+                              elevation_deg=45.0 if elevation_deg is None else elevation_deg)
+        cams += [replace(c, id=f"cam{k + 1}") for k, c in enumerate(near)]
+    return cams
 
 
 def facing_pixels(points, normals, pose, cam):

@@ -76,6 +76,8 @@ class Evaluation:
     same_models, program, program_positions : int
         Steps whose relation, models and grasp, whose program, and whose program's
         positions equal the truth's.
+    reported : int
+        Steps the observer marked with a problem (its exit status 4).
     """
 
     steps: int
@@ -89,10 +91,20 @@ class Evaluation:
     same_models: int = 0
     program: int = 0
     program_positions: int = 0
+    reported: int = 0
 
     @property
     def all_equal(self) -> bool:
         return self.found == self.steps == self.identified == self.same_models == self.program
+
+    @property
+    def silent_failure(self) -> bool:
+        """The observation says nothing is wrong (no step marked, exit 0), and
+        its world or program differs from the truth: a step missed or given the
+        wrong object, a pose off by more than 1 mm or 1 degree modulo the
+        part's symmetry, or a program not equal to the true one."""
+        wrong = not self.all_equal or self.pose_mm > 1.0 or self.pose_deg > 1.0
+        return self.reported == 0 and wrong
 
 
 def _programs(worlds, kb, gripper):
@@ -123,7 +135,8 @@ def evaluate(truth: dict, worlds, observed, true_worlds, kb, gripper=None) -> Ev
             mm, deg = pose_error(m, pose, t, equal, axes)
             setattr(ev, f"{key}_mm", max(getattr(ev, f"{key}_mm"), mm))
             setattr(ev, f"{key}_deg", max(getattr(ev, f"{key}_deg"), deg))
-    if len(observed) == ev.steps and not any(s.problem for s in observed):
+    ev.reported = sum(1 for s in observed if s.problem)
+    if len(observed) == ev.steps and not ev.reported:
         o_steps, o_prog = _programs(worlds, kb, gripper)
         t_steps, t_prog = _programs(true_worlds, kb, gripper)
         for a, b, pa, pb in zip(o_steps, t_steps, o_prog, t_prog):

@@ -24,7 +24,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..geometry.poses import rotation_angle_deg
-from .cameras import Camera, facing_pixels
+from .cameras import Camera
+from .confirmation import ConfirmLimits, FreeSpace
 from .registration import (Fit, SurfaceModel, assess_fit, cube_rotations, point_to_plane_icp, register,
                            symmetric_poses, symmetries)
 
@@ -153,20 +154,6 @@ def check_box(box, size) -> tuple[int, int, int, int]:
     return x, y, w, h
 
 
-def _free_space(model: SurfaceModel, cam: Camera, depth, margin: float):
-    """``share(pose)`` of the posed model's camera-facing samples clearly in
-    front of what the camera saw at their pixels."""
-    idx = np.random.default_rng(1).choice(len(model.points), min(3000, len(model.points)), replace=False)
-    pts, nrm = model.points[idx], model.normals[idx]
-
-    def share(pose):
-        u, v, z = facing_pixels(pts, nrm, pose, cam)
-        seen = depth[v, u]
-        return int(np.count_nonzero((seen > 0) & (z < seen - margin))) / len(z) if len(z) else 0.0
-
-    return share
-
-
 def _off_plane_centre(pts, tol: float, seed: int) -> np.ndarray:
     """The mean of the points (n, 3) off their dominant plane (the table a part
     stands on, found by RANSAC), where that plane holds a fifth to nine tenths
@@ -276,7 +263,8 @@ def locate_model(depth_mm, K, model: SurfaceModel, box=None, mask=None,
     pts = cam.points_from_depth(depth, keep)
     nrm = cam.normals_from_depth(depth, keep)
     inlier = opts.inlier_mm if opts.inlier_mm is not None else default_inlier_mm(pts[:, 2])
-    space = _free_space(model, cam, depth, opts.free_margin_mm)
+    # a single cluttered frame has holes everywhere: no void test
+    space = FreeSpace(model, [cam], [depth], [opts.free_margin_mm], ConfirmLimits(min_facing=0), void=False)
     fits = register(model, pts, nrm, np.zeros_like(pts), _starts(opts), inlier=inlier, free_space=space, seed=opts.seed,
                     rank_free_space=True, centre=_off_plane_centre(pts, max(3.0, 2.0 * inlier), opts.seed))
     sub = np.random.default_rng(opts.seed).choice(len(pts), min(1000, len(pts)), replace=False)

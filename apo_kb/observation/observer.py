@@ -23,10 +23,11 @@ from ..geometry.poses import rotation_angle_deg
 from ..geometry.vectors import json_rounded
 from .alignment import align_orientation
 from .cameras import facing_pixels
+from .confirmation import ConfirmLimits, FreeSpace, agreeing_fit, confirm, hide_margin_mm
 from .changes import ChangeOptions, depth_change, object_points, still_depth
 from .hand import cut_at_wrist, fit_superquadric, hand_region, holding_point
-from .registration import (cube_rotations, least_turn, same_pose, register, starts_about, surface_model, symmetric_poses, symmetries,
-                           symmetry_axes)
+from .registration import cube_rotations, least_turn, same_pose, register, starts_about, symmetric_poses
+from .surface_cache import SurfaceCache
 from .tracking import FrameView, decide_pose, differ_in_turn, ended_turn, track_pose
 from .segmentation import changed_pixels, grey_level_for, grey_noise, segments_from_changes
 
@@ -65,6 +66,9 @@ class ObserveOptions:
         that turn: the observation resolves a few tenths of a degree, and a
         0.01-degree turn would put a rotation into the program. 0 keeps the
         turn as observed.
+    confirm : ConfirmLimits
+        What the chosen pose may contradict in the cameras and still be
+        written as confirmed.
     """
 
     grey_level: int = 12
@@ -74,6 +78,7 @@ class ObserveOptions:
     tie: float = 0.03
     hand_radius_mm: float = 300.0
     round_deg: float = 0.5
+    confirm: ConfirmLimits = field(default_factory=ConfirmLimits)
 
 
 @dataclass
@@ -90,7 +95,10 @@ class ObservedStep:
     could not tell)"``, ``"only fit"``; ``followed`` how the part was followed
     (:meth:`apo_kb.observation.tracking.Track.to_dict`), None where it was not.
     ``hand`` is the superquadric of the hand cut at the wrist, ``hand_at``
-    where it touched the part (the scene's ``hand:``).
+    where it touched the part (the scene's ``hand:``). ``confirmation`` is
+    every camera's verdict on the pose written
+    (:class:`apo_kb.observation.confirmation.Confirmation`); a pose they
+    contradict is the step's ``problem``.
     """
 
     index: int
@@ -115,6 +123,7 @@ class ObservedStep:
     chosen_by: str = "only fit"
     followed: dict | None = None
     hand_at: np.ndarray | None = None
+    confirmation: object = None
 
     @property
     def cleanup_mm(self) -> float:
@@ -137,52 +146,8 @@ class ObservedStep:
                 "depth_noise_mm": json_rounded(self.noise_mm),
                 "hand": None if self.hand is None else dict(self.hand.to_dict(), frame=self.hand_frame,
                                                             holds_at=json_rounded(self.hand_at)),
+                "confirmation": None if self.confirmation is None else self.confirmation.to_dict(),
                 "grasp": self.grasp, "problem": self.problem, "seconds": json_rounded(self.seconds)}
-
-
-class _Models:
-    """Surface samples of every object, built once."""
-
-    def __init__(self, world):
-        self.world = world
-        self.cache: dict = {}
-
-    def __call__(self, oid, spacing=0.8):
-        if (oid, spacing) not in self.cache:
-            b = self.world.objects[oid].body
-            self.cache[oid, spacing] = surface_model(b.vertices, b.triangles, spacing)
-        return self.cache[oid, spacing]
-
-    def symmetries(self, oid):
-        """The object's discrete symmetry rotations (see symmetries)."""
-        if ("symmetries", oid) not in self.cache:
-            self.cache["symmetries", oid] = symmetries(self(oid), axes=self.axes(oid))
-        return self.cache["symmetries", oid]
-
-    def axes(self, oid):
-        """The object's axes of continuous symmetry (see symmetry_axes)."""
-        if ("axes", oid) not in self.cache:
-            self.cache["axes", oid] = symmetry_axes(self(oid))
-        return self.cache["axes", oid]
-
-    def others(self, world, oid, centre, radius, normals: bool = False):
-        """A cKDTree of the surfaces of every object but ``oid``, posed in
-        ``world``, within ``radius`` of ``centre`` (None if there are none);
-        with ``normals``, also their outward normals (n, 3)."""
-        from scipy.spatial import cKDTree
-        pts, nrm = [np.zeros((0, 3))], [np.zeros((0, 3))]
-        for o, obj in world.objects.items():
-            lo, hi = obj.aabb
-            if o == oid or np.any(centre < lo - radius) or np.any(centre > hi + radius):
-                continue
-            t, sm = obj.object2world, self(o, 1.0)
-            p = sm.points @ t[:3, :3].T + t[:3, 3]
-            near = np.linalg.norm(p - centre, axis=1) < radius
-            pts.append(p[near])
-            nrm.append(sm.normals[near] @ t[:3, :3].T)
-        pts = np.concatenate(pts)
-        tree = cKDTree(pts) if len(pts) else None
-        return (tree, np.concatenate(nrm)) if normals else tree
 
 
 def _grey_levels(source, cameras, n, opts) -> list[int]:
@@ -226,25 +191,6 @@ def _left_votes(world, models, left_pts, tol) -> dict:
         d, _ = models(oid).tree.query(local, distance_upper_bound=tol)
         votes[oid] = int(np.isfinite(d).sum())
     return votes
-
-
-def _free_space(model, cameras, afters, noise):
-    """``share(pose)`` of the posed model's camera-facing samples that lie clearly
-    in front of what a camera saw there."""
-    idx = np.random.default_rng(1).choice(len(model.points), min(3000, len(model.points)), replace=False)
-    pts0, nrm0 = model.points[idx], model.normals[idx]
-    margin = 4.0 + 3.0 * noise
-
-    def share(pose):
-        bad = tot = 0
-        for cam, after in zip(cameras, afters):
-            u, v, z = facing_pixels(pts0, nrm0, pose, cam)
-            seen = after[v, u]
-            tot += len(z)
-            bad += int(np.count_nonzero((seen > 0) & (z < seen - margin)))
-        return bad / tot if tot else 0.0
-
-    return share
 
 
 def _in_place_mask(model, pose, cam, after, tol=3.0):
@@ -372,7 +318,7 @@ def observe_frames(source, cameras, n_frames: int, world, recognize, opts: Obser
     if not segments:
         raise InputError("expected at least one step in the recording (frames that change between still ones); "
                          "found none: every frame is still, or the motion touches the first or last frame")
-    models = _Models(world)
+    models = SurfaceCache(world)
     worlds, steps = [world], []
     for k, seg in enumerate(segments, 1):
         after, step = _observe_step(k, seg, worlds[-1], source, cameras, models, recognize, opts)
@@ -384,18 +330,20 @@ def observe_frames(source, cameras, n_frames: int, world, recognize, opts: Obser
 
 
 def _difference(source, cameras, seg, opts):
-    """The still range images around a step, their noise, and the points that
-    left (before image) and arrived (after image), every camera's together."""
+    """The still range images around a step, their noise (the largest, and
+    each camera's), and the points that left (before image, every camera's
+    together) and arrived (after image, each camera's)."""
     befores, noise_b = zip(*[still_depth([source.depth_mm(c, f) for f in seg.still_before]) for c in cameras])
     afters, noise_a = zip(*[still_depth([source.depth_mm(c, f) for f in seg.still_after]) for c in cameras])
-    noise = float(max(max(noise_b), max(noise_a)))
+    noises = [float(max(b, a)) for b, a in zip(noise_b, noise_a)]
+    noise = max(noises)
     left, arrived, masks = [], [], []
     for cam, b, a in zip(cameras, befores, afters):
         ch = depth_change(b, a, noise, opts.change)
         left.append(cam.points_from_depth(b, ch.left))
         arrived.append(cam.points_from_depth(a, ch.arrived))
         masks.append(ch.arrived)
-    return befores, afters, noise, np.concatenate(left), arrived, masks
+    return befores, afters, (noise, noises), np.concatenate(left), arrived, masks
 
 
 def _moved_points(cameras, afters, arrived, masks, others, model, noise, opts):
@@ -461,10 +409,31 @@ def _follow(k, seg, cur, m, model, models, tied, best, source, cameras, befores,
     return track
 
 
+def _confirmed(fit, chosen_by, model, seen, space, arrived, others, noise, opts):
+    """The decided fit, what chose it, and its Confirmation by every camera; a
+    fit the cameras contradict is replaced by one slid along its loose
+    direction that they confirm, where there is one."""
+    inlier = opts.inlier_mm + 2.0 * noise
+    tol = opts.change.explained_mm + 2.0 * noise
+
+    def judge(pose):
+        return confirm(space, model, pose, arrived, others, tol)
+
+    agreed, verdict = agreeing_fit(fit, model, seen, inlier, space, judge)
+    if agreed is not fit:
+        first = judge(fit.object2world).contradictions[0]
+        log.info("the fitted pose was contradicted (%s): slid %.1f mm to one the cameras confirm", first,
+                 float(np.linalg.norm(agreed.object2world[:3, 3] - fit.object2world[:3, 3])))
+        chosen_by = f"{chosen_by}, then the cameras (the fit was contradicted: {first})"
+    elif not verdict.confirmed:
+        log.info("the observed pose is not confirmed: %s", "; ".join(verdict.contradictions))
+    return agreed, chosen_by, verdict
+
+
 def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
     """The world after step ``k`` (segment ``seg``) and what was found in it."""
     t0 = time.process_time()
-    befores, afters, noise, left, arrived, masks = _difference(source, cameras, seg, opts)
+    befores, afters, (noise, noises), left, arrived, masks = _difference(source, cameras, seg, opts)
     votes = _left_votes(cur, models, left, opts.change.explained_mm + 2.0 * noise)
     if not votes or max(votes.values()) < 10:
         raise InputError(f"step {k} (frames {seg.first}-{seg.last}): expected an object of the library to "
@@ -479,8 +448,9 @@ def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
         raise InputError(f"step {k} ({m}, frames {seg.first}-{seg.last}): expected the moved object to be "
                          f"seen where it arrived; found {len(pts)} points")
     r_prev = cur.objects[m].object2world[:3, :3]
+    space = FreeSpace(model, cameras, afters, [hide_margin_mm(n) for n in noises], opts.confirm)
     fits = register(model, pts, nrm, eyes, starts_about(r_prev), inlier=opts.inlier_mm + 2.0 * noise,
-                    free_space=_free_space(model, cameras, afters, noise))
+                    free_space=space)
     log.debug("step %d: %d poses fit: %s", k, len(fits),
               "; ".join(f"score {f.score:.3f} at {np.round(f.object2world[:3, 3], 2)}" for f in fits))
     tied = _equal_fits(fits, model, models, m, r_prev, opts)
@@ -494,17 +464,20 @@ def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
         if track.followed:
             tied += [f for f in nearest if not any(same_pose(f.object2world, g.object2world) for g in tied)]
     fit, chosen_by = decide_pose(tied, r_prev, cur.objects[m].grasps, hand, track)
+    fit, chosen_by, verdict = _confirmed(fit, chosen_by, model, (pts, nrm, eyes), space, np.concatenate(arrived),
+                                         models.others(cur, m, centre, model.radius + 15.0), noise, opts)
     aligned = align_orientation(cur.with_poses({m: fit.object2world}), m)
     observed = _round_turn(model, aligned.object2world, r_prev, opts.round_deg)
     after = cur.with_poses({m: observed}, manipulated=m, hand=hand, path=f"<observed step {k}>")
-    cleaned, grasp, problem = observed, None, None
+    cleaned, grasp = observed, None
+    problem = None if verdict.confirmed else "not confirmed by the cameras: " + "; ".join(verdict.contradictions)
     try:
         step = recognize(cur, after, m)
         cleaned = step.cleanup.cleaned_from_observed(observed)
         grasp = getattr(step.grasp, "name", None)
         after = cur.with_poses({m: cleaned}, manipulated=m, hand=hand, path=after.path)
     except RecognitionError as exc:
-        problem = str(exc)
+        problem = "; ".join(p for p in (problem, str(exc)) if p)
     log.info("step %d: %s moved (frames %d-%d), %d points, inliers %.2f, rms %.2f mm", k, m, seg.first,
              seg.last, len(pts), fit.inliers, fit.rms)
     # the chosen pose first, then the others that fit as well (a symmetric part)
@@ -512,4 +485,4 @@ def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
     return after, ObservedStep(k, seg, m, votes, fit.object2world, aligned.angle_deg, observed, cleaned,
                                fit.inliers, fit.rms, fit.conflicts, len(pts), noise, sq, hand_frame,
                                grasp, problem, time.process_time() - t0, equal, chosen_by,
-                               None if track is None else track.to_dict(), hand)
+                               None if track is None else track.to_dict(), hand, verdict)

@@ -23,7 +23,7 @@ from ..geometry.poses import matrix_about_axis, matrix_from_rotvec, rotation_ang
 
 __all__ = ["SurfaceModel", "surface_model", "Fit", "register", "cube_rotations", "starts_about",
            "symmetry_axes", "least_turn", "pose_error", "symmetries", "symmetric_poses", "same_pose",
-           "point_to_plane_icp", "assess_fit", "add_mm", "adds_mm", "NORMAL_WEIGHT"]
+           "point_to_plane_icp", "assess_fit", "loose_direction", "finish_fit", "add_mm", "adds_mm", "NORMAL_WEIGHT"]
 
 #: How far apart (mm) two unit normals at right angles count, in matching.
 NORMAL_WEIGHT = 8.0
@@ -177,6 +177,16 @@ def point_to_plane_icp(model, pose, q, qn, eyes, gates, iters: int, six: bool = 
     return pose
 
 
+def finish_fit(model, pose, q, qn, eyes, inlier: float, iters: int = 10) -> np.ndarray:
+    """The last refinement of a converged fit: point-to-plane ICP with each
+    point matched to the nearest sample by position alone, within ``inlier``.
+    Matching by normals too finds the right surface from afar (a stick's top,
+    not its side 7 mm away), but a depth normal near an edge leans toward the
+    other face and is matched there: a 14 mm square stick seen from one low
+    camera came out turned 1.6 degrees about its axis (0.1 finished so)."""
+    return point_to_plane_icp(model, pose, q, qn, eyes, (inlier,), iters, six=False)
+
+
 def assess_fit(model, pose, q, qn, eyes, inlier: float, free_space, six: bool = True) -> Fit:
     """The Fit of ``pose`` to the points ``q`` (n, 3) with normals ``qn`` seen
     from ``eyes`` (n, 3); ``free_space`` as :func:`register` takes it, or None."""
@@ -186,6 +196,16 @@ def assess_fit(model, pose, q, qn, eyes, inlier: float, free_space, six: bool = 
     conflicts = free_space(pose) if free_space is not None else 0.0
     rms = float(np.sqrt(np.mean(e[good] ** 2))) if good.any() else math.inf
     return Fit(pose, float(good.mean()), rms, conflicts)
+
+
+def loose_direction(model, pose, q, qn, eyes, inlier: float) -> np.ndarray:
+    """The direction (3,) unit, world, in which sliding the posed model changes
+    its point-to-plane fit to the points ``q`` (n, 3) least: the eigenvector of
+    the least eigenvalue of the matched normals' scatter. A stick seen from the
+    side leaves its axis; ICP cannot feel a slide along it."""
+    ok, _, n_w = _correspond(model, pose, q, qn, eyes, 3.0 * inlier)
+    n = n_w[ok] if ok.any() else np.eye(3)
+    return np.linalg.eigh(n.T @ n)[1][:, 0]
 
 
 def _coarse(model, seen, middle, view, start_rotations, inlier, gate0, free_space) -> list[Fit]:
@@ -267,6 +287,7 @@ def register(model: SurfaceModel, points, normals, eyes, start_rotations, inlier
         if any(same_pose(f.object2world, g.object2world) for g in fine):
             continue
         pose = point_to_plane_icp(model, f.object2world, qf, nf, ef, (gate0 / 2, 3 * inlier, inlier), 10)
+        pose = finish_fit(model, pose, qf, nf, ef, inlier)
         fit = assess_fit(model, pose, qf, nf, ef, inlier, free_space)
         if not any(same_pose(fit.object2world, g.object2world) for g in fine):
             fine.append(fit)

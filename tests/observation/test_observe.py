@@ -2,6 +2,7 @@
 its program compared with the one the true world models give."""
 
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -10,9 +11,7 @@ import numpy as np
 import pytest
 
 from apo_kb import load_demonstration, load_recording, observe, recognize_sequence
-from apo_kb.observation.registration import pose_error, surface_model, symmetry_axes
-from apo_kb.robot.waypoints import pose_from_json
-from helpers import SCENES
+from helpers import SCENES, observed_pose_errors
 
 CASTLE = SCENES / "papers/001_castle/demonstration.yaml"
 
@@ -51,16 +50,9 @@ def test_every_step_found_identified_and_located(observed):
     for s, t in zip(steps, truth["steps"]):
         assert abs(s["first_frame"] - t["first_frame"]) <= 2 and abs(s["last_frame"] - t["last_frame"]) <= 2
         assert s["hand"] is not None and s["problem"] is None
+    for oid, mm, deg in observed_pose_errors(out_dir, steps, truth, CASTLE):
+        assert mm < 1.0 and deg < 1.0, (oid, mm, deg)
     worlds = load_demonstration(out_dir / "demonstration.yaml")
-    first = load_demonstration(CASTLE)[0]
-    for k, s in enumerate(steps, 1):
-        b = first.objects[s["manipulated"]].body
-        model = surface_model(b.vertices, b.triangles)
-        # modulo the part's symmetry: the poses that fit as well, cleaned up alike
-        equal = [pose_from_json(p) for p in s["equal_fits"]]
-        mm, deg = pose_error(model, worlds[k].objects[s["manipulated"]].object2world,
-                             np.array(truth["states"][k][s["manipulated"]]), equal, symmetry_axes(model))
-        assert mm < 1.0 and deg < 1.0, (s["manipulated"], mm, deg)
     # the demonstration gives each later state as a change; its folder of scenes, the same worlds
     import yaml
 
@@ -231,3 +223,48 @@ def test_without_frames_a_near_hand_chooses_else_the_least_turn(hand, chosen, by
 def test_the_observation_says_what_chose_each_pose(observed):
     _, report, _ = observed
     assert all(s["chosen_by"] == "motion" for s in report["steps"]), [s["chosen_by"] for s in report["steps"]]
+
+
+def _blinded(rec, truth, tmp_path):
+    """The recording with camera cam1's depth gone over where the stick ends
+    up, from the frame it is let go: a camera that sees nothing where the
+    others see the stick."""
+    from PIL import Image
+
+    bad = tmp_path / "blinded"
+    shutil.copytree(rec, bad)
+    cam = load_recording(bad).cameras[1]
+    pose = np.array(truth["states"][3]["stick"])
+    body = load_demonstration(CASTLE)[0].objects["stick"].body
+    uv, _ = cam.pixels_from_points(body.vertices @ pose[:3, :3].T + pose[:3, 3])
+    (u0, v0), (u1, v1) = np.floor(uv.min(axis=0)).astype(int) - 6, np.ceil(uv.max(axis=0)).astype(int) + 6
+    for f in range(truth["steps"][2]["last_frame"], truth["frames"]):
+        path = bad / "cameras" / cam.id / "depth" / f"{f:06d}.png"
+        depth = np.array(Image.open(path))
+        depth[max(v0, 0):v1 + 1, max(u0, 0):u1 + 1] = 0
+        Image.fromarray(depth).save(path)
+    return bad
+
+
+def test_a_pose_a_camera_contradicts_is_reported_and_its_step_not_programmed(recording, tmp_path):
+    """No silent failure: the stick's pose, fitted from the cameras that see it,
+    stands where cam1 saw nothing; observe and run say so and exit 4, and
+    run --keep-going writes the other steps' programs."""
+    rec, truth = recording
+    bad = _blinded(rec, truth, tmp_path)
+    out = cli("observe", bad, "--out", tmp_path / "obs")
+    assert out.returncode == 4, out.stderr
+    assert re.search(r"step 3: not confirmed by the cameras: camera cam1: \d+% of the part's surface facing it "
+                     r"stands where it saw nothing \(at most 5%\)", out.stdout), out.stdout
+    doc = json.loads((tmp_path / "obs" / "observation.json").read_text())
+    verdicts = [s["confirmation"]["confirmed"] for s in doc["steps"]]
+    assert verdicts == [True, True, False]
+    run = cli("run", bad)
+    assert run.returncode == 4 and run.stdout == ""
+    assert run.stderr.startswith("apo-kb: step 3 (stick): not confirmed by the cameras: camera cam1:"), run.stderr
+    assert run.stderr.rstrip().endswith("(--keep-going writes the other steps' programs)")
+    kept = cli("run", bad, "--keep-going", "--out", tmp_path / "prog")
+    assert kept.returncode == 4
+    program = json.loads((tmp_path / "prog" / "program.json").read_text())
+    assert [s["manipulated"] for s in program["steps"]] == ["castle", "block"]
+    assert "step 3 (stick): not confirmed by the cameras" in kept.stderr
