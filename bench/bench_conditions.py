@@ -58,25 +58,30 @@ CONDITIONS = {
 
 
 def _flying(depth, rng):
-    """Half the pixels at a depth edge take a depth between its two sides (a
-    time-of-flight sensor's mixed pixels)."""
+    """Half the pixels at a depth edge (neighbours more than 10 mm apart) take a
+    depth between its two sides (a time-of-flight sensor's mixed pixels)."""
     d = depth.astype(float)
-    far = np.maximum.reduce([np.roll(d, s, axis=a) for a in (0, 1) for s in (-1, 1)])
-    near = np.minimum.reduce([np.roll(d, s, axis=a) for a in (0, 1) for s in (-1, 1)])
-    edge = (far - near > 80) & (near > 0) & (rng.random(d.shape) < 0.5)
-    t = rng.random(d.shape)
-    d[edge] = (near + t * (far - near))[edge]
+    shifts = [(s, a) for a in (0, 1) for s in (-1, 1)]
+    far = np.max([np.roll(np.where(d > 0, d, -np.inf), s, axis=a) for s, a in shifts], axis=0)
+    near = np.min([np.roll(np.where(d > 0, d, np.inf), s, axis=a) for s, a in shifts], axis=0)
+    edge = np.isfinite(far) & np.isfinite(near) & (d > 0) & (rng.random(d.shape) < 0.5)
+    edge[edge] = far[edge] - near[edge] > 10.0
+    t = rng.random(int(edge.sum()))
+    d[edge] = near[edge] + t * (far[edge] - near[edge])
     return d
 
 
 def _holes(depth, rng):
-    """2% of the pixels missing, in blobs of 2 to 4 pixels' radius."""
+    """2% of the pixels missing, in discs of 2 to 4 pixels' radius."""
     h, w = depth.shape
     out = depth.copy()
-    v, u = np.mgrid[0:h, 0:w]
+    dv, du = np.mgrid[-4:5, -4:5]
     for _ in range(int(0.02 * h * w / 28)):
-        cu, cv, r = rng.integers(0, w), rng.integers(0, h), rng.integers(2, 5)
-        out[(u - cu) ** 2 + (v - cv) ** 2 <= r * r] = 0
+        cu, cv, r = int(rng.integers(0, w)), int(rng.integers(0, h)), int(rng.integers(2, 5))
+        disc = du ** 2 + dv ** 2 <= r * r
+        vv, uu = dv[disc] + cv, du[disc] + cu
+        ok = (vv >= 0) & (vv < h) & (uu >= 0) & (uu < w)
+        out[vv[ok], uu[ok]] = 0
     return out
 
 

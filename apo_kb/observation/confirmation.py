@@ -29,6 +29,7 @@ import numpy as np
 
 from ..geometry.vectors import json_rounded
 from .cameras import facing_pixels
+from .registration import assess_fit, finish_fit, loose_direction, point_to_plane_icp
 
 __all__ = ["ConfirmLimits", "CameraCheck", "Confirmation", "FreeSpace", "confirm", "agreeing_fit", "hide_margin_mm",
            "unexplained_share"]
@@ -157,8 +158,8 @@ class FreeSpace:
         (:func:`hide_margin_mm` of the camera's measured noise).
     limits : ConfirmLimits
     void : bool
-        Count the void test in :meth:`__call__` (a single cluttered frame
-        with its box has holes everywhere: :mod:`locating` leaves it out).
+        Make the void test (a single cluttered frame with its box has holes
+        everywhere: :mod:`locating` leaves it out, and every void share is 0).
     samples : int
         Model samples used (a seeded subset).
     """
@@ -169,7 +170,7 @@ class FreeSpace:
 
         idx = np.random.default_rng(1).choice(len(model.points), min(samples, len(model.points)), replace=False)
         self.points, self.normals = model.points[idx], model.normals[idx]
-        self.cameras, self.depths, self.limits, self.use_void = list(cameras), list(depths), limits, void
+        self.cameras, self.depths, self.limits = list(cameras), list(depths), limits
         self.margins = [float(m) for m in margins_mm]
         # the nearest depth seen about each pixel: a sample at a silhouette,
         # rounded onto the background beside it, hides nothing
@@ -230,14 +231,13 @@ ICP_ITERATIONS = 10
 
 def agreeing_fit(fit, model, seen, inlier: float, free_space, judge, slides=(0.2, 0.4, 0.6, 0.8, 1.0)):
     """``fit`` (a Fit) if ``judge(pose)`` (a Confirmation) confirms it, else the
-    best-scoring confirmed pose of it slid along its loose direction (see
-    :func:`loose_direction`) by ``slides`` times the model's radius each way and
-    refined again, and the Confirmation; ``fit`` itself and its own
+    confirmed pose that explains the most points of those it slid along its
+    loose direction (see :func:`loose_direction`) by ``slides`` times the
+    model's radius each way and refined again (none that explains a tenth
+    fewer), and the Confirmation; ``fit`` itself and its own
     Confirmation where none is confirmed. ``seen`` is the (points, normals,
     eyes) (n, 3) each the fit was made to; ``free_space`` scores the slid fits
     as :func:`register` does."""
-    from .registration import assess_fit, finish_fit, loose_direction, point_to_plane_icp
-
     verdict = judge(fit.object2world)
     if verdict.confirmed:
         return fit, verdict

@@ -463,9 +463,12 @@ def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
         track = ended_turn(track, [f.object2world for f in nearest])
         if track.followed:
             tied += [f for f in nearest if not any(same_pose(f.object2world, g.object2world) for g in tied)]
-    fit, chosen_by = decide_pose(tied, r_prev, cur.objects[m].grasps, hand, track)
-    fit, chosen_by, verdict = _confirmed(fit, chosen_by, model, (pts, nrm, eyes), space, np.concatenate(arrived),
+    decided, chosen_by = decide_pose(tied, r_prev, cur.objects[m].grasps, hand, track)
+    fit, chosen_by, verdict = _confirmed(decided, chosen_by, model, (pts, nrm, eyes), space, np.concatenate(arrived),
                                          models.others(cur, m, centre, model.radius + 15.0), noise, opts)
+    if fit is not decided:   # the poses equal to it, slid alike
+        fix = fit.object2world @ np.linalg.inv(decided.object2world)
+        tied = [fit if f is decided else replace(f, object2world=fix @ f.object2world) for f in tied]
     aligned = align_orientation(cur.with_poses({m: fit.object2world}), m)
     observed = _round_turn(model, aligned.object2world, r_prev, opts.round_deg)
     after = cur.with_poses({m: observed}, manipulated=m, hand=hand, path=f"<observed step {k}>")

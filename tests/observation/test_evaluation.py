@@ -8,7 +8,7 @@ import sys
 import pytest
 
 from apo_kb.geometry.poses import matrix_about_axis, quaternion_from_matrix
-from apo_kb.observation.evaluation import same_program
+from apo_kb.observation.evaluation import Evaluation, same_program
 from apo_kb.robot.waypoints import pose_from_json
 from helpers import SCENES
 
@@ -40,3 +40,18 @@ def test_a_turn_within_a_degree_is_no_turn(program):
     moved = copy.deepcopy(program)
     moved[k]["tcp"]["position"][0] += 2.0
     assert same_program(moved, program) == (False, False)
+
+
+@pytest.mark.parametrize("change, silent", [
+    ({}, False),                                   # all equal, nothing reported
+    ({"pose_mm": 1.2}, True),                      # a pose off by more than 1 mm, exit 0
+    ({"pose_deg": 1.5}, True),
+    ({"found": 2}, True),                          # a step missed, exit 0
+    ({"program": 2}, True),
+    ({"program": 2, "reported": 1}, False),        # the observer said so: exit 4
+    ({"pose_mm": 5.0, "reported": 3}, False),
+])
+def test_a_silent_failure_is_a_wrong_world_with_nothing_reported(change, silent):
+    ev = Evaluation(**{**dict(steps=3, found=3, identified=3, same_models=3, program=3, program_positions=3,
+                              pose_mm=0.1, pose_deg=0.2), **change})
+    assert ev.silent_failure is silent
