@@ -194,7 +194,7 @@ def _recognize_all(states, kb, progress: bool = False):
 
 def _states(args, kb):
     """The demonstration's world states, each observed step's note and the
-    steps whose pose the cameras contradict (:func:`_unconfirmed`); a
+    steps the observer marked (:func:`_doubtful`); a
     recording is observed first: the world states from its frames."""
     from ..facade import load_demonstration
     from ..files.recording_files import is_recording
@@ -206,16 +206,17 @@ def _states(args, kb):
 
     states, observed_steps = observe(args.demonstration, kb=kb, on_progress=progress)
     return (states, {s.index: observed_note(s) for s in observed_steps},
-            _unconfirmed(observed_steps, args.keep_going))
+            _doubtful(observed_steps, args.keep_going))
 
 
-def _unconfirmed(observed_steps, keep_going: bool) -> dict:
-    """{number: (object, why)} of the observed steps whose pose the cameras
-    contradict; without ``keep_going`` the first stops the run (exit 4)."""
+def _doubtful(observed_steps, keep_going: bool) -> dict:
+    """{number: (object, why)} of the observed steps the observer marked (a
+    pose the cameras contradict or leave uncertain where the contacts do
+    not fix it, a state not recognised); without ``keep_going`` the first
+    stops the run (exit 4)."""
     from ..errors import RecognitionError
 
-    doubtful = {s.index: (s.manipulated, s.problem) for s in observed_steps
-                if s.confirmation is not None and not s.confirmation.confirmed}
+    doubtful = {s.index: (s.manipulated, s.problem) for s in observed_steps if s.problem}
     if doubtful and not keep_going:
         k, (mid, why) = next(iter(doubtful.items()))
         raise RecognitionError(f"step {k} ({mid}): {why} (--keep-going writes the other steps' programs)")

@@ -32,7 +32,7 @@ from .cameras import facing_pixels
 from .registration import assess_fit, finish_fit, loose_direction, point_to_plane_icp
 
 __all__ = ["ConfirmLimits", "CameraCheck", "Confirmation", "FreeSpace", "confirm", "agreeing_fit", "hide_margin_mm",
-           "unexplained_share"]
+           "unexplained_share", "free_uncertainty", "doubt_of_freedom"]
 
 
 @dataclass(frozen=True)
@@ -47,6 +47,10 @@ class ConfirmLimits:
         A camera that sees fewer of the part's samples than this is left out.
     void_patch : int
         A pixel is void when every pixel within this many of it has no depth.
+    free_turn_deg, free_shift_mm : float
+        The most a twist the contacts leave free may stay uncertain (three
+        standard deviations of the fit, :func:`free_uncertainty`): past it the
+        program may turn or shift the part by more than the truth allows.
     """
 
     hidden: float = 0.05
@@ -54,6 +58,8 @@ class ConfirmLimits:
     unexplained: float = 0.10
     min_facing: int = 30
     void_patch: int = 2
+    free_turn_deg: float = 1.0
+    free_shift_mm: float = 1.0
 
 
 def hide_margin_mm(noise_mm: float) -> float:
@@ -223,6 +229,57 @@ def confirm(free_space: FreeSpace, model, object2world, arrived, others, tol: fl
     ``tol``, with the ``others`` as :func:`unexplained_share` takes them)."""
     return Confirmation(free_space.checks(object2world), unexplained_share(arrived, model, object2world, others, tol),
                         free_space.limits)
+
+
+def _span(vectors, tol: float = 1e-6) -> np.ndarray:
+    """An orthonormal basis (3, r) of the span of ``vectors`` (k, 3)."""
+    if len(vectors) == 0:
+        return np.zeros((3, 0))
+    u, sv, _ = np.linalg.svd(np.asarray(vectors, float).T, full_matrices=False)
+    return u[:, sv > tol * max(1.0, float(sv.max()))]
+
+
+def doubt_of_freedom(turn_deg: float, shift_mm: float, limits: ConfirmLimits) -> str | None:
+    """What the step cannot claim, in words, where ``free_uncertainty``'s
+    figures exceed the ``limits``; None where they do not."""
+    out = []
+    if turn_deg > limits.free_turn_deg:
+        out.append(f"its free turn by {turn_deg:.1f} degrees (at most {limits.free_turn_deg:g})")
+    if shift_mm > limits.free_shift_mm:
+        out.append(f"its free shift by {shift_mm:.1f} mm (at most {limits.free_shift_mm:g})")
+    if not out:
+        return None
+    return ("the cameras leave what the contacts leave free uncertain (three standard deviations of the fit): "
+            + " and ".join(out) + "; the program may move the part by as much")
+
+
+def free_uncertainty(cov, freedom, axes=()) -> tuple[float, float]:
+    """Three standard deviations (degrees, scene units) of a fit with covariance
+    ``cov`` (6, 6) (see :func:`fit_covariance`) in the twists its contacts leave
+    free (a TwistFreedom, or None): the worst free turn and the worst free
+    shift. The clean-up squares the other twists to the contacts; these stay
+    as the cameras saw them (a hex nut's turn on its stud). A turn about one
+    of the part's ``axes`` (3,) of continuous symmetry (world) changes nothing
+    and does not count (a peg's turn in its bore)."""
+    if freedom is None or not len(freedom.free):
+        return 0.0, 0.0
+    w0 = freedom.free[:, 3:] / freedom.length
+    w = w0
+    for a in axes:
+        a = np.asarray(a, float) / np.linalg.norm(a)
+        w = w - np.outer(w @ a, a)
+    turns = _span(w)
+    # the free twists that turn nothing: coefficients in the null space of w0
+    _, sv, vt = np.linalg.svd(w0.T)
+    null = vt[int(np.count_nonzero(sv > 1e-6)):]
+    shifts = _span(null @ freedom.free[:, :3])
+
+    def worst(basis, block):
+        if basis.shape[1] == 0:
+            return 0.0
+        return 3.0 * float(np.sqrt(max(float(np.max(np.linalg.eigvalsh(basis.T @ block @ basis))), 0.0)))
+
+    return float(np.degrees(worst(turns, cov[:3, :3]))), worst(shifts, cov[3:, 3:])
 
 
 #: Refinement of a slid fit, as :func:`register`'s fine stage refines.

@@ -23,10 +23,12 @@ from ..geometry.poses import rotation_angle_deg
 from ..geometry.vectors import json_rounded
 from .alignment import align_orientation
 from .cameras import facing_pixels
-from .confirmation import ConfirmLimits, FreeSpace, agreeing_fit, confirm, hide_margin_mm
+from .confirmation import (ConfirmLimits, FreeSpace, agreeing_fit, confirm, doubt_of_freedom, free_uncertainty,
+                           hide_margin_mm)
 from .changes import ChangeOptions, depth_change, object_points, still_depth
 from .hand import cut_at_wrist, fit_superquadric, hand_region, holding_point
-from .registration import cube_rotations, least_turn, same_pose, register, starts_about, symmetric_poses
+from .registration import (cube_rotations, fit_covariance, least_turn, same_pose, register, starts_about,
+                           symmetric_poses)
 from .surface_cache import SurfaceCache
 from .tracking import FrameView, decide_pose, differ_in_turn, ended_turn, track_pose
 from .segmentation import changed_pixels, grey_level_for, grey_noise, segments_from_changes
@@ -98,7 +100,10 @@ class ObservedStep:
     where it touched the part (the scene's ``hand:``). ``confirmation`` is
     every camera's verdict on the pose written
     (:class:`apo_kb.observation.confirmation.Confirmation`); a pose they
-    contradict is the step's ``problem``.
+    contradict is the step's ``problem``. ``free_uncertainty`` is three
+    standard deviations (degrees, mm) of the fit in the twists the contacts
+    leave free (:func:`apo_kb.observation.confirmation.free_uncertainty`);
+    past ``ObserveOptions.confirm``'s limits it is a problem too.
     """
 
     index: int
@@ -124,6 +129,7 @@ class ObservedStep:
     followed: dict | None = None
     hand_at: np.ndarray | None = None
     confirmation: object = None
+    free_uncertainty: tuple = (0.0, 0.0)
 
     @property
     def cleanup_mm(self) -> float:
@@ -147,6 +153,9 @@ class ObservedStep:
                 "hand": None if self.hand is None else dict(self.hand.to_dict(), frame=self.hand_frame,
                                                             holds_at=json_rounded(self.hand_at)),
                 "confirmation": None if self.confirmation is None else self.confirmation.to_dict(),
+                # None: the points leave it open altogether
+                "free_uncertainty": dict(zip(("turn_deg", "shift_mm"), (
+                    json_rounded(v) if np.isfinite(v) else None for v in self.free_uncertainty))),
                 "grasp": self.grasp, "problem": self.problem, "seconds": json_rounded(self.seconds)}
 
 
@@ -474,11 +483,15 @@ def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
     after = cur.with_poses({m: observed}, manipulated=m, hand=hand, path=f"<observed step {k}>")
     cleaned, grasp = observed, None
     problem = None if verdict.confirmed else "not confirmed by the cameras: " + "; ".join(verdict.contradictions)
+    unsure = (0.0, 0.0)
     try:
         step = recognize(cur, after, m)
         cleaned = step.cleanup.cleaned_from_observed(observed)
         grasp = getattr(step.grasp, "name", None)
         after = cur.with_poses({m: cleaned}, manipulated=m, hand=hand, path=after.path)
+        cov = fit_covariance(model, fit.object2world, pts, nrm, eyes, opts.inlier_mm + 2.0 * noise)
+        unsure = free_uncertainty(cov, step.cleanup.freedom, [cleaned[:3, :3] @ a for a in models.axes(m)])
+        problem = "; ".join(p for p in (problem, doubt_of_freedom(*unsure, opts.confirm)) if p) or None
     except RecognitionError as exc:
         problem = "; ".join(p for p in (problem, str(exc)) if p)
     log.info("step %d: %s moved (frames %d-%d), %d points, inliers %.2f, rms %.2f mm", k, m, seg.first,
@@ -488,4 +501,4 @@ def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
     return after, ObservedStep(k, seg, m, votes, fit.object2world, aligned.angle_deg, observed, cleaned,
                                fit.inliers, fit.rms, fit.conflicts, len(pts), noise, sq, hand_frame,
                                grasp, problem, time.process_time() - t0, equal, chosen_by,
-                               None if track is None else track.to_dict(), hand, verdict)
+                               None if track is None else track.to_dict(), hand, verdict, unsure)

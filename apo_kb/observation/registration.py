@@ -23,7 +23,7 @@ from ..geometry.poses import matrix_about_axis, matrix_from_rotvec, rotation_ang
 
 __all__ = ["SurfaceModel", "surface_model", "Fit", "register", "cube_rotations", "starts_about",
            "symmetry_axes", "least_turn", "pose_error", "symmetries", "symmetric_poses", "same_pose",
-           "point_to_plane_icp", "assess_fit", "loose_direction", "finish_fit", "add_mm", "adds_mm", "NORMAL_WEIGHT"]
+           "point_to_plane_icp", "assess_fit", "loose_direction", "finish_fit", "fit_covariance", "add_mm", "adds_mm", "NORMAL_WEIGHT"]
 
 #: How far apart (mm) two unit normals at right angles count, in matching.
 NORMAL_WEIGHT = 8.0
@@ -206,6 +206,24 @@ def loose_direction(model, pose, q, qn, eyes, inlier: float) -> np.ndarray:
     ok, _, n_w = _correspond(model, pose, q, qn, eyes, 3.0 * inlier)
     n = n_w[ok] if ok.any() else np.eye(3)
     return np.linalg.eigh(n.T @ n)[1][:, 0]
+
+
+def fit_covariance(model, pose, q, qn, eyes, inlier: float) -> np.ndarray:
+    """The covariance (6, 6) of a fit's small twist (a turn about the posed
+    model's centre, rad, then a shift, scene units) that the points ``q`` (n, 3)
+    leave: the inverse of the point-to-plane information matrix, scaled by the
+    residuals' variance. A twist the points do not constrain (a turn about
+    an axis of continuous symmetry, a tile's turn seen only from above) gets
+    a variance about 1e9 times the largest."""
+    ok, p_w, n_w = _correspond(model, pose, q, qn, eyes, inlier, six=False)
+    if np.count_nonzero(ok) < 6:
+        return np.full((6, 6), np.inf)
+    centre = pose[:3, :3] @ model.centre + pose[:3, 3]
+    jac = np.hstack([np.cross(p_w[ok] - centre, n_w[ok]), n_w[ok]])
+    e = np.einsum("ij,ij->i", p_w[ok] - q[ok], n_w[ok])
+    info = jac.T @ jac
+    info += 1e-9 * float(np.trace(info)) * np.eye(6)
+    return np.linalg.inv(info) * float(np.mean(e ** 2))
 
 
 def _coarse(model, seen, middle, view, start_rotations, inlier, gate0, free_space) -> list[Fit]:

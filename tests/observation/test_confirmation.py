@@ -9,10 +9,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from apo_kb.geometry.poses import matrix_about_axis
+from apo_kb.geometry.twists import twist_freedom
 from apo_kb.observation.cameras import look_at
-from apo_kb.observation.confirmation import (ConfirmLimits, FreeSpace, confirm, hide_margin_mm,
-                                             unexplained_share)
-from apo_kb.observation.registration import surface_model
+from apo_kb.observation.confirmation import (ConfirmLimits, FreeSpace, confirm, doubt_of_freedom, free_uncertainty,
+                                             hide_margin_mm, unexplained_share)
+from apo_kb.observation.registration import fit_covariance, surface_model
 
 #: A camera 500 mm over the origin, looking down; the table at z = 0 fills the
 #: left of its image, the right is empty space (no return).
@@ -113,3 +114,64 @@ def test_the_unexplained_share_ignores_order_and_duplication(seed, copies):
 def test_the_limits_decide():
     space = FreeSpace(TILE, [CAM], [_table_depth()], [hide_margin_mm(0.0)], ConfirmLimits(void=1.0))
     assert confirm(space, TILE, _tile_at(90.0, 0.0), np.zeros((0, 3)), None, 3.0).confirmed
+
+
+def _tile_points(pose, sides: bool, noise: float, seed: int):
+    """Points (n, 3), normals and eyes of the posed tile's top (and, with
+    ``sides``, its four sides), with ``noise`` along each normal."""
+    rng = np.random.default_rng(seed)
+    m = TILE
+    keep = (m.normals[:, 2] > 0.9) | (sides & (np.abs(m.normals[:, 2]) < 0.1))
+    p = m.points[keep] @ pose[:3, :3].T + pose[:3, 3]
+    n = m.normals[keep] @ pose[:3, :3].T
+    p = p + n * rng.normal(0.0, noise, (len(p), 1))
+    return p, n, p + 300.0 * n
+
+
+def _on_table(pose):
+    """The twists a tile lying on the table keeps: two shifts and its turn."""
+    corners = (np.array([[-20, -20, -1], [20, -20, -1], [20, 20, -1], [-20, 20, -1]]) @ pose[:3, :3].T
+               + pose[:3, 3])
+    return twist_freedom(corners, np.tile([0.0, 0.0, 1.0], (4, 1)))
+
+
+@settings(max_examples=10)
+@given(yaw=st.floats(-180.0, 180.0), noise=st.floats(0.2, 1.0), seed=st.integers(0, 100))
+def test_the_free_turn_of_a_tile_seen_only_from_above_is_unknown(yaw, noise, seed):
+    """Rotation and noise: its top fixes what the table fixes anyway; the turn
+    and the shifts the table leaves free only its sides can show (2 mm tall:
+    at 1.5 mm of noise they leave the turn 1.3 degrees open)."""
+    pose = _tile_at(-60.0, 0.0, yaw=yaw)
+    top = _tile_points(pose, False, noise, seed)
+    turn, shift = free_uncertainty(fit_covariance(TILE, pose, *top, 3.0 + 2 * noise), _on_table(pose))
+    assert turn > 10.0 and shift > 10.0
+    assert doubt_of_freedom(turn, shift, ConfirmLimits()).startswith(
+        "the cameras leave what the contacts leave free uncertain (three standard deviations of the fit): its free "
+        "turn by")
+    whole = _tile_points(pose, True, noise, seed)
+    turn, shift = free_uncertainty(fit_covariance(TILE, pose, *whole, 3.0 + 2 * noise), _on_table(pose))
+    assert turn < 1.0 and shift < 0.5
+    assert doubt_of_freedom(turn, shift, ConfirmLimits()) is None
+
+
+@settings(max_examples=10)
+@given(seed=st.integers(0, 1000))
+def test_the_uncertainty_ignores_the_order_and_duplication_of_the_points(seed):
+    pose = _tile_at(-60.0, 0.0, yaw=17.0)
+    p, n, e = _tile_points(pose, True, 0.8, seed)
+    k = np.random.default_rng(seed).permutation(len(p))
+    a = free_uncertainty(fit_covariance(TILE, pose, p, n, e, 4.6), _on_table(pose))
+    b = free_uncertainty(fit_covariance(TILE, pose, p[k], n[k], e[k], 4.6), _on_table(pose))
+    c = free_uncertainty(fit_covariance(TILE, pose, np.vstack([p, p]), np.vstack([n, n]), np.vstack([e, e]), 4.6),
+                         _on_table(pose))
+    assert a == pytest.approx(b)
+    # twice the same points: the same residuals, twice the information
+    assert np.multiply(c, np.sqrt(2.0)) == pytest.approx(a)
+
+
+def test_a_turn_about_an_axis_of_symmetry_does_not_count():
+    pose = _tile_at(-60.0, 0.0)
+    top = _tile_points(pose, False, 0.5, 1)
+    cov = fit_covariance(TILE, pose, *top, 4.0)
+    assert free_uncertainty(cov, _on_table(pose), axes=[(0.0, 0.0, 1.0)])[0] == 0.0
+    assert free_uncertainty(cov, None) == (0.0, 0.0)
