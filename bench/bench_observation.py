@@ -9,11 +9,14 @@ Per demonstration and noise:
 * identified: steps whose moved object was found;
 * pose: the largest error of the moved object's pose as registered (fit) and
   after the clean-up (mm, degrees; modulo the part's symmetry);
-* same models: steps whose relation, task models and grasp equal the truth's;
+* same models: steps whose relation, task models and grasp equal the truth's
+  (compared only where no step is reported);
 * program: steps whose program equals the truth's (same commands, every
   tool-centre-point and object position within 1 mm, every orientation within
   1 degree) and steps whose program is equal up to the part's symmetry (same
   commands and positions);
+* reported: steps the observer marked with a problem (exit 4); silent: the
+  observation exits 0 and its world or program is not the truth's;
 * CPU: observation time a frame and a step, and the recording time.
 
     .venv/bin/python bench/bench_observation.py [--noise 0,1,2] [--only castle] [--workers N] [--cluster ADDRESS]
@@ -72,14 +75,15 @@ def main() -> int:
              if not args.only or name in args.only]
     outcomes, line = run_all(measure, tasks, args)
     print("| demonstration | noise mm | steps found | frame error | identified | pose as fitted | pose cleaned up "
-          "| same models | program equal (positions) | CPU a frame | CPU a step | recording |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+          "| same models | program equal (positions) | reported | silent | CPU a frame | CPU a step | recording |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for o in outcomes:
         r, e = o["value"], o["value"]["ev"]
         print(f"| {r['demo']} | {r['noise']:g} | {e.found}/{e.steps} | {e.frame_error} | "
               f"{e.identified}/{e.steps} | {e.fit_mm:.2f} mm {e.fit_deg:.2f} deg | "
               f"{e.pose_mm:.2f} mm {e.pose_deg:.2f} deg | {e.same_models}/{e.steps} | "
-              f"{e.program}/{e.steps} ({e.program_positions}) | {r['cpu_frame_ms']:.0f} ms | "
+              f"{e.program}/{e.steps} ({e.program_positions}) | {e.reported} | "
+              f"{'YES' if e.silent_failure else 'no'} | {r['cpu_frame_ms']:.0f} ms | "
               f"{r['cpu_step_s']:.2f} s | {r['record_s']:.0f} s |")
     print(f"\npeak memory {max(o['peak_memory_mb'] for o in outcomes):.0f} MB (the largest of one task)")
     print(line)
