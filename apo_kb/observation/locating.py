@@ -265,8 +265,10 @@ def locate_model(depth_mm, K, model: SurfaceModel, box=None, mask=None,
     inlier = opts.inlier_mm if opts.inlier_mm is not None else default_inlier_mm(pts[:, 2])
     # a single cluttered frame has holes everywhere: no void test
     space = FreeSpace(model, [cam], [depth], [opts.free_margin_mm], ConfirmLimits(min_facing=0), void=False)
+    # no position-only finish: it put the 40 mm block at 149 degrees of yaw in 1.5 mm of
+    # noise 2.4 mm off, against 1.2 mm without it (why, not known)
     fits = register(model, pts, nrm, np.zeros_like(pts), _starts(opts), inlier=inlier, free_space=space, seed=opts.seed,
-                    rank_free_space=True, centre=_off_plane_centre(pts, max(3.0, 2.0 * inlier), opts.seed))
+                    finish=False, rank_free_space=True, centre=_off_plane_centre(pts, max(3.0, 2.0 * inlier), opts.seed))
     sub = np.random.default_rng(opts.seed).choice(len(pts), min(1000, len(pts)), replace=False)
     slid = [_slid(model, f, pts[sub], nrm[sub], inlier, space) for f in fits[:SLID]]
     fits = sorted(slid, key=lambda f: (-round(f.score, 3), f.rms)) + fits[SLID:]

@@ -247,7 +247,7 @@ def _coarse(model, seen, middle, view, start_rotations, inlier, gate0, free_spac
 
 def register(model: SurfaceModel, points, normals, eyes, start_rotations, inlier: float = 1.5, free_space=None,
              keep: int = 3, coarse_points: int = 200, fine_points: int = 1500, seed: int = 0,
-             rank_free_space: bool = False, centre=None) -> list[Fit]:
+             rank_free_space: bool = False, centre=None, finish: bool = True) -> list[Fit]:
     """Fit ``model`` to observed points.
 
     Parameters
@@ -277,6 +277,8 @@ def register(model: SurfaceModel, points, normals, eyes, start_rotations, inlier
         many points as the true one.
     centre : (3,) float, optional
         Where the starts put the model's centre (default: the points' mean).
+    finish : bool
+        End each fine fit with :func:`finish_fit` (position-only matching).
 
     Returns
     -------
@@ -305,7 +307,7 @@ def register(model: SurfaceModel, points, normals, eyes, start_rotations, inlier
         if any(same_pose(f.object2world, g.object2world) for g in fine):
             continue
         pose = point_to_plane_icp(model, f.object2world, qf, nf, ef, (gate0 / 2, 3 * inlier, inlier), 10)
-        pose = finish_fit(model, pose, qf, nf, ef, inlier)
+        pose = finish_fit(model, pose, qf, nf, ef, inlier) if finish else pose
         fit = assess_fit(model, pose, qf, nf, ef, inlier, free_space)
         if not any(same_pose(fit.object2world, g.object2world) for g in fine):
             fine.append(fit)
