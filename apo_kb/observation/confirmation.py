@@ -287,17 +287,13 @@ ICP_ITERATIONS = 10
 
 
 def agreeing_fit(fit, model, seen, inlier: float, free_space, judge, slides=(0.2, 0.4, 0.6, 0.8, 1.0)):
-    """``fit`` (a Fit) if ``judge(pose)`` (a Confirmation) confirms it, else the
-    confirmed pose that explains the most points of those it slid along its
-    loose direction (see :func:`loose_direction`) by ``slides`` times the
-    model's radius each way and refined again (none that explains a tenth
-    fewer), and the Confirmation; ``fit`` itself and its own
-    Confirmation where none is confirmed. ``seen`` is the (points, normals,
-    eyes) (n, 3) each the fit was made to; ``free_space`` scores the slid fits
-    as :func:`register` does."""
-    verdict = judge(fit.object2world)
-    if verdict.confirmed:
-        return fit, verdict
+    """A contradicted ``fit`` (a Fit) slid along its loose direction (see
+    :func:`loose_direction`) by ``slides`` times the model's radius each way
+    and refined again: of the poses ``judge(pose)`` (a Confirmation) confirms,
+    the one that explains the most points (none that explains a tenth fewer)
+    and its Confirmation; None where none is confirmed. ``seen`` is the
+    (points, normals, eyes) (n, 3) each the fit was made to; ``free_space``
+    scores the slid fits as :func:`register` does."""
     q, qn, eyes = seen
     e = loose_direction(model, fit.object2world, q, qn, eyes, inlier)
     best = None
@@ -313,4 +309,4 @@ def agreeing_fit(fit, model, seen, inlier: float, free_space, judge, slides=(0.2
             v = judge(pose)
             if v.confirmed:
                 best = (f, v)
-    return best if best is not None else (fit, verdict)
+    return best

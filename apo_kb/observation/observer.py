@@ -428,15 +428,17 @@ def _confirmed(fit, chosen_by, model, seen, space, arrived, others, noise, opts)
     def judge(pose):
         return confirm(space, model, pose, arrived, others, tol)
 
-    agreed, verdict = agreeing_fit(fit, model, seen, inlier, space, judge)
-    if agreed is not fit:
-        first = judge(fit.object2world).contradictions[0]
-        log.info("the fitted pose was contradicted (%s): slid %.1f mm to one the cameras confirm", first,
-                 float(np.linalg.norm(agreed.object2world[:3, 3] - fit.object2world[:3, 3])))
-        chosen_by = f"{chosen_by}, then the cameras (the fit was contradicted: {first})"
-    elif not verdict.confirmed:
+    verdict = judge(fit.object2world)
+    if verdict.confirmed:
+        return fit, chosen_by, verdict
+    slid = agreeing_fit(fit, model, seen, inlier, space, judge)
+    if slid is None:
         log.info("the observed pose is not confirmed: %s", "; ".join(verdict.contradictions))
-    return agreed, chosen_by, verdict
+        return fit, chosen_by, verdict
+    first = verdict.contradictions[0]
+    log.info("the fitted pose was contradicted (%s): slid %.1f mm to one the cameras confirm", first,
+             float(np.linalg.norm(slid[0].object2world[:3, 3] - fit.object2world[:3, 3])))
+    return slid[0], f"{chosen_by}, then the cameras (the fit was contradicted: {first})", slid[1]
 
 
 def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
@@ -474,7 +476,7 @@ def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
             tied += [f for f in nearest if not any(same_pose(f.object2world, g.object2world) for g in tied)]
     decided, chosen_by = decide_pose(tied, r_prev, cur.objects[m].grasps, hand, track)
     fit, chosen_by, verdict = _confirmed(decided, chosen_by, model, (pts, nrm, eyes), space, np.concatenate(arrived),
-                                         models.others(cur, m, centre, model.radius + 15.0), noise, opts)
+                                         others, noise, opts)
     if fit is not decided:   # the poses equal to it, slid alike
         fix = fit.object2world @ np.linalg.inv(decided.object2world)
         tied = [fit if f is decided else replace(f, object2world=fix @ f.object2world) for f in tied]
