@@ -224,8 +224,11 @@ def _doubtful(observed_steps, keep_going: bool) -> dict:
 
 
 def _left_out(steps, programs, numbers, failed, doubtful):
-    """The recognised steps without the ``doubtful`` ones, which join ``failed``."""
+    """The recognised steps without the ``doubtful`` ones, which join ``failed``;
+    a doubtful step that failed too is said with the observer's reason (its
+    object not seen where it arrived comes before its state not recognised)."""
     keep = [i for i, k in enumerate(numbers) if k not in doubtful]
+    failed = [(k, mid, doubtful[k][1] if k in doubtful else why) for k, mid, why in failed]
     failed = sorted(failed + [(k, mid, why) for k, (mid, why) in doubtful.items() if k in numbers])
     return [steps[i] for i in keep], [programs[i] for i in keep], [numbers[i] for i in keep], failed
 

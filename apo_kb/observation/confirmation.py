@@ -295,7 +295,7 @@ def agreeing_fit(fit, model, seen, inlier: float, free_space, judge, slides=(0.2
     (points, normals, eyes) (n, 3) each the fit was made to; ``free_space``
     scores the slid fits as :func:`register` does."""
     q, qn, eyes = seen
-    e = loose_direction(model, fit.object2world, q, qn, eyes, inlier)
+    e, _ = loose_direction(model, fit.object2world, q, qn, eyes, inlier)
     best = None
     for s in slides:
         for sign in (1.0, -1.0):

@@ -15,6 +15,7 @@ from ..robot.grasp import grasp_chooser
 from ..robot.program import step_program
 from ..robot.renderers import commands_json
 from ..robot.waypoints import pose_from_json
+from .observed_step import NOT_SEEN
 from .registration import pose_error, surface_model, symmetry_axes
 
 __all__ = ["Evaluation", "evaluate", "same_program"]
@@ -72,7 +73,8 @@ class Evaluation:
     frame_error : int
         Largest error of a step's first or last frame.
     fit_mm, fit_deg, pose_mm, pose_deg : float
-        Largest pose errors as registered and after the clean-up, modulo symmetry.
+        Largest pose errors as registered and after the clean-up, modulo
+        symmetry, of the steps whose moved object was seen where it arrived.
     same_models, program, program_positions : int
         Steps whose relation, models and grasp, whose program, and whose program's
         positions equal the truth's.
@@ -123,6 +125,8 @@ def evaluate(truth: dict, worlds, observed, true_worlds, kb, gripper=None) -> Ev
         if s.manipulated != ts["manipulated"]:
             continue
         ev.identified += 1
+        if s.chosen_by == NOT_SEEN:   # no pose to compare: the step says so
+            continue
         if s.manipulated not in models:
             b = true_worlds[0].objects[s.manipulated].body
             m = surface_model(b.vertices, b.triangles)

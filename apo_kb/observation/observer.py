@@ -20,8 +20,8 @@ import numpy as np
 
 from ..errors import InputError, RecognitionError
 from ..geometry.poses import rotation_angle_deg
-from ..geometry.vectors import json_rounded
 from .alignment import align_orientation
+from .observed_step import NOT_SEEN, ObservedStep
 from .cameras import facing_pixels
 from .confirmation import (ConfirmLimits, FreeSpace, agreeing_fit, confirm, doubt_of_freedom, free_uncertainty,
                            hide_margin_mm)
@@ -30,13 +30,20 @@ from .hand import cut_at_wrist, fit_superquadric, hand_region, holding_point
 from .registration import (cube_rotations, fit_covariance, least_turn, same_pose, register, starts_about,
                            symmetric_poses)
 from .surface_cache import SurfaceCache
-from .tracking import FrameView, decide_pose, differ_in_turn, ended_turn, track_pose
+from .pose_choice import decide_pose, differ_in_turn, turn_guess
+from .tracking import FrameView, ended_turn, track_pose
 from .segmentation import changed_pixels, grey_level_for, grey_noise, segments_from_changes
 
 __all__ = ["ObserveOptions", "ObservedStep", "observe_frames"]
 
 log = logging.getLogger("apo_kb.observation")
 
+
+#: The moved object is fitted where at least this many of its points arrived.
+MIN_ARRIVED_POINTS = 30
+#: A later step's part that ends within this of touching (the two radii) where
+#: an unseen part arrived may touch it, mm.
+NEAR_UNSEEN_MM = 20.0
 
 #: A fitted hand longer than twice this is a fit gone astray (an adult's hand
 #: is under 200 mm from wrist to fingertips).
@@ -81,82 +88,6 @@ class ObserveOptions:
     hand_radius_mm: float = 300.0
     round_deg: float = 0.5
     confirm: ConfirmLimits = field(default_factory=ConfirmLimits)
-
-
-@dataclass
-class ObservedStep:
-    """What the observer found in one step (all lengths in the world's unit).
-
-    The poses: ``fitted2world`` as registered, ``observed2world`` after the
-    orientation clean-up (``aligned_deg``), ``cleaned2world`` after the
-    recognition's translation clean-up (the pose written to the scene).
-    ``equal_fits`` are the registered poses that explain the points as well
-    (the chosen one first): a symmetric part's equivalents; ``chosen_by`` what
-    chose among them: ``"motion"`` (the part followed through the frames),
-    ``"hand"`` (the observed hand near a grasp), ``"least turn (why the frames
-    could not tell)"``, ``"only fit"``; ``followed`` how the part was followed
-    (:meth:`apo_kb.observation.tracking.Track.to_dict`), None where it was not.
-    ``hand`` is the superquadric of the hand cut at the wrist, ``hand_at``
-    where it touched the part (the scene's ``hand:``). ``confirmation`` is
-    every camera's verdict on the pose written
-    (:class:`apo_kb.observation.confirmation.Confirmation`); a pose they
-    contradict is the step's ``problem``. ``free_uncertainty`` is three
-    standard deviations (degrees, mm) of the fit in the twists the contacts
-    leave free (:func:`apo_kb.observation.confirmation.free_uncertainty`);
-    past ``ObserveOptions.confirm``'s limits it is a problem too.
-    """
-
-    index: int
-    segment: object
-    manipulated: str
-    votes: dict
-    fitted2world: np.ndarray
-    aligned_deg: float
-    observed2world: np.ndarray
-    cleaned2world: np.ndarray
-    inliers: float
-    rms: float
-    conflicts: float
-    points: int
-    noise_mm: float
-    hand: object = None
-    hand_frame: int | None = None
-    grasp: str | None = None
-    problem: str | None = None
-    seconds: float = 0.0
-    equal_fits: tuple = ()
-    chosen_by: str = "only fit"
-    followed: dict | None = None
-    hand_at: np.ndarray | None = None
-    confirmation: object = None
-    free_uncertainty: tuple = (0.0, 0.0)
-
-    @property
-    def cleanup_mm(self) -> float:
-        """How far the recognition's clean-up moved the observed pose."""
-        return float(np.linalg.norm(self.cleaned2world[:3, 3] - self.observed2world[:3, 3]))
-
-    def to_dict(self) -> dict:
-        from ..robot.renderers import pose_json
-        return {"step": self.index, **self.segment.to_dict(), "manipulated": self.manipulated,
-                "votes": self.votes, "fitted_pose": pose_json(self.fitted2world),
-                "aligned_deg": json_rounded(self.aligned_deg), "observed_pose": pose_json(self.observed2world),
-                "cleaned_pose": pose_json(self.cleaned2world),
-                "cleanup_mm": json_rounded(self.cleanup_mm),
-                "fit": {"inliers": json_rounded(self.inliers), "rms": json_rounded(self.rms),
-                        "conflicts": json_rounded(self.conflicts), "alternatives": len(self.equal_fits),
-                        "points": self.points},
-                "chosen_by": self.chosen_by, "followed": self.followed,
-                "equal_fits": [pose_json(self.cleaned2world @ np.linalg.inv(self.fitted2world) @ f)
-                               for f in self.equal_fits],
-                "depth_noise_mm": json_rounded(self.noise_mm),
-                "hand": None if self.hand is None else dict(self.hand.to_dict(), frame=self.hand_frame,
-                                                            holds_at=json_rounded(self.hand_at)),
-                "confirmation": None if self.confirmation is None else self.confirmation.to_dict(),
-                # None: the points leave it open altogether
-                "free_uncertainty": dict(zip(("turn_deg", "shift_mm"), (
-                    json_rounded(v) if np.isfinite(v) else None for v in self.free_uncertainty))),
-                "grasp": self.grasp, "problem": self.problem, "seconds": json_rounded(self.seconds)}
 
 
 def _grey_levels(source, cameras, n, opts) -> list[int]:
@@ -332,7 +263,7 @@ def observe_frames(source, cameras, n_frames: int, world, recognize, opts: Obser
     for k, seg in enumerate(segments, 1):
         after, step = _observe_step(k, seg, worlds[-1], source, cameras, models, recognize, opts)
         worlds.append(after)
-        steps.append(step)
+        steps.append(_near_not_seen(step, steps, models))
         if on_progress is not None:
             on_progress("steps", k, len(segments))
     return worlds, steps
@@ -441,6 +372,34 @@ def _confirmed(fit, chosen_by, model, seen, space, arrived, others, noise, opts)
     return slid[0], f"{chosen_by}, then the cameras (the fit was contradicted: {first})", slid[1]
 
 
+def _not_seen(k, seg, cur, m, votes, n, noise, arrived_at, t0):
+    """The world after a step whose moved object ``m`` the cameras did not see
+    where it arrived (``n`` points): ``m`` kept where it was, and the step's
+    problem says so."""
+    pose = cur.objects[m].object2world
+    problem = (f"{m} was not seen where it arrived: {n} of its points in the cameras, {MIN_ARRIVED_POINTS} "
+               f"needed; its pose after the step is unknown (kept where it was before)")
+    log.info("step %d: %s", k, problem)
+    after = cur.with_poses({m: pose}, manipulated=m, path=f"<observed step {k}>")
+    return after, ObservedStep(k, seg, m, votes, pose, 0.0, pose, pose, 0.0, 0.0, 0.0, n, noise, problem=problem,
+                               seconds=time.process_time() - t0, chosen_by=NOT_SEEN, arrived_at=arrived_at)
+
+
+def _near_not_seen(step, earlier, models):
+    """``step``, marked where its moved object ends near where a part that an
+    ``earlier`` step did not see arrived (anywhere, where no point arrived):
+    its contacts with that part are unknown."""
+    model = models(step.manipulated)
+    centre = step.cleaned2world[:3, :3] @ model.centre + step.cleaned2world[:3, 3]
+    near = [f"{step.manipulated} may touch {s.manipulated}, which was not seen where it arrived in step {s.index}"
+            for s in earlier if s.chosen_by == NOT_SEEN and s.manipulated != step.manipulated
+            and (s.arrived_at is None or np.linalg.norm(centre - s.arrived_at)
+                 <= model.radius + models(s.manipulated).radius + NEAR_UNSEEN_MM)]
+    if not near:
+        return step
+    return replace(step, problem="; ".join(p for p in (step.problem, *near) if p))
+
+
 def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
     """The world after step ``k`` (segment ``seg``) and what was found in it."""
     t0 = time.process_time()
@@ -455,9 +414,8 @@ def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
     centre = np.median(everything, axis=0) if len(everything) else np.zeros(3)
     others = models.others(cur, m, centre, model.radius + 15.0)
     pts, nrm, eyes = _moved_points(cameras, afters, arrived, masks, others, model, noise, opts)
-    if len(pts) < 30:
-        raise InputError(f"step {k} ({m}, frames {seg.first}-{seg.last}): expected the moved object to be "
-                         f"seen where it arrived; found {len(pts)} points")
+    if len(pts) < MIN_ARRIVED_POINTS:
+        return _not_seen(k, seg, cur, m, votes, len(pts), noise, centre if len(everything) else None, t0)
     r_prev = cur.objects[m].object2world[:3, :3]
     space = FreeSpace(model, cameras, afters, [hide_margin_mm(n) for n in noises], opts.confirm)
     fits = register(model, pts, nrm, eyes, starts_about(r_prev), inlier=opts.inlier_mm + 2.0 * noise,
@@ -484,7 +442,9 @@ def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
     observed = _round_turn(model, aligned.object2world, r_prev, opts.round_deg)
     after = cur.with_poses({m: observed}, manipulated=m, hand=hand, path=f"<observed step {k}>")
     cleaned, grasp = observed, None
-    problem = None if verdict.confirmed else "not confirmed by the cameras: " + "; ".join(verdict.contradictions)
+    problem = "; ".join(p for p in (None if verdict.confirmed else "not confirmed by the cameras: "
+                                    + "; ".join(verdict.contradictions),
+                                    turn_guess(tied, fit, r_prev, chosen_by)) if p) or None
     unsure = (0.0, 0.0)
     try:
         step = recognize(cur, after, m)
@@ -503,4 +463,4 @@ def _observe_step(k, seg, cur, source, cameras, models, recognize, opts):
     return after, ObservedStep(k, seg, m, votes, fit.object2world, aligned.angle_deg, observed, cleaned,
                                fit.inliers, fit.rms, fit.conflicts, len(pts), noise, sq, hand_frame,
                                grasp, problem, time.process_time() - t0, equal, chosen_by,
-                               None if track is None else track.to_dict(), hand, verdict, unsure)
+                               None if track is None else track.to_dict(), hand, verdict, unsure, centre)

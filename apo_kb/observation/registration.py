@@ -198,14 +198,17 @@ def assess_fit(model, pose, q, qn, eyes, inlier: float, free_space, six: bool = 
     return Fit(pose, float(good.mean()), rms, conflicts)
 
 
-def loose_direction(model, pose, q, qn, eyes, inlier: float) -> np.ndarray:
+def loose_direction(model, pose, q, qn, eyes, inlier: float) -> tuple[np.ndarray, float]:
     """The direction (3,) unit, world, in which sliding the posed model changes
-    its point-to-plane fit to the points ``q`` (n, 3) least: the eigenvector of
-    the least eigenvalue of the matched normals' scatter. A stick seen from the
-    side leaves its axis; ICP cannot feel a slide along it."""
+    its point-to-plane fit to the points ``q`` (n, 3) least, and how stiff the
+    fit is along it against its stiffest direction (0: not at all, 1: alike):
+    the eigenvector and the eigenvalues' ratio of the matched normals'
+    scatter. A stick seen from the side leaves its axis; ICP cannot feel a
+    slide along it."""
     ok, _, n_w = _correspond(model, pose, q, qn, eyes, 3.0 * inlier)
     n = n_w[ok] if ok.any() else np.eye(3)
-    return np.linalg.eigh(n.T @ n)[1][:, 0]
+    values, vectors = np.linalg.eigh(n.T @ n)
+    return vectors[:, 0], float(values[0] / max(values[-1], 1e-12))
 
 
 def fit_covariance(model, pose, q, qn, eyes, inlier: float) -> np.ndarray:

@@ -8,8 +8,8 @@ part's pose before the step, each frame's pose is fitted from the last one's,
 a turn of a few degrees at a time, and the candidate nearest the followed pose
 is the one the person made. Where the frames cannot tell (the part hidden in
 too many of them, or turned between two frames by more than a quarter of the
-angle between candidates, where the fit could jump to the other one) the
-observer takes the least motion and says why.
+angle between candidates, where the fit could jump to the other one)
+:mod:`apo_kb.observation.pose_choice` takes the least motion and says why.
 
 Arrays in, a decision out: a frame is a :class:`FrameView` over any source
 with ``depth_mm(camera, k)``, so this module reads no file.
@@ -23,11 +23,10 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..geometry.poses import matrix_from_rotvec, rotation_angle_deg, rotvec_from_matrix
-from ..robot.grasp import hand_distance
 from .cameras import facing_pixels
-from .registration import point_to_plane_icp, least_turn
+from .registration import least_turn, loose_direction, point_to_plane_icp
 
-__all__ = ["FrameView", "Track", "decide_pose", "differ_in_turn", "ended_turn", "motion_choice", "track_pose"]
+__all__ = ["FrameView", "Track", "ended_turn", "track_pose"]
 
 log = logging.getLogger("apo_kb.observation")
 
@@ -66,6 +65,14 @@ SEARCH_SAMPLES = 300
 #: a step and found nothing), and after this many more it is given up.
 SEARCH_FRAMES = 3
 GIVE_UP_FRAMES = 8
+#: A frame's fit whose stiffness along its loosest direction is below this
+#: share of its stiffest (a stick seen from its side) is slid along it within
+#: this many mm (the fit lagged 22 mm behind a bar carried along its axis).
+LOOSE_STIFFNESS = 0.05
+SLIDE_MM = 30.0
+#: A lost part is looked for turned about each world axis by every this many
+#: degrees (a 180 mm bar fits back from 3 degrees off, not from 6).
+TURN_STEP_DEG = 3.0
 
 
 @dataclass(frozen=True)
@@ -199,6 +206,21 @@ def _better(best, candidate):
     return candidate if candidate is not None and (best is None or candidate[0] > best[0]) else best
 
 
+def _slid(view, pose, direction, samples, normals, step: float):
+    """``pose`` slid along ``direction`` (3,) (every ``step`` within
+    ``SLIDE_MM`` each way) to where it agrees best with the frame, the samples
+    it sees past counted against it: ICP cannot feel a slide along a stick's
+    axis, and a hand that carries the stick along it leaves the fit behind."""
+    best, score = pose, -1.0
+    for d in np.arange(-SLIDE_MM, SLIDE_MM + 1e-9, step):
+        guess = pose.copy()
+        guess[:3, 3] += d * direction
+        on, share, _ = view.agreement(samples, normals, guess, step)
+        if on * share > score + 1e-9 * abs(d):
+            best, score = guess, on * share
+    return best
+
+
 def _refine(view, model, guess, samples, normals, inlier, velocity, rng, wide: bool = False):
     """``(agreeing samples, pose)`` fitted from ``guess`` to the frame's points
     near it, or None where the fit does not agree with the frame. A guess from
@@ -221,27 +243,24 @@ def _refine(view, model, guess, samples, normals, inlier, velocity, rng, wide: b
     sub = rng.choice(len(q), size=min(TRACK_POINTS, len(q)), replace=False)
     gates = (gate, 4.0 * inlier, 2.0 * inlier)[0 if wide else 1:]
     new = point_to_plane_icp(model, guess, q[sub], qn[sub], eyes[sub], gates, 5)
+    loose, stiff = loose_direction(model, new, q[sub], qn[sub], eyes[sub], inlier)
+    if stiff < LOOSE_STIFFNESS:
+        new = _slid(view, new, loose, samples[:SEARCH_SAMPLES], normals[:SEARCH_SAMPLES], 2.0 * inlier)
     on, share, _ = view.agreement(samples, normals, new, 2.0 * inlier)
     inside = view.inside_others(samples[:SEARCH_SAMPLES], new, 2.0 * inlier)
     log.debug("frame fit: %d samples on, %.2f of those not hidden, %.2f inside another object", on, share, inside)
     return (on, new) if on >= MIN_POINTS and share >= MIN_AGREEMENT and inside <= MAX_INSIDE else None
 
 
-def _around(view, model, pose, samples, normals, reach: float, depth: float, keep: int = 4):
-    """The ``keep`` poses on a grid of shifts of ``pose`` within ``reach`` that
-    agree best with the frame (before any fit) and lie no deeper than ``depth``
+def _best_guesses(view, guesses, samples, normals, tol: float, depth: float, keep: int = 4):
+    """The ``keep`` of ``guesses`` (list of (4, 4) float) that agree best with
+    the frame within ``tol`` (before any fit) and lie no deeper than ``depth``
     in another object."""
-    step = reach / SEARCH_CELLS
-    ticks = np.arange(-reach, reach + 1e-9, step)
     scored = []
-    for dx in ticks:
-        for dy in ticks:
-            for dz in ticks:
-                guess = pose.copy()
-                guess[:3, 3] += (dx, dy, dz)
-                on, share, _ = view.agreement(samples, normals, guess, 0.5 * step)
-                if on * share > 0:
-                    scored.append((on * share, guess))
+    for guess in guesses:
+        on, share, _ = view.agreement(samples, normals, guess, tol)
+        if on * share > 0:
+            scored.append((on * share, guess))
     scored.sort(key=lambda x: -x[0])
     # a part sunk into the table below it agrees with the table's top: left out
     out = []
@@ -253,19 +272,63 @@ def _around(view, model, pose, samples, normals, reach: float, depth: float, kee
     return out
 
 
-def _frame_fit(view, model, pose, spin, velocity, sampled, inlier, axes, rng, search: bool = True):
+def _around(pose, reach: float):
+    """``pose`` shifted on a grid within ``reach`` (``SEARCH_CELLS`` cells each
+    way), and the grid's step."""
+    step = reach / SEARCH_CELLS
+    ticks = np.arange(-reach, reach + 1e-9, step)
+    out = []
+    for dx in ticks:
+        for dy in ticks:
+            for dz in ticks:
+                guess = pose.copy()
+                guess[:3, 3] += (dx, dy, dz)
+                out.append(guess)
+    return out, step
+
+
+def _turned(pose, model, degrees):
+    """``pose`` turned about the world axes through the part's centre by each of
+    ``degrees``: the guesses for a part a hand turns where it stands."""
+    centre = pose[:3, :3] @ model.centre + pose[:3, 3]
+    out = []
+    for axis in np.eye(3):
+        for deg in degrees:
+            r = matrix_from_rotvec(np.radians(deg) * axis)
+            t = pose.copy()
+            t[:3, :3] = r @ pose[:3, :3]
+            t[:3, 3] = centre - t[:3, :3] @ model.centre
+            out.append(t)
+    return out
+
+
+def _frame_fit(view, model, pose, spin, velocity, sampled, inlier, axes, rng, held, since: int = 1,
+               search: bool = True, end=None):
     """The part's fit in one frame, ``(agreeing samples, pose)`` or None, and
-    the guess from its last speed and turn (where a lost part goes on); the
-    grid search only with ``search``."""
+    the guess from its last speed and turn (where a lost part goes on). ``held``
+    is the pose it was last found at, ``since`` frames ago; ``end`` (3,) the
+    part's centre after the step, where known; the searches (turns about the
+    world axes, a grid of shifts) only with ``search``."""
     samples, sample_normals = sampled
     best = None
     # the part's last speed and turn go on, or a hand that stops or turns a
-    # corner broke them: both guesses, each fitted near, then wide
+    # corner broke them: each guess fitted near, then wide
     guesses = [pose.copy()]
     guesses[0][:3, :3] = spin @ pose[:3, :3]
     guesses[0][:3, 3] += velocity
-    if np.linalg.norm(velocity) > inlier or rotation_angle_deg(spin) > 1.0:
+    speed = float(np.linalg.norm(velocity))
+    if speed > inlier or rotation_angle_deg(spin) > 1.0:
         guesses.append(pose.copy())
+    if since > 1:      # lost: where it was last seen, the hand stopped there
+        guesses.append(held.copy())
+    if end is not None and speed > inlier:
+        # the corner before the end (carried over its place, then lowered onto
+        # it): on at the same speed, toward where it ended
+        toward = end - (pose[:3, :3] @ model.centre + pose[:3, 3])
+        far = float(np.linalg.norm(toward))
+        if far > 2.0 * inlier:
+            guesses.append(pose.copy())
+            guesses[-1][:3, 3] += toward / far * min(speed, far)
     for wide in (False, True):
         for guess in guesses:
             best = _better(best, _refine(view, model, guess, samples, sample_normals, inlier, velocity, rng,
@@ -273,14 +336,25 @@ def _frame_fit(view, model, pose, spin, velocity, sampled, inlier, axes, rng, se
         if best is not None:
             break
     if best is None and search:
-        # lost (a hand that starts at full speed, a corner): look around the last pose
-        for guess in _around(view, model, pose, samples[:SEARCH_SAMPLES], sample_normals[:SEARCH_SAMPLES],
-                             max(SEARCH_MM, 1.5 * float(np.linalg.norm(velocity))), 2.0 * inlier):
+        # a hand that starts turning the part where it stands (the bar's quarter
+        # turn after its lift): the fit's reach in turn is a few degrees for a
+        # long thin part, so every few degrees about each world axis is scored
+        reach = min(MAX_FRAME_TURN_DEG * since, 2.0 * MAX_FRAME_TURN_DEG)
+        turns = [d for d in np.arange(-reach, reach + 1e-9, TURN_STEP_DEG) if abs(d) > 1e-9]
+        for guess in _best_guesses(view, _turned(held, model, turns), samples[:SEARCH_SAMPLES],
+                                   sample_normals[:SEARCH_SAMPLES], 2.0 * inlier, 2.0 * inlier):
+            best = _better(best, _refine(view, model, guess, samples, sample_normals, inlier, velocity, rng,
+                                         wide=True))
+    if best is None and search:
+        # or starts at full speed, or turns a corner: a grid of shifts
+        shifted, step = _around(pose, max(SEARCH_MM, 1.5 * float(np.linalg.norm(velocity))))
+        for guess in _best_guesses(view, shifted, samples[:SEARCH_SAMPLES], sample_normals[:SEARCH_SAMPLES],
+                                   0.5 * step, 2.0 * inlier):
             best = _better(best, _refine(view, model, guess, samples, sample_normals, inlier, velocity, rng,
                                          wide=True))
     if best is not None and len(axes):
-        best = (best[0], least_turn(model, best[1], pose[:3, :3], axes))
-    if best is not None and rotation_angle_deg(pose[:3, :3].T @ best[1][:3, :3]) > MAX_FRAME_TURN_DEG:
+        best = (best[0], least_turn(model, best[1], held[:3, :3], axes))
+    if best is not None and rotation_angle_deg(held[:3, :3].T @ best[1][:3, :3]) > MAX_FRAME_TURN_DEG * since:
         best = None     # a jump to another part of the scene, not a turn of the hand
     return best, guesses[0]
 
@@ -324,7 +398,7 @@ def track_pose(model, start2world, frames, inlier: float, end2world=None, axes=(
         if lost >= GIVE_UP_FRAMES:
             break
         best, guess = _frame_fit(view, model, pose, spin, velocity, (samples, sample_normals), inlier, axes, rng,
-                                 search=lost < SEARCH_FRAMES)
+                                 held, since, search=lost < SEARCH_FRAMES, end=end)
         # the turn a frame since the last frame the part was found in
         turns.append(0.0 if best is None else rotation_angle_deg(held[:3, :3].T @ best[1][:3, :3]) / since)
         if best is not None:
@@ -336,6 +410,8 @@ def track_pose(model, start2world, frames, inlier: float, end2world=None, axes=(
             pose = guess   # lost: it goes on as it went
             since += 1
         found.append(best is not None)
+        log.debug("frame %d: %s, centre %s", len(found), "found" if best is not None else "lost",
+                  np.round(pose[:3, :3] @ model.centre + pose[:3, 3], 1))
         poses.append(pose.copy())
         gaps.append(np.inf if end is None else float(np.linalg.norm(pose[:3, :3] @ model.centre + pose[:3, 3] - end)))
         if gaps[-1] < model.radius and max(gaps) > 2.0 * model.radius:
@@ -355,76 +431,3 @@ def ended_turn(track: Track, equal2world) -> Track:
     step, each turned about the part's axes of revolution nearest the followed one)."""
     off = min(rotation_angle_deg(track.final[:3, :3].T @ np.asarray(p, float)[:3, :3]) for p in equal2world)
     return replace(track, end_turn_deg=float(off))
-
-
-def _least_apart(rots) -> float:
-    return min((rotation_angle_deg(a.T @ b) for i, a in enumerate(rots) for b in rots[i + 1:]), default=0.0)
-
-
-def differ_in_turn(candidates, deg: float = 1.0) -> bool:
-    """Whether any two of the poses (4, 4) differ by a turn of more than ``deg``:
-    only then can the motion tell them apart."""
-    return len(candidates) > 1 and _least_apart([np.asarray(c, float)[:3, :3] for c in candidates]) > deg
-
-
-def motion_choice(track: Track | None, candidates) -> tuple[int | None, str]:
-    """Which of ``candidates`` (list of (4, 4) float poses that fit the end
-    equally well) the motion made, and why: ``(index, "motion")``, or ``(None,
-    reason)`` where the frames cannot tell."""
-    if track is None or track.frames == 0:
-        return None, "no frames to follow"
-    if track.seen < MIN_SEEN_SHARE * track.frames:
-        return None, f"the part was found in {track.seen} of {track.frames} frames"
-    if track.end_gap > NEAR_END * track.radius:
-        gap = "" if not np.isfinite(track.end_gap) else f"to {track.end_gap:.0f} mm of where it ended"
-        return None, f"the part was followed only {gap}".rstrip()
-    if track.end_turn_deg > MAX_END_TURN_DEG:
-        return None, f"the followed pose ends {track.end_turn_deg:.0f} degrees from any pose fitted after the step"
-    rots = [np.asarray(c, float)[:3, :3] for c in candidates]
-    off = [rotation_angle_deg(track.final[:3, :3].T @ r) for r in rots]
-    if not differ_in_turn(candidates):      # followed, and it agrees with the one turn there is
-        return int(np.argmin(off)), "motion"
-    apart = _least_apart(rots)
-    if track.largest_step_deg > MAX_STEP_SHARE * apart:
-        return None, (f"it turned {track.largest_step_deg:.0f} degrees between two frames, the poses are "
-                      f"{apart:.0f} apart")
-    best = int(np.argmin(off))
-    log.debug("followed %d of %d frames; the candidates %s deg from the followed pose", track.seen,
-              track.frames, [round(d, 1) for d in off])
-    if off[best] > MAX_STEP_SHARE * apart:
-        return None, f"the followed pose is {off[best]:.0f} degrees from the nearest candidate"
-    return best, "motion"
-
-
-#: An observed hand decides between a symmetric part's poses only when one of
-#: their grasps' approaches passes this close to it, mm: a hand fitted to the
-#: forearm too (280 mm off) told the castle's turned poses apart by noise.
-HAND_TRUST_MM = 40.0
-
-
-def decide_pose(tied, r_prev, grasps, hand, track=None) -> tuple:
-    """One of the poses that fit equally well (a symmetric part) and what chose
-    it: the one the part was followed to through the frames ("motion"), else
-    the one that puts a grasp's approach nearest the observed hand, where that
-    hand is near one ("hand"), else the one the person turned least ("least
-    turn (why the motion could not tell)"; "only fit" when only one pose fits)."""
-    def turn(f):
-        return rotation_angle_deg(r_prev.T @ f.object2world[:3, :3])
-
-    if len(tied) == 1:
-        return tied[0], "only fit"
-    why = ""
-    if track is not None or differ_in_turn([f.object2world for f in tied]):
-        k, why = motion_choice(track, [f.object2world for f in tied])
-        if k is not None:
-            return tied[k], why
-        why = f" ({why})"
-    near = [min(hand_distance(g, f.object2world, hand) for g in grasps) for f in tied] \
-        if hand is not None and grasps else []
-    log.debug("tied poses: turns %s deg, the hand %s mm from their nearest grasp",
-              [round(turn(f), 1) for f in tied], [round(d, 1) for d in near])
-    least = min(tied, key=turn)
-    if not near or min(near) > HAND_TRUST_MM:
-        return least, f"least turn{why}"
-    best = min(zip(tied, near), key=lambda fd: (round(fd[1] / 5.0), turn(fd[0])))[0]
-    return best, "hand" if best is not least else f"least turn{why}"

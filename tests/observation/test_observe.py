@@ -209,7 +209,7 @@ def test_without_frames_a_near_hand_chooses_else_the_least_turn(hand, chosen, by
     """A castle-like part that looks the same turned 90 degrees about z, and no
     frames to follow it through: the observed hand decides only where it is near
     a grasp; otherwise the pose the person turned least, and the step says which."""
-    from apo_kb.observation.tracking import decide_pose as _decide
+    from apo_kb.observation.pose_choice import decide_pose as _decide
     from apo_kb.world.scene import Grasp
 
     side = Grasp(position=np.array([0.0, 30.0, 0.0]), approach=np.array([0.0, 0.0, 1.0]), name="side")
@@ -225,24 +225,25 @@ def test_the_observation_says_what_chose_each_pose(observed):
     assert all(s["chosen_by"] == "motion" for s in report["steps"]), [s["chosen_by"] for s in report["steps"]]
 
 
-def _blinded(rec, truth, tmp_path):
-    """The recording with camera cam1's depth gone over where the stick ends
-    up, from the frame it is let go: a camera that sees nothing where the
-    others see the stick."""
+def _blinded(rec, truth, tmp_path, cameras=(1,), step=3):
+    """The recording with the ``cameras``' depth gone over where step
+    ``step``'s part ends up, from the frame it is let go: cameras that see
+    nothing where the others see the part (by default cam1 over the stick)."""
     from PIL import Image
 
     bad = tmp_path / "blinded"
     shutil.copytree(rec, bad)
-    cam = load_recording(bad).cameras[1]
-    pose = np.array(truth["states"][3]["stick"])
-    body = load_demonstration(CASTLE)[0].objects["stick"].body
-    uv, _ = cam.pixels_from_points(body.vertices @ pose[:3, :3].T + pose[:3, 3])
-    (u0, v0), (u1, v1) = np.floor(uv.min(axis=0)).astype(int) - 6, np.ceil(uv.max(axis=0)).astype(int) + 6
-    for f in range(truth["steps"][2]["last_frame"], truth["frames"]):
-        path = bad / "cameras" / cam.id / "depth" / f"{f:06d}.png"
-        depth = np.array(Image.open(path))
-        depth[max(v0, 0):v1 + 1, max(u0, 0):u1 + 1] = 0
-        Image.fromarray(depth).save(path)
+    moved = truth["steps"][step - 1]["manipulated"]
+    pose = np.array(truth["states"][step][moved])
+    body = load_demonstration(CASTLE)[0].objects[moved].body
+    for cam in (load_recording(bad).cameras[c] for c in cameras):
+        uv, _ = cam.pixels_from_points(body.vertices @ pose[:3, :3].T + pose[:3, 3])
+        (u0, v0), (u1, v1) = np.floor(uv.min(axis=0)).astype(int) - 6, np.ceil(uv.max(axis=0)).astype(int) + 6
+        for f in range(truth["steps"][step - 1]["last_frame"], truth["frames"]):
+            path = bad / "cameras" / cam.id / "depth" / f"{f:06d}.png"
+            depth = np.array(Image.open(path))
+            depth[max(v0, 0):v1 + 1, max(u0, 0):u1 + 1] = 0
+            Image.fromarray(depth).save(path)
     return bad
 
 
@@ -268,3 +269,32 @@ def test_a_pose_a_camera_contradicts_is_reported_and_its_step_not_programmed(rec
     program = json.loads((tmp_path / "prog" / "program.json").read_text())
     assert [s["manipulated"] for s in program["steps"]] == ["castle", "block"]
     assert "step 3 (stick): not confirmed by the cameras" in kept.stderr
+
+
+def test_a_part_no_camera_sees_arrive_is_reported_and_the_rest_programmed(recording, tmp_path):
+    """Degrade, don't drop: the stick, hidden from every camera where it lands,
+    has no pose; its step says so, keeps it where it was, exits 4, and run
+    --keep-going writes the other steps' programs."""
+    rec, truth = recording
+    bad = _blinded(rec, truth, tmp_path, cameras=(0, 1, 2))
+    out = cli("observe", bad, "--out", tmp_path / "obs")
+    assert out.returncode == 4, out.stderr
+    assert re.search(r"step 3: stick was not seen where it arrived: \d+ of its points in the cameras, 30 needed; "
+                     r"its pose after the step is unknown \(kept where it was before\)", out.stdout), out.stdout
+    doc = json.loads((tmp_path / "obs" / "observation.json").read_text())
+    assert [s["chosen_by"] for s in doc["steps"]][2] == "not seen"
+    assert [s["problem"] is None for s in doc["steps"]] == [True, True, False]
+    kept = cli("run", bad, "--keep-going", "--out", tmp_path / "prog")
+    assert kept.returncode == 4 and "step 3 (stick): stick was not seen where it arrived" in kept.stderr
+    program = json.loads((tmp_path / "prog" / "program.json").read_text())
+    assert [s["manipulated"] for s in program["steps"]] == ["castle", "block"]
+
+
+def test_a_later_part_put_where_an_unseen_one_went_is_reported(recording, tmp_path):
+    """The block hidden from every camera where it lands: the stick, put onto
+    it, may touch it, and says so (its contacts are unknown)."""
+    rec, truth = recording
+    worlds, steps = observe(_blinded(rec, truth, tmp_path, cameras=(0, 1, 2), step=2))
+    assert steps[1].chosen_by == "not seen" and steps[1].problem.startswith("block was not seen where it arrived")
+    assert np.array_equal(worlds[2].objects["block"].object2world, worlds[1].objects["block"].object2world)
+    assert "stick may touch block, which was not seen where it arrived in step 2" in steps[2].problem

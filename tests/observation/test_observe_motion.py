@@ -79,3 +79,6 @@ def test_where_the_frames_cannot_tell_the_step_says_so(tmp_path):
     assert [s.manipulated for s in steps] == [t["manipulated"] for t in truth["steps"]]
     assert re.fullmatch(r"least turn \((the part was found in \d+ of \d+ frames|the part was followed only to \d+ mm "
                         r"of where it ended)\)", steps[0].chosen_by), steps[0].chosen_by
+    # a quarter turn either way is as little: the step is marked (run REC stops there)
+    assert re.search(r"which way the part turned is a guess: it turned 90 degrees about \(0.00, 0.00, (-)?1.00\) "
+                    r"or 90 degrees about \(0.00, 0.00, (-)?1.00\)", steps[0].problem), steps[0].problem

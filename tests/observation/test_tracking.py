@@ -1,6 +1,8 @@
 """The moved part followed through its frames: the motion decides between the
 poses a symmetric part fits equally well."""
 
+import re
+
 import numpy as np
 import pytest
 from hypothesis import Phase, given, settings
@@ -10,7 +12,8 @@ from scipy.spatial import cKDTree
 from apo_kb import build_shape
 from apo_kb.geometry.poses import matrix_about_axis, matrix_from_rotvec
 from apo_kb.observation.registration import surface_model
-from apo_kb.observation.tracking import Track, decide_pose, differ_in_turn, ended_turn, motion_choice, track_pose
+from apo_kb.observation.pose_choice import decide_pose, differ_in_turn, motion_choice, turn_guess
+from apo_kb.observation.tracking import Track, ended_turn, track_pose
 from apo_kb.world.scene import Grasp
 
 #: The castle of 001: a base with four towers, the same turned 90 degrees about z.
@@ -171,3 +174,34 @@ def test_a_track_ending_away_from_every_fitted_pose_is_not_followed():
     assert ended_turn(_track(poses=(ends[1],)), ends).followed
     off = ended_turn(_track(poses=(tilted,)), ends)
     assert not off.followed and off.end_turn_deg == pytest.approx(34.0)
+
+
+def _about_z(deg):
+    t = np.eye(4)
+    t[:3, :3] = matrix_about_axis([0.0, 0.0, 1.0], deg)
+    return t
+
+
+@settings(max_examples=25, derandomize=True)
+@given(frame=st.tuples(*[st.floats(-np.pi, np.pi)] * 3), order=st.permutations(range(4)))
+def test_a_least_turn_between_equal_turns_is_said_to_be_a_guess(frame, order):
+    """The bar, end-for-end symmetric, turned a quarter about the vertical: +90
+    and -90 turn it as little, so the least turn is a coin's toss and the step
+    says so; the castle not turned is no guess beside its 90-degree poses, nor
+    is a pose the motion chose. From any orientation before, in any order of
+    the poses."""
+    world = np.eye(4)
+    world[:3, :3] = matrix_from_rotvec(frame)
+    r_prev = world[:3, :3]
+    bar = [_fit(_about_z(d) @ world) for d in (90.0, -90.0)]
+    why = turn_guess(bar, bar[0], r_prev, "least turn (the part was found in 3 of 20 frames)")
+    assert re.fullmatch(r"which way the part turned is a guess: it turned 90 degrees about \(.+\) or 90 degrees "
+                        r"about \(.+\) in the world, and the frames could not tell \(the part was found in 3 of 20 "
+                        r"frames\); the program makes the first", why), why
+    castle = [_fit(_about_z(d) @ world) for d in (0.0, 90.0, 180.0, 270.0)]
+    castle = [castle[i] for i in order]
+    least = next(f for f in castle if np.allclose(f.object2world, world))
+    assert turn_guess(castle, least, r_prev, "least turn (no frames to follow)") is None
+    assert turn_guess(bar, bar[0], r_prev, "motion") is None
+    # the same pose twice is no second way to turn
+    assert turn_guess([bar[0], _fit(bar[0].object2world.copy())], bar[0], r_prev, "least turn") is None
