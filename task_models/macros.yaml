@@ -35,6 +35,17 @@ primitives:
     arguments:
       - {name: to, type: vector, description: expected contact position}
       - {name: along, type: vector, description: direction of travel}
+  - id: search-insert
+    description: >-
+      press the part along a direction toward a position, as a guarded move;
+      where the contact force stops it short (its tip on the rim of a hole the
+      observation put a little off), move it across the direction on a spiral
+      (`search_pitch` apart, out to `search_radius`), pressing at each point,
+      until it drops in; then on to the position, where the hole let it in
+    text: "SEARCHS (1, ({tcp}), ({tcp_rpy}), ({direction}), {search_radius}, {search_pitch}, {stop_force_n})"
+    arguments:
+      - {name: to, type: vector, description: target position}
+      - {name: along, type: vector, description: "direction of travel, into the hole"}
   - id: grasp
     description: close the gripper
     text: "CLOSE (1)"
@@ -103,12 +114,21 @@ macros:
       - {command: rotate, orientation: NR}
       - {command: approach, to: NP, along: -AN}
   - id: insert-into
-    description: align the object with the insertion axis, then translate along it
+    description: >-
+      align the object with the insertion axis, then press it along the axis,
+      searching across it for the hole where its rim stops the part; where
+      the search finds none, back to the approach position and once more
     parameters: [NP, NR, AN, AP]
     steps:
       - {command: move, to: AP}
       - {command: rotate, orientation: NR}
-      - {command: approach, to: NP, along: -AN}
+      - command: search-insert
+        to: NP
+        along: -AN
+        on_failure:
+          attempts: 1
+          steps:
+            - {command: move, to: AP}
   - id: screw-into
     description: >-
       hold the nut, align the part with the thread axis at its thread-start

@@ -12,7 +12,7 @@ import logging
 
 from ..errors import FormulaError, KnowledgeError
 from .formulas import parse_formula
-from .model import (CurvatureClass, CurvatureRules, Fit, Gripper, KnowledgeBase, Macro, MatingEntry,
+from .model import (CurvatureClass, CurvatureRules, Fit, Gripper, KnowledgeBase, Macro, MatingEntry, Recovery,
                     MatingTable, MechanicalProperty, Primitive, SkeletonSection, Slot, StepSkeleton,
                     TaskModel, Where)
 from .mates import Mate, axis_symbols
@@ -120,11 +120,19 @@ def _build_macros(kb, doc):
         problems += _add(kb, kb.primitives, prim.id, prim, doc, path + ("id",), "primitive")
     for i, m in enumerate(doc.data.get("macros", [])):
         path = ("macros", i)
-        step_where = [{k: _located(doc, path + ("steps", j), k) for k in step}
+        step_where = [{k: _located(doc, path + ("steps", j), k) for k in step if k != "on_failure"}
                       for j, step in enumerate(m["steps"])]
+        recovery = {}
+        for j, step in enumerate(m["steps"]):
+            if "on_failure" in step:
+                rp = path + ("steps", j, "on_failure", "steps")
+                rec = step["on_failure"]
+                recovery[j] = Recovery(int(rec["attempts"]), [dict(r) for r in rec["steps"]],
+                                       [{k: _located(doc, rp + (n,), k) for k in r} for n, r in enumerate(rec["steps"])])
         macro = Macro(id=m["id"], parameters=list(m["parameters"]),
-                      steps=[dict(s) for s in m["steps"]], description=m.get("description", ""),
-                      where=_where(doc, path), step_where=step_where)
+                      steps=[{k: v for k, v in s.items() if k != "on_failure"} for s in m["steps"]],
+                      description=m.get("description", ""), where=_where(doc, path), step_where=step_where,
+                      recovery=recovery)
         problems += _add(kb, kb.macros, macro.id, macro, doc, path + ("id",), "macro")
     return problems
 

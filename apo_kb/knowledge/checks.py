@@ -113,12 +113,11 @@ def check_macros(kb: KnowledgeBase, vocab: Vocabulary):
     """Macro steps name known primitives with exactly their arguments, and use
     only the macro's declared parameters."""
     for mac in kb.macros.values():
-        for j, step in enumerate(mac.steps):
-            w = mac.step_where[j] if j < len(mac.step_where) else {}
+        for label, step, w in mac.every_step():
             prim = kb.primitives.get(step["command"])
             if prim is None:
                 yield _err(w.get("command", mac.where),
-                           f"unknown primitive command {step['command']!r} in macro {mac.id!r}; "
+                           f"unknown primitive command {step['command']!r} in macro {mac.id!r} ({label}); "
                            f"expected one of {', '.join(sorted(kb.primitives))}")
                 continue
             names = [a["name"] for a in prim.arguments]
@@ -130,7 +129,7 @@ def check_macros(kb: KnowledgeBase, vocab: Vocabulary):
             for a in names:
                 if a not in step:
                     yield _err(w.get("command", mac.where),
-                               f"missing argument {a!r} for command {prim.id!r} in macro {mac.id!r}")
+                               f"missing argument {a!r} for command {prim.id!r} in macro {mac.id!r} ({label})")
             params = {p: "scalar" for p in mac.parameters}
             for a in prim.arguments:
                 if a["name"] not in step:
@@ -406,11 +405,10 @@ def _macro_arguments(kb, mac, params, user, rotations=False):
     """Each argument of ``mac``'s steps parses with ``params`` (``user`` says
     whose) and has the type its primitive asks for; unknown symbols are
     reported once, by check_macros."""
-    for j, step in enumerate(mac.steps):
+    for _, step, w in mac.every_step():
         prim = kb.primitives.get(step["command"])
         if prim is None:
             continue
-        w = mac.step_where[j] if j < len(mac.step_where) else {}
         for a in prim.arguments:
             if a["name"] not in step or (a["type"] == "rotation" and not rotations):
                 continue

@@ -15,7 +15,7 @@ from ..errors import UnknownNameError
 from .tree import ProcedureTree
 
 __all__ = [
-    "Where", "Slot", "TaskModel", "Primitive", "Macro", "CurvatureClass",
+    "Where", "Slot", "TaskModel", "Primitive", "Macro", "Recovery", "CurvatureClass",
     "CurvatureRules", "Fit", "nominal_module", "nominal_thread", "MatingEntry", "MatingTable", "MechanicalProperty",
     "SkeletonSection", "TEXT_FIELDS", "Gripper", "StepSkeleton", "Vocabulary", "KnowledgeBase",
     "condition_key",
@@ -130,7 +130,7 @@ class TaskModel:
 #: ``object_rpy`` and its yaw.
 TEXT_FIELDS = ("tcp", "tcp_rpy", "tcp_quaternion", "object", "object_rpy", "direction", "distance", "centre",
                "stop_force_n", "max_travel", "force_n", "opening", "axis_point", "angle_deg", "handedness", "torque_nm",
-               "hand", "orientation", "yaw")
+               "hand", "orientation", "yaw", "search_radius", "search_pitch")
 
 
 @dataclass
@@ -237,8 +237,23 @@ class Vocabulary:
 
 
 @dataclass
+class Recovery:
+    """What the robot does when a macro step's command fails: ``steps``
+    (primitive commands with formula arguments, as a macro's), then the command
+    again, at most ``attempts`` times."""
+
+    attempts: int
+    steps: list[dict]
+    step_where: list[dict] = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        return {"attempts": self.attempts, "steps": self.steps}
+
+
+@dataclass
 class Macro:
-    """A motion macro: primitive commands with formula arguments."""
+    """A motion macro: primitive commands with formula arguments; ``recovery``
+    maps a step's index to its :class:`Recovery`."""
 
     id: str
     parameters: list[str]
@@ -246,10 +261,22 @@ class Macro:
     description: str = ""
     where: Where | None = None
     step_where: list[dict] = field(default_factory=list)
+    recovery: dict = field(default_factory=dict)
+
+    def every_step(self):
+        """``(label, step, where)`` of each step and each recovery's step, in
+        order: what the checks read."""
+        for j, step in enumerate(self.steps):
+            yield f"step {j + 1}", step, self.step_where[j] if j < len(self.step_where) else {}
+            rec = self.recovery.get(j)
+            for i, r in enumerate(rec.steps if rec else ()):
+                yield (f"step {j + 1}'s recovery step {i + 1}", r,
+                       rec.step_where[i] if i < len(rec.step_where) else {})
 
     def to_dict(self) -> dict:
-        return {"id": self.id, "description": self.description,
-                "parameters": self.parameters, "steps": self.steps}
+        steps = [dict(s, on_failure=self.recovery[j].to_dict()) if j in self.recovery else s
+                 for j, s in enumerate(self.steps)]
+        return {"id": self.id, "description": self.description, "parameters": self.parameters, "steps": steps}
 
 
 @dataclass

@@ -18,7 +18,7 @@ collisions before the program is returned (:mod:`apo_kb.robot.path_check`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -32,13 +32,18 @@ from .grasp import tcp_in_object
 from .path_check import PATH_STEP_DEG, PATH_STEP_MM, PathScene, check_paths, poses_along
 from .paths import blocking, gripper_solid, translation_sweep
 
-__all__ = ["Command", "step_program", "GUARD_OVERTRAVEL_MM", "SCREW_TORQUE_NM"]
+__all__ = ["Command", "step_program", "GUARD_OVERTRAVEL_MM", "SCREW_TORQUE_NM", "SEARCH_RADIUS_MM", "SEARCH_PITCH_MM"]
 
 #: How far past the expected contact a guarded move may travel before it is a
 #: failure, in mm (scaled to the scene's unit).
 GUARD_OVERTRAVEL_MM = 5.0
 #: Torque limit of a screwing turn, newton metres (an M8 bolt's seating torque).
 SCREW_TORQUE_NM = 2.0
+#: How far across its direction a search-insert looks for the hole, and the
+#: pitch of its spiral, mm: the position an observation gives is good to about
+#: a millimetre (docs/observation.md), a peg's clearance in its bore a few tenths.
+SEARCH_RADIUS_MM = 3.0
+SEARCH_PITCH_MM = 0.5
 #: Below this, a translation (scene units) or a turn (degrees) is no motion.
 _STILL = 1e-9
 
@@ -67,6 +72,10 @@ class Command:
         ``stop_force_n``, ``max_travel``, ``axis``, ``axis_point``, ``pitch``,
         ``angle_deg``, ``handedness``, ``torque_nm``, ``opening``, ``at`` and the arguments
         of primitives added in YAML).
+    recovery : (int, list of Command) or None
+        What to do when the command fails, from its macro step's ``on_failure``:
+        how many more tries, and the commands before each (made from the
+        state the command starts in).
     """
 
     op: str
@@ -75,6 +84,7 @@ class Command:
     obj: np.ndarray
     carried: bool
     args: dict = field(default_factory=dict)
+    recovery: tuple | None = None
 
     def __repr__(self) -> str:
         at = "" if self.tcp is None else " tcp at (" + ", ".join(f"{round(float(x), 3) + 0.0:g}" for x in self.tcp[:3, 3]) + ")"
@@ -99,12 +109,29 @@ def step_program(step, kb, gripper=None) -> list[Command]:
     ctx = SlotContext(step, None, step.arcs[-1].position, None, step.grasp)
     out: list[Command] = []
     for name, macro, values, types, frame in _sections(step, kb, ctx):
-        for idx in range(len(macro.steps)):
-            prim = kb.primitives[macro.steps[idx]["command"]]
-            args = _arguments(macro, idx, prim, values, types, name)
-            out.extend(_commands(name, prim.id, args, frame, state, step, gripper))
+        for idx, st in enumerate(macro.steps):
+            where = macro.step_where[idx] if idx < len(macro.step_where) else {}
+            start = replace(state, obj=state.obj.copy(), tcp=None if state.tcp is None else state.tcp.copy())
+            made = _expanded(kb, macro, st, where, values, types, (name, frame), state, step, gripper)
+            rec = macro.recovery.get(idx)
+            if rec is not None and made:
+                # a step made of several commands (a screw's cycles) recovers at its first
+                again = [c for r, w in zip(rec.steps, rec.step_where)
+                         for c in _expanded(kb, macro, r, w, values, types, (name, frame), start, step, gripper,
+                                            keep=True)]
+                made[0] = replace(made[0], recovery=(rec.attempts, again))
+            out.extend(made)
     check_paths(out, step, gripper)
     return out
+
+
+def _expanded(kb, macro, st, where, values, types, section, state, step, gripper, keep=False) -> list[Command]:
+    """The commands of macro step ``st`` (its arguments' places ``where``);
+    ``state`` moves to their end."""
+    name, frame = section
+    prim = kb.primitives[st["command"]]
+    args = _arguments(macro, st, where, prim, values, types, name)
+    return _commands(name, prim.id, args, frame, state, step, gripper, keep)
 
 
 def _sections(step, kb, ctx):
@@ -126,8 +153,7 @@ def _sections(step, kb, ctx):
             yield s.id, kb.macro(s.macro), values, types, s.frame
 
 
-def _arguments(macro, idx, prim, values, types, section) -> dict:
-    st = macro.steps[idx]
+def _arguments(macro, st, where, prim, values, types, section) -> dict:
     args = {}
     for a in prim.arguments:
         text = st[a["name"]]
@@ -135,7 +161,7 @@ def _arguments(macro, idx, prim, values, types, section) -> dict:
             args[a["name"]] = np.asarray(values[str(text).strip()], float)
             continue
         syms = {k: types.get(k, "scalar" if np.ndim(v) == 0 else "vector") for k, v in values.items()}
-        w = macro.step_where[idx].get(a["name"]) if idx < len(macro.step_where) else None
+        w = where.get(a["name"])
         loc = (w.file, w.line, w.column) if w else ()
         f = parse_formula(text, {k: syms[k] for k in syms if k in macro.parameters}, *loc)
         missing = [s for s in f.symbols if s not in values]
@@ -144,7 +170,7 @@ def _arguments(macro, idx, prim, values, types, section) -> dict:
         try:
             args[a["name"]] = f.evaluate(**{s: values[s] for s in f.symbols})
         except FormulaError as exc:
-            raise FormulaError(f"macro {macro.id}, step {idx + 1}, argument {a['name']} (in {section}): "
+            raise FormulaError(f"macro {macro.id}, command {st['command']}, argument {a['name']} (in {section}): "
                                f"{exc.message}", *loc) from None
     return args
 
@@ -172,8 +198,10 @@ def _translated(t, v):
     return out
 
 
-def _commands(section, op, args, frame, state, step, gripper) -> list[Command]:
-    """The commands of one macro step; the state moves to their end."""
+def _commands(section, op, args, frame, state, step, gripper, keep: bool = False) -> list[Command]:
+    """The commands of one macro step; the state moves to their end. With
+    ``keep`` (a recovery's, made from where its command starts, run from where
+    the robot stopped) a motion to where the state already is is kept."""
     if op == "screw":
         return _screw(section, args, state, step, gripper)
     if state.tcp is None:
@@ -184,7 +212,7 @@ def _commands(section, op, args, frame, state, step, gripper) -> list[Command]:
         state.tcp = state.obj @ state.grasp  # the grasp's orientation; the first motion sets the place
     if "orientation" in args:  # turn the object in place, about its origin
         target = matrix_from_rpy_deg(args["orientation"])
-        if rotation_angle_deg(target.T @ state.obj[:3, :3]) <= _STILL:
+        if rotation_angle_deg(target.T @ state.obj[:3, :3]) <= _STILL and not keep:
             return []
         centre = state.obj[:3, 3].copy()
         new = state.obj.copy()
@@ -198,7 +226,7 @@ def _commands(section, op, args, frame, state, step, gripper) -> list[Command]:
         # force): they are kept, and such a command is kept where it stays put.
         others = _plain({k: v for k, v in args.items() if k != "to"})
         still = np.linalg.norm(target - current) <= _STILL
-        if still and set(others) <= {"along"}:
+        if still and set(others) <= {"along"} and not keep:
             return []
         if frame == "hand":
             _move_tcp(state, _translated(state.tcp, target - current))
@@ -210,10 +238,12 @@ def _commands(section, op, args, frame, state, step, gripper) -> list[Command]:
             extra["direction"] = d / np.linalg.norm(d)
         elif "along" in args:   # in place: the direction it was told
             extra["direction"] = others["along"] / np.linalg.norm(others["along"])
-        if op in ("move-to-contact", "mesh", "snap"):   # the force that says a contact is met
+        if op in ("move-to-contact", "mesh", "snap", "search-insert"):   # the force that says a contact is met
             scale = 1.0 / _mm(step)
             extra.update(stop_force_n=gripper.contact_force,
                          max_travel=float(np.linalg.norm(target - current)) + GUARD_OVERTRAVEL_MM * scale)
+        if op == "search-insert":   # how far off the observation may have put the hole
+            extra.update(search_radius=SEARCH_RADIUS_MM * scale, search_pitch=SEARCH_PITCH_MM * scale)
         return [_emit(section, op, state, **extra)]
     if "distance" in args and "along" in args:
         along = np.asarray(args["along"], float)

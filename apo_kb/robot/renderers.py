@@ -104,6 +104,10 @@ def render_text(commands, kb, title: str | None = None, fold: bool = True) -> st
             section = c.section
             lines.append(f"-- {section}")
         lines.append(_line(c, kb))
+        if getattr(c, "recovery", None):
+            attempts, again = c.recovery
+            lines.append(f"-- if it fails, up to {attempts} time(s): these lines, then it again")
+            lines += ["   " + _line(r, kb) for r in again]
     return "\n".join(lines) + "\n"
 
 
@@ -129,6 +133,8 @@ def commands_json(commands, joints_deg=None, paths_deg=None) -> list[dict]:
     joints_deg, paths_deg = joints_deg or {}, paths_deg or {}
     return [{"command": c.op, "section": c.section, "tcp": pose_json(c.tcp), "object": pose_json(c.obj),
              "carried": c.carried, **{k: _value(v) for k, v in c.args.items()},
+             **({"on_failure": {"attempts": c.recovery[0], "commands": commands_json(c.recovery[1])}}
+                if c.recovery else {}),
              **({"joints_deg": list(joints_deg[i])} if i in joints_deg else {}),
              **({"joint_path_deg": [list(q) for q in paths_deg[i]]} if i in paths_deg else {})}
             for i, c in enumerate(commands)]

@@ -204,7 +204,7 @@ class Executor:
                         continue      # the joint move above was the open hand's turn
                 if k == self.last_release and self.fit_axis is not None:
                     self._hold_by_fit()
-                self._command(c)
+                self._recovering(c, where)
                 if log.isEnabledFor(logging.DEBUG):
                     self._trace(where, c)
             except PlanningError as exc:
@@ -273,6 +273,27 @@ class Executor:
             self.tcp = target
         if target is not None:
             self.fresh = False
+
+    def _recovering(self, c, where):
+        """Command ``c``; where it fails and says what to do then
+        (``on_failure``), that, and ``c`` again, at most ``attempts`` times."""
+        recovery = c.get("on_failure") or {"attempts": 0, "commands": []}
+        for attempt in range(int(recovery["attempts"]) + 1):
+            try:
+                self._command(c)
+                return
+            except (_Failure, PressFailure) as exc:
+                if attempt == int(recovery["attempts"]):
+                    if attempt:
+                        raise type(exc)(f"{exc} ({attempt + 1} tries, its recovery between)") from None
+                    raise
+                log.info("%s failed (%s): its recovery, then again (%d of %d)", where, exc, attempt + 1,
+                         recovery["attempts"])
+                here = self.robot.tcp2world()   # from where it stopped
+                here[:3, :3] = self.tcp[:3, :3]
+                self.tcp = here
+                for r in recovery["commands"]:
+                    self._command(r)
 
     def _regrip_branch(self, flip, q, first):
         """The open hand onto the planned branch for the next piece of the step."""

@@ -1,6 +1,7 @@
 """The pressed commands executed: ``mesh`` (a gear pressed into mesh, turned
-where its teeth stand on the other's) and ``snap`` (a part pressed past the
-catches of its bending hooks).
+where its teeth stand on the other's), ``snap`` (a part pressed past the
+catches of its bending hooks) and ``search-insert`` (a part pressed into a
+hole, searched for on a spiral where its rim stops it).
 
 The program's ``tcp`` is where the gear ends, in the turn the observation saw;
 ``direction`` the way it is pressed (along its axis), ``about`` a point of the
@@ -20,9 +21,11 @@ import logging
 import numpy as np
 
 from ..geometry.poses import matrix_about_axis
+from ..geometry.vectors import plane_basis_from_normal
 from ..robot.waypoints import MESH_SEARCH_STEPS as SEARCH_STEPS, arc, line
 
-__all__ = ["PRESSES", "press_to_mesh", "press_past_catch", "PressFailure", "PRESS_STEP_MM", "BACK_OFF_MM"]
+__all__ = ["PRESSES", "press_to_mesh", "press_past_catch", "press_with_search", "spiral", "PressFailure",
+           "PRESS_STEP_MM", "BACK_OFF_MM"]
 
 log = logging.getLogger("apo_kb.simulation")
 
@@ -39,6 +42,11 @@ SEAT_SHARE = 0.5
 HELD_STEPS = 3
 #: How far the gear is drawn back before it is turned, mm.
 BACK_OFF_MM = 2.0
+#: A search-insert stopped more than this short of its end stands on the rim;
+#: a press of its spiral that gets this far past the rim found the hole (mm).
+SEARCH_SHORT_MM = 1.0
+#: How far it is lifted off the rim to move across to the spiral's next point, mm.
+SEARCH_LIFT_MM = 0.5
 
 
 class PressFailure(Exception):
@@ -146,5 +154,80 @@ def press_past_catch(ex, c, target) -> float:
     return max((f for d, f in way), default=0.0)
 
 
+def spiral(radius: float, pitch: float, spacing: float) -> np.ndarray:
+    """Points (n, 2) of an Archimedean spiral out from the origin, ``pitch``
+    between its turns and about ``spacing`` apart along it, to ``radius``."""
+    out, theta = [], 0.0
+    while True:
+        r = pitch * theta / (2.0 * np.pi)
+        if r > radius:
+            return np.array(out).reshape(-1, 2)
+        if r > 0:
+            out.append((r * np.cos(theta), r * np.sin(theta)))
+        # the step along the spiral, its radius's growth included, is about ``spacing``
+        grow = pitch / (2.0 * np.pi)
+        turn = spacing / np.hypot(r, grow)
+        theta += spacing / np.hypot(r + 0.5 * grow * turn, grow)
+
+
+def press_with_search(ex, c, target) -> float:
+    """Run search-insert command ``c`` (program JSON) on executor ``ex`` to TCP
+    pose ``target`` (4, 4): pressed slowly along ``direction``; where the
+    force on the part reaches ``stop_force_n`` more than ``SEARCH_SHORT_MM``
+    short of the end (its tip on the rim), it is lifted ``SEARCH_LIFT_MM``,
+    moved across the press to the next point of a spiral (``search_pitch``
+    apart, out to ``search_radius``) and pressed again, until a press passes
+    the rim by ``SEARCH_SHORT_MM``: the hole. From there it is pressed on to
+    the end, moved across as the hole was. Returns how far across (scene units).
+
+    Raises
+    ------
+    PressFailure
+        When no point of the spiral lets the part past the rim.
+    """
+    axis = np.asarray(c["direction"], float)
+    axis = axis / np.linalg.norm(axis)
+    stop, short = float(c["stop_force_n"]), SEARCH_SHORT_MM * ex.mm
+
+    def pressed(goal) -> bool:
+        return ex._follow(line(ex.tcp, goal, PRESS_STEP_MM * ex.mm, 3.0), slow=PRESS_SLOW,
+                          watch=lambda: ex.part_force(axis) >= stop)
+
+    if not pressed(target) or float(axis @ (target[:3, 3] - ex.robot.tcp2world()[:3, 3])) <= short:
+        ex.tcp = target
+        return 0.0
+    rim = ex.robot.tcp2world()
+    rim[:3, :3] = target[:3, :3]
+    u, v = plane_basis_from_normal(axis)
+    points = spiral(float(c["search_radius"]), float(c["search_pitch"]), 0.5 * float(c["search_pitch"]))
+    log.info("search-insert: stopped %.2f short on the rim; a spiral of %d points out to %g",
+             float(axis @ (target[:3, 3] - rim[:3, 3])) / ex.mm, len(points), float(c["search_radius"]) / ex.mm)
+    for x, y in points:
+        offset = x * u + y * v
+        lifted = rim.copy()
+        lifted[:3, 3] += offset - axis * SEARCH_LIFT_MM * ex.mm
+        ex.tcp = ex.robot.tcp2world()
+        ex.tcp[:3, :3] = target[:3, :3]
+        ex._follow(line(ex.tcp, lifted, PRESS_STEP_MM * ex.mm, 3.0), slow=PRESS_SLOW)
+        ex.tcp = lifted
+        past = rim.copy()
+        past[:3, 3] += offset + axis * short
+        if pressed(past):
+            continue
+        end = target.copy()
+        end[:3, 3] += offset
+        ex.tcp = past
+        if pressed(end) and float(axis @ (end[:3, 3] - ex.robot.tcp2world()[:3, 3])) > short:
+            ex.tcp = ex.robot.tcp2world()
+            raise PressFailure(f"the part went into the hole {np.linalg.norm(offset) / ex.mm:.2f} across and "
+                              f"jammed {float(axis @ (end[:3, 3] - ex.tcp[:3, 3])) / ex.mm:.2f} short of its end")
+        ex.tcp = end
+        log.info("search-insert: the hole %.2f across the programmed position", np.linalg.norm(offset) / ex.mm)
+        return float(np.linalg.norm(offset))
+    ex.tcp = ex.robot.tcp2world()
+    raise PressFailure(f"no hole within {float(c['search_radius']) / ex.mm:g} across the press: every point of "
+                       f"the spiral stopped on the rim")
+
+
 #: The pressed commands by primitive id: ``fn(executor, command, target)``.
-PRESSES = {"mesh": press_to_mesh, "snap": press_past_catch}
+PRESSES = {"mesh": press_to_mesh, "snap": press_past_catch, "search-insert": press_with_search}

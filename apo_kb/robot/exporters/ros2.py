@@ -9,10 +9,14 @@ largest joint's turn between two waypoints setting their interval. The tree
 is one ``Sequence`` a step of action nodes, one a command, each declared with
 its ports in ``TreeNodesModel``: ``FollowJointTrajectory`` for free motions,
 ``GuardedMove`` (the trajectory to the expected contact, stopped at
-``stop_force_n``, failing after ``max_travel``), ``Rotate`` and ``Screw`` (a
+``stop_force_n``, failing after ``max_travel``), ``SearchInsert`` (the same,
+searching across on a spiral where a rim stops it), ``Rotate`` and ``Screw`` (a
 trajectory plus what a controller checks on the way), ``CloseGripper``,
 ``OpenGripper``, ``Hold``, and a primitive added in YAML as its CamelCase name
-with its fields as ports. The two files go together; the schemas they are
+with its fields as ports. A command with a recovery (``on_failure``) is a
+``RetryUntilSuccessful`` of a ``Fallback``: the command, else its recovery's
+nodes (their motions ``MoveTo`` a pose: the arm check gives them no joints)
+under ``ForceFailure``, so that the command is tried again. The two files go together; the schemas they are
 checked against are ``apo_kb/files/schemas/joint_trajectories.schema.json``
 and ``behavior_tree.xsd``.
 """
@@ -31,7 +35,7 @@ __all__ = ["to_ros2", "TRAJECTORIES", "TREE"]
 
 TRAJECTORIES, TREE = "trajectory.yaml", "behavior_tree.xml"
 #: Fields of a command that are the contract's, not a node's ports.
-_NOT_PORTS = {"command", "section", "tcp", "object", "carried", "joints_deg", "joint_path_deg"}
+_NOT_PORTS = {"command", "section", "tcp", "object", "carried", "joints_deg", "joint_path_deg", "on_failure"}
 #: Nodes of the contract's own commands (others: CamelCase of the primitive).
 _NODES = {"move": "FollowJointTrajectory", "approach": "FollowJointTrajectory", "depart": "FollowJointTrajectory",
           "move-to-contact": "GuardedMove", "rotate": "Rotate", "screw": "Screw", "grasp": "CloseGripper",
@@ -74,9 +78,28 @@ def to_ros2(program: dict) -> dict:
                 trajectories.append(_trajectory(name, step, j, c, names, speed, start))
                 ports["trajectory"] = name
                 start = c["joints_deg"]
-            node = _NODES.get(c["command"]) or "".join(w.capitalize() for w in c["command"].split("-"))
-            ET.SubElement(seq, node, name=f"{c['command']} in {c['section']}", **ports)
+            node = _node(c)
+            parent = seq
+            if c.get("on_failure"):
+                # tried; where it fails its recovery runs and fails, so it is tried again
+                rec = c["on_failure"]
+                retry = ET.SubElement(seq, "RetryUntilSuccessful", name=f"{c['command']} in {c['section']}, "
+                                      f"with its recovery", num_attempts=str(int(rec["attempts"]) + 1))
+                parent = ET.SubElement(retry, "Fallback", name=f"{c['command']} or its recovery")
+            ET.SubElement(parent, node, name=f"{c['command']} in {c['section']}", **ports)
             models.setdefault(node, set()).update(ports)
+            if c.get("on_failure"):
+                back = ET.SubElement(ET.SubElement(parent, "ForceFailure", name="then again"), "Sequence",
+                                     name=f"recovery of {c['command']} in {c['section']}")
+                for r in c["on_failure"]["commands"]:
+                    # the arm check has no joints for it: a pose the controller moves to
+                    node = "MoveTo" if r["command"] not in _STILL else _node(r)
+                    rports = {key: _port(v) for key, v in r.items() if key not in _NOT_PORTS}
+                    if node == "MoveTo":
+                        rports["quaternion_wxyz"] = _port(r["tcp"]["quaternion_wxyz"])
+                        rports["tcp"] = _port(r["tcp"])
+                    ET.SubElement(back, node, name=f"{r['command']} in {r['section']}", **rports)
+                    models.setdefault(node, set()).update(rports)
     model = ET.SubElement(root, "TreeNodesModel")
     for node in sorted(models):
         action = ET.SubElement(model, "Action", ID=node)
@@ -114,6 +137,12 @@ def _trajectory(name, step, j, c, names, speed, start) -> dict:
     return {"name": name, "step": step["title"], "command": j, "op": c["command"],
             "trajectory": {"header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": "world"},
                            "joint_names": names, "points": points}}
+
+
+def _node(c) -> str:
+    """The action node of command ``c``: the contract's own, or the CamelCase
+    name of a primitive added in YAML."""
+    return _NODES.get(c["command"]) or "".join(w.capitalize() for w in c["command"].split("-"))
 
 
 def _port(value) -> str:

@@ -5,8 +5,10 @@ vector; straight lines ``movel``; rotations about a centre and screws become
 ``movel`` through waypoints every few degrees of the arc or helix; guarded moves
 a ``force_mode`` descent that stops on the contact force or the maximum travel;
 a press into a gear mesh ``apo_mesh``, which turns the tool a little each way
-where the teeth stand on each other, and past a snap fit's catches
-``apo_snap`` (docs/programs.md, ``mesh`` and ``snap``);
+where the teeth stand on each other, past a snap fit's catches ``apo_snap``,
+and into a hole ``apo_search``, on a spiral across the press where its rim
+stops the part (docs/programs.md, ``mesh``, ``snap`` and ``search-insert``); a
+search-insert's ``on_failure`` a loop that runs its recovery and tries again;
 the gripper's ``apo_grasp`` and ``apo_release`` call its driver (a Robotiq 2F's
 URCap functions, a tool digital output, or a message for the user to bind:
 :data:`GRIPPER_DRIVERS`), the second hand's ``apo_hold`` is the user's to bind;
@@ -21,6 +23,7 @@ import numpy as np
 
 from ...errors import UnknownNameError
 from ...geometry.poses import rotvec_from_matrix
+from ...geometry.vectors import plane_basis_from_normal
 from ...tolerances import mm_per_unit
 from ..waypoints import MESH_SEARCH_STEPS, arc, helix, pose_from_json
 from .registry import exporter
@@ -123,6 +126,55 @@ def apo_snap(target, direction, limit, seat, max_travel):
     speedl([direction[0] * %(guard)s, direction[1] * %(guard)s, direction[2] * %(guard)s, 0, 0, 0], 0.5, 0.008)
   end
 end
+# A press toward goal along the unit direction at low speed: True where it
+# gets there, False where the contact force reaches force (N) first.
+def apo_press_to(goal, direction, force):
+  while norm(get_tcp_force()) < force:
+    if pose_dist(get_actual_tcp_pose(), goal) < 0.0002:
+      stopl(1.0)
+      return True
+    end
+    speedl([direction[0] * %(guard)s, direction[1] * %(guard)s, direction[2] * %(guard)s, 0, 0, 0], 0.5, 0.008)
+  end
+  stopl(1.0)
+  return False
+end
+def apo_shifted(t, d, by):
+  return p[t[0] + d[0] * by, t[1] + d[1] * by, t[2] + d[2] * by, t[3], t[4], t[5]]
+end
+# A search-insert: pressed toward target; where the contact force stops it more
+# than 1 mm short (on the rim of a hole a little off), lifted 0.5 mm, moved
+# across on a spiral (pitch apart, out to radius, m; u and v the unit vectors
+# across direction), pressed 1 mm past the rim at each point, and where a press
+# gets there, on to target moved across as far. True where it got in.
+def apo_search(target, direction, u, v, radius, pitch, force):
+  if apo_press_to(target, direction, force):
+    return True
+  end
+  rim = get_actual_tcp_pose()
+  rim = p[rim[0], rim[1], rim[2], target[3], target[4], target[5]]
+  if pose_dist(rim, target) <= 0.001:
+    return True
+  end
+  grow = pitch / 6.283185
+  theta = 0
+  r = 0
+  while r <= radius:
+    turn = pitch / 2 / sqrt(r * r + grow * grow)
+    theta = theta + pitch / 2 / sqrt((r + grow * turn / 2) * (r + grow * turn / 2) + grow * grow)
+    r = grow * theta
+    if r <= radius:
+      off = p[r * cos(theta) * u[0] + r * sin(theta) * v[0], r * cos(theta) * u[1] + r * sin(theta) * v[1], r * cos(theta) * u[2] + r * sin(theta) * v[2], 0, 0, 0]
+      at = p[rim[0] + off[0], rim[1] + off[1], rim[2] + off[2], rim[3], rim[4], rim[5]]
+      movel(apo_shifted(at, direction, -0.0005), a=0.5, v=%(guard)s)
+      if apo_press_to(apo_shifted(at, direction, 0.001), direction, force):
+        goal = p[target[0] + off[0], target[1] + off[1], target[2] + off[2], target[3], target[4], target[5]]
+        return apo_press_to(goal, direction, force)
+      end
+    end
+  end
+  return False
+end
 def apo_turned(t, about, direction, angle):
   r = p[0, 0, 0, direction[0] * angle, direction[1] * angle, direction[2] * angle]
   to = p[about[0], about[1], about[2], 0, 0, 0]
@@ -185,38 +237,82 @@ def to_urscript(program: dict, gripper_driver: str = "log") -> str:
     for step in program["steps"]:
         lines.append(f"  # {step['title']}: {step['manipulated']}")
         for c in step["commands"]:
-            end = None if c["tcp"] is None else pose_from_json(c["tcp"])
-            op = c["command"]
-            if op == "grasp":
-                lines.append(f"  apo_grasp({c.get('force_n', 0):g})")
-            elif op == "release":
-                opening = c.get("opening", program["gripper"].get("stroke_mm", 0.0) / 1000.0 / k)
-                lines.append(f"  apo_release({opening * k:.6f})")
-            elif op == "hold":
-                lines.append(f"  apo_hold(p[{', '.join(f'{x * k:.6f}' for x in c['at'])}, 0, 0, 0])")
-            elif op == "move-to-contact":
-                d = c["direction"]
-                lines.append(f"  apo_guarded([{d[0]:.6f}, {d[1]:.6f}, {d[2]:.6f}], {c['stop_force_n']:g}, "
-                             f"{c['max_travel'] * k:.6f})")
-            elif op == "rotate" and tcp is not None:
-                for t in arc(tcp, np.asarray(c["centre"], float), end, ARC_STEP_DEG):
-                    lines.append(f"  movel({_pose(t, k)}, a={ACCEL}, v={SPEED})")
-            elif op == "mesh" and end is not None:
-                d, a = c["direction"], [x * k for x in c["about"]]
-                steps = MESH_SEARCH_STEPS
-                lines.append(f"  apo_mesh({_pose(end, k)}, [{d[0]:.6f}, {d[1]:.6f}, {d[2]:.6f}], "
-                             f"[{a[0]:.6f}, {a[1]:.6f}, {a[2]:.6f}], {2 * math.pi * c['turns'] / (2 * steps):.6f}, "
-                             f"{steps}, {c['stop_force_n']:g})")
-            elif op == "snap" and end is not None:
-                d = c["direction"]
-                lines.append(f"  apo_snap({_pose(end, k)}, [{d[0]:.6f}, {d[1]:.6f}, {d[2]:.6f}], {c['limit']:g}, "
-                             f"{c['stop_force_n']:g}, {c['max_travel'] * k:.6f})")
-            elif op == "screw" and tcp is not None:
-                lines.append(f"  # screw {c['angle_deg']:g} deg, pitch {c['pitch']:g}, torque limit {c['torque_nm']:g} N m")
-                for t in helix(tcp, c, ARC_STEP_DEG):
-                    lines.append(f"  movel({_pose(t, k)}, a={ACCEL}, v={GUARD_SPEED})")
-            elif end is not None:
-                lines.append(f"  movel({_pose(end, k)}, a={ACCEL}, v={SPEED})  # {op}")
-            tcp = end if end is not None else tcp
+            if c.get("on_failure"):
+                lines += _recovering(c, tcp, k, step, program)
+            else:
+                lines += _command_lines(c, tcp, k, program)
+            tcp = pose_from_json(c["tcp"]) if c["tcp"] is not None else tcp
     lines += ["end", "apo_program()", ""]
     return "\n".join(lines)
+
+
+def _search_call(c, k) -> str:
+    """The call of ``apo_search`` for search-insert command ``c``: True where it got in."""
+    d = np.asarray(c["direction"], float)
+    u, v = plane_basis_from_normal(d / np.linalg.norm(d))
+
+    def vec(x):
+        return "[" + ", ".join(f"{a:.6f}" for a in x) + "]"
+
+    return (f"apo_search({_pose(pose_from_json(c['tcp']), k)}, {vec(d)}, {vec(u)}, {vec(v)}, "
+            f"{c['search_radius'] * k:.6f}, {c['search_pitch'] * k:.6f}, {c['stop_force_n']:g})")
+
+
+def _recovering(c, tcp, k, step, program) -> list[str]:
+    """A command with a recovery: tried, and where it fails its recovery's
+    commands and it again, ``attempts`` times; then the program halts."""
+    if c["command"] != "search-insert":
+        raise UnknownNameError(f"{step['title']}: the URScript export runs the recovery of a search-insert; "
+                               f"found one on {c['command']!r}")
+    rec = c["on_failure"]
+    lines = ["  tries = 0", f"  while not {_search_call(c, k)}:",
+             f"    if tries >= {int(rec['attempts'])}:",
+             '      popup("apo_search: no hole within the search, its recovery tried", error=True, blocking=True)',
+             "      halt", "    end"]
+    here = tcp
+    for r in rec["commands"]:
+        lines += ["  " + x for x in _command_lines(r, here, k, program)]
+        here = pose_from_json(r["tcp"]) if r["tcp"] is not None else here
+    return lines + ["    tries = tries + 1", "  end"]
+
+
+def _command_lines(c, tcp, k, program) -> list[str]:
+    """The lines of one command, from the tool pose ``tcp`` before it."""
+    lines = []
+    end = None if c["tcp"] is None else pose_from_json(c["tcp"])
+    op = c["command"]
+    if op == "grasp":
+        lines.append(f"  apo_grasp({c.get('force_n', 0):g})")
+    elif op == "release":
+        opening = c.get("opening", program["gripper"].get("stroke_mm", 0.0) / 1000.0 / k)
+        lines.append(f"  apo_release({opening * k:.6f})")
+    elif op == "hold":
+        lines.append(f"  apo_hold(p[{', '.join(f'{x * k:.6f}' for x in c['at'])}, 0, 0, 0])")
+    elif op == "move-to-contact":
+        d = c["direction"]
+        lines.append(f"  apo_guarded([{d[0]:.6f}, {d[1]:.6f}, {d[2]:.6f}], {c['stop_force_n']:g}, "
+                     f"{c['max_travel'] * k:.6f})")
+    elif op == "rotate" and tcp is not None:
+        for t in arc(tcp, np.asarray(c["centre"], float), end, ARC_STEP_DEG):
+            lines.append(f"  movel({_pose(t, k)}, a={ACCEL}, v={SPEED})")
+    elif op == "mesh" and end is not None:
+        d, a = c["direction"], [x * k for x in c["about"]]
+        steps = MESH_SEARCH_STEPS
+        lines.append(f"  apo_mesh({_pose(end, k)}, [{d[0]:.6f}, {d[1]:.6f}, {d[2]:.6f}], "
+                     f"[{a[0]:.6f}, {a[1]:.6f}, {a[2]:.6f}], {2 * math.pi * c['turns'] / (2 * steps):.6f}, "
+                     f"{steps}, {c['stop_force_n']:g})")
+    elif op == "snap" and end is not None:
+        d = c["direction"]
+        lines.append(f"  apo_snap({_pose(end, k)}, [{d[0]:.6f}, {d[1]:.6f}, {d[2]:.6f}], {c['limit']:g}, "
+                     f"{c['stop_force_n']:g}, {c['max_travel'] * k:.6f})")
+    elif op == "screw" and tcp is not None:
+        lines.append(f"  # screw {c['angle_deg']:g} deg, pitch {c['pitch']:g}, torque limit {c['torque_nm']:g} N m")
+        for t in helix(tcp, c, ARC_STEP_DEG):
+            lines.append(f"  movel({_pose(t, k)}, a={ACCEL}, v={GUARD_SPEED})")
+    elif op == "search-insert" and end is not None:
+        lines += [f"  if not {_search_call(c, k)}:",
+                  '    popup("apo_search: no hole within the search", error=True, blocking=True)',
+                  "    halt", "  end"]
+    elif end is not None:
+        lines.append(f"  movel({_pose(end, k)}, a={ACCEL}, v={SPEED})  # {op}")
+    return lines

@@ -67,6 +67,15 @@ def test_the_tree_runs_the_commands_in_order_with_declared_ports(exported):
     names = {t["name"] for t in doc["trajectories"]}
     for seq, step in zip(steps, program["steps"]):
         for node, c in zip(seq, step["commands"]):
+            if c.get("on_failure"):
+                # tried, else its recovery and again: RetryUntilSuccessful > Fallback > (it, ForceFailure > ...)
+                assert node.tag == "RetryUntilSuccessful"
+                assert int(node.get("num_attempts")) == c["on_failure"]["attempts"] + 1
+                node, back = node.find("Fallback")
+                (recovery,) = back
+                assert [r.get("name") for r in recovery] == [f"{r['command']} in {r['section']}"
+                                                             for r in c["on_failure"]["commands"]]
+                assert all(set(r.attrib) - {"name"} <= ports[r.tag] for r in recovery)
             assert node.get("name") == f"{c['command']} in {c['section']}"
             assert set(node.attrib) - {"name"} <= ports[node.tag]
             assert node.get("trajectory") is None or node.get("trajectory") in names
