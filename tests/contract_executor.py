@@ -117,6 +117,17 @@ class ContractExecutor:
             label = f"command {k + 1} ({c['command']}, {c['section']})"
             end = None if c["tcp"] is None else pose(c["tcp"])
             op = c["command"]
+            if c.get("on_failure") and tcp is not None:
+                # the recovery's motions, from where the command starts (a robot
+                # stopped on the way has the rest of the way back)
+                here, held = tcp, obj
+                for r in c["on_failure"]["commands"]:
+                    if r["tcp"] is None:
+                        continue
+                    to = pose(r["tcp"])
+                    moved = to @ rel if carried else held
+                    self._check_translation(here, to, held, moved, carried, f"{label} recovery", result)
+                    here, held = to, moved
             if op == "screw":
                 obj, tcp = self._screw(c, obj, tcp, rel, label, result)
             elif op == "rotate" and end is not None and tcp is not None:

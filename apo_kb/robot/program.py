@@ -122,6 +122,9 @@ def step_program(step, kb, gripper=None) -> list[Command]:
                 made[0] = replace(made[0], recovery=(rec.attempts, again))
             out.extend(made)
     check_paths(out, step, gripper)
+    for k, c in enumerate(out):
+        if c.recovery and k:   # its motions from where the failed command starts
+            check_paths([out[k - 1], *c.recovery[1]], step, gripper)
     return out
 
 

@@ -15,7 +15,7 @@ from scipy.spatial import cKDTree
 
 from apo_kb import load_cell, load_demonstration, load_kb, recognize, step_program
 from apo_kb.reasoning.recognition import recognize_step
-from apo_kb.robot.renderers import pose_json, program_json
+from apo_kb.robot.renderers import pose_json, program_json, render_text
 from apo_kb.simulation.loop import simulate_steps
 from apo_kb.simulation.presses import spiral
 
@@ -69,6 +69,10 @@ def test_the_insertion_searches_and_names_its_recovery():
     commands = doc["steps"][0]["commands"]
     before = commands[commands.index(search) - 1]     # at the approach position
     assert back["command"] == "move" and back["tcp"] == before["tcp"]
+    text = render_text(step_program(step, kb), kb)
+    assert re.search(r"\nSEARCHS \(1, \(50\.000, 0\.000, 80\.000\), .*, 3\.000, 0\.500, 10\.000\)\n"
+                     r"-- if it fails, up to 1 time\(s\): these lines, then it again\n"
+                     r"   MOVES \(1, \(50\.000, 0\.000, 130\.000\)", text), text
 
 
 @pytest.mark.pybullet
