@@ -31,6 +31,7 @@ primitives:
       - {name: distance, type: scalar, description: how far}
   - id: move-to-contact
     description: guarded translation along a direction until contact, then comply to fit the faces
+    fails: no contact within its travel
     text: "GUARDS (1, ({tcp}), ({tcp_rpy}), ({direction}), {stop_force_n}, {max_travel})"
     arguments:
       - {name: to, type: vector, description: expected contact position}
@@ -42,12 +43,14 @@ primitives:
       observation put a little off), move it across the direction on a spiral
       (`search_pitch` apart, out to `search_radius`), pressing at each point,
       until it drops in; then on to the position, where the hole let it in
+    fails: no hole within the search, or a jam inside it
     text: "SEARCHS (1, ({tcp}), ({tcp_rpy}), ({direction}), {search_radius}, {search_pitch}, {stop_force_n})"
     arguments:
       - {name: to, type: vector, description: target position}
       - {name: along, type: vector, description: "direction of travel, into the hole"}
   - id: grasp
     description: close the gripper
+    fails: the fingers close on nothing, or on one side of the part only
     text: "CLOSE (1)"
     arguments: []
   - id: release
@@ -76,6 +79,7 @@ primitives:
       on the other gear's, turn it about the axis through `about` along that
       direction, a little each way up to half a tooth (`turns` is one tooth's
       turn), until they drop into the gaps; then on to the position
+    fails: the teeth find no gap within half a tooth each way
     text: "MESHS (1, ({tcp}), ({tcp_rpy}), ({direction}), ({about}), {turns}, {stop_force_n})"
     arguments:
       - {name: to, type: vector, description: target position}
@@ -87,6 +91,7 @@ primitives:
       press the part along a direction to a position through the force of its
       hooks bending (it rises to a peak, then drops as they pass their
       catches); reaching `limit` newtons before the position is a failure
+    fails: the hooks do not give below the limit, or no seat within the travel
     text: "SNAPS (1, ({tcp}), ({tcp_rpy}), ({direction}), {limit})"
     arguments:
       - {name: to, type: vector, description: target position}

@@ -15,6 +15,14 @@ sections:
     macro: grasp
     frame: hand
     bind: {GP: start-grasp-position, GN: start-grasp-approach, GD: grasp-clearance}
+    # a grasp that closes on nothing (the part pushed by the finger that came
+    # first): open, back off along the approach, come again, close again
+    on_failure:
+      attempts: 1
+      steps:
+        - {command: release}
+        - {command: move, to: GP + GD * GN}
+        - {command: approach, to: GP, along: -GN}
   - id: a-to-s
     model: a-to-s
     in_place: false

@@ -116,25 +116,30 @@ def _build_macros(kb, doc):
         path = ("primitives", i)
         prim = Primitive(id=p["id"], arguments=[dict(a) for a in p["arguments"]],
                          description=p.get("description", ""), text=p.get("text"),
-                         where=_where(doc, path))
+                         where=_where(doc, path), fails=p.get("fails", ""))
         problems += _add(kb, kb.primitives, prim.id, prim, doc, path + ("id",), "primitive")
     for i, m in enumerate(doc.data.get("macros", [])):
         path = ("macros", i)
         step_where = [{k: _located(doc, path + ("steps", j), k) for k in step if k != "on_failure"}
                       for j, step in enumerate(m["steps"])]
-        recovery = {}
-        for j, step in enumerate(m["steps"]):
-            if "on_failure" in step:
-                rp = path + ("steps", j, "on_failure", "steps")
-                rec = step["on_failure"]
-                recovery[j] = Recovery(int(rec["attempts"]), [dict(r) for r in rec["steps"]],
-                                       [{k: _located(doc, rp + (n,), k) for k in r} for n, r in enumerate(rec["steps"])])
+        recovery = {j: _recovery(doc, step, path + ("steps", j)) for j, step in enumerate(m["steps"])
+                    if "on_failure" in step}
         macro = Macro(id=m["id"], parameters=list(m["parameters"]),
                       steps=[{k: v for k, v in s.items() if k != "on_failure"} for s in m["steps"]],
                       description=m.get("description", ""), where=_where(doc, path), step_where=step_where,
                       recovery=recovery)
         problems += _add(kb, kb.macros, macro.id, macro, doc, path + ("id",), "macro")
     return problems
+
+
+def _recovery(doc, data, path) -> Recovery | None:
+    """The :class:`Recovery` of the ``on_failure`` of ``data`` (a macro step or
+    a skeleton section at ``path`` in ``doc``), or None."""
+    if "on_failure" not in data:
+        return None
+    rec, rp = data["on_failure"], path + ("on_failure", "steps")
+    return Recovery(int(rec["attempts"]), [dict(r) for r in rec["steps"]],
+                    [{k: _located(doc, rp + (n,), k) for k in r} for n, r in enumerate(rec["steps"])])
 
 
 def _singleton(kb, doc, attr, what):
@@ -224,7 +229,8 @@ def _build_skeleton(kb, doc):
         sections.append(SkeletonSection(s["id"], s.get("model"), s.get("macro"),
                                         tuple(sorted(s.get("bind", {}).items())),
                                         s.get("frame", "object"), _where(doc, ("sections", i)),
-                                        bool(s.get("in_place", True))))
+                                        bool(s.get("in_place", True)),
+                                        _recovery(doc, s, ("sections", i))))
     if doc.shipped:
         kb.shipped_files.add(doc.path)
     kb.skeleton = StepSkeleton(tuple(sections), _where(doc))

@@ -114,32 +114,35 @@ def check_macros(kb: KnowledgeBase, vocab: Vocabulary):
     only the macro's declared parameters."""
     for mac in kb.macros.values():
         for label, step, w in mac.every_step():
-            prim = kb.primitives.get(step["command"])
-            if prim is None:
-                yield _err(w.get("command", mac.where),
-                           f"unknown primitive command {step['command']!r} in macro {mac.id!r} ({label}); "
-                           f"expected one of {', '.join(sorted(kb.primitives))}")
-                continue
-            names = [a["name"] for a in prim.arguments]
-            for k in step:
-                if k != "command" and k not in names:
-                    yield _err(w.get(k, mac.where),
-                               f"unknown argument {k!r} for command {prim.id!r}; expected "
-                               f"{', '.join(names) or 'no arguments'}")
-            for a in names:
-                if a not in step:
-                    yield _err(w.get("command", mac.where),
-                               f"missing argument {a!r} for command {prim.id!r} in macro {mac.id!r} ({label})")
-            params = {p: "scalar" for p in mac.parameters}
-            for a in prim.arguments:
-                if a["name"] not in step:
-                    continue
-                aw = w.get(a["name"], mac.where)
-                try:
-                    # Types are checked per model (check_model_macros); here only names.
-                    _symbols_of(step[a["name"]], params, aw)
-                except FormulaError as exc:
-                    yield exc
+            yield from _step_problems(kb, step, w, mac.where, mac.parameters, f"macro {mac.id!r} ({label})")
+
+
+def _step_problems(kb, step, w, where, parameters, owner):
+    """The problems of one macro or recovery step (``owner`` says whose): an
+    unknown primitive, unknown or missing arguments, a symbol that is not one
+    of ``parameters``."""
+    prim = kb.primitives.get(step["command"])
+    if prim is None:
+        yield _err(w.get("command", where), f"unknown primitive command {step['command']!r} in {owner}; "
+                                            f"expected one of {', '.join(sorted(kb.primitives))}")
+        return
+    names = [a["name"] for a in prim.arguments]
+    for k in step:
+        if k != "command" and k not in names:
+            yield _err(w.get(k, where), f"unknown argument {k!r} for command {prim.id!r}; expected "
+                                        f"{', '.join(names) or 'no arguments'}")
+    for a in names:
+        if a not in step:
+            yield _err(w.get("command", where), f"missing argument {a!r} for command {prim.id!r} in {owner}")
+    params = {p: "scalar" for p in parameters}
+    for a in prim.arguments:
+        if a["name"] not in step:
+            continue
+        try:
+            # Types are checked per model (check_model_macros); here only names.
+            _symbols_of(step[a["name"]], params, w.get(a["name"], where))
+        except FormulaError as exc:
+            yield exc
 
 
 def _symbols_of(text, params, where):
@@ -371,6 +374,9 @@ def check_skeleton(kb: KnowledgeBase, vocab: Vocabulary):
                              f"models' arcs) in the step skeleton; found {len(arcs)}")
     for s in sk.sections:
         if s.is_arcs:
+            if s.recovery is not None:
+                yield _err(s.where, f"skeleton section {s.id!r} is the task models' arcs, whose macros say "
+                                    f"their own recoveries; found on_failure")
             continue
         model = kb.models.get(s.model) if s.model else None
         if s.model and model is None:
@@ -399,13 +405,29 @@ def check_skeleton(kb: KnowledgeBase, vocab: Vocabulary):
         if model is None and all(o in vocab.observables for o in bound.values()):
             yield from _macro_arguments(kb, mac, {sym: vocab.observables[o] for sym, o in bound.items()},
                                         f"in skeleton section {s.id!r}")
+        yield from _section_recovery(kb, vocab, s, mac, model)
 
 
-def _macro_arguments(kb, mac, params, user, rotations=False):
-    """Each argument of ``mac``'s steps parses with ``params`` (``user`` says
-    whose) and has the type its primitive asks for; unknown symbols are
-    reported once, by check_macros."""
-    for _, step, w in mac.every_step():
+def _section_recovery(kb, vocab, s, mac, model):
+    """A skeleton section's recovery: its steps as a macro's, over the
+    parameters of the section's macro, each bound or a slot of its model."""
+    if s.recovery is None:
+        return
+    owner = f"the recovery of skeleton section {s.id!r}"
+    steps = [(f"step {i + 1}", r, w) for i, (r, w) in enumerate(zip(s.recovery.steps, s.recovery.step_where))]
+    for _, r, w in steps:
+        yield from _step_problems(kb, r, w, s.where, mac.parameters, owner)
+    bound = dict(s.bind)
+    types = {x.symbol: x.type for x in model.slots} if model else {}
+    types.update({sym: vocab.observables[o] for sym, o in bound.items() if o in vocab.observables})
+    yield from _macro_arguments(kb, mac, types, f"in {owner}", steps=steps)
+
+
+def _macro_arguments(kb, mac, params, user, rotations=False, steps=None):
+    """Each argument of ``mac``'s steps (or of ``steps``, (label, step, where)
+    triples) parses with ``params`` (``user`` says whose) and has the type its
+    primitive asks for; unknown symbols are reported once, by check_macros."""
+    for _, step, w in (mac.every_step() if steps is None else steps):
         prim = kb.primitives.get(step["command"])
         if prim is None:
             continue

@@ -139,7 +139,9 @@ class Primitive:
 
     ``text`` is the command's line in the Figure-10 style program, a template
     whose ``{field}`` places are filled from the command (see
-    ``docs/knowledge-base.md``); None writes ``ID (hand, yaw)``.
+    ``docs/knowledge-base.md``); None writes ``ID (hand, yaw)``. ``fails``
+    says when the command fails (empty: it does not); a skeleton section's
+    recovery applies to the commands that can.
     """
 
     id: str
@@ -147,6 +149,7 @@ class Primitive:
     description: str = ""
     text: str | None = None
     where: Where | None = None
+    fails: str = ""
 
 
 @dataclass(frozen=True)
@@ -168,6 +171,9 @@ class SkeletonSection:
         tool centre point).
     in_place : bool
         Whether the section is part of a step done in place (a turn on a shaft).
+    recovery : Recovery or None
+        What to do when one of its commands fails, where its macro step names
+        none (``on_failure``).
     """
 
     id: str
@@ -177,6 +183,7 @@ class SkeletonSection:
     frame: str = "object"
     where: Where | None = None
     in_place: bool = True
+    recovery: object = None
 
     @property
     def is_arcs(self) -> bool:

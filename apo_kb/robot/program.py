@@ -108,12 +108,13 @@ def step_program(step, kb, gripper=None) -> list[Command]:
     state = _State(before.object2world.copy(), None, tcp_in_object(step.grasp))
     ctx = SlotContext(step, None, step.arcs[-1].position, None, step.grasp)
     out: list[Command] = []
-    for name, macro, values, types, frame in _sections(step, kb, ctx):
+    for name, macro, values, types, frame, fallback in _sections(step, kb, ctx):
         for idx, st in enumerate(macro.steps):
             where = macro.step_where[idx] if idx < len(macro.step_where) else {}
             start = replace(state, obj=state.obj.copy(), tcp=None if state.tcp is None else state.tcp.copy())
             made = _expanded(kb, macro, st, where, values, types, (name, frame), state, step, gripper)
-            rec = macro.recovery.get(idx)
+            # the section's recovery is for the commands that can fail (a grasp on nothing)
+            rec = macro.recovery.get(idx, fallback if kb.primitives[st["command"]].fails else None)
             if rec is not None and made:
                 # a step made of several commands (a screw's cycles) recovers at its first
                 again = [c for r, w in zip(rec.steps, rec.step_where)
@@ -138,22 +139,23 @@ def _expanded(kb, macro, st, where, values, types, section, state, step, gripper
 
 
 def _sections(step, kb, ctx):
-    """(name, macro, values, types, frame) of each section of the skeleton."""
+    """(name, macro, values, types, frame, recovery) of each section of the
+    skeleton; ``recovery`` the section's, for its macro steps without one."""
     for s in kb.skeleton.sections:
         if step.turn is not None and not s.in_place:  # turned in place: not detached nor carried
             continue
         if s.is_arcs:
             for arc in step.arcs:
                 yield (arc.model.id, kb.macro(arc.model.macro), dict(arc.slots),
-                       {x.symbol: x.type for x in arc.model.slots}, s.frame)
+                       {x.symbol: x.type for x in arc.model.slots}, s.frame, None)
         elif s.model is not None:
             model = kb.model(s.model)
             values, types = slot_values(model, ctx, s.bind)
-            yield s.id, kb.macro(model.macro), values, types, s.frame
+            yield s.id, kb.macro(model.macro), values, types, s.frame, s.recovery
         else:
             values = {sym: observe(oid, ctx) for sym, oid in s.bind}
             types = {sym: OBSERVABLES[oid].type for sym, oid in s.bind}
-            yield s.id, kb.macro(s.macro), values, types, s.frame
+            yield s.id, kb.macro(s.macro), values, types, s.frame, s.recovery
 
 
 def _arguments(macro, st, where, prim, values, types, section) -> dict:

@@ -118,3 +118,23 @@ def test_the_spiral_covers_its_disc_a_pitch_apart(radius, pitch):
     disc = grid[np.linalg.norm(grid, axis=1) <= radius - pitch]
     d, _ = cKDTree(np.vstack([[0.0, 0.0], points])).query(disc)
     assert np.all(d <= pitch), float(d.max())
+
+
+@pytest.mark.pybullet
+def test_a_grasp_that_closes_on_nothing_is_made_again_by_the_skeletons_recovery(castle):
+    """The step skeleton's grasp section says what to do when the fingers close
+    on nothing: open, back off, approach again. Its approach sent 40 mm too
+    high, the first grasp closes above the stick; the recovery's own approach
+    (made from the program's poses) takes the hand down to it, the grasp is
+    made again, and the step ends as observed."""
+    kb, _, states = castle
+    step = recognize(states[2], states[3], kb=kb)
+    doc = json.loads(json.dumps(program_json([step], [step_program(step, kb)], kb.gripper(), "mm")))
+    commands = doc["steps"][0]["commands"]
+    grasp = next(c for c in commands if c["command"] == "grasp")
+    assert [r["command"] for r in grasp["on_failure"]["commands"]] == ["release", "move", "approach"]
+    approach = commands[commands.index(grasp) - 1]
+    approach["tcp"]["position"][2] += 40.0
+    run = _executed(castle, step, doc)
+    assert run.failures == [] and run.success, run.failures
+    assert run.position_error_mm < 1.0 and run.angle_error_deg < 1.0

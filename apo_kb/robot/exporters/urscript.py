@@ -36,13 +36,15 @@ ARC_STEP_DEG = 10.0
 SPEED, ACCEL, GUARD_SPEED = 0.1, 0.5, 0.01
 
 #: The gripper's functions by driver (``--gripper-driver``): ``apo_grasp(force)``
-#: closes with ``force`` newtons and halts if nothing is held, ``apo_release(opening)``
+#: closes with ``force`` newtons and returns whether it holds something (a
+#: driver that cannot tell returns True), ``apo_release(opening)``
 #: opens ``opening`` metres apart. ``log`` only says what to do, for a user to bind.
 GRIPPER_DRIVERS = {
     "log": """\
 # Bind these to your gripper's driver (apo-kb run --export urscript --gripper-driver ...):
 def apo_grasp(force):
   textmsg("apo_grasp: close the gripper with force (N) ", force)
+  return True
 end
 def apo_release(opening):
   textmsg("apo_release: open the gripper to (m) ", opening)
@@ -56,10 +58,7 @@ def apo_grasp(force):
   rq_set_speed_norm(50)
   rq_set_force_norm(floor(100 * (force - 20) / (235 - 20)))
   rq_close_and_wait()
-  if not rq_is_object_detected():
-    popup("apo_grasp: the gripper closed on nothing", error=True, blocking=True)
-    halt
-  end
+  return rq_is_object_detected()
 end
 def apo_release(opening):
   rq_move_and_wait_mm(opening * 1000)
@@ -71,6 +70,7 @@ end
 def apo_grasp(force):
   set_tool_digital_out(0, True)
   sleep(0.5)
+  return True
 end
 def apo_release(opening):
   set_tool_digital_out(0, False)
@@ -261,13 +261,14 @@ def _search_call(c, k) -> str:
 def _recovering(c, tcp, k, step, program) -> list[str]:
     """A command with a recovery: tried, and where it fails its recovery's
     commands and it again, ``attempts`` times; then the program halts."""
-    if c["command"] != "search-insert":
-        raise UnknownNameError(f"{step['title']}: the URScript export runs the recovery of a search-insert; "
-                               f"found one on {c['command']!r}")
+    tried = {"search-insert": lambda: _search_call(c, k), "grasp": lambda: f"apo_grasp({c.get('force_n', 0):g})"}
+    if c["command"] not in tried:
+        raise UnknownNameError(f"{step['title']}: the URScript export runs the recovery of a "
+                               f"{' or a '.join(tried)}; found one on {c['command']!r}")
     rec = c["on_failure"]
-    lines = ["  tries = 0", f"  while not {_search_call(c, k)}:",
+    lines = ["  tries = 0", f"  while not {tried[c['command']]()}:",
              f"    if tries >= {int(rec['attempts'])}:",
-             '      popup("apo_search: no hole within the search, its recovery tried", error=True, blocking=True)',
+             f'      popup("{c["command"]} failed, its recovery tried", error=True, blocking=True)',
              "      halt", "    end"]
     here = tcp
     for r in rec["commands"]:
@@ -282,7 +283,9 @@ def _command_lines(c, tcp, k, program) -> list[str]:
     end = None if c["tcp"] is None else pose_from_json(c["tcp"])
     op = c["command"]
     if op == "grasp":
-        lines.append(f"  apo_grasp({c.get('force_n', 0):g})")
+        lines += [f"  if not apo_grasp({c.get('force_n', 0):g}):",
+                  '    popup("apo_grasp: the gripper closed on nothing", error=True, blocking=True)', "    halt",
+                  "  end"]
     elif op == "release":
         opening = c.get("opening", program["gripper"].get("stroke_mm", 0.0) / 1000.0 / k)
         lines.append(f"  apo_release({opening * k:.6f})")

@@ -16,7 +16,8 @@ from apo_kb.geometry.poses import matrix_from_rotvec, matrix_from_quaternion
 from apo_kb.robot.exporters import EXPORTERS, export, export_files
 from helpers import SCENES
 
-POSE = re.compile(r"movel\(p\[([^\]]*)\]")
+#: the program's own moves, at the top level of apo_program (a recovery's are inside its loop)
+POSE = re.compile(r"^  movel\(p\[([^\]]*)\]", re.M)
 
 
 def program(tmp_path, demo="papers/001_castle/demonstration.yaml"):
@@ -103,7 +104,7 @@ def test_every_export_parses_as_urscript_with_its_gripper_driver(tmp_path, demo,
              "log": ('textmsg("apo_grasp', 'textmsg("apo_release')}[driver]
     assert all(c in script for c in calls)
     openings = [c["opening"] / 1000.0 for s in doc["steps"] for c in s["commands"] if c["command"] == "release"]
-    assert [float(x) for x in re.findall(r"  apo_release\(([-\d.]+)\)\n", script)] == pytest.approx(openings, abs=1e-6)
+    assert [float(x) for x in re.findall(r"^  apo_release\(([-\d.]+)\)\n", script, re.M)] == pytest.approx(openings, abs=1e-6)
 
 
 @pytest.mark.parametrize("broken", ["def f():\n  x = 1\n", "movel(p[1, 2, 3], a=1)\n", "if x\n  y = 1\nend\n"])
@@ -120,3 +121,19 @@ def test_a_gripper_driver_is_one_the_exporter_knows(capsys):
     demo = str(SCENES / "papers/001_castle/demonstration.yaml")
     assert main(["run", demo, "--gripper-driver", "log"]) == 2
     assert "expected --gripper-driver with --export urscript; found no --export" in capsys.readouterr().err
+
+
+def test_a_recovery_is_a_loop_that_runs_it_and_tries_again(tmp_path):
+    """The castle's grasps and its stick's search-insert carry a recovery: each
+    is tried in a loop whose body is the recovery's commands, at most its
+    attempts times, then the program halts."""
+    doc, script = program(tmp_path)
+    GRAMMAR.parse(script)
+    loops = re.findall(r"  tries = 0\n  while not (apo_\w+)\(.*\):\n    if tries >= (\d+):\n"
+                       r"      popup\(.*\)\n      halt\n    end\n((?:    .*\n)+?)    tries = tries \+ 1\n  end\n", script)
+    with_recovery = [c for s in doc["steps"] for c in s["commands"] if c.get("on_failure")]
+    assert [f for f, _, _ in loops] == [{"grasp": "apo_grasp", "search-insert": "apo_search"}[c["command"]]
+                                        for c in with_recovery]
+    for (_, attempts, body), c in zip(loops, with_recovery):
+        assert int(attempts) == c["on_failure"]["attempts"]
+        assert len(re.findall(r"^    (?:movel|apo_release)\(", body, re.M)) == len(c["on_failure"]["commands"])
