@@ -119,7 +119,11 @@ def test_a_killed_batch_resumes_without_repeating_finished_items(data, tmp_path)
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
-def test_a_stopped_batch_says_how_to_go_on_and_leaves_no_worker(data, tmp_path, sig):
+def test_a_stopped_batch_says_how_to_go_on_and_leaves_no_worker(tmp_path, sig):
+    # 40 castles, so that the batch cannot end before the signal comes, also on
+    # a loaded machine where rows arrive in bursts (with the 7 of `data` it did)
+    data = tmp_path / "many"
+    _make()(data, 40, seed=2, sources=("castle",))
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "apo_kb.cli", "batch", "run", str(data), "--out", str(out), "--workers", "1"]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -133,7 +137,7 @@ def test_a_stopped_batch_says_how_to_go_on_and_leaves_no_worker(data, tmp_path, 
     assert proc.returncode == 130 and stdout == ""
     assert re.fullmatch(r"apo-kb: batch: stopped after \d item\(s\) of this run; they are kept in .*results\.jsonl: "
                         r"the same command goes on with the others\n", stderr), stderr
-    assert 1 <= len(rows(out)) < 7 and (out / "results.csv").is_file()
+    assert 1 <= len(rows(out)) < 40 and (out / "results.csv").is_file()
     time.sleep(1.0)
     assert not [w for w in workers if Path(f"/proc/{w}").exists()]
 
@@ -196,7 +200,8 @@ def test_record_observe_and_simulate_batches(tmp_path, capsys):
     data = tmp_path / "data"
     _make()(data, 2, seed=3, yaw_deg=3, shift_mm=5, sources=("castle",))
     recs = tmp_path / "recs"
-    status, summary = batch("record", data, "--out", recs, "--json", "--", "--size", "160x120", "--cameras", "2",
+    # 320x240: at 160x120 the stick is found in 2 of its 13 frames, its quarter turn a guess (exit 4)
+    status, summary = batch("record", data, "--out", recs, "--json", "--", "--size", "320x240", "--cameras", "2",
                             capsys=capsys)
     assert status == 0 and summary["counts"] == {"ok": 2}
     status, summary = batch("observe", recs / "items", "--out", tmp_path / "obs", "--json", capsys=capsys)
