@@ -5,7 +5,7 @@ never sees the truth."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -80,6 +80,9 @@ class Evaluation:
         positions equal the truth's.
     reported : int
         Steps the observer marked with a problem (its exit status 4).
+    hands : list of float
+        For each step whose hand was seen, how far the point it held the part
+        at lies from the tool's point at release in the truth (mm).
     """
 
     steps: int
@@ -94,6 +97,7 @@ class Evaluation:
     program: int = 0
     program_positions: int = 0
     reported: int = 0
+    hands: list = field(default_factory=list)
 
     @property
     def all_equal(self) -> bool:
@@ -125,6 +129,8 @@ def evaluate(truth: dict, worlds, observed, true_worlds, kb, gripper=None) -> Ev
         if s.manipulated != ts["manipulated"]:
             continue
         ev.identified += 1
+        if s.hand_at is not None and ts.get("hand_at_release") is not None:
+            ev.hands.append(float(np.linalg.norm(np.asarray(s.hand_at, float) - ts["hand_at_release"])))
         if s.chosen_by == NOT_SEEN:   # no pose to compare: the step says so
             continue
         if s.manipulated not in models:

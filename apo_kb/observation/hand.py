@@ -15,13 +15,21 @@ import numpy as np
 
 from ..geometry.poses import matrix_from_rotvec
 
-__all__ = ["Superquadric", "fit_superquadric", "hand_region", "cut_at_wrist", "holding_point",
-           "HAND_LENGTH_MM", "TOUCH_MM"]
+__all__ = ["Superquadric", "fit_superquadric", "hand_region", "cut_at_wrist", "holding_point", "held_inside",
+           "HAND_LENGTH_MM", "TOUCH_MM", "FINGER_DEPTH_MM"]
 
 #: From the fingers' end to the wrist (an adult's hand).
 HAND_LENGTH_MM = 100.0
 #: Hand points this near the placed part touch it.
 TOUCH_MM = 25.0
+#: How deep past where its line of reach enters a part a hand holds it, mm: the
+#: point it holds lies between its fingertips, inside the part's outline. The
+#: line meets the part where a surface sample lies within ``LINE_MM`` of it, and
+#: only where it enters within ``ENTRY_MM`` of the hand's end (a hand's fit that
+#: keeps some forearm ends up to 49 mm short of the part).
+FINGER_DEPTH_MM = 20.0
+LINE_MM = 4.0
+ENTRY_MM = 60.0
 
 
 @dataclass(frozen=True)
@@ -194,3 +202,25 @@ def holding_point(sq: Superquadric, toward_arm) -> np.ndarray:
     d = np.asarray(toward_arm, float)
     reach = float(-(local @ np.asarray(sq.rotation).T @ d).min())
     return c - reach * d
+
+
+def held_inside(end, inward, surface) -> np.ndarray:
+    """Where a hand held a part: from its end ``end`` (3,) along its reach
+    ``inward`` (3,) unit (away from the forearm), the middle of the part's
+    chord on that line from where it enters to ``FINGER_DEPTH_MM`` beyond (or
+    where it leaves, if sooner). ``surface`` (n, 3) are the posed part's
+    surface samples; ``end`` itself where the line misses the part (a hole
+    along it) or enters it farther than ``ENTRY_MM`` from the end.
+
+    The hand's end is its outline's, short of the point it holds: the
+    castle's top grasp, 15 mm into its base, is that chord's middle.
+    """
+    end, inward = np.asarray(end, float), np.asarray(inward, float)
+    rel = np.asarray(surface, float) - end
+    t = rel @ inward
+    near = np.linalg.norm(rel - np.outer(t, inward), axis=1) < LINE_MM
+    if not near.any() or abs(float(t[near].min())) > ENTRY_MM:
+        return end
+    enter = float(t[near].min())
+    leave = min(float(t[near].max()), enter + FINGER_DEPTH_MM)
+    return end + 0.5 * (enter + leave) * inward

@@ -26,7 +26,7 @@ from .cameras import facing_pixels
 from .confirmation import (ConfirmLimits, FreeSpace, agreeing_fit, confirm, doubt_of_freedom, free_uncertainty,
                            hide_margin_mm)
 from .changes import ChangeOptions, depth_change, object_points, still_depth
-from .hand import cut_at_wrist, fit_superquadric, hand_region, holding_point
+from .hand import cut_at_wrist, fit_superquadric, hand_region, held_inside, holding_point
 from .registration import (cube_rotations, fit_covariance, least_turn, same_pose, register, starts_about,
                            symmetric_poses)
 from .surface_cache import SurfaceCache
@@ -203,7 +203,11 @@ def _hand(source, cameras, seg, afters, model, pose, opts):
             if sq is not None and float(np.max(sq.size)) > MAX_HAND_HALF_MM:
                 log.info("the hand's fit is %.0f mm long, no hand: left out", 2 * float(np.max(sq.size)))
                 return None, None, None
-            return sq, (None if sq is None else holding_point(sq, toward_arm)), t
+            if sq is None:
+                return None, None, t
+            end = holding_point(sq, toward_arm)
+            inward = None if toward_arm is None else -np.asarray(toward_arm, float) / np.linalg.norm(toward_arm)
+            return sq, (end if inward is None else held_inside(end, inward, part)), t
     return None, None, None
 
 
