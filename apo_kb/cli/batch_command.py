@@ -111,6 +111,9 @@ def cmd_batch(args) -> int:
     # A batch stopped by the user or by a job scheduler's SIGTERM keeps what it
     # finished (run_batch writes its tables on the way out) and says how to go on.
     previous = signal.signal(signal.SIGTERM, _interrupt)
+    # started with them blocked (from a thread of a test runner or a service that
+    # blocks signals), a SIGTERM would wait unseen until the batch ended
+    mask = signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT, signal.SIGTERM})
     try:
         summary = run_batch(args.batch_command, args.paths, args.out, workers=args.workers, cluster=args.cluster,
                             options=args.item_options, kb_argv=kb_argv, limits=limits,
@@ -123,6 +126,7 @@ def cmd_batch(args) -> int:
         return EXIT_INTERRUPTED
     finally:
         signal.signal(signal.SIGTERM, previous)
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
     bad = [r for r in summary.rows if r["status"] != "ok"]
     if args.json:
         _emit({"results": f"{args.out}/results.jsonl", "items": len(summary.rows), "ran": summary.ran,

@@ -118,15 +118,19 @@ def test_a_killed_batch_resumes_without_repeating_finished_items(data, tmp_path)
     assert len(final) == len({r["item"] for r in final}) == 7
 
 
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
-def test_a_stopped_batch_says_how_to_go_on_and_leaves_no_worker(tmp_path, sig):
+@pytest.mark.parametrize("sig, blocked", [(signal.SIGINT, False), (signal.SIGTERM, False), (signal.SIGTERM, True)])
+def test_a_stopped_batch_says_how_to_go_on_and_leaves_no_worker(tmp_path, sig, blocked):
+    """Stopped by Ctrl-C or a job scheduler's SIGTERM, also when it was started
+    with the signal blocked (as from a test runner's thread, where it waited
+    unseen until the batch ended, exit 0)."""
     # 40 castles, so that the batch cannot end before the signal comes, also on
     # a loaded machine where rows arrive in bursts (with the 7 of `data` it did)
     data = tmp_path / "many"
     _make()(data, 40, seed=2, sources=("castle",))
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "apo_kb.cli", "batch", "run", str(data), "--out", str(out), "--workers", "1"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=(lambda: signal.pthread_sigmask(signal.SIG_BLOCK, {sig})) if blocked else None)
     deadline = time.monotonic() + 600
     while time.monotonic() < deadline and not ((out / "results.jsonl").is_file() and rows(out)):
         time.sleep(0.05)
