@@ -410,8 +410,6 @@ def track_pose(model, start2world, frames, inlier: float, end2world=None, axes=(
             pose = guess   # lost: it goes on as it went
             since += 1
         found.append(best is not None)
-        log.debug("frame %d: %s, centre %s", len(found), "found" if best is not None else "lost",
-                  np.round(pose[:3, :3] @ model.centre + pose[:3, 3], 1))
         poses.append(pose.copy())
         gaps.append(np.inf if end is None else float(np.linalg.norm(pose[:3, :3] @ model.centre + pose[:3, 3] - end)))
         if gaps[-1] < model.radius and max(gaps) > 2.0 * model.radius:

@@ -8,7 +8,8 @@ a press into a gear mesh ``apo_mesh``, which turns the tool a little each way
 where the teeth stand on each other, past a snap fit's catches ``apo_snap``,
 and into a hole ``apo_search``, on a spiral across the press where its rim
 stops the part (docs/programs.md, ``mesh``, ``snap`` and ``search-insert``); a
-search-insert's ``on_failure`` a loop that runs its recovery and tries again;
+search-insert's or a grasp's ``on_failure`` a loop that runs its recovery and
+tries again;
 the gripper's ``apo_grasp`` and ``apo_release`` call its driver (a Robotiq 2F's
 URCap functions, a tool digital output, or a message for the user to bind:
 :data:`GRIPPER_DRIVERS`), the second hand's ``apo_hold`` is the user's to bind;
