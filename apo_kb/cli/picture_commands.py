@@ -89,12 +89,12 @@ def tree_svg(kb, args) -> str:
     return buf.getvalue()
 
 
-def write_report(folder, steps, programs, kb, title, observed=None) -> str:
+def write_report(folder, steps, programs, kb, title, observed=None, numbers=None, failed=()) -> str:
     """Write ``folder/report.html`` whole; returns its path."""
     from ..files.outputs import write_output_set
     from ..report.html import report_html
 
-    write_output_set(folder, {"report.html": report_html(steps, programs, kb, title, observed)})
+    write_output_set(folder, {"report.html": report_html(steps, programs, kb, title, observed, numbers, failed)})
     return str(Path(folder) / "report.html")
 
 

@@ -319,7 +319,8 @@ def cmd_run(args) -> int:
     if args.report:
         from .picture_commands import write_report
 
-        written.append(write_report(args.report, steps, programs, kb, str(args.demonstration), observed))
+        written.append(write_report(args.report, steps, programs, kb, str(args.demonstration), observed, numbers,
+                                    failed))
     status = EXIT_NOT_RECOGNISED if failed else EXIT_OK
     if failed:
         say_failed = "; ".join(f"step {k} ({mid}): {one_line(why)}" for k, mid, why in failed)

@@ -111,21 +111,28 @@ def _step_section(k, step, program_text, program_json, kb) -> str:
     return "\n".join(out)
 
 
-def report_html(steps, programs, kb, title: str, observed=None) -> str:
+def report_html(steps, programs, kb, title: str, observed=None, numbers=None, failed=()) -> str:
     """The page of a recognised demonstration (steps and their programs);
     ``observed`` {step number: text}: what the observer found, for a step whose
-    states were observed from a recording."""
+    states were observed from a recording; ``numbers`` the steps' numbers in
+    their demonstration (default 1, 2, ...) and ``failed`` the (number,
+    object, reason) of each step left without a program (``run --keep-going``)."""
 
-    doc = program_json(steps, programs, kb.gripper(), steps[0].after.unit if steps else "mm")
+    numbers = list(numbers) if numbers is not None else list(range(1, len(steps) + 1))
+    doc = program_json(steps, programs, kb.gripper(), steps[0].after.unit if steps else "mm", numbers)
     body = [f"<h1>{html.escape(title)}</h1>",
             f"<p>{len(steps)} step(s); task models: "
             + html.escape("; ".join(f"{s.manipulated}: {' -> '.join(s.models)}" for s in steps)) + "</p>"]
-    for k, (s, p, j) in enumerate(zip(steps, programs, doc["steps"]), 1):
+    sections = []
+    for k, s, p, j in zip(numbers, steps, programs, doc["steps"]):
         section = _step_section(k, s, render_text(p, kb), j, kb)
         if observed and k in observed:
             head, _, rest = section.partition("\n")
             section = f"{head}\n<p class=\"observed\">Observed: {html.escape(observed[k])}.</p>\n{rest}"
-        body.append(section)
+        sections.append((k, section))
+    sections += [(k, f"<div class=\"step\"><h2>Step {k}: {html.escape(mid)}</h2>\n"
+                     f"<p class=\"failed\">No program: {html.escape(why)}</p></div>") for k, mid, why in failed]
+    body += [section for _, section in sorted(sections, key=lambda x: x[0])]
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             f"<title>{html.escape(title)}</title><style>{_STYLE}</style></head><body>\n"
             + "\n".join(body) + "\n</body></html>\n")

@@ -78,3 +78,21 @@ def test_before_and_after_are_captioned_with_their_own_step(castle_page):
                       "before step 3: where stick goes; it waits on part-table, outside this view"]
     assert after[0] == "after step 1: castle on table (3d-a), contact surfaces orange"
     assert after[2].startswith("after step 3: stick on block (3d-e)")
+
+
+def test_a_step_left_without_a_program_is_on_the_page_with_its_reason():
+    """run --keep-going: the steps programmed keep their numbers in the
+    demonstration, and a step left out says why, in its place."""
+    from apo_kb import load_kb, recognize_sequence, step_program
+    from apo_kb.report.html import report_html
+
+    kb = load_kb()
+    steps = recognize_sequence(SCENES / "papers/001_castle/demonstration.yaml", kb=kb)
+    kept = [steps[0], steps[2]]
+    page = report_html(kept, [step_program(s, kb) for s in kept], kb, "castle", numbers=[1, 3],
+                       failed=[(2, "block", "which way the part turned is a guess: <it turned> 90 degrees")])
+    parsed = Page()
+    parsed.feed(page)
+    assert [h.split(":")[0] for h in parsed.headings] == ["Step 1", "Step 2", "Step 3"]
+    assert parsed.headings[1] == "Step 2: block"
+    assert "No program: which way the part turned is a guess: &lt;it turned&gt; 90 degrees" in page
