@@ -82,3 +82,31 @@ def observed_pose_errors(out_dir: Path, steps, truth, demo: Path):
         yield (s["manipulated"], *pose_error(model, worlds[k].objects[s["manipulated"]].object2world,
                                               np.array(truth["states"][k][s["manipulated"]]), equal,
                                               symmetry_axes(model)))
+
+
+def unit_vectors():
+    """A hypothesis strategy of unit 3-vectors (3,) float."""
+    import numpy as np
+    from hypothesis import strategies as st
+
+    return st.lists(st.floats(-1, 1), min_size=3, max_size=3).filter(lambda v: np.linalg.norm(v) > 0.2).map(
+        lambda v: np.asarray(v) / np.linalg.norm(v))
+
+
+def seen_off(world, oid, turn, shift, frame=None):
+    """``world`` with ``oid`` turned by ``turn`` (axis, degrees) about its centre
+    and shifted by ``shift`` (3,), as an observation off by that; the whole seen
+    in ``frame`` (4, 4), default the world's own."""
+    import numpy as np
+
+    from apo_kb.geometry.poses import matrix_about_axis
+
+    frame = np.eye(4) if frame is None else frame
+    o = world.objects[oid]
+    c = o.world_vertices.mean(axis=0)
+    r = matrix_about_axis(*turn)
+    t = o.object2world.copy()
+    t[:3, :3] = r @ t[:3, :3]
+    t[:3, 3] = r @ (t[:3, 3] - c) + c + np.asarray(shift)
+    poses = {k: frame @ (t if k == oid else v.object2world) for k, v in world.objects.items()}
+    return world.with_poses(poses, manipulated=world.manipulated, path=world.path)

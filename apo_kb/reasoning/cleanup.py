@@ -17,24 +17,60 @@ and spin of a block on a table. The clean-up is the least-squares twist in
 their complement, iterated (Gauss-Newton) to an exact fit: it turns the part
 about the constrained axes and moves it along the constrained directions,
 and leaves the rest as observed.
+
+:func:`settle` runs the same correction before the relation is classified. An
+observed pose is off by the camera's error: a head 1 degree tilted on its
+body meets it along an edge, its holes 1 mm off their studs cut them at
+points, its cradle sunk 1 mm into a bar wraps more than half of it, and the
+normals of those contacts leave no direction free (3d-i, where the truth is
+3d-h). Settling finds the contacts again with a wider angle
+(``SETTLE_ANGLE_FACTOR`` times the world's) and, for coaxial pairs, a wider
+distance (``SETTLE_AXIS_FACTOR`` times); it corrects the pose onto the faces
+whose middle is within the world's distance and the axes within the wider one,
+then finds the contacts again at the settled pose with the world's own
+tolerances, and settles again while they change (``SETTLE_ROUNDS`` at most).
+A face that the observation puts further away than the distance tolerance is
+not pulled in: that is a gap, not an error.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+import logging
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..geometry.poses import matrix_about_axis, rotation_angle_deg
 from ..geometry.twists import twist_freedom
 from ..geometry.vectors import plane_basis_from_normal
+from ..tolerances import MAX_ANGLE_DEG
+from ..errors import InterpenetrationError
 from .step import Cleanup, Correction
 
-__all__ = ["cleanup", "NO_TURN_DEG", "CLEANUP_STEPS"]
+__all__ = ["cleanup", "settle", "NO_TURN_DEG", "CLEANUP_STEPS", "SETTLE_ANGLE_FACTOR", "SETTLE_AXIS_FACTOR",
+           "SETTLE_ROUNDS"]
+
+log = logging.getLogger("apo_kb.engine")
 
 #: A turn below this (degrees) is the rounding of an exact scene and is not applied.
 NO_TURN_DEG = 1e-5
+
+#: Settling looks for faces and axes this many times the world's angle
+#: tolerance apart: an observation 1 degree off tilts a face by up to 3 (3 sigma
+#: of the turn's part across the face), twice 1.5 covers it.
+SETTLE_ANGLE_FACTOR = 2.0
+#: ... and for axes of equal radius this many times its distance tolerance: a
+#: hole 2.4 mm off its stud (2.4 sigma at 1 mm) interpenetrates it, which no
+#: assembly does, so the pair is an axis to settle onto, not a gap.
+SETTLE_AXIS_FACTOR = 2.0
+#: Rounds of settling at most: a round that brings in a contact is followed by
+#: one that settles onto it; measured, two suffice on the built-in steps.
+SETTLE_ROUNDS = 3
+
+#: A settling move below this fraction of the part's size is the rounding of a
+#: fitted surface (a tessellated CAD bore's axis, 1e-7 mm off) and is not made.
+NO_SETTLE = 1e-6
 
 #: Gauss-Newton steps at most; a turn of a degree converges in three.
 CLEANUP_STEPS = 12
@@ -56,7 +92,7 @@ class _Demand:
         return np.einsum("ij,ij->i", points, self.dirs) - self.offsets
 
 
-def cleanup(report, tolerances=None) -> Cleanup:
+def cleanup(report, tolerances=None, near=None) -> Cleanup:
     """Clean up the observed pose of the report's manipulated object.
 
     Parameters
@@ -72,10 +108,15 @@ def cleanup(report, tolerances=None) -> Cleanup:
     Cleanup
         A turn about the part's centre, then a translation; ``freedom`` the
         twists left as observed.
+    near : callable, optional
+        ``near(gap, coaxial) -> bool``: only the contacts whose observed gap
+        (a face's mean gap, negative inside the environment; an axis's
+        distance from its environment axis) it accepts are cleaned up to.
     """
     tol = report.world.tolerances if tolerances is None else tolerances
     m = report.world.objects[report.manipulated]
-    demands = [d for k, c in enumerate(report.contacts) if (d := _demand(k, c, m)) is not None]
+    demands = [d for k, c in enumerate(report.contacts)
+               if (d := _demand(k, c, m)) is not None and (near is None or near(*_gap(d)))]
     if not demands:
         return Cleanup(np.zeros(3), 0.0, ())
     centre = m.world_vertices.mean(axis=0)
@@ -144,6 +185,13 @@ def _demand(k, contact, m) -> _Demand | None:
     return _Demand(k, f"{contact.pair} coaxial", pts, dirs, dirs @ pe, ang)
 
 
+def _gap(d: _Demand) -> tuple[float, bool]:
+    """(a face's mean gap, or an axis's mean distance from its environment axis; whether it is an axis)."""
+    if d.axis_angle_deg is None:
+        return float(d.gaps(d.points).mean()), False
+    return _correction(d).offset, True
+
+
 def _correction(d: _Demand) -> Correction:
     """What a demand asked of the observed pose: a face's mean gap, an axis's
     mean distance from its environment axis (and their angle)."""
@@ -157,3 +205,72 @@ def _correction(d: _Demand) -> Correction:
 def _coaxial(contact) -> bool:
     return (contact.kind == "curved" and contact.environment_surface.kind == "cylinder"
             and contact.manipulated_surface.kind == "cylinder")
+
+
+def settle(report, find) -> tuple[Cleanup, object]:
+    """Settle the observed pose of the report's manipulated object onto the
+    faces and axes it nearly meets (module docstring).
+
+    Parameters
+    ----------
+    report : ContactReport
+        The contacts at the observed pose.
+    find : callable
+        ``find(world) -> ContactReport`` of the same manipulated object.
+
+    Returns
+    -------
+    fix : Cleanup
+        From the observed pose to the settled one; its items name the
+        contacts of ``settled``.
+    settled : ContactReport
+        The contacts at the settled pose, with the world's tolerances
+        (``report`` itself when nothing needed settling).
+    """
+    world, mid = report.world, report.manipulated
+    tol = world.tolerances
+    wide = replace(tol, angle_deg=min(SETTLE_ANGLE_FACTOR * tol.angle_deg, MAX_ANGLE_DEG),
+                   distance=SETTLE_AXIS_FACTOR * tol.distance)
+
+    def near(gap: float, coaxial: bool) -> bool:   # a face sunk into its neighbour is settled out of it
+        return gap <= wide.distance if coaxial else -wide.distance <= gap <= tol.distance
+
+    total, first, settled = None, None, report
+    for _ in range(SETTLE_ROUNDS):
+        seen = find(replace(settled.world, tolerances=wide))
+        fix = cleanup(seen, tol, near)
+        if fix.freedom is None or (fix.size <= NO_SETTLE * _scale(world, mid) and fix.angle_deg < NO_TURN_DEG):
+            break
+        moved = fix.cleaned_from_observed(settled.world.objects[mid].object2world)
+        try:
+            found = find(settled.world.with_poses({mid: moved}, manipulated=world.manipulated, path=world.path))
+        except InterpenetrationError as e:   # the settled pose cuts deeper into a neighbour: keep the last
+            log.info("%s not settled further: %s", mid, e)
+            break
+        first = first or (fix, seen)
+        total, settled = fix if total is None else total.then(fix), found
+    if total is None:
+        return Cleanup(np.zeros(3), 0.0, ()), report
+    log.info("%s settled %.3g %s and %.3g degrees before its relation was classified: %s", mid, total.size,
+             world.unit, total.angle_deg, settled.relation.name)
+    return replace(total, items=_items(*first, settled)), settled
+
+
+def _scale(world, mid) -> float:
+    lo, hi = world.objects[mid].body.vertices.min(axis=0), world.objects[mid].body.vertices.max(axis=0)
+    return float(np.linalg.norm(hi - lo))
+
+
+def _items(first: Cleanup, seen, settled) -> tuple:
+    """``first``'s corrections of the observed pose, renumbered to the settled
+    report's contacts (a contact that settling did not keep is left out)."""
+    wide = seen.contacts
+    where = {(c.environment, c.manipulated_surface.index, c.environment_surface.index): k
+             for k, c in enumerate(settled.contacts)}
+    out = []
+    for item in first.items:
+        c = wide[item.contact]
+        k = where.get((c.environment, c.manipulated_surface.index, c.environment_surface.index))
+        if k is not None:
+            out.append(replace(item, contact=k))
+    return tuple(out)

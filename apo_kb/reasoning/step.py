@@ -140,6 +140,16 @@ class Cleanup:
         out[:3, 3] = self.rotation @ (t[:3, 3] - self.centre) + self.centre + self.translation
         return out
 
+    def then(self, second: "Cleanup", items: tuple | None = None) -> "Cleanup":
+        """This clean-up followed by ``second``, as one turn about this one's
+        centre and one translation; ``items`` (default this one's, else
+        ``second``'s) and ``second``'s freedom."""
+        rot = second.rotation @ self.rotation
+        t = second.rotation @ (self.centre + self.translation - second.centre) + second.centre \
+            + second.translation - self.centre
+        return Cleanup(t, float(np.linalg.norm(t)), (self.items or second.items) if items is None else items, rot, self.centre,
+                       second.freedom)
+
     def to_dict(self) -> dict:
         d = {"translation": json_rounded(self.translation), "size": json_rounded(self.size),
              "angle_deg": json_rounded(self.angle_deg), "items": [c.to_dict() for c in self.items]}

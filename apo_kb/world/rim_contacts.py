@@ -207,7 +207,7 @@ def _nearest_to_centre(p0, p1, r, with_t: bool = False, span=None):
         den = np.einsum("ij,ij->i", wu, wu)
         if span is not None:  # the part of each segment along the span
             s0, su = (p0 - c) @ a, u @ a
-            with np.errstate(divide="ignore", invalid="ignore"):
+            with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
                 ta, tb = (span[0] - s0) / su, (span[1] - s0) / su
             across = np.abs(su) <= 1e-12 * row_norms(u)
             inside = (s0 >= span[0]) & (s0 <= span[1])

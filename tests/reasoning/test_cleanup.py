@@ -10,6 +10,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from helpers import seen_off, unit_vectors
+
 from apo_kb import load_kb, load_scene, recognize
 from apo_kb.geometry.poses import matrix_about_axis, rotation_angle_deg, rotation_onto
 from apo_kb.geometry.vectors import plane_basis_from_normal
@@ -19,21 +21,10 @@ from apo_kb.world.contact_report import find_contacts
 SCENES = Path(__file__).resolve().parents[2] / "scenes"
 KB = load_kb()
 
-unit = st.lists(st.floats(-1, 1), min_size=3, max_size=3).filter(lambda v: np.linalg.norm(v) > 0.2).map(
-    lambda v: np.asarray(v) / np.linalg.norm(v))
+unit = unit_vectors()
 small_turn = st.tuples(unit, st.floats(0.05, 0.7))
 small_shift = st.lists(st.floats(-0.4, 0.4), min_size=3, max_size=3)
-
-
-def _observed(after, oid, turn, shift):
-    """``after`` with ``oid`` turned about its centre and shifted."""
-    o = after.objects[oid]
-    c = o.world_vertices.mean(axis=0)
-    r = matrix_about_axis(*turn)
-    t = o.object2world.copy()
-    t[:3, :3] = r @ t[:3, :3]
-    t[:3, 3] = r @ (t[:3, 3] - c) + c + np.asarray(shift)
-    return after.with_poses({oid: t}, manipulated=after.manipulated, path=after.path)
+_observed = seen_off
 
 
 @pytest.fixture(scope="module")
