@@ -14,7 +14,7 @@ from .errors import InputError
 
 __all__ = ["Tolerances", "UNIT_MM", "DEFAULT_ANGLE_DEG", "MAX_ANGLE_DEG", "DEFAULT_DISTANCE_MM",
            "ZERO_LENGTH", "ORTHONORMAL_TOL", "INTERVAL_EPS_DEG", "BARYCENTRIC_EPS",
-           "RADIUS_RTOL", "MAX_COORDINATE", "DEFAULT_MAX_TRIANGLES", "MAX_OBJECT_STATES", "mm_per_unit"]
+           "RADIUS_RTOL", "NOISE_DISTANCE_SIGMAS", "NOISE_ANGLE_SIGMAS", "MAX_COORDINATE", "DEFAULT_MAX_TRIANGLES", "MAX_OBJECT_STATES", "mm_per_unit"]
 
 #: Millimetres per length unit of a scene file.
 UNIT_MM = {"mm": 1.0, "cm": 10.0, "m": 1000.0, "in": 25.4}
@@ -26,6 +26,15 @@ UNIT_MM = {"mm": 1.0, "cm": 10.0, "m": 1000.0, "in": 25.4}
 #: resolves faces 4 degrees apart (measured: tests/normal_sets.py generators at
 #: 4 degree features, worst-case noise, no error; at 2.0 degrees, 0.6% wrong).
 DEFAULT_ANGLE_DEG = 1.5
+
+#: Tolerances for an observation of known error (``Tolerances.for_noise``): a
+#: face is within 2 sigma of its plane 95% of the time along its normal, and
+#: 1.5 sigma of a turn about a random axis tilts a face by less (its part
+#: across the normal) in about 90%; settling before classification
+#: (reasoning/cleanup.py) doubles both again. Measured on the contract bench
+#: at 2 mm / 2 degrees: 61 of 90 steps recognised with the defaults, 80 with these.
+NOISE_DISTANCE_SIGMAS = 2.0
+NOISE_ANGLE_SIGMAS = 1.5
 
 #: Largest angular tolerance accepted: beyond it, distinct faces of ordinary parts merge.
 MAX_ANGLE_DEG = 15.0
@@ -110,3 +119,13 @@ class Tolerances:
 
     def with_(self, **changes) -> "Tolerances":
         return replace(self, **changes)
+
+    def for_noise(self, sigma_mm: float, sigma_deg: float) -> "Tolerances":
+        """These tolerances, widened for poses observed with standard errors
+        ``sigma_mm`` (each axis) and ``sigma_deg`` (the turn): the distance to
+        at least ``NOISE_DISTANCE_SIGMAS`` sigma, the angle to at least
+        ``NOISE_ANGLE_SIGMAS`` sigma, the penetration to twice the distance."""
+        distance = max(self.distance, NOISE_DISTANCE_SIGMAS * sigma_mm / mm_per_unit(self.unit))
+        return replace(self, distance=distance, angle_deg=min(MAX_ANGLE_DEG, max(self.angle_deg,
+                                                                                NOISE_ANGLE_SIGMAS * sigma_deg)),
+                       penetration=max(self.penetration, 2.0 * distance))

@@ -20,7 +20,7 @@ against the true scene. A step is
 
 This is the papers' claim that the clean-up absorbs observation error, in numbers.
 
-    .venv/bin/python bench/bench_robustness.py [--seeds 20] [--sigmas 0,0.5,1,2] [--workers N] [--cluster ADDRESS]
+    .venv/bin/python bench/bench_robustness.py [--seeds 20] [--sigmas 0,0.5,1,2] [--tolerances scene|noise] [--workers N] [--cluster ADDRESS]
 
 The runs go through apo_kb's batch engine: one task a noise level, clean-up
 and seed, on every core (or --workers N, or a Dask cluster). CPU seconds are
@@ -50,10 +50,12 @@ from apo_kb.world.contact_points import rotational_freedom  # noqa: E402
 from apo_kb.robot.collisions import gripper_parts  # noqa: E402
 from apo_kb.robot.renderers import pose_json, program_json  # noqa: E402
 from contract_executor import ContractExecutor  # noqa: E402
-from engine_options import add_engine_options, in_group, noise_tasks, run_all  # noqa: E402
+from engine_options import add_engine_options, add_noise_options, in_group, noise_tasks, run_all  # noqa: E402
 
 
-def noisy(world, oid, sigma, rng):
+def noisy(world, oid, sigma, rng, tolerances="scene"):
+    """``world`` with ``oid``'s pose perturbed by ``sigma`` (mm and degrees);
+    ``tolerances="noise"`` widens its tolerances for that noise."""
     w = copy.copy(world)
     w.objects = dict(world.objects)
     o = copy.copy(world.objects[oid])
@@ -66,6 +68,8 @@ def noisy(world, oid, sigma, rng):
     o.object2world = t
     w.objects[oid] = o
     w._boxes = None
+    if tolerances == "noise":
+        w.tolerances = world.tolerances.for_noise(sigma, sigma)
     return w
 
 
@@ -128,7 +132,7 @@ def prepare() -> None:
 
 def measure(task) -> tuple:
     """(recognised, executed, steps) of one noise level, clean-up and seed."""
-    sigma, clean, seed = task
+    sigma, clean, seed, widen = task
     kb, demos, reference = STATE["kb"], STATE["demos"], STATE["reference"]
     ok_r = ok_x = ok_h = n = 0
     rng = np.random.default_rng(1000 * seed + int(sigma * 10))
@@ -136,7 +140,7 @@ def measure(task) -> tuple:
         for k, (b, a) in enumerate(zip(states, states[1:])):
             n += 1
             oid = a.manipulated or reference[(d, k)][2]
-            seen = noisy(a, oid, sigma, rng)
+            seen = noisy(a, oid, sigma, rng, widen)
             t0, t1 = a.objects[oid].object2world, seen.objects[oid].object2world
             observed = (float(np.linalg.norm(t1[:3, 3] - t0[:3, 3])), rotation_angle_deg(t1[:3, :3] @ t0[:3, :3].T))
             try:
@@ -156,14 +160,14 @@ def measure(task) -> tuple:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--seeds", type=int, default=20)
-    ap.add_argument("--sigmas", default="0,0.5,1,2")
+    add_noise_options(ap, seeds=20)
     add_engine_options(ap)
     args = ap.parse_args()
-    groups, tasks = noise_tasks(args.sigmas, args.seeds)
+    groups, tasks = noise_tasks(args.sigmas, args.seeds, args.tolerances)
     outcomes, line = run_all(measure, tasks, args, initializer=prepare)
     steps = outcomes[0]["value"][2]
-    print(f"robustness: {steps} steps of {len(DEMONSTRATIONS)} demonstrations, {args.seeds} seeds per noise level")
+    print(f"robustness: {steps} steps of {len(DEMONSTRATIONS)} demonstrations, {args.seeds} seeds per noise level, "
+          f"tolerances: {args.tolerances}")
     print(f"{'sigma':>6} {'clean-up':>9} {'recognised':>11} {'executed':>9} {'honest':>7} {'steps':>6} {'cpu s':>6}")
     for sigma, clean in groups:
         mine = in_group((sigma, clean), tasks, outcomes)

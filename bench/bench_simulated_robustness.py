@@ -19,7 +19,7 @@ recognised from the noisy observation, its program generated and executed by
   they constrain and within the observation's own error along those they leave
   free (``bench_robustness.honest``; a penetration the simulation resolves).
 
-    .venv/bin/python bench/bench_simulated_robustness.py [--seeds 5] [--sigmas 0,0.5,1,2] [--workers N] [--cluster ADDRESS]
+    .venv/bin/python bench/bench_simulated_robustness.py [--seeds 5] [--sigmas 0,0.5,1,2] [--tolerances scene|noise] [--workers N] [--cluster ADDRESS]
 
 Each run is a physics simulation of a few seconds of CPU time. The runs go
 through apo_kb's batch engine, one task a noise level, clean-up and seed, on
@@ -40,7 +40,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "bench"))
 
 from bench_robustness import honest, noisy  # noqa: E402
-from engine_options import add_engine_options, in_group, noise_tasks, run_all  # noqa: E402
+from engine_options import add_engine_options, add_noise_options, in_group, noise_tasks, run_all  # noqa: E402
 
 from apo_kb import ApoError, load_cell, load_demonstration, load_kb, recognize, step_program  # noqa: E402
 from apo_kb.reasoning.recognition import recognize_step  # noqa: E402
@@ -88,14 +88,14 @@ def prepare() -> None:
 
 def measure(task) -> tuple:
     """(recognised, executed, runs, failures) of one noise level, clean-up and seed."""
-    sigma, clean, seed = task
+    sigma, clean, seed, widen = task
     kb, cell = STATE["kb"], STATE["cell"]
     ok_r = ok_x = ok_h = n = 0
     failures = []
     rng = np.random.default_rng(1000 * seed + int(sigma * 10))
     for b, a, oid, reference in STATE["cases"]:
         n += 1
-        seen = noisy(a, oid, sigma, rng)
+        seen = noisy(a, oid, sigma, rng, widen)
         t0, t1 = a.objects[oid].object2world, seen.objects[oid].object2world
         observed = (float(np.linalg.norm(t1[:3, 3] - t0[:3, 3])), rotation_angle_deg(t1[:3, :3] @ t0[:3, :3].T))
         try:
@@ -121,15 +121,14 @@ def measure(task) -> tuple:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--seeds", type=int, default=5)
-    ap.add_argument("--sigmas", default="0,0.5,1,2")
+    add_noise_options(ap, seeds=5)
     ap.add_argument("-v", "--verbose", action="store_true", help="print each failed run")
     add_engine_options(ap)
     args = ap.parse_args()
-    groups, tasks = noise_tasks(args.sigmas, args.seeds)
+    groups, tasks = noise_tasks(args.sigmas, args.seeds, args.tolerances)
     outcomes, line = run_all(measure, tasks, args, initializer=prepare)
     print(f"robustness in simulation: {len(STEPS)} steps, {args.seeds} seeds per noise level, "
-          f"cell {load_cell().id} (grasp: {load_cell().grasp})")
+          f"cell {load_cell().id} (grasp: {load_cell().grasp}), tolerances: {args.tolerances}")
     print(f"{'sigma':>6} {'clean-up':>9} {'recognised':>11} {'executed':>9} {'honest':>7} {'runs':>5} {'cpu s':>6}")
     for sigma, clean in groups:
         mine = in_group((sigma, clean), tasks, outcomes)

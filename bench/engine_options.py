@@ -27,14 +27,22 @@ def run_all(function, tasks, args, initializer=None, initargs=()):
                       f"{cpu:.0f} s CPU in the workers")
 
 
-def noise_tasks(sigmas_text: str, seeds: int):
+def noise_tasks(sigmas_text: str, seeds: int, tolerances: str = "scene"):
     """The robustness benches' groups ``(sigma, clean-up)`` and their tasks
-    ``(sigma, clean-up, seed)``: without noise the clean-up has nothing to do,
-    and one seed is every seed."""
+    ``(sigma, clean-up, seed, tolerances)``: without noise the clean-up has
+    nothing to do, and one seed is every seed."""
     sigmas = [float(s) for s in sigmas_text.split(",")]
     groups = [(sigma, clean) for sigma in sigmas for clean in ((True,) if sigma == 0 else (True, False))]
-    tasks = [(sigma, clean, seed) for sigma, clean in groups for seed in range(seeds if sigma > 0 else 1)]
+    tasks = [(sigma, clean, seed, tolerances) for sigma, clean in groups for seed in range(seeds if sigma > 0 else 1)]
     return groups, tasks
+
+
+def add_noise_options(ap, seeds: int) -> None:
+    ap.add_argument("--seeds", type=int, default=seeds)
+    ap.add_argument("--sigmas", default="0,0.5,1,2")
+    ap.add_argument("--tolerances", choices=("scene", "noise"), default="scene",
+                    help="recognise with the scenes' tolerances (default), or with them widened for the "
+                         "noise (Tolerances.for_noise: distance 2 sigma, angle 1.5 sigma)")
 
 
 def in_group(group, tasks, outcomes) -> list:

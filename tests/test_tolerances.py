@@ -37,3 +37,15 @@ def test_a_scene_tolerance_of_nan_is_a_located_error(tmp_path):
 def test_unknown_unit():
     with pytest.raises(InputError, match="expected a length unit, one of mm, cm, m, in; found 'ft'"):
         mm_per_unit("ft")
+
+
+@pytest.mark.parametrize("unit, sigma, expected", [
+    ("mm", 0.5, (2.0, 1.5, 4.0)),      # the defaults already absorb half a millimetre
+    ("mm", 2.0, (4.0, 3.0, 8.0)),
+    ("m", 2.0, (0.004, 3.0, 0.008)),   # sigma is in millimetres whatever the scene's unit
+    ("mm", 20.0, (40.0, 15.0, 80.0)),  # the angle stops where distinct faces would merge
+])
+def test_tolerances_for_an_observation_of_known_error(unit, sigma, expected):
+    t = Tolerances.for_unit(unit).for_noise(sigma, sigma)
+    assert (t.distance, t.angle_deg, t.penetration) == pytest.approx(expected)
+    assert t.unit == unit
