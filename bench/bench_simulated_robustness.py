@@ -112,10 +112,12 @@ def measure(task) -> tuple:
         good = r.success and (r.relation, r.models) == reference
         ok_x += good
         rest = SimpleNamespace(object2world=r.object2world, worst_penetration=0.0)
-        ok_h += good or (not r.failures and honest(kb, a, s, rest, observed))
+        fair = good or (not r.failures and honest(kb, a, s, rest, observed))
+        ok_h += fair
         if not good:
             failures.append(f"{r.manipulated}: {r.relation} {r.models} {r.position_error_mm:.2f} mm "
-                            f"{r.angle_error_deg:.2f} deg {r.failures}")
+                            f"{r.angle_error_deg:.2f} deg (observed {observed[0]:.2f} mm {observed[1]:.2f} deg; "
+                            f"{'honest' if fair else 'not honest'}) {r.failures}")
     return ok_r, ok_x, n, failures, ok_h
 
 
