@@ -235,11 +235,20 @@ def settle(report, find) -> tuple[Cleanup, object]:
     def near(gap: float, coaxial: bool) -> bool:   # a face sunk into its neighbour is settled out of it
         return gap <= wide.distance if coaxial else -wide.distance <= gap <= tol.distance
 
+    scale = _scale(world, mid)
+
+    def still(fix: Cleanup) -> bool:
+        return fix.freedom is None or (fix.size <= NO_SETTLE * scale and fix.angle_deg < NO_TURN_DEG)
+
+    nothing = Cleanup(np.zeros(3), 0.0, ())
+    # every contact an exact face or shaft: nothing to settle (an exact scene skips the wider search)
+    if report.contacts and all(c.kind in ("face", "curved") for c in report.contacts) and still(cleanup(report, tol)):
+        return nothing, report
     total, first, settled = None, None, report
     for _ in range(SETTLE_ROUNDS):
         seen = find(replace(settled.world, tolerances=wide))
         fix = cleanup(seen, tol, near)
-        if fix.freedom is None or (fix.size <= NO_SETTLE * _scale(world, mid) and fix.angle_deg < NO_TURN_DEG):
+        if still(fix):
             break
         moved = fix.cleaned_from_observed(settled.world.objects[mid].object2world)
         try:
@@ -250,7 +259,7 @@ def settle(report, find) -> tuple[Cleanup, object]:
         first = first or (fix, seen)
         total, settled = fix if total is None else total.then(fix), found
     if total is None:
-        return Cleanup(np.zeros(3), 0.0, ()), report
+        return nothing, report
     log.info("%s settled %.3g %s and %.3g degrees before its relation was classified: %s", mid, total.size,
              world.unit, total.angle_deg, settled.relation.name)
     return replace(total, items=_items(*first, settled)), settled
