@@ -44,6 +44,8 @@ sys.path.insert(0, str(ROOT / "bench"))
 from apo_kb import ApoError, contacts, load_demonstration, load_kb, recognize, step_program  # noqa: E402
 from apo_kb.cli.step_commands import DEMONSTRATIONS  # noqa: E402
 from apo_kb.files.scene_files import example_scenes_dir  # noqa: E402
+from apo_kb.reasoning.cleanup import settle  # noqa: E402
+from apo_kb.world.contact_report import find_contacts  # noqa: E402
 from apo_kb.geometry.poses import matrix_about_axis, rotation_angle_deg, rotvec_from_matrix  # noqa: E402
 from apo_kb.tolerances import mm_per_unit  # noqa: E402
 from apo_kb.world.contact_points import rotational_freedom  # noqa: E402
@@ -75,13 +77,17 @@ def noisy(world, oid, sigma, rng, tolerances="scene"):
 
 def honest(kb, truth, step, r, observed) -> bool:
     """The honest criterion: the executed part makes the true step's contacts and
-    relation, penetrates nothing by more than 0.5 mm, is within 1 mm and 1 degree
-    of the true pose along the twists its contacts constrain, and along the ones
+    relation (read after settling, ``cleanup.settle``), penetrates nothing by
+    more than 0.5 mm, is within 1 mm and 1 degree of the true pose along the
+    twists its contacts constrain, and along the ones
     they leave free (geometry/twists.py) within the observation's own error
     (``observed``: its mm and degrees off the truth, at least 1 and 1)."""
     mid = step.manipulated
     true_report = contacts(truth, mid, kb=kb)
-    done = contacts(truth.with_poses({mid: r.object2world}, manipulated=mid), mid, kb=kb)
+    # a rest pose sunk a tenth of a millimetre (the physics' own penetration, which the
+    # 0.5 mm bound accepts) wraps a cradle past half its bar: its contacts are read settled
+    _, done = settle(contacts(truth.with_poses({mid: r.object2world}, manipulated=mid), mid, kb=kb),
+                     lambda w: find_contacts(w, kb, mid))
     if done.relation.name != true_report.relation.name or r.worst_penetration > 0.5:
         return False
     if sorted((c.environment, c.pair) for c in done.contacts) != sorted((c.environment, c.pair)
