@@ -118,6 +118,16 @@ def test_a_killed_batch_resumes_without_repeating_finished_items(data, tmp_path)
     assert len(final) == len({r["item"] for r in final}) == 7
 
 
+def _as_started(sig, blocked: bool) -> None:
+    """The batch as a terminal's foreground job gets it: the signal's default
+    action, whatever the test runner inherited (a shell's background job runs
+    with SIGINT ignored, which Python and the batch rightly keep), and then
+    blocked if ``blocked``."""
+    signal.signal(sig, signal.SIG_DFL)
+    if blocked:
+        signal.pthread_sigmask(signal.SIG_BLOCK, {sig})
+
+
 @pytest.mark.parametrize("sig, blocked", [(signal.SIGINT, False), (signal.SIGTERM, False), (signal.SIGTERM, True)])
 def test_a_stopped_batch_says_how_to_go_on_and_leaves_no_worker(tmp_path, sig, blocked):
     """Stopped by Ctrl-C or a job scheduler's SIGTERM, also when it was started
@@ -130,7 +140,7 @@ def test_a_stopped_batch_says_how_to_go_on_and_leaves_no_worker(tmp_path, sig, b
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "apo_kb.cli", "batch", "run", str(data), "--out", str(out), "--workers", "1"]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            preexec_fn=(lambda: signal.pthread_sigmask(signal.SIG_BLOCK, {sig})) if blocked else None)
+                            preexec_fn=lambda: _as_started(sig, blocked))
     deadline = time.monotonic() + 600
     while time.monotonic() < deadline and not ((out / "results.jsonl").is_file() and rows(out)):
         time.sleep(0.05)
