@@ -169,7 +169,7 @@ def main() -> int:
     add_noise_options(ap, seeds=20)
     add_engine_options(ap)
     args = ap.parse_args()
-    groups, tasks = noise_tasks(args.sigmas, args.seeds, args.tolerances)
+    groups, tasks = noise_tasks(args.sigmas, args.seeds, args.tolerances, args.first_seed)
     outcomes, line = run_all(measure, tasks, args, initializer=prepare)
     steps = outcomes[0]["value"][2]
     print(f"robustness: {steps} steps of {len(DEMONSTRATIONS)} demonstrations, {args.seeds} seeds per noise level, "

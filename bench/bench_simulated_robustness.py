@@ -127,7 +127,7 @@ def main() -> int:
     ap.add_argument("-v", "--verbose", action="store_true", help="print each failed run")
     add_engine_options(ap)
     args = ap.parse_args()
-    groups, tasks = noise_tasks(args.sigmas, args.seeds, args.tolerances)
+    groups, tasks = noise_tasks(args.sigmas, args.seeds, args.tolerances, args.first_seed)
     outcomes, line = run_all(measure, tasks, args, initializer=prepare)
     print(f"robustness in simulation: {len(STEPS)} steps, {args.seeds} seeds per noise level, "
           f"cell {load_cell().id} (grasp: {load_cell().grasp}), tolerances: {args.tolerances}")

@@ -27,18 +27,20 @@ def run_all(function, tasks, args, initializer=None, initargs=()):
                       f"{cpu:.0f} s CPU in the workers")
 
 
-def noise_tasks(sigmas_text: str, seeds: int, tolerances: str = "scene"):
+def noise_tasks(sigmas_text: str, seeds: int, tolerances: str = "scene", first_seed: int = 0):
     """The robustness benches' groups ``(sigma, clean-up)`` and their tasks
     ``(sigma, clean-up, seed, tolerances)``: without noise the clean-up has
-    nothing to do, and one seed is every seed."""
+    nothing to do, and one seed is every seed. Seeds ``first_seed`` on: two
+    runs of 10 from 0 and from 10 are one of 20."""
     sigmas = [float(s) for s in sigmas_text.split(",")]
     groups = [(sigma, clean) for sigma in sigmas for clean in ((True,) if sigma == 0 else (True, False))]
-    tasks = [(sigma, clean, seed, tolerances) for sigma, clean in groups for seed in range(seeds if sigma > 0 else 1)]
+    tasks = [(sigma, clean, seed, tolerances) for sigma, clean in groups for seed in range(first_seed, first_seed + (seeds if sigma > 0 else 1))]
     return groups, tasks
 
 
 def add_noise_options(ap, seeds: int) -> None:
     ap.add_argument("--seeds", type=int, default=seeds)
+    ap.add_argument("--first-seed", type=int, default=0, help="the first seed (default 0)")
     ap.add_argument("--sigmas", default="0,0.5,1,2")
     ap.add_argument("--tolerances", choices=("scene", "noise"), default="scene",
                     help="recognise with the scenes' tolerances (default), or with them widened for the "
