@@ -34,7 +34,8 @@ def noise_tasks(sigmas_text: str, seeds: int, tolerances: str = "scene", first_s
     runs of 10 from 0 and from 10 are one of 20."""
     sigmas = [float(s) for s in sigmas_text.split(",")]
     groups = [(sigma, clean) for sigma in sigmas for clean in ((True,) if sigma == 0 else (True, False))]
-    tasks = [(sigma, clean, seed, tolerances) for sigma, clean in groups for seed in range(first_seed, first_seed + (seeds if sigma > 0 else 1))]
+    tasks = [(sigma, clean, seed, tolerances) for sigma, clean in groups
+             for seed in range(first_seed, first_seed + (seeds if sigma > 0 else 1))]
     return groups, tasks
 
 
