@@ -70,6 +70,22 @@ def run(kb, cell, before, truth, step):
     return r
 
 
+def same_solid(obj, r):
+    """The rest pose (4, 4) of ``r``; where the simulation found it the true
+    solid turned about one of its symmetries (a bar spun about its axis as it
+    rolled on the cradles: an angle error of 0 by the volume test of
+    ``simulation.loop.pose_error``), the true orientation about the same
+    centre, so that the honest criterion does not count the spin."""
+    t = r.object2world
+    truth = obj.object2world
+    if rotation_angle_deg(t[:3, :3] @ truth[:3, :3].T) <= r.angle_error_deg + 1e-9:
+        return t
+    c = obj.body.vertices.mean(axis=0)
+    out = truth.copy()
+    out[:3, 3] = t[:3, :3] @ c + t[:3, 3] - truth[:3, :3] @ c
+    return out
+
+
 #: What every worker computes once: the knowledge, the cell and the steps'
 #: noise-free recognition.
 STATE = {}
@@ -111,7 +127,7 @@ def measure(task) -> tuple:
             continue
         good = r.success and (r.relation, r.models) == reference
         ok_x += good
-        rest = SimpleNamespace(object2world=r.object2world, worst_penetration=0.0)
+        rest = SimpleNamespace(object2world=same_solid(a.objects[oid], r), worst_penetration=0.0)
         fair = good or (not r.failures and honest(kb, a, s, rest, observed))
         ok_h += fair
         if not good:
