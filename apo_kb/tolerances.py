@@ -14,7 +14,8 @@ from .errors import InputError
 
 __all__ = ["Tolerances", "UNIT_MM", "DEFAULT_ANGLE_DEG", "MAX_ANGLE_DEG", "DEFAULT_DISTANCE_MM",
            "ZERO_LENGTH", "ORTHONORMAL_TOL", "INTERVAL_EPS_DEG", "BARYCENTRIC_EPS",
-           "RADIUS_RTOL", "NOISE_DISTANCE_SIGMAS", "NOISE_ANGLE_SIGMAS", "MAX_COORDINATE", "DEFAULT_MAX_TRIANGLES", "MAX_OBJECT_STATES", "mm_per_unit"]
+           "RADIUS_RTOL", "NOISE_DISTANCE_SIGMAS", "NOISE_ANGLE_SIGMAS", "MAX_COORDINATE", "DEFAULT_MAX_TRIANGLES",
+           "MAX_OBJECT_STATES", "mm_per_unit"]
 
 #: Millimetres per length unit of a scene file.
 UNIT_MM = {"mm": 1.0, "cm": 10.0, "m": 1000.0, "in": 25.4}

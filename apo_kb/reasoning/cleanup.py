@@ -266,8 +266,8 @@ def settle(report, find) -> tuple[Cleanup, object]:
 
 
 def _scale(world, mid) -> float:
-    lo, hi = world.objects[mid].body.vertices.min(axis=0), world.objects[mid].body.vertices.max(axis=0)
-    return float(np.linalg.norm(hi - lo))
+    """The part's bounding-box diagonal, from its cached corners."""
+    return float(np.linalg.norm(np.ptp(world.objects[mid].body.corners, axis=0)))
 
 
 def _items(first: Cleanup, seen, settled) -> tuple:

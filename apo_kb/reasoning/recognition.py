@@ -75,13 +75,13 @@ def recognize_step(before, after, kb, choose_grasp, manipulated: str | None = No
     if turn is not None:
         return _turned(mid, before, after, start, end, kb, turn, choose_grasp)
     if clean_up:
-        settled, end = settle(end, lambda w: find_contacts(w, kb, mid))
+        settling, end = settle(end, lambda w: find_contacts(w, kb, mid))
     rel = end.relation.name
     if rel == "3d-s":
         raise RecognitionError(f"{mid} ends free (3d-s) in {after.path}: no assembly relation to achieve")
     direct = [kb.model(p[0].model) for p in kb.tree.paths("3d-s", rel) if len(p) == 1]
     chosen, verdicts = choose(direct, end, kb)
-    fix = settled.then(cleanup(end)) if clean_up else Cleanup(np.zeros(3), 0.0, ())
+    fix = settling.then(cleanup(end)) if clean_up else Cleanup(np.zeros(3), 0.0, ())
     cleaned = fix.cleaned_from_observed(after.objects[mid].object2world)
     if fix.angle_deg > 0.0:
         # the turn goes into the state (every orientation read from it is the

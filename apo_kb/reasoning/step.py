@@ -140,15 +140,14 @@ class Cleanup:
         out[:3, 3] = self.rotation @ (t[:3, 3] - self.centre) + self.centre + self.translation
         return out
 
-    def then(self, second: "Cleanup", items: tuple | None = None) -> "Cleanup":
+    def then(self, second: "Cleanup") -> "Cleanup":
         """This clean-up followed by ``second``, as one turn about this one's
-        centre and one translation; ``items`` (default this one's, else
-        ``second``'s) and ``second``'s freedom."""
+        centre and one translation; this one's items (else ``second``'s) and
+        ``second``'s freedom."""
         rot = second.rotation @ self.rotation
         t = second.rotation @ (self.centre + self.translation - second.centre) + second.centre \
             + second.translation - self.centre
-        return Cleanup(t, float(np.linalg.norm(t)), (self.items or second.items) if items is None else items, rot, self.centre,
-                       second.freedom)
+        return Cleanup(t, float(np.linalg.norm(t)), self.items or second.items, rot, self.centre, second.freedom)
 
     def to_dict(self) -> dict:
         d = {"translation": json_rounded(self.translation), "size": json_rounded(self.size),
