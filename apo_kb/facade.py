@@ -303,7 +303,8 @@ def check_arm(steps, programs, cell=None, kb=None, gripper=None, numbers=None, f
     arm : dict
         :func:`~apo_kb.robot.renderers.program_json`'s ``arm``: ``{"cell", "joints",
         "joint_speed_deg_s", "steps": [{command: end angles (deg)}], "paths":
-        [{command: each waypoint's angles}]}``.
+        [{command: each waypoint's angles}], "recoveries": [{command: [each
+        waypoint's angles, one list a command of its recovery]}]}``.
 
     Raises
     ------

@@ -125,15 +125,21 @@ def _value(v):
     return json_rounded(v)
 
 
-def commands_json(commands, joints_deg=None, paths_deg=None) -> list[dict]:
+def commands_json(commands, joints_deg=None, paths_deg=None, recoveries_deg=None) -> list[dict]:
     """The commands as JSON-ready dictionaries (a list, for json.dumps): the
     ``commands`` of a step in the contract; ``joints_deg`` (command index ->
-    the arm's joint angles at its end, degrees) and ``paths_deg`` (-> at each
-    of its waypoints) from the arm check."""
-    joints_deg, paths_deg = joints_deg or {}, paths_deg or {}
+    the arm's joint angles at its end, degrees), ``paths_deg`` (-> at each
+    of its waypoints) and ``recoveries_deg`` (-> a list, one a command of its
+    recovery, of its waypoints' angles) from the arm check."""
+    joints_deg, paths_deg, recoveries_deg = joints_deg or {}, paths_deg or {}, recoveries_deg or {}
+
+    def recovery(i, rec):
+        paths = {j: p for j, p in enumerate(recoveries_deg.get(i, ())) if p}
+        return commands_json(rec, {j: p[-1] for j, p in paths.items()}, paths)
+
     return [{"command": c.op, "section": c.section, "tcp": pose_json(c.tcp), "object": pose_json(c.obj),
              "carried": c.carried, **{k: _value(v) for k, v in c.args.items()},
-             **({"on_failure": {"attempts": c.recovery[0], "commands": commands_json(c.recovery[1])}}
+             **({"on_failure": {"attempts": c.recovery[0], "commands": recovery(i, c.recovery[1])}}
                 if c.recovery else {}),
              **({"joints_deg": list(joints_deg[i])} if i in joints_deg else {}),
              **({"joint_path_deg": [list(q) for q in paths_deg[i]]} if i in paths_deg else {})}
@@ -150,6 +156,7 @@ def program_json(steps, programs, gripper, unit: str, numbers=None, arm=None) ->
     numbers = list(numbers) if numbers is not None else list(range(1, len(steps) + 1))
     joints = arm["steps"] if arm else [None] * len(steps)
     paths = arm.get("paths", [None] * len(steps)) if arm else [None] * len(steps)
+    recoveries = arm.get("recoveries", [None] * len(steps)) if arm else [None] * len(steps)
     head = {"arm": {"cell": arm["cell"], "joints": list(arm["joints"]),
                     **({"joint_speed_deg_s": arm["joint_speed_deg_s"]} if "joint_speed_deg_s" in arm else {})}
             } if arm else {}
@@ -162,6 +169,6 @@ def program_json(steps, programs, gripper, unit: str, numbers=None, arm=None) ->
         "steps": [{"title": f"step {k}", "manipulated": s.manipulated,
                    "object_before": pose_json(s.before.objects[s.manipulated].object2world),
                    "object_after": pose_json(s.after.objects[s.manipulated].object2world),
-                   "commands": commands_json(p, q, w)}
-                  for k, s, p, q, w in zip(numbers, steps, programs, joints, paths)],
+                   "commands": commands_json(p, q, w, r)}
+                  for k, s, p, q, w, r in zip(numbers, steps, programs, joints, paths, recoveries)],
     }

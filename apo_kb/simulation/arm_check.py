@@ -21,13 +21,13 @@ from __future__ import annotations
 
 import math
 import tempfile
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..errors import PlanningError
 from ..tolerances import mm_per_unit
-from .arm_plan import SAFE_CLEARANCE_MM, plan_branches
+from .arm_plan import SAFE_CLEARANCE_MM, plan_branches, recovery_paths
 from .robot import Robot, pose_from_bullet
 
 __all__ = ["ArmCheck", "ArmStep", "check_steps", "with_grasp_the_arm_can_do", "ARM_LINE_STEP_MM",
@@ -58,9 +58,14 @@ class ArmStep:
     paths_deg : dict
         Command index -> the joint angles (degrees) at each of its waypoints,
         :data:`ARM_LINE_STEP_MM` and :data:`ARM_TURN_STEP_DEG` apart.
+    recovery_paths_deg : dict
+        Index of a command with a recovery -> one list a command of the
+        recovery: its waypoints' joint angles (degrees), empty for a command
+        that does not move the arm.
     """
 
     paths_deg: dict
+    recovery_paths_deg: dict = field(default_factory=dict)
 
     @property
     def joints_deg(self) -> dict:
@@ -141,7 +146,9 @@ class ArmCheck:
         for k, (_, q0, _) in plan.starts.items():   # the open hand's turn between pieces: a joint move
             if k not in paths and commands[k].get("tcp") is not None:
                 paths[k] = [_degrees(q0)]
-        return ArmStep(paths)
+        recoveries = recovery_paths(self.robot, commands, plan, self.mm, ARM_LINE_STEP_MM, ARM_TURN_STEP_DEG,
+                                    accept=accept)
+        return ArmStep(paths, {k: [[_degrees(q) for q in path] for path in r] for k, r in recoveries.items()})
 
     # -- the arm's kinematics and links ------------------------------------
     def _set(self, q) -> None:
@@ -240,7 +247,7 @@ def check_steps(steps, programs, cell, kb, gripper, numbers=None, failed=None):
         if not all(isinstance(c, Command) for c in program):
             raise InputError(f"expected each program as the Command list of step_program(); found "
                              f"{type(program).__name__}")
-    arm = {"cell": cell.id, "joints": [], "steps": [], "paths": [],
+    arm = {"cell": cell.id, "joints": [], "steps": [], "paths": [], "recoveries": [],
            "joint_speed_deg_s": round(math.degrees(cell.joint_speed), 6)}
     if not steps:
         return [], [], arm
@@ -258,6 +265,7 @@ def check_steps(steps, programs, cell, kb, gripper, numbers=None, failed=None):
             out_programs.append(program)
             arm["steps"].append(done.joints_deg)
             arm["paths"].append(done.paths_deg)
+            arm["recoveries"].append(done.recovery_paths_deg)
         arm["joints"] = list(checker.names)
     return out_steps, out_programs, arm
 

@@ -25,7 +25,7 @@ import numpy as np
 from ..errors import PlanningError
 from ..robot.waypoints import arc, helix, line, pieces, pose_from_json
 
-__all__ = ["BranchPlan", "plan_branches", "LINE_STEP_MM", "TURN_STEP_DEG", "SAFE_CLEARANCE_MM"]
+__all__ = ["BranchPlan", "plan_branches", "recovery_paths", "LINE_STEP_MM", "TURN_STEP_DEG", "SAFE_CLEARANCE_MM"]
 
 #: Waypoint spacing of straight lines (mm) and turns (degrees).
 LINE_STEP_MM = 2.0
@@ -121,6 +121,49 @@ def plan_branches(robot, commands, safe_height: float, mm: float, line_step_mm: 
             raise problem
         tcp = end if end is not None else tcp
     return plan
+
+
+def recovery_paths(robot, commands, plan, mm: float, line_step_mm: float = LINE_STEP_MM,
+                   turn_step_deg: float = TURN_STEP_DEG, accept=None) -> dict:
+    """The joint angles through each recovery (``on_failure``) of a step's
+    ``commands``, on ``plan`` (their :func:`plan_branches`): command index ->
+    a list, one entry a command of its recovery, of its waypoints' angles
+    ((n,) float each; empty for a command that does not move the arm).
+
+    A recovery's poses are made from where its command starts, as the path
+    check reads them: each is walked from the joint angles the command starts
+    with, on its piece's hand turn, and so is the command tried again after it.
+
+    Raises
+    ------
+    PlanningError
+        Naming the command, the recovery's command and the pose that stops the arm.
+    """
+    last, out = {}, {}
+    for k, t, q in plan.waypoints:
+        last[k] = (t, q)
+    for k, c in enumerate(commands):
+        recovery = (c.get("on_failure") or {}).get("commands") or []
+        before = [i for i in last if i < k]
+        if not recovery or not before:   # before the first motion the arm's state is the cell's
+            continue
+        flip = plan.starts[max(s for s in plan.starts if s <= k)][0]
+        tcp, q = last[max(before)]
+        poses, _, _ = _nominal_path([*recovery, c], tcp @ flip, flip, 0.0, mm, line_step_mm, turn_step_deg)
+        paths = [[] for _ in recovery]
+        try:
+            for i, t in poses:
+                before_q, q = q, robot.ik_near(t, q)
+                if accept is not None:
+                    accept(before_q, q, t)
+                if i < len(recovery):
+                    paths[i].append(q)
+        except PlanningError as exc:
+            what = recovery[i] if i < len(recovery) else c
+            again = f"its recovery's command {i + 1} ({what['command']})" if i < len(recovery) else "it again"
+            raise PlanningError(f"command {k + 1} ({c['command']} in {c['section']}), {again}: {exc}") from None
+        out[k] = paths
+    return out
 
 
 def _located(exc, commands, k) -> PlanningError:

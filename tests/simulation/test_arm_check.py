@@ -79,8 +79,13 @@ def test_every_motion_carries_joints_that_put_the_tool_where_it_says(castle_prog
     path, joints = CELLS[name]
     cell = apo_kb.load_cell(path)
     assert program["arm"] == {"cell": name, "joints": joints, "joint_speed_deg_s": 40.0}
-    motions = [c for s in program["steps"] for c in s["commands"] if c["tcp"] is not None]
-    assert all(len(c["joints_deg"]) == len(joints) for c in motions)
+    # a recovery's motions (the grasp's back-off, the insertion's return to
+    # its approach) are motions too
+    motions = [x for s in program["steps"] for c in s["commands"]
+               for x in [c, *c.get("on_failure", {}).get("commands", [])] if x["tcp"] is not None]
+    recoveries = [r for s in program["steps"] for c in s["commands"] for r in c.get("on_failure", {}).get("commands", [])]
+    assert {r["command"] for r in recoveries} >= {"move", "approach"}
+    assert all(len(c["joints_deg"]) == len(joints) and c["joint_path_deg"][-1] == c["joints_deg"] for c in motions)
     poses, lower, upper = _tcp_of([c["joints_deg"] for c in motions], cell)
     for c, got in zip(motions, poses):
         want = transform_from_pose({"position": c["tcp"]["position"], "rpy": c["tcp"]["rpy_deg"]})
@@ -192,3 +197,23 @@ def test_a_cell_names_its_links_and_joints_or_says_which_it_has(tmp_path, change
     else:
         with pytest.raises(apo_kb.InputError, match=message):
             ArmCheck(cell, KB.gripper(), "mm")
+
+
+def test_a_recovery_the_arm_cannot_reach_is_refused_by_its_command():
+    # the stick's insertion backs off to its approach position where no hole
+    # is found: that return, sent 1.5 m off, is what the arm cannot do
+    from apo_kb.robot.renderers import commands_json
+    from apo_kb.simulation.arm_check import ArmCheck
+    steps = apo_kb.recognize_sequence(SCENES / "papers/001_castle/demonstration.yaml", kb=KB)
+    commands = json.loads(json.dumps(commands_json(apo_kb.step_program(steps[2], KB))))
+    k = next(k for k, c in enumerate(commands) if c["command"] == "search-insert")
+    with ArmCheck(apo_kb.load_cell(), KB.gripper(), "mm") as arm:
+        done = arm.check(steps[2], commands)
+        (back,) = done.recovery_paths_deg[k]
+        # the approach position, where the insertion started: where the arm was
+        np.testing.assert_allclose(back[-1], done.joints_deg[k - 1], atol=0.01)
+        commands[k]["on_failure"]["commands"][0]["tcp"]["position"][1] -= 1500.0
+        with pytest.raises(apo_kb.PlanningError, match=rf"^command {k + 1} \(search-insert in s-to-e\), its "
+                                                       r"recovery's command 1 \(move\): (no joint angles within "
+                                                       r"the limits|the arm passes a singular pose)"):
+            arm.check(steps[2], commands)

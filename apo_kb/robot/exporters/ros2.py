@@ -15,8 +15,10 @@ trajectory plus what a controller checks on the way), ``CloseGripper``,
 ``OpenGripper``, ``Hold``, and a primitive added in YAML as its CamelCase name
 with its fields as ports. A command with a recovery (``on_failure``) is a
 ``RetryUntilSuccessful`` of a ``Fallback``: the command, else its recovery's
-nodes (their motions ``MoveTo`` a pose: the arm check gives them no joints)
-under ``ForceFailure``, so that the command is tried again. The two files go together; the schemas they are
+nodes under ``ForceFailure``, so that the command is tried again; a recovery's
+motion has its own trajectory, ``s<step>_c<command>_r<k>``, timed from where
+its command starts (a program made before the arm check planned recoveries:
+``MoveTo`` its pose). The two files go together; the schemas they are
 checked against are ``apo_kb/files/schemas/joint_trajectories.schema.json``
 and ``behavior_tree.xsd``.
 """
@@ -73,6 +75,7 @@ def to_ros2(program: dict) -> dict:
         k = step["title"].split()[-1]
         for j, c in enumerate(step["commands"], 1):
             ports = {key: _port(v) for key, v in c.items() if key not in _NOT_PORTS}
+            came_from = start   # where a recovery starts: where this command starts
             if "joint_path_deg" in c and c["command"] not in _STILL:
                 name = f"s{k}_c{j}"
                 trajectories.append(_trajectory(name, step, j, c, names, speed, start))
@@ -91,13 +94,13 @@ def to_ros2(program: dict) -> dict:
             if c.get("on_failure"):
                 back = ET.SubElement(ET.SubElement(parent, "ForceFailure", name="then again"), "Sequence",
                                      name=f"recovery of {c['command']} in {c['section']}")
-                for r in c["on_failure"]["commands"]:
-                    # the arm check has no joints for it: a pose the controller moves to
-                    node = "MoveTo" if r["command"] not in _STILL else _node(r)
-                    rports = {key: _port(v) for key, v in r.items() if key not in _NOT_PORTS}
-                    if node == "MoveTo":
-                        rports["quaternion_wxyz"] = _port(r["tcp"]["quaternion_wxyz"])
-                        rports["tcp"] = _port(r["tcp"])
+                for i, r in enumerate(c["on_failure"]["commands"], 1):
+                    node, rports = _recovery_node(r)
+                    if "joint_path_deg" in r and r["command"] not in _STILL:
+                        name = f"s{k}_c{j}_r{i}"
+                        trajectories.append({**_trajectory(name, step, j, r, names, speed, came_from), "recovery": i})
+                        rports["trajectory"] = name
+                        came_from = r["joints_deg"]
                     ET.SubElement(back, node, name=f"{r['command']} in {r['section']}", **rports)
                     models.setdefault(node, set()).update(rports)
     model = ET.SubElement(root, "TreeNodesModel")
@@ -137,6 +140,17 @@ def _trajectory(name, step, j, c, names, speed, start) -> dict:
     return {"name": name, "step": step["title"], "command": j, "op": c["command"],
             "trajectory": {"header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": "world"},
                            "joint_names": names, "points": points}}
+
+
+def _recovery_node(r) -> tuple:
+    """The node and ports of recovery command ``r``: as a command's, where the
+    arm check gave it joints; else its motion a ``MoveTo`` the pose."""
+    rports = {key: _port(v) for key, v in r.items() if key not in _NOT_PORTS}
+    if "joint_path_deg" in r or r["command"] in _STILL:
+        return _node(r), rports
+    rports["quaternion_wxyz"] = _port(r["tcp"]["quaternion_wxyz"])
+    rports["tcp"] = _port(r["tcp"])
+    return "MoveTo", rports
 
 
 def _node(c) -> str:

@@ -42,7 +42,17 @@ def test_each_motion_is_one_trajectory_ending_at_its_joints_within_the_joint_spe
     speed = math.radians(program["arm"]["joint_speed_deg_s"])
     motions = [(k, j, c) for k, s in enumerate(program["steps"], 1) for j, c in enumerate(s["commands"], 1)
                if "joints_deg" in c and c["command"] not in ("grasp", "release", "hold")]
-    assert sorted(by_name) == sorted(f"s{k}_c{j}" for k, j, _ in motions)
+    # a recovery's motions, each its own trajectory, timed from where its command starts
+    recoveries = [(f"s{k}_c{j}_r{i}", r) for k, s in enumerate(program["steps"], 1)
+                  for j, c in enumerate(s["commands"], 1)
+                  for i, r in enumerate(c.get("on_failure", {}).get("commands", []), 1)
+                  if r["command"] not in ("grasp", "release", "hold")]
+    assert sorted(by_name) == sorted([f"s{k}_c{j}" for k, j, _ in motions] + [n for n, _ in recoveries])
+    for name, r in recoveries:
+        t = by_name[name]
+        assert (t["recovery"], t["op"]) == (int(name.split("_r")[1]), r["command"])
+        assert t["trajectory"]["points"][-1]["positions"] == pytest.approx(
+            [math.radians(v) for v in r["joints_deg"]], abs=1e-6)
     previous = None
     for k, j, c in motions:
         t = by_name[f"s{k}_c{j}"]["trajectory"]
@@ -76,6 +86,9 @@ def test_the_tree_runs_the_commands_in_order_with_declared_ports(exported):
                 assert [r.get("name") for r in recovery] == [f"{r['command']} in {r['section']}"
                                                              for r in c["on_failure"]["commands"]]
                 assert all(set(r.attrib) - {"name"} <= ports[r.tag] for r in recovery)
+                # with the arm check's joints, a recovery's motion follows its own trajectory
+                assert all(r.get("trajectory") in names for r in recovery
+                           if r.tag not in ("CloseGripper", "OpenGripper", "Hold"))
             assert node.get("name") == f"{c['command']} in {c['section']}"
             assert set(node.attrib) - {"name"} <= ports[node.tag]
             assert node.get("trajectory") is None or node.get("trajectory") in names
@@ -105,7 +118,8 @@ def test_a_keep_going_run_exports_every_motion_it_programs(tmp_path):
                  "--export", "ros2", "--keep-going"]) == 0
     program = json.loads((tmp_path / "program.json").read_text())
     doc = yaml.safe_load((tmp_path / "trajectory.yaml").read_text())
-    motions = [c for s in program["steps"] for c in s["commands"]
-               if "joints_deg" in c and c["command"] not in ("grasp", "release", "hold")]
+    motions = [x for s in program["steps"] for c in s["commands"]
+               for x in [c, *c.get("on_failure", {}).get("commands", [])]
+               if "joints_deg" in x and x["command"] not in ("grasp", "release", "hold")]
     assert motions and len(doc["trajectories"]) == len(motions)
     assert all("joint_path_deg" in c for c in motions)
