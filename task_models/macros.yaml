@@ -30,12 +30,18 @@ primitives:
       - {name: along, type: vector, description: direction of travel}
       - {name: distance, type: scalar, description: how far}
   - id: move-to-contact
-    description: guarded translation along a direction until contact, then comply to fit the faces
-    fails: no contact within its travel
+    description: >-
+      guarded translation along a direction until contact, then comply to fit
+      the faces; with `keep`, pressed lightly along it all the way, so that
+      the contacts already made are kept while the part slides in the
+      directions they leave free
+    fails: no contact within its travel, or the kept contacts not felt
     text: "GUARDS (1, ({tcp}), ({tcp_rpy}), ({direction}), {stop_force_n}, {max_travel})"
     arguments:
       - {name: to, type: vector, description: expected contact position}
       - {name: along, type: vector, description: direction of travel}
+      - {name: keep, type: vector, optional: true,
+         description: "direction to press in, onto the contacts already made (a zero vector: none)"}
   - id: search-insert
     description: >-
       press the part along a direction toward a position, as a guarded move;
@@ -111,6 +117,13 @@ macros:
       - {command: move, to: AP}
       - {command: rotate, orientation: NR}
       - {command: move-to-contact, to: NP, along: -AN}
+  - id: slide-to-contact
+    description: >-
+      keep the contacts the step's earlier arcs made, pressing onto them, and
+      slide in the directions they leave free until the next contact is felt
+    parameters: [NP, AN, KN]
+    steps:
+      - {command: move-to-contact, to: NP, along: -AN, keep: -KN}
   - id: insert-between
     description: align the object between a pair of parallel contact faces, then translate between them
     parameters: [NP, NR, AN, AP]

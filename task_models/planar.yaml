@@ -54,9 +54,23 @@ models:
     from: 3d-a
     to: 3d-c
     family: planar
-    macro: move-to-contact
+    macro: slide-to-contact
     description: slide on the a face toward the second face until two-face contact
-    slots: *contact_slots
+    slots: &slide_slots
+      - {symbol: NP, name: object-position, type: vector, observe: object-position,
+         meaning: "final position of the manipulated object"}
+      - {symbol: NR, name: object-orientation, type: rotation, observe: object-orientation,
+         meaning: "final orientation of the manipulated object"}
+      - {symbol: AN, name: approach-direction, type: vector, observe: new-contact-direction,
+         meaning: "centre direction of the admissible region of the contacts this step makes, within the kept contacts' free directions"}
+      - {symbol: KN, name: kept-direction, type: vector, observe: kept-contact-direction,
+         meaning: "centre direction of the contacts the earlier arcs made: the slide presses against it to keep them"}
+      - {symbol: AD, name: approach-distance, type: scalar, observe: approach-distance,
+         meaning: "how far the object travels along AN from clear of the environment to its place, plus the gripper clearance"}
+      - {symbol: AP, name: approach-position, type: vector, formula: NP + AD * AN,
+         meaning: "where the slide starts: where the earlier arc's guarded move ends"}
+      - {symbol: GP, name: grasp-position, type: vector, observe: grasp-position,
+         meaning: "grasp point of the chosen grasp, in the world frame"}
 
   - id: b-to-d
     from: 3d-b
@@ -70,17 +84,17 @@ models:
     from: 3d-c
     to: 3d-f
     family: planar
-    macro: move-to-contact
+    macro: slide-to-contact
     description: slide along the intersection line of the two c faces until the third face is met
-    slots: *contact_slots
+    slots: *slide_slots
 
   - id: d-to-g
     from: 3d-d
     to: 3d-g
     family: planar
-    macro: move-to-contact
+    macro: slide-to-contact
     description: slide along the channel until the end stop is met (chosen over b-to-g by criterion 3)
-    slots: *contact_slots
+    slots: *slide_slots
 
   - id: s-to-e
     from: 3d-s

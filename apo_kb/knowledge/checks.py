@@ -131,7 +131,7 @@ def _step_problems(kb, step, w, where, parameters, owner):
         if k != "command" and k not in names:
             yield _err(w.get(k, where), f"unknown argument {k!r} for command {prim.id!r}; expected "
                                         f"{', '.join(names) or 'no arguments'}")
-    for a in names:
+    for a in (x["name"] for x in prim.arguments if not x.get("optional")):
         if a not in step:
             yield _err(w.get("command", where), f"missing argument {a!r} for command {prim.id!r} in {owner}")
     params = {p: "scalar" for p in parameters}

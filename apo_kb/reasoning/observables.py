@@ -147,6 +147,31 @@ def _new_contact_direction(ctx):
     return ctx.approach
 
 
+@observable("kept-contact-direction", "vector",
+            "centre direction of the admissible region of the contacts the step's earlier arcs made, "
+            "which a slide keeps by pressing against it; zero where they admit no one direction to press "
+            "(two opposite faces, a shaft in its hole) or none were made")
+def _kept_contact_direction(ctx):
+    import numpy as np
+
+    from ..geometry.classifier import classify
+
+    k = next((i for i, a in enumerate(ctx.step.arcs) if a is ctx.arc), 0)
+    kept = [c for a in ctx.step.arcs[:k] for c in a.new_contacts]
+    if not kept:
+        return np.zeros(3)
+    normals = np.vstack([c.normals for c in kept])
+    r = classify(normals, tolerance_deg=ctx.step.end.world.tolerances.angle_deg)
+    if r.centre is None:
+        return np.zeros(3)
+    # pressed along it, the part must bear on a kept face and pull off none (a
+    # shaft's centre is along its axis, square to every normal of its hole)
+    along = normals @ np.asarray(r.centre, float)
+    if along.max() <= math.sin(math.radians(ctx.step.end.world.tolerances.angle_deg)) or along.min() < -1e-9:
+        return np.zeros(3)
+    return np.asarray(r.centre, float)
+
+
 @observable("insertion-axis", "vector",
             "axis of a 3d-e or 3d-h relation, pointing out toward where the object came from")
 def _insertion_axis(ctx):

@@ -32,7 +32,7 @@ from .grasp import tcp_in_object
 from .path_check import PATH_STEP_DEG, PATH_STEP_MM, PathScene, check_paths, poses_along
 from .paths import blocking, gripper_solid, translation_sweep
 
-__all__ = ["Command", "step_program", "GUARD_OVERTRAVEL_MM", "SCREW_TORQUE_NM", "SEARCH_RADIUS_MM", "SEARCH_PITCH_MM"]
+__all__ = ["Command", "step_program", "GUARD_OVERTRAVEL_MM", "KEEP_FORCE_SHARE", "SCREW_TORQUE_NM", "SEARCH_RADIUS_MM", "SEARCH_PITCH_MM"]
 
 #: How far past the expected contact a guarded move may travel before it is a
 #: failure, in mm (scaled to the scene's unit).
@@ -44,6 +44,10 @@ SCREW_TORQUE_NM = 2.0
 #: a millimetre (docs/observation.md), a peg's clearance in its bore a few tenths.
 SEARCH_RADIUS_MM = 3.0
 SEARCH_PITCH_MM = 0.5
+#: How hard a slide presses onto the contacts it keeps, as a share of the
+#: contact force that stops a guarded move: enough to stay on them, little
+#: enough that their friction does not turn the part in the fingers.
+KEEP_FORCE_SHARE = 0.1
 #: Below this, a translation (scene units) or a turn (degrees) is no motion.
 _STILL = 1e-9
 
@@ -161,6 +165,8 @@ def _sections(step, kb, ctx):
 def _arguments(macro, st, where, prim, values, types, section) -> dict:
     args = {}
     for a in prim.arguments:
+        if a["name"] not in st:   # an optional argument the macro step leaves out
+            continue
         text = st[a["name"]]
         if a["type"] == "rotation":
             args[a["name"]] = np.asarray(values[str(text).strip()], float)
@@ -247,6 +253,9 @@ def _commands(section, op, args, frame, state, step, gripper, keep: bool = False
             scale = 1.0 / _mm(step)
             extra.update(stop_force_n=gripper.contact_force,
                          max_travel=float(np.linalg.norm(target - current)) + GUARD_OVERTRAVEL_MM * scale)
+        keep = extra.pop("keep", None)
+        if keep is not None and np.linalg.norm(keep) > _STILL:   # pressed onto the contacts it keeps
+            extra.update(keep=keep / np.linalg.norm(keep), keep_force_n=KEEP_FORCE_SHARE * gripper.contact_force)
         if op == "search-insert":   # how far off the observation may have put the hole
             extra.update(search_radius=SEARCH_RADIUS_MM * scale, search_pitch=SEARCH_PITCH_MM * scale)
         return [_emit(section, op, state, **extra)]

@@ -30,6 +30,7 @@ from .holds import THREAD_HOLD_N, hold_in_place, in_fit, onto_thread, release_gr
 from ..errors import PlanningError
 from ..robot.waypoints import arc, helix, line, open_turn, pose_from_json
 from .arm_plan import LINE_STEP_MM, SAFE_CLEARANCE_MM, TURN_STEP_DEG, plan_branches
+from .motion_profile import RAMP_FREE_S, RAMP_S, ramp_share
 
 __all__ = ["StepRun", "Executor"]
 
@@ -39,15 +40,6 @@ log = logging.getLogger("apo_kb.simulation")
 FRAME_S = 0.1
 #: Waypoint spacing of a guarded move, mm: the overshoot before the force is read.
 GUARD_STEP_MM = 0.1
-#: Seconds a motion takes to reach the joint speed from rest (and to stop from
-#: it) at constant acceleration, and the slowest share of the speed a waypoint
-#: is driven at: with a part held by the fingers' friction, which slips in them
-#: when turned harder (the xArm's stick 0.42 mm off after its swing upright at
-#: 1 s, and jammed at its hole; 0.28 mm at 2.5 s), and with the hand empty or
-#: the part fixed to it (a screw's turn, the regrasps between).
-RAMP_S = 2.5
-RAMP_FREE_S = 1.0
-RAMP_FLOOR = 0.1
 #: How much higher than the safe height (arm_plan.SAFE_CLEARANCE_MM above
 #: everything) the way to a step's first pose crosses where a joint move at
 #: that height would dip, mm.
@@ -62,6 +54,8 @@ FINGER_TOUCH_MM = 0.5  # a closed finger this near the part holds it (one that c
 #: (with half, a block pushed to a wall by fingers closing across the push
 #: turned in them under the table's friction and stopped 2 mm short).
 EASE_LEFT, EASE_LEFT_SLIDING = 0.5, 0.1
+#: How far a slide presses along ``keep`` to feel the contacts it keeps, mm.
+KEEP_MAX_MM = 2.0
 #: How far the fingers open beyond the part when they let go (without an
 #: ``opening`` in the command, and at least), mm.
 RELEASE_GAP_MM = 10.0
@@ -90,20 +84,6 @@ class StepRun:
     failures: list = field(default_factory=list)
     commands: int = 0
     sim_time_s: float = 0.0
-
-
-def ramp_share(since_start: float, to_end: float, slow: float = 1.0, ramp_s: float = RAMP_S) -> float:
-    """The share of ``slow`` (a share of the joint speed) a waypoint is driven
-    at, ``since_start`` and ``to_end`` seconds of travel at the full joint speed
-    from the motion's start and to its end: what constant acceleration from rest
-    to ``slow`` in ``slow * ramp_s`` seconds reaches, and the same to stop. A
-    slower motion reaches its speed sooner; a screw's 170-degree turn takes 5.0 s
-    (``RAMP_FREE_S``), where a ramp of 12 waypoints took 36 degrees at each end
-    and 7.8 s.
-    """
-    reach = slow * slow * ramp_s / 2.0      # the full-speed seconds the ramp covers
-    share = math.sqrt(max(0.0, min(since_start, to_end)) / reach) if reach > 0 else 1.0
-    return max(RAMP_FLOOR, min(1.0, share))
 
 
 class Executor:
@@ -258,6 +238,8 @@ class Executor:
         elif op == "hold":
             log.debug("hold at %s: the environment is static during a step", c.get("at"))
         elif op == "move-to-contact":
+            if c.get("keep") is not None:
+                self._press_onto(target, np.asarray(c["keep"], float), float(c["keep_force_n"]))
             self._guarded(target, np.asarray(c["direction"], float), float(c["stop_force_n"]),
                           float(c["max_travel"]))
         elif op == "rotate":
@@ -454,6 +436,28 @@ class Executor:
             raise _Failure(f"no contact of {stop_force:g} N within {max_travel:g} of travel")
         self._ease(direction, stop_force, target)
 
+    def _press_onto(self, target, keep, force):
+        """Before a slide, along ``keep`` until the part is within a guard step
+        of what it keeps contact with; not pressed (``force``) but in position
+        from there: pressed, a block dragged in its channel jams (docs/simulation.md)."""
+        keep, here = keep / np.linalg.norm(keep), self.robot.tcp2world()
+        here[:3, :3] = target[:3, :3]
+        for _ in range(int(KEEP_MAX_MM / GUARD_STEP_MM)):
+            if self._gap_along(keep) <= GUARD_STEP_MM * self.mm:
+                self.tcp = here
+                return
+            here = self._nudge(here, keep * GUARD_STEP_MM * self.mm)
+        raise _Failure(f"the contacts it keeps are not felt within {KEEP_MAX_MM:g} mm along "
+                       f"({', '.join(f'{x:.3f}' for x in keep)}); {force:g} N expected")
+
+    def _gap_along(self, keep) -> float:
+        """Scene units from the part to the nearest body facing it along ``keep`` (within 60 degrees)."""
+        p, c = self.p, self.client
+        part, reach = self.bodies.ids[self.part], KEEP_MAX_MM * self.mm * self.bodies.scale
+        gaps = [x[8] for b in self.bodies.ids.values() if b != part
+                for x in p.getClosestPoints(part, b, reach, physicsClientId=c) if float(np.dot(x[7], keep)) < -0.5]
+        return min(gaps) / self.bodies.scale if gaps else math.inf
+
     def _ease(self, direction, stop_force, target):
         """After a guarded stop, back off until the contact force is a share of
         the threshold (``EASE_LEFT``): a position-controlled arm that stops on a
@@ -464,11 +468,16 @@ class Executor:
         for _ in range(int(EASE_MAX_MM / GUARD_STEP_MM)):
             if self.part_force(direction) <= (EASE_LEFT_SLIDING if self.slide_next else EASE_LEFT) * stop_force:
                 break
-            here = here.copy()
-            here[:3, 3] -= direction * GUARD_STEP_MM * self.mm / 2.0
-            self.robot.drive(self.robot.ik(here, self.robot.q, strict=True), on_step=self._tick, settle=False)
-            self.robot.step(2, self._tick)
+            here = self._nudge(here, -direction * GUARD_STEP_MM * self.mm / 2.0)
         self.tcp = here
+
+    def _nudge(self, here, by):
+        """The TCP pose ``here`` moved by ``by``, driven there at once."""
+        here = here.copy()
+        here[:3, 3] += by
+        self.robot.drive(self.robot.ik(here, self.robot.q, strict=True), on_step=self._tick, settle=False)
+        self.robot.step(2, self._tick)
+        return here
 
     def _rotate(self, target, centre):
         self._follow(arc(self.tcp, centre, target, TURN_STEP_DEG))

@@ -103,7 +103,7 @@ def test_demo_runs(capsys, tmp_path):
     assert "task model(s): s-to-d-curved [move-to-contact]" in out
     assert "task model(s): s-to-h-bolt-nut [screw-into]" in out
     assert "not s-to-h-curved: mating-pair: fails (PC-NC forms 3d-c, 3d-d, 3d-e, not 3d-h)" in out
-    assert "task model(s): s-to-a [move-to-contact] -> a-to-c [move-to-contact]" in out
+    assert "task model(s): s-to-a [move-to-contact] -> a-to-c [slide-to-contact]" in out
     assert "SCREWS (1, (" in out and "CLOSE (1)" in out and "GUARDS (1, (" in out
     names = sorted(p.name for p in tmp_path.iterdir())
     assert names == ["000_assembly_program.json", "000_assembly_program.txt", "000_assembly_steps.json",

@@ -68,7 +68,7 @@ def test_no_path_and_unknown_relation(tree):
 def test_text_and_dot(tree):
     text = tree.render_text(families=["planar"])
     assert text.splitlines()[0] == "3d-s"
-    assert "3d-g  d-to-g (move-to-contact)" in text
+    assert "3d-g  d-to-g (slide-to-contact)" in text
     dot = tree.render_dot()
     assert dot.startswith("digraph procedure_tree {")
     assert '"3d-s" -> "3d-d" [label="s-to-d-curved\\nmove-to-contact", style=dashed];' in dot

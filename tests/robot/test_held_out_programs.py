@@ -79,6 +79,27 @@ def test_a_later_move_slides_on_the_faces_the_earlier_one_made(tmp_path):
     assert float(np.vstack([c.normals for c in second.new_contacts]) @ an @ np.ones(1)) > 0.5
 
 
+@pytest.mark.parametrize("scene, pressed", [("polyhedra/wedge_in_wide_v.yaml", {"a-to-c": (0, 0)}),
+                                            ("relations/3d-g_u_channel_end_stop.yaml", {"b-to-d": None,
+                                                                                         "d-to-g": (1, 0)})])
+def test_a_slide_keeps_the_contacts_it_slides_on_where_one_press_keeps_them(scene, pressed, tmp_path):
+    # pressed onto the first face of the V, or onto the channel's floor (the
+    # kept contact: its arc, its number there); between two opposite walls no
+    # one press keeps both, and the slide goes without
+    from apo_kb.robot.program import KEEP_FORCE_SHARE
+    step = recognize_sequence(demonstration_of(SCENES / scene, tmp_path / "d"), kb=KB)[0]
+    program = step_program(step, KB)
+    for section, kept in pressed.items():
+        (c,) = [c for c in program if c.section == section and c.op == "move-to-contact"]
+        if kept is None:
+            assert "keep" not in c.args
+            continue
+        normals = step.arcs[kept[0]].new_contacts[kept[1]].normals
+        assert np.allclose(normals @ c.args["keep"], -1.0, atol=1e-9)
+        assert abs(float(c.args["keep"] @ c.args["direction"])) < 1e-9
+        assert c.args["keep_force_n"] == pytest.approx(KEEP_FORCE_SHARE * KB.gripper().contact_force)
+
+
 def test_a_plate_between_two_walls_is_drawn_out_upward(tmp_path):
     # 3d-b has no centre: the disassembly test draws the plate out along the
     # walls' plane, upward, and the step is the direct insert between them.

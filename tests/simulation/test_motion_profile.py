@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from apo_kb.simulation.execute import RAMP_FLOOR, RAMP_FREE_S, RAMP_S, ramp_share
+from apo_kb.simulation.motion_profile import RAMP_FLOOR, RAMP_FREE_S, RAMP_S, ramp_share
 
 seconds = st.floats(0.0, 30.0, allow_nan=False)
 shares = st.floats(0.05, 1.0, allow_nan=False)

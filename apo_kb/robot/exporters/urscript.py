@@ -3,7 +3,8 @@
 Poses become ``p[x, y, z, rx, ry, rz]`` in metres with an axis-angle rotation
 vector; straight lines ``movel``; rotations about a centre and screws become
 ``movel`` through waypoints every few degrees of the arc or helix; guarded moves
-a ``force_mode`` descent that stops on the contact force or the maximum travel;
+a ``force_mode`` descent that stops on the contact force or the maximum travel,
+one that keeps contacts (``keep``) ``apo_slide``, compliant along ``keep`` only;
 a press into a gear mesh ``apo_mesh``, which turns the tool a little each way
 where the teeth stand on each other, past a snap fit's catches ``apo_snap``,
 and into a hole ``apo_search``, on a spiral across the press where its rim
@@ -98,6 +99,25 @@ def apo_guarded(direction, force, max_travel):
       halt
     end
     speedl([direction[0] * %(guard)s, direction[1] * %(guard)s, direction[2] * %(guard)s, 0, 0, 0], 0.5, 0.008)
+  end
+  stopl(1.0)
+  end_force_mode()
+end
+# A guarded slide: as apo_guarded, and pressed with keep_force (N) along the z
+# axis of keep_frame (onto the contacts it keeps) all the way, compliant along
+# it only; it stops on the force against its direction of travel.
+def apo_slide(direction, force, max_travel, keep_frame, keep_force):
+  start = get_actual_tcp_pose()
+  force_mode(keep_frame, [0, 0, 1, 0, 0, 0], [0, 0, keep_force, 0, 0, 0], 2, [0.02, 0.02, 0.005, 0.1, 0.1, 0.1])
+  f = get_tcp_force()
+  while norm(f[0] * direction[0] + f[1] * direction[1] + f[2] * direction[2]) < force:
+    if pose_dist(start, get_actual_tcp_pose()) > max_travel:
+      end_force_mode()
+      popup("apo_slide: no contact within the maximum travel", error=True, blocking=True)
+      halt
+    end
+    speedl([direction[0] * %(guard)s, direction[1] * %(guard)s, direction[2] * %(guard)s, 0, 0, 0], 0.5, 0.008)
+    f = get_tcp_force()
   end
   stopl(1.0)
   end_force_mode()
@@ -292,6 +312,14 @@ def _command_lines(c, tcp, k, program) -> list[str]:
         lines.append(f"  apo_release({opening * k:.6f})")
     elif op == "hold":
         lines.append(f"  apo_hold(p[{', '.join(f'{x * k:.6f}' for x in c['at'])}, 0, 0, 0])")
+    elif op == "move-to-contact" and c.get("keep") is not None:
+        d = c["direction"]
+        # the task frame's z along keep: the one compliant axis
+        u, v = plane_basis_from_normal(np.asarray(c["keep"], float))
+        frame = np.eye(4)
+        frame[:3, :3] = np.column_stack([u, v, np.cross(u, v)])
+        lines.append(f"  apo_slide([{d[0]:.6f}, {d[1]:.6f}, {d[2]:.6f}], {c['stop_force_n']:g}, "
+                     f"{c['max_travel'] * k:.6f}, {_pose(frame, k)}, {c['keep_force_n']:g})")
     elif op == "move-to-contact":
         d = c["direction"]
         lines.append(f"  apo_guarded([{d[0]:.6f}, {d[1]:.6f}, {d[2]:.6f}], {c['stop_force_n']:g}, "

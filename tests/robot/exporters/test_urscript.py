@@ -36,8 +36,10 @@ def test_poses_are_the_contracts_in_metres_and_axis_angle(tmp_path, capsys):
         np.testing.assert_allclose(matrix_from_rotvec(p[3:]), matrix_from_quaternion(tcp["quaternion_wxyz"]), atol=1e-6)
     for name in ("def apo_grasp(force):", "def apo_release(opening):", "def apo_guarded(direction, force, max_travel):"):
         assert name in script
-    assert script.count("apo_guarded([") == sum(c["command"] == "move-to-contact" for s in doc["steps"]
-                                                for c in s["commands"])
+    guarded = [c for s in doc["steps"] for c in s["commands"] if c["command"] == "move-to-contact"]
+    # a slide that keeps the contacts made (the block along the table into the castle's side)
+    assert script.count("apo_slide([") == sum("keep" in c for c in guarded) >= 1
+    assert script.count("apo_guarded([") == sum("keep" not in c for c in guarded)
     assert script.rstrip().endswith("apo_program()")
 
 
@@ -137,3 +139,24 @@ def test_a_recovery_is_a_loop_that_runs_it_and_tries_again(tmp_path):
     for (_, attempts, body), c in zip(loops, with_recovery):
         assert int(attempts) == c["on_failure"]["attempts"]
         assert len(re.findall(r"^    (?:movel|apo_release)\(", body, re.M)) == len(c["on_failure"]["commands"])
+
+
+def test_a_slide_keeping_its_contacts_is_compliant_along_them_only(tmp_path):
+    # the wedge set on one face of a V, then slid on it into the other: the
+    # slide presses onto the first face, compliant along its normal alone
+    from held_out import demonstration_of
+    demo = demonstration_of(SCENES / "polyhedra/wedge_in_wide_v.yaml", tmp_path / "demo")
+    assert main(["run", str(demo), "--out", str(tmp_path / "out"), "--export", "urscript"]) == 0
+    doc = json.loads((tmp_path / "out/program.json").read_text())
+    script = (tmp_path / "out/program.urscript").read_text()
+    GRAMMAR.parse(script)
+    (slide,) = [c for s in doc["steps"] for c in s["commands"] if c.get("keep")]
+    (text,) = re.findall(r"  apo_slide\((.*)\)\n", script)
+    args = [[float(x) for x in a.split(",")] if "," in a else float(a)
+            for a in re.findall(r"p?\[([^\]]*)\]|([-\d.e]+)", text) for a in a if a]
+    direction, force, travel, frame, keep_force = args
+    np.testing.assert_allclose(direction, slide["direction"], atol=1e-6)
+    assert (force, keep_force) == (slide["stop_force_n"], slide["keep_force_n"])
+    assert travel == pytest.approx(slide["max_travel"] / 1000.0, abs=1e-6)
+    np.testing.assert_allclose(matrix_from_rotvec(frame[3:])[:, 2], slide["keep"], atol=1e-6)
+    assert "apo_guarded(" in script     # the first face's own guarded move is a plain one
