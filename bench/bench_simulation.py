@@ -13,7 +13,11 @@ STEP and published-style meshes, a bolt of 89 regrasp cycles (000_bar) and
 the 7-step 000 assembly (issue 30: at most 5 minutes of CPU; issue 28: at
 most 60 s a nut step).
 
-Run: OPENBLAS_NUM_THREADS=1 .venv/bin/python bench/bench_simulation.py [--only NAME ...]
+Every shipped demonstration, in the cell ``--cell`` names (default the Panda;
+``--cell xarm6`` the other shipped arm).
+
+Run: OPENBLAS_NUM_THREADS=1 .venv/bin/python bench/bench_simulation.py [--cell panda|xarm6|FILE]
+[--only NAME ...] [--no-reference]
 """
 
 from __future__ import annotations
@@ -31,15 +35,15 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))   # the benches' own mo
 from bench_cad import CHILD  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-#: (demonstration under scenes/, screwed: run against the reference too)
-DEMOS = (("papers/001_castle/demonstration.yaml", False), ("revolute/knob.demonstration.yaml", False),
-         ("revolute/lid.demonstration.yaml", False), ("snap/plug.demonstration.yaml", False),
-         ("bayonet/cap.demonstration.yaml", False), ("cad/gear_pair.demonstration.yaml", False),
-         ("cad/peg_through_plate.demonstration.yaml", False), ("cad/gear_train.demonstration.yaml", False),
-         ("cad/nut_m12_on_bolt.demonstration.yaml", True), ("cad/nut_m12_on_bolt_step.demonstration.yaml", True),
-         ("cad/nut_m8_on_bolt.demonstration.yaml", True), ("cad/nut_m8_on_bolt_step.demonstration.yaml", True),
-         ("cad/nut_m8_on_bolt_published.demonstration.yaml", True), ("papers/000_bar/demonstration.yaml", True),
-         ("papers/000_assembly/demonstration.yaml", True))
+#: Every shipped demonstration, under scenes/.
+DEMOS = tuple(sorted(str(p.relative_to(ROOT / "scenes"))
+                     for p in [*(ROOT / "scenes").glob("*/*.demonstration.yaml"),
+                               *(ROOT / "scenes").glob("*/*/demonstration.yaml")]))
+#: Those whose part is screwed: run against the reference too.
+SCREWED = {"cad/nut_m12_on_bolt.demonstration.yaml", "cad/nut_m12_on_bolt_step.demonstration.yaml",
+           "cad/nut_m8_on_bolt.demonstration.yaml", "cad/nut_m8_on_bolt_step.demonstration.yaml",
+           "cad/nut_m8_on_bolt_published.demonstration.yaml", "papers/000_bar/demonstration.yaml",
+           "papers/000_assembly/demonstration.yaml"}
 
 
 def simulate(demo: Path, cell: Path) -> tuple[float, float, dict]:
@@ -52,11 +56,16 @@ def simulate(demo: Path, cell: Path) -> tuple[float, float, dict]:
     return float(cpu_s), float(mb), json.loads(done.stdout)
 
 
-def reference_cell(folder: Path) -> Path:
-    """The shipped Panda's cell with its thread stepped as finely as the rest."""
-    doc = yaml.safe_load((ROOT / "cells" / "panda.yaml").read_text())
+def reference_cell(cell: Path, folder: Path) -> Path:
+    """``cell`` with its thread stepped as finely as the rest (240 Hz); its
+    paths made absolute, as the copy is elsewhere."""
+    doc = yaml.safe_load(cell.read_text())
     doc["physics"].pop("thread_time_step_s", None)
-    out = folder / "panda_240hz.yaml"
+    for key in ("urdf", "gripper"):
+        value = doc.get("robot", {}).get(key)
+        if isinstance(value, str) and not Path(value).is_absolute() and (cell.parent / value).exists():
+            doc["robot"][key] = str((cell.parent / value).resolve())
+    out = folder / f"{cell.stem}_240hz.yaml"
     out.write_text(yaml.safe_dump(doc, sort_keys=False))
     return out
 
@@ -64,22 +73,25 @@ def reference_cell(folder: Path) -> Path:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--only", nargs="*", default=None, help="demonstrations whose path contains one of these")
+    ap.add_argument("--cell", default="panda", help="a shipped cell's name (panda, xarm6) or a cell file")
+    ap.add_argument("--no-reference", action="store_true", help="do not run the 240 Hz reference")
     args = ap.parse_args()
-    shipped = ROOT / "cells" / "panda.yaml"
+    cell = Path(args.cell) if args.cell.endswith((".yaml", ".yml")) else ROOT / "cells" / f"{args.cell}.yaml"
+    print(f"cell {cell.stem}")
     print("| demonstration | steps | succeed | simulated s | CPU s | longest step CPU s | "
           "reference CPU s (240 Hz) | ratio | peak MB |")
     print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
     with tempfile.TemporaryDirectory() as tmp:
-        reference = reference_cell(Path(tmp))
-        for demo, screwed in DEMOS:
+        reference = reference_cell(cell, Path(tmp))
+        for demo in DEMOS:
             if args.only and not any(k in demo for k in args.only):
                 continue
             path = ROOT / "scenes" / demo
-            cpu_s, mb, doc = simulate(path, shipped)
+            cpu_s, mb, doc = simulate(path, cell)
             steps = doc["steps"]
             ok = sum(s["success"] for s in steps)
             longest = max(s["cpu_time_s"] for s in steps)
-            ref_s = simulate(path, reference)[0] if screwed else None
+            ref_s = simulate(path, reference)[0] if demo in SCREWED and not args.no_reference else None
             ref, ratio = ("-", "-") if ref_s is None else (f"{ref_s:.1f}", f"{ref_s / cpu_s:.2f}")
             print(f"| {demo} | {len(steps)} | {ok} | {sum(s['sim_time_s'] for s in steps):.0f} | {cpu_s:.1f} | "
                   f"{longest:.1f} | {ref} | {ratio} | {mb:.0f} |", flush=True)
