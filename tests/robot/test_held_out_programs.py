@@ -11,8 +11,10 @@ import json
 import numpy as np
 import pytest
 import yaml
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from apo_kb import load_kb, load_scene, recognize_sequence, step_program
+from apo_kb import load_demonstration, load_kb, load_scene, recognize_sequence, step_program
 from apo_kb.errors import NoFreeGraspError
 from apo_kb.facade import _recognise_executed
 from apo_kb.files.scene_files import example_scenes_dir
@@ -131,3 +133,27 @@ def test_an_executed_step_is_recognised_with_the_grasp_it_was_executed_with(tmp_
     again = _recognise_executed(KB)(step.before, after, step.manipulated, step.grasp)
     assert again.grasp is step.grasp
     assert again.models == step.models and again.end.relation.name == step.end.relation.name
+
+
+@pytest.fixture(scope="module")
+def wedge(tmp_path_factory):
+    return demonstration_of(SCENES / "polyhedra/wedge_in_wide_v.yaml", tmp_path_factory.mktemp("wedge") / "d")
+
+
+@settings(max_examples=6)
+@given(turn=st.floats(-180.0, 180.0), shift=st.tuples(st.floats(-30.0, 30.0), st.floats(-30.0, 30.0)))
+def test_the_slide_s_press_turns_with_the_world(wedge, turn, shift):
+    # the wedge's cell turned about the vertical and moved on the table: the
+    # slide and its press are the same, in the turned frame
+    from apo_kb.geometry.poses import matrix_from_rpy_deg
+    states = load_demonstration(wedge, kb=KB)
+    move = np.eye(4)
+    move[:3, :3] = matrix_from_rpy_deg([0.0, 0.0, turn])
+    move[:2, 3] = shift
+    moved = [w.with_poses({oid: move @ o.object2world for oid, o in w.objects.items()}, manipulated=w.manipulated)
+             for w in states]
+    (base,), (turned,) = (recognize_sequence(s, kb=KB) for s in (states, moved))
+    assert turned.models == base.models == ["s-to-a", "a-to-c"]
+    (a,), (b,) = ([c for c in step_program(s, KB) if "keep" in c.args] for s in (base, turned))
+    np.testing.assert_allclose(b.args["keep"], move[:3, :3] @ a.args["keep"], atol=1e-6)
+    np.testing.assert_allclose(b.args["direction"], move[:3, :3] @ a.args["direction"], atol=1e-6)
