@@ -187,7 +187,13 @@ macros:
     steps:
       - {command: move, to: AP}
       - {command: rotate, orientation: NS}
-      - {command: move-to-contact, to: NP, along: -AN}
+      - command: search-insert
+        to: NP
+        along: -AN
+        on_failure:
+          attempts: 1
+          steps:
+            - {command: move, to: AP}
       - {command: rotate, orientation: NR}
   - id: turn-about-axis
     description: >-

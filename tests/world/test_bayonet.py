@@ -21,7 +21,8 @@ def test_the_cap_is_pushed_down_its_slots_and_twisted_home():
     # the entry: the locked orientation (yaw 30) turned back by the twist
     assert rotation_angle_deg(matrix_from_rpy_deg(s["NS"]).T @ matrix_from_rpy_deg([0, 0, 0])) == pytest.approx(0, abs=1e-6)
     ops = [(c.op, c.section) for c in step_program(step, KB) if c.section == "s-to-i-bayonet"]
-    assert [op for op, _ in ops] == ["rotate", "move-to-contact", "rotate"]
+    # pushed down as an insertion searched for: the skirt has 0.1 mm to spare in the bore
+    assert [op for op, _ in ops] == ["rotate", "search-insert", "rotate"]
     last = [c for c in step_program(step, KB) if c.section == "s-to-i-bayonet"][-1]
     np.testing.assert_allclose(last.obj[:3, :3], matrix_from_rpy_deg([0, 0, 30]), atol=1e-9)
 
