@@ -56,6 +56,8 @@ class StepResult:
     worst_penetration: float
     worst_at: str
     guarded_without_contact: list = field(default_factory=list)
+    # slides (a move-to-contact with keep) that start off the contacts they keep
+    kept_not_felt: list = field(default_factory=list)
     inconsistent: list = field(default_factory=list)
     object2world: np.ndarray | None = None   # where the part ends
 
@@ -117,6 +119,8 @@ class ContractExecutor:
             label = f"command {k + 1} ({c['command']}, {c['section']})"
             end = None if c["tcp"] is None else pose(c["tcp"])
             op = c["command"]
+            if c.get("keep") is not None and not self._in_contact(obj, np.asarray(c["keep"])):
+                result.kept_not_felt.append(label)
             if c.get("on_failure") and tcp is not None:
                 # the recovery's motions, from where the command starts (a robot
                 # stopped on the way has the rest of the way back)

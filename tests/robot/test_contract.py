@@ -47,3 +47,4 @@ def test_every_built_in_step_executes_as_observed(demo):
         assert r.position_error <= 1.0 and r.angle_error_deg <= 1.0, (name, r)
         assert r.worst_penetration <= 0.5, (name, r.worst_penetration, r.worst_at)
         assert r.guarded_without_contact == [], (name, r.guarded_without_contact)
+        assert r.kept_not_felt == [], (name, r.kept_not_felt)

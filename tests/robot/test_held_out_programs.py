@@ -64,6 +64,7 @@ def test_a_part_taken_into_the_scene_executes_as_observed(scene, models, tmp_pat
     step, r = executed(demonstration_of(SCENES / scene, tmp_path / "demo"))
     assert step.models == models
     assert r.guarded_without_contact == [], r.guarded_without_contact
+    assert r.kept_not_felt == [], r.kept_not_felt
     assert r.inconsistent == []
     assert r.position_error <= 1.0 and r.angle_error_deg <= 1.0, r
     assert r.worst_penetration <= 0.5, (r.worst_penetration, r.worst_at)
