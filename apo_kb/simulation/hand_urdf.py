@@ -28,13 +28,14 @@ __all__ = ["robot_urdf", "pad_lever_m"]
 PAD_SPHERE_MM = 1.5
 PAD_PITCH_MM = 4.0
 PAD_RECESS_MM = 0.3
-#: A built hand's finger links: the mass and inertia (kg, kg m^2 about each
-#: axis) of pybullet_data's Panda fingers. With a 16 x 8 x 45 mm box's own
-#: (0.02 kg, 4e-6 kg m^2) the fingers jittered by hundredths of a millimetre
-#: under the grip, and a dowel held by the xArm crept 4 degrees in them on its
-#: way across (the Panda's held it still).
+#: A built hand's finger links as pybullet_data's Panda's: their mass (kg),
+#: and their contact, soft (stiffness N/m, damping N s/m) with a friction
+#: anchor that keeps a held part from creeping. With a box's mass (0.02 kg)
+#: and hard contacts, parts wobbled and crept degrees in the xArm's fingers on
+#: their way across, and a dowel, pegs, a gear and the bayonet's cap missed
+#: their places; the Panda's own fingers held them still.
 FINGER_MASS_KG = 0.1
-FINGER_INERTIA = 0.1
+FINGER_CONTACT = {"stiffness": 30000.0, "damping": 1000.0}
 
 
 def _n(v, digits: int = 7) -> str:
@@ -78,18 +79,15 @@ def _finger(link, side, length, t, w, z_mid):
             _sphere(link, r, (x, side * r, z))
 
 
-def _link(root, name, mass_kg, size_m, xyz_m=(0.0, 0.0, 0.0), inertia=None):
-    """A link with a box's inertia (or ``inertia`` kg m^2 about each axis) and
-    look (its collision shapes come later)."""
+def _link(root, name, mass_kg, size_m, xyz_m=(0.0, 0.0, 0.0)):
+    """A link with a box's inertia and look (its collision shapes come later)."""
     link = ET.SubElement(root, "link", name=name)
     inertial = ET.SubElement(link, "inertial")
     ET.SubElement(inertial, "origin", rpy="0 0 0", xyz=_v(xyz_m))
     ET.SubElement(inertial, "mass", value=_n(mass_kg))
     a, b, c = size_m
-    i = (inertia,) * 3 if inertia is not None else (mass_kg * (b * b + c * c) / 12, mass_kg * (a * a + c * c) / 12,
-                                                     mass_kg * (a * a + b * b) / 12)
-    ET.SubElement(inertial, "inertia", ixx=_n(i[0], 12), ixy="0", ixz="0", iyy=_n(i[1], 12), iyz="0",
-                  izz=_n(i[2], 12))
+    ET.SubElement(inertial, "inertia", ixx=_n(mass_kg * (b * b + c * c) / 12, 12), ixy="0", ixz="0",
+                  iyy=_n(mass_kg * (a * a + c * c) / 12, 12), iyz="0", izz=_n(mass_kg * (a * a + b * b) / 12, 12))
     if all(v > 0 for v in size_m):
         visual = ET.SubElement(link, "visual")
         ET.SubElement(visual, "origin", rpy="0 0 0", xyz=_v(xyz_m))
@@ -133,7 +131,11 @@ def _build_hand(root, cell, gripper) -> None:
     _joint(root, "apo_hand_mount", "fixed", cell.hand_mount, hand, pose[:3, 3] * mm,
            np.radians(rpy_deg_from_matrix(pose[:3, :3])))
     for name, joint, side in ((left, cell.finger_joint_names[0], 1.0), (right, cell.finger_joint_names[1], -1.0)):
-        _link(root, name, FINGER_MASS_KG, (w, t, length), (0.0, side * t / 2, length / 2), FINGER_INERTIA)
+        finger = _link(root, name, FINGER_MASS_KG, (w, t, length), (0.0, side * t / 2, length / 2))
+        contact = ET.SubElement(finger, "contact")
+        ET.SubElement(contact, "friction_anchor")
+        for key, value in FINGER_CONTACT.items():
+            ET.SubElement(contact, key, value=_n(value))
         _joint(root, joint, "prismatic", hand, name, (0.0, 0.0, base), axis=(0.0, side, 0.0), upper=cell.finger_max)
     _link(root, "apo_tcp", 0.0, (0.0, 0.0, 0.0))
     _joint(root, cell.tcp_joint, "fixed", hand, "apo_tcp")
