@@ -28,14 +28,13 @@ __all__ = ["robot_urdf", "pad_lever_m"]
 PAD_SPHERE_MM = 1.5
 PAD_PITCH_MM = 4.0
 PAD_RECESS_MM = 0.3
-#: A built hand's finger links as pybullet_data's Panda's: their mass (kg),
-#: and their contact, soft (stiffness N/m, damping N s/m) with a friction
-#: anchor that keeps a held part from creeping. With a box's mass (0.02 kg)
-#: and hard contacts, parts wobbled and crept degrees in the xArm's fingers on
-#: their way across, and a dowel, pegs, a gear and the bayonet's cap missed
-#: their places; the Panda's own fingers held them still.
+#: A built hand's finger links as pybullet_data's Panda's: their mass (kg) and
+#: a friction anchor on their contacts, which keeps a held part from creeping
+#: (their soft contact is removed, as the Panda's, below). With a box's mass
+#: (0.02 kg) and no anchor, parts wobbled and crept degrees in the xArm's
+#: fingers on their way across, and a dowel, pegs, a gear and the 000
+#: assembly's head-1 missed their places; the Panda's fingers held them still.
 FINGER_MASS_KG = 0.1
-FINGER_CONTACT = {"stiffness": 30000.0, "damping": 1000.0}
 
 
 def _n(v, digits: int = 7) -> str:
@@ -132,10 +131,7 @@ def _build_hand(root, cell, gripper) -> None:
            np.radians(rpy_deg_from_matrix(pose[:3, :3])))
     for name, joint, side in ((left, cell.finger_joint_names[0], 1.0), (right, cell.finger_joint_names[1], -1.0)):
         finger = _link(root, name, FINGER_MASS_KG, (w, t, length), (0.0, side * t / 2, length / 2))
-        contact = ET.SubElement(finger, "contact")
-        ET.SubElement(contact, "friction_anchor")
-        for key, value in FINGER_CONTACT.items():
-            ET.SubElement(contact, key, value=_n(value))
+        ET.SubElement(ET.SubElement(finger, "contact"), "friction_anchor")
         _joint(root, joint, "prismatic", hand, name, (0.0, 0.0, base), axis=(0.0, side, 0.0), upper=cell.finger_max)
     _link(root, "apo_tcp", 0.0, (0.0, 0.0, 0.0))
     _joint(root, cell.tcp_joint, "fixed", hand, "apo_tcp")

@@ -169,6 +169,23 @@ def test_a_link_in_an_object_is_found_and_one_clear_of_all_is_not(tmp_path):
                 assert hit[0] in expected and hit[1:] == ("post", 0.0)
 
 
+def test_the_hand_built_on_the_second_arm_holds_a_peg_still_on_its_way(tmp_path):
+    # the built fingers' contacts are anchored, as the Panda's: without, the
+    # peg wobbled 1.5 degrees in them on its way across and missed its hole
+    import xml.etree.ElementTree as ET
+
+    import pybullet_data
+
+    from apo_kb.simulation.hand_urdf import robot_urdf
+    cell = apo_kb.load_cell(CELLS["xarm6"][0])
+    root = ET.parse(robot_urdf(cell, KB.gripper(), pybullet_data.getDataPath(), str(tmp_path))).getroot()
+    for name in cell.hand_links[1:]:
+        assert root.find(f"link[@name='{name}']/contact/friction_anchor") is not None
+    (run,) = apo_kb.simulate(SCENES / "cad/peg_through_plate.demonstration.yaml", kb=KB, cell=CELLS["xarm6"][0])
+    assert run.success, run.failures
+    assert run.position_error_mm <= 0.5 and run.angle_error_deg <= 1.0
+
+
 def test_the_second_cell_executes_the_castle():
     # a six-joint arm of another maker, its hand built on its flange from the gripper file
     runs = apo_kb.simulate(SCENES / "papers/001_castle/demonstration.yaml", kb=KB, cell=CELLS["xarm6"][0])
