@@ -10,7 +10,7 @@ from ..geometry.classifier import classify
 from ..geometry.cones import entry_direction
 from ..geometry.relations import RELATIONS
 from ..knowledge.formulas import parse_formula
-from .observables import GRASP_OBSERVABLES, OBSERVABLES, SlotContext, observe
+from .observables import GRASP_OBSERVABLES, OBSERVABLES, SlotContext, kept_contacts, observe
 
 __all__ = ["fill_slots", "slot_values", "evaluate_ready", "approach_direction"]
 
@@ -108,8 +108,7 @@ def _sliding(step, arc, direction: np.ndarray) -> np.ndarray:
     nothing of it is left; a new contact not square to the kept ones (a step's
     rounded edge, a groove's sloping face) would otherwise lift the part off
     them, and the earlier arc's guarded move would end in the air."""
-    k = next(i for i, a in enumerate(step.arcs) if a is arc)
-    kept = [c for a in step.arcs[:k] for c in a.new_contacts]
+    kept = kept_contacts(step, arc)
     lin = RELATIONS[arc.model.from_].lin
     if not kept or lin in (0, 3):
         return direction

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 from ..errors import RecognitionError
 
-__all__ = ["Observable", "OBSERVABLES", "observable", "SlotContext", "observe"]
+__all__ = ["Observable", "OBSERVABLES", "observable", "SlotContext", "observe", "kept_contacts"]
 
 
 @dataclass(frozen=True)
@@ -147,6 +147,12 @@ def _new_contact_direction(ctx):
     return ctx.approach
 
 
+def kept_contacts(step, arc) -> list:
+    """The contacts the arcs of ``step`` before ``arc`` made: what it keeps."""
+    k = next((i for i, a in enumerate(step.arcs) if a is arc), 0)
+    return [c for a in step.arcs[:k] for c in a.new_contacts]
+
+
 @observable("kept-contact-direction", "vector",
             "centre direction of the admissible region of the contacts the step's earlier arcs made, "
             "which a slide keeps by pressing against it; zero where they admit no one direction to press "
@@ -156,8 +162,7 @@ def _kept_contact_direction(ctx):
 
     from ..geometry.classifier import classify
 
-    k = next((i for i, a in enumerate(ctx.step.arcs) if a is ctx.arc), 0)
-    kept = [c for a in ctx.step.arcs[:k] for c in a.new_contacts]
+    kept = kept_contacts(ctx.step, ctx.arc)
     if not kept:
         return np.zeros(3)
     normals = np.vstack([c.normals for c in kept])

@@ -144,8 +144,10 @@ def recovery_paths(robot, commands, plan, mm: float, line_step_mm: float = LINE_
         last[k] = (t, q)
     for k, c in enumerate(commands):
         recovery = (c.get("on_failure") or {}).get("commands") or []
+        if not recovery:
+            continue
         before = [i for i in last if i < k]
-        if not recovery or not before:   # before the first motion the arm's state is the cell's
+        if not before:   # before the first motion the arm's state is the cell's
             continue
         flip = plan.starts[max(s for s in plan.starts if s <= k)][0]
         tcp, q = last[max(before)]
